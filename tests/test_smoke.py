@@ -1,0 +1,5 @@
+import wmrfil
+
+
+def test_package_imports() -> None:
+    assert wmrfil.__version__
