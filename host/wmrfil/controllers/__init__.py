@@ -1,0 +1,27 @@
+"""Tracking controllers by name; each module holds one controller and its documented tuning."""
+from __future__ import annotations
+
+from ..model import RobotParams
+from .adaptive_dynamic import AdaptiveDynamicController, AdaptiveDynamicGains
+from .base import Command, Controller, Observation
+from .kinematic import KinematicController, KinematicGains
+from .pid import PidController, PidGains
+
+BASELINES = ("pid", "kinematic", "adaptive")
+CONTROLLER_NAMES = BASELINES
+
+
+def make_controller(name: str, nominal: RobotParams) -> Controller:
+    """A fresh controller told the nominal robot (not the true, disturbed one)."""
+    if name == "pid":
+        return PidController(nominal.a, nominal.limits)
+    if name == "kinematic":
+        return KinematicController(nominal.a)
+    if name == "adaptive":
+        return AdaptiveDynamicController(nominal.a, nominal.alpha, nominal.limits)
+    raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLER_NAMES)}, or all)")
+
+
+__all__ = ["AdaptiveDynamicController", "AdaptiveDynamicGains", "BASELINES", "CONTROLLER_NAMES", "Command",
+           "Controller", "KinematicController", "KinematicGains", "Observation", "PidController", "PidGains",
+           "make_controller"]

@@ -1,0 +1,43 @@
+"""The fixed-gain kinematic controller of Martins et al. (paper eq. 41)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control_law import kinematic_law
+from ..trajectories import Reference
+from .base import Command, Observation
+
+
+@dataclass(frozen=True)
+class KinematicGains:
+    """kx, ky: tuned by tools/tune_baselines.py (docs/baselines.md); lx = ly = 0.1 m/s (table 2)."""
+
+    kx: float = 0.1
+    ky: float = 0.1
+    lx: float = 0.1
+    ly: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name in ("kx", "ky", "lx", "ly"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"kinematic gain {name} must be > 0, got {getattr(self, name)}")
+
+
+class KinematicController:
+    name = "kinematic"
+
+    def __init__(self, a: float, gains: KinematicGains | None = None) -> None:
+        self.a = a
+        self.gains = gains or KinematicGains()
+
+    def reset(self, n: int) -> None:
+        pass
+
+    def step(self, t: float, obs: Observation, ref: Reference, dt: float) -> Command:
+        g = self.gains
+        u, w = kinematic_law(ref.x - obs.x, ref.y - obs.y, obs.psi, ref.x_dot, ref.y_dot, g.kx, g.ky, g.lx, g.ly,
+                             self.a)
+        n = obs.x.shape
+        return Command(u, w, {"kx": np.full(n, g.kx), "ky": np.full(n, g.ky)})

@@ -1,0 +1,84 @@
+"""Runs of controllers on paths with their metrics: the library API under `host-tool sim|compare`."""
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .controllers import make_controller
+from .disturbances import Disturbance
+from .metrics import TrackingMetrics, step_response, tracking_metrics
+from .model import PSI, U, W, X, Y, PlantKind, RobotParams, robot_by_name
+from .sim import SimConfig, SimResult, simulate
+from .trajectories import Step, Trajectory
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything about a run except the controller and the path."""
+
+    plant: PlantKind = PlantKind.DYNAMIC
+    disturbance: Disturbance = Disturbance()
+    robot_name: str = "table2"
+    duration: float | None = None
+    seed: int = 0
+
+    def true_robot(self) -> RobotParams:
+        return robot_by_name(self.robot_name, self.disturbance.payload_kg)
+
+    def nominal_robot(self) -> RobotParams:
+        return robot_by_name(self.robot_name)
+
+
+@dataclass
+class CaseResult:
+    controller: str
+    trajectory: str
+    metrics: TrackingMetrics
+    sim: SimResult
+
+    def as_dict(self) -> dict[str, object]:
+        return {"controller": self.controller, "trajectory": self.trajectory, **self.metrics.as_dict()}
+
+
+def evaluate(sim: SimResult, trajectory: Trajectory) -> TrackingMetrics:
+    """Metrics of one robot's run (robot 0 of the batch)."""
+    err = sim.distance_error()[:, 0]
+    m = tracking_metrics(sim.t[:-1], err[:-1], sim.commands[:, 0], sim.control_period, err[-1])
+    if isinstance(trajectory, Step):
+        levels, times = trajectory.levels, trajectory.times
+        ends = (*times[1:], float(sim.t[-1]) + sim.control_period)
+        y = sim.states[:, 0, Y]
+        m.steps.extend(step_response(sim.t, y, t0, t1, levels[i], levels[i + 1])
+                       for i, (t0, t1) in enumerate(zip(times, ends)) if t0 < sim.t[-1])
+    return m
+
+
+def run_case(controller: str, trajectory: Trajectory, scenario: Scenario) -> CaseResult:
+    nominal = scenario.nominal_robot()
+    config = SimConfig(trajectory=trajectory, robot=scenario.true_robot(), nominal=nominal, plant=scenario.plant,
+                       disturbance=scenario.disturbance, duration=scenario.duration, seed=scenario.seed)
+    sim = simulate(config, make_controller(controller, nominal))
+    return CaseResult(controller, trajectory.name, evaluate(sim, trajectory), sim)
+
+
+def write_log(result: CaseResult, path: str | Path) -> None:
+    """One row per control instant: time, reference, true state, measurement, command, diagnostics."""
+    sim = result.sim
+    keys = sorted(sim.diagnostics)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", "x_ref", "y_ref", "x", "y", "psi", "u", "w", "x_meas", "y_meas", "u_cmd", "w_cmd",
+                    "distance_error", *keys])
+        err = sim.distance_error()[:, 0]
+        for k in range(len(sim.t) - 1):
+            s = sim.states[k, 0]
+            w.writerow([f"{sim.t[k]:.3f}", sim.reference.x[k], sim.reference.y[k], s[X], s[Y], s[PSI], s[U], s[W],
+                        sim.measured[k, 0, 0], sim.measured[k, 0, 1], sim.commands[k, 0, 0], sim.commands[k, 0, 1],
+                        err[k], *(sim.diagnostics[key][k, 0] for key in keys)])
+
+
+def finite(value: object) -> bool:
+    return isinstance(value, float) and bool(np.isfinite(value))
