@@ -70,13 +70,14 @@ def main() -> None:
     kin = tune("kinematic (kx, ky)",
                lambda nominal, p: KinematicController(nominal.a, KinematicGains(kx=p[0], ky=p[1])),
                list(itertools.product(ks, ks)), np.array([0.02, 0.02]), np.array([5.0, 5.0]), scenario, fev)
-    tune("adaptive (kx, ky, k_u=k_w, gamma_scale)",
+    # The adaptive controller keeps the kinematic law's gains (so the comparison isolates its
+    # dynamic compensation) and Martins' k_u = k_w = 4: freed, the search takes them to about 9,
+    # where the inner velocity loop (k Ts ~ 0.9 at 10 Hz) chatters visibly. Only gamma's scale is searched.
+    tune("adaptive (gamma_scale; kx, ky as above, k_u = k_w = 4)",
          lambda nominal, p: AdaptiveDynamicController(
-             nominal.a, nominal.alpha, nominal.limits, KinematicGains(kx=p[0], ky=p[1]),
-             AdaptiveDynamicGains(k_u=p[2], k_w=p[2], gamma_scale=p[3])),
-         [(kin[0], kin[1], k, g) for k in (2.0, 4.0, 8.0) for g in (0.1, 1.0)],
-         np.array([0.02, 0.02, 0.5, 0.001]), np.array([5.0, 5.0, 20.0, 10.0]), scenario, fev)
-
+             nominal.a, nominal.alpha, nominal.limits, KinematicGains(kx=kin[0], ky=kin[1]),
+             AdaptiveDynamicGains(gamma_scale=p[0])),
+         [(0.1,), (0.3,), (1.0,), (3.0,)], np.array([0.001]), np.array([10.0]), scenario, fev)
 
 if __name__ == "__main__":
     main()

@@ -74,7 +74,6 @@ def _add_scenario_args(p: argparse.ArgumentParser, disturbance: str) -> None:
 
 def cmd_sim(args: argparse.Namespace) -> int:
     from .experiments import run_case, write_log
-    from .plots import plot_cases
     from .report import metrics_table
     from .trajectories import trajectory_by_name
     trajectory = trajectory_by_name(args.trajectory)
@@ -86,6 +85,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
             target = log if len(cases) == 1 else log.with_name(f"{log.stem}-{case.controller}{log.suffix}")
             write_log(case, target)
     if args.plot:
+        from .plots import plot_cases  # matplotlib only when asked for
         plot_cases(cases, args.plot)
     print(json.dumps([c.as_dict() for c in cases], indent=1) if args.json else metrics_table(cases))
     return 0

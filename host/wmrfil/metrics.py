@@ -36,7 +36,8 @@ class TrackingMetrics:
         d: dict[str, object] = {k: v for k, v in asdict(self).items() if k != "steps"}
         if self.steps:
             d["overshoot_pct"] = [s.overshoot_pct for s in self.steps]
-            d["settling_time_s"] = [s.settling_time_s for s in self.steps]
+            # JSON has no infinity: a step that never settles is null
+            d["settling_time_s"] = [s.settling_time_s if np.isfinite(s.settling_time_s) else None for s in self.steps]
             d["oscillates"] = [s.oscillates for s in self.steps]
             d["step_times_s"] = [s.at_s for s in self.steps]
         return d

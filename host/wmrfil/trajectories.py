@@ -13,7 +13,6 @@ from pathlib import Path
 from typing import Protocol
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 
 @dataclass(frozen=True)
@@ -134,6 +133,8 @@ class CsvPath:
     """
 
     def __init__(self, t_knots: np.ndarray, x_knots: np.ndarray, y_knots: np.ndarray, name: str = "csv") -> None:
+        from scipy.interpolate import CubicSpline  # scipy only for file paths: keeps start-up quick
+
         self.t_knots, self.x_knots, self.y_knots, self.name = t_knots, x_knots, y_knots, name
         bc = "natural" if len(t_knots) > 2 else "not-a-knot"
         self._sx = CubicSpline(t_knots, x_knots, bc_type=bc)

@@ -18,7 +18,7 @@ def make_controller(name: str, nominal: RobotParams) -> Controller:
     if name == "kinematic":
         return KinematicController(nominal.a)
     if name == "adaptive":
-        return AdaptiveDynamicController(nominal.a, nominal.alpha, nominal.limits)
+        return AdaptiveDynamicController(nominal.a, nominal.alpha, nominal.limits, KinematicGains())
     raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLER_NAMES)}, or all)")
 
 

@@ -9,10 +9,11 @@ u_d', w_d' are backward differences of the kinematic commands. k_u, k_w, gamma, 
 Martins' published values (references.md) and the tanh saturation of s1, s2 his later form;
 theta_hat starts at the nominal model the controller is given and is projected onto
 [theta_min_ratio, theta_max_ratio] times it for the inertia and damping terms (1, 2, 4, 6), which
-must stay positive for the inverse model to make sense. gamma_scale is the one number tuned for
-this robot (tools/tune_baselines.py, docs/baselines.md): Martins' gamma was set for a Pioneer
-starting on its path, and at this robot's 1 m/s start from rest it drives theta_1 up to where the
-inner loop, sampled at 0.1 s, goes unstable. Two standard guards (references.md, MRAC
+must stay positive for the inverse model to make sense. gamma_scale is the one number searched for this robot
+(tools/tune_baselines.py, docs/baselines.md); the kinematic gains are the kinematic baseline's.
+Martins' gamma was set for a Pioneer starting on its path; without the guards below, at this
+robot's 1 m/s start from rest it drives theta_1 up to where the inner loop, sampled at 0.1 s,
+goes unstable. Two standard guards (references.md, MRAC
 robustness): the desired velocities are clipped to the robot's limits, and adaptation pauses
 while the command it produces saturates.
 """

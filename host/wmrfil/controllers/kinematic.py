@@ -14,8 +14,8 @@ from .base import Command, Observation
 class KinematicGains:
     """kx, ky: tuned by tools/tune_baselines.py (docs/baselines.md); lx = ly = 0.1 m/s (table 2)."""
 
-    kx: float = 0.1
-    ky: float = 0.1
+    kx: float = 4.0
+    ky: float = 5.0
     lx: float = 0.1
     ly: float = 0.1
 
