@@ -1,0 +1,153 @@
+"""Motor-level plant: PWM duty -> motor voltage -> torque through the gearbox -> the robot's
+dynamics (with the paper's slip terms and disturbances) -> wheel speeds -> encoder counts.
+
+This is what the emulator hands the firmware instead of motors and encoders. Its velocity-level
+behaviour is eq. 12: with the firmware's wheel PD loop closed around it, alpha follows from the
+motor constants and the PD gains (`alpha_with_wheel_pd`, derived in docs/emulator.md).
+Scalar Python math: one robot, stepped in lockstep, fast enough at 1e3-1e4 steps per tick.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..disturbances import Disturbance
+from ..model import PhysicalParams
+
+
+@dataclass(frozen=True)
+class EncoderParams:
+    counts_per_rev: int = 1320  # JGB37-520 1:30: 11 pulses x 4 (quadrature) x 30
+
+    def __post_init__(self) -> None:
+        if self.counts_per_rev <= 0:
+            raise ValueError(f"counts_per_rev must be > 0, got {self.counts_per_rev}")
+
+
+@dataclass(frozen=True)
+class WheelPdGains:
+    """The firmware's wheel loop (docs/conventions.md), duty per rad/s of wheel speed.
+
+    Defaults are the firmware's (10 Hz loop): a feed-forward kff = K_b / V_s that cancels the
+    back-EMF and a modest kp. The continuous-time gains of docs/model.md's table-2 robot
+    (kp = r K_PT / V_s = 0.208, kd = 0.0208) are unstable when sampled at 10 Hz (docs/emulator.md).
+    """
+
+    kp: float = 0.05
+    kd: float = 0.0
+    kff: float = 0.30 / 12.0
+
+
+@dataclass(frozen=True)
+class MotorRobotParams:
+    physical: PhysicalParams = field(default_factory=PhysicalParams)
+    encoder: EncoderParams = field(default_factory=EncoderParams)
+    a: float = 0.2  # point of interest, for reporting h
+    substep: float = 0.002  # integration step [s]
+
+
+def alpha_with_wheel_pd(p: PhysicalParams, pd: WheelPdGains) -> tuple[float, ...]:
+    """Eq. 12's alpha for this motor-level robot with a continuous wheel PD + feed-forward loop.
+
+    Generalises eq. 13 (kff = 0 and kp = r K_PT / V_s give eq. 13 back); docs/emulator.md.
+    """
+    m, r, d, b = p.mass, p.wheel_radius, p.track, p.com_offset
+    mo = p.motor
+    vs, ka, kb, ra, be, ie = (mo.supply_voltage, mo.torque_constant, mo.back_emf_constant, mo.armature_resistance,
+                              mo.viscous_friction, mo.rotor_gear_inertia)
+    gain = 2 * ka * vs * (pd.kff + pd.kp) / (ra * r * r)  # force per (m/s) of u_ref, normalises to 1
+    damping = 2 * ka * vs * pd.kp / (ra * r * r) + 2 * (ka * kb / ra + be) / (r * r)
+    a1 = (m + 2 * ie / r**2 + 2 * ka * vs * pd.kd / (ra * r * r)) / gain
+    a3 = m * b / gain
+    a4 = damping / gain
+    # rotation: the same loop acting on the wheel speed difference, torque arm d/2
+    rot_gain = gain * d * d / 4
+    a2 = (p.inertia + m * b * b + ie * d * d / (2 * r * r) + 2 * ka * vs * pd.kd / (ra * r * r) * d * d / 4) / rot_gain
+    a5 = m * b / rot_gain
+    a6 = damping * d * d / 4 / rot_gain
+    return (a1, a2, a3, a4, a5, a6)
+
+
+@dataclass
+class MotorPlantState:
+    t: float = 0.0
+    x: float = 0.0  # axle centre
+    y: float = 0.0
+    psi: float = 0.0
+    u: float = 0.0
+    w: float = 0.0
+    wheel_angle_left: float = 0.0  # [rad]
+    wheel_angle_right: float = 0.0
+
+
+class MotorLevelPlant:
+    """One robot. `advance(duty_left, duty_right, seconds)`; `encoder_counts()` as the timers read them."""
+
+    def __init__(self, params: MotorRobotParams | None = None, disturbance: Disturbance | None = None,
+                 start: MotorPlantState | None = None) -> None:
+        self.params = params or MotorRobotParams()
+        phys = self.params.physical
+        if disturbance and disturbance.payload_kg:
+            phys = phys.with_payload(disturbance.payload_kg)
+        self.phys = phys
+        self.disturbance = disturbance or Disturbance()
+        self.state = start or MotorPlantState()
+        mo = phys.motor
+        r, d = phys.wheel_radius, phys.track
+        self._mass_eff = phys.mass + 2 * mo.rotor_gear_inertia / r**2
+        self._inertia_eff = phys.inertia + phys.mass * phys.com_offset**2 + mo.rotor_gear_inertia * d * d / (2 * r * r)
+
+    # -- physics -------------------------------------------------------------------------------
+    def wheel_speeds(self, u: float, w: float) -> tuple[float, float]:
+        half = self.phys.track / 2
+        r = self.phys.wheel_radius
+        return (u - w * half) / r, (u + w * half) / r
+
+    def _derivative(self, t: float, s: tuple[float, ...], duty_l: float, duty_r: float) -> tuple[float, ...]:
+        x, y, psi, u, w, _, _ = s
+        p, mo, dist = self.phys, self.phys.motor, self.disturbance
+        r, d, m, b = p.wheel_radius, p.track, p.mass, p.com_offset
+        om_l, om_r = self.wheel_speeds(u, w)
+        k_elec = mo.torque_constant / mo.armature_resistance
+        tau_l = k_elec * (mo.supply_voltage * duty_l - mo.back_emf_constant * om_l) - mo.viscous_friction * om_l
+        tau_r = k_elec * (mo.supply_voltage * duty_r - mo.back_emf_constant * om_r) - mo.viscous_friction * om_r
+        du = (m * b * w * w + (tau_r + tau_l) / r) / self._mass_eff
+        dw = (-m * b * u * w + d / (2 * r) * (tau_r - tau_l)) / self._inertia_eff
+        # ground motion: longitudinal slip lets the ground speed fall behind the wheels' speed;
+        # the paper's delta_x, delta_y (lateral slip, eq. 14-15) and delta_v, delta_w act as in eq. 12
+        grip = 1.0 - dist.slip_ratio
+        lateral = dist.kinematic_amp * math.sin(t) + dist.lateral_slip_gain * u * w
+        c, sn = math.cos(psi), math.sin(psi)
+        du += dist.dynamic_amp * (2 * math.sin(t) + math.cos(t))
+        dw += dist.dynamic_amp * (2 * math.cos(t) - math.sin(t))
+        return (grip * u * c - lateral * sn, grip * u * sn + lateral * c, grip * w, du, dw, om_l, om_r)
+
+    def advance(self, duty_left: float, duty_right: float, seconds: float) -> None:
+        """Hold the duties (clamped to [-1, 1]) for `seconds`, integrating with RK4 substeps."""
+        dl = min(1.0, max(-1.0, float(duty_left)))
+        dr = min(1.0, max(-1.0, float(duty_right)))
+        n = max(1, int(math.ceil(seconds / self.params.substep - 1e-9)))
+        h = seconds / n
+        st = self.state
+        s = (st.x, st.y, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right)
+        t = st.t
+        f = self._derivative
+        for _ in range(n):
+            k1 = f(t, s, dl, dr)
+            k2 = f(t + h / 2, tuple(a + h / 2 * k for a, k in zip(s, k1)), dl, dr)
+            k3 = f(t + h / 2, tuple(a + h / 2 * k for a, k in zip(s, k2)), dl, dr)
+            k4 = f(t + h, tuple(a + h * k for a, k in zip(s, k3)), dl, dr)
+            s = tuple(a + h / 6 * (q1 + 2 * q2 + 2 * q3 + q4) for a, q1, q2, q3, q4 in zip(s, k1, k2, k3, k4))
+            t += h
+        self.state = MotorPlantState(t, *s)
+
+    # -- what sensors see -----------------------------------------------------------------------
+    def encoder_counts(self) -> tuple[int, int]:
+        """Quadrature counter values (uint32, wrapping) of the left and right wheel."""
+        cpr = self.params.encoder.counts_per_rev
+        to_counts = lambda angle: int(math.floor(angle / (2 * math.pi) * cpr)) & 0xFFFFFFFF  # noqa: E731
+        return to_counts(self.state.wheel_angle_left), to_counts(self.state.wheel_angle_right)
+
+    def point_h(self) -> tuple[float, float]:
+        st, a = self.state, self.params.a
+        return st.x + a * math.cos(st.psi), st.y + a * math.sin(st.psi)
