@@ -1,0 +1,185 @@
+#include "wmr_frame.h"
+
+#include <string.h>
+
+#include "wmr_bytes.h"
+#include "wmr_crc32c.h"
+
+uint32_t wmr_frame_crc(const uint8_t *body, size_t body_len, uint32_t crc_extra)
+{
+    uint8_t extra[4];
+    uint32_t reg = wmr_crc32c_update(WMR_CRC32C_INIT, body, body_len);
+    wmr_put_u32(extra, crc_extra);
+    reg = wmr_crc32c_update(reg, extra, sizeof extra);
+    return wmr_crc32c_final(reg);
+}
+
+int wmr_frame_encode_raw(uint8_t version, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
+                         size_t len, uint32_t crc_extra, uint8_t *out, size_t cap)
+{
+    uint8_t raw[WMR_FRAME_RAW_MAX];
+    size_t body_len;
+    int n;
+
+    if ((payload == NULL && len > 0u) || out == NULL) {
+        return WMR_E_ARG;
+    }
+    if (len > WMR_MAX_PAYLOAD) {
+        return WMR_E_LENGTH;
+    }
+    raw[0] = version;
+    raw[1] = seq;
+    raw[2] = msg_id;
+    raw[3] = (uint8_t)len;
+    if (len > 0u) {
+        memcpy(&raw[WMR_HEADER_SIZE], payload, len);
+    }
+    body_len = WMR_HEADER_SIZE + len;
+    wmr_put_u32(&raw[body_len], wmr_frame_crc(raw, body_len, crc_extra));
+    if (cap < 1u) {
+        return WMR_E_BUFFER;
+    }
+    /* leave room for the delimiter */
+    n = wmr_cobs_encode(raw, body_len + WMR_CRC_SIZE, out, cap - 1u);
+    if (n < 0) {
+        return WMR_E_BUFFER;
+    }
+    out[n] = 0u;
+    return n + 1;
+}
+
+int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,
+                     uint8_t *out, size_t cap)
+{
+    const wmr_msg_info_t *info = wmr_msg_info(msg_id);
+    if (info == NULL) {
+        return WMR_E_UNKNOWN;
+    }
+    if (len > info->size) {
+        return WMR_E_LENGTH;
+    }
+    return wmr_frame_encode_raw(WMR_PROTOCOL_VERSION, msg_id, seq, payload, len, info->crc_extra,
+                                out, cap);
+}
+
+static void wmr_chunk_reset_(wmr_decoder_t *dec)
+{
+    dec->raw_len = 0;
+    dec->block_left = 0;
+    dec->block_code = 0;
+    dec->in_chunk = 0;
+    dec->overflow = 0;
+    dec->chunk_len = 0;
+}
+
+void wmr_decoder_init(wmr_decoder_t *dec)
+{
+    if (dec == NULL) {
+        return;
+    }
+    memset(dec, 0, sizeof *dec);
+    wmr_chunk_reset_(dec);
+}
+
+static void wmr_append_(wmr_decoder_t *dec, uint8_t byte)
+{
+    if (dec->raw_len >= WMR_FRAME_RAW_MAX) {
+        dec->overflow = 1;
+        return;
+    }
+    dec->raw[dec->raw_len++] = byte;
+}
+
+/* Checks a complete COBS-decoded chunk; returns the frame or NULL after counting the error. */
+static const wmr_frame_t *wmr_check_chunk_(wmr_decoder_t *dec)
+{
+    const wmr_msg_info_t *info;
+    size_t n = dec->raw_len;
+    size_t body_len;
+    uint8_t version;
+    uint8_t payload_len;
+
+    if (dec->overflow || dec->block_left != 0u || n < WMR_FRAME_RAW_MIN) {
+        dec->stats.malformed++;
+        return NULL;
+    }
+    payload_len = dec->raw[3];
+    if ((size_t)payload_len + WMR_FRAME_RAW_MIN != n) {
+        dec->stats.malformed++;
+        return NULL;
+    }
+    info = wmr_msg_info(dec->raw[2]);
+    if (info == NULL) {
+        dec->stats.unknown_msg++;
+        return NULL;
+    }
+    body_len = WMR_HEADER_SIZE + (size_t)payload_len;
+    if (wmr_frame_crc(dec->raw, body_len, info->crc_extra) != wmr_get_u32(&dec->raw[body_len])) {
+        dec->stats.crc_errors++;
+        return NULL;
+    }
+    version = dec->raw[0];
+    if (version != WMR_PROTOCOL_VERSION && !info->frozen) {
+        dec->stats.version_errors++;
+        return NULL;
+    }
+    if (payload_len > info->size) {
+        dec->stats.malformed++;
+        return NULL;
+    }
+    dec->frame.version = version;
+    dec->frame.seq = dec->raw[1];
+    dec->frame.msg_id = dec->raw[2];
+    dec->frame.payload_len = payload_len;
+    dec->frame.payload = &dec->raw[WMR_HEADER_SIZE];
+    dec->stats.frames_ok++;
+    return &dec->frame;
+}
+
+const wmr_frame_t *wmr_decoder_feed_byte(wmr_decoder_t *dec, uint8_t byte)
+{
+    const wmr_frame_t *frame;
+    uint32_t chunk_len;
+
+    if (dec == NULL) {
+        return NULL;
+    }
+    if (byte != 0u) {
+        if (dec->chunk_len < UINT32_MAX) {
+            dec->chunk_len++;
+        }
+        if (dec->overflow) {
+            return NULL; /* skip to the next delimiter */
+        }
+        if (dec->block_left == 0u) {
+            /* a code byte: the block before it, unless a full 254-byte one, ended in a zero */
+            if (dec->in_chunk && dec->block_code != 0xFFu) {
+                wmr_append_(dec, 0u);
+            }
+            dec->block_code = byte;
+            dec->block_left = (uint8_t)(byte - 1u);
+            dec->in_chunk = 1;
+        } else {
+            wmr_append_(dec, byte);
+            dec->block_left--;
+        }
+        return NULL;
+    }
+    /* delimiter */
+    if (dec->chunk_len == 0u) {
+        return NULL; /* idle delimiter between frames */
+    }
+    chunk_len = dec->chunk_len;
+    frame = wmr_check_chunk_(dec);
+    if (frame == NULL) {
+        dec->stats.bytes_dropped += chunk_len;
+    }
+    /* the frame's bytes stay in raw until the next byte arrives */
+    dec->raw_len = 0;
+    dec->block_left = 0;
+    dec->block_code = 0;
+    dec->in_chunk = 0;
+    dec->overflow = 0;
+    dec->chunk_len = 0;
+    return frame;
+}

@@ -1,0 +1,51 @@
+"""The wmr wire protocol: generated messages (messages.py, params.py from protocol/wmr.toml)
+and the hand-written framing (COBS + CRC-32C). ProtocolError is the only exception it raises."""
+
+from .cobs import cobs_decode, cobs_encode
+from .crc import crc32c
+from .errors import ProtocolError
+from .framing import (
+    FRAME_WIRE_MAX,
+    DecoderStats,
+    Frame,
+    FrameDecoder,
+    decode_frame,
+    encode_frame,
+    encode_raw_frame,
+)
+from .messages import (
+    DEFINITION_HASH,
+    MAX_PAYLOAD,
+    MESSAGES,
+    MESSAGES_BY_NAME,
+    PROTOCOL_VERSION,
+    Ack,
+    Controller,
+    ErrorCode,
+    Estop,
+    EstopAction,
+    FaultFlags,
+    Heartbeat,
+    HilActuator,
+    HilSensor,
+    Message,
+    Mode,
+    Nack,
+    ParamGet,
+    ParamSet,
+    ParamType,
+    ParamValue,
+    PathKind,
+    RefPoses,
+    RefSample,
+    Telemetry,
+    TrackStart,
+    TrackStop,
+    VelocityCmd,
+    Version,
+    VersionRequest,
+)
+from .params import PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, PARAMS_BY_NAME, ParamSpec, check_param, lookup_param, param_check_code
+from .version import check_version, our_version
+
+__all__ = [name for name in dir() if not name.startswith("_")]

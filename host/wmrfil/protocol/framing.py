@@ -1,0 +1,155 @@
+"""Frames on the wire: header + payload + CRC-32C, COBS-encoded, 0x00-delimited.
+
+    raw frame  = version u8 | seq u8 | msg_id u8 | len u8 | payload[len] | crc u32 (LE)
+    crc        = CRC-32C(version .. payload, then the message's crc_extra as 4 LE bytes)
+    wire frame = COBS(raw frame) | 0x00
+
+The C twin is firmware/proto/wmr_frame.c; both classify rejected chunks the same way, so their
+counters agree on any byte stream (protocol/README.md gives the rules).
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+
+from .cobs import cobs_decode, cobs_encode
+from .crc import crc32c_update
+from .errors import ProtocolError
+from .messages import MAX_PAYLOAD, MESSAGES, PROTOCOL_VERSION, Message
+
+HEADER_SIZE = 4
+CRC_SIZE = 4
+FRAME_RAW_MIN = HEADER_SIZE + CRC_SIZE
+FRAME_RAW_MAX = HEADER_SIZE + MAX_PAYLOAD + CRC_SIZE
+# a chunk longer than this always decodes to more than FRAME_RAW_MAX bytes
+CHUNK_MAX = FRAME_RAW_MAX + FRAME_RAW_MAX // 254 + 1
+FRAME_WIRE_MAX = CHUNK_MAX + 1
+
+
+def frame_crc(body: bytes, crc_extra: int) -> int:
+    reg = crc32c_update(0xFFFFFFFF, body)
+    reg = crc32c_update(reg, struct.pack("<I", crc_extra))
+    return reg ^ 0xFFFFFFFF
+
+
+def encode_raw_frame(version: int, seq: int, msg_id: int, payload: bytes, crc_extra: int) -> bytes:
+    """A wire frame with every header field and the CRC seed chosen by the caller (tests, tools)."""
+    if not (0 <= version <= 255 and 0 <= seq <= 255 and 0 <= msg_id <= 255):
+        raise ProtocolError(f"header fields must be bytes (version {version}, seq {seq}, id {msg_id})")
+    if len(payload) > MAX_PAYLOAD:
+        raise ProtocolError(f"payload of {len(payload)} bytes, at most {MAX_PAYLOAD}")
+    body = bytes((version, seq, msg_id, len(payload))) + bytes(payload)
+    raw = body + struct.pack("<I", frame_crc(body, crc_extra & 0xFFFFFFFF))
+    return cobs_encode(raw) + b"\x00"
+
+
+def encode_frame(msg: Message, seq: int) -> bytes:
+    """The wire bytes of msg with sequence number seq (0..255), delimiter included."""
+    if type(msg) not in MESSAGES.values():
+        raise ProtocolError(f"not a protocol message: {type(msg).__name__}")
+    if not isinstance(seq, int) or not 0 <= seq <= 255:
+        raise ProtocolError(f"sequence number {seq!r} is not in 0..255")
+    return encode_raw_frame(PROTOCOL_VERSION, seq, msg.MSG_ID, msg.encode(), msg.CRC_EXTRA)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A checked frame and its decoded message."""
+
+    version: int
+    seq: int
+    msg_id: int
+    payload: bytes
+    message: Message
+
+
+@dataclass
+class DecoderStats:
+    frames_ok: int = 0
+    crc_errors: int = 0
+    malformed: int = 0       # bad COBS, too long / short, length byte wrong, payload too long
+    unknown_msg: int = 0     # message id not in the definition
+    version_errors: int = 0  # other protocol version (frozen messages excepted)
+    bytes_dropped: int = 0   # non-delimiter bytes of every rejected chunk
+
+
+@dataclass
+class FrameDecoder:
+    """Streaming decoder: feed() any bytes, get the valid frames they complete.
+
+    Never raises on input bytes; memory is bounded by CHUNK_MAX bytes of pending input.
+    """
+
+    stats: DecoderStats = field(default_factory=DecoderStats)
+    _pending: bytearray = field(default_factory=bytearray)
+    _pending_len: int = 0          # bytes of the current chunk so far (kept or not)
+    _pending_overflow: bool = False
+
+    def feed(self, data: bytes) -> list[Frame]:
+        frames: list[Frame] = []
+        parts = bytes(data).split(b"\x00")
+        for i, part in enumerate(parts):
+            self._pending_len += len(part)
+            if not self._pending_overflow:
+                if self._pending_len > CHUNK_MAX:
+                    self._pending_overflow = True
+                    self._pending.clear()
+                else:
+                    self._pending += part
+            if i == len(parts) - 1:
+                break  # no delimiter after this part (yet)
+            if self._pending_len:
+                frame = None if self._pending_overflow else self._check(bytes(self._pending))
+                if frame is None:
+                    self.stats.bytes_dropped += self._pending_len
+                else:
+                    frames.append(frame)
+            self._pending.clear()
+            self._pending_len = 0
+            self._pending_overflow = False
+        return frames
+
+    def _check(self, chunk: bytes) -> Frame | None:
+        try:
+            raw = cobs_decode(chunk)
+        except ProtocolError:
+            self.stats.malformed += 1
+            return None
+        n = len(raw)
+        if n < FRAME_RAW_MIN or n > FRAME_RAW_MAX or raw[3] + FRAME_RAW_MIN != n:
+            self.stats.malformed += 1
+            return None
+        cls = MESSAGES.get(raw[2])
+        if cls is None:
+            self.stats.unknown_msg += 1
+            return None
+        body_len = HEADER_SIZE + raw[3]
+        if frame_crc(raw[:body_len], cls.CRC_EXTRA) != int.from_bytes(raw[body_len:], "little"):
+            self.stats.crc_errors += 1
+            return None
+        if raw[0] != PROTOCOL_VERSION and not cls.FROZEN:
+            self.stats.version_errors += 1
+            return None
+        payload = raw[HEADER_SIZE:body_len]
+        if len(payload) > cls.SIZE:
+            self.stats.malformed += 1
+            return None
+        self.stats.frames_ok += 1
+        return Frame(raw[0], raw[1], raw[2], payload, cls.decode(payload))
+
+
+def decode_frame(wire: bytes) -> Frame:
+    """Decode exactly one wire frame (with or without its delimiter); ProtocolError otherwise."""
+    data = bytes(wire)
+    if not data.endswith(b"\x00"):
+        data += b"\x00"
+    decoder = FrameDecoder()
+    frames = decoder.feed(data)
+    if len(frames) != 1 or data.count(0) != 1:
+        s = decoder.stats
+        raise ProtocolError(
+            f"not one valid frame: {len(frames)} decoded (crc errors {s.crc_errors}, malformed "
+            f"{s.malformed}, unknown id {s.unknown_msg}, version {s.version_errors})"
+        )
+    return frames[0]
