@@ -100,7 +100,11 @@ class FrameDecoder:
             if i == len(parts) - 1:
                 break  # no delimiter after this part (yet)
             if self._pending_len:
-                frame = None if self._pending_overflow else self._check(bytes(self._pending))
+                if self._pending_overflow:
+                    self.stats.malformed += 1
+                    frame = None
+                else:
+                    frame = self._check(bytes(self._pending))
                 if frame is None:
                     self.stats.bytes_dropped += self._pending_len
                 else:

@@ -1,0 +1,81 @@
+# firmware/proto: the wmr wire codec, self-contained (plain C99, no heap, no globals beyond const
+# tables). Generated sources come from protocol/wmr.toml via tools/protogen.py.
+#
+#   make test                 unit tests under ASan/UBSan, -Werror builds with gcc and
+#                             arm-none-eabi-gcc (if installed), cppcheck (if installed)
+#   make driver               the pytest driver (ASan/UBSan) at $(BUILD)/proto_driver
+#   make fuzz FUZZ_SECONDS=N  libFuzzer run of the decoder for N seconds (clang)
+#   make ber / residual       error-injection tools ($(BUILD)/ber_test, $(BUILD)/crc_residual)
+#   make lib                  the codec objects for the host (gcc, -O2)
+
+BUILD ?= $(CURDIR)/../build/proto
+CC ?= gcc
+CLANG ?= $(shell command -v clang-14 2>/dev/null || command -v clang 2>/dev/null)
+ARM_CC ?= arm-none-eabi-gcc
+CPPCHECK ?= cppcheck
+FUZZ_SECONDS ?= 10
+
+SRCS := wmr_cobs.c wmr_crc32c.c wmr_frame.c wmr_messages.c wmr_params.c
+TEST_SRCS := $(SRCS) wmr_reflect.c
+HDRS := $(wildcard *.h) $(wildcard tests/*.h)
+WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wshadow -Wconversion -Wno-sign-conversion
+SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+ARM_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -std=c99 -Os \
+             -Wall -Wextra -Werror -pedantic -ffunction-sections -fdata-sections
+
+.PHONY: all test unit arm cppcheck driver fuzz ber residual lib clean
+
+all: test
+
+$(BUILD):
+	mkdir -p $@
+
+$(BUILD)/test_units: tests/test_units.c $(TEST_SRCS) $(HDRS) | $(BUILD)
+	$(CC) $(WARN) $(SAN) -g -O1 -I. -o $@ tests/test_units.c $(SRCS)
+
+$(BUILD)/proto_driver: tests/proto_driver.c $(TEST_SRCS) $(HDRS) | $(BUILD)
+	$(CC) -std=c99 -Wall -Wextra -Werror $(SAN) -g -O1 -I. -o $@ tests/proto_driver.c $(TEST_SRCS)
+
+$(BUILD)/ber_test: tests/ber_test.c $(SRCS) $(HDRS) | $(BUILD)
+	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -I. -o $@ tests/ber_test.c $(SRCS) -lm
+
+$(BUILD)/crc_residual: tests/crc_residual.c $(SRCS) $(HDRS) | $(BUILD)
+	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -I. -o $@ tests/crc_residual.c $(SRCS)
+
+$(BUILD)/fuzz_decoder: tests/fuzz_decoder.c $(SRCS) $(HDRS) | $(BUILD)
+	@test -n "$(CLANG)" || { echo "fuzz: clang not found"; exit 1; }
+	$(CLANG) -std=c99 -g -O1 -Wall -Wextra -Werror -fsanitize=fuzzer,address,undefined \
+	    -fno-sanitize-recover=all -I. -o $@ tests/fuzz_decoder.c $(SRCS)
+
+unit: $(BUILD)/test_units
+	$(BUILD)/test_units
+
+# the firmware target: every codec source must build warning-free for the Cortex-M4
+arm: | $(BUILD)
+	@if command -v $(ARM_CC) >/dev/null 2>&1; then \
+	    for f in $(TEST_SRCS); do $(ARM_CC) $(ARM_FLAGS) -c $$f -o $(BUILD)/$${f%.c}.arm.o || exit 1; done; \
+	    echo "arm-none-eabi-gcc: all codec sources build with -Werror"; \
+	else echo "arm: $(ARM_CC) not installed, skipped"; fi
+
+cppcheck:
+	@if command -v $(CPPCHECK) >/dev/null 2>&1; then \
+	    $(CPPCHECK) --enable=warning,style,performance,portability --std=c99 --error-exitcode=1 \
+	        --inline-suppr -q -I. $(TEST_SRCS) && echo "cppcheck: clean"; \
+	else echo "cppcheck: not installed, skipped"; fi
+
+test: unit arm cppcheck
+
+driver: $(BUILD)/proto_driver
+ber: $(BUILD)/ber_test
+residual: $(BUILD)/crc_residual
+
+fuzz: $(BUILD)/fuzz_decoder
+	mkdir -p $(BUILD)/fuzz_corpus
+	$(BUILD)/fuzz_decoder -max_total_time=$(FUZZ_SECONDS) -max_len=1024 -print_final_stats=1 \
+	    $(BUILD)/fuzz_corpus ../../protocol/vectors/corpus
+
+lib: | $(BUILD)
+	for f in $(SRCS); do $(CC) $(WARN) -O2 -I. -c $$f -o $(BUILD)/$${f%.c}.o || exit 1; done
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,232 @@
+/* C unit tests of the wmr codec (built natively under ASan/UBSan by `make test`). */
+#include <stdio.h>
+#include <string.h>
+
+#include "wmr_proto.h"
+
+static int failures = 0;
+#define CHECK(cond)                                                                 \
+    do {                                                                            \
+        if (!(cond)) {                                                              \
+            printf("FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond);                 \
+            failures++;                                                             \
+        }                                                                           \
+    } while (0)
+
+static void test_crc(void)
+{
+    const uint8_t check[] = "123456789";
+    CHECK(wmr_crc32c(check, 9) == 0xE3069283u);
+    CHECK(wmr_crc32c(NULL, 0) == 0x00000000u);
+}
+
+static void test_cobs(void)
+{
+    uint8_t in[600], enc[700], dec[700];
+    size_t n;
+    int e, d;
+    /* Wikipedia's examples */
+    {
+        const uint8_t a[] = {0x00};
+        const uint8_t ea[] = {0x01, 0x01};
+        e = wmr_cobs_encode(a, 1, enc, sizeof enc);
+        CHECK(e == 2 && memcmp(enc, ea, 2) == 0);
+    }
+    {
+        const uint8_t a[] = {0x11, 0x22, 0x00, 0x33};
+        const uint8_t ea[] = {0x03, 0x11, 0x22, 0x02, 0x33};
+        e = wmr_cobs_encode(a, 4, enc, sizeof enc);
+        CHECK(e == 5 && memcmp(enc, ea, 5) == 0);
+    }
+    for (n = 0; n < 254; ++n) in[n] = (uint8_t)(n + 1);
+    e = wmr_cobs_encode(in, 254, enc, sizeof enc);
+    CHECK(e == 255 && enc[0] == 0xFF);
+    /* round trips over lengths around the block boundaries, with and without zeros */
+    for (n = 0; n <= 600; ++n) {
+        size_t i;
+        for (i = 0; i < n; ++i) in[i] = (uint8_t)((i % 7 == 3 && n % 2) ? 0 : (i % 255) + 1);
+        e = wmr_cobs_encode(in, n, enc, sizeof enc);
+        CHECK(e > 0 && (size_t)e <= WMR_COBS_MAX_ENCODED(n));
+        CHECK(memchr(enc, 0, (size_t)e) == NULL);
+        d = wmr_cobs_decode(enc, (size_t)e, dec, sizeof dec);
+        CHECK(d == (int)n && memcmp(in, dec, n) == 0);
+        /* too small an output buffer is refused, never overrun */
+        CHECK(wmr_cobs_encode(in, n, enc, (size_t)e - 1u) == WMR_COBS_E_BUFFER);
+        if (n > 0) CHECK(wmr_cobs_decode(enc, (size_t)e, dec, n - 1u) == WMR_COBS_E_BUFFER);
+    }
+    {
+        const uint8_t bad1[] = {0x03, 0x11};       /* block runs past the end */
+        const uint8_t bad2[] = {0x03, 0x11, 0x00}; /* zero inside */
+        CHECK(wmr_cobs_decode(bad1, 2, dec, sizeof dec) == WMR_COBS_E_MALFORMED);
+        CHECK(wmr_cobs_decode(bad2, 3, dec, sizeof dec) == WMR_COBS_E_MALFORMED);
+    }
+}
+
+static const wmr_frame_t *feed(wmr_decoder_t *dec, const uint8_t *p, size_t n, int *count)
+{
+    const wmr_frame_t *last = NULL;
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        const wmr_frame_t *f = wmr_decoder_feed_byte(dec, p[i]);
+        if (f != NULL) {
+            last = f;
+            (*count)++;
+        }
+    }
+    return last;
+}
+
+static void test_frames(void)
+{
+    wmr_decoder_t dec;
+    uint8_t wire[WMR_FRAME_WIRE_MAX];
+    uint8_t garbage[1000];
+    wmr_telemetry_t t;
+    wmr_msg_t back;
+    const wmr_frame_t *f;
+    int count = 0;
+    int n;
+    size_t i;
+
+    memset(&t, 0, sizeof t);
+    t.time_ms = 123456u;
+    t.x = 1.5f;
+    t.psi = -3.0f;
+    t.mode = WMR_MODE_TRACK;
+    t.fault_flags = WMR_FAULT_FLAGS_SPEED_LIMITED;
+    n = wmr_pack_telemetry(&t, 42, wire, sizeof wire);
+    CHECK(n > 0 && wire[n - 1] == 0u && memchr(wire, 0, (size_t)n - 1u) == NULL);
+    CHECK(wmr_pack_telemetry(&t, 42, wire, (size_t)n - 1u) == WMR_E_BUFFER);
+
+    wmr_decoder_init(&dec);
+    for (i = 0; i < sizeof garbage; ++i) garbage[i] = (uint8_t)((i * 37u + 11u) & 0xFFu);
+    (void)feed(&dec, garbage, sizeof garbage, &count);
+    CHECK(count == 0);
+    f = feed(&dec, wire, (size_t)n, &count); /* the garbage ends without delimiter */
+    CHECK(count == 0 && f == NULL);
+    f = feed(&dec, wire, (size_t)n, &count); /* decoded again within one frame */
+    CHECK(count == 1 && f != NULL);
+    if (f != NULL) {
+        CHECK(f->seq == 42 && f->msg_id == WMR_MSG_TELEMETRY && f->version == WMR_PROTOCOL_VERSION);
+        CHECK(wmr_msg_decode(f->msg_id, f->payload, f->payload_len, &back) == 0);
+        CHECK(back.u.telemetry.time_ms == 123456u && back.u.telemetry.x == 1.5f &&
+              back.u.telemetry.psi == -3.0f && back.u.telemetry.mode == WMR_MODE_TRACK);
+    }
+    CHECK(dec.stats.frames_ok == 1 && dec.stats.bytes_dropped > 0);
+
+    /* a flipped bit is caught */
+    wmr_decoder_init(&dec);
+    count = 0;
+    wire[5] ^= 0x10u;
+    (void)feed(&dec, wire, (size_t)n, &count);
+    CHECK(count == 0 && dec.stats.frames_ok == 0);
+    CHECK(dec.stats.crc_errors + dec.stats.malformed + dec.stats.unknown_msg == 1);
+
+    /* other protocol version: dropped, except for the frozen VERSION message */
+    {
+        uint8_t payload[WMR_SIZE_VERSION];
+        wmr_version_t v;
+        int len;
+        const wmr_msg_info_t *info = wmr_msg_info(WMR_MSG_VERSION);
+        memset(&v, 0, sizeof v);
+        v.protocol_version = 9;
+        len = wmr_encode_version(&v, payload, sizeof payload);
+        CHECK(len >= 0 && info != NULL);
+        if (info != NULL && len >= 0) {
+            wmr_decoder_init(&dec);
+            count = 0;
+            n = wmr_frame_encode_raw(9, WMR_MSG_VERSION, 1, payload, (size_t)len, info->crc_extra,
+                                     wire, sizeof wire);
+            (void)feed(&dec, wire, (size_t)n, &count);
+            CHECK(count == 1);
+            info = wmr_msg_info(WMR_MSG_HEARTBEAT);
+            n = wmr_frame_encode_raw(9, WMR_MSG_HEARTBEAT, 1, NULL, 0, info->crc_extra, wire,
+                                     sizeof wire);
+            (void)feed(&dec, wire, (size_t)n, &count);
+            CHECK(count == 1 && dec.stats.version_errors == 1);
+        }
+    }
+
+    /* an endless run without delimiter never overruns, then resynchronises */
+    wmr_decoder_init(&dec);
+    count = 0;
+    memset(garbage, 0xFF, sizeof garbage);
+    (void)feed(&dec, garbage, sizeof garbage, &count);
+    (void)feed(&dec, garbage, sizeof garbage, &count);
+    n = wmr_pack_telemetry(&t, 1, wire, sizeof wire);
+    (void)feed(&dec, wire, (size_t)n, &count);
+    CHECK(count == 0 && dec.stats.malformed == 1 && dec.stats.bytes_dropped == 2000u + (uint32_t)n - 1u);
+    (void)feed(&dec, wire, (size_t)n, &count);
+    CHECK(count == 1);
+
+    /* zero-length messages */
+    {
+        wmr_estop_t e;
+        memset(&e, 0, sizeof e);
+        n = wmr_pack_estop(&e, 0, wire, sizeof wire);
+        CHECK(n == 10); /* 8 raw bytes + 1 COBS + delimiter */
+        wmr_decoder_init(&dec);
+        count = 0;
+        f = feed(&dec, wire, (size_t)n, &count);
+        CHECK(count == 1 && f != NULL && f->payload_len == 0u);
+    }
+}
+
+static void test_params(void)
+{
+    wmr_params_t p;
+    wmr_param_value_t pv;
+    float v = 0.0f;
+    wmr_params_defaults(&p);
+    CHECK(p.kx == 0.1f && p.counts_per_rev == 1320u && p.cmd_timeout_ms == 500u && p.nn_enable == 1u);
+    CHECK(wmr_params_set(&p, WMR_PARAM_KX, 6.0f) == WMR_ERROR_CODE_BAD_RANGE && p.kx == 0.1f);
+    CHECK(wmr_params_set(&p, WMR_PARAM_KX, 0.0f) == WMR_ERROR_CODE_BAD_RANGE);
+    CHECK(wmr_params_set(&p, WMR_PARAM_KX, 2.0f) == WMR_ERROR_CODE_OK && p.kx == 2.0f);
+    CHECK(wmr_params_set(&p, WMR_PARAM_COUNTS_PER_REV, 100.5f) == WMR_ERROR_CODE_BAD_RANGE);
+    CHECK(wmr_params_set(&p, WMR_PARAM_COUNTS_PER_REV, 2048.0f) == WMR_ERROR_CODE_OK &&
+          p.counts_per_rev == 2048u);
+    CHECK(wmr_params_set(&p, 200, 1.0f) == WMR_ERROR_CODE_UNKNOWN_PARAM);
+    CHECK(wmr_param_check(WMR_PARAM_NN_ENABLE, 2.0f) == WMR_ERROR_CODE_BAD_RANGE);
+    {
+        volatile float zero = 0.0f;
+        CHECK(wmr_param_check(WMR_PARAM_KX, zero / zero) == WMR_ERROR_CODE_BAD_RANGE);
+    }
+    CHECK(wmr_params_get(&p, WMR_PARAM_COUNTS_PER_REV, &v) == WMR_ERROR_CODE_OK && v == 2048.0f);
+    CHECK(wmr_params_describe(&p, WMR_PARAM_MRAC_MODE, &pv) == WMR_ERROR_CODE_OK);
+    CHECK(pv.id == WMR_PARAM_MRAC_MODE && pv.count == WMR_PARAM_COUNT && pv.value == 1.0f &&
+          pv.max == 2.0f && strncmp(pv.name, "mrac_mode", sizeof pv.name) == 0);
+}
+
+static void test_validate(void)
+{
+    wmr_hil_actuator_t a;
+    wmr_telemetry_t t;
+    uint8_t bad = 99;
+    memset(&a, 0, sizeof a);
+    a.duty_left = 1.0f;
+    a.duty_right = -1.0f;
+    CHECK(wmr_validate_hil_actuator(&a, &bad) == WMR_ERROR_CODE_OK);
+    a.duty_right = -1.01f;
+    CHECK(wmr_validate_hil_actuator(&a, &bad) == WMR_ERROR_CODE_BAD_RANGE && bad == 2);
+    memset(&t, 0, sizeof t);
+    t.mode = 7;
+    CHECK(wmr_validate_telemetry(&t, &bad) == WMR_ERROR_CODE_BAD_MESSAGE);
+    t.mode = 0;
+    t.fault_flags = 0x80000000u;
+    CHECK(wmr_validate_telemetry(&t, NULL) == WMR_ERROR_CODE_BAD_MESSAGE);
+}
+
+int main(void)
+{
+    test_crc();
+    test_cobs();
+    test_frames();
+    test_params();
+    test_validate();
+    if (failures != 0) {
+        printf("%d check(s) failed\n", failures);
+        return 1;
+    }
+    printf("wmr proto unit tests: all passed\n");
+    return 0;
+}
