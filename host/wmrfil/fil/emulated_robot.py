@@ -1,0 +1,219 @@
+"""The emulated robot: the firmware (native build, the STM32 image under QEMU, or its Python twin)
+with its HIL port wired to the motor-level plant and its link port on a pty any serial client opens.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import socket
+import subprocess
+import tempfile
+import threading
+import time
+import tty
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..disturbances import Disturbance
+from .hil import FdPort, HilError, Lockstep
+from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
+
+TARGETS = ("native", "qemu", "python")
+
+
+class EmulatorError(Exception):
+    """The emulated robot could not start or died; the message says what to install or check."""
+
+
+def repo_root() -> Path:
+    return Path(__file__).resolve().parents[3]
+
+
+def firmware_dir() -> Path:
+    override = os.environ.get("WMR_FIRMWARE_DIR")
+    path = Path(override) if override else repo_root() / "firmware"
+    if not (path / "Makefile").exists():
+        raise EmulatorError(f"firmware sources not found at {path} (set WMR_FIRMWARE_DIR to the firmware/ folder)")
+    return path
+
+
+def build_firmware(target: str, pd_rate_hz: int = 10) -> Path:
+    """Build (if needed) and return the native binary or the STM32 HIL image."""
+    fw = firmware_dir()
+    make_target, artefact = {"native": ("native", "build/native/wmr-native"),
+                             "qemu": ("stm32f4-hil", "build/stm32f4-hil/wmr.elf")}[target]
+    if shutil.which("make") is None:
+        raise EmulatorError("make is not installed (run tools/bootstrap)")
+    proc = subprocess.run(["make", "-s", "-C", str(fw), make_target, f"PD_RATE_HZ={pd_rate_hz}"],
+                          capture_output=True, text=True)
+    if proc.returncode != 0:
+        tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
+        raise EmulatorError(f"building the {target} firmware failed: {' | '.join(tail)}")
+    path = fw / artefact
+    if not path.exists():
+        raise EmulatorError(f"the firmware build did not produce {path}")
+    return path
+
+
+@dataclass
+class EmulatedRobot:
+    target: str = "native"
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    plant_params: MotorRobotParams = field(default_factory=MotorRobotParams)
+    pd_rate_hz: int = 10
+    firmware_path: Path | None = None
+
+    def __post_init__(self) -> None:
+        if self.target not in TARGETS:
+            raise EmulatorError(f"unknown emulator target '{self.target}' (known: {', '.join(TARGETS)})")
+        if self.pd_rate_hz not in (10, 100):
+            raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
+        self.link_path = ""
+        self._proc: subprocess.Popen[bytes] | None = None
+        self._thread: threading.Thread | None = None
+        self._pacer: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._fds: list[int] = []
+        self._tmp: tempfile.TemporaryDirectory[str] | None = None
+        self.lockstep: Lockstep | None = None
+        self.error: BaseException | None = None
+
+    @property
+    def base_period(self) -> float:
+        return 1.0 / self.pd_rate_hz
+
+    # -- life cycle ----------------------------------------------------------------------------
+    def start(self) -> "EmulatedRobot":
+        # the plant starts with h at the origin, heading +x (the firmware resets its odometry
+        # to the same pose on TRACK_START: docs/firmware-app.md)
+        a = self.plant_params.a
+        plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
+        if self.target == "qemu":
+            hil_fd = self._start_qemu()
+        else:
+            link_master, link_slave = os.openpty()
+            tty.setraw(link_slave)
+            self._fds += [link_master, link_slave]
+            self.link_path = os.ttyname(link_slave)
+            hil_ours, hil_theirs = socket.socketpair()
+            hil_fd = hil_ours.detach()
+            theirs_fd = hil_theirs.detach()
+            self._fds += [hil_fd, theirs_fd]
+            if self.target == "native":
+                binary = self.firmware_path or build_firmware("native", self.pd_rate_hz)
+                self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_master}", "--hil", f"fd:{theirs_fd}"],
+                                              pass_fds=(link_master, theirs_fd), stdout=subprocess.DEVNULL,
+                                              stderr=subprocess.PIPE)
+                # the child has them now; closing ours lets a dead firmware show as a hang-up
+                for fd in (link_master, theirs_fd):
+                    os.close(fd)
+                    self._fds.remove(fd)
+            else:
+                from .reference_firmware import PythonFirmware
+                twin = PythonFirmware(link_fd=link_master, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)
+                self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
+                self._thread.start()
+        self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period)
+        return self
+
+    def _start_qemu(self) -> int:
+        qemu = shutil.which("qemu-system-arm")
+        if qemu is None:
+            raise EmulatorError("qemu-system-arm is not installed (run tools/bootstrap, or apt-get install qemu-system-arm)")
+        image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz)
+        self._tmp = tempfile.TemporaryDirectory(prefix="wmr-qemu-")
+        sock_path = os.path.join(self._tmp.name, "hil.sock")
+        self._proc = subprocess.Popen(
+            [qemu, "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-kernel", str(image),
+             "-serial", "pty", "-chardev", f"socket,id=hil,path={sock_path},server=on,wait=off",
+             "-serial", "chardev:hil"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        assert self._proc.stdout is not None
+        deadline = time.monotonic() + 10
+        line = b""
+        while time.monotonic() < deadline:
+            line = self._proc.stdout.readline()
+            m = re.search(rb"char device redirected to (/dev/pts/\d+)", line)
+            if m:
+                self.link_path = m.group(1).decode()
+                break
+            if not line and self._proc.poll() is not None:
+                break
+        if not self.link_path:
+            raise EmulatorError(f"QEMU did not start: {line.decode(errors='replace').strip() or 'no output'}")
+        # keep one end of the pty open so the guest's USART1 never sees a hang-up
+        self._fds.append(os.open(self.link_path, os.O_RDWR | os.O_NOCTTY))
+        tty.setraw(self._fds[-1])
+        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        for _ in range(100):
+            try:
+                sock.connect(sock_path)
+                break
+            except OSError:
+                time.sleep(0.05)
+        else:
+            raise EmulatorError("could not connect to QEMU's USART2 (HIL) socket")
+        return sock.detach()
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._pacer:
+            self._pacer.join(timeout=5)
+        if self._proc and self._proc.poll() is None:
+            self._proc.terminate()
+            try:
+                self._proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self._proc.kill()
+        if self._thread:
+            self._thread.join(timeout=5)
+        for fd in self._fds:
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        self._fds.clear()
+        if self._tmp:
+            self._tmp.cleanup()
+
+    def __enter__(self) -> "EmulatedRobot":
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- running -------------------------------------------------------------------------------
+    def _check_alive(self) -> None:
+        if self._proc and self._proc.poll() is not None:
+            err = self._proc.stderr.read().decode(errors="replace").strip() if self._proc.stderr else ""
+            raise EmulatorError(f"the {self.target} firmware exited with status {self._proc.returncode}"
+                                + (f": {err.splitlines()[-1]}" if err else ""))
+
+    def step(self, ticks: int = 1) -> None:
+        """Advance the lockstep by `ticks` base ticks (synchronously)."""
+        assert self.lockstep is not None, "start() first"
+        try:
+            self.lockstep.run(ticks)
+        except HilError as exc:
+            self._check_alive()
+            raise EmulatorError(str(exc)) from None
+
+    def run_paced(self, speed: float = 1.0) -> None:
+        """Tick in a background thread at `speed` times real time until close()."""
+        if speed <= 0:
+            raise EmulatorError(f"speed must be > 0, got {speed}")
+
+        def loop() -> None:
+            t0, n = time.monotonic(), 0
+            try:
+                while not self._stop.is_set():
+                    self.step(1)
+                    n += 1
+                    ahead = n * self.base_period / speed - (time.monotonic() - t0)
+                    if ahead > 0:
+                        self._stop.wait(ahead)
+            except BaseException as exc:  # reported to whoever waits on the robot
+                self.error = exc
+
+        self._pacer = threading.Thread(target=loop, daemon=True)
+        self._pacer.start()

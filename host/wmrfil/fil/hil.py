@@ -1,0 +1,106 @@
+"""Lockstep HIL: sensor message, one firmware tick, actuator message, and only then does time advance.
+
+The emulator owns time. Each `tick()` sends HIL_SENSOR (tick counter, time, encoder counts),
+waits for the firmware's HIL_ACTUATOR for that tick, and advances the motor-level plant by one
+base period with those duties. Runs are deterministic and as fast as the firmware answers.
+"""
+from __future__ import annotations
+
+import os
+import select
+import time
+from dataclasses import dataclass, field
+
+from ..protocol import FrameDecoder, HilActuator, HilSensor, encode_frame
+from .motor_plant import MotorLevelPlant
+
+
+class HilError(Exception):
+    """The firmware stopped answering or answered out of step."""
+
+
+class FdPort:
+    """A byte stream on a file descriptor (pipe, socket, pty master) with frame decoding."""
+
+    def __init__(self, fd: int, name: str = "HIL") -> None:
+        self.fd, self.name = fd, name
+        self.decoder = FrameDecoder()
+        self._seq = 0
+        os.set_blocking(fd, False)
+
+    def send(self, msg) -> None:  # type: ignore[no-untyped-def]
+        data = encode_frame(msg, self._seq)
+        self._seq = (self._seq + 1) & 0xFF
+        view = memoryview(data)
+        while view:
+            try:
+                n = os.write(self.fd, view)
+            except BlockingIOError:
+                select.select([], [self.fd], [], 1.0)
+                continue
+            except OSError as exc:
+                raise HilError(f"{self.name} port: write failed (firmware gone?): {exc}") from None
+            view = view[n:]
+
+    def receive(self, timeout: float) -> list:  # type: ignore[type-arg]
+        ready, _, _ = select.select([self.fd], [], [], timeout)
+        if not ready:
+            return []
+        try:
+            data = os.read(self.fd, 4096)
+        except BlockingIOError:
+            return []
+        except OSError as exc:
+            raise HilError(f"{self.name} port: read failed (firmware gone?): {exc}") from None
+        if not data:
+            raise HilError(f"{self.name} port closed by the firmware")
+        return [f.message for f in self.decoder.feed(data)]
+
+
+@dataclass
+class TruthSample:
+    """Ground truth after a tick: what the emulator knows and the firmware can only estimate."""
+
+    t: float
+    x: float
+    y: float
+    psi: float
+    duty_left: float
+    duty_right: float
+
+
+@dataclass
+class Lockstep:
+    port: FdPort
+    plant: MotorLevelPlant
+    base_period: float = 0.1
+    answer_timeout: float = 5.0
+    tick_count: int = 0
+    truth: list[TruthSample] = field(default_factory=list)
+    record: bool = True
+
+    def tick(self) -> HilActuator:
+        left, right = self.plant.encoder_counts()
+        time_us = int(round(self.tick_count * self.base_period * 1e6))
+        self.port.send(HilSensor(tick=self.tick_count, time_us=time_us, enc_left=left, enc_right=right))
+        deadline = time.monotonic() + self.answer_timeout
+        answer: HilActuator | None = None
+        while answer is None:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise HilError(f"firmware did not answer HIL tick {self.tick_count} within {self.answer_timeout:g} s")
+            for msg in self.port.receive(remaining):
+                if isinstance(msg, HilActuator):
+                    if msg.tick != self.tick_count:
+                        raise HilError(f"firmware answered tick {msg.tick} to tick {self.tick_count}")
+                    answer = msg
+        self.plant.advance(answer.duty_left, answer.duty_right, self.base_period)
+        self.tick_count += 1
+        if self.record:
+            st = self.plant.state
+            self.truth.append(TruthSample(st.t, st.x, st.y, st.psi, answer.duty_left, answer.duty_right))
+        return answer
+
+    def run(self, ticks: int) -> None:
+        for _ in range(ticks):
+            self.tick()

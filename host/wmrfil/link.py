@@ -1,0 +1,156 @@
+"""A framed session with a robot over any serial port pyserial opens (device path or URL).
+
+Device paths (/dev/ttyUSB0, /dev/rfcomm0 for an HC-05 after `rfcomm bind`, /dev/pts/N of an
+emulated robot, COM3) and pyserial URLs (socket://host:port, rfc2217://host:port, loop://).
+`LinkError` is the one exception: its message says what failed and what to check.
+"""
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Callable, Iterable, TypeVar
+
+import serial
+
+from .protocol import (Ack, FrameDecoder, Message, Nack, ProtocolError, Version, VersionRequest, check_version,
+                       encode_frame)
+from .protocol.messages import ErrorCode
+
+M = TypeVar("M", bound=Message)
+
+
+class LinkError(Exception):
+    """The port, the robot or the protocol failed; the message names which and what to check."""
+
+
+@dataclass(frozen=True)
+class LinkTiming:
+    """Timeouts that tolerate a Bluetooth SPP link (HC-05: tens of ms latency, bursts of ~100 ms)."""
+
+    reply_timeout: float = 1.0  # s to wait for an answer to a request
+    retries: int = 2  # resends of a request that got no answer
+    heartbeat_period: float = 0.1  # s between host heartbeats while a command must stay alive
+
+
+class Link:
+    def __init__(self, port: str, baudrate: int = 115200, timing: LinkTiming | None = None) -> None:
+        self.port_name = port
+        self.timing = timing or LinkTiming()
+        try:
+            self._serial = serial.serial_for_url(port, baudrate=baudrate, timeout=0, write_timeout=2.0)
+        except (serial.SerialException, ValueError, OSError) as exc:
+            raise LinkError(f"cannot open port {port}: {exc}") from None
+        self._decoder = FrameDecoder()
+        self._seq = 0
+        self._inbox: deque[Message] = deque()
+        self.on_message: Callable[[Message], None] | None = None
+
+    # -- bytes ---------------------------------------------------------------------------------
+    def close(self) -> None:
+        try:
+            self._serial.close()
+        except (serial.SerialException, OSError):
+            pass
+
+    def __enter__(self) -> "Link":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def decoder_stats(self):  # type: ignore[no-untyped-def]
+        return self._decoder.stats
+
+    def send(self, msg: Message) -> int:
+        """Send one message; returns its sequence number."""
+        seq = self._seq
+        self._seq = (self._seq + 1) & 0xFF
+        try:
+            self._serial.write(encode_frame(msg, seq))
+        except (serial.SerialException, OSError) as exc:
+            raise LinkError(f"port {self.port_name}: write failed: {exc}") from None
+        return seq
+
+    def write_raw(self, data: bytes) -> None:
+        """Bytes as they are (tests inject garbage with it)."""
+        try:
+            self._serial.write(data)
+        except (serial.SerialException, OSError) as exc:
+            raise LinkError(f"port {self.port_name}: write failed: {exc}") from None
+
+    def poll(self, timeout: float = 0.0) -> list[Message]:
+        """Messages that arrived, waiting up to `timeout` seconds for the first byte."""
+        deadline = time.monotonic() + timeout
+        out: list[Message] = []
+        while True:
+            try:
+                waiting = self._serial.in_waiting
+                data = self._serial.read(max(1, waiting))
+            except (serial.SerialException, OSError) as exc:
+                raise LinkError(f"port {self.port_name}: read failed (robot gone?): {exc}") from None
+            if data:
+                for frame in self._decoder.feed(data):
+                    out.append(frame.message)
+                    if self.on_message:
+                        self.on_message(frame.message)
+                continue
+            if out or time.monotonic() >= deadline:
+                return out
+            time.sleep(0.0005)
+
+    def messages(self, timeout: float = 0.0) -> list[Message]:
+        """Everything received so far (including what arrived while waiting for replies)."""
+        out = list(self._inbox)
+        self._inbox.clear()
+        return out + self.poll(timeout)
+
+    # -- requests ------------------------------------------------------------------------------
+    def wait_for(self, match: Callable[[Message], bool], timeout: float) -> Message | None:
+        deadline = time.monotonic() + timeout
+        while True:
+            for msg in self.poll(max(0.0, min(0.02, deadline - time.monotonic()))):
+                if match(msg):
+                    return msg
+                self._inbox.append(msg)
+            if time.monotonic() >= deadline:
+                return None
+
+    def request(self, msg: Message, reply: Iterable[type[Message]] = (), what: str = "") -> Message:
+        """Send and wait for the reply of a given type, or the ACK/NACK naming this frame.
+
+        A NACK raises LinkError with its error code; no answer after the retries raises too.
+        """
+        reply_types = tuple(reply)
+        for _ in range(self.timing.retries + 1):
+            seq = self.send(msg)
+
+            def matches(m: Message) -> bool:
+                if isinstance(m, (Ack, Nack)):
+                    return m.acked_msg_id == msg.MSG_ID and m.acked_seq == seq
+                return isinstance(m, reply_types)
+
+            got = self.wait_for(matches, self.timing.reply_timeout)
+            if got is None:
+                continue
+            if isinstance(got, Nack):
+                try:
+                    code = ErrorCode(got.error).name
+                except ValueError:
+                    code = f"error {got.error}"
+                raise LinkError(f"robot refused {what or msg.NAME}: {code} (detail {got.detail})")
+            return got
+        raise LinkError(f"no answer from the robot on {self.port_name} to {what or msg.NAME} within "
+                        f"{self.timing.reply_timeout:g} s ({self.timing.retries + 1} tries): is it powered and "
+                        f"running wmr firmware, and is the baud rate right?")
+
+    def handshake(self) -> Version:
+        """Ask for VERSION and refuse a firmware that speaks another protocol."""
+        reply = self.request(VersionRequest(), (Version,), "VERSION_REQUEST")
+        assert isinstance(reply, Version)
+        try:
+            check_version(reply)
+        except ProtocolError as exc:
+            raise LinkError(str(exc)) from None
+        return reply
