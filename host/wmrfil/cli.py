@@ -11,6 +11,9 @@ import sys
 from pathlib import Path
 from typing import Callable, NoReturn, Sequence
 
+from .errors import WmrError
+from .protocol.errors import ProtocolError
+
 EXIT_USAGE = 2
 
 
@@ -114,6 +117,88 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress_line(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
+    bar = "#" * int(fraction * 30)
+    print(f"\r  t {tm.time_ms / 1000:7.1f} s  pose ({tm.x:6.2f}, {tm.y:6.2f})  ref ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})"
+          f"  v {tm.v_cmd:5.2f}  w {tm.w_cmd:5.2f}  [{bar:<30s}] {fraction:4.0%}", end="", file=sys.stderr, flush=True)
+
+
+def cmd_track(args: argparse.Namespace) -> int:
+    from .fil.emulated_robot import EmulatedRobot
+    from .link import Link
+    from .report import metrics_table_rows
+    from .track import TrackSession, plan_track, track_metrics, write_track_log
+    plan = plan_track(args.trajectory, args.controller, args.duration)
+    progress = None if args.quiet else _progress_line
+    robot = None
+    try:
+        if args.port:
+            link = Link(args.port, args.baud)
+            session = TrackSession(link, progress=progress)
+        else:
+            from .disturbances import parse_disturbance
+            robot = EmulatedRobot(target=args.emulator, disturbance=parse_disturbance(args.disturbance)).start()
+            link = Link(robot.link_path)
+            ticks = int(round(0.1 / robot.base_period))
+            lockstep = robot.lockstep
+            assert lockstep is not None
+            session = TrackSession(link, step_robot=lambda: robot.step(ticks), truth_h=lockstep.plant.point_h,
+                                   progress=progress)
+        with link:
+            result = session.run(plan)
+    finally:
+        if progress:
+            print(file=sys.stderr)
+        if robot:
+            robot.close()
+    metrics = track_metrics(result)
+    row = {"controller": args.controller, "trajectory": plan.name, **metrics.as_dict(),
+           "target": args.port or f"emulated-{args.emulator}", "steps": len(result.telemetry),
+           "link": result.link_stats}
+    if args.log:
+        write_track_log(result, args.log)
+    if args.plot:
+        from .plots import Series, plot_series
+        h, ref, cmd = (result.truth_h if result.truth_h is not None else result.estimated_h()), result.reference(), \
+            result.commands()
+        plot_series([Series(args.controller, result.t, h[:, 0], h[:, 1], ref[:, 0], ref[:, 1], cmd[:, 0], cmd[:, 1])],
+                    args.plot, f"{plan.name} on {row['target']}")
+    print(json.dumps([row], indent=1) if args.json else metrics_table_rows([(args.controller, plan.name, metrics)]))
+    return 0
+
+
+def cmd_emulate(args: argparse.Namespace) -> int:
+    import time as _time
+
+    from .disturbances import parse_disturbance
+    from .fil.emulated_robot import EmulatedRobot
+    robot = EmulatedRobot(target=args.target, disturbance=parse_disturbance(args.disturbance),
+                          pd_rate_hz=int(args.pd_rate)).start()
+    try:
+        print(f"emulated robot ({args.target} firmware) on {robot.link_path}  (speed x{args.speed:g}; Ctrl-C stops)",
+              flush=True)
+        robot.run_paced(args.speed)
+        t_end = _time.monotonic() + args.for_seconds if args.for_seconds else None
+        while robot.error is None and (t_end is None or _time.monotonic() < t_end):
+            _time.sleep(0.1)
+        if robot.error is not None:
+            raise robot.error
+    finally:
+        robot.close()
+        if args.truth_log:
+            _write_truth(robot, args.truth_log)
+    return 0
+
+
+def _write_truth(robot, path: str) -> None:  # type: ignore[no-untyped-def]
+    import csv
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", "x", "y", "psi", "duty_left", "duty_right"])
+        for s in (robot.lockstep.truth if robot.lockstep else []):
+            w.writerow([f"{s.t:.4f}", s.x, s.y, s.psi, s.duty_left, s.duty_right])
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="host-tool", description="wmr-fil: simulate, train, flash and drive an NN-adaptive WMR")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -133,6 +218,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", default="out", help="directory for the figures (default %(default)s)")
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
+    p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")
+    p.add_argument("--port", help="serial device or pyserial URL; without it an emulated robot is started")
+    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native",
+                   help="firmware of the emulated robot: native build, the STM32 image under QEMU, or the Python twin")
+    p.add_argument("--controller", choices=["proposed", "kinematic"], default="proposed")
+    p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
+    p.add_argument("--duration", type=positive, default=None)
+    p.add_argument("--log", metavar="FILE.csv")
+    p.add_argument("--plot", metavar="FILE.png")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no live progress line")
+    p.set_defaults(func=cmd_track)
+
+    p = sub.add_parser("emulate", help="start an emulated robot whose link is a pty any serial client can open")
+    p.add_argument("--target", choices=["native", "qemu", "python"], default="native")
+    p.add_argument("--speed", type=positive, default=1.0, help="times real time (default 1)")
+    p.add_argument("--pd-rate", type=positive, default=10, help="wheel PD rate of the firmware build: 10 or 100 Hz")
+    p.add_argument("--disturbance", default="none")
+    p.add_argument("--for", dest="for_seconds", type=positive, default=None, help="stop after this many seconds")
+    p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
+    p.set_defaults(func=cmd_emulate)
     return parser
 
 
@@ -143,6 +252,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         print(f"host-tool: error: {exc}", file=sys.stderr)
     except (ValueError, OSError) as exc:  # the library's errors name the problem (file, line, value)
+        print(f"host-tool: error: {exc}", file=sys.stderr)
+    except (WmrError, ProtocolError) as exc:
         print(f"host-tool: error: {exc}", file=sys.stderr)
     except KeyboardInterrupt:
         print("host-tool: interrupted", file=sys.stderr)

@@ -16,11 +16,12 @@ import serial
 from .protocol import (Ack, FrameDecoder, Message, Nack, ProtocolError, Version, VersionRequest, check_version,
                        encode_frame)
 from .protocol.messages import ErrorCode
+from .errors import WmrError
 
 M = TypeVar("M", bound=Message)
 
 
-class LinkError(Exception):
+class LinkError(WmrError):
     """The port, the robot or the protocol failed; the message names which and what to check."""
 
 

@@ -1,6 +1,7 @@
 """Figures in the style of the paper's figures 8-11: path vs reference, distance error, control history."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
@@ -10,26 +11,32 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .experiments import CaseResult  # noqa: E402
-from .model import X, Y  # noqa: E402
+
+@dataclass(frozen=True)
+class Series:
+    """One run: times, the path of h, the reference it tracked, the (u, w) commands."""
+
+    label: str
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    x_ref: np.ndarray
+    y_ref: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
 
 
-def plot_cases(cases: Sequence[CaseResult], path: str | Path, title: str = "") -> None:
-    """One figure: the paths of several controllers on one reference, their errors and commands."""
+def plot_series(runs: Sequence[Series], path: str | Path, title: str) -> None:
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
     ax_path, ax_err, ax_u, ax_w = axes.ravel()
-    ref = cases[0].sim.reference
-    ax_path.plot(ref.x, ref.y, "k--", lw=1.2, label="reference")
-    for case in cases:
-        sim = case.sim
-        ax_path.plot(sim.states[:, 0, X], sim.states[:, 0, Y], lw=1, label=case.controller)
-        ax_err.plot(sim.t, sim.distance_error()[:, 0], lw=1, label=case.controller)
-        ax_u.plot(sim.t[:-1], sim.commands[:, 0, 0], lw=1, label=case.controller)
-        ax_w.plot(sim.t[:-1], sim.commands[:, 0, 1], lw=1, label=case.controller)
-    v_ref, w_ref = ref.speed, ref.turn_rate
-    ax_u.plot(ref.t, v_ref, "k--", lw=0.8, label="reference")
-    ax_w.plot(ref.t, np.clip(w_ref, -10, 10), "k--", lw=0.8, label="reference")
-    ax_path.set(xlabel="x [m]", ylabel="y [m]", title=title or f"{cases[0].trajectory}: path")
+    ref = runs[0]
+    ax_path.plot(ref.x_ref, ref.y_ref, "k--", lw=1.2, label="reference")
+    for run in runs:
+        ax_path.plot(run.x, run.y, lw=1, label=run.label)
+        ax_err.plot(run.t, np.hypot(run.x_ref - run.x, run.y_ref - run.y), lw=1, label=run.label)
+        ax_u.plot(run.t, run.u, lw=1, label=run.label)
+        ax_w.plot(run.t, run.w, lw=1, label=run.label)
+    ax_path.set(xlabel="x [m]", ylabel="y [m]", title=title)
     ax_path.axis("equal")
     ax_err.set(xlabel="t [s]", ylabel="distance error [m]", title="distance error")
     ax_u.set(xlabel="t [s]", ylabel="u_ref [m/s]", title="linear velocity command")
@@ -40,3 +47,15 @@ def plot_cases(cases: Sequence[CaseResult], path: str | Path, title: str = "") -
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_cases(cases: Sequence["CaseResult"], path: str | Path, title: str = "") -> None:  # type: ignore[name-defined] # noqa: F821
+    """Simulated runs of several controllers on one path."""
+    from .model import X, Y
+    runs = []
+    for case in cases:
+        sim = case.sim
+        n = len(sim.t) - 1
+        runs.append(Series(case.controller, sim.t[:n], sim.states[:n, 0, X], sim.states[:n, 0, Y],
+                           sim.reference.x[:n], sim.reference.y[:n], sim.commands[:, 0, 0], sim.commands[:, 0, 1]))
+    plot_series(runs, path, title or f"{cases[0].trajectory}: path")

@@ -5,6 +5,7 @@ import math
 from typing import Sequence
 
 from .experiments import CaseResult
+from .metrics import TrackingMetrics
 
 
 def _fmt(value: float, digits: int = 3) -> str:
@@ -20,16 +21,20 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
 
 
 def metrics_table(cases: Sequence[CaseResult]) -> str:
+    return metrics_table_rows([(c.controller, c.trajectory, c.metrics) for c in cases])
+
+
+def metrics_table_rows(rows_in: Sequence[tuple[str, str, TrackingMetrics]]) -> str:
+    """The metrics of runs given as (controller, trajectory, metrics)."""
     header = ["controller", "trajectory", "IAE", "ISE", "MAE", "effort", "final [m]", "max [m]"]
-    rows = [[c.controller, c.trajectory, _fmt(c.metrics.iae), _fmt(c.metrics.ise), _fmt(c.metrics.mae),
-             _fmt(c.metrics.control_effort, 2), _fmt(c.metrics.final_error_m, 4), _fmt(c.metrics.max_error_m)]
-            for c in cases]
+    rows = [[c, t, _fmt(m.iae), _fmt(m.ise), _fmt(m.mae), _fmt(m.control_effort, 2), _fmt(m.final_error_m, 4),
+             _fmt(m.max_error_m)] for c, t, m in rows_in]
     out = _table(header, rows)
-    steps = [c for c in cases if c.metrics.steps]
+    steps = [(c, m) for c, _, m in rows_in if m.steps]
     if steps:
         out += "\n\n" + _table(["controller", "step at [s]", "overshoot [%]", "settling [s]", "oscillates"],
-                               [[c.controller, _fmt(s.at_s, 0), _fmt(s.overshoot_pct, 1), _fmt(s.settling_time_s, 2),
-                                 "yes" if s.oscillates else "no"] for c in steps for s in c.metrics.steps])
+                               [[c, _fmt(s.at_s, 0), _fmt(s.overshoot_pct, 1), _fmt(s.settling_time_s, 2),
+                                 "yes" if s.oscillates else "no"] for c, m in steps for s in m.steps])
     return out
 
 

@@ -18,11 +18,12 @@ from pathlib import Path
 from ..disturbances import Disturbance
 from .hil import FdPort, HilError, Lockstep
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
+from ..errors import WmrError
 
 TARGETS = ("native", "qemu", "python")
 
 
-class EmulatorError(Exception):
+class EmulatorError(WmrError):
     """The emulated robot could not start or died; the message says what to install or check."""
 
 

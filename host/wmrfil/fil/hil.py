@@ -13,9 +13,10 @@ from dataclasses import dataclass, field
 
 from ..protocol import FrameDecoder, HilActuator, HilSensor, encode_frame
 from .motor_plant import MotorLevelPlant
+from ..errors import WmrError
 
 
-class HilError(Exception):
+class HilError(WmrError):
     """The firmware stopped answering or answered out of step."""
 
 

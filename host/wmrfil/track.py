@@ -1,0 +1,185 @@
+"""Track a path on a robot (real or emulated) over the link, and measure how well it did.
+
+The library API under `host-tool track`: `plan_track` turns a path name into the TRACK_START the
+firmware understands (plus the samples to stream for a CSV path), `TrackSession.run` drives it
+and collects telemetry, `track_metrics` scores it with the simulator's metrics.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .link import Link, LinkError
+from .metrics import TrackingMetrics, step_response, tracking_metrics
+from .protocol import Heartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
+from .protocol.messages import Controller
+from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
+
+CONTROL_PERIOD = 0.1
+REF_BATCH = 11  # samples per REF_POSES frame (protocol/wmr.toml)
+REF_AHEAD = 40  # samples streamed ahead of the robot's path time
+
+
+@dataclass(frozen=True)
+class TrackPlan:
+    name: str
+    trajectory: Trajectory
+    start: TrackStart
+    duration: float
+    stream: bool = False
+
+
+def plan_track(path: str, controller: str = "proposed", duration: float | None = None) -> TrackPlan:
+    """The TRACK_START for one of the paper's paths (eq. 44-47, paper parameters) or a CSV file."""
+    try:
+        ctrl = Controller[controller.upper()]
+    except KeyError:
+        raise ValueError(f"unknown controller '{controller}' (the firmware runs: proposed, kinematic)") from None
+    traj = trajectory_by_name(path)
+    dur = float(duration if duration is not None else traj.default_duration)
+    if not dur > 0:
+        raise ValueError(f"duration must be > 0 s, got {dur}")
+    common = dict(controller=int(ctrl), duration=dur, t_offset=0.0)
+    kinds = {"circle": dict(path=int(PathKind.CIRCLE), scale=1.0, rate=1.0),
+             "lemniscate": dict(path=int(PathKind.LEMNISCATE), scale=1.0, rate=1.0),
+             "line": dict(path=int(PathKind.LINE), speed=1.0, slope=1.0),
+             "step": dict(path=int(PathKind.STEP), speed=1.0, scale=1.0, step_t1=35.0, step_t2=65.0)}
+    if isinstance(traj, CsvPath):
+        return TrackPlan(traj.name, traj, TrackStart(path=int(PathKind.STREAMED), **common), dur, stream=True)
+    return TrackPlan(traj.name, traj, TrackStart(**kinds[traj.name], **common), dur)
+
+
+@dataclass
+class TrackResult:
+    plan: TrackPlan
+    telemetry: list[Telemetry]
+    a: float
+    truth_h: np.ndarray | None = None  # (K, 2) true h at each control step, when emulated
+    link_stats: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def t(self) -> np.ndarray:
+        return np.array([m.time_ms for m in self.telemetry], dtype=float) / 1000.0
+
+    def estimated_h(self) -> np.ndarray:
+        tm = self.telemetry
+        return np.array([(m.x + self.a * math.cos(m.psi), m.y + self.a * math.sin(m.psi)) for m in tm])
+
+    def reference(self) -> np.ndarray:
+        return np.array([(m.x_ref, m.y_ref) for m in self.telemetry])
+
+    def commands(self) -> np.ndarray:
+        return np.array([(m.v_cmd, m.w_cmd) for m in self.telemetry])
+
+
+def track_metrics(result: TrackResult) -> TrackingMetrics:
+    """The simulator's metrics: on the emulator's true pose when there is one, else on odometry."""
+    if not result.telemetry:
+        raise LinkError("the robot sent no telemetry while tracking")
+    h = result.truth_h if result.truth_h is not None else result.estimated_h()
+    err = np.hypot(*(result.reference() - h).T)
+    m = tracking_metrics(result.t, err[:-1] if len(err) > 1 else err, result.commands(), CONTROL_PERIOD, err[-1])
+    traj = result.plan.trajectory
+    if isinstance(traj, Step):
+        t = result.t - result.t[0]
+        ends = (*traj.times[1:], float(t[-1]) + CONTROL_PERIOD)
+        m.steps.extend(step_response(t, h[:, 1], t0, t1, traj.levels[i], traj.levels[i + 1])
+                       for i, (t0, t1) in enumerate(zip(traj.times, ends)) if t0 < t[-1])
+    return m
+
+
+class TrackSession:
+    """Runs one TRACK on a link. With `step_robot` (an in-process emulated robot) the session and
+    the emulator alternate in lockstep: one control period of firmware ticks, then the telemetry
+    it produced and the host's heartbeat, so runs are deterministic and faster than real time.
+    Without it the session runs in real time against whatever is on the port."""
+
+    def __init__(self, link: Link, a: float = 0.2, step_robot: Callable[[], None] | None = None,
+                 truth_h: Callable[[], tuple[float, float]] | None = None,
+                 progress: Callable[[Telemetry, float], None] | None = None) -> None:
+        self.link, self.a, self.step_robot, self.truth_h, self.progress = link, a, step_robot, truth_h, progress
+
+    def run(self, plan: TrackPlan) -> TrackResult:
+        link = self.link
+        link.handshake()
+        ref_sent = self._stream(plan, 0, REF_AHEAD) if plan.stream else 0
+        link.request(plan.start, (), "TRACK_START")
+        steps = int(round(plan.duration / CONTROL_PERIOD))
+        telemetry: list[Telemetry] = []
+        truth: list[tuple[float, float]] = []
+        last_beat = 0.0
+        started = time.monotonic()
+        while len(telemetry) < steps:
+            if self.step_robot is not None:
+                self.step_robot()
+            tm = self._next_telemetry(timeout=2.0 if self.step_robot else max(2.0, 3 * link.timing.reply_timeout))
+            if tm.mode != Mode.TRACK and not telemetry:
+                continue  # a telemetry sent before TRACK_START took effect
+            if tm.mode != Mode.TRACK:
+                break  # the robot left TRACK (duration over, link timeout, ESTOP)
+            telemetry.append(tm)
+            if self.truth_h:
+                truth.append(self.truth_h())
+            if plan.stream and ref_sent < len(plan.trajectory.t_knots):  # type: ignore[attr-defined]
+                ref_sent = self._stream(plan, ref_sent, len(telemetry) + REF_AHEAD)
+            now = time.monotonic()
+            if self.step_robot is not None or now - last_beat >= link.timing.heartbeat_period:
+                link.send(Heartbeat(uptime_ms=int((now - started) * 1000) & 0xFFFFFFFF, fault_flags=0,
+                                    mode=int(Mode.TRACK)))
+                last_beat = now
+            if self.progress:
+                self.progress(tm, len(telemetry) / steps)
+        try:
+            link.send(TrackStop())
+        except LinkError:
+            pass
+        stats = link.decoder_stats
+        return TrackResult(plan, telemetry, self.a, np.array(truth) if truth else None,
+                           {k: getattr(stats, k) for k in ("frames_ok", "crc_errors", "malformed", "bytes_dropped")})
+
+    def _next_telemetry(self, timeout: float) -> Telemetry:
+        deadline = time.monotonic() + timeout
+        while True:
+            for msg in self.link.messages(min(0.05, max(0.0, deadline - time.monotonic()))):
+                if isinstance(msg, Telemetry):
+                    return msg
+            if time.monotonic() >= deadline:
+                raise LinkError(f"the robot on {self.link.port_name} stopped sending telemetry "
+                                f"(nothing for {timeout:g} s)")
+
+    def _stream(self, plan: TrackPlan, first: int, upto: int) -> int:
+        """Send CSV samples [first, upto) in REF_POSES batches (resampled at the control period)."""
+        traj = plan.trajectory
+        n_total = int(round(plan.duration / CONTROL_PERIOD)) + 1
+        upto = min(upto, n_total)
+        i = first
+        while i < upto:
+            idx = np.arange(i, min(i + REF_BATCH, upto))
+            ref = traj.sample(idx * CONTROL_PERIOD)
+            samples = [RefSample(t=float(ref.t[j]), x=float(ref.x[j]), y=float(ref.y[j]), xd_dot=float(ref.x_dot[j]),
+                                 yd_dot=float(ref.y_dot[j])) for j in range(len(idx))]
+            samples += [RefSample()] * (REF_BATCH - len(samples))
+            self.link.request(RefPoses(first_index=i, count=len(idx), final=int(idx[-1] == n_total - 1),
+                                       samples=samples), (), "REF_POSES")
+            i += len(idx)
+        return upto
+
+
+def write_track_log(result: TrackResult, path: str | Path) -> None:
+    """Every telemetry field per control step, plus the true h when the robot was emulated."""
+    fields = [f.name for f in Telemetry.FIELDS]
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", *fields, "x_h", "y_h", *(["x_h_true", "y_h_true"] if result.truth_h is not None else [])])
+        h = result.estimated_h()
+        for k, m in enumerate(result.telemetry):
+            row = [f"{m.time_ms / 1000:.3f}", *(getattr(m, name) for name in fields), h[k, 0], h[k, 1]]
+            if result.truth_h is not None:
+                row += list(result.truth_h[k])
+            w.writerow(row)
