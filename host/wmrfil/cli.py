@@ -199,6 +199,19 @@ def _write_truth(robot, path: str) -> None:  # type: ignore[no-untyped-def]
             w.writerow([f"{s.t:.4f}", s.x, s.y, s.psi, s.duty_left, s.duty_right])
 
 
+def cmd_flash(args: argparse.Namespace) -> int:
+    from .fil.emulated_robot import repo_root
+    from .flash import plan_flash, run_flash
+    default = repo_root() / "firmware" / "build" / "stm32f4" / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
+    plan = plan_flash(Path(args.file) if args.file else default, args.via, args.port, args.baud)
+    print("running: " + " ".join(plan.argv), file=sys.stderr)
+    out = run_flash(plan)
+    if args.verbose:
+        print(out)
+    print(f"flashed and verified {plan.image} via {plan.method}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="host-tool", description="wmr-fil: simulate, train, flash and drive an NN-adaptive WMR")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -242,6 +255,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--for", dest="for_seconds", type=positive, default=None, help="stop after this many seconds")
     p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
     p.set_defaults(func=cmd_emulate)
+
+    p = sub.add_parser("flash", help="write the STM32 image and verify it (ROM bootloader, ST-Link or OpenOCD)")
+    p.add_argument("file", nargs="?", help="image (.bin, .hex or .elf; default firmware/build/stm32f4/wmr.bin)")
+    p.add_argument("--via", choices=["serial", "stlink", "openocd"], default="serial")
+    p.add_argument("--port", help="for --via serial: the USB-serial adapter on USART1")
+    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--verbose", action="store_true", help="print the tool's output")
+    p.set_defaults(func=cmd_flash)
     return parser
 
 
