@@ -212,6 +212,16 @@ def cmd_flash(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plot(args: argparse.Namespace) -> int:
+    from .logs import read_log
+    from .plots import plot_series
+    runs = [read_log(f) for f in args.logs]
+    out = args.out or str(Path(args.logs[0]).with_suffix(".png"))
+    plot_series([s for _, s in runs], out, f"{', '.join(s.label for _, s in runs)}: path vs reference")
+    print(f"wrote {out} ({', '.join(k for k, _ in runs)} log{'s' if len(runs) > 1 else ''})")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="host-tool", description="wmr-fil: simulate, train, flash and drive an NN-adaptive WMR")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -263,6 +273,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--baud", type=int, default=115200)
     p.add_argument("--verbose", action="store_true", help="print the tool's output")
     p.set_defaults(func=cmd_flash)
+
+    p = sub.add_parser("plot", help="draw path vs reference, error and control history from CSV logs")
+    p.add_argument("logs", nargs="+", metavar="LOG.csv", help="logs of sim, track or teleop (several: overlaid)")
+    p.add_argument("--out", metavar="FILE.png", help="default: the first log's name with .png")
+    p.set_defaults(func=cmd_plot)
     return parser
 
 
