@@ -5,11 +5,12 @@ Every user error ends in one line on stderr and exit status 2; tracebacks are fo
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
 from pathlib import Path
-from typing import Callable, NoReturn, Sequence
+from typing import Any, Callable, Iterator, NoReturn, Sequence
 
 from .errors import WmrError
 from .protocol.errors import ProtocolError
@@ -222,6 +223,81 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], None] | None]]:
+    """The link to --port, or to an emulated robot started here (with its lockstep tick)."""
+    from .fil.emulated_robot import EmulatedRobot
+    from .link import Link
+    if args.port:
+        with Link(args.port, args.baud) as link:
+            yield link, None
+        return
+    robot = EmulatedRobot(target=args.emulator).start()
+    try:
+        ticks = int(round(0.1 / robot.base_period))
+        with Link(robot.link_path) as link:
+            yield link, lambda: robot.step(ticks)
+    finally:
+        robot.close()
+
+
+def cmd_params(args: argparse.Namespace) -> int:
+    from .params import get_param, list_params, set_param
+    if args.action in ("get", "set") and not args.name:
+        raise UsageError(f"params {args.action} needs a parameter NAME")
+    if args.action == "set" and args.value is None:
+        raise UsageError("params set needs a VALUE")
+    with _robot_link(args) as (link, _):
+        if args.action == "list":
+            for entry in list_params(link):
+                print(entry.formatted())
+        elif args.action == "get":
+            print(get_param(link, args.name).formatted())
+        else:
+            entry = set_param(link, args.name, args.value)
+            print(entry.formatted())
+    return 0
+
+
+def cmd_teleop(args: argparse.Namespace) -> int:
+    from .params import get_param
+    from .teleop import HELP, TeleopState, run_teleop, scripted_keys, terminal_keys
+    rows: list[Any] = []
+    with _robot_link(args) as (link, tick):
+        limits = {n: get_param(link, n).value for n in ("u_max", "w_max")}
+        state = TeleopState(u_max=limits["u_max"], w_max=limits["w_max"])
+        if args.keys is not None:
+            keys = scripted_keys(args.keys)
+        elif sys.stdin.isatty():
+            keys = terminal_keys(lambda: False)
+        else:
+            raise UsageError("teleop needs a terminal (or --keys SCRIPT)")
+        print(HELP, file=sys.stderr)
+        interactive = args.keys is None
+        show = (lambda line: print("\r" + line, end="", file=sys.stderr, flush=True)) if interactive else \
+            (lambda line: print(line))
+        run_teleop(link, keys, state, show, rows.append, tick, realtime=interactive or tick is None)
+        if interactive:
+            print(file=sys.stderr)
+    if args.log:
+        import csv
+        from .protocol import Telemetry
+        names = [f.name for f in Telemetry.FIELDS]
+        with open(args.log, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["t", *names])
+            w.writerows([[f"{m.time_ms / 1000:.3f}", *(getattr(m, n) for n in names)] for m in rows])
+    print("teleop: ESTOP sent", file=sys.stderr)
+    return 0
+
+
+def _add_port_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--port", help="serial device or pyserial URL; without it an emulated robot is started")
+    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native",
+                   help="firmware of the emulated robot when there is no --port")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="host-tool", description="wmr-fil: simulate, train, flash and drive an NN-adaptive WMR")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -278,6 +354,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("logs", nargs="+", metavar="LOG.csv", help="logs of sim, track or teleop (several: overlaid)")
     p.add_argument("--out", metavar="FILE.png", help="default: the first log's name with .png")
     p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("params", help="list, get or set the firmware's parameters (it range-checks them)")
+    p.add_argument("action", choices=["list", "get", "set"])
+    p.add_argument("name", nargs="?")
+    p.add_argument("value", nargs="?", type=_number(float))
+    _add_port_args(p)
+    p.set_defaults(func=cmd_params)
+
+    p = sub.add_parser("teleop", help="drive the robot from the keyboard (arrows/WASD, space stops, q quits)")
+    _add_port_args(p)
+    p.add_argument("--keys", metavar="SCRIPT", help="scripted keys, one per 0.1 s ('.' = none, <up> etc.)")
+    p.add_argument("--log", metavar="FILE.csv", help="telemetry log")
+    p.set_defaults(func=cmd_teleop)
     return parser
 
 

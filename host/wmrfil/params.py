@@ -1,0 +1,75 @@
+"""The firmware's parameter table over the link: list, get, set (the firmware range-checks)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .link import Link, LinkError
+from .protocol import PARAM_ID_ALL, PARAMS_BY_NAME, ParamGet, ParamSet, ParamType, ParamValue
+
+
+@dataclass(frozen=True)
+class ParamEntry:
+    id: int
+    name: str
+    value: float
+    min: float
+    max: float
+    type: str
+    unit: str
+
+    def formatted(self) -> str:
+        integral = self.type in ("U32", "BOOL", "ENUM")
+        fmt = (lambda v: f"{v:.0f}") if integral else (lambda v: f"{v:.6g}")  # noqa: E731
+        return f"{self.name:16s} {fmt(self.value):>12s}  [{fmt(self.min)}, {fmt(self.max)}] {self.unit}"
+
+
+def _entry(pv: ParamValue) -> ParamEntry:
+    spec = next((p for p in PARAMS_BY_NAME.values() if p.id == pv.id), None)
+    try:
+        kind = ParamType(pv.type).name
+    except ValueError:
+        kind = str(pv.type)
+    return ParamEntry(pv.id, pv.name or (spec.name if spec else f"#{pv.id}"), pv.value, pv.min, pv.max, kind,
+                      spec.unit if spec else "")
+
+
+def param_id(name: str) -> int:
+    spec = PARAMS_BY_NAME.get(name)
+    if spec is None:
+        raise LinkError(f"unknown parameter '{name}' (known: {', '.join(sorted(PARAMS_BY_NAME))})")
+    return int(spec.id)
+
+
+def list_params(link: Link) -> list[ParamEntry]:
+    link.handshake()
+    first = link.request(ParamGet(id=PARAM_ID_ALL), (ParamValue,), "PARAM_GET all")
+    assert isinstance(first, ParamValue)
+    found = {first.index: first}
+    while len(found) < first.count:
+        msg = link.wait_for(lambda m: isinstance(m, ParamValue), link.timing.reply_timeout)
+        if msg is None:
+            raise LinkError(f"the robot sent {len(found)} of {first.count} parameters, then stopped")
+        assert isinstance(msg, ParamValue)
+        found[msg.index] = msg
+    return [_entry(found[i]) for i in sorted(found)]
+
+
+def get_param(link: Link, name: str) -> ParamEntry:
+    pid = param_id(name)
+    link.handshake()
+    reply = link.request(ParamGet(id=pid), (ParamValue,), f"PARAM_GET {name}")
+    assert isinstance(reply, ParamValue)
+    return _entry(reply)
+
+
+def set_param(link: Link, name: str, value: float) -> ParamEntry:
+    """Set and return the value the firmware now holds; a range error comes back as LinkError."""
+    pid = param_id(name)
+    link.handshake()
+    try:
+        reply = link.request(ParamSet(id=pid, value=value), (ParamValue,), f"PARAM_SET {name}={value:g}")
+    except LinkError as exc:
+        spec = PARAMS_BY_NAME[name]
+        raise LinkError(f"{exc}; {name} accepts [{spec.min:g}, {spec.max:g}] {spec.unit}".rstrip()) from None
+    assert isinstance(reply, ParamValue)
+    return _entry(reply)

@@ -1,0 +1,129 @@
+"""Keyboard driving: keys -> velocity targets within the robot's limits, sent at 10 Hz.
+
+`TeleopState.press(key)` is the pure part (tested directly); `run_teleop` drives a link with keys
+from a terminal (cbreak mode, arrows or WASD) or from a script (one key per control period).
+"""
+from __future__ import annotations
+
+import os
+import select
+import sys
+import termios
+import time
+import tty
+from dataclasses import dataclass, replace
+from typing import Callable, Iterator
+
+from .link import Link
+from .protocol import Estop, EstopAction, FaultFlags, Heartbeat, Mode, Telemetry, VelocityCmd
+
+ARROWS = {"\x1b[A": "up", "\x1b[B": "down", "\x1b[C": "right", "\x1b[D": "left"}
+KEYMAP = {"w": "up", "s": "down", "a": "left", "d": "right", " ": "stop", "q": "quit", "\x1b": "quit",
+          **ARROWS}
+HELP = "teleop: arrows or WASD drive, space stops, q or ESC quits (and sends ESTOP)"
+
+
+@dataclass(frozen=True)
+class TeleopState:
+    v: float = 0.0
+    w: float = 0.0
+    v_step: float = 0.05
+    w_step: float = 0.25
+    u_max: float = 0.3
+    w_max: float = 1.75
+    quit: bool = False
+
+    def press(self, key: str) -> "TeleopState":
+        action = KEYMAP.get(key.lower() if len(key) == 1 else key)
+        clamp = lambda x, m: max(-m, min(m, x))  # noqa: E731
+        if action == "up":
+            return replace(self, v=clamp(round(self.v + self.v_step, 6), self.u_max))
+        if action == "down":
+            return replace(self, v=clamp(round(self.v - self.v_step, 6), self.u_max))
+        if action == "left":
+            return replace(self, w=clamp(round(self.w + self.w_step, 6), self.w_max))
+        if action == "right":
+            return replace(self, w=clamp(round(self.w - self.w_step, 6), self.w_max))
+        if action == "stop":
+            return replace(self, v=0.0, w=0.0)
+        if action == "quit":
+            return replace(self, v=0.0, w=0.0, quit=True)
+        return self
+
+
+def telemetry_line(tm: Telemetry, state: TeleopState) -> str:
+    faults = [f.name for f in FaultFlags if tm.fault_flags & f] or ["none"]
+    return (f"pose ({tm.x:6.2f}, {tm.y:6.2f}, {tm.psi:5.2f})  target v {state.v:5.2f} w {state.w:5.2f}  "
+            f"cmd v {tm.v_cmd:5.2f} w {tm.w_cmd:5.2f}  wheels {tm.wheel_l:5.1f} {tm.wheel_r:5.1f} rad/s  "
+            f"{Mode(tm.mode).name}  faults {','.join(faults)}")
+
+
+def terminal_keys(stop: Callable[[], bool]) -> Iterator[str | None]:
+    """Keys from a terminal in cbreak mode (restored on exit); None when no key this period."""
+    fd = sys.stdin.fileno()
+    saved = termios.tcgetattr(fd)
+    tty.setcbreak(fd)
+    try:
+        while not stop():
+            ready, _, _ = select.select([fd], [], [], 0.1)
+            if not ready:
+                yield None
+                continue
+            data = os.read(fd, 8).decode(errors="ignore")
+            if data.startswith("\x1b[") and data[:3] in ARROWS:
+                yield data[:3]
+            elif data:
+                yield data[0]
+    finally:
+        termios.tcsetattr(fd, termios.TCSADRAIN, saved)
+
+
+def scripted_keys(script: str) -> Iterator[str | None]:
+    """One key (or '.' for none) per control period; arrows as <up> <down> <left> <right>."""
+    i = 0
+    while i < len(script):
+        for name, seq in (("<up>", "\x1b[A"), ("<down>", "\x1b[B"), ("<right>", "\x1b[C"), ("<left>", "\x1b[D")):
+            if script.startswith(name, i):
+                yield seq
+                i += len(name)
+                break
+        else:
+            yield None if script[i] == "." else script[i]
+            i += 1
+    yield "q"
+
+
+def run_teleop(link: Link, keys: Iterator[str | None], state: TeleopState,
+               show: Callable[[str], None], on_telemetry: Callable[[Telemetry], None] | None = None,
+               tick: Callable[[], None] | None = None, realtime: bool = True, period: float = 0.1) -> TeleopState:
+    """Drive until quit: send the target every period (keeps the command alive), show telemetry.
+
+    `tick` advances an in-process emulated robot by one control period (lockstep); `realtime`
+    paces the loop to the wall clock (a person at the keyboard; off for scripts on the emulator).
+    """
+    link.handshake()
+    next_send = time.monotonic()
+    for key in keys:
+        if key is not None:
+            state = state.press(key)
+        if state.quit:
+            break
+        if realtime:
+            time.sleep(max(0.0, next_send - time.monotonic()))
+        next_send += period
+        link.send(VelocityCmd(v=state.v, w=state.w))
+        link.send(Heartbeat(uptime_ms=0, fault_flags=0, mode=int(Mode.TELEOP)))
+        if tick is not None:
+            tick()
+        for msg in link.messages(0.02 if tick is None else 0.2):
+            if isinstance(msg, Telemetry):
+                if on_telemetry:
+                    on_telemetry(msg)
+                show(telemetry_line(msg, state))
+    link.request(Estop(action=int(EstopAction.ENGAGE)), (), "ESTOP")
+    if tick is not None:
+        tick()
+    for msg in link.messages(0.2):
+        if isinstance(msg, Telemetry) and on_telemetry:
+            on_telemetry(msg)
+    return state
