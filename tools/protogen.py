@@ -8,6 +8,7 @@ Writes, relative to the output root (the repository root by default):
   firmware/proto/wmr_reflect.h, .c    field descriptors (used by the C test driver only)
   host/wmrfil/protocol/messages.py    dataclass per message, enums, message table
   host/wmrfil/protocol/params.py      parameter table and range checks
+  protocol/MESSAGES.md                the message, enum and parameter tables with byte offsets
 
 Usage:
   python3 tools/protogen.py                 regenerate in place
@@ -1098,6 +1099,75 @@ def gen_py_params(d: Definition) -> str:
     return "\n".join(L)
 
 
+
+# ----------------------------------------------------------------------------------------------
+# Markdown: the message and parameter tables with byte offsets
+
+
+def _md_rows(fields: tuple[Field, ...], d: Definition, offset: int, prefix: str) -> tuple[list[str], int]:
+    rows = []
+    for f in fields:
+        size = _field_size(f, d.structs)
+        if f.type == "char":
+            tname = f"char[{f.count}]"
+        elif f.is_array:
+            tname = f"{f.type}[{f.count}]"
+        else:
+            tname = f.type
+        rng = ""
+        if f.min is not None or f.max is not None:
+            rng = f"[{'' if f.min is None else f'{f.min:g}'}, {'' if f.max is None else f'{f.max:g}'}]"
+        if f.enum:
+            rng = (rng + " " if rng else "") + f"enum {f.enum}"
+        rows.append(f"| {offset} | {size} | {prefix}{f.name} | {tname} | {f.unit} | {rng} | {f.description} |")
+        if f.type in d.structs:
+            st = d.structs[f.type]
+            sub, _ = _md_rows(st.fields, d, 0, "")
+            rows.append(f"| | | | | | | element i at {offset} + {st.size} i: |")
+            rows += ["| +" + r[2:] for r in sub]
+        offset += size
+    return rows, offset
+
+
+def gen_markdown(d: Definition) -> str:
+    L = [f"<!-- {HEADER_NOTE} -->", "# wmr protocol: messages and parameters", "",
+         f"Protocol version {d.version}, definition hash 0x{d.definition_hash:08X}, "
+         f"maximum payload {d.max_payload} bytes. Layout rules: protocol/README.md. All fields "
+         "little-endian, packed in the order shown (offsets in bytes from the start of the "
+         "payload); trailing zero bytes of a payload are not sent.", "",
+         "## Messages", "", "| id | name | size | crc_extra | direction | frozen |",
+         "| --- | --- | --- | --- | --- | --- |"]
+    for m in d.messages:
+        L.append(f"| 0x{m.id:02X} | {m.name} | {m.size} | 0x{m.crc_extra:08X} | {m.direction} | "
+                 f"{'yes' if m.frozen else ''} |")
+    for m in d.messages:
+        L += ["", f"### 0x{m.id:02X} {m.name} ({m.size} bytes)", "", m.description, ""]
+        if not m.fields:
+            L.append("No fields: the payload is empty.")
+            continue
+        L += ["| offset | size | field | type | unit | range | meaning |",
+              "| --- | --- | --- | --- | --- | --- | --- |"]
+        rows, _ = _md_rows(m.fields, d, 0, "")
+        L += rows
+    L += ["", "## Enums", ""]
+    for e in d.enums:
+        L += [f"### {e.name}{' (bit flags)' if e.bitmask else ''}", "", e.description, "",
+              "| value | name | meaning |", "| --- | --- | --- |"]
+        for v in e.values:
+            L.append(f"| {('0x%X' % v.value) if e.bitmask else v.value} | {v.name} | {v.description} |")
+        L.append("")
+    L += ["## Parameters", "",
+          "Read with PARAM_GET, set with PARAM_SET (value as float32; the receiver refuses values "
+          "outside [min, max], non-finite ones, and non-integers for U32 / BOOL / ENUM).", "",
+          "| id | name | type | unit | min | max | default | meaning |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for p in d.params:
+        L.append(f"| {p.id} | {p.name} | {p.type} | {p.unit} | {p.min:.9g} | {p.max:.9g} | "
+                 f"{p.default:.9g} | {p.description} |")
+    L.append("")
+    return "\n".join(L)
+
+
 # ----------------------------------------------------------------------------------------------
 
 
@@ -1111,6 +1181,7 @@ def generate(d: Definition) -> dict[str, str]:
         "firmware/proto/wmr_reflect.c": gen_c_reflect_c(d),
         "host/wmrfil/protocol/messages.py": gen_py_messages(d),
         "host/wmrfil/protocol/params.py": gen_py_params(d),
+        "protocol/MESSAGES.md": gen_markdown(d),
     }
 
 

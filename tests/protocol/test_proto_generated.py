@@ -19,6 +19,7 @@ GENERATED = [
     "firmware/proto/wmr_params.h", "firmware/proto/wmr_params.c",
     "firmware/proto/wmr_reflect.h", "firmware/proto/wmr_reflect.c",
     "host/wmrfil/protocol/messages.py", "host/wmrfil/protocol/params.py",
+    "protocol/MESSAGES.md",
 ]
 
 
