@@ -127,3 +127,10 @@ def test_stream_vectors_both_sides(c_driver: CDriver, stream_vectors: list[dict[
         for wire_hex, again in zip(v["frames"], reencoded):
             if not wire_hex.startswith("version:"):
                 assert again.hex() == wire_hex, v["name"]
+
+
+def test_readme_example_frame() -> None:
+    from wmrfil.protocol import Estop
+    wire = encode_frame(Estop(), 0)
+    assert wire == bytes.fromhex("02 01 02 10 05 3C 24 9D F5 00")
+    assert cobs_decode(wire[:-1]) == bytes.fromhex("01 00 10 00 3C 24 9D F5")
