@@ -129,3 +129,10 @@ def test_encode_frame_refuses_bad_seq_and_non_messages() -> None:
         encode_frame(Heartbeat(), 256)
     with pytest.raises(ProtocolError):
         encode_frame(RefSample(), 0)  # type: ignore[arg-type]
+
+
+def test_frame_encoder_numbers_frames() -> None:
+    from wmrfil.protocol import FrameEncoder
+    enc = FrameEncoder(next_seq=254)
+    seqs = [f.seq for f in FrameDecoder().feed(b"".join(enc.encode(Heartbeat()) for _ in range(4)))]
+    assert seqs == [254, 255, 0, 1]

@@ -9,6 +9,7 @@ from .framing import (
     DecoderStats,
     Frame,
     FrameDecoder,
+    FrameEncoder,
     decode_frame,
     encode_frame,
     encode_raw_frame,
@@ -45,7 +46,17 @@ from .messages import (
     Version,
     VersionRequest,
 )
-from .params import PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, PARAMS_BY_NAME, ParamSpec, check_param, lookup_param, param_check_code
+from .params import (
+    PARAM_ID_ALL,
+    PARAMS,
+    PARAMS_BY_ID,
+    PARAMS_BY_NAME,
+    ParamSpec,
+    check_param,
+    default_params,
+    lookup_param,
+    param_check_code,
+)
 from .version import check_version, our_version
 
 __all__ = [name for name in dir() if not name.startswith("_")]

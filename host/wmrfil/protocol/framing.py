@@ -53,6 +53,18 @@ def encode_frame(msg: Message, seq: int) -> bytes:
     return encode_raw_frame(PROTOCOL_VERSION, seq, msg.MSG_ID, msg.encode(), msg.CRC_EXTRA)
 
 
+@dataclass
+class FrameEncoder:
+    """Numbers the frames one sender sends: seq starts at `next_seq` and wraps at 256."""
+
+    next_seq: int = 0
+
+    def encode(self, msg: Message) -> bytes:
+        wire = encode_frame(msg, self.next_seq)
+        self.next_seq = (self.next_seq + 1) & 0xFF
+        return wire
+
+
 @dataclass(frozen=True)
 class Frame:
     """A checked frame and its decoded message."""
