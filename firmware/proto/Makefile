@@ -72,7 +72,7 @@ residual: $(BUILD)/crc_residual
 fuzz: $(BUILD)/fuzz_decoder
 	mkdir -p $(BUILD)/fuzz_corpus
 	$(BUILD)/fuzz_decoder -max_total_time=$(FUZZ_SECONDS) -max_len=1024 -print_final_stats=1 \
-	    $(BUILD)/fuzz_corpus ../../protocol/vectors/corpus
+	    $(BUILD)/fuzz_corpus $(CURDIR)/../../protocol/vectors/corpus
 
 lib: | $(BUILD)
 	for f in $(SRCS); do $(CC) $(WARN) -O2 -I. -c $$f -o $(BUILD)/$${f%.c}.o || exit 1; done

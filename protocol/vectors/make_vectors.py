@@ -3,7 +3,7 @@
 Python codec. The C and Python tests decode and re-encode every one of them; regenerate after
 changing protocol/wmr.toml:
 
-    PYTHONPATH=host python3 protocol/vectors/make_vectors.py
+    PYTHONPATH=host python3 protocol/vectors/make_vectors.py [--out DIR]
 
 Values in frames.json: integers as numbers, strings as strings (each character one byte,
 U+0000..U+00FF), float32 as numbers (exact: every float32 is a double), non-finite ones as
@@ -182,18 +182,24 @@ def stream_vectors(frames: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def main() -> None:
+    out = Path(sys.argv[sys.argv.index("--out") + 1]) if "--out" in sys.argv else HERE
     frames = frame_vectors()
-    (HERE / "frames.json").write_text(json.dumps(
+    write(out, frames)
+    print(f"wrote {len(frames)} frame vectors, corpus of {len(frames[::3])} seeds to {out}")
+
+
+def write(out: Path, frames: list[dict[str, Any]]) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "frames.json").write_text(json.dumps(
         {"protocol_version": PROTOCOL_VERSION, "vectors": frames}, indent=1) + "\n")
-    (HERE / "cobs.json").write_text(json.dumps({"vectors": cobs_vectors()}, indent=1) + "\n")
-    (HERE / "streams.json").write_text(json.dumps({"vectors": stream_vectors(frames)}, indent=1) + "\n")
-    corpus = HERE / "corpus"
+    (out / "cobs.json").write_text(json.dumps({"vectors": cobs_vectors()}, indent=1) + "\n")
+    (out / "streams.json").write_text(json.dumps({"vectors": stream_vectors(frames)}, indent=1) + "\n")
+    corpus = out / "corpus"
     corpus.mkdir(exist_ok=True)
     for old in corpus.glob("*.bin"):
         old.unlink()
     for v in frames[::3]:
         (corpus / f"{v['name']}.bin").write_bytes(bytes.fromhex(v["wire"]))
-    print(f"wrote {len(frames)} frame vectors, corpus of {len(frames[::3])} seeds")
 
 
 if __name__ == "__main__":

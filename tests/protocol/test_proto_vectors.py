@@ -134,3 +134,15 @@ def test_readme_example_frame() -> None:
     wire = encode_frame(Estop(), 0)
     assert wire == bytes.fromhex("02 01 02 10 05 3C 24 9D F5 00")
     assert cobs_decode(wire[:-1]) == bytes.fromhex("01 00 10 00 3C 24 9D F5")
+
+
+def test_vectors_are_current(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import subprocess
+    import sys
+    from proto_helpers import ROOT, VECTORS
+    subprocess.run([sys.executable, str(VECTORS / "make_vectors.py"), "--out", str(tmp_path)],
+                   check=True, capture_output=True)
+    stale = [name for name in ("frames.json", "cobs.json", "streams.json")
+             if (tmp_path / name).read_text() != (VECTORS / name).read_text()]
+    assert not stale, f"vectors out of date with protocol/wmr.toml: run protocol/vectors/make_vectors.py ({stale})"
+    assert sorted(p.name for p in (tmp_path / "corpus").iterdir()) == sorted(p.name for p in (VECTORS / "corpus").iterdir())
