@@ -253,6 +253,8 @@ def load_definition(path: Path) -> Definition:
             raise DefinitionError(f"{where}: duplicate names or values")
         if name in enums:
             raise DefinitionError(f"{where}: duplicate enum '{name}'")
+        if any(v.value > 0x7FFFFFFF for v in values):
+            raise DefinitionError(f"{where}: values above 2^31 - 1 are not valid C enum constants")
         enums[name] = Enum(name, re_.get("description", ""), bool(re_.get("bitmask", False)),
                            tuple(values))
     d.enums = list(enums.values())
