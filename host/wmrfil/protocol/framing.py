@@ -94,9 +94,9 @@ class FrameDecoder:
     """
 
     stats: DecoderStats = field(default_factory=DecoderStats)
-    _pending: bytearray = field(default_factory=bytearray)
-    _pending_len: int = 0          # bytes of the current chunk so far (kept or not)
-    _pending_overflow: bool = False
+    _pending: bytearray = field(default_factory=bytearray, init=False, repr=False)
+    _pending_len: int = field(default=0, init=False, repr=False)  # current chunk so far
+    _pending_overflow: bool = field(default=False, init=False, repr=False)
 
     def feed(self, data: bytes) -> list[Frame]:
         frames: list[Frame] = []
