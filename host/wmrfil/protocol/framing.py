@@ -53,6 +53,18 @@ def encode_frame(msg: Message, seq: int) -> bytes:
     return encode_raw_frame(PROTOCOL_VERSION, seq, msg.MSG_ID, msg.encode(), msg.CRC_EXTRA)
 
 
+@dataclass
+class FrameEncoder:
+    """Numbers the frames one sender sends: seq starts at `next_seq` and wraps at 256."""
+
+    next_seq: int = 0
+
+    def encode(self, msg: Message) -> bytes:
+        wire = encode_frame(msg, self.next_seq)
+        self.next_seq = (self.next_seq + 1) & 0xFF
+        return wire
+
+
 @dataclass(frozen=True)
 class Frame:
     """A checked frame and its decoded message."""
@@ -82,9 +94,9 @@ class FrameDecoder:
     """
 
     stats: DecoderStats = field(default_factory=DecoderStats)
-    _pending: bytearray = field(default_factory=bytearray)
-    _pending_len: int = 0          # bytes of the current chunk so far (kept or not)
-    _pending_overflow: bool = False
+    _pending: bytearray = field(default_factory=bytearray, init=False, repr=False)
+    _pending_len: int = field(default=0, init=False, repr=False)  # current chunk so far
+    _pending_overflow: bool = field(default=False, init=False, repr=False)
 
     def feed(self, data: bytes) -> list[Frame]:
         frames: list[Frame] = []
