@@ -40,6 +40,7 @@ def _number(kind: Callable[[str], float], low: float | None = None, strict: bool
 positive = _number(float, 0.0, strict=True)
 non_negative = _number(float, 0.0)
 seed_int = _number(int, 0)  # type: ignore[arg-type]
+count = _number(int, 1)  # type: ignore[arg-type]
 
 
 def _controllers(spec: str) -> list[str]:
@@ -114,6 +115,21 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train(args: argparse.Namespace) -> int:
+    from .learn.progress import ProgressBar
+    from .learn.train import TrainConfig, save, train
+    config = TrainConfig(mode=args.mode, epochs=int(args.epochs), samples=int(args.samples), seed=int(args.seed))
+    result = train(config, ProgressBar())
+    paths = save(result, args.out)
+    m = result.metadata
+    cost = m["test_cost"]
+    print(f"trained ({m['mode']}, seed {m['seed']}) in {m['training_time_s']:.1f} s: final loss "  # type: ignore[index]
+          f"{m['final_train_loss']:.4g} (validation {m['final_validation_loss']:.4g}); test cost "
+          f"{cost['model']:.4g} vs {cost['kinematic_baseline_k0.1']:.4g} with fixed gains 0.1")  # type: ignore[index]
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="host-tool", description="wmr-fil: simulate, train, flash and drive an NN-adaptive WMR")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -133,6 +149,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", default="out", help="directory for the figures (default %(default)s)")
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("train", help="train the gain network; writes torch state, ONNX, metadata, loss plot")
+    p.add_argument("--out", default="models", help="output directory (default %(default)s)")
+    p.add_argument("--epochs", type=count, default=200)
+    p.add_argument("--samples", type=count, default=1000, help="situations to train on")
+    p.add_argument("--mode", choices=["search", "rollout"], default="search",
+                   help="search: targets by gain search; rollout: backpropagate through the closed loop")
+    p.add_argument("--seed", type=seed_int, default=0)
+    p.set_defaults(func=cmd_train)
     return parser
 
 

@@ -6,9 +6,10 @@ from .adaptive_dynamic import AdaptiveDynamicController, AdaptiveDynamicGains
 from .base import Command, Controller, Observation
 from .kinematic import KinematicController, KinematicGains
 from .pid import PidController, PidGains
+from .proposed import ProposedController
 
 BASELINES = ("pid", "kinematic", "adaptive")
-CONTROLLER_NAMES = BASELINES
+CONTROLLER_NAMES = (*BASELINES, "proposed")
 
 
 def make_controller(name: str, nominal: RobotParams) -> Controller:
@@ -19,9 +20,11 @@ def make_controller(name: str, nominal: RobotParams) -> Controller:
         return KinematicController(nominal.a)
     if name == "adaptive":
         return AdaptiveDynamicController(nominal.a, nominal.alpha, nominal.limits)
+    if name == "proposed":  # the committed gain model, models/gain_mlp.onnx
+        return ProposedController(nominal.a, nominal.limits)
     raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLER_NAMES)}, or all)")
 
 
 __all__ = ["AdaptiveDynamicController", "AdaptiveDynamicGains", "BASELINES", "CONTROLLER_NAMES", "Command",
            "Controller", "KinematicController", "KinematicGains", "Observation", "PidController", "PidGains",
-           "make_controller"]
+           "ProposedController", "make_controller"]

@@ -29,7 +29,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
-import control
 import numpy as np
 
 
@@ -48,17 +47,19 @@ class MracGains:
     gamma_w, gamma_r: adaptation rates of beta1 (on z) and beta2 (on r).
     sigma: sigma-modification leakage [1/s]; beta_max: projection box.
     hedge: add the limiter's shortfall to the reference model.
+    normalise: divide the adaptation rates by m^2 = 1 + |z|^2 + |r|^2 (regressor normalisation).
     """
 
     lqr_q: tuple[float, float] = (1.0, 1.0)
     lqr_r: tuple[float, float] = (1.0, 1.0)
     lyap_q: tuple[float, float] = (1.0, 1.0)
-    gamma_w: float = 2.0
-    gamma_r: float = 2.0
+    gamma_w: float = 5.0
+    gamma_r: float = 5.0
     modification: Modification = Modification.SIGMA
-    sigma: float = 0.1
+    sigma: float = 0.02
     beta_max: float = 3.0
     hedge: bool = True
+    normalise: bool = True
 
     def __post_init__(self) -> None:
         for name in ("lqr_q", "lqr_r", "lyap_q"):
@@ -81,6 +82,7 @@ class MracDesign:
 
     @staticmethod
     def from_gains(gains: MracGains | None = None) -> "MracDesign":
+        import control  # python-control: slow to import, needed only here
         g = gains or MracGains()
         a, b = np.zeros((2, 2)), np.eye(2)
         k_lqr, _, _ = control.lqr(a, b, np.diag(g.lqr_q), np.diag(g.lqr_r))
@@ -132,6 +134,7 @@ class MracState:
         Exact order (the C code does the same):
             if first step: h_m = h
             z = h - h_d;  e = h - h_m;  g = P e                     (B = I so B^T P e = P e)
+            if normalise: g = g / (1 + z.z + r.r)
             beta1 += Ts * (-gamma_w * g z^T - s * beta1)            (s = sigma if sigma-mod else 0)
             beta2 += Ts * (-gamma_r * g r^T - s * beta2)
             projection: clip every entry of beta1, beta2 to [-beta_max, beta_max]
@@ -146,6 +149,8 @@ class MracState:
         z = h - h_d
         e = h - self.h_m
         pe = e @ design.p.T
+        if g.normalise:
+            pe = pe / (1.0 + (z * z).sum(-1) + (r * r).sum(-1))[:, None]
         leak = g.sigma if g.modification is Modification.SIGMA else 0.0
         self.beta1 = self.beta1 + ts * (-g.gamma_w * pe[:, :, None] * z[:, None, :] - leak * self.beta1)
         self.beta2 = self.beta2 + ts * (-g.gamma_r * pe[:, :, None] * r[:, None, :] - leak * self.beta2)

@@ -8,12 +8,14 @@ gain_span = gain_max - gain_min. The initializers carry these names; `read_onnx`
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import onnx
-from onnx import TensorProto, helper, numpy_helper
 
-from .gain_model import N_INPUTS, N_OUTPUTS, GainMlpWeights
+from .weights import N_INPUTS, N_OUTPUTS, GainMlpWeights
+
+if TYPE_CHECKING:
+    import onnx
 
 OPSET = 13
 INPUT, OUTPUT = "poses", "gains"
@@ -23,7 +25,9 @@ class ModelFileError(ValueError):
     """A gain model file that cannot be used; the message names the file and the problem."""
 
 
-def build_onnx(w: GainMlpWeights, doc: str = "") -> onnx.ModelProto:
+def build_onnx(w: GainMlpWeights, doc: str = "") -> "onnx.ModelProto":
+    import onnx
+    from onnx import TensorProto, helper, numpy_helper
     f32 = {name: np.asarray(getattr(w, name), dtype=np.float32) for name in GainMlpWeights.SHAPES}
     f32["gain_span"] = (f32["gain_max"] - f32["gain_min"]).astype(np.float32)
     inits = [numpy_helper.from_array(f32[n], n) for n in
@@ -51,11 +55,14 @@ def build_onnx(w: GainMlpWeights, doc: str = "") -> onnx.ModelProto:
 
 
 def write_onnx(w: GainMlpWeights, path: str | Path) -> None:
+    import onnx
     onnx.save(build_onnx(w), str(path))
 
 
 def read_onnx(path: str | Path) -> GainMlpWeights:
     """The weights of a gain model file; any problem raises ModelFileError naming the file."""
+    import onnx
+    from onnx import numpy_helper
     path = Path(path)
     if not path.is_file():
         raise ModelFileError(f"{path}: no such model file (train one with `host-tool train`)")
