@@ -15,8 +15,8 @@ class GainMLP(nn.Module):
 
     def __init__(self, input_mean: np.ndarray, input_std: np.ndarray, gain_range: GainRange) -> None:
         super().__init__()
-        self.register_buffer("input_mean", torch.as_tensor(np.asarray(input_mean, dtype=np.float32)))
-        self.register_buffer("input_std", torch.as_tensor(np.asarray(input_std, dtype=np.float32)))
+        self.register_buffer("input_mean", torch.tensor(np.array(input_mean, dtype=np.float32)))
+        self.register_buffer("input_std", torch.tensor(np.array(input_std, dtype=np.float32)))
         self.register_buffer("gain_min", torch.tensor(gain_range.low, dtype=torch.float32))
         self.register_buffer("gain_max", torch.tensor(gain_range.high, dtype=torch.float32))
         self.hidden1 = nn.Linear(N_INPUTS, N_HIDDEN)
@@ -47,6 +47,6 @@ class GainMLP(nn.Module):
         with torch.no_grad():
             for layer, weight, bias in ((model.hidden1, w.w1, w.b1), (model.hidden2, w.w2, w.b2),
                                         (model.output, w.w3, w.b3)):
-                layer.weight.copy_(torch.as_tensor(weight))
-                layer.bias.copy_(torch.as_tensor(bias))
+                layer.weight.copy_(torch.tensor(np.array(weight)))
+                layer.bias.copy_(torch.tensor(np.array(bias)))
         return model

@@ -139,7 +139,7 @@ def train(config: TrainConfig, progress: ProgressBar | None = None) -> TrainResu
                 optimiser.zero_grad()
                 loss.backward()
                 optimiser.step()
-                total += float(loss) * len(idx)
+                total += float(loss.detach()) * len(idx)
             train_loss.append(total / len(train_idx))
             with torch.no_grad():
                 val_loss.append(float(torch.mean((model.unit_gains(x[val_idx]) - targets[val_idx]) ** 2)))
@@ -154,7 +154,7 @@ def train(config: TrainConfig, progress: ProgressBar | None = None) -> TrainResu
                 optimiser.zero_grad()
                 loss.backward()
                 optimiser.step()
-                total += float(loss) * len(batch)
+                total += float(loss.detach()) * len(batch)
             train_loss.append(total / len(train_sit))
             val_loss.append(closed_loop_cost(val_sit, gain_fn, config.loop))
             progress("train", epoch + 1, config.epochs, f"cost {train_loss[-1]:.4f} val {val_loss[-1]:.4f}")
