@@ -19,7 +19,7 @@ def make_controller(name: str, nominal: RobotParams) -> Controller:
     if name == "kinematic":
         return KinematicController(nominal.a)
     if name == "adaptive":
-        return AdaptiveDynamicController(nominal.a, nominal.alpha, nominal.limits)
+        return AdaptiveDynamicController(nominal.a, nominal.alpha, nominal.limits, KinematicGains())
     if name == "proposed":  # the committed gain model, models/gain_mlp.onnx
         return ProposedController(nominal.a, nominal.limits)
     raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLER_NAMES)}, or all)")
