@@ -43,7 +43,8 @@ def test_network_is_6_50_50_2_with_sigmoid_hidden_units() -> None:
     x = torch.as_tensor(random_inputs(4), dtype=torch.float32)
     m = GainMLP.from_weights(weights)
     xn = (x - m.input_mean) / m.input_std
-    torch.testing.assert_close(torch.sigmoid(m.hidden1(xn)), 1 / (1 + torch.exp(-(xn @ m.hidden1.weight.T + m.hidden1.bias))))
+    by_hand = 1 / (1 + torch.exp(-(xn @ m.hidden1.weight.T + m.hidden1.bias)))
+    torch.testing.assert_close(torch.sigmoid(m.hidden1(xn)), by_hand)
 
 
 @pytest.mark.parametrize("source", ["committed", "fresh"])

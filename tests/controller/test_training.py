@@ -56,7 +56,8 @@ def test_cli_train_writes_every_file(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert meta["mode"] == "rollout" and meta["seed"] == 3 and len(meta["train_loss"]) == 2
     w = read_onnx(out / "gain_mlp.onnx")
     np.testing.assert_allclose(w.input_mean, meta["input_mean"], rtol=1e-6)
-    np.testing.assert_allclose(w.gain_min, meta["gain_min"]) and np.testing.assert_allclose(w.gain_max, meta["gain_max"])
+    np.testing.assert_allclose(w.gain_min, meta["gain_min"])
+    np.testing.assert_allclose(w.gain_max, meta["gain_max"])
     state = torch.load(out / "gain_mlp.pt", weights_only=False)
     torch.testing.assert_close(state["state_dict"]["hidden2.weight"], torch.tensor(np.array(w.w2)))
 
