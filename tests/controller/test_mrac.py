@@ -117,3 +117,9 @@ def test_projection_keeps_every_entry_in_the_box() -> None:
     run = run_design_model(gains, lam=0.3, duration=30.0, dt=0.1)
     assert np.abs(run["beta"]).max() <= 0.2 + 1e-12
     assert np.isclose(np.abs(run["beta"]).max(), 0.2)
+
+
+def test_constants_for_the_firmware() -> None:
+    c = MracDesign.from_gains().constants(0.1)
+    assert np.allclose(c["a_m"], -3 * np.eye(2)) and c["modification"] == 1  # protocol: 1 = sigma
+    assert np.allclose(c["p"], np.eye(2) / 6) and c["gamma_w"] == c["gamma_r"] == 10.0

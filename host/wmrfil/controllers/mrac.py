@@ -91,6 +91,14 @@ class MracDesign:
         p = np.asarray(control.lyap(a_m.T, np.diag(g.lyap_q)), dtype=float)
         return MracDesign(k_lqr, a_m, p, g)
 
+    def constants(self, ts: float) -> dict[str, object]:
+        """Every constant of the discrete update, by name (for the firmware's generated header)."""
+        g = self.gains
+        return {"ts": ts, "a_m": self.a_m.tolist(), "p": self.p.tolist(), "k_lqr": self.k_lqr.tolist(),
+                "gamma_w": g.gamma_w, "gamma_r": g.gamma_r, "sigma": g.sigma, "beta_max": g.beta_max,
+                "modification": {"off": 0, "sigma": 1, "projection": 2}[g.modification.value],
+                "normalise": int(g.normalise), "hedge": int(g.hedge)}
+
     def check_discrete_stability(self, ts: float) -> None:
         """The Euler reference model h_m[k+1] = (I + Ts A_m) ... must be stable at Ts."""
         rho = max(abs(np.linalg.eigvals(np.eye(2) + ts * self.a_m)))
