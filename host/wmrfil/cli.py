@@ -126,9 +126,9 @@ def cmd_train(args: argparse.Namespace) -> int:
     paths = save(result, args.out)
     m = result.metadata
     cost = m["test_cost"]
-    print(f"trained ({m['mode']}, seed {m['seed']}) in {m['training_time_s']:.1f} s: final loss "  # type: ignore[index]
-          f"{m['final_train_loss']:.4g} (validation {m['final_validation_loss']:.4g}); test cost "
-          f"{cost['model']:.4g} vs {cost['kinematic_baseline_k0.1']:.4g} with fixed gains 0.1")  # type: ignore[index]
+    print(f"trained ({m['mode']}, seed {m['seed']}) in {m['training_time_s']:.1f} s: kept epoch {m['kept_epoch']} "
+          f"(validation loss {m['kept_validation_loss']:.4g}; last epoch {m['final_validation_loss']:.4g}); "
+          f"test cost {cost['model']:.4g} vs {cost['kinematic_baseline_k0.1']:.4g} with fixed gains 0.1")  # type: ignore[index]
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0
 

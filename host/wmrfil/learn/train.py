@@ -5,7 +5,9 @@ search:  targets by gain search (gain_search.py), then supervised backpropagatio
 rollout: the short-horizon tracking cost itself, backpropagated through the differentiable
          closed loop (torch_plant.py) into the network; no targets.
 Both use Adam at the paper's learning rate 0.02 (table 1), minibatches, one torch thread, and
-every random draw from the seed, so a seed reproduces the model bit for bit.
+every random draw from the seed, so a seed reproduces the model bit for bit. The model kept is
+the epoch with the lowest validation loss (the search targets are noisy: past it the network
+fits the noise).
 
 Files written to the output directory (docs/controller.md):
     gain_mlp.pt    torch state_dict + metadata     gain_mlp.onnx  the model (onnx_io.py)
@@ -94,6 +96,24 @@ def closed_loop_cost(sit: Situations, gain_fn: Callable[[torch.Tensor, torch.Ten
         return float(rollout(sit, gain_fn, loop).mean())
 
 
+class _BestValidation:
+    """Keeps the weights of the epoch with the lowest validation loss (early stopping without
+    stopping: the loss curve is still drawn to the end, the model is the best epoch's)."""
+
+    def __init__(self) -> None:
+        self.loss, self.epoch = float("inf"), -1
+        self._state: dict[str, torch.Tensor] = {}
+
+    def offer(self, loss: float, epoch: int, model: GainMLP) -> None:
+        if loss < self.loss:
+            self.loss, self.epoch = loss, epoch
+            self._state = {k: v.detach().clone() for k, v in model.state_dict().items()}
+
+    def restore(self, model: GainMLP) -> None:
+        if self._state:
+            model.load_state_dict(self._state)
+
+
 def _minibatches(n: int, size: int, gen: torch.Generator) -> list[torch.Tensor]:
     return list(torch.randperm(n, generator=gen).split(size))
 
@@ -118,6 +138,7 @@ def train(config: TrainConfig, progress: ProgressBar | None = None) -> TrainResu
     val_loss: list[float] = []
     search_time = 0.0
     extra: dict[str, object] = {}
+    best = _BestValidation()
     if config.mode is TrainMode.SEARCH:
         t0 = time.monotonic()
         found = search_gains(sit, config.gain_range, config.loop, config.search_grid, config.search_iterations,
@@ -143,6 +164,7 @@ def train(config: TrainConfig, progress: ProgressBar | None = None) -> TrainResu
             train_loss.append(total / len(train_idx))
             with torch.no_grad():
                 val_loss.append(float(torch.mean((model.unit_gains(x[val_idx]) - targets[val_idx]) ** 2)))
+            best.offer(val_loss[-1], epoch, model)
             progress("train", epoch + 1, config.epochs, f"mse {train_loss[-1]:.4f} val {val_loss[-1]:.4f}")
     else:
         train_sit, val_sit = sit.subset(train_idx), sit.subset(val_idx)
@@ -157,7 +179,9 @@ def train(config: TrainConfig, progress: ProgressBar | None = None) -> TrainResu
                 total += float(loss.detach()) * len(batch)
             train_loss.append(total / len(train_sit))
             val_loss.append(closed_loop_cost(val_sit, gain_fn, config.loop))
+            best.offer(val_loss[-1], epoch, model)
             progress("train", epoch + 1, config.epochs, f"cost {train_loss[-1]:.4f} val {val_loss[-1]:.4f}")
+    best.restore(model)
     training_time = time.monotonic() - t_start
     model.eval()
     baseline = torch.tensor([[0.1, 0.1]], dtype=torch.float64)
@@ -169,6 +193,7 @@ def train(config: TrainConfig, progress: ProgressBar | None = None) -> TrainResu
         "learning_rate": config.learning_rate, "batch_size": config.batch_size,
         "loss": "mse of unit gains" if config.mode is TrainMode.SEARCH else "rollout tracking cost",
         "final_train_loss": train_loss[-1], "final_validation_loss": val_loss[-1],
+        "kept_epoch": best.epoch + 1, "kept_validation_loss": best.loss,
         "training_time_s": training_time, "torch_version": torch.__version__,
         "test_cost": {"model": closed_loop_cost(test, mlp_gain_fn(model), config.loop),
                       "kinematic_baseline_k0.1": closed_loop_cost(test, lambda r, p: baseline.expand(len(r), 2),
@@ -202,6 +227,8 @@ def plot_loss(result: TrainResult, path: str | Path) -> None:
     ax.semilogy(epochs, result.validation_loss, label="validation")
     ax.set_xlabel("epoch")
     ax.set_ylabel(str(result.metadata["loss"]))
+    kept = int(result.metadata["kept_epoch"])  # type: ignore[call-overload]
+    ax.axvline(kept, color="grey", linestyle=":", label=f"kept: epoch {kept} (best validation)")
     ax.set_title(f"gain MLP training ({result.metadata['mode']} mode, seed {result.metadata['seed']})")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
