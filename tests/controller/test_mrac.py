@@ -62,12 +62,12 @@ def test_design_solves_lqr_and_lyapunov() -> None:
         MracDesign.from_gains(MracGains(lqr_q=(900.0, 900.0))).check_discrete_stability(0.1)
 
 
-@pytest.mark.parametrize("modification, bound", [("off", 1e-3), ("projection", 1e-3), ("sigma", 0.05)])
+@pytest.mark.parametrize("modification, bound", [("off", 1e-3), ("projection", 1e-3), ("sigma", 0.06)])
 def test_matched_gain_error_converges_to_reference_model(modification: str, bound: float) -> None:
     """lam = 0.6 (40 % slower robot), default gains: max |e| to the reference model over the last
-    20 s of 120 s below 1 mm with the pure law or projection (measured 0.24 mm); sigma-modification
-    (sigma = 0.02) leaks beta away from beta*, leaving a bias (measured 3.3 cm), so 5 cm for it."""
-    run = run_design_model(MracGains(modification=modification), lam=0.6, duration=120.0, dt=0.1)
+    20 s of 180 s below 1 mm with the pure law or projection (measured 0.03 mm); sigma-modification
+    (sigma = 0.02) leaks beta away from beta*, leaving a bias (measured 4.3 cm), so 6 cm for it."""
+    run = run_design_model(MracGains(modification=modification), lam=0.6, duration=180.0, dt=0.1)
     tail = run["e"][-200:]
     assert tail.max() < bound, f"max |e| over the last 20 s = {tail.max():.4f} m"
     assert run["e"].max() > 0.02  # the mismatch did show, so the test is not vacuous
@@ -103,12 +103,12 @@ def _noisy_beta_norms(modification: str) -> np.ndarray:
 
 def test_noisy_300s_run_bounded_with_sigma_modification_and_drifts_without() -> None:
     """Noise of 5 cm on x, y: E[n n^T] enters beta1' = -gamma P e z^T as a steady bias, so the pure
-    law drifts (measured: |beta| 1.06, 1.38, 1.71 at 100, 200, 300 s); sigma holds it (0.33, 0.30, 0.29)."""
+    law drifts (measured: |beta| 0.81, 1.04, 1.28 at 100, 200, 300 s); sigma holds it (0.29, 0.27, 0.27)."""
     with_sigma = _noisy_beta_norms("sigma")
     without = _noisy_beta_norms("off")
     at = lambda b, s: float(b[int(s * 10) - 1])  # noqa: E731
     assert at(with_sigma, 300) < 0.5 and abs(at(with_sigma, 300) - at(with_sigma, 100)) < 0.1
-    assert at(without, 300) > at(without, 100) + 0.4 and at(without, 300) > 3.0 * at(with_sigma, 300)
+    assert at(without, 300) > at(without, 100) + 0.3 and at(without, 300) > 3.0 * at(with_sigma, 300)
     assert at(without, 300) > at(without, 200) > at(without, 100)
 
 
@@ -121,5 +121,5 @@ def test_projection_keeps_every_entry_in_the_box() -> None:
 
 def test_constants_for_the_firmware() -> None:
     c = MracDesign.from_gains().constants(0.1)
-    assert np.allclose(c["a_m"], -3 * np.eye(2)) and c["modification"] == 1  # protocol: 1 = sigma
-    assert np.allclose(c["p"], np.eye(2) / 6) and c["gamma_w"] == c["gamma_r"] == 10.0
+    assert np.allclose(c["a_m"], -2 * np.eye(2)) and c["modification"] == 1  # protocol: 1 = sigma
+    assert np.allclose(c["p"], np.eye(2) / 4) and c["gamma_w"] == c["gamma_r"] == 5.0

@@ -50,11 +50,11 @@ class MracGains:
     normalise: divide the adaptation rates by m^2 = 1 + |z|^2 + |r|^2 (regressor normalisation).
     """
 
-    lqr_q: tuple[float, float] = (9.0, 9.0)  # K_lqr = 3 1/s (tools/tune_mrac.py)
+    lqr_q: tuple[float, float] = (4.0, 4.0)  # K_lqr = 2 1/s (tools/tune_mrac.py)
     lqr_r: tuple[float, float] = (1.0, 1.0)
     lyap_q: tuple[float, float] = (1.0, 1.0)
-    gamma_w: float = 10.0  # tools/tune_mrac.py
-    gamma_r: float = 10.0
+    gamma_w: float = 5.0  # tools/tune_mrac.py
+    gamma_r: float = 5.0
     modification: Modification = Modification.SIGMA
     sigma: float = 0.02
     beta_max: float = 3.0
