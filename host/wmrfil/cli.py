@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import math
 import sys
 from pathlib import Path
@@ -189,8 +190,17 @@ def cmd_emulate(args: argparse.Namespace) -> int:
 
     from .disturbances import parse_disturbance
     from .fil.emulated_robot import EmulatedRobot
+    link_fd = None
+    if args.link:
+        if not args.link.startswith("fd:") or not args.link[3:].isdigit():
+            raise UsageError(f"--link must be fd:N (an inherited file descriptor), got '{args.link}'")
+        link_fd = int(args.link[3:])
+        try:
+            os.fstat(link_fd)
+        except OSError:
+            raise UsageError(f"--link {args.link}: no such open file descriptor") from None
     robot = EmulatedRobot(target=args.target, disturbance=parse_disturbance(args.disturbance),
-                          pd_rate_hz=int(args.pd_rate)).start()
+                          pd_rate_hz=int(args.pd_rate), link_fd=link_fd).start()
     try:
         print(f"emulated robot ({args.target} firmware) on {robot.link_path}  (speed x{args.speed:g}; Ctrl-C stops)",
               flush=True)
@@ -365,6 +375,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--disturbance", default="none")
     p.add_argument("--for", dest="for_seconds", type=positive, default=None, help="stop after this many seconds")
     p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
+    p.add_argument("--link", metavar="fd:N", help="use this inherited descriptor (e.g. a pty master) as the link")
     p.set_defaults(func=cmd_emulate)
 
     p = sub.add_parser("flash", help="write the STM32 image and verify it (ROM bootloader, ST-Link or OpenOCD)")

@@ -64,6 +64,7 @@ class EmulatedRobot:
     plant_params: MotorRobotParams = field(default_factory=MotorRobotParams)
     pd_rate_hz: int = 10
     firmware_path: Path | None = None
+    link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
 
     def __post_init__(self) -> None:
         if self.target not in TARGETS:
@@ -91,12 +92,19 @@ class EmulatedRobot:
         a = self.plant_params.a
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
         if self.target == "qemu":
+            if self.link_fd is not None:
+                raise EmulatorError("--link fd:N is not supported with the QEMU target (QEMU makes its own pty)")
             hil_fd = self._start_qemu()
         else:
-            link_master, link_slave = os.openpty()
-            tty.setraw(link_slave)
-            self._fds += [link_master, link_slave]
-            self.link_path = os.ttyname(link_slave)
+            if self.link_fd is not None:
+                link_master = os.dup(self.link_fd)
+                self._fds.append(link_master)
+                self.link_path = f"fd:{self.link_fd}"
+            else:
+                link_master, link_slave = os.openpty()
+                tty.setraw(link_slave)
+                self._fds += [link_master, link_slave]
+                self.link_path = os.ttyname(link_slave)
             hil_ours, hil_theirs = socket.socketpair()
             hil_fd = hil_ours.detach()
             theirs_fd = hil_theirs.detach()
