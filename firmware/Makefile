@@ -1,0 +1,154 @@
+# wmr-fil firmware. Targets:
+#   native    POSIX build: build/native*/wmr-native
+#   stm32f4   STM32F405 image: build/stm32f4*/wmr.elf .bin .hex, prints flash and RAM use and
+#             fails over FLASH_LIMIT / RAM_LIMIT
+#   test      C unit tests of core/ under ASan + UBSan (and proto/'s tests when present)
+#   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests
+#   cppcheck  static analysis of everything here; fails on any finding
+#   fuzz      the protocol fuzzers (proto/), when present
+#   clean
+# Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=echo. The build directory
+# name carries any non-default setting: build/stm32f4-hil, build/native-pd100, ...
+
+include config.mk
+
+.DEFAULT_GOAL := all
+.PHONY: all native stm32f4 stm32f4-hil test unit-tests corelib cppcheck fuzz clean FORCE
+
+Q := $(if $(V),,@)
+BUILD := build
+
+VARIANT := $(if $(filter 1,$(HIL)),-hil)$(if $(filter-out 10,$(PD_RATE_HZ)),-pd$(PD_RATE_HZ))$(if $(filter-out echo,$(APP)),-$(APP))
+NATIVE_VARIANT := $(if $(filter-out 10,$(PD_RATE_HZ)),-pd$(PD_RATE_HZ))$(if $(filter-out echo,$(APP)),-$(APP))$(if $(SANITIZE),-san)
+
+WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
+            -Wstrict-prototypes -Wmissing-prototypes
+INCLUDES := -I. -Icore -Ihal -Iapp -Iconfig -Igenerated
+COMMON_CFLAGS := -std=c99 $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP
+
+CORE_SRC := $(sort $(wildcard core/*.c))
+APP_SRC := $(sort $(wildcard app/$(APP)/*.c))
+STM32_SRC := $(sort $(wildcard targets/stm32f4/*.c))
+NATIVE_SRC := $(sort $(wildcard targets/native/*.c))
+TEST_SRC := $(sort $(wildcard tests/*.c))
+
+ifeq ($(APP_SRC),)
+$(error no sources in app/$(APP)/)
+endif
+
+all: native stm32f4 test
+
+# ---- native ----------------------------------------------------------------------------
+NATIVE_DIR := $(BUILD)/native$(NATIVE_VARIANT)
+SANITIZER_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+NATIVE_SAN := $(if $(SANITIZE),$(SANITIZER_FLAGS))
+NATIVE_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native
+NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(NATIVE_SRC))
+
+native: $(NATIVE_DIR)/wmr-native
+
+$(NATIVE_DIR)/wmr-native: $(NATIVE_OBJ)
+	$(CC_NATIVE) $(NATIVE_CFLAGS) -o $@ $^ -lm
+	@echo "native: $@"
+
+$(NATIVE_DIR)/%.o: %.c $(NATIVE_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_NATIVE) $(NATIVE_CFLAGS) -c -o $@ $<
+
+$(NATIVE_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_NATIVE) $(NATIVE_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(NATIVE_CFLAGS)' > $@
+
+# ---- STM32F405 -------------------------------------------------------------------------
+STM32_DIR := $(BUILD)/stm32f4$(VARIANT)
+CC_ARM := $(CROSS)gcc
+ARCH_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sections \
+                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -Itargets/stm32f4
+STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
+                 -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
+STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC))
+
+stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
+	@tools/size_check.sh $(CROSS)size $(STM32_DIR)/wmr.elf $(FLASH_LIMIT) $(RAM_LIMIT)
+
+stm32f4-hil:
+	$(MAKE) stm32f4 HIL=1
+
+$(STM32_DIR)/wmr.elf: $(STM32_OBJ) targets/stm32f4/stm32f405.ld
+	$(CC_ARM) $(STM32_LDFLAGS) -o $@ $(STM32_OBJ) -lm
+
+$(STM32_DIR)/wmr.bin: $(STM32_DIR)/wmr.elf
+	$(CROSS)objcopy -O binary $< $@
+
+$(STM32_DIR)/wmr.hex: $(STM32_DIR)/wmr.elf
+	$(CROSS)objcopy -O ihex $< $@
+
+$(STM32_DIR)/%.o: %.c $(STM32_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_ARM) $(STM32_CFLAGS) -c -o $@ $<
+
+$(STM32_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_ARM) $(STM32_CFLAGS)' | cmp -s - $@ || echo '$(CC_ARM) $(STM32_CFLAGS)' > $@
+
+# ---- unit tests (ASan + UBSan) ---------------------------------------------------------
+TEST_DIR := $(BUILD)/tests
+TEST_CFLAGS := $(COMMON_CFLAGS) -O1 -g $(SANITIZER_FLAGS) -Itests
+TEST_OBJ := $(patsubst %.c,$(TEST_DIR)/%.o,$(CORE_SRC) $(TEST_SRC))
+
+test: unit-tests
+	@if [ -f proto/Makefile ]; then $(MAKE) -C proto test; \
+	 else echo "test: no proto/Makefile yet: protocol tests skipped"; fi
+
+unit-tests: $(TEST_DIR)/run_tests
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(TEST_DIR)/run_tests
+
+$(TEST_DIR)/run_tests: $(TEST_OBJ)
+	$(CC_NATIVE) $(TEST_CFLAGS) -o $@ $^ -lm
+
+$(TEST_DIR)/%.o: %.c $(TEST_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_NATIVE) $(TEST_CFLAGS) -c -o $@ $<
+
+$(TEST_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_NATIVE) $(TEST_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(TEST_CFLAGS)' > $@
+
+# ---- core as a shared library for ctypes -----------------------------------------------
+LIB_DIR := $(BUILD)/lib
+LIB_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC
+
+corelib: $(LIB_DIR)/libwmrcore.so
+
+$(LIB_DIR)/libwmrcore.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(CORE_SRC))
+	$(CC_NATIVE) -shared -o $@ $^ -lm
+
+$(LIB_DIR)/%.o: %.c $(LIB_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_NATIVE) $(LIB_CFLAGS) -c -o $@ $<
+
+$(LIB_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_NATIVE) $(LIB_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(LIB_CFLAGS)' > $@
+
+# ---- static analysis -------------------------------------------------------------------
+CPPCHECK_DIRS := core hal app config targets tests $(wildcard generated/*.h)
+cppcheck:
+	cppcheck --std=c99 --enable=warning,style,performance,portability --error-exitcode=1 \
+	  --inline-suppr --quiet --suppress=missingIncludeSystem \
+	  $(INCLUDES) -Itargets/stm32f4 -Itargets/native $(CPPCHECK_DIRS)
+
+# ---- fuzzing (the protocol decoder lives in proto/) ------------------------------------
+fuzz:
+	@if [ -f proto/Makefile ]; then $(MAKE) -C proto fuzz; \
+	 else echo "fuzz: no proto/Makefile yet: nothing to fuzz"; fi
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

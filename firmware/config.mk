@@ -1,0 +1,16 @@
+# Build settings for firmware/Makefile. Override on the command line: make stm32f4 HIL=1
+# Wheel PD loop rate in Hz: 10 (default) or 100 (any multiple of 10 up to 1000).
+PD_RATE_HZ ?= 10
+# STM32 only: 1 = sensors and actuators as HIL messages over USART2 (QEMU, lockstep runs);
+# 0 = PWM timers, direction GPIOs and encoder timers (a real robot). Native is always HIL.
+HIL ?= 0
+# Application folder under app/ (echo: the bring-up placeholder).
+APP ?= echo
+# Size limits of the STM32 image (a port to an STM32F103C8-class part must also fit).
+FLASH_LIMIT ?= 65536
+RAM_LIMIT ?= 20480
+
+CC_NATIVE ?= gcc
+CROSS ?= arm-none-eabi-
+OPT_NATIVE ?= -O2
+OPT_STM32 ?= -O2

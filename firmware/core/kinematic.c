@@ -1,0 +1,30 @@
+#include "kinematic.h"
+
+#include <math.h>
+
+static bool positive_finite(float v)
+{
+    return isfinite(v) && v > 0.0f;
+}
+
+bool wmr_kinematic_params_valid(const wmr_kin_gains_t *gains, float a)
+{
+    return positive_finite(gains->kx) && positive_finite(gains->ky) &&
+           positive_finite(gains->lx) && positive_finite(gains->ly) && positive_finite(a);
+}
+
+wmr_body_vel_t wmr_kinematic_law(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
+                                 const wmr_kin_gains_t *gains, float a)
+{
+    wmr_body_vel_t cmd = {0.0f, 0.0f};
+    if (!wmr_kinematic_params_valid(gains, a)) {
+        return cmd;
+    }
+    const float px = xd_dot + gains->lx * tanhf(gains->kx / gains->lx * x_e);
+    const float py = yd_dot + gains->ly * tanhf(gains->ky / gains->ly * y_e);
+    const float c = cosf(psi);
+    const float s = sinf(psi);
+    cmd.u = c * px + s * py;
+    cmd.w = (-s * px + c * py) / a;
+    return cmd;
+}

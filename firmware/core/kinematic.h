@@ -1,0 +1,28 @@
+/* The tanh-saturated kinematic law (paper eq. 41, Martins et al.), per docs/conventions.md:
+ *
+ *   px = xd_dot + lx tanh(kx / lx * x_e)     py = yd_dot + ly tanh(ky / ly * y_e)
+ *   u  = cos(psi) px + sin(psi) py           w  = (-sin(psi) px + cos(psi) py) / a
+ *
+ * x_e = x_d - x_h, y_e = y_d - y_h are the errors of the point h that lies a metres ahead of the
+ * axle centre. The gains may change every tick (the gain MLP picks them). */
+#ifndef WMR_KINEMATIC_H
+#define WMR_KINEMATIC_H
+
+#include <stdbool.h>
+#include "wmr_types.h"
+
+typedef struct {
+    float kx; /* 1/s, > 0 */
+    float ky; /* 1/s, > 0 */
+    float lx; /* m/s, saturation level of the x correction, > 0 */
+    float ly; /* m/s, > 0 */
+} wmr_kin_gains_t;
+
+/* True when every gain is finite and > 0 and a is finite and > 0: the law is defined. */
+bool wmr_kinematic_params_valid(const wmr_kin_gains_t *gains, float a);
+
+/* The command (u, w) of eq. 41. With invalid parameters (see above) it returns (0, 0). */
+wmr_body_vel_t wmr_kinematic_law(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
+                                 const wmr_kin_gains_t *gains, float a);
+
+#endif

@@ -1,0 +1,211 @@
+/* hal.h on the STM32F405. */
+#include "hal.h"
+
+#include "board.h"
+#include "regs.h"
+#include "target.h"
+#include "wmr_build_config.h"
+
+#define LINK_PORT 0u
+#define HIL_PORT 1u
+#define LSI_HZ 32000u
+#define IWDG_MAX_RELOAD 4095u
+
+static clock_config_t clocks;
+static char description[64];
+
+static size_t append(char *out, size_t len, const char *text)
+{
+    while (*text != '\0' && len + 1u < sizeof description) {
+        out[len++] = *text++;
+    }
+    out[len] = '\0';
+    return len;
+}
+
+static void describe_board(void)
+{
+    char mhz[4] = {0};
+    uint32_t value = clocks.sysclk_hz / 1000000u;
+    size_t n = (value >= 100u) ? 3u : 2u;
+    for (size_t i = n; i > 0u; i--) {
+        mhz[i - 1u] = (char)('0' + (char)(value % 10u));
+        value /= 10u;
+    }
+    size_t len = append(description, 0u, "stm32f405 sysclk ");
+    len = append(description, len, mhz);
+    len = append(description, len, " MHz");
+    switch (clocks.source) {
+    case CLOCK_SOURCE_PLL_HSE:
+        (void)append(description, len, " (PLL from HSE)");
+        break;
+    case CLOCK_SOURCE_PLL_HSI:
+        (void)append(description, len, " (PLL from HSI: no crystal)");
+        break;
+    default:
+        (void)append(description, len, " (HSI: PLL did not lock)");
+        break;
+    }
+}
+
+void board_init(void);
+void board_init(void)
+{
+    clocks = clock_init();
+    systick_init(clocks.sysclk_hz);
+    RCC_AHB1ENR |= RCC_AHB1ENR_GPIOA | RCC_AHB1ENR_GPIOB | RCC_AHB1ENR_GPIOC;
+    usart_init(LINK_PORT, clocks.pclk2_hz, BOARD_LINK_BAUD);
+    usart_init(HIL_PORT, clocks.pclk1_hz, BOARD_HIL_BAUD);
+#if !WMR_HIL
+    motors_init(clocks.apb1_timer_hz);
+#endif
+    describe_board();
+}
+
+const char *hal_board_description(void)
+{
+    return description;
+}
+
+uint32_t hal_time_us(void)
+{
+    return systick_us();
+}
+
+uint32_t hal_time_ms(void)
+{
+    return systick_ms();
+}
+
+void hal_wait(uint32_t max_us)
+{
+    const uint32_t start = systick_us();
+    while (usart_rx_pending(LINK_PORT) == 0u && usart_rx_pending(HIL_PORT) == 0u &&
+           (uint32_t)(systick_us() - start) < max_us) {
+        wait_for_interrupt(); /* a received byte or the 1 ms SysTick wakes us */
+    }
+}
+
+static unsigned usart_of(hal_port_t port)
+{
+    return port == HAL_PORT_HIL ? HIL_PORT : LINK_PORT;
+}
+
+size_t hal_port_read(hal_port_t port, uint8_t *buf, size_t max_len)
+{
+    return usart_read(usart_of(port), buf, max_len);
+}
+
+size_t hal_port_write(hal_port_t port, const uint8_t *buf, size_t len)
+{
+    return usart_write(usart_of(port), buf, len);
+}
+
+size_t hal_port_write_space(hal_port_t port)
+{
+    return usart_write_space(usart_of(port));
+}
+
+bool hal_port_closed(hal_port_t port)
+{
+    (void)port;
+    return false;
+}
+
+uint32_t hal_port_rx_dropped(hal_port_t port)
+{
+    return usart_rx_dropped(usart_of(port));
+}
+
+hal_io_mode_t hal_io_mode(void)
+{
+    return WMR_HIL ? HAL_IO_HIL : HAL_IO_MOTORS;
+}
+
+void hal_motor_set_duty(float left, float right)
+{
+#if WMR_HIL
+    (void)left;
+    (void)right;
+#else
+    motors_set_duty(left, right);
+#endif
+}
+
+void hal_motor_enable(bool enable)
+{
+#if WMR_HIL
+    (void)enable;
+#else
+    motors_enable(enable);
+#endif
+}
+
+void hal_encoder_read(uint32_t *left, uint32_t *right)
+{
+#if WMR_HIL
+    *left = 0u;
+    *right = 0u;
+#else
+    encoders_read(left, right);
+#endif
+}
+
+static void iwdg_wait_idle(void)
+{
+    /* Prescaler and reload updates take a few LSI cycles; bounded (QEMU reads SR as 0). */
+    for (uint32_t i = 0u; i < 100000u && (IWDG_SR & IWDG_SR_BUSY) != 0u; i++) {
+    }
+}
+
+void hal_watchdog_start(uint32_t timeout_ms)
+{
+    /* LSI ~32 kHz; prescaler 4 << pr; pick the smallest that fits the 12-bit reload. */
+    uint32_t pr = 0u;
+    uint32_t reload = (timeout_ms * (LSI_HZ / 1000u)) / 4u;
+    while (reload > IWDG_MAX_RELOAD && pr < 6u) {
+        pr++;
+        reload /= 2u;
+    }
+    if (reload > IWDG_MAX_RELOAD) {
+        reload = IWDG_MAX_RELOAD;
+    }
+    if (reload == 0u) {
+        reload = 1u;
+    }
+    DBGMCU_APB1_FZ |= DBGMCU_APB1_FZ_IWDG_STOP; /* a halted debugger does not trip it */
+    RCC_CSR |= RCC_CSR_LSION;
+    IWDG_KR = IWDG_KEY_START; /* starts the LSI and the watchdog */
+    IWDG_KR = IWDG_KEY_UNLOCK;
+    iwdg_wait_idle();
+    IWDG_PR = pr;
+    IWDG_RLR = reload;
+    iwdg_wait_idle();
+    IWDG_KR = IWDG_KEY_RELOAD;
+}
+
+void hal_watchdog_kick(void)
+{
+    IWDG_KR = IWDG_KEY_RELOAD;
+}
+
+/* Persistent storage is not implemented on this target yet (a flash sector or the 4 KB backup
+ * SRAM would do; QEMU emulates neither the flash interface nor BKPSRAM). */
+size_t hal_param_capacity(void)
+{
+    return 0u;
+}
+
+bool hal_param_read(uint8_t *buf, size_t len)
+{
+    (void)buf;
+    (void)len;
+    return false;
+}
+
+bool hal_param_write(const uint8_t *buf, size_t len)
+{
+    (void)buf;
+    (void)len;
+    return false;
+}

@@ -1,0 +1,65 @@
+/* STM32F405RG/VG: 1 MB flash at 0x08000000, 128 KB SRAM (SRAM1 + SRAM2) at 0x20000000, 64 KB
+ * CCM at 0x10000000. The image keeps to the first 64 KB of flash and 20 KB of RAM (checked by
+ * the Makefile) so a port to an STM32F103C8-class part would also fit. CCM is declared but
+ * unused: QEMU 7.2's netduinoplus2 does not map it. */
+ENTRY(Reset_Handler)
+
+MEMORY
+{
+    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K
+    RAM (rwx)   : ORIGIN = 0x20000000, LENGTH = 128K
+    CCMRAM (rw) : ORIGIN = 0x10000000, LENGTH = 64K
+}
+
+STACK_SIZE = 4K;
+
+SECTIONS
+{
+    .isr_vector : ALIGN(4)
+    {
+        KEEP(*(.isr_vector))
+    } > FLASH
+
+    .text : ALIGN(4)
+    {
+        *(.text .text.*)
+        *(.rodata .rodata.*)
+        KEEP(*(.init))
+        KEEP(*(.fini))
+        . = ALIGN(4);
+    } > FLASH
+
+    .ARM.exidx : ALIGN(4)
+    {
+        *(.ARM.exidx* .gnu.linkonce.armexidx.*)
+    } > FLASH
+
+    /* The stack: counted in the RAM figure, at the bottom of RAM so that an overflow runs off
+     * the start of SRAM into unmapped space and faults instead of corrupting .data/.bss. */
+    .stack (NOLOAD) : ALIGN(8)
+    {
+        . = . + STACK_SIZE;
+        . = ALIGN(8);
+        _estack = .;
+    } > RAM
+
+    _sidata = LOADADDR(.data);
+
+    .data : ALIGN(4)
+    {
+        _sdata = .;
+        *(.data .data.*)
+        . = ALIGN(4);
+        _edata = .;
+    } > RAM AT > FLASH
+
+    .bss (NOLOAD) : ALIGN(4)
+    {
+        _sbss = .;
+        *(.bss .bss.*)
+        *(COMMON)
+        . = ALIGN(4);
+        _ebss = .;
+    } > RAM
+
+}

@@ -1,0 +1,25 @@
+/* A tiny assertion harness: CHECK* record a failure with its place and carry on, so one run
+ * shows every broken property. run_tests.c prints the tally and exits non-zero on a failure. */
+#ifndef CHECK_H
+#define CHECK_H
+
+#include <stdbool.h>
+
+void check_record(bool ok, const char *file, int line, const char *what);
+void check_near_record(double got, double want, double tol, const char *file, int line,
+                       const char *what);
+
+#define CHECK(cond) check_record((cond), __FILE__, __LINE__, #cond)
+#define CHECK_NEAR(got, want, tol) \
+    check_near_record((double)(got), (double)(want), (double)(tol), __FILE__, __LINE__, #got)
+
+/* The suites (one per core module) */
+void test_kinematic(void);
+void test_limiter(void);
+void test_expiry(void);
+void test_wheels(void);
+void test_odometry(void);
+void test_paths(void);
+void test_ring(void);
+
+#endif
