@@ -48,7 +48,8 @@ NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(NATIVE_S
 native: $(NATIVE_DIR)/wmr-native
 
 $(NATIVE_DIR)/wmr-native: $(NATIVE_OBJ)
-	$(CC_NATIVE) $(NATIVE_CFLAGS) -o $@ $^ -lm
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) $(NATIVE_CFLAGS) -o $@ $^ -lm
 	@echo "native: $@"
 
 $(NATIVE_DIR)/%.o: %.c $(NATIVE_DIR)/.flags
@@ -77,13 +78,14 @@ stm32f4-hil:
 	$(MAKE) stm32f4 HIL=1
 
 $(STM32_DIR)/wmr.elf: $(STM32_OBJ) targets/stm32f4/stm32f405.ld
-	$(CC_ARM) $(STM32_LDFLAGS) -o $@ $(STM32_OBJ) -lm
+	@echo "  LD $@"
+	$(Q)$(CC_ARM) $(STM32_LDFLAGS) -o $@ $(STM32_OBJ) -lm
 
 $(STM32_DIR)/wmr.bin: $(STM32_DIR)/wmr.elf
-	$(CROSS)objcopy -O binary $< $@
+	$(Q)$(CROSS)objcopy -O binary $< $@
 
 $(STM32_DIR)/wmr.hex: $(STM32_DIR)/wmr.elf
-	$(CROSS)objcopy -O ihex $< $@
+	$(Q)$(CROSS)objcopy -O ihex $< $@
 
 $(STM32_DIR)/%.o: %.c $(STM32_DIR)/.flags
 	@mkdir -p $(@D)
@@ -107,7 +109,8 @@ unit-tests: $(TEST_DIR)/run_tests
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(TEST_DIR)/run_tests
 
 $(TEST_DIR)/run_tests: $(TEST_OBJ)
-	$(CC_NATIVE) $(TEST_CFLAGS) -o $@ $^ -lm
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) $(TEST_CFLAGS) -o $@ $^ -lm
 
 $(TEST_DIR)/%.o: %.c $(TEST_DIR)/.flags
 	@mkdir -p $(@D)
@@ -125,7 +128,8 @@ LIB_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC
 corelib: $(LIB_DIR)/libwmrcore.so
 
 $(LIB_DIR)/libwmrcore.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(CORE_SRC))
-	$(CC_NATIVE) -shared -o $@ $^ -lm
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) -shared -o $@ $^ -lm
 
 $(LIB_DIR)/%.o: %.c $(LIB_DIR)/.flags
 	@mkdir -p $(@D)

@@ -114,7 +114,6 @@ bool native_port_open(native_port_t *port, const char *name, const char *spec, c
                       size_t err_len)
 {
     native_port_init_closed(port);
-    bool ok = true;
     if (strcmp(spec, "none") == 0) {
         return true;
     } else if (strcmp(spec, "stdio") == 0) {
@@ -122,7 +121,7 @@ bool native_port_open(native_port_t *port, const char *name, const char *spec, c
         port->write_fd = STDOUT_FILENO;
     } else if (strncmp(spec, "fd:", 3) == 0) {
         const char *comma = strchr(spec + 3, ',');
-        ok = parse_fd(spec + 3, &port->read_fd);
+        bool ok = parse_fd(spec + 3, &port->read_fd);
         port->write_fd = port->read_fd;
         if (ok && comma != NULL) {
             ok = parse_fd(comma + 1, &port->write_fd);

@@ -16,7 +16,7 @@
 #define PLL_SYSCLK_HZ 168000000u
 #define FLASH_WAIT_STATES_168MHZ 5u
 
-static bool wait_set(volatile uint32_t *reg, uint32_t mask, uint32_t value)
+static bool wait_set(const volatile uint32_t *reg, uint32_t mask, uint32_t value)
 {
     for (uint32_t i = 0u; i < CLOCK_READY_SPINS; i++) {
         if ((*reg & mask) == value) {

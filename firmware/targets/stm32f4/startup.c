@@ -4,8 +4,8 @@
 #include "regs.h"
 #include "target.h"
 
-/* From the linker script */
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+/* From the linker script: addresses only (arrays of unknown size, so indexing them is fine) */
+extern uint32_t _sidata[], _sdata[], _edata[], _sbss[], _ebss[], _estack[];
 
 typedef void (*vector_t)(void);
 
@@ -17,7 +17,7 @@ typedef struct {
 #define D Default_Handler
 
 __attribute__((section(".isr_vector"), used)) static const vector_table_t vector_table = {
-    &_estack,
+    _estack,
     {
         /* Cortex-M4 exceptions 1..15 */
         Reset_Handler, D /* NMI */, D /* HardFault */, D /* MemManage */, D /* BusFault */,
@@ -41,14 +41,25 @@ void Default_Handler(void)
     }
 }
 
+/* Words between two linker symbols, computed on addresses (comparing pointers to different
+ * objects is undefined in C). */
+static uint32_t words_between(const uint32_t *start, const uint32_t *end)
+{
+    return (uint32_t)(((uintptr_t)end - (uintptr_t)start) / sizeof(uint32_t));
+}
+
 void Reset_Handler(void)
 {
-    const uint32_t *src = &_sidata;
-    for (uint32_t *dst = &_sdata; dst < &_edata;) {
-        *dst++ = *src++;
+    const uint32_t data_words = words_between(_sdata, _edata);
+    const uint32_t *src = _sidata;
+    uint32_t *data = _sdata;
+    for (uint32_t i = 0u; i < data_words; i++) {
+        data[i] = src[i];
     }
-    for (uint32_t *dst = &_sbss; dst < &_ebss;) {
-        *dst++ = 0u;
+    const uint32_t bss_words = words_between(_sbss, _ebss);
+    uint32_t *bss = _sbss;
+    for (uint32_t i = 0u; i < bss_words; i++) {
+        bss[i] = 0u;
     }
     SCB_VTOR = (uint32_t)(uintptr_t)&vector_table;
     /* Full access to CP10 and CP11 (the FPU) before any float instruction runs. */

@@ -1,0 +1,90 @@
+"""The firmware builds: unit tests under sanitizers, the STM32 image and its size, cppcheck, native."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+
+import pytest
+
+from .fwbuild import FIRMWARE, make_ok, require_tool, run_make
+
+SIZE_LINE = re.compile(r"^SIZE flash=(\d+) ram=(\d+) flash_limit=(\d+) ram_limit=(\d+)$", re.M)
+
+
+def stm32_sizes(output: str) -> tuple[int, int]:
+    match = SIZE_LINE.search(output)
+    assert match, f"no SIZE line in the make output:\n{output}"
+    flash, ram, flash_limit, ram_limit = map(int, match.groups())
+    assert (flash_limit, ram_limit) == (64 * 1024, 20 * 1024)
+    return flash, ram
+
+
+def test_core_unit_tests_pass_under_asan_ubsan() -> None:
+    out = make_ok("test")
+    match = re.search(r"core unit tests: (\d+) checks, (\d+) failed", out)
+    assert match, out
+    checks, failed = map(int, match.groups())
+    assert failed == 0
+    assert checks >= 150, "the unit tests lost checks"
+    for suite in ("kinematic", "limiter", "expiry", "wheels", "odometry", "paths", "ring"):
+        assert re.search(rf"^{suite}\s+\d+ checks, 0 failed$", out, re.M), f"suite {suite} missing"
+    assert "-fsanitize=address,undefined" in (FIRMWARE / "build" / "tests" / ".flags").read_text()
+
+
+def test_stm32_image_builds_and_fits() -> None:
+    require_tool("arm-none-eabi-gcc")
+    out = make_ok("stm32f4")
+    flash, ram = stm32_sizes(out)
+    assert 0 < flash <= 64 * 1024
+    assert 0 < ram <= 20 * 1024
+    build = FIRMWARE / "build" / "stm32f4"
+    for suffix in ("elf", "bin", "hex"):
+        assert (build / f"wmr.{suffix}").stat().st_size > 0
+    # The raw image is exactly what goes to flash: it must match the flash figure.
+    assert abs((build / "wmr.bin").stat().st_size - flash) < 16
+
+
+@pytest.mark.parametrize("settings", [["HIL=1"], ["PD_RATE_HZ=100"], ["HIL=1", "PD_RATE_HZ=100"]])
+def test_stm32_variants_build_and_fit(settings: list[str]) -> None:
+    require_tool("arm-none-eabi-gcc")
+    flash, ram = stm32_sizes(make_ok("stm32f4", *settings))
+    assert flash <= 64 * 1024 and ram <= 20 * 1024
+
+
+def test_bad_pd_rate_is_refused() -> None:
+    proc = run_make("native", "PD_RATE_HZ=15")
+    assert proc.returncode != 0
+    assert "WMR_PD_RATE_HZ must be a multiple" in proc.stdout + proc.stderr
+
+
+def test_cppcheck_clean() -> None:
+    require_tool("cppcheck")
+    make_ok("cppcheck")
+
+
+@pytest.mark.parametrize("sanitize", [False, True])
+def test_native_echoes_on_stdio(sanitize: bool) -> None:
+    args = ["native"] + (["SANITIZE=1"] if sanitize else [])
+    make_ok(*args)
+    exe = FIRMWARE / "build" / ("native-san" if sanitize else "native") / "wmr-native"
+    proc = subprocess.run(
+        [str(exe), "--link", "stdio"], input=b"ping\x00\xff", capture_output=True, timeout=20
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith(b"wmr-fil echo firmware; native")
+    assert proc.stdout.endswith(b"Hz\r\nping\x00\xff")
+
+
+def test_native_rejects_bad_arguments() -> None:
+    make_ok("native")
+    exe = FIRMWARE / "build" / "native" / "wmr-native"
+    for args, message in (
+        (["--bogus"], b"unknown option '--bogus'"),
+        (["--link"], b"missing value for '--link'"),
+        (["--link", "fd:987"], b"fd:987 is not an open file descriptor"),
+        (["--hil", "tcp:1"], b"unknown port 'tcp:1'"),
+    ):
+        proc = subprocess.run([str(exe), *args], capture_output=True, timeout=10)
+        assert proc.returncode == 2
+        assert message in proc.stderr
