@@ -95,8 +95,8 @@ def test_qemu_boots_prints_banner_and_echoes(board) -> None:  # type: ignore[no-
     hil, qemu = board
     banner = read_until(qemu.link_read, b"Hz\r\n", BOOT_TIMEOUT_S)
     assert banner.startswith(b"wmr-fil echo firmware; stm32f405 sysclk "), banner
-    # QEMU's RCC reads as 0: no ready flag ever comes up, so the clock must fall back to HSI.
-    assert b"sysclk 16 MHz (HSI: PLL did not lock)" in banner
+    # QEMU's RCC reads as 0; the firmware notices and assumes QEMU's fixed 168 MHz core clock.
+    assert b"sysclk 168 MHz (RCC reads 0: emulator clock assumed)" in banner
     assert (b"; io hil;" if hil else b"; io motors;") in banner
     assert banner.endswith(b"; pd 10 Hz\r\n")
 
@@ -120,3 +120,21 @@ def test_qemu_boots_prints_banner_and_echoes(board) -> None:  # type: ignore[no-
         assert got == b"\x00hil\xfe"
     finally:
         hil_sock.close()
+
+
+def test_qemu_firmware_second_is_a_real_second(tmp_path: Path) -> None:
+    """The clock app writes a '.' per second of hal time. Were the clock set-up to assume HSI
+    under QEMU (whose SysTick runs at 168 MHz), the dots would come 10.5 times too fast."""
+    make_ok("stm32f4", "APP=clock")
+    qemu = QemuBoard(FIRMWARE / "build" / "stm32f4-clock" / "wmr.elf", tmp_path / "hil.sock")
+    try:
+        stamps: list[float] = []
+        deadline = time.monotonic() + 15.0
+        while len(stamps) < 4 and time.monotonic() < deadline:
+            for _ in qemu.link_read(deadline - time.monotonic()):
+                stamps.append(time.monotonic())
+        assert len(stamps) == 4, "fewer than 4 ticks in 15 s"
+        three_seconds = stamps[3] - stamps[0]
+        assert 2.0 < three_seconds < 4.5, f"3 firmware seconds took {three_seconds:.2f} s"
+    finally:
+        qemu.close()

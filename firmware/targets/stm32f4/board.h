@@ -11,6 +11,9 @@
 #define BOARD_HSE_HZ 8000000u
 #endif
 #define BOARD_HSI_HZ 16000000u
+/* QEMU's netduinoplus2 clocks the core (and so SysTick) at a fixed 168 MHz whatever the RCC
+ * says; its RCC is not emulated and reads as 0. */
+#define BOARD_EMULATOR_SYSCLK_HZ 168000000u
 
 #define BOARD_LINK_BAUD 115200u /* USART1: host link (HC-05 class Bluetooth module) */
 #define BOARD_HIL_BAUD 115200u  /* USART2: HIL port to the plant emulator, or debug */

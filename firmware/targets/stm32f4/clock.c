@@ -1,7 +1,11 @@
 /* Clock setup: 168 MHz from the PLL (HSE crystal, else HSI), APB1 42 MHz, APB2 84 MHz.
  * Every wait on a ready flag is bounded: QEMU's RCC is not emulated and reads as 0, so a flag
  * never comes up there and the setup falls back, in order, to PLL-from-HSI and to the plain
- * 16 MHz HSI (which is what the chip runs on out of reset). */
+ * 16 MHz HSI (which is what the chip runs on out of reset).
+ *
+ * An RCC whose HSION bit reads back 0 is not silicon (HSI is on out of reset and HSION reads 1):
+ * that is QEMU, whose core and SysTick run at a fixed 168 MHz. Assuming HSI there would make the
+ * firmware's clock run 10.5 times fast, so the emulator's clock is assumed instead. */
 #include "board.h"
 #include "regs.h"
 #include "target.h"
@@ -67,6 +71,11 @@ static clock_config_t on_hsi(void)
 clock_config_t clock_init(void)
 {
     RCC_CR |= RCC_CR_HSION;
+    if ((RCC_CR & RCC_CR_HSION) == 0u) {
+        const uint32_t f = BOARD_EMULATOR_SYSCLK_HZ;
+        clock_config_t emulated = {CLOCK_SOURCE_EMULATED, f, f / 4u, f / 2u, f / 2u};
+        return emulated;
+    }
     (void)wait_set(&RCC_CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY); /* HSI is running out of reset */
 
     clock_source_t source = CLOCK_SOURCE_PLL_HSE;

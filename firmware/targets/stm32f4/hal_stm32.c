@@ -42,6 +42,9 @@ static void describe_board(void)
     case CLOCK_SOURCE_PLL_HSI:
         (void)append(description, len, " (PLL from HSI: no crystal)");
         break;
+    case CLOCK_SOURCE_EMULATED:
+        (void)append(description, len, " (RCC reads 0: emulator clock assumed)");
+        break;
     default:
         (void)append(description, len, " (HSI: PLL did not lock)");
         break;

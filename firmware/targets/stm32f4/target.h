@@ -7,7 +7,12 @@
 #include <stdint.h>
 
 /* clock.c */
-typedef enum { CLOCK_SOURCE_HSI = 0, CLOCK_SOURCE_PLL_HSE = 1, CLOCK_SOURCE_PLL_HSI = 2 } clock_source_t;
+typedef enum {
+    CLOCK_SOURCE_HSI = 0,
+    CLOCK_SOURCE_PLL_HSE = 1,
+    CLOCK_SOURCE_PLL_HSI = 2,
+    CLOCK_SOURCE_EMULATED = 3 /* RCC reads as 0 (QEMU): the emulator's fixed clock is assumed */
+} clock_source_t;
 typedef struct {
     clock_source_t source;
     uint32_t sysclk_hz;
