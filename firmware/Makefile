@@ -2,6 +2,7 @@
 #   native    POSIX build: build/native*/wmr-native
 #   stm32f4   STM32F405 image: build/stm32f4*/wmr.elf .bin .hex, prints flash and RAM use and
 #             fails over FLASH_LIMIT / RAM_LIMIT
+#   size-report  the image's flash and RAM by module, from the linker map (JSON=1: as JSON)
 #   test      C unit tests of core/ under ASan + UBSan (and proto/'s tests when present)
 #   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests
 #   cppcheck  static analysis of everything here; fails on any finding
@@ -13,7 +14,7 @@
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil test unit-tests corelib cppcheck fuzz clean FORCE
+.PHONY: all native stm32f4 stm32f4-hil size-report test unit-tests corelib cppcheck fuzz clean FORCE
 
 Q := $(if $(V),,@)
 BUILD := build
@@ -76,6 +77,9 @@ stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
 
 stm32f4-hil:
 	$(MAKE) stm32f4 HIL=1
+
+size-report: $(STM32_DIR)/wmr.elf
+	@python3 tools/size_by_module.py $(STM32_DIR)/wmr.map $(if $(JSON),--json)
 
 $(STM32_DIR)/wmr.elf: $(STM32_OBJ) targets/stm32f4/stm32f405.ld
 	@echo "  LD $@"

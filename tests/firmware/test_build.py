@@ -88,3 +88,18 @@ def test_native_rejects_bad_arguments() -> None:
         proc = subprocess.run([str(exe), *args], capture_output=True, timeout=10)
         assert proc.returncode == 2
         assert message in proc.stderr
+
+
+def test_size_report_by_module_adds_up() -> None:
+    require_tool("arm-none-eabi-gcc")
+    flash, ram = stm32_sizes(make_ok("stm32f4"))
+    out = make_ok("size-report")  # exits non-zero when the modules do not sum to the sections
+    rows = {
+        m.group(1).strip(): (int(m.group(2)), int(m.group(3)))
+        for m in re.finditer(r"^(.{32}) +(\d+) +(\d+)$", out, re.M)
+    }
+    assert rows["total"] == (flash, ram)
+    assert sum(f for name, (f, _) in rows.items() if name != "total") == flash
+    assert rows["stack (reserved)"] == (0, 4096)
+    assert rows["targets/stm32f4/usart"][1] >= 2048  # the four USART rings
+    assert "core/ring" in rows and "app/echo" in rows
