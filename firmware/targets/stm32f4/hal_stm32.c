@@ -51,7 +51,6 @@ static void describe_board(void)
     }
 }
 
-void board_init(void);
 void board_init(void)
 {
     clocks = clock_init();

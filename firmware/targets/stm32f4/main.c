@@ -2,8 +2,6 @@
 #include "app.h"
 #include "target.h"
 
-void board_init(void);
-
 int main(void)
 {
     board_init();

@@ -6,6 +6,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* hal_stm32.c: clocks, SysTick, USARTs and (HIL=0) motors; called by main first */
+void board_init(void);
+
 /* clock.c */
 typedef enum {
     CLOCK_SOURCE_HSI = 0,
