@@ -9,7 +9,9 @@
 #   fuzz      the protocol fuzzers (proto/), when present
 #   clean
 # Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=echo. The build directory
-# name carries any non-default setting: build/stm32f4-hil, build/native-pd100, ...
+# name carries HIL and a non-default APP (build/stm32f4-hil, build/native-clock); a change of
+# any other setting (PD_RATE_HZ, flags) rebuilds in place (each directory keeps a .flags stamp).
+# The protocol codec (proto/sources.mk, when present) is compiled into native and STM32 builds.
 
 include config.mk
 
@@ -19,12 +21,20 @@ include config.mk
 Q := $(if $(V),,@)
 BUILD := build
 
-VARIANT := $(if $(filter 1,$(HIL)),-hil)$(if $(filter-out 10,$(PD_RATE_HZ)),-pd$(PD_RATE_HZ))$(if $(filter-out echo,$(APP)),-$(APP))
-NATIVE_VARIANT := $(if $(filter-out 10,$(PD_RATE_HZ)),-pd$(PD_RATE_HZ))$(if $(filter-out echo,$(APP)),-$(APP))$(if $(SANITIZE),-san)
+DEFAULT_APP := echo
+VARIANT := $(if $(filter 1,$(HIL)),-hil)$(if $(filter-out $(DEFAULT_APP),$(APP)),-$(APP))
+NATIVE_VARIANT := $(if $(filter-out $(DEFAULT_APP),$(APP)),-$(APP))$(if $(SANITIZE),-san)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
             -Wstrict-prototypes -Wmissing-prototypes
 INCLUDES := -I. -Icore -Ihal -Iapp -Iconfig -Igenerated
+
+# The wire-protocol codec, when its folder is there (it defines WMR_PROTO_SRCS).
+WMR_PROTO_DIR := proto/
+-include $(WMR_PROTO_DIR)sources.mk
+ifneq ($(WMR_PROTO_SRCS),)
+PROTO_INCLUDES := -I$(WMR_PROTO_DIR)
+endif
 COMMON_CFLAGS := -std=c99 $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP
 
 CORE_SRC := $(sort $(wildcard core/*.c))
@@ -43,8 +53,9 @@ all: native stm32f4 test
 NATIVE_DIR := $(BUILD)/native$(NATIVE_VARIANT)
 SANITIZER_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 NATIVE_SAN := $(if $(SANITIZE),$(SANITIZER_FLAGS))
-NATIVE_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native
-NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(NATIVE_SRC))
+NATIVE_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native \
+                 $(PROTO_INCLUDES)
+NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(NATIVE_SRC) $(WMR_PROTO_SRCS))
 
 native: $(NATIVE_DIR)/wmr-native
 
@@ -67,10 +78,10 @@ STM32_DIR := $(BUILD)/stm32f4$(VARIANT)
 CC_ARM := $(CROSS)gcc
 ARCH_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sections \
-                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -Itargets/stm32f4
+                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -Itargets/stm32f4 $(PROTO_INCLUDES)
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
                  -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
-STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC))
+STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
 
 stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
 	@tools/size_check.sh $(CROSS)size $(STM32_DIR)/wmr.elf $(FLASH_LIMIT) $(RAM_LIMIT)

@@ -22,6 +22,14 @@ class KinGains(Structure):
     _fields_ = [("kx", c_float), ("ky", c_float), ("lx", c_float), ("ly", c_float)]
 
 
+class Limits(Structure):
+    _fields_ = [("u_max", c_float), ("w_max", c_float), ("du_max", c_float), ("dw_max", c_float)]
+
+
+class Limiter(Structure):
+    _fields_ = [("previous", BodyVel)]
+
+
 class PdGains(Structure):
     _fields_ = [("kff", c_float), ("kp", c_float), ("kd", c_float), ("dt_pd", c_float)]
 
@@ -67,6 +75,7 @@ def bind(lib: ctypes.CDLL) -> ctypes.CDLL:
             BodyVel, [POINTER(Odometry), POINTER(EncoderConfig), c_uint32, c_uint32, c_float]
         ),
         "wmr_path_eval": (PathPoint, [POINTER(Path), c_float]),
+        "wmr_limit_command": (BodyVel, [POINTER(Limiter), POINTER(Limits), BodyVel, c_float]),
     }
     for name, (restype, argtypes) in sigs.items():
         fn = getattr(lib, name)

@@ -30,6 +30,8 @@ def test_core_unit_tests_pass_under_asan_ubsan() -> None:
     for suite in ("kinematic", "limiter", "expiry", "wheels", "odometry", "paths", "ring"):
         assert re.search(rf"^{suite}\s+\d+ checks, 0 failed$", out, re.M), f"suite {suite} missing"
     assert "-fsanitize=address,undefined" in (FIRMWARE / "build" / "tests" / ".flags").read_text()
+    if (FIRMWARE / "proto" / "Makefile").exists():  # make test runs the codec's tests too
+        assert "wmr proto unit tests: all passed" in out
 
 
 def test_stm32_image_builds_and_fits() -> None:

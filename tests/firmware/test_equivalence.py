@@ -15,8 +15,8 @@ import pytest
 from wmrfil import wheels
 
 from .corelib_abi import (
-    PATH_KINDS, BodyVel, EncoderConfig, Geometry, KinGains, Odometry, Path, PdGains, PdState,
-    WheelSpeeds, bind,
+    PATH_KINDS, BodyVel, EncoderConfig, Geometry, KinGains, Limiter, Limits, Odometry, Path,
+    PdGains, PdState, WheelSpeeds, bind,
 )
 
 N = 4000
@@ -266,3 +266,37 @@ def test_paths_match_the_paper_formulas(lib: ctypes.CDLL) -> None:
     assert list(step["y_dot"]) == [0.0, 0.0] and list(step["y_ddot"]) == [0.0, 0.0]
     line = c_path(lib, "line", np.array([2.0]), slope=-0.5)
     assert line["y"][0] == -1.0 and line["y_dot"][0] == -0.5
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("wmrfil.control_law") is None,
+    reason="wmrfil.control_law (the lead's limiter reference) is not in this tree yet",
+)
+def test_limiter_matches_python_reference(lib: ctypes.CDLL) -> None:
+    from wmrfil.control_law import limit_command  # type: ignore[import-not-found]
+    from wmrfil.model import Limits as PyLimits  # type: ignore[import-not-found]
+
+    rng = np.random.default_rng(8)
+    u, w = f32(rng, -3.0, 3.0), f32(rng, -3.0, 3.0)
+    u_prev, w_prev = f32(rng, -1.0, 1.0), f32(rng, -1.0, 1.0)
+    u_max, w_max = f32(rng, 0.1, 2.0), f32(rng, 0.1, 2.0)
+    du_max = np.where(rng.random(N) < 0.3, np.inf, f32(rng, 0.1, 5.0))
+    dw_max = np.where(rng.random(N) < 0.3, np.inf, f32(rng, 0.1, 5.0))
+    dt = 0.1
+    cu, cw, pu, pw = (np.empty(N) for _ in range(4))
+    for i in range(N):
+        limiter = Limiter(BodyVel(u_prev[i], w_prev[i]))
+        limits = Limits(u_max[i], w_max[i], du_max[i], dw_max[i])
+        out = lib.wmr_limit_command(ctypes.byref(limiter), ctypes.byref(limits), BodyVel(u[i], w[i]), dt)
+        cu[i], cw[i] = out.u, out.w
+        assert (limiter.previous.u, limiter.previous.w) == (out.u, out.w)
+        ru, rw = limit_command(
+            u[i], w[i], u_prev[i], w_prev[i], PyLimits(u_max[i], w_max[i], du_max[i], dw_max[i]),
+            float(np.float32(dt)),
+        )
+        pu[i], pw[i] = ru, rw
+    assert_close(cu, pu, np.abs(u_prev) + u_max, "u")
+    assert_close(cw, pw, np.abs(w_prev) + w_max, "w")
+    # speed clamps, acceleration clamps and pass-through all occur
+    assert np.mean(np.abs(pu) == u_max) > 0.05 and np.mean(pu == u) > 0.01
+    assert np.mean(np.isclose(np.abs(pu - u_prev), du_max * dt)) > 0.05
