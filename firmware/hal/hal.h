@@ -23,6 +23,13 @@ const char *hal_board_description(void);
 uint32_t hal_time_us(void);
 uint32_t hal_time_ms(void);
 
+/* A fine free-running counter for measuring short costs (wraps: take unsigned differences),
+ * hal_cycles_hz() counts a second. STM32: core clock cycles (DWT CYCCNT); under QEMU, which has
+ * no DWT, SysTick-derived counts of its fixed 168 MHz clock, so with `-icount shift=0` (1 ns per
+ * instruction) one count is 1/0.168 = 5.95 instructions, deterministically. Native: ns. */
+uint32_t hal_cycles(void);
+uint32_t hal_cycles_hz(void);
+
 /* Sleep until a port has input or max_us passed, whichever is first (returns at once when a
  * port already has input). Pending output keeps draining meanwhile. */
 void hal_wait(uint32_t max_us);

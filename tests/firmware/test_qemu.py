@@ -5,6 +5,7 @@ firmware enables it, so nothing is sent before the banner shows the firmware is 
 from __future__ import annotations
 
 import os
+import re
 import selectors
 import socket
 import subprocess
@@ -138,3 +139,59 @@ def test_qemu_firmware_second_is_a_real_second(tmp_path: Path) -> None:
         assert 2.0 < three_seconds < 4.5, f"3 firmware seconds took {three_seconds:.2f} s"
     finally:
         qemu.close()
+
+
+BENCH_LINE = re.compile(
+    rb"corebench ticks=(\d+) pd_steps=(\d+) cycles_min=(\d+) cycles_mean=(\d+) cycles_max=(\d+) "
+    rb"cycles_hz=(\d+) late_error_mm=(-?\d+) checksum=(-?\d+)\r\n"
+)
+
+
+def parse_bench(line: bytes) -> dict[str, int]:
+    match = BENCH_LINE.search(line)
+    assert match, line
+    keys = ("ticks", "pd_steps", "min", "mean", "max", "hz", "late_error_mm", "checksum")
+    return dict(zip(keys, map(int, match.groups())))
+
+
+@pytest.mark.parametrize("pd_rate", [10, 100])
+def test_core_bench_native_and_qemu_icount(tmp_path: Path, pd_rate: int) -> None:
+    """The whole control core in closed loop with a perfect plant, on the native build and on
+    the STM32 image under QEMU with -icount shift=0 (1 ns per instruction, so the SysTick-based
+    hal_cycles count 0.168 per instruction): both track the circle, agree with each other, and
+    the core's part of a 10 Hz tick stays far below issue 8's 20,000-instruction budget."""
+    make_ok("native", "APP=corebench", f"PD_RATE_HZ={pd_rate}")
+    native = subprocess.run(
+        [str(FIRMWARE / "build" / "native-corebench" / "wmr-native")],
+        input=b"", capture_output=True, timeout=30,
+    )
+    nat = parse_bench(native.stdout)
+
+    out = make_ok("stm32f4", "HIL=1", "APP=corebench", f"PD_RATE_HZ={pd_rate}")
+    assert "SIZE flash=" in out
+    require_tool("qemu-system-arm")
+    qemu = subprocess.Popen(
+        ["qemu-system-arm", "-M", "netduinoplus2", "-nographic", "-monitor", "none",
+         "-icount", "shift=0", "-serial", "stdio", "-serial", "null",
+         "-kernel", str(FIRMWARE / "build" / "stm32f4-hil-corebench" / "wmr.elf")],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+    )
+    try:
+        assert qemu.stdout is not None
+        line = qemu.stdout.readline()
+    finally:
+        qemu.kill()
+        qemu.wait(timeout=10)
+    arm = parse_bench(line)
+
+    steps = pd_rate // 10
+    for run in (nat, arm):
+        assert run["ticks"] == 900 and run["pd_steps"] == steps
+        assert 0 <= run["late_error_mm"] <= 5, run  # the loop closes on the circle
+        assert run["min"] <= run["mean"] <= run["max"]
+    assert abs(nat["checksum"] - arm["checksum"]) <= 1  # same float32 computation on both
+    assert arm["hz"] == 168_000_000
+    instructions_per_tick = arm["mean"] / 0.168
+    print(f"core tick at PD {pd_rate} Hz: {instructions_per_tick:.0f} instructions (QEMU -icount), "
+          f"{nat['mean']} ns native")
+    assert instructions_per_tick < 20_000

@@ -5,36 +5,12 @@
 
 #include "app.h"
 #include "hal.h"
+#include "text.h"
 #include "wmr_build_config.h"
 
 #define ECHO_CHUNK 64u
 #define ECHO_WATCHDOG_MS 500u
 #define ECHO_IDLE_WAIT_US 10000u
-
-/* Append text to out (bounded by cap, always NUL-terminated); returns the new length. */
-static size_t append_text(char *out, size_t len, size_t cap, const char *text)
-{
-    while (*text != '\0' && len + 1u < cap) {
-        out[len++] = *text++;
-    }
-    out[len] = '\0';
-    return len;
-}
-
-static size_t append_uint(char *out, size_t len, size_t cap, uint32_t value)
-{
-    char digits[11];
-    size_t n = 0u;
-    do {
-        digits[n++] = (char)('0' + (char)(value % 10u));
-        value /= 10u;
-    } while (value != 0u && n < sizeof digits);
-    while (n > 0u && len + 1u < cap) {
-        out[len++] = digits[--n];
-    }
-    out[len] = '\0';
-    return len;
-}
 
 static void write_all_or_drop(hal_port_t port, const uint8_t *bytes, size_t len)
 {
@@ -46,13 +22,13 @@ int app_main(void)
 {
     char banner[160];
     size_t len = 0u;
-    len = append_text(banner, len, sizeof banner, "wmr-fil echo firmware; ");
-    len = append_text(banner, len, sizeof banner, hal_board_description());
-    len = append_text(banner, len, sizeof banner, "; io ");
-    len = append_text(banner, len, sizeof banner, hal_io_mode() == HAL_IO_HIL ? "hil" : "motors");
-    len = append_text(banner, len, sizeof banner, "; pd ");
-    len = append_uint(banner, len, sizeof banner, WMR_PD_RATE_HZ);
-    len = append_text(banner, len, sizeof banner, " Hz\r\n");
+    len = text_append(banner, len, sizeof banner, "wmr-fil echo firmware; ");
+    len = text_append(banner, len, sizeof banner, hal_board_description());
+    len = text_append(banner, len, sizeof banner, "; io ");
+    len = text_append(banner, len, sizeof banner, hal_io_mode() == HAL_IO_HIL ? "hil" : "motors");
+    len = text_append(banner, len, sizeof banner, "; pd ");
+    len = text_append_uint(banner, len, sizeof banner, WMR_PD_RATE_HZ);
+    len = text_append(banner, len, sizeof banner, " Hz\r\n");
     write_all_or_drop(HAL_PORT_LINK, (const uint8_t *)banner, len);
 
     hal_motor_set_duty(0.0f, 0.0f);

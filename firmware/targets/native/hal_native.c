@@ -81,6 +81,18 @@ uint32_t hal_time_ms(void)
     return (uint32_t)(elapsed_us() / 1000u);
 }
 
+uint32_t hal_cycles(void)
+{
+    struct timespec now;
+    (void)clock_gettime(CLOCK_MONOTONIC, &now);
+    return (uint32_t)((uint64_t)now.tv_sec * 1000000000u + (uint64_t)now.tv_nsec);
+}
+
+uint32_t hal_cycles_hz(void)
+{
+    return 1000000000u;
+}
+
 void hal_wait(uint32_t max_us)
 {
     const uint64_t start = elapsed_us();

@@ -12,6 +12,7 @@
 #define IWDG_MAX_RELOAD 4095u
 
 static clock_config_t clocks;
+static bool have_dwt; /* the cycle counter; QEMU has none (and its PPB there is unmapped) */
 static char description[64];
 
 static size_t append(char *out, size_t len, const char *text)
@@ -55,6 +56,12 @@ void board_init(void)
 {
     clocks = clock_init();
     systick_init(clocks.sysclk_hz);
+    have_dwt = clocks.source != CLOCK_SOURCE_EMULATED;
+    if (have_dwt) {
+        SCB_DEMCR |= SCB_DEMCR_TRCENA;
+        DWT_CYCCNT = 0u;
+        DWT_CTRL |= DWT_CTRL_CYCCNTENA;
+    }
     RCC_AHB1ENR |= RCC_AHB1ENR_GPIOA | RCC_AHB1ENR_GPIOB | RCC_AHB1ENR_GPIOC;
     usart_init(LINK_PORT, clocks.pclk2_hz, BOARD_LINK_BAUD);
     usart_init(HIL_PORT, clocks.pclk1_hz, BOARD_HIL_BAUD);
@@ -77,6 +84,16 @@ uint32_t hal_time_us(void)
 uint32_t hal_time_ms(void)
 {
     return systick_ms();
+}
+
+uint32_t hal_cycles(void)
+{
+    return have_dwt ? DWT_CYCCNT : systick_cycles();
+}
+
+uint32_t hal_cycles_hz(void)
+{
+    return clocks.sysclk_hz;
 }
 
 void hal_wait(uint32_t max_us)

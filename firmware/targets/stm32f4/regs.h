@@ -19,6 +19,11 @@
 #define NVIC_IPR_BYTE(irq) (*(volatile uint8_t *)(uintptr_t)(0xE000E400u + (irq)))
 #define SCB_CPACR REG32(0xE000ED88u)
 #define SCB_VTOR REG32(0xE000ED08u)
+#define SCB_DEMCR REG32(0xE000EDFCu)
+#define SCB_DEMCR_TRCENA (1u << 24)
+#define DWT_CTRL REG32(0xE0001000u)
+#define DWT_CTRL_CYCCNTENA (1u << 0)
+#define DWT_CYCCNT REG32(0xE0001004u)
 #define DBGMCU_APB1_FZ REG32(0xE0042008u)
 #define DBGMCU_APB1_FZ_IWDG_STOP (1u << 12)
 

@@ -34,3 +34,14 @@ uint32_t systick_us(void)
     const uint32_t elapsed = (ticks_per_ms - 1u) - count; /* the counter counts down */
     return ms * 1000u + (elapsed * 1000u) / ticks_per_ms;
 }
+
+uint32_t systick_cycles(void)
+{
+    uint32_t ms;
+    uint32_t count;
+    do {
+        ms = milliseconds;
+        count = SYST_CVR;
+    } while (ms != milliseconds);
+    return ms * ticks_per_ms + ((ticks_per_ms - 1u) - count); /* modulo 2^32, consistently */
+}

@@ -29,6 +29,7 @@ clock_config_t clock_init(void);
 void systick_init(uint32_t hclk_hz);
 uint32_t systick_ms(void);
 uint32_t systick_us(void);
+uint32_t systick_cycles(void); /* core clock ticks: ms * ticks_per_ms + the count within the ms */
 
 /* usart.c: port 0 = USART1 (link), 1 = USART2 (HIL) */
 void usart_init(unsigned port, uint32_t pclk_hz, uint32_t baud);
