@@ -53,36 +53,35 @@ static void turn_wheel(uint32_t *counts, float *fraction, float angle)
     *counts += (uint32_t)(int32_t)whole; /* modulo 2^32, like the timer */
 }
 
-/* One control tick of the core; returns the duty sum (kept so nothing is optimised away) and
- * the tracking error the law saw (|x_e, y_e| in m) in *error. */
+/* One control tick of the core: the control step (path, point h, law, expiry, limiter, wheel
+ * targets), then PD_STEPS_PER_TICK plant + odometry + wheel PD sub-steps. Returns the duty sum
+ * (kept so nothing is optimised away) and the error the law saw (|x_e, y_e|, m) in *error. */
 static float core_tick(bench_state_t *s, const wmr_path_t *path, uint32_t k,
                        const wmr_encoder_config_t *enc, const wmr_kin_gains_t *gains,
                        const wmr_limits_t *limits, const wmr_pd_gains_t *pd_gains, float *error)
 {
+    const wmr_path_point_t ref = wmr_path_eval(path, (float)k * TS);
+    float xh, yh;
+    wmr_odometry_point_h(&s->odo, A_POINT, &xh, &yh);
+    *error = hypotf(ref.x - xh, ref.y - yh);
+    wmr_expiry_feed(&s->expiry);
+    wmr_body_vel_t cmd =
+        wmr_kinematic_law(ref.x - xh, ref.y - yh, s->odo.psi, ref.x_dot, ref.y_dot, gains, A_POINT);
+    if (wmr_expiry_tick(&s->expiry)) {
+        cmd.u = 0.0f;
+        cmd.w = 0.0f;
+    }
+    cmd = wmr_limit_command(&s->limiter, limits, cmd, TS);
+    s->target = wmr_wheels_from_body(cmd, &enc->geometry);
+
     const float dt_pd = TS / (float)WMR_PD_STEPS_PER_TICK;
     float duty_sum = 0.0f;
-    wmr_body_vel_t measured = {0.0f, 0.0f};
     for (uint32_t j = 0u; j < (uint32_t)WMR_PD_STEPS_PER_TICK; j++) {
-        /* the perfect plant: the wheels turned at the last targets for one PD period */
+        /* the perfect plant: the wheels turn at the targets for one PD period */
         turn_wheel(&s->counts_left, &s->fraction_left, s->target.left * dt_pd);
         turn_wheel(&s->counts_right, &s->fraction_right, s->target.right * dt_pd);
-        measured = wmr_odometry_update(&s->odo, enc, s->counts_left, s->counts_right, dt_pd);
-        if (j == 0u) {
-            const float tau = (float)k * TS;
-            const wmr_path_point_t ref = wmr_path_eval(path, tau);
-            float xh, yh;
-            wmr_odometry_point_h(&s->odo, A_POINT, &xh, &yh);
-            *error = hypotf(ref.x - xh, ref.y - yh);
-            wmr_expiry_feed(&s->expiry);
-            wmr_body_vel_t cmd = wmr_kinematic_law(ref.x - xh, ref.y - yh, s->odo.psi, ref.x_dot,
-                                                   ref.y_dot, gains, A_POINT);
-            if (wmr_expiry_tick(&s->expiry)) {
-                cmd.u = 0.0f;
-                cmd.w = 0.0f;
-            }
-            cmd = wmr_limit_command(&s->limiter, limits, cmd, TS);
-            s->target = wmr_wheels_from_body(cmd, &enc->geometry);
-        }
+        const wmr_body_vel_t measured =
+            wmr_odometry_update(&s->odo, enc, s->counts_left, s->counts_right, dt_pd);
         const wmr_wheel_speeds_t omega_measured = wmr_wheels_from_body(measured, &enc->geometry);
         const wmr_duties_t duties = wmr_pd_pair_step(&s->pd, pd_gains, s->target, omega_measured);
         duty_sum += duties.left + duties.right;
