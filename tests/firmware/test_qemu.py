@@ -147,6 +147,22 @@ BENCH_LINE = re.compile(
 )
 
 
+def run_bench_under_qemu(extra: list[str]) -> dict[str, int]:
+    qemu = subprocess.Popen(
+        ["qemu-system-arm", "-M", "netduinoplus2", "-nographic", "-monitor", "none", *extra,
+         "-serial", "stdio", "-serial", "null",
+         "-kernel", str(FIRMWARE / "build" / "stm32f4-hil-corebench" / "wmr.elf")],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+    )
+    try:
+        assert qemu.stdout is not None
+        line = qemu.stdout.readline()
+    finally:
+        qemu.kill()
+        qemu.wait(timeout=10)
+    return parse_bench(line)
+
+
 def parse_bench(line: bytes) -> dict[str, int]:
     match = BENCH_LINE.search(line)
     assert match, line
@@ -170,19 +186,12 @@ def test_core_bench_native_and_qemu_icount(tmp_path: Path, pd_rate: int) -> None
     out = make_ok("stm32f4", "HIL=1", "APP=corebench", f"PD_RATE_HZ={pd_rate}")
     assert "SIZE flash=" in out
     require_tool("qemu-system-arm")
-    qemu = subprocess.Popen(
-        ["qemu-system-arm", "-M", "netduinoplus2", "-nographic", "-monitor", "none",
-         "-icount", "shift=0", "-serial", "stdio", "-serial", "null",
-         "-kernel", str(FIRMWARE / "build" / "stm32f4-hil-corebench" / "wmr.elf")],
-        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-    )
-    try:
-        assert qemu.stdout is not None
-        line = qemu.stdout.readline()
-    finally:
-        qemu.kill()
-        qemu.wait(timeout=10)
-    arm = parse_bench(line)
+    arm = run_bench_under_qemu(["-icount", "shift=0"])
+    if pd_rate == 10:
+        # Without -icount QEMU's SysTick follows the host clock and its counter wraps before the
+        # interrupt is pending: hal_cycles must still never run backwards (a negative cost
+        # would show as a huge unsigned one). This caught about one run in six before the fix.
+        assert run_bench_under_qemu([])["max"] < 2**31
 
     steps = pd_rate // 10
     for run in (nat, arm):

@@ -41,7 +41,7 @@ SECTIONS
         . = . + STACK_SIZE;
         . = ALIGN(8);
         _estack = .;
-    } > RAM
+    } > RAM AT > RAM
 
     _sidata = LOADADDR(.data);
 
@@ -60,6 +60,7 @@ SECTIONS
         *(COMMON)
         . = ALIGN(4);
         _ebss = .;
-    } > RAM
+    } > RAM AT > RAM /* load address = run address: QEMU's ELF loader would otherwise try
+                      * to zero-fill .bss at an address in flash (and log rejected writes) */
 
 }
