@@ -21,5 +21,6 @@ void test_wheels(void);
 void test_odometry(void);
 void test_paths(void);
 void test_ring(void);
+void test_text(void);
 
 #endif

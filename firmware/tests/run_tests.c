@@ -36,7 +36,7 @@ int main(void)
     static const suite_t suites[] = {
         {"kinematic", test_kinematic}, {"limiter", test_limiter}, {"expiry", test_expiry},
         {"wheels", test_wheels},       {"odometry", test_odometry}, {"paths", test_paths},
-        {"ring", test_ring},
+        {"ring", test_ring},           {"text", test_text},
     };
     for (size_t i = 0; i < sizeof suites / sizeof suites[0]; i++) {
         const int before = failures;

@@ -27,7 +27,7 @@ def test_core_unit_tests_pass_under_asan_ubsan() -> None:
     checks, failed = map(int, match.groups())
     assert failed == 0
     assert checks >= 150, "the unit tests lost checks"
-    for suite in ("kinematic", "limiter", "expiry", "wheels", "odometry", "paths", "ring"):
+    for suite in ("kinematic", "limiter", "expiry", "wheels", "odometry", "paths", "ring", "text"):
         assert re.search(rf"^{suite}\s+\d+ checks, 0 failed$", out, re.M), f"suite {suite} missing"
     assert "-fsanitize=address,undefined" in (FIRMWARE / "build" / "tests" / ".flags").read_text()
     if (FIRMWARE / "proto" / "Makefile").exists():  # make test runs the codec's tests too

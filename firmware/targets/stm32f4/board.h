@@ -67,8 +67,9 @@
 #define BOARD_LEFT_REVERSED 0
 #define BOARD_RIGHT_REVERSED 1
 
-/* Ring buffer sizes (powers of two), bytes */
-#define BOARD_LINK_RX_SIZE 512u
+/* Ring buffer sizes (powers of two), bytes. Link RX holds more than one 100 ms tick of
+ * 115200 baud (~1150 bytes), so a slow tick never loses streamed input. */
+#define BOARD_LINK_RX_SIZE 2048u
 #define BOARD_LINK_TX_SIZE 1024u
 #define BOARD_HIL_RX_SIZE 256u
 #define BOARD_HIL_TX_SIZE 256u

@@ -62,6 +62,9 @@ static void usart_irq(usart_port_t *p)
     const uint32_t sr = USART_SR(base);
     if ((sr & (USART_SR_RXNE | USART_SR_ORE)) != 0u) {
         const uint8_t byte = (uint8_t)USART_DR(base); /* reading DR also clears ORE */
+        if ((sr & USART_SR_ORE) != 0u) {
+            p->rx_dropped++; /* the byte after this one was lost in the hardware */
+        }
         if (!wmr_ring_put(&p->rx, byte)) {
             p->rx_dropped++;
         }
