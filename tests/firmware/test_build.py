@@ -105,3 +105,14 @@ def test_size_report_by_module_adds_up() -> None:
     assert rows["stack (reserved)"] == (0, 4096)
     assert rows["targets/stm32f4/usart"][1] >= 2048  # the four USART rings
     assert "core/ring" in rows and "app/echo" in rows
+
+
+@pytest.mark.parametrize(
+    "limit, message",
+    [("FLASH_LIMIT=4096", "error: flash use"), ("RAM_LIMIT=4096", "error: RAM use")],
+)
+def test_size_gate_fails_the_build(limit: str, message: str) -> None:
+    require_tool("arm-none-eabi-gcc")
+    proc = run_make("stm32f4", limit)
+    assert proc.returncode != 0
+    assert message in proc.stdout and "exceeds the 4096-byte limit" in proc.stdout
