@@ -8,22 +8,26 @@
 #   cppcheck  static analysis of everything here; fails on any finding
 #   fuzz      the protocol fuzzers (proto/), when present
 #   clean
-# Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=echo. The build directory
-# name carries HIL and a non-default APP (build/stm32f4-hil, build/native-clock); a change of
-# any other setting (PD_RATE_HZ, flags) rebuilds in place (each directory keeps a .flags stamp).
+#   print-dirs  the build directories of the given settings (for scripts and tests)
+# Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=<folder under app/>. The build
+# directory name carries HIL and a bring-up app (echo, clock, corebench): build/stm32f4-hil,
+# build/native-echo. The application proper always builds to build/native/wmr-native and
+# build/stm32f4[-hil]/wmr.elf, the paths the emulator launcher runs. A change of any other
+# setting (PD_RATE_HZ, flags) rebuilds in place (each directory keeps a .flags stamp).
 # The protocol codec (proto/sources.mk, when present) is compiled into native and STM32 builds.
 
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil size-report test unit-tests corelib cppcheck fuzz clean FORCE
+.PHONY: all native stm32f4 stm32f4-hil size-report print-dirs test unit-tests corelib cppcheck fuzz clean FORCE
 
 Q := $(if $(V),,@)
 BUILD := build
 
-DEFAULT_APP := echo
-VARIANT := $(if $(filter 1,$(HIL)),-hil)$(if $(filter-out $(DEFAULT_APP),$(APP)),-$(APP))
-NATIVE_VARIANT := $(if $(filter-out $(DEFAULT_APP),$(APP)),-$(APP))$(if $(SANITIZE),-san)
+BRINGUP_APPS := echo clock corebench
+APP_VARIANT := $(if $(filter $(BRINGUP_APPS),$(APP)),-$(APP))
+VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)
+NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
             -Wstrict-prototypes -Wmissing-prototypes
@@ -36,6 +40,9 @@ ifneq ($(WMR_PROTO_SRCS),)
 PROTO_INCLUDES := -I$(WMR_PROTO_DIR)
 endif
 COMMON_CFLAGS := -std=c99 $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP
+# the build id the application reports (git describe of the sources; apps have a fallback)
+BUILD_ID ?= $(shell git describe --always --dirty 2>/dev/null | cut -c1-31)
+APP_CFLAGS := $(if $(BUILD_ID),-DWMR_BUILD_ID='"$(BUILD_ID)"')
 
 CORE_SRC := $(sort $(wildcard core/*.c))
 APP_SRC := $(sort $(wildcard app/$(APP)/*.c))
@@ -53,7 +60,7 @@ all: native stm32f4 test
 NATIVE_DIR := $(BUILD)/native$(NATIVE_VARIANT)
 SANITIZER_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 NATIVE_SAN := $(if $(SANITIZE),$(SANITIZER_FLAGS))
-NATIVE_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native \
+NATIVE_CFLAGS := $(COMMON_CFLAGS) $(APP_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native \
                  $(PROTO_INCLUDES)
 NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(NATIVE_SRC) $(WMR_PROTO_SRCS))
 
@@ -78,7 +85,8 @@ STM32_DIR := $(BUILD)/stm32f4$(VARIANT)
 CC_ARM := $(CROSS)gcc
 ARCH_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sections \
-                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -Itargets/stm32f4 $(PROTO_INCLUDES)
+                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -Itargets/stm32f4 $(PROTO_INCLUDES) \
+                $(APP_CFLAGS)
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
                  -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
 STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
@@ -88,6 +96,9 @@ stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
 
 stm32f4-hil:
 	$(MAKE) stm32f4 HIL=1
+
+print-dirs:
+	@echo "NATIVE_DIR=$(NATIVE_DIR) STM32_DIR=$(STM32_DIR)"
 
 size-report: $(STM32_DIR)/wmr.elf
 	@python3 tools/size_by_module.py $(STM32_DIR)/wmr.map $(if $(JSON),--json)

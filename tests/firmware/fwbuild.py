@@ -34,3 +34,10 @@ def make_ok(*args: str, timeout: float = 300.0) -> str:
 def require_tool(name: str) -> None:
     if shutil.which(name) is None:
         pytest.fail(f"{name} is not installed (tools/bootstrap installs it)")
+
+
+def build_dirs(*settings: str) -> tuple[Path, Path]:
+    """(native build directory, STM32 build directory) for these make settings."""
+    out = make_ok("print-dirs", *settings)
+    fields = dict(item.split("=", 1) for item in out.split())
+    return FIRMWARE / fields["NATIVE_DIR"], FIRMWARE / fields["STM32_DIR"]

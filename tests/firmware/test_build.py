@@ -7,7 +7,7 @@ import subprocess
 
 import pytest
 
-from .fwbuild import FIRMWARE, make_ok, require_tool, run_make
+from .fwbuild import FIRMWARE, build_dirs, make_ok, require_tool, run_make
 
 SIZE_LINE = re.compile(r"^SIZE flash=(\d+) ram=(\d+) flash_limit=(\d+) ram_limit=(\d+)$", re.M)
 
@@ -36,18 +36,20 @@ def test_core_unit_tests_pass_under_asan_ubsan() -> None:
 
 def test_stm32_image_builds_and_fits() -> None:
     require_tool("arm-none-eabi-gcc")
-    out = make_ok("stm32f4")
+    out = make_ok("stm32f4")  # the default application, whichever it is
     flash, ram = stm32_sizes(out)
     assert 0 < flash <= 64 * 1024
     assert 0 < ram <= 20 * 1024
-    build = FIRMWARE / "build" / "stm32f4"
+    build = build_dirs()[1]
     for suffix in ("elf", "bin", "hex"):
         assert (build / f"wmr.{suffix}").stat().st_size > 0
     # The raw image is exactly what goes to flash: it must match the flash figure.
     assert abs((build / "wmr.bin").stat().st_size - flash) < 16
 
 
-@pytest.mark.parametrize("settings", [["HIL=1"], ["PD_RATE_HZ=100"], ["HIL=1", "PD_RATE_HZ=100"]])
+@pytest.mark.parametrize(
+    "settings", [["HIL=1"], ["PD_RATE_HZ=100"], ["HIL=1", "PD_RATE_HZ=100"], ["APP=echo"]]
+)
 def test_stm32_variants_build_and_fit(settings: list[str]) -> None:
     require_tool("arm-none-eabi-gcc")
     flash, ram = stm32_sizes(make_ok("stm32f4", *settings))
@@ -67,9 +69,9 @@ def test_cppcheck_clean() -> None:
 
 @pytest.mark.parametrize("sanitize", [False, True])
 def test_native_echoes_on_stdio(sanitize: bool) -> None:
-    args = ["native"] + (["SANITIZE=1"] if sanitize else [])
-    make_ok(*args)
-    exe = FIRMWARE / "build" / ("native-san" if sanitize else "native") / "wmr-native"
+    settings = ["APP=echo"] + (["SANITIZE=1"] if sanitize else [])
+    make_ok("native", *settings)
+    exe = build_dirs(*settings)[0] / "wmr-native"
     proc = subprocess.run(
         [str(exe), "--link", "stdio"], input=b"ping\x00\xff", capture_output=True, timeout=20
     )
@@ -79,8 +81,8 @@ def test_native_echoes_on_stdio(sanitize: bool) -> None:
 
 
 def test_native_rejects_bad_arguments() -> None:
-    make_ok("native")
-    exe = FIRMWARE / "build" / "native" / "wmr-native"
+    make_ok("native", "APP=echo")
+    exe = build_dirs("APP=echo")[0] / "wmr-native"
     for args, message in (
         (["--bogus"], b"unknown option '--bogus'"),
         (["--link"], b"missing value for '--link'"),
@@ -94,8 +96,8 @@ def test_native_rejects_bad_arguments() -> None:
 
 def test_size_report_by_module_adds_up() -> None:
     require_tool("arm-none-eabi-gcc")
-    flash, ram = stm32_sizes(make_ok("stm32f4"))
-    out = make_ok("size-report")  # exits non-zero when the modules do not sum to the sections
+    flash, ram = stm32_sizes(make_ok("stm32f4", "APP=echo"))
+    out = make_ok("size-report", "APP=echo")  # non-zero when the modules miss the section sums
     rows = {
         m.group(1).strip(): (int(m.group(2)), int(m.group(3)))
         for m in re.finditer(r"^(.{32}) +(\d+) +(\d+)$", out, re.M)
@@ -113,6 +115,6 @@ def test_size_report_by_module_adds_up() -> None:
 )
 def test_size_gate_fails_the_build(limit: str, message: str) -> None:
     require_tool("arm-none-eabi-gcc")
-    proc = run_make("stm32f4", limit)
+    proc = run_make("stm32f4", "APP=echo", limit)
     assert proc.returncode != 0
     assert message in proc.stdout and "exceeds the 4096-byte limit" in proc.stdout

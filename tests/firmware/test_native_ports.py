@@ -12,15 +12,15 @@ from pathlib import Path
 
 import pytest
 
-from .fwbuild import FIRMWARE, make_ok
+from .fwbuild import build_dirs, make_ok
 
 BANNER_END = b"Hz\r\n"
 
 
 @pytest.fixture(scope="module")
 def exe() -> Path:
-    make_ok("native")
-    return FIRMWARE / "build" / "native" / "wmr-native"
+    make_ok("native", "APP=echo")
+    return build_dirs("APP=echo")[0] / "wmr-native"
 
 
 def recv_until(sock: socket.socket, wanted: bytes, timeout: float = 10.0) -> bytes:

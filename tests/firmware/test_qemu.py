@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from .fwbuild import FIRMWARE, make_ok, require_tool
+from .fwbuild import build_dirs, make_ok, require_tool
 
 BOOT_TIMEOUT_S = 20.0
 
@@ -84,8 +84,9 @@ class QemuBoard:
 @pytest.fixture
 def board(tmp_path: Path, request: pytest.FixtureRequest):  # type: ignore[no-untyped-def]
     hil = request.param
-    make_ok("stm32f4", f"HIL={hil}")
-    elf = FIRMWARE / "build" / ("stm32f4-hil" if hil else "stm32f4") / "wmr.elf"
+    settings = ("APP=echo", f"HIL={hil}")
+    make_ok("stm32f4", *settings)
+    elf = build_dirs(*settings)[1] / "wmr.elf"
     qemu = QemuBoard(elf, tmp_path / "hil.sock")
     yield hil, qemu
     qemu.close()
@@ -127,7 +128,7 @@ def test_qemu_firmware_second_is_a_real_second(tmp_path: Path) -> None:
     """The clock app writes a '.' per second of hal time. Were the clock set-up to assume HSI
     under QEMU (whose SysTick runs at 168 MHz), the dots would come 10.5 times too fast."""
     make_ok("stm32f4", "APP=clock")
-    qemu = QemuBoard(FIRMWARE / "build" / "stm32f4-clock" / "wmr.elf", tmp_path / "hil.sock")
+    qemu = QemuBoard(build_dirs("APP=clock")[1] / "wmr.elf", tmp_path / "hil.sock")
     try:
         stamps: list[float] = []
         deadline = time.monotonic() + 15.0
@@ -147,11 +148,11 @@ BENCH_LINE = re.compile(
 )
 
 
-def run_bench_under_qemu(extra: list[str]) -> dict[str, int]:
+def run_bench_under_qemu(elf: Path, extra: list[str]) -> dict[str, int]:
     qemu = subprocess.Popen(
         ["qemu-system-arm", "-M", "netduinoplus2", "-nographic", "-monitor", "none", *extra,
          "-serial", "stdio", "-serial", "null",
-         "-kernel", str(FIRMWARE / "build" / "stm32f4-hil-corebench" / "wmr.elf")],
+         "-kernel", str(elf)],
         stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
     )
     try:
@@ -176,22 +177,24 @@ def test_core_bench_native_and_qemu_icount(tmp_path: Path, pd_rate: int) -> None
     the STM32 image under QEMU with -icount shift=0 (1 ns per instruction, so the SysTick-based
     hal_cycles count 0.168 per instruction): both track the circle, agree with each other, and
     the core's part of a 10 Hz tick stays far below issue 8's 20,000-instruction budget."""
-    make_ok("native", "APP=corebench", f"PD_RATE_HZ={pd_rate}")
+    settings = ("APP=corebench", f"PD_RATE_HZ={pd_rate}", "HIL=1")
+    native_dir, stm32_dir = build_dirs(*settings)
+    make_ok("native", *settings)
     native = subprocess.run(
-        [str(FIRMWARE / "build" / "native-corebench" / "wmr-native")],
+        [str(native_dir / "wmr-native")],
         input=b"", capture_output=True, timeout=30,
     )
     nat = parse_bench(native.stdout)
 
-    out = make_ok("stm32f4", "HIL=1", "APP=corebench", f"PD_RATE_HZ={pd_rate}")
+    out = make_ok("stm32f4", *settings)
     assert "SIZE flash=" in out
     require_tool("qemu-system-arm")
-    arm = run_bench_under_qemu(["-icount", "shift=0"])
+    arm = run_bench_under_qemu(stm32_dir / "wmr.elf", ["-icount", "shift=0"])
     if pd_rate == 10:
         # Without -icount QEMU's SysTick follows the host clock and its counter wraps before the
         # interrupt is pending: hal_cycles must still never run backwards (a negative cost
         # would show as a huge unsigned one). This caught about one run in six before the fix.
-        assert run_bench_under_qemu([])["max"] < 2**31
+        assert run_bench_under_qemu(stm32_dir / "wmr.elf", [])["max"] < 2**31
 
     steps = pd_rate // 10
     for run in (nat, arm):
