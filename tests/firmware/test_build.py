@@ -43,8 +43,9 @@ def test_stm32_image_builds_and_fits() -> None:
     build = build_dirs()[1]
     for suffix in ("elf", "bin", "hex"):
         assert (build / f"wmr.{suffix}").stat().st_size > 0
-    # The raw image is exactly what goes to flash: it must match the flash figure.
-    assert abs((build / "wmr.bin").stat().st_size - flash) < 16
+    # The raw image is exactly what goes to flash: it must match the flash figure, up to the
+    # padding before .text (aligned to its most-aligned input: newlib's strlen, 64 bytes).
+    assert abs((build / "wmr.bin").stat().st_size - flash) < 64
 
 
 @pytest.mark.parametrize(
