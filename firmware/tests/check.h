@@ -22,5 +22,6 @@ void test_odometry(void);
 void test_paths(void);
 void test_ring(void);
 void test_text(void);
+void test_param_record(void);
 
 #endif

@@ -37,6 +37,7 @@ int main(void)
         {"kinematic", test_kinematic}, {"limiter", test_limiter}, {"expiry", test_expiry},
         {"wheels", test_wheels},       {"odometry", test_odometry}, {"paths", test_paths},
         {"ring", test_ring},           {"text", test_text},
+        {"params", test_param_record},
     };
     for (size_t i = 0; i < sizeof suites / sizeof suites[0]; i++) {
         const int before = failures;

@@ -67,6 +67,13 @@
 #define BOARD_LEFT_REVERSED 0
 #define BOARD_RIGHT_REVERSED 1
 
+/* Persistent parameters: flash sector 4 (64 KB at 0x08010000), just past the 64 KB the image
+ * may use (the linker script holds the image to sectors 0-3). Erasing it takes ~0.55 s typical,
+ * 1.1 s at most (RM0090 / datasheet, x32): the watchdog is stretched meanwhile. */
+#define BOARD_PARAM_SECTOR 4u
+#define BOARD_PARAM_BASE 0x08010000u
+#define BOARD_PARAM_CAPACITY 1024u
+
 /* Ring buffer sizes (powers of two), bytes. Link RX holds more than one 100 ms tick of
  * 115200 baud (~1150 bytes), so a slow tick never loses streamed input. */
 #define BOARD_LINK_RX_SIZE 2048u

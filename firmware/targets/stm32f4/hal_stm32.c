@@ -10,6 +10,7 @@
 #define HIL_PORT 1u
 #define LSI_HZ 32000u
 #define IWDG_MAX_RELOAD 4095u
+#define IWDG_LONGEST_PRESCALER 6u /* 4 << 6 = 256: 8 ms per count, 32.8 s at most */
 
 static clock_config_t clocks;
 static bool have_dwt; /* the cycle counter; QEMU has none (and its PPB there is unmapped) */
@@ -170,6 +171,10 @@ void hal_encoder_read(uint32_t *left, uint32_t *right)
 #endif
 }
 
+static bool watchdog_running;
+static uint32_t watchdog_prescaler;
+static uint32_t watchdog_reload;
+
 static void iwdg_wait_idle(void)
 {
     /* Prescaler and reload updates take a few LSI cycles; bounded (QEMU reads SR as 0). */
@@ -177,12 +182,22 @@ static void iwdg_wait_idle(void)
     }
 }
 
+static void iwdg_configure(uint32_t prescaler, uint32_t reload)
+{
+    IWDG_KR = IWDG_KEY_UNLOCK;
+    iwdg_wait_idle();
+    IWDG_PR = prescaler;
+    IWDG_RLR = reload;
+    iwdg_wait_idle();
+    IWDG_KR = IWDG_KEY_RELOAD;
+}
+
 void hal_watchdog_start(uint32_t timeout_ms)
 {
     /* LSI ~32 kHz; prescaler 4 << pr; pick the smallest that fits the 12-bit reload. */
     uint32_t pr = 0u;
     uint32_t reload = (timeout_ms * (LSI_HZ / 1000u)) / 4u;
-    while (reload > IWDG_MAX_RELOAD && pr < 6u) {
+    while (reload > IWDG_MAX_RELOAD && pr < IWDG_LONGEST_PRESCALER) {
         pr++;
         reload /= 2u;
     }
@@ -195,12 +210,10 @@ void hal_watchdog_start(uint32_t timeout_ms)
     DBGMCU_APB1_FZ |= DBGMCU_APB1_FZ_IWDG_STOP; /* a halted debugger does not trip it */
     RCC_CSR |= RCC_CSR_LSION;
     IWDG_KR = IWDG_KEY_START; /* starts the LSI and the watchdog */
-    IWDG_KR = IWDG_KEY_UNLOCK;
-    iwdg_wait_idle();
-    IWDG_PR = pr;
-    IWDG_RLR = reload;
-    iwdg_wait_idle();
-    IWDG_KR = IWDG_KEY_RELOAD;
+    iwdg_configure(pr, reload);
+    watchdog_prescaler = pr;
+    watchdog_reload = reload;
+    watchdog_running = true;
 }
 
 void hal_watchdog_kick(void)
@@ -208,23 +221,36 @@ void hal_watchdog_kick(void)
     IWDG_KR = IWDG_KEY_RELOAD;
 }
 
-/* Persistent storage is not implemented on this target yet (a flash sector or the 4 KB backup
- * SRAM would do; QEMU emulates neither the flash interface nor BKPSRAM). */
+/* Persistent parameters in flash (flash_params.c), on silicon only: QEMU does not emulate the
+ * flash interface, so there the capacity is 0 and reads and writes say "unsupported". */
+static bool params_supported(void)
+{
+    return clocks.source != CLOCK_SOURCE_EMULATED;
+}
+
 size_t hal_param_capacity(void)
 {
-    return 0u;
+    return params_supported() ? BOARD_PARAM_CAPACITY : 0u;
 }
 
 bool hal_param_read(uint8_t *buf, size_t len)
 {
-    (void)buf;
-    (void)len;
-    return false;
+    return params_supported() && flash_params_read(buf, len);
 }
 
 bool hal_param_write(const uint8_t *buf, size_t len)
 {
-    (void)buf;
-    (void)len;
-    return false;
+    if (!params_supported()) {
+        return false;
+    }
+    /* The sector erase stalls the CPU for up to ~1.1 s: stretch a running watchdog to its
+     * longest period (~32 s) for the write, then put it back. */
+    if (watchdog_running) {
+        iwdg_configure(IWDG_LONGEST_PRESCALER, IWDG_MAX_RELOAD);
+    }
+    const bool ok = flash_params_write(buf, len);
+    if (watchdog_running) {
+        iwdg_configure(watchdog_prescaler, watchdog_reload);
+    }
+    return ok;
 }

@@ -1,12 +1,15 @@
 /* STM32F405RG/VG: 1 MB flash at 0x08000000, 128 KB SRAM (SRAM1 + SRAM2) at 0x20000000, 64 KB
- * CCM at 0x10000000. The image keeps to the first 64 KB of flash and 20 KB of RAM (checked by
- * the Makefile) so a port to an STM32F103C8-class part would also fit. CCM is declared but
- * unused: QEMU 7.2's netduinoplus2 does not map it. */
+ * CCM at 0x10000000. The image keeps to the first 64 KB of flash (sectors 0-3; the linker fails
+ * beyond) and 20 KB of RAM (checked by the Makefile), so a port to an STM32F103C8-class part
+ * would also fit; sector 4 (64 KB at 0x08010000) holds the persistent parameters
+ * (targets/stm32f4/flash_params.c), the rest of the flash is free. CCM is declared but unused:
+ * QEMU 7.2's netduinoplus2 does not map it. */
 ENTRY(Reset_Handler)
 
 MEMORY
 {
-    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K
+    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 64K
+    PARAMS (r)  : ORIGIN = 0x08010000, LENGTH = 64K
     RAM (rwx)   : ORIGIN = 0x20000000, LENGTH = 128K
     CCMRAM (rw) : ORIGIN = 0x10000000, LENGTH = 64K
 }

@@ -45,6 +45,11 @@ void motors_set_duty(float left, float right);
 void motors_enable(bool enable);
 void encoders_read(uint32_t *left, uint32_t *right);
 
+/* flash_params.c: the parameter record in BOARD_PARAM_SECTOR (silicon only: QEMU does not
+ * emulate the flash interface) */
+bool flash_params_read(uint8_t *buf, size_t len);
+bool flash_params_write(const uint8_t *buf, size_t len);
+
 /* gpio.c */
 void gpio_set_mode(uint32_t port_base, unsigned pin, uint32_t mode);
 void gpio_set_af(uint32_t port_base, unsigned pin, unsigned af);

@@ -1,0 +1,126 @@
+/* Persistent parameters in flash sector BOARD_PARAM_SECTOR, as one record (core/param_record.h):
+ * header then data, programmed a word at a time after erasing the sector. Reading is a plain
+ * memory read of the record. RM0090 section 3: unlock with KEY1/KEY2, wait for BSY to clear,
+ * clear stale error flags, erase (SER + SNB + STRT), program (PG, 32-bit writes), lock; the data
+ * cache is reset afterwards so stale lines of the old record are not read back.
+ *
+ * Not exercised in this repository's tests (QEMU does not emulate the flash interface, so
+ * hal_param_capacity() is 0 there): the record format is unit-tested natively, this driver only
+ * on a board. The CPU stalls on instruction fetch while the flash is busy; interrupts wait. */
+#include <string.h>
+
+#include "board.h"
+#include "core/param_record.h"
+#include "regs.h"
+#include "target.h"
+
+/* Busy waits: a 64 KB erase takes at most ~1.1 s; the loop stalls with the flash anyway, so this
+ * bound (several seconds at 168 MHz) only catches a flash that never finishes. */
+#define FLASH_BUSY_SPINS 100000000u
+
+static bool flash_wait_not_busy(void)
+{
+    for (uint32_t i = 0u; i < FLASH_BUSY_SPINS; i++) {
+        if ((FLASH_SR & FLASH_SR_BSY) == 0u) {
+            return true;
+        }
+    }
+    return false;
+}
+
+/* Wait for the operation to end; true when it ended without an error flag. */
+static bool flash_wait_idle(void)
+{
+    return flash_wait_not_busy() && (FLASH_SR & FLASH_SR_ERRORS) == 0u;
+}
+
+static void flash_lock(void)
+{
+    FLASH_CR = FLASH_CR_LOCK;
+}
+
+static bool flash_unlock(void)
+{
+    if ((FLASH_CR & FLASH_CR_LOCK) != 0u) {
+        FLASH_KEYR = FLASH_KEY1;
+        FLASH_KEYR = FLASH_KEY2;
+    }
+    return (FLASH_CR & FLASH_CR_LOCK) == 0u;
+}
+
+static bool flash_program_word(uint32_t address, uint32_t word)
+{
+    FLASH_CR = FLASH_CR_PSIZE_X32 | FLASH_CR_PG;
+    REG32(address) = word;
+    const bool ok = flash_wait_idle();
+    FLASH_CR = FLASH_CR_PSIZE_X32;
+    return ok && REG32(address) == word;
+}
+
+/* Program bytes from address on, a word at a time (a short last word padded with 0xFF). */
+static bool flash_program_bytes(uint32_t address, const uint8_t *bytes, size_t len)
+{
+    for (size_t i = 0u; i < len; i += 4u) {
+        uint32_t word = 0xFFFFFFFFu;
+        for (size_t b = 0u; b < 4u && i + b < len; b++) {
+            word &= ~(0xFFu << (8u * b));
+            word |= (uint32_t)bytes[i + b] << (8u * b);
+        }
+        if (!flash_program_word(address + (uint32_t)i, word)) {
+            return false;
+        }
+    }
+    return true;
+}
+
+static void reset_caches(void)
+{
+    const uint32_t acr = FLASH_ACR;
+    FLASH_ACR = acr & ~(FLASH_ACR_DCEN | FLASH_ACR_ICEN);
+    FLASH_ACR = (acr & ~(FLASH_ACR_DCEN | FLASH_ACR_ICEN)) | FLASH_ACR_DCRST | FLASH_ACR_ICRST;
+    FLASH_ACR = acr;
+}
+
+bool flash_params_read(uint8_t *buf, size_t len)
+{
+    const uint8_t *record = (const uint8_t *)(uintptr_t)BOARD_PARAM_BASE;
+    if (len > BOARD_PARAM_CAPACITY || buf == NULL ||
+        !wmr_param_record_valid(record, WMR_PARAM_RECORD_HEADER_SIZE + BOARD_PARAM_CAPACITY,
+                                len)) {
+        return false;
+    }
+    memcpy(buf, record + WMR_PARAM_RECORD_HEADER_SIZE, len);
+    return true;
+}
+
+static const uint8_t *stored_record(void)
+{
+    return (const uint8_t *)(uintptr_t)BOARD_PARAM_BASE;
+}
+
+bool flash_params_write(const uint8_t *buf, size_t len)
+{
+    if (len > BOARD_PARAM_CAPACITY) {
+        return false;
+    }
+    uint8_t header[WMR_PARAM_RECORD_HEADER_SIZE];
+    wmr_param_record_header(header, buf, len);
+    if (!flash_unlock()) {
+        return false;
+    }
+    bool ok = flash_wait_not_busy();
+    FLASH_SR = FLASH_SR_ERRORS; /* write 1 to clear stale error flags */
+    if (ok) {
+        FLASH_CR = FLASH_CR_PSIZE_X32 | FLASH_CR_SER | (BOARD_PARAM_SECTOR << FLASH_CR_SNB_SHIFT);
+        FLASH_CR |= FLASH_CR_STRT;
+        ok = flash_wait_idle();
+        FLASH_CR = FLASH_CR_PSIZE_X32;
+    }
+    /* data first, header last: a write cut short leaves no valid header */
+    ok = ok && flash_program_bytes(BOARD_PARAM_BASE + WMR_PARAM_RECORD_HEADER_SIZE, buf, len);
+    ok = ok && flash_program_bytes(BOARD_PARAM_BASE, header, sizeof header);
+    flash_lock();
+    reset_caches();
+    return ok && wmr_param_record_valid(stored_record(),
+                                        WMR_PARAM_RECORD_HEADER_SIZE + BOARD_PARAM_CAPACITY, len);
+}
