@@ -2,7 +2,7 @@
  * header then data, programmed a word at a time after erasing the sector. Reading is a plain
  * memory read of the record. RM0090 section 3: unlock with KEY1/KEY2, wait for BSY to clear,
  * clear stale error flags, erase (SER + SNB + STRT), program (PG, 32-bit writes), lock; the data
- * cache is reset afterwards so stale lines of the old record are not read back.
+ * cache is off meanwhile and reset after, so stale lines of the old record are never read.
  *
  * Not exercised in this repository's tests (QEMU does not emulate the flash interface, so
  * hal_param_capacity() is 0 there): the record format is unit-tested natively, this driver only
@@ -73,12 +73,19 @@ static bool flash_program_bytes(uint32_t address, const uint8_t *bytes, size_t l
     return true;
 }
 
-static void reset_caches(void)
+/* The data cache may hold lines of the old record: keep it off while the sector changes (reads
+ * then come from the flash itself), and reset it before turning it back on. */
+static uint32_t data_cache_off(void)
 {
     const uint32_t acr = FLASH_ACR;
-    FLASH_ACR = acr & ~(FLASH_ACR_DCEN | FLASH_ACR_ICEN);
-    FLASH_ACR = (acr & ~(FLASH_ACR_DCEN | FLASH_ACR_ICEN)) | FLASH_ACR_DCRST | FLASH_ACR_ICRST;
-    FLASH_ACR = acr;
+    FLASH_ACR = acr & ~FLASH_ACR_DCEN;
+    return acr;
+}
+
+static void data_cache_restore(uint32_t acr)
+{
+    FLASH_ACR = (acr & ~FLASH_ACR_DCEN) | FLASH_ACR_DCRST;
+    FLASH_ACR = acr & ~FLASH_ACR_DCRST;
 }
 
 bool flash_params_read(uint8_t *buf, size_t len)
@@ -108,6 +115,7 @@ bool flash_params_write(const uint8_t *buf, size_t len)
     if (!flash_unlock()) {
         return false;
     }
+    const uint32_t acr = data_cache_off();
     bool ok = flash_wait_not_busy();
     FLASH_SR = FLASH_SR_ERRORS; /* write 1 to clear stale error flags */
     if (ok) {
@@ -120,7 +128,8 @@ bool flash_params_write(const uint8_t *buf, size_t len)
     ok = ok && flash_program_bytes(BOARD_PARAM_BASE + WMR_PARAM_RECORD_HEADER_SIZE, buf, len);
     ok = ok && flash_program_bytes(BOARD_PARAM_BASE, header, sizeof header);
     flash_lock();
-    reset_caches();
-    return ok && wmr_param_record_valid(stored_record(),
-                                        WMR_PARAM_RECORD_HEADER_SIZE + BOARD_PARAM_CAPACITY, len);
+    ok = ok && wmr_param_record_valid(stored_record(),
+                                      WMR_PARAM_RECORD_HEADER_SIZE + BOARD_PARAM_CAPACITY, len);
+    data_cache_restore(acr);
+    return ok;
 }
