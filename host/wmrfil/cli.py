@@ -273,9 +273,9 @@ def cmd_params(args: argparse.Namespace) -> int:
         raise UsageError(f"params {args.action} needs a parameter NAME")
     if args.action == "set" and args.value is None:
         raise UsageError("params set needs a VALUE")
-    with _robot_link(args) as (link, _):
+    with _robot_link(args) as (link, tick):
         if args.action == "list":
-            for entry in list_params(link):
+            for entry in list_params(link, tick):
                 print(entry.formatted())
         elif args.action == "get":
             print(get_param(link, args.name).formatted())

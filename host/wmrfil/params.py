@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 from .link import Link, LinkError
 from .protocol import PARAM_ID_ALL, PARAMS_BY_NAME, ParamGet, ParamSet, ParamType, ParamValue
@@ -40,13 +41,19 @@ def param_id(name: str) -> int:
     return int(spec.id)
 
 
-def list_params(link: Link) -> list[ParamEntry]:
+def list_params(link: Link, pump: Callable[[], None] | None = None) -> list[ParamEntry]:
+    """The whole table. The firmware may spread the replies over its ticks (its transmit buffer
+    is small): `pump` advances an in-process emulated robot while waiting."""
     link.handshake()
     first = link.request(ParamGet(id=PARAM_ID_ALL), (ParamValue,), "PARAM_GET all")
     assert isinstance(first, ParamValue)
     found = {first.index: first}
     while len(found) < first.count:
-        msg = link.wait_for(lambda m: isinstance(m, ParamValue), link.timing.reply_timeout)
+        if pump:
+            pump()
+        msg = link.wait_for(lambda m: isinstance(m, ParamValue), 0.05 if pump else link.timing.reply_timeout)
+        if msg is None and pump:
+            continue
         if msg is None:
             raise LinkError(f"the robot sent {len(found)} of {first.count} parameters, then stopped")
         assert isinstance(msg, ParamValue)

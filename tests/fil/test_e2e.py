@@ -1,0 +1,127 @@
+"""Firmware in the loop, end to end: `host-tool track` on the emulated robot (native build, the
+STM32 image under QEMU, the Python twin), the failsafe when the host dies, garbage on the link."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from wmrfil.cli import main
+from wmrfil.fil.emulated_robot import EmulatedRobot
+from wmrfil.link import Link
+from wmrfil.protocol import FaultFlags, Mode, Telemetry
+from wmrfil.track import TrackSession, plan_track
+
+# The C firmware computes in float32, the twin in float64. For the first seconds the two agree to
+# float32 rounding; then an encoder count that flips one tick earlier in one run than in the other
+# (1 count = 0.24 mm of wheel travel, 0.8 mrad of heading) makes them drift apart slowly, and the
+# high-gain tanh law amplifies the heading difference into the w command. Measured over the 30 s
+# circle (native and QEMU alike): path gap max 1.3 mm, w command RMS difference 0.014 rad/s.
+PATH_TOLERANCE_M = 0.01
+EARLY_STEPS, EARLY_COMMAND_TOLERANCE = 40, 1e-3
+COMMAND_RMS_TOLERANCE = 0.03
+
+
+def run_track(target: str, path: str = "circle", controller: str = "kinematic", duration: float | None = None,
+              garbage: bytes = b""):
+    plan = plan_track(path, controller, duration)
+    with EmulatedRobot(target=target) as robot:
+        with Link(robot.link_path) as link:
+            lockstep = robot.lockstep
+            assert lockstep is not None
+
+            def step() -> None:
+                if garbage:
+                    link.write_raw(garbage)
+                robot.step(1)
+
+            result = TrackSession(link, step_robot=step, truth_h=lockstep.plant.point_h).run(plan)
+    return result
+
+
+@pytest.fixture(scope="module")
+def twin_circle():
+    return run_track("python")
+
+
+def test_track_circle_json_on_the_native_emulated_robot(capsys):
+    assert main(["track", "circle", "--json", "--quiet", "--controller", "kinematic"]) == 0
+    row = json.loads(capsys.readouterr().out)[0]
+    for key in ("controller", "trajectory", "iae", "ise", "mae", "control_effort", "final_error_m"):
+        assert key in row
+    assert row["steps"] == 300 and row["target"] == "emulated-native"
+    assert row["final_error_m"] < 0.2 and row["link"]["crc_errors"] == 0
+
+
+@pytest.mark.parametrize("target", ["native", "qemu"])
+def test_firmware_and_python_reference_are_one_controller(target, twin_circle):
+    fw = run_track(target)
+    assert len(fw.telemetry) == len(twin_circle.telemetry) == 300
+    gap = np.hypot(*(fw.truth_h - twin_circle.truth_h).T)
+    assert gap.max() < PATH_TOLERANCE_M, f"{target} vs twin: max {gap.max():.2e} m"
+    diff = np.abs(fw.commands() - twin_circle.commands())
+    assert diff[:EARLY_STEPS].max() < EARLY_COMMAND_TOLERANCE, f"{target} vs twin, first 4 s: {diff[:EARLY_STEPS].max():.2e}"
+    rms = np.sqrt((diff**2).mean(axis=0))
+    assert rms.max() < COMMAND_RMS_TOLERANCE, f"{target} vs twin: command RMS difference {rms}"
+    # and the circle is tracked: the error at the end is that of the kinematic law on this plant
+    assert np.hypot(*(fw.reference()[-1] - fw.truth_h[-1])) < 0.2
+
+
+def test_garbage_on_the_link_does_not_disturb_tracking():
+    clean = run_track("native", duration=10)
+    noisy = run_track("native", duration=10, garbage=bytes(np.random.default_rng(1).integers(1, 256, 37, dtype=np.uint8))
+                      + b"\x00\xff\x00")
+    assert len(noisy.telemetry) == len(clean.telemetry) == 100
+    assert np.abs(noisy.truth_h - clean.truth_h).max() < 1e-9
+    assert noisy.link_stats["crc_errors"] == 0  # what the host received was clean
+
+
+def test_killing_the_host_mid_track_stops_the_wheels_within_the_timeout(tmp_path):
+    """host-tool track runs as its own process against an emulated robot paced at 2x real time;
+    SIGKILL it mid-track; the firmware must stop the wheels within cmd_timeout (0.5 s firmware time)."""
+    speed = 2.0
+    with EmulatedRobot(target="native") as robot:
+        robot.run_paced(speed)
+        host = subprocess.Popen([sys.executable, "-m", "wmrfil", "track", "circle", "--port", robot.link_path,
+                                 "--controller", "kinematic", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        lockstep = robot.lockstep
+        assert lockstep is not None
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and not (lockstep.truth and abs(lockstep.truth[-1].duty_left) > 0.05
+                                                    and lockstep.plant.state.t > 4.0):
+            time.sleep(0.05)
+        assert lockstep.truth and abs(lockstep.truth[-1].duty_left) > 0.05, "the robot never started tracking"
+        os.kill(host.pid, signal.SIGKILL)
+        t_kill = lockstep.plant.state.t
+        host.wait()
+        time.sleep(2.0 / speed + 0.5)
+        assert robot.error is None
+        truth = list(lockstep.truth)
+    moving_after = [s.t for s in truth if s.t > t_kill and (s.duty_left != 0 or s.duty_right != 0)]
+    stopped_at = max(moving_after, default=t_kill)
+    # the host's last frame came at most one heartbeat period (0.1 s real = 0.2 s firmware) before the kill
+    assert stopped_at - t_kill <= 0.5 + 0.1 + 0.05, f"wheels ran {stopped_at - t_kill:.2f} s after the kill"
+    assert truth[-1].t > t_kill + 1.5 and truth[-1].duty_left == truth[-1].duty_right == 0.0
+
+
+def test_estop_stops_the_wheels_at_once():
+    from wmrfil.protocol import Estop, EstopAction, Heartbeat
+    plan = plan_track("circle", "kinematic", 30)
+    with EmulatedRobot(target="native") as robot, Link(robot.link_path) as link:
+        link.handshake()
+        link.request(plan.start, (), "TRACK_START")
+        for _ in range(30):
+            link.send(Heartbeat(uptime_ms=0, fault_flags=0, mode=int(Mode.TRACK)))
+            robot.step(1)
+        assert robot.lockstep is not None and abs(robot.lockstep.truth[-1].duty_left) > 0.05
+        link.request(Estop(action=int(EstopAction.ENGAGE)), (), "ESTOP")
+        robot.step(1)
+        assert robot.lockstep.truth[-1].duty_left == robot.lockstep.truth[-1].duty_right == 0.0
+        tel = [m for m in link.messages(0.3) if isinstance(m, Telemetry)]
+        assert tel[-1].mode == Mode.ESTOP and tel[-1].fault_flags & FaultFlags.ESTOP_ACTIVE

@@ -1,0 +1,128 @@
+"""host-tool teleop, params and track over real serial ports against the emulated robot, and the
+one-line failures: a port that does not open, a robot that does not answer, a protocol mismatch."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+import threading
+import tty
+
+import pytest
+
+from wmrfil.cli import main
+from wmrfil.protocol import FrameDecoder, Mode, Version, encode_frame
+
+
+def test_teleop_scripted_keys_on_the_emulated_robot(tmp_path, capsys):
+    log = tmp_path / "teleop.csv"
+    # 4 x forward, 10 periods of driving, 2 x left turn, 5 periods, space (stop), 5 periods, then q
+    keys = "wwww" + "." * 10 + "aa" + "." * 5 + " " + "." * 5
+    assert main(["teleop", "--keys", keys, "--log", str(log)]) == 0
+    out = capsys.readouterr()
+    assert "ESTOP sent" in out.err and "pose (" in out.out
+    rows = list(csv.DictReader(open(log)))
+    v = [float(r["v_cmd"]) for r in rows]
+    w = [float(r["w_cmd"]) for r in rows]
+    modes = [int(r["mode"]) for r in rows]
+    assert max(v) == pytest.approx(0.2, abs=1e-6)  # 4 x 0.05 m/s
+    assert max(w) == pytest.approx(0.5, abs=1e-6)  # 2 x 0.25 rad/s
+    assert Mode.TELEOP in modes and modes[-1] == Mode.ESTOP
+    assert v[-1] == 0.0 and w[-1] == 0.0
+    x_end = float(rows[-1]["x"]) - float(rows[0]["x"])
+    assert x_end > 0.1  # it drove forward
+
+
+def test_teleop_respects_the_robot_speed_limit(capsys, tmp_path):
+    log = tmp_path / "t.csv"
+    assert main(["teleop", "--keys", "w" * 60 + "." * 5, "--log", str(log)]) == 0
+    v = [float(r["v_cmd"]) for r in csv.DictReader(open(log))]
+    assert max(v) == pytest.approx(1.75, abs=1e-6)  # u_max of the firmware's parameter table
+
+
+def test_params_list_get_set_and_range_error(capsys):
+    assert main(["params", "list"]) == 0
+    listing = capsys.readouterr().out
+    assert "kx" in listing and "cmd_timeout_ms" in listing and len(listing.strip().splitlines()) >= 20
+    assert main(["params", "get", "u_max"]) == 0
+    assert "1.75" in capsys.readouterr().out
+    assert main(["params", "set", "kx", "2.5"]) == 0
+    assert "2.5" in capsys.readouterr().out
+    assert main(["params", "set", "kx", "99"]) == 2
+    err = capsys.readouterr().err
+    assert "BAD_RANGE" in err and "kx accepts" in err and err.count("\n") == 1
+    assert main(["params", "get", "nope"]) == 2
+    assert "unknown parameter 'nope'" in capsys.readouterr().err
+
+
+def test_track_over_a_pty_pair_the_test_opened(tmp_path):
+    """The test makes the pty pair, an emulator process serves one end, host-tool track the other."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    port = os.ttyname(slave)
+    emulator = subprocess.Popen([sys.executable, "-m", "wmrfil", "emulate", "--link", f"fd:{master}", "--speed", "10",
+                                 "--for", "60"], pass_fds=(master,), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    os.close(master)
+    try:
+        proc = subprocess.run([sys.executable, "-m", "wmrfil", "track", "circle", "--port", port, "--controller",
+                               "kinematic", "--duration", "8", "--json", "--quiet"], capture_output=True, text=True,
+                              timeout=120)
+        assert proc.returncode == 0, proc.stderr
+        row = json.loads(proc.stdout)[0]
+        assert row["steps"] == 80 and row["target"] == port
+        assert row["final_error_m"] < 0.5
+    finally:
+        emulator.terminate()
+        emulator.wait(timeout=10)
+        os.close(slave)
+
+
+def test_a_port_that_cannot_be_opened(capsys):
+    assert main(["params", "list", "--port", "/dev/ttyNOPE"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("host-tool: error: cannot open port /dev/ttyNOPE") and err.count("\n") == 1
+
+
+def test_a_robot_that_does_not_answer(capsys):
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    try:
+        assert main(["track", "circle", "--port", os.ttyname(slave), "--quiet"]) == 2
+        err = capsys.readouterr().err
+        assert "no answer from the robot" in err and err.count("\n") == 1
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_a_protocol_mismatch_is_refused(capsys):
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    stop = threading.Event()
+
+    def old_firmware() -> None:  # answers every frame with a VERSION of another definition
+        decoder = FrameDecoder()
+        os.set_blocking(master, False)
+        while not stop.is_set():
+            try:
+                data = os.read(master, 256)
+            except BlockingIOError:
+                stop.wait(0.005)
+                continue
+            for _ in decoder.feed(data):
+                os.write(master, encode_frame(Version(protocol_version=1, definition_hash=0xDEADBEEF,
+                                                      build_id="wmr-old"), 0))
+
+    thread = threading.Thread(target=old_firmware, daemon=True)
+    thread.start()
+    try:
+        assert main(["params", "list", "--port", os.ttyname(slave)]) == 2
+        err = capsys.readouterr().err
+        assert "protocol mismatch" in err and "wmr-old" in err and err.count("\n") == 1
+    finally:
+        stop.set()
+        thread.join()
+        os.close(master)
+        os.close(slave)
