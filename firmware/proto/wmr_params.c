@@ -5,8 +5,8 @@
 #include <string.h>
 
 const wmr_param_info_t wmr_param_table[WMR_PARAM_COUNT] = {
-    {0u, WMR_PARAM_TYPE_F32, "kx", "1/s", 0.0010000000474974513f, 5.0f, 0.10000000149011612f},
-    {1u, WMR_PARAM_TYPE_F32, "ky", "1/s", 0.0010000000474974513f, 5.0f, 0.10000000149011612f},
+    {0u, WMR_PARAM_TYPE_F32, "kx", "1/s", 0.0010000000474974513f, 5.0f, 4.0f},
+    {1u, WMR_PARAM_TYPE_F32, "ky", "1/s", 0.0010000000474974513f, 5.0f, 5.0f},
     {2u, WMR_PARAM_TYPE_F32, "lx", "m/s", 0.009999999776482582f, 10.0f, 0.10000000149011612f},
     {3u, WMR_PARAM_TYPE_F32, "ly", "m/s", 0.009999999776482582f, 10.0f, 0.10000000149011612f},
     {4u, WMR_PARAM_TYPE_F32, "a", "m", 0.009999999776482582f, 2.0f, 0.20000000298023224f},
@@ -19,7 +19,7 @@ const wmr_param_info_t wmr_param_table[WMR_PARAM_COUNT] = {
     {11u, WMR_PARAM_TYPE_F32, "dw_max", "rad/s^2", 0.0f, 100.0f, 0.0f},
     {12u, WMR_PARAM_TYPE_F32, "pd_kp", "s/rad", 0.0f, 10.0f, 0.05000000074505806f},
     {13u, WMR_PARAM_TYPE_F32, "pd_kd", "s^2/rad", 0.0f, 10.0f, 0.0f},
-    {14u, WMR_PARAM_TYPE_F32, "pd_kff", "s/rad", 0.0f, 10.0f, 0.1589999943971634f},
+    {14u, WMR_PARAM_TYPE_F32, "pd_kff", "s/rad", 0.0f, 10.0f, 0.02500000037252903f},
     {15u, WMR_PARAM_TYPE_F32, "mrac_gamma", "1", 0.0f, 1000.0f, 1.0f},
     {16u, WMR_PARAM_TYPE_F32, "mrac_sigma", "1/s", 0.0f, 100.0f, 0.009999999776482582f},
     {17u, WMR_PARAM_TYPE_ENUM, "mrac_mode", "1", 0.0f, 2.0f, 1.0f},
@@ -65,8 +65,8 @@ void wmr_params_defaults(wmr_params_t *params)
     if (params == NULL) {
         return;
     }
-    params->kx = 0.10000000149011612f;
-    params->ky = 0.10000000149011612f;
+    params->kx = 4.0f;
+    params->ky = 5.0f;
     params->lx = 0.10000000149011612f;
     params->ly = 0.10000000149011612f;
     params->a = 0.20000000298023224f;
@@ -79,7 +79,7 @@ void wmr_params_defaults(wmr_params_t *params)
     params->dw_max = 0.0f;
     params->pd_kp = 0.05000000074505806f;
     params->pd_kd = 0.0f;
-    params->pd_kff = 0.1589999943971634f;
+    params->pd_kff = 0.02500000037252903f;
     params->mrac_gamma = 1.0f;
     params->mrac_sigma = 0.009999999776482582f;
     params->mrac_mode = 1u;

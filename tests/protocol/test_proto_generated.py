@@ -103,7 +103,7 @@ def test_parameter_table_is_what_the_team_agreed() -> None:
     assert [p.name for p in params.PARAMS] == expected
     assert [p.id for p in params.PARAMS] == list(range(len(expected)))
     f32 = lambda x: __import__("struct").unpack("<f", __import__("struct").pack("<f", x))[0]  # noqa: E731
-    assert by_name["kx"].default == f32(0.1) and by_name["kx"].max == 5.0 and by_name["kx"].min > 0
+    assert by_name["kx"].default == 4.0 and by_name["ky"].default == 5.0 and by_name["kx"].max == 5.0 and by_name["kx"].min > 0
     assert by_name["a"].default == f32(0.2) and by_name["wheel_radius"].default == f32(0.05)
     assert by_name["track"].default == f32(0.30) and by_name["counts_per_rev"].default == 1320
     assert by_name["u_max"].default == 1.75 and by_name["w_max"].default == 1.75

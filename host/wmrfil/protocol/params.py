@@ -28,9 +28,9 @@ class ParamSpec:
 
 
 PARAMS: tuple[ParamSpec, ...] = (
-    ParamSpec(0, 'kx', ParamType.F32, '1/s', 0.0010000000474974513, 5.0, 0.10000000149011612,
+    ParamSpec(0, 'kx', ParamType.F32, '1/s', 0.0010000000474974513, 5.0, 4.0,
               'Fixed kinematic gain kx (KINEMATIC controller; fallback of the gain network).', 0),
-    ParamSpec(1, 'ky', ParamType.F32, '1/s', 0.0010000000474974513, 5.0, 0.10000000149011612,
+    ParamSpec(1, 'ky', ParamType.F32, '1/s', 0.0010000000474974513, 5.0, 5.0,
               'Fixed kinematic gain ky.', 1),
     ParamSpec(2, 'lx', ParamType.F32, 'm/s', 0.009999999776482582, 10.0, 0.10000000149011612,
               'Saturation lx of the tanh kinematic law.', 2),
@@ -56,8 +56,8 @@ PARAMS: tuple[ParamSpec, ...] = (
               'Wheel PD proportional gain (duty per rad/s of speed error).', 12),
     ParamSpec(13, 'pd_kd', ParamType.F32, 's^2/rad', 0.0, 10.0, 0.0,
               'Wheel PD derivative gain.', 13),
-    ParamSpec(14, 'pd_kff', ParamType.F32, 's/rad', 0.0, 10.0, 0.1589999943971634,
-              'Wheel feed-forward: 1 / no-load wheel speed at full duty (60 rpm -> 0.159).', 14),
+    ParamSpec(14, 'pd_kff', ParamType.F32, 's/rad', 0.0, 10.0, 0.02500000037252903,
+              'Wheel feed-forward: 1 / no-load wheel speed at full duty (12 V / K_b 0.30 V s/rad -> 0.025).', 14),
     ParamSpec(15, 'mrac_gamma', ParamType.F32, '1', 0.0, 1000.0, 1.0,
               'MRAC adaptation rate (0 freezes adaptation).', 15),
     ParamSpec(16, 'mrac_sigma', ParamType.F32, '1/s', 0.0, 100.0, 0.009999999776482582,
