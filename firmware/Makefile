@@ -7,7 +7,7 @@
 #   cppcheck  static analysis of everything here; fails on any finding
 #   fuzz      the protocol fuzzers (proto/), when present
 #   clean
-# Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=echo. The build directory
+# Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=control|echo. The build directory
 # name carries any non-default setting: build/stm32f4-hil, build/native-pd100, ...
 
 include config.mk
@@ -18,16 +18,21 @@ include config.mk
 Q := $(if $(V),,@)
 BUILD := build
 
-VARIANT := $(if $(filter 1,$(HIL)),-hil)$(if $(filter-out 10,$(PD_RATE_HZ)),-pd$(PD_RATE_HZ))$(if $(filter-out echo,$(APP)),-$(APP))
-NATIVE_VARIANT := $(if $(filter-out 10,$(PD_RATE_HZ)),-pd$(PD_RATE_HZ))$(if $(filter-out echo,$(APP)),-$(APP))$(if $(SANITIZE),-san)
+VARIANT := $(if $(filter 1,$(HIL)),-hil)$(if $(filter-out 10,$(PD_RATE_HZ)),-pd$(PD_RATE_HZ))$(if $(filter-out control,$(APP)),-$(APP))
+NATIVE_VARIANT := $(if $(filter-out 10,$(PD_RATE_HZ)),-pd$(PD_RATE_HZ))$(if $(filter-out control,$(APP)),-$(APP))$(if $(SANITIZE),-san)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
             -Wstrict-prototypes -Wmissing-prototypes
-INCLUDES := -I. -Icore -Ihal -Iapp -Iconfig -Igenerated
+INCLUDES := -I. -Icore -Ihal -Iapp -Iconfig -Igenerated -Iproto
 COMMON_CFLAGS := -std=c99 $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP
+# the build id VERSION reports (git describe of the sources; the app falls back to a fixed one)
+BUILD_ID ?= $(shell git describe --always --dirty 2>/dev/null | cut -c1-31)
+APP_CFLAGS := $(if $(BUILD_ID),-DWMR_BUILD_ID='"$(BUILD_ID)"')
 
 CORE_SRC := $(sort $(wildcard core/*.c))
 APP_SRC := $(sort $(wildcard app/$(APP)/*.c))
+# the wire codec (protocol/wmr.toml), for applications that speak the protocol
+PROTO_SRC := proto/wmr_cobs.c proto/wmr_crc32c.c proto/wmr_frame.c proto/wmr_messages.c proto/wmr_params.c
 STM32_SRC := $(sort $(wildcard targets/stm32f4/*.c))
 NATIVE_SRC := $(sort $(wildcard targets/native/*.c))
 TEST_SRC := $(sort $(wildcard tests/*.c))
@@ -42,8 +47,8 @@ all: native stm32f4 test
 NATIVE_DIR := $(BUILD)/native$(NATIVE_VARIANT)
 SANITIZER_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 NATIVE_SAN := $(if $(SANITIZE),$(SANITIZER_FLAGS))
-NATIVE_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native
-NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(NATIVE_SRC))
+NATIVE_CFLAGS := $(COMMON_CFLAGS) $(APP_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native
+NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(PROTO_SRC) $(APP_SRC) $(NATIVE_SRC))
 
 native: $(NATIVE_DIR)/wmr-native
 
@@ -65,10 +70,10 @@ STM32_DIR := $(BUILD)/stm32f4$(VARIANT)
 CC_ARM := $(CROSS)gcc
 ARCH_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sections \
-                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -Itargets/stm32f4
+                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -Itargets/stm32f4 $(APP_CFLAGS)
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
                  -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
-STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC))
+STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(PROTO_SRC) $(APP_SRC) $(STM32_SRC))
 
 stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
 	@tools/size_check.sh $(CROSS)size $(STM32_DIR)/wmr.elf $(FLASH_LIMIT) $(RAM_LIMIT)

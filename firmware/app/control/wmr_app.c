@@ -1,0 +1,533 @@
+#include "wmr_app.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "kinematic.h"
+#include "track_ref.h"
+#include "wmr_math.h"
+
+#define BASE_PERIOD_S (1.0f / (float)WMR_PD_RATE_HZ)
+#define NO_END_STEP 0xFFFFFFFFu
+/* Faults that stay set until something clears them (the rest are per report). */
+#define STICKY_FAULTS                                                                     \
+    ((uint32_t)WMR_FAULT_FLAGS_CMD_TIMEOUT | (uint32_t)WMR_FAULT_FLAGS_ESTOP_ACTIVE |     \
+     (uint32_t)WMR_FAULT_FLAGS_REF_UNDERRUN | (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE)
+/* Cleared by a new motion command (VELOCITY_CMD, TRACK_START). */
+#define MOTION_CLEARS                                                                     \
+    ((uint32_t)WMR_FAULT_FLAGS_CMD_TIMEOUT | (uint32_t)WMR_FAULT_FLAGS_REF_UNDERRUN |     \
+     (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE)
+
+/* ---- small helpers ------------------------------------------------------------------ */
+
+static uint32_t timeout_ticks(uint32_t cmd_timeout_ms)
+{
+    /* ceil(ms * rate / 1000): the command is stale on the first base tick at or past it */
+    return (uint32_t)(((uint64_t)cmd_timeout_ms * (uint64_t)WMR_PD_RATE_HZ + 999u) / 1000u);
+}
+
+static wmr_geometry_t geometry_of(const wmr_params_t *p)
+{
+    wmr_geometry_t g = {p->wheel_radius, p->track};
+    return g;
+}
+
+static wmr_encoder_config_t encoder_of(const wmr_params_t *p)
+{
+    wmr_encoder_config_t e;
+    e.geometry = geometry_of(p);
+    e.counts_per_rev = (float)p->counts_per_rev;
+    return e;
+}
+
+static wmr_pd_gains_t pd_gains_of(const wmr_params_t *p)
+{
+    wmr_pd_gains_t g = {p->pd_kff, p->pd_kp, p->pd_kd, BASE_PERIOD_S};
+    return g;
+}
+
+static wmr_limits_t limits_of(const wmr_params_t *p)
+{
+    wmr_limits_t l = {p->u_max, p->w_max, p->du_max, p->dw_max};
+    return l;
+}
+
+static void send(const wmr_app_sink_t *sink, const wmr_msg_t *msg)
+{
+    if (sink != NULL && sink->send != NULL) {
+        sink->send(sink->ctx, msg);
+    }
+}
+
+static void send_ack(const wmr_app_sink_t *sink, uint8_t msg_id, uint8_t seq)
+{
+    wmr_msg_t m;
+    memset(&m, 0, sizeof m);
+    m.msg_id = WMR_MSG_ACK;
+    m.u.ack.acked_msg_id = msg_id;
+    m.u.ack.acked_seq = seq;
+    send(sink, &m);
+}
+
+static void send_nack(const wmr_app_sink_t *sink, uint8_t msg_id, uint8_t seq,
+                      wmr_error_code_t error, uint8_t detail)
+{
+    wmr_msg_t m;
+    memset(&m, 0, sizeof m);
+    m.msg_id = WMR_MSG_NACK;
+    m.u.nack.acked_msg_id = msg_id;
+    m.u.nack.acked_seq = seq;
+    m.u.nack.error = (uint8_t)error;
+    m.u.nack.detail = detail;
+    send(sink, &m);
+}
+
+/* Wheels off now: duties 0, PD reset, the limiter back to rest (no ramp). */
+static void stop_wheels_now(wmr_app_t *app)
+{
+    const wmr_body_vel_t zero = {0.0f, 0.0f};
+    wmr_limiter_reset(&app->limiter, zero);
+    app->limited = zero;
+    app->wheel_targets.left = 0.0f;
+    app->wheel_targets.right = 0.0f;
+    app->wheels_active = false;
+    wmr_pd_pair_reset(&app->pd);
+    app->duties.left = 0.0f;
+    app->duties.right = 0.0f;
+}
+
+static bool moving_mode(wmr_mode_t mode)
+{
+    return mode == WMR_MODE_TELEOP || mode == WMR_MODE_TRACK;
+}
+
+/* ---- init --------------------------------------------------------------------------- */
+
+void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_id)
+{
+    memset(app, 0, sizeof *app);
+    app->params = *params;
+    if (build_id != NULL) {
+        for (size_t i = 0u; i < WMR_BUILD_ID_LEN && build_id[i] != '\0'; i++) {
+            app->build_id[i] = build_id[i];
+        }
+    }
+    app->proposed_available = wmr_proposed_available();
+    app->mode = WMR_MODE_IDLE;
+    wmr_odometry_init(&app->odometry, 0.0f, 0.0f, 0.0f, 0u, 0u);
+    wmr_expiry_init(&app->expiry, timeout_ticks(params->cmd_timeout_ms));
+    stop_wheels_now(app);
+    app->track_end_step = NO_END_STEP;
+    app->kx_used = params->kx;
+    app->ky_used = params->ky;
+    wmr_refbuf_reset(&app->refbuf);
+    wmr_proposed_reset(&app->proposed, params);
+    app->param_dump_next = -1;
+}
+
+/* ---- link frames -------------------------------------------------------------------- */
+
+static bool host_to_fw(uint8_t msg_id)
+{
+    switch (msg_id) {
+    case WMR_MSG_HEARTBEAT:
+    case WMR_MSG_VERSION_REQUEST:
+    case WMR_MSG_ESTOP:
+    case WMR_MSG_VELOCITY_CMD:
+    case WMR_MSG_TRACK_START:
+    case WMR_MSG_TRACK_STOP:
+    case WMR_MSG_REF_POSES:
+    case WMR_MSG_PARAM_GET:
+    case WMR_MSG_PARAM_SET:
+        return true;
+    default:
+        return false;
+    }
+}
+
+static bool geometry_param(uint8_t id)
+{
+    return id == WMR_PARAM_A || id == WMR_PARAM_WHEEL_RADIUS || id == WMR_PARAM_TRACK ||
+           id == WMR_PARAM_COUNTS_PER_REV;
+}
+
+static void send_param_value(const wmr_app_t *app, uint8_t id, const wmr_app_sink_t *sink)
+{
+    wmr_msg_t m;
+    memset(&m, 0, sizeof m);
+    m.msg_id = WMR_MSG_PARAM_VALUE;
+    (void)wmr_params_describe(&app->params, id, &m.u.param_value);
+    send(sink, &m);
+}
+
+static void on_estop(wmr_app_t *app, const wmr_estop_t *msg)
+{
+    if (msg->action == (uint8_t)WMR_ESTOP_ACTION_ENGAGE) {
+        app->mode = WMR_MODE_ESTOP;
+        app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_ESTOP_ACTIVE;
+        stop_wheels_now(app);
+    } else if (app->mode == WMR_MODE_ESTOP) {
+        app->mode = WMR_MODE_IDLE;
+        app->sticky_faults &= ~(uint32_t)WMR_FAULT_FLAGS_ESTOP_ACTIVE;
+    }
+}
+
+static void on_track_start(wmr_app_t *app, const wmr_track_start_t *msg)
+{
+    app->track = *msg;
+    app->track_step = 0u;
+    app->track_end_step = NO_END_STEP;
+    if (msg->duration > 0.0f) {
+        /* ceil(duration / Ts) with a little slack, so float32 and float64 agree */
+        app->track_end_step =
+            (uint32_t)ceilf(msg->duration * (float)WMR_CONTROL_RATE_HZ - 1.0e-3f);
+    }
+    /* the point h at the path frame's origin, heading +x (docs/firmware-app.md) */
+    wmr_odometry_init(&app->odometry, -app->params.a, 0.0f, 0.0f, app->odometry.counts_left,
+                      app->odometry.counts_right);
+    wmr_proposed_reset(&app->proposed, &app->params);
+    app->sticky_faults &= ~MOTION_CLEARS;
+    app->mode = WMR_MODE_TRACK;
+}
+
+void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
+                          uint8_t payload_len, const wmr_app_sink_t *sink)
+{
+    /* any valid frame shows the host is there: it keeps a motion command alive */
+    wmr_expiry_feed(&app->expiry);
+    if (!host_to_fw(msg_id)) {
+        send_nack(sink, msg_id, seq, WMR_ERROR_CODE_UNSUPPORTED, 0u);
+        return;
+    }
+    wmr_msg_t msg;
+    if (wmr_msg_decode(msg_id, payload, payload_len, &msg) != 0) {
+        send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
+        return;
+    }
+    uint8_t bad_field = 0u;
+    const wmr_error_code_t valid = wmr_msg_validate(&msg, &bad_field);
+    if (valid != WMR_ERROR_CODE_OK) {
+        send_nack(sink, msg_id, seq, valid, bad_field);
+        return;
+    }
+    switch (msg_id) {
+    case WMR_MSG_HEARTBEAT:
+        break;
+    case WMR_MSG_VERSION_REQUEST: {
+        wmr_msg_t v;
+        memset(&v, 0, sizeof v);
+        v.msg_id = WMR_MSG_VERSION;
+        v.u.version.protocol_version = (uint16_t)WMR_PROTOCOL_VERSION;
+        v.u.version.definition_hash = WMR_DEFINITION_HASH;
+        memcpy(v.u.version.build_id, app->build_id, WMR_BUILD_ID_LEN);
+        send(sink, &v);
+        break;
+    }
+    case WMR_MSG_ESTOP:
+        on_estop(app, &msg.u.estop);
+        send_ack(sink, msg_id, seq);
+        break;
+    case WMR_MSG_VELOCITY_CMD:
+        if (app->mode == WMR_MODE_ESTOP) {
+            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, 0u);
+            break;
+        }
+        app->teleop.u = msg.u.velocity_cmd.v;
+        app->teleop.w = msg.u.velocity_cmd.w;
+        app->sticky_faults &= ~MOTION_CLEARS;
+        app->mode = WMR_MODE_TELEOP;
+        send_ack(sink, msg_id, seq);
+        break;
+    case WMR_MSG_TRACK_START:
+        if (app->mode == WMR_MODE_ESTOP) {
+            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, 0u);
+        } else if (msg.u.track_start.controller == (uint8_t)WMR_CONTROLLER_PROPOSED &&
+                   !app->proposed_available) {
+            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_UNSUPPORTED, 1u);
+        } else {
+            on_track_start(app, &msg.u.track_start);
+            send_ack(sink, msg_id, seq);
+        }
+        break;
+    case WMR_MSG_TRACK_STOP:
+        if (moving_mode(app->mode)) {
+            app->mode = WMR_MODE_IDLE; /* ramps to rest within the acceleration limits */
+        }
+        send_ack(sink, msg_id, seq);
+        break;
+    case WMR_MSG_REF_POSES: {
+        uint8_t bad_sample = 0u;
+        const wmr_error_code_t e = wmr_refbuf_push(&app->refbuf, &msg.u.ref_poses, &bad_sample);
+        if (e == WMR_ERROR_CODE_OK) {
+            send_ack(sink, msg_id, seq);
+        } else {
+            send_nack(sink, msg_id, seq, e, bad_sample);
+        }
+        break;
+    }
+    case WMR_MSG_PARAM_GET:
+        if (msg.u.param_get.id == (uint8_t)WMR_PARAM_ID_ALL) {
+            app->param_dump_next = 0;
+        } else if (wmr_param_find(msg.u.param_get.id) == NULL) {
+            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_UNKNOWN_PARAM, msg.u.param_get.id);
+        } else {
+            send_param_value(app, msg.u.param_get.id, sink);
+        }
+        break;
+    case WMR_MSG_PARAM_SET: {
+        const uint8_t id = msg.u.param_set.id;
+        const wmr_error_code_t check = wmr_param_check(id, msg.u.param_set.value);
+        if (check != WMR_ERROR_CODE_OK) {
+            send_nack(sink, msg_id, seq, check, id);
+        } else if (geometry_param(id) && moving_mode(app->mode)) {
+            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, id);
+        } else {
+            (void)wmr_params_set(&app->params, id, msg.u.param_set.value);
+            app->expiry.timeout_ticks = timeout_ticks(app->params.cmd_timeout_ms);
+            app->params_dirty = true;
+            send_param_value(app, id, sink);
+        }
+        break;
+    }
+    default:
+        break;
+    }
+}
+
+bool wmr_app_next_param_dump(wmr_app_t *app, wmr_msg_t *out)
+{
+    if (app->param_dump_next < 0 || app->param_dump_next >= (int)WMR_PARAM_COUNT) {
+        app->param_dump_next = -1;
+        return false;
+    }
+    memset(out, 0, sizeof *out);
+    out->msg_id = WMR_MSG_PARAM_VALUE;
+    (void)wmr_params_describe(&app->params, wmr_param_table[app->param_dump_next].id,
+                              &out->u.param_value);
+    app->param_dump_next++;
+    return true;
+}
+
+bool wmr_app_motors_stopped(const wmr_app_t *app)
+{
+    return app->mode == WMR_MODE_ESTOP;
+}
+
+/* ---- the control step ------------------------------------------------------------- */
+
+/* The TRACK command of this step, or false when tracking just ended. */
+static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
+{
+    if (app->track_step >= app->track_end_step) {
+        return false;
+    }
+    const float tau = app->track.t_offset + (float)app->track_step * WMR_CONTROL_PERIOD_S;
+    float xd = 0.0f;
+    float yd = 0.0f;
+    float xd_dot = 0.0f;
+    float yd_dot = 0.0f;
+    if (app->track.path == (uint8_t)WMR_PATH_KIND_STREAMED) {
+        wmr_ref_sample_t s;
+        const wmr_ref_status_t status = wmr_refbuf_sample(&app->refbuf, tau, &s);
+        if (status == WMR_REF_ENDED) {
+            return false;
+        }
+        if (status != WMR_REF_OK) {
+            app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_REF_UNDERRUN;
+        }
+        xd = s.x;
+        yd = s.y;
+        xd_dot = s.xd_dot;
+        yd_dot = s.yd_dot;
+        app->psi_ref = atan2f(yd_dot, xd_dot);
+    } else {
+        const wmr_track_path_t path = {app->track.path,  app->track.scale,   app->track.rate,
+                                       app->track.speed, app->track.slope,   app->track.step_t1,
+                                       app->track.step_t2};
+        const wmr_track_ref_t r = wmr_track_ref_eval(&path, tau);
+        xd = r.x;
+        yd = r.y;
+        xd_dot = r.x_dot;
+        yd_dot = r.y_dot;
+        app->psi_ref = r.psi;
+    }
+    app->x_ref = xd;
+    app->y_ref = yd;
+    float x_h = 0.0f;
+    float y_h = 0.0f;
+    wmr_odometry_point_h(&app->odometry, app->params.a, &x_h, &y_h);
+    const float x_e = xd - x_h;
+    const float y_e = yd - y_h;
+    if (app->track.controller == (uint8_t)WMR_CONTROLLER_KINEMATIC) {
+        const wmr_kin_gains_t gains = {app->params.kx, app->params.ky, app->params.lx,
+                                       app->params.ly};
+        *cmd = wmr_kinematic_law(x_e, y_e, app->odometry.psi, xd_dot, yd_dot, &gains,
+                                 app->params.a);
+        app->kx_used = gains.kx;
+        app->ky_used = gains.ky;
+    } else {
+        wmr_proposed_input_t in;
+        wmr_proposed_output_t out;
+        in.x_e = x_e;
+        in.y_e = y_e;
+        in.psi = app->odometry.psi;
+        in.xd = xd;
+        in.yd = yd;
+        in.xd_dot = xd_dot;
+        in.yd_dot = yd_dot;
+        in.measured = app->measured;
+        in.previous = app->limited;
+        in.dt = WMR_CONTROL_PERIOD_S;
+        wmr_proposed_step(&app->proposed, &app->params, &in, &out);
+        *cmd = out.command;
+        app->kx_used = out.kx;
+        app->ky_used = out.ky;
+        app->adapt_param_norm = out.adapt_param_norm;
+        app->adapt_error_norm = out.adapt_error_norm;
+        app->report_faults |= out.fault_flags & ~(uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
+        if ((out.fault_flags & (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE) != 0u) {
+            app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
+        }
+    }
+    app->track_step++;
+    return true;
+}
+
+static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
+{
+    uint32_t faults = app->sticky_faults | app->report_faults;
+    if (app->link_errors_total != app->link_errors_reported) {
+        faults |= (uint32_t)WMR_FAULT_FLAGS_LINK_ERRORS;
+    }
+    const uint32_t time_ms = (uint32_t)(app->time_us / 1000u);
+    wmr_msg_t m;
+    memset(&m, 0, sizeof m);
+    m.msg_id = WMR_MSG_TELEMETRY;
+    wmr_telemetry_t *t = &m.u.telemetry;
+    t->time_ms = time_ms;
+    t->x = app->odometry.x;
+    t->y = app->odometry.y;
+    t->psi = app->odometry.psi;
+    const bool tracking = app->mode == WMR_MODE_TRACK;
+    t->x_ref = tracking ? app->x_ref : 0.0f;
+    t->y_ref = tracking ? app->y_ref : 0.0f;
+    t->psi_ref = tracking ? app->psi_ref : 0.0f;
+    t->v_cmd = app->limited.u;
+    t->w_cmd = app->limited.w;
+    t->wheel_l = app->measured_wheels.left;
+    t->wheel_r = app->measured_wheels.right;
+    t->kx = app->kx_used;
+    t->ky = app->ky_used;
+    t->adapt_param_norm = app->adapt_param_norm;
+    t->adapt_error_norm = app->adapt_error_norm;
+    t->step_time_us = app->step_time_us;
+    t->fault_flags = faults;
+    t->mode = (uint8_t)app->mode;
+    send(sink, &m);
+    if (app->control_count % WMR_HEARTBEAT_EVERY_CONTROL_STEPS == 0u) {
+        memset(&m, 0, sizeof m);
+        m.msg_id = WMR_MSG_HEARTBEAT;
+        m.u.heartbeat.uptime_ms = time_ms;
+        m.u.heartbeat.fault_flags = faults;
+        m.u.heartbeat.mode = (uint8_t)app->mode;
+        send(sink, &m);
+    }
+    app->report_faults = 0u;
+    app->link_errors_reported = app->link_errors_total;
+}
+
+static void control_step(wmr_app_t *app, const wmr_app_sink_t *sink)
+{
+    wmr_body_vel_t cmd = {0.0f, 0.0f};
+    if (app->mode == WMR_MODE_TELEOP) {
+        cmd = app->teleop;
+    } else if (app->mode == WMR_MODE_TRACK) {
+        if (!track_command(app, &cmd)) {
+            app->mode = WMR_MODE_IDLE; /* end of the path: ramp to rest */
+            cmd.u = 0.0f;
+            cmd.w = 0.0f;
+        }
+    }
+    const bool finite = isfinite(cmd.u) && isfinite(cmd.w) && isfinite(app->odometry.x) &&
+                        isfinite(app->odometry.y) && isfinite(app->odometry.psi);
+    if (!finite) {
+        app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
+        if (app->mode != WMR_MODE_ESTOP) {
+            app->mode = WMR_MODE_IDLE;
+        }
+        stop_wheels_now(app);
+    } else if (app->mode == WMR_MODE_ESTOP) {
+        stop_wheels_now(app);
+    } else {
+        const wmr_limits_t limits = limits_of(&app->params);
+        const float u_speed = wmr_clampf(cmd.u, -limits.u_max, limits.u_max);
+        const float w_speed = wmr_clampf(cmd.w, -limits.w_max, limits.w_max);
+        if (u_speed != cmd.u || w_speed != cmd.w) {
+            app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_SPEED_LIMITED;
+        }
+        app->limited = wmr_limit_command(&app->limiter, &limits, cmd, WMR_CONTROL_PERIOD_S);
+        if (app->limited.u != u_speed || app->limited.w != w_speed) {
+            app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_ACCEL_LIMITED;
+        }
+        const wmr_geometry_t g = geometry_of(&app->params);
+        app->wheel_targets = wmr_wheels_from_body(app->limited, &g);
+        const bool active = moving_mode(app->mode) || app->limited.u != 0.0f ||
+                            app->limited.w != 0.0f;
+        if (active && !app->wheels_active) {
+            wmr_pd_pair_reset(&app->pd);
+        }
+        app->wheels_active = active;
+    }
+    emit_reports(app, sink);
+    app->control_count++;
+}
+
+/* ---- the base tick ---------------------------------------------------------------- */
+
+wmr_duties_t wmr_app_base_tick(wmr_app_t *app, uint64_t time_us, uint32_t enc_left,
+                               uint32_t enc_right, const wmr_app_sink_t *sink)
+{
+    app->time_us = time_us;
+    /* 1. odometry */
+    if (!app->odometry_primed) {
+        app->odometry.counts_left = enc_left;
+        app->odometry.counts_right = enc_right;
+        app->odometry_primed = true;
+        app->measured.u = 0.0f;
+        app->measured.w = 0.0f;
+    } else {
+        const wmr_encoder_config_t enc = encoder_of(&app->params);
+        app->measured = wmr_odometry_update(&app->odometry, &enc, enc_left, enc_right,
+                                            BASE_PERIOD_S);
+    }
+    const wmr_geometry_t g = geometry_of(&app->params);
+    app->measured_wheels = wmr_wheels_from_body(app->measured, &g);
+
+    /* 2. link-loss failsafe, counted in base ticks of the firmware clock */
+    const bool stale = wmr_expiry_tick(&app->expiry);
+    if (stale && moving_mode(app->mode)) {
+        app->mode = WMR_MODE_IDLE;
+        app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_CMD_TIMEOUT;
+        stop_wheels_now(app);
+    }
+
+    /* 3. control step on base ticks 0, N, 2N, ... */
+    if (wmr_app_is_control_tick(app->base_count)) {
+        control_step(app, sink);
+    }
+
+    /* 4. wheel PD toward the last control step's targets */
+    if (app->mode == WMR_MODE_ESTOP || !app->wheels_active) {
+        wmr_pd_pair_reset(&app->pd);
+        app->duties.left = 0.0f;
+        app->duties.right = 0.0f;
+    } else {
+        const wmr_pd_gains_t gains = pd_gains_of(&app->params);
+        app->duties = wmr_pd_pair_step(&app->pd, &gains, app->wheel_targets, app->measured_wheels);
+        if (fabsf(app->duties.left) >= 1.0f || fabsf(app->duties.right) >= 1.0f) {
+            app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_DUTY_SATURATED;
+        }
+    }
+    app->base_count++;
+    return app->duties;
+}
