@@ -2,6 +2,7 @@
 #   native    POSIX build: build/native*/wmr-native
 #   stm32f4   STM32F405 image: build/stm32f4*/wmr.elf .bin .hex, prints flash and RAM use and
 #             fails over FLASH_LIMIT / RAM_LIMIT
+#   size-report  the image's flash and RAM by module, from the linker map (JSON=1: as JSON)
 #   test      C unit tests of core/ under ASan + UBSan (and proto/'s tests when present)
 #   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests
 #   cppcheck  static analysis of everything here; fails on any finding
@@ -13,7 +14,7 @@
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil test unit-tests corelib cppcheck fuzz clean FORCE
+.PHONY: all native stm32f4 stm32f4-hil size-report test unit-tests corelib cppcheck fuzz clean FORCE
 
 Q := $(if $(V),,@)
 BUILD := build
@@ -53,7 +54,8 @@ NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(PROTO_SRC) $(APP_SR
 native: $(NATIVE_DIR)/wmr-native
 
 $(NATIVE_DIR)/wmr-native: $(NATIVE_OBJ)
-	$(CC_NATIVE) $(NATIVE_CFLAGS) -o $@ $^ -lm
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) $(NATIVE_CFLAGS) -o $@ $^ -lm
 	@echo "native: $@"
 
 $(NATIVE_DIR)/%.o: %.c $(NATIVE_DIR)/.flags
@@ -81,14 +83,18 @@ stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
 stm32f4-hil:
 	$(MAKE) stm32f4 HIL=1
 
+size-report: $(STM32_DIR)/wmr.elf
+	@python3 tools/size_by_module.py $(STM32_DIR)/wmr.map $(if $(JSON),--json)
+
 $(STM32_DIR)/wmr.elf: $(STM32_OBJ) targets/stm32f4/stm32f405.ld
-	$(CC_ARM) $(STM32_LDFLAGS) -o $@ $(STM32_OBJ) -lm
+	@echo "  LD $@"
+	$(Q)$(CC_ARM) $(STM32_LDFLAGS) -o $@ $(STM32_OBJ) -lm
 
 $(STM32_DIR)/wmr.bin: $(STM32_DIR)/wmr.elf
-	$(CROSS)objcopy -O binary $< $@
+	$(Q)$(CROSS)objcopy -O binary $< $@
 
 $(STM32_DIR)/wmr.hex: $(STM32_DIR)/wmr.elf
-	$(CROSS)objcopy -O ihex $< $@
+	$(Q)$(CROSS)objcopy -O ihex $< $@
 
 $(STM32_DIR)/%.o: %.c $(STM32_DIR)/.flags
 	@mkdir -p $(@D)
@@ -112,7 +118,8 @@ unit-tests: $(TEST_DIR)/run_tests
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(TEST_DIR)/run_tests
 
 $(TEST_DIR)/run_tests: $(TEST_OBJ)
-	$(CC_NATIVE) $(TEST_CFLAGS) -o $@ $^ -lm
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) $(TEST_CFLAGS) -o $@ $^ -lm
 
 $(TEST_DIR)/%.o: %.c $(TEST_DIR)/.flags
 	@mkdir -p $(@D)
@@ -130,7 +137,8 @@ LIB_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC
 corelib: $(LIB_DIR)/libwmrcore.so
 
 $(LIB_DIR)/libwmrcore.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(CORE_SRC))
-	$(CC_NATIVE) -shared -o $@ $^ -lm
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) -shared -o $@ $^ -lm
 
 $(LIB_DIR)/%.o: %.c $(LIB_DIR)/.flags
 	@mkdir -p $(@D)

@@ -5,11 +5,15 @@ Every user error ends in one line on stderr and exit status 2; tracebacks are fo
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
 from pathlib import Path
-from typing import Callable, NoReturn, Sequence
+from typing import Any, Callable, Iterator, NoReturn, Sequence
+
+from .errors import WmrError
+from .protocol.errors import ProtocolError
 
 EXIT_USAGE = 2
 
@@ -114,6 +118,186 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress_line(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
+    bar = "#" * int(fraction * 30)
+    print(f"\r  t {tm.time_ms / 1000:7.1f} s  pose ({tm.x:6.2f}, {tm.y:6.2f})  ref ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})"
+          f"  v {tm.v_cmd:5.2f}  w {tm.w_cmd:5.2f}  [{bar:<30s}] {fraction:4.0%}", end="", file=sys.stderr, flush=True)
+
+
+def cmd_track(args: argparse.Namespace) -> int:
+    from .fil.emulated_robot import EmulatedRobot
+    from .link import Link
+    from .report import metrics_table_rows
+    from .track import TrackSession, plan_track, track_metrics, write_track_log
+    plan = plan_track(args.trajectory, args.controller, args.duration)
+    progress = None if args.quiet else _progress_line
+    robot = None
+    try:
+        if args.port:
+            link = Link(args.port, args.baud)
+            session = TrackSession(link, progress=progress)
+        else:
+            from .disturbances import parse_disturbance
+            robot = EmulatedRobot(target=args.emulator, disturbance=parse_disturbance(args.disturbance)).start()
+            link = Link(robot.link_path)
+            ticks = int(round(0.1 / robot.base_period))
+            lockstep = robot.lockstep
+            assert lockstep is not None
+            session = TrackSession(link, step_robot=lambda: robot.step(ticks), truth_h=lockstep.plant.point_h,
+                                   progress=progress)
+        with link:
+            result = session.run(plan)
+    finally:
+        if progress:
+            print(file=sys.stderr)
+        if robot:
+            robot.close()
+    metrics = track_metrics(result)
+    row = {"controller": args.controller, "trajectory": plan.name, **metrics.as_dict(),
+           "target": args.port or f"emulated-{args.emulator}", "steps": len(result.telemetry),
+           "link": result.link_stats}
+    if args.log:
+        write_track_log(result, args.log)
+    if args.plot:
+        from .plots import Series, plot_series
+        h, ref, cmd = (result.truth_h if result.truth_h is not None else result.estimated_h()), result.reference(), \
+            result.commands()
+        plot_series([Series(args.controller, result.t, h[:, 0], h[:, 1], ref[:, 0], ref[:, 1], cmd[:, 0], cmd[:, 1])],
+                    args.plot, f"{plan.name} on {row['target']}")
+    print(json.dumps([row], indent=1) if args.json else metrics_table_rows([(args.controller, plan.name, metrics)]))
+    return 0
+
+
+def cmd_emulate(args: argparse.Namespace) -> int:
+    import time as _time
+
+    from .disturbances import parse_disturbance
+    from .fil.emulated_robot import EmulatedRobot
+    robot = EmulatedRobot(target=args.target, disturbance=parse_disturbance(args.disturbance),
+                          pd_rate_hz=int(args.pd_rate)).start()
+    try:
+        print(f"emulated robot ({args.target} firmware) on {robot.link_path}  (speed x{args.speed:g}; Ctrl-C stops)",
+              flush=True)
+        robot.run_paced(args.speed)
+        t_end = _time.monotonic() + args.for_seconds if args.for_seconds else None
+        while robot.error is None and (t_end is None or _time.monotonic() < t_end):
+            _time.sleep(0.1)
+        if robot.error is not None:
+            raise robot.error
+    finally:
+        robot.close()
+        if args.truth_log:
+            _write_truth(robot, args.truth_log)
+    return 0
+
+
+def _write_truth(robot, path: str) -> None:  # type: ignore[no-untyped-def]
+    import csv
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", "x", "y", "psi", "duty_left", "duty_right"])
+        for s in (robot.lockstep.truth if robot.lockstep else []):
+            w.writerow([f"{s.t:.4f}", s.x, s.y, s.psi, s.duty_left, s.duty_right])
+
+
+def cmd_flash(args: argparse.Namespace) -> int:
+    from .fil.emulated_robot import repo_root
+    from .flash import plan_flash, run_flash
+    default = repo_root() / "firmware" / "build" / "stm32f4" / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
+    plan = plan_flash(Path(args.file) if args.file else default, args.via, args.port, args.baud)
+    print("running: " + " ".join(plan.argv), file=sys.stderr)
+    out = run_flash(plan)
+    if args.verbose:
+        print(out)
+    print(f"flashed and verified {plan.image} via {plan.method}")
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from .logs import read_log
+    from .plots import plot_series
+    runs = [read_log(f) for f in args.logs]
+    out = args.out or str(Path(args.logs[0]).with_suffix(".png"))
+    plot_series([s for _, s in runs], out, f"{', '.join(s.label for _, s in runs)}: path vs reference")
+    print(f"wrote {out} ({', '.join(k for k, _ in runs)} log{'s' if len(runs) > 1 else ''})")
+    return 0
+
+
+@contextlib.contextmanager
+def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], None] | None]]:
+    """The link to --port, or to an emulated robot started here (with its lockstep tick)."""
+    from .fil.emulated_robot import EmulatedRobot
+    from .link import Link
+    if args.port:
+        with Link(args.port, args.baud) as link:
+            yield link, None
+        return
+    robot = EmulatedRobot(target=args.emulator).start()
+    try:
+        ticks = int(round(0.1 / robot.base_period))
+        with Link(robot.link_path) as link:
+            yield link, lambda: robot.step(ticks)
+    finally:
+        robot.close()
+
+
+def cmd_params(args: argparse.Namespace) -> int:
+    from .params import get_param, list_params, set_param
+    if args.action in ("get", "set") and not args.name:
+        raise UsageError(f"params {args.action} needs a parameter NAME")
+    if args.action == "set" and args.value is None:
+        raise UsageError("params set needs a VALUE")
+    with _robot_link(args) as (link, _):
+        if args.action == "list":
+            for entry in list_params(link):
+                print(entry.formatted())
+        elif args.action == "get":
+            print(get_param(link, args.name).formatted())
+        else:
+            entry = set_param(link, args.name, args.value)
+            print(entry.formatted())
+    return 0
+
+
+def cmd_teleop(args: argparse.Namespace) -> int:
+    from .params import get_param
+    from .teleop import HELP, TeleopState, run_teleop, scripted_keys, terminal_keys
+    rows: list[Any] = []
+    with _robot_link(args) as (link, tick):
+        limits = {n: get_param(link, n).value for n in ("u_max", "w_max")}
+        state = TeleopState(u_max=limits["u_max"], w_max=limits["w_max"])
+        if args.keys is not None:
+            keys = scripted_keys(args.keys)
+        elif sys.stdin.isatty():
+            keys = terminal_keys(lambda: False)
+        else:
+            raise UsageError("teleop needs a terminal (or --keys SCRIPT)")
+        print(HELP, file=sys.stderr)
+        interactive = args.keys is None
+        show = (lambda line: print("\r" + line, end="", file=sys.stderr, flush=True)) if interactive else \
+            (lambda line: print(line))
+        run_teleop(link, keys, state, show, rows.append, tick, realtime=interactive or tick is None)
+        if interactive:
+            print(file=sys.stderr)
+    if args.log:
+        import csv
+        from .protocol import Telemetry
+        names = [f.name for f in Telemetry.FIELDS]
+        with open(args.log, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["t", *names])
+            w.writerows([[f"{m.time_ms / 1000:.3f}", *(getattr(m, n) for n in names)] for m in rows])
+    print("teleop: ESTOP sent", file=sys.stderr)
+    return 0
+
+
+def _add_port_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--port", help="serial device or pyserial URL; without it an emulated robot is started")
+    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native",
+                   help="firmware of the emulated robot when there is no --port")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="host-tool", description="wmr-fil: simulate, train, flash and drive an NN-adaptive WMR")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -133,6 +317,56 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", default="out", help="directory for the figures (default %(default)s)")
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
+    p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")
+    p.add_argument("--port", help="serial device or pyserial URL; without it an emulated robot is started")
+    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native",
+                   help="firmware of the emulated robot: native build, the STM32 image under QEMU, or the Python twin")
+    p.add_argument("--controller", choices=["proposed", "kinematic"], default="proposed")
+    p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
+    p.add_argument("--duration", type=positive, default=None)
+    p.add_argument("--log", metavar="FILE.csv")
+    p.add_argument("--plot", metavar="FILE.png")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no live progress line")
+    p.set_defaults(func=cmd_track)
+
+    p = sub.add_parser("emulate", help="start an emulated robot whose link is a pty any serial client can open")
+    p.add_argument("--target", choices=["native", "qemu", "python"], default="native")
+    p.add_argument("--speed", type=positive, default=1.0, help="times real time (default 1)")
+    p.add_argument("--pd-rate", type=positive, default=10, help="wheel PD rate of the firmware build: 10 or 100 Hz")
+    p.add_argument("--disturbance", default="none")
+    p.add_argument("--for", dest="for_seconds", type=positive, default=None, help="stop after this many seconds")
+    p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
+    p.set_defaults(func=cmd_emulate)
+
+    p = sub.add_parser("flash", help="write the STM32 image and verify it (ROM bootloader, ST-Link or OpenOCD)")
+    p.add_argument("file", nargs="?", help="image (.bin, .hex or .elf; default firmware/build/stm32f4/wmr.bin)")
+    p.add_argument("--via", choices=["serial", "stlink", "openocd"], default="serial")
+    p.add_argument("--port", help="for --via serial: the USB-serial adapter on USART1")
+    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--verbose", action="store_true", help="print the tool's output")
+    p.set_defaults(func=cmd_flash)
+
+    p = sub.add_parser("plot", help="draw path vs reference, error and control history from CSV logs")
+    p.add_argument("logs", nargs="+", metavar="LOG.csv", help="logs of sim, track or teleop (several: overlaid)")
+    p.add_argument("--out", metavar="FILE.png", help="default: the first log's name with .png")
+    p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("params", help="list, get or set the firmware's parameters (it range-checks them)")
+    p.add_argument("action", choices=["list", "get", "set"])
+    p.add_argument("name", nargs="?")
+    p.add_argument("value", nargs="?", type=_number(float))
+    _add_port_args(p)
+    p.set_defaults(func=cmd_params)
+
+    p = sub.add_parser("teleop", help="drive the robot from the keyboard (arrows/WASD, space stops, q quits)")
+    _add_port_args(p)
+    p.add_argument("--keys", metavar="SCRIPT", help="scripted keys, one per 0.1 s ('.' = none, <up> etc.)")
+    p.add_argument("--log", metavar="FILE.csv", help="telemetry log")
+    p.set_defaults(func=cmd_teleop)
     return parser
 
 
@@ -143,6 +377,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         print(f"host-tool: error: {exc}", file=sys.stderr)
     except (ValueError, OSError) as exc:  # the library's errors name the problem (file, line, value)
+        print(f"host-tool: error: {exc}", file=sys.stderr)
+    except (WmrError, ProtocolError) as exc:
         print(f"host-tool: error: {exc}", file=sys.stderr)
     except KeyboardInterrupt:
         print("host-tool: interrupted", file=sys.stderr)
