@@ -1,0 +1,551 @@
+"""The Python twin of the firmware application (firmware/app/control): the same steps in the same
+order (docs/firmware-app.md), in float64, over the same two byte streams (link and HIL).
+
+`FirmwareApp` is the state machine (frames in, base ticks in, messages out), line for line the C
+`wmr_app.c`; `RefBuffer` is `refbuf.c`; `track_reference` is `track_ref.c`. `PythonFirmware` is
+the target loop (`app_main.c` in HIL io mode): a select loop over a link fd and a HIL fd, each
+HIL_SENSOR one base tick, answered by HIL_ACTUATOR with the same tick.
+
+The control pieces are the host references the C core is held equal to: wmrfil.control_law
+(kinematic law, limiter), wmrfil.wheels (wheel mapping, PD, odometry), wmrfil.protocol (codec,
+parameter table). Differences from the C build, on purpose: float64 arithmetic; no parameter
+persistence; a PARAM_GET 255 answers all parameters at once (the C paces them by transmit space).
+"""
+from __future__ import annotations
+
+import math
+import os
+import select
+import struct
+import threading
+import time
+from dataclasses import dataclass, field
+from enum import IntFlag
+from typing import Callable
+
+import numpy as np
+
+from ..control_law import kinematic_law, limit_command
+from ..model import Limits
+from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Estop, EstopAction, FaultFlags, Frame,
+                        FrameDecoder, Heartbeat, HilActuator, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
+                        ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
+                        Version, VersionRequest, encode_frame, param_check_code)
+from ..protocol.messages import DEFINITION_HASH, ENUMS, PROTOCOL_VERSION, Controller, ParamType
+from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
+
+CONTROL_RATE_HZ = 10
+CONTROL_PERIOD = 0.1  # s, Ts
+HEARTBEAT_EVERY_CONTROL_STEPS = 10
+REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
+BUILD_ID = "python-twin"
+NO_END_STEP = 0xFFFFFFFF
+GEOMETRY_PARAMS = ("a", "wheel_radius", "track", "counts_per_rev")
+STICKY_FAULTS = FaultFlags.CMD_TIMEOUT | FaultFlags.ESTOP_ACTIVE | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
+MOTION_CLEARS = FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
+HOST_TO_FW = (Heartbeat, VersionRequest, Estop, VelocityCmd, TrackStart, TrackStop, RefPoses, ParamGet, ParamSet)
+
+
+def timeout_ticks(cmd_timeout_ms: int, pd_rate_hz: int) -> int:
+    """ceil(ms * rate / 1000): the command is stale on the first base tick at or past it."""
+    return (int(cmd_timeout_ms) * pd_rate_hz + 999) // 1000
+
+
+def validate_code(msg: Message) -> tuple[ErrorCode, int]:
+    """(error, field index) as the C wmr_validate_<msg> gives them: enum -> BAD_MESSAGE, range -> BAD_RANGE."""
+    for index, spec in enumerate(msg.FIELDS):
+        value = getattr(msg, spec.name)
+        if spec.enum is not None:
+            enum = ENUMS[spec.enum]
+            if issubclass(enum, IntFlag):
+                allbits = 0
+                for member in enum:
+                    allbits |= int(member)
+                ok = (int(value) & ~allbits) == 0
+            else:
+                ok = int(value) in {int(m) for m in enum}
+            if not ok:
+                return ErrorCode.BAD_MESSAGE, index
+        lo, hi = spec.min, spec.max
+        if (lo is not None and not value >= lo) or (hi is not None and not value <= hi):
+            return ErrorCode.BAD_RANGE, index
+    return ErrorCode.OK, 0
+
+
+# ---- streamed reference (refbuf.c) --------------------------------------------------------------
+
+class RefStatus:
+    OK, UNDERRUN, ENDED, EMPTY = range(4)
+
+
+@dataclass
+class RefBuffer:
+    """Bounded FIFO of REF_POSES samples, linear interpolation at the path time (refbuf.h)."""
+
+    samples: list[RefSample] = field(default_factory=list)
+    next_index: int = 0
+    final: bool = False
+    any: bool = False
+    last: RefSample = field(default_factory=RefSample)
+
+    def reset(self) -> None:
+        self.samples.clear()
+        self.next_index, self.final, self.any, self.last = 0, False, False, RefSample()
+
+    def push(self, batch: RefPoses) -> tuple[ErrorCode, int]:
+        restart = batch.first_index == 0
+        if not restart and (batch.first_index != self.next_index or self.final):
+            return ErrorCode.REF_SEQUENCE, 0
+        if batch.count > 11:
+            return ErrorCode.BAD_RANGE, 0
+        have_prev = False if restart else self.any
+        prev_t = self.last.t
+        new = list(batch.samples[:batch.count])
+        for i, s in enumerate(new):
+            finite = all(math.isfinite(v) for v in (s.t, s.x, s.y, s.xd_dot, s.yd_dot))
+            if not finite or (have_prev and not s.t > prev_t):
+                return ErrorCode.BAD_RANGE, i
+            have_prev, prev_t = True, s.t
+        room = REFBUF_CAPACITY if restart else REFBUF_CAPACITY - len(self.samples)
+        if len(new) > room:
+            return ErrorCode.REF_OVERFLOW, 0
+        if restart:
+            self.reset()
+        for s in new:
+            self.samples.append(s)
+            self.last = s
+            self.any = True
+        self.next_index = batch.first_index + batch.count
+        self.final = batch.final != 0
+        return ErrorCode.OK, 0
+
+    def sample(self, tau: float) -> tuple[int, tuple[float, float, float, float]]:
+        """(status, (x, y, xd_dot, yd_dot)) at path time tau."""
+        if not self.any:
+            return RefStatus.EMPTY, (0.0, 0.0, 0.0, 0.0)
+        while len(self.samples) >= 2 and self.samples[1].t <= tau:
+            self.samples.pop(0)
+        if len(self.samples) >= 2:
+            s0, s1 = self.samples[0], self.samples[1]
+            if tau <= s0.t:
+                return RefStatus.OK, (s0.x, s0.y, s0.xd_dot, s0.yd_dot)
+            f = (tau - s0.t) / (s1.t - s0.t)
+            return RefStatus.OK, (s0.x + f * (s1.x - s0.x), s0.y + f * (s1.y - s0.y),
+                                  s0.xd_dot + f * (s1.xd_dot - s0.xd_dot), s0.yd_dot + f * (s1.yd_dot - s0.yd_dot))
+        if len(self.samples) == 1 and tau < self.samples[0].t:
+            s0 = self.samples[0]
+            return RefStatus.OK, (s0.x, s0.y, s0.xd_dot, s0.yd_dot)
+        hold = (self.last.x, self.last.y, 0.0, 0.0)
+        return (RefStatus.ENDED if self.final else RefStatus.UNDERRUN), hold
+
+
+# ---- on-board paths (track_ref.c) ---------------------------------------------------------------
+
+def track_reference(cfg: TrackStart, tau: float) -> tuple[float, float, float, float, float]:
+    """(x, y, x_dot, y_dot, psi) of h for an on-board path (PathKind CIRCLE .. STEP) at path time tau."""
+    path = cfg.path
+    if path in (PathKind.CIRCLE, PathKind.LEMNISCATE):
+        t = cfg.rate * tau
+        if path == PathKind.CIRCLE:
+            px, py, vx, vy = math.cos(t), math.sin(t), -math.sin(t), math.cos(t)
+        else:
+            px, py = 0.5 * math.sin(2 * t), 0.5 * math.cos(t) - 0.5
+            vx, vy = math.cos(2 * t), -0.5 * math.sin(t)
+        x, y, xd, yd = cfg.scale * px, cfg.scale * py, cfg.scale * cfg.rate * vx, cfg.scale * cfg.rate * vy
+    elif path == PathKind.LINE:
+        t = cfg.speed * tau
+        x, y, xd, yd = t, cfg.slope * t, cfg.speed * 1.0, cfg.speed * cfg.slope
+    elif path == PathKind.STEP:
+        level = -cfg.scale if tau >= cfg.step_t2 else (cfg.scale if tau >= cfg.step_t1 else 0.0)
+        x, y, xd, yd = cfg.speed * tau, level, cfg.speed, 0.0
+    else:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    return x, y, xd, yd, math.atan2(yd, xd)
+
+
+# ---- the application (wmr_app.c) ----------------------------------------------------------------
+
+def proposed_available() -> bool:
+    """The PROPOSED controller is not ported to the firmware yet (proposed.h): TRACK_START refuses it."""
+    return False
+
+
+Sink = Callable[[Message], None]
+
+
+class FirmwareApp:
+    """The control application's state machine. `handle(frame, sink)` and `base_tick(...)`."""
+
+    def __init__(self, pd_rate_hz: int = 10, params: dict[str, float] | None = None, build_id: str = BUILD_ID) -> None:
+        if pd_rate_hz % CONTROL_RATE_HZ or not CONTROL_RATE_HZ <= pd_rate_hz <= 1000:
+            raise ValueError(f"PD rate must be a multiple of {CONTROL_RATE_HZ} Hz up to 1000, got {pd_rate_hz}")
+        self.pd_rate_hz = pd_rate_hz
+        self.ticks_per_control = pd_rate_hz // CONTROL_RATE_HZ
+        self.base_period = 1.0 / pd_rate_hz
+        self.params: dict[str, float] = {p.name: p.default for p in PARAMS}
+        for name, value in (params or {}).items():
+            spec = next((p for p in PARAMS if p.name == name), None)
+            if spec is None or param_check_code(spec.id, value) != ErrorCode.OK:
+                raise ValueError(f"parameter {name} = {value} is unknown or out of range")
+            self.params[name] = float(struct.unpack("<f", struct.pack("<f", value))[0])
+        self.build_id = build_id[:32]
+        self.mode = Mode.IDLE
+        self.sticky_faults = FaultFlags(0)
+        self.report_faults = FaultFlags(0)
+        self.link_errors_total = 0
+        self.link_errors_reported = 0
+        self.step_time_us = 0
+        self.time_us = 0
+        self.base_count = 0
+        self.control_count = 0
+        self.odometry = OdometryState.start(0.0, 0.0, 0.0, 0, 0)
+        self.odometry_primed = False
+        self.measured = (0.0, 0.0)
+        self.measured_wheels = (0.0, 0.0)
+        self.expiry_timeout = timeout_ticks(int(self.params["cmd_timeout_ms"]), pd_rate_hz)
+        self.expiry_count = 0
+        self.expiry_fed = False
+        self.teleop = (0.0, 0.0)
+        self.track = TrackStart()
+        self.track_step = 0
+        self.track_end_step = NO_END_STEP
+        self.x_ref = self.y_ref = self.psi_ref = 0.0
+        self.kx_used, self.ky_used = self.params["kx"], self.params["ky"]
+        self.adapt_param_norm = self.adapt_error_norm = 0.0
+        self.refbuf = RefBuffer()
+        self._stop_wheels_now()
+
+    # -- helpers ---------------------------------------------------------------------------
+    def _geometry(self) -> WheelGeometry:
+        return WheelGeometry(self.params["wheel_radius"], self.params["track"])
+
+    def _stop_wheels_now(self) -> None:
+        self.limiter_prev = (0.0, 0.0)
+        self.limited = (0.0, 0.0)
+        self.wheel_targets = (0.0, 0.0)
+        self.wheels_active = False
+        self.pd = PDState.reset((2,))
+        self.duties = (0.0, 0.0)
+
+    def _expiry_tick(self) -> bool:
+        # core/expiry.c: stale before the first feed; then after timeout_ticks ticks
+        if self.expiry_count < 0xFFFFFFFF:
+            self.expiry_count += 1
+        return (not self.expiry_fed) or self.expiry_count >= self.expiry_timeout
+
+    @staticmethod
+    def _ack(sink: Sink, frame: Frame) -> None:
+        sink(Ack(acked_msg_id=frame.msg_id, acked_seq=frame.seq))
+
+    @staticmethod
+    def _nack(sink: Sink, frame: Frame, error: ErrorCode, detail: int = 0) -> None:
+        sink(Nack(acked_msg_id=frame.msg_id, acked_seq=frame.seq, error=int(error), detail=detail))
+
+    def _param_value(self, param_id: int) -> ParamValue:
+        spec = PARAMS_BY_ID[param_id]
+        return ParamValue(id=spec.id, type=int(spec.type), index=spec.index, count=len(PARAMS),
+                          value=float(self.params[spec.name]), min=spec.min, max=spec.max, name=spec.name)
+
+    # -- link frames -----------------------------------------------------------------------
+    def handle(self, frame: Frame, sink: Sink) -> None:
+        self.expiry_count, self.expiry_fed = 0, True  # any valid frame keeps a motion command alive
+        msg = frame.message
+        if not isinstance(msg, HOST_TO_FW):
+            self._nack(sink, frame, ErrorCode.UNSUPPORTED)
+            return
+        code, bad_field = validate_code(msg)
+        if code != ErrorCode.OK:
+            self._nack(sink, frame, code, bad_field)
+            return
+        if isinstance(msg, Heartbeat):
+            return
+        if isinstance(msg, VersionRequest):
+            sink(Version(protocol_version=PROTOCOL_VERSION, definition_hash=DEFINITION_HASH, build_id=self.build_id))
+        elif isinstance(msg, Estop):
+            if msg.action == EstopAction.ENGAGE:
+                self.mode = Mode.ESTOP
+                self.sticky_faults |= FaultFlags.ESTOP_ACTIVE
+                self._stop_wheels_now()
+            elif self.mode == Mode.ESTOP:
+                self.mode = Mode.IDLE
+                self.sticky_faults &= ~FaultFlags.ESTOP_ACTIVE
+            self._ack(sink, frame)
+        elif isinstance(msg, VelocityCmd):
+            if self.mode == Mode.ESTOP:
+                self._nack(sink, frame, ErrorCode.BAD_STATE)
+                return
+            self.teleop = (msg.v, msg.w)
+            self.sticky_faults &= ~MOTION_CLEARS
+            self.mode = Mode.TELEOP
+            self._ack(sink, frame)
+        elif isinstance(msg, TrackStart):
+            if self.mode == Mode.ESTOP:
+                self._nack(sink, frame, ErrorCode.BAD_STATE)
+            elif msg.controller == Controller.PROPOSED and not proposed_available():
+                self._nack(sink, frame, ErrorCode.UNSUPPORTED, 1)
+            else:
+                self._track_start(msg)
+                self._ack(sink, frame)
+        elif isinstance(msg, TrackStop):
+            if self.mode in (Mode.TELEOP, Mode.TRACK):
+                self.mode = Mode.IDLE
+            self._ack(sink, frame)
+        elif isinstance(msg, RefPoses):
+            code, bad = self.refbuf.push(msg)
+            if code == ErrorCode.OK:
+                self._ack(sink, frame)
+            else:
+                self._nack(sink, frame, code, bad)
+        elif isinstance(msg, ParamGet):
+            if msg.id == PARAM_ID_ALL:
+                for spec in PARAMS:
+                    sink(self._param_value(spec.id))
+            elif msg.id not in PARAMS_BY_ID:
+                self._nack(sink, frame, ErrorCode.UNKNOWN_PARAM, msg.id)
+            else:
+                sink(self._param_value(msg.id))
+        elif isinstance(msg, ParamSet):
+            check = param_check_code(msg.id, msg.value)
+            if check != ErrorCode.OK:
+                self._nack(sink, frame, check, msg.id)
+                return
+            spec = PARAMS_BY_ID[msg.id]
+            if spec.name in GEOMETRY_PARAMS and self.mode in (Mode.TELEOP, Mode.TRACK):
+                self._nack(sink, frame, ErrorCode.BAD_STATE, msg.id)
+                return
+            self.params[spec.name] = float(msg.value)
+            self.expiry_timeout = timeout_ticks(int(self.params["cmd_timeout_ms"]), self.pd_rate_hz)
+            sink(self._param_value(msg.id))
+
+    def _track_start(self, msg: TrackStart) -> None:
+        self.track = msg
+        self.track_step = 0
+        self.track_end_step = NO_END_STEP
+        if msg.duration > 0:
+            self.track_end_step = int(math.ceil(msg.duration * CONTROL_RATE_HZ - 1e-3))
+        o = self.odometry
+        self.odometry = OdometryState.start(-self.params["a"], 0.0, 0.0, o.counts_left, o.counts_right)
+        self.sticky_faults &= ~MOTION_CLEARS
+        self.mode = Mode.TRACK
+
+    # -- the control step ------------------------------------------------------------------
+    def _track_command(self) -> tuple[float, float] | None:
+        if self.track_step >= self.track_end_step:
+            return None
+        tau = self.track.t_offset + self.track_step * CONTROL_PERIOD
+        if self.track.path == PathKind.STREAMED:
+            status, (xd, yd, xd_dot, yd_dot) = self.refbuf.sample(tau)
+            if status == RefStatus.ENDED:
+                return None
+            if status != RefStatus.OK:
+                self.sticky_faults |= FaultFlags.REF_UNDERRUN
+            self.psi_ref = math.atan2(yd_dot, xd_dot)
+        else:
+            xd, yd, xd_dot, yd_dot, self.psi_ref = track_reference(self.track, tau)
+        self.x_ref, self.y_ref = xd, yd
+        p = self.params
+        x_h, y_h = self.odometry.point_h(p["a"])
+        psi = float(self.odometry.psi)
+        # only KINEMATIC gets here (PROPOSED is refused at TRACK_START until it is ported)
+        u, w = kinematic_law(xd - float(x_h), yd - float(y_h), psi, xd_dot, yd_dot, p["kx"], p["ky"], p["lx"], p["ly"],
+                             p["a"])
+        self.kx_used, self.ky_used = p["kx"], p["ky"]
+        self.track_step += 1
+        return float(u), float(w)
+
+    def _emit_reports(self, sink: Sink) -> None:
+        faults = self.sticky_faults | self.report_faults
+        if self.link_errors_total != self.link_errors_reported:
+            faults |= FaultFlags.LINK_ERRORS
+        time_ms = (self.time_us // 1000) & 0xFFFFFFFF
+        tracking = self.mode == Mode.TRACK
+        o = self.odometry
+        sink(Telemetry(time_ms=time_ms, x=float(o.x), y=float(o.y), psi=float(o.psi),
+                       x_ref=self.x_ref if tracking else 0.0, y_ref=self.y_ref if tracking else 0.0,
+                       psi_ref=self.psi_ref if tracking else 0.0, v_cmd=self.limited[0], w_cmd=self.limited[1],
+                       wheel_l=self.measured_wheels[0], wheel_r=self.measured_wheels[1], kx=self.kx_used,
+                       ky=self.ky_used, adapt_param_norm=self.adapt_param_norm,
+                       adapt_error_norm=self.adapt_error_norm, step_time_us=min(self.step_time_us, 0xFFFFFFFF),
+                       fault_flags=int(faults), mode=int(self.mode)))
+        if self.control_count % HEARTBEAT_EVERY_CONTROL_STEPS == 0:
+            sink(Heartbeat(uptime_ms=time_ms, fault_flags=int(faults), mode=int(self.mode)))
+        self.report_faults = FaultFlags(0)
+        self.link_errors_reported = self.link_errors_total
+
+    def _control_step(self, sink: Sink) -> None:
+        cmd = (0.0, 0.0)
+        if self.mode == Mode.TELEOP:
+            cmd = self.teleop
+        elif self.mode == Mode.TRACK:
+            tracked = self._track_command()
+            if tracked is None:
+                self.mode = Mode.IDLE  # end of the path: ramp to rest
+            else:
+                cmd = tracked
+        o = self.odometry
+        finite = all(math.isfinite(v) for v in (cmd[0], cmd[1], float(o.x), float(o.y), float(o.psi)))
+        if not finite:
+            self.sticky_faults |= FaultFlags.NONFINITE_STATE
+            if self.mode != Mode.ESTOP:
+                self.mode = Mode.IDLE
+            self._stop_wheels_now()
+        elif self.mode == Mode.ESTOP:
+            self._stop_wheels_now()
+        else:
+            p = self.params
+            u_speed = min(max(cmd[0], -p["u_max"]), p["u_max"])
+            w_speed = min(max(cmd[1], -p["w_max"]), p["w_max"])
+            if u_speed != cmd[0] or w_speed != cmd[1]:
+                self.report_faults |= FaultFlags.SPEED_LIMITED
+            # 0 disables an acceleration limit (wmr.toml), as inf does for control_law
+            limits = Limits(p["u_max"], p["w_max"], p["du_max"] or math.inf, p["dw_max"] or math.inf)
+            u, w = limit_command(np.float64(cmd[0]), np.float64(cmd[1]), np.float64(self.limiter_prev[0]),
+                                 np.float64(self.limiter_prev[1]), limits, CONTROL_PERIOD)
+            self.limited = self.limiter_prev = (float(u), float(w))
+            if self.limited[0] != u_speed or self.limited[1] != w_speed:
+                self.report_faults |= FaultFlags.ACCEL_LIMITED
+            left, right = wheel_speeds(self.limited[0], self.limited[1], self._geometry())
+            self.wheel_targets = (float(left), float(right))
+            active = self.mode in (Mode.TELEOP, Mode.TRACK) or self.limited != (0.0, 0.0)
+            if active and not self.wheels_active:
+                self.pd = PDState.reset((2,))
+            self.wheels_active = active
+        self._emit_reports(sink)
+        self.control_count += 1
+
+    # -- the base tick ---------------------------------------------------------------------
+    def base_tick(self, time_us: int, enc_left: int, enc_right: int, sink: Sink) -> tuple[float, float]:
+        """One base tick (docs/firmware-app.md): odometry, failsafe, control step, wheel PD; returns duties."""
+        self.time_us = int(time_us)
+        p = self.params
+        if not self.odometry_primed:
+            o = self.odometry
+            self.odometry = OdometryState.start(o.x, o.y, o.psi, enc_left, enc_right)
+            self.odometry_primed = True
+            self.measured = (0.0, 0.0)
+        else:
+            config = EncoderConfig(self._geometry(), float(p["counts_per_rev"]))
+            self.odometry, u_m, w_m = odometry_step(self.odometry, config, enc_left, enc_right, self.base_period)
+            self.measured = (float(u_m), float(w_m))
+        left, right = wheel_speeds(self.measured[0], self.measured[1], self._geometry())
+        self.measured_wheels = (float(left), float(right))
+
+        if self._expiry_tick() and self.mode in (Mode.TELEOP, Mode.TRACK):
+            self.mode = Mode.IDLE
+            self.sticky_faults |= FaultFlags.CMD_TIMEOUT
+            self._stop_wheels_now()
+
+        if self.base_count % self.ticks_per_control == 0:
+            self._control_step(sink)
+
+        if self.mode == Mode.ESTOP or not self.wheels_active:
+            self.pd = PDState.reset((2,))
+            self.duties = (0.0, 0.0)
+        else:
+            gains = PDGains(p["pd_kff"], p["pd_kp"], p["pd_kd"], self.base_period)
+            duty, self.pd = pd_step(self.pd, gains, np.array(self.wheel_targets), np.array(self.measured_wheels))
+            self.duties = (float(duty[0]), float(duty[1]))
+            if abs(self.duties[0]) >= 1.0 or abs(self.duties[1]) >= 1.0:
+                self.report_faults |= FaultFlags.DUTY_SATURATED
+        self.base_count += 1
+        return self.duties
+
+
+# ---- the target loop (app_main.c, HIL io mode) --------------------------------------------------
+
+class _FdOut:
+    """Frames written whole to a non-blocking fd, with their own sequence numbers."""
+
+    def __init__(self, fd: int) -> None:
+        self.fd, self.seq, self.dropped = fd, 0, 0
+
+    def send(self, msg: Message) -> None:
+        data = memoryview(encode_frame(msg, self.seq))
+        self.seq = (self.seq + 1) & 0xFF
+        deadline = time.monotonic() + 1.0
+        while data:
+            try:
+                n = os.write(self.fd, data)
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    self.dropped += 1
+                    return
+                select.select([], [self.fd], [], 0.05)
+                continue
+            except OSError:
+                self.dropped += 1
+                return
+            data = data[n:]
+
+
+class PythonFirmware:
+    """The twin as a process would run it: `serve(stop_event)` until stopped or the HIL peer hangs up."""
+
+    def __init__(self, link_fd: int, hil_fd: int, pd_rate_hz: int = 10, params: dict[str, float] | None = None,
+                 build_id: str = BUILD_ID) -> None:
+        self.app = FirmwareApp(pd_rate_hz, params, build_id)
+        self.link_fd, self.hil_fd = link_fd, hil_fd
+        self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
+        self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)
+        self.link_open = True
+        for fd in (link_fd, hil_fd):
+            os.set_blocking(fd, False)
+
+    def _read(self, fd: int) -> bytes | None:
+        """Available bytes (b'' when none), None when the peer is gone."""
+        try:
+            data = os.read(fd, 4096)
+        except BlockingIOError:
+            return b""
+        except OSError:  # a pty master whose slave closed reads EIO
+            return None
+        return data if data else None
+
+    def _errors(self) -> int:
+        s = self.link_decoder.stats
+        return s.crc_errors + s.malformed + s.unknown_msg + s.version_errors
+
+    def poll_link(self) -> None:
+        while self.link_open:
+            data = self._read(self.link_fd)
+            if data is None:
+                self.link_open = False
+                return
+            if not data:
+                return
+            for frame in self.link_decoder.feed(data):
+                self.app.handle(frame, self.link_out.send)
+            self.app.link_errors_total = self._errors()
+
+    def poll_hil(self) -> bool:
+        """False when the emulator hung up."""
+        data = self._read(self.hil_fd)
+        if data is None:
+            return False
+        for frame in self.hil_decoder.feed(data):
+            msg = frame.message
+            if not isinstance(msg, HilSensor):
+                continue
+            self.poll_link()  # link frames that arrived before this sample act before its tick
+            steps_before = self.app.control_count
+            start = time.perf_counter_ns()
+            duty_left, duty_right = self.app.base_tick(msg.time_us, msg.enc_left, msg.enc_right, self.link_out.send)
+            if self.app.control_count != steps_before:
+                took = (time.perf_counter_ns() - start) // 1000
+                self.app.step_time_us = int(took)
+                if took > 1_000_000 // CONTROL_RATE_HZ:
+                    self.app.report_faults |= FaultFlags.STEP_OVERRUN
+            self.hil_out.send(HilActuator(tick=msg.tick, duty_left=duty_left, duty_right=duty_right))
+        return True
+
+    def serve(self, stop_event: threading.Event) -> None:
+        while not stop_event.is_set():
+            fds = [self.hil_fd] + ([self.link_fd] if self.link_open else [])
+            try:
+                ready, _, _ = select.select(fds, [], [], 0.05)
+            except (OSError, ValueError):
+                return
+            if self.link_fd in ready:
+                self.poll_link()
+            if self.hil_fd in ready and not self.poll_hil():
+                return
