@@ -125,8 +125,11 @@ class AppUnderTest:
     def __enter__(self) -> "AppUnderTest":
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        err = self.close()
+        if exc_type is None:  # a clean exit, and no sanitizer report on the way out
+            assert self.returncode == 0, f"{self.target} firmware exited with {self.returncode}: {err[-2000:]}"
+            assert "Sanitizer" not in err and "runtime error" not in err, err[-2000:]
 
     def close(self) -> str:
         """Stop the firmware; returns its stderr (native) so sanitizer reports can be checked."""

@@ -22,8 +22,10 @@
 
 static uint32_t timeout_ticks(uint32_t cmd_timeout_ms)
 {
-    /* ceil(ms * rate / 1000): the command is stale on the first base tick at or past it */
-    return (uint32_t)(((uint64_t)cmd_timeout_ms * (uint64_t)WMR_PD_RATE_HZ + 999u) / 1000u);
+    /* A frame arrives between two ticks; the first tick after it counts 1. The command is stale
+     * on the first tick at least cmd_timeout_ms after that one: ceil(ms * rate / 1000) + 1
+     * ticks, so it never expires early and at most one base period late. */
+    return (uint32_t)(((uint64_t)cmd_timeout_ms * (uint64_t)WMR_PD_RATE_HZ + 999u) / 1000u) + 1u;
 }
 
 static wmr_geometry_t geometry_of(const wmr_params_t *p)

@@ -47,8 +47,9 @@ HOST_TO_FW = (Heartbeat, VersionRequest, Estop, VelocityCmd, TrackStart, TrackSt
 
 
 def timeout_ticks(cmd_timeout_ms: int, pd_rate_hz: int) -> int:
-    """ceil(ms * rate / 1000): the command is stale on the first base tick at or past it."""
-    return (int(cmd_timeout_ms) * pd_rate_hz + 999) // 1000
+    """ceil(ms * rate / 1000) + 1: stale on the first tick at least cmd_timeout_ms after the first tick that saw
+    the frame (never early, at most one base period late)."""
+    return (int(cmd_timeout_ms) * pd_rate_hz + 999) // 1000 + 1
 
 
 def validate_code(msg: Message) -> tuple[ErrorCode, int]:

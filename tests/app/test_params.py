@@ -1,0 +1,108 @@
+"""The parameter table over the link: range errors come back as NACK BAD_RANGE (detail = the
+parameter id), unknown ids as UNKNOWN_PARAM, and nothing changes; the same in the C build and the
+twin. Field ranges of commands are checked the same way; the native build persists the table."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from wmrfil.protocol import (PARAMS, Ack, Controller, ErrorCode, HilSensor, Nack, ParamGet, ParamSet, ParamType,
+                             ParamValue, PathKind, Telemetry, TrackStart, VelocityCmd)
+
+from .harness import AppUnderTest, start_plant
+from .scenario import CIRCLE_30S
+
+TARGETS = ["native", "python"]
+
+
+def app_for(target, native_binary, extra_args=()) -> AppUnderTest:
+    return AppUnderTest(target, binary=native_binary if target == "native" else None, extra_args=extra_args)
+
+
+def bad_values(spec) -> list[float]:
+    out = [spec.min - max(1.0, abs(spec.min)), spec.max * 2 + 1, math.nan, math.inf, -math.inf]
+    if spec.type != ParamType.F32:
+        out.append(spec.min + 0.5)
+    return out
+
+
+def nack_of(replies) -> Nack:
+    assert len(replies) == 1 and isinstance(replies[0], Nack), replies
+    return replies[0]
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_out_of_range_values_are_refused_with_bad_range(target, native_binary) -> None:
+    with app_for(target, native_binary) as app:
+        for spec in PARAMS:
+            for value in bad_values(spec):
+                nack = nack_of(app.request(ParamSet(id=spec.id, value=value)))
+                assert (nack.error, nack.detail) == (ErrorCode.BAD_RANGE, spec.id), (spec.name, value)
+            # the limits themselves are accepted, and nothing changed after the refusals
+            now = app.request(ParamGet(id=spec.id))[0]
+            assert isinstance(now, ParamValue) and now.value == pytest.approx(spec.default, rel=1e-7), spec.name
+            for value in (spec.min, spec.max, spec.default):
+                ok = app.request(ParamSet(id=spec.id, value=value))[0]
+                assert isinstance(ok, ParamValue) and ok.value == pytest.approx(value, rel=1e-7), spec.name
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_unknown_parameters_and_the_full_listing(target, native_binary) -> None:
+    with app_for(target, native_binary) as app:
+        for pid in (20, 21, 100, 254):
+            assert (nack_of(app.request(ParamSet(id=pid, value=1.0))).error,
+                    nack_of(app.request(ParamGet(id=pid))).error) == (ErrorCode.UNKNOWN_PARAM,) * 2
+        listing = app.request(ParamGet(id=255), replies=len(PARAMS))
+        assert [(m.id, m.name, m.index, m.count) for m in listing] == [(p.id, p.name, p.index, len(PARAMS))
+                                                                         for p in PARAMS]
+        by_name = {m.name: m.value for m in listing}
+        assert (by_name["kx"], by_name["ky"], by_name["pd_kp"], by_name["pd_kd"]) == (4.0, 5.0, pytest.approx(0.05),
+                                                                                     0.0)
+        assert by_name["pd_kff"] == pytest.approx(0.025) and by_name["cmd_timeout_ms"] == 500
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_geometry_is_locked_while_moving_and_gains_are_not(target, native_binary) -> None:
+    with app_for(target, native_binary) as app:
+        assert isinstance(app.request(CIRCLE_30S)[0], Ack)
+        app.tick(*start_plant().encoder_counts())
+        for pid, value in ((4, 0.25), (5, 0.06), (6, 0.32), (7, 2048.0)):
+            nack = nack_of(app.request(ParamSet(id=pid, value=value)))
+            assert (nack.error, nack.detail) == (ErrorCode.BAD_STATE, pid)
+        ok = app.request(ParamSet(id=0, value=3.0))[0]
+        assert isinstance(ok, ParamValue) and ok.value == 3.0
+        assert app.tick(0, 0).telemetry.kx == 3.0
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_command_fields_are_range_checked(target, native_binary) -> None:
+    with app_for(target, native_binary) as app:
+        cases = [
+            (VelocityCmd(v=30.0, w=0.0), ErrorCode.BAD_RANGE, 0),
+            (VelocityCmd(v=0.0, w=math.nan), ErrorCode.BAD_RANGE, 1),
+            (TrackStart(path=PathKind.CIRCLE, controller=Controller.KINEMATIC, scale=1.0, rate=20.0),
+             ErrorCode.BAD_RANGE, 3),
+            (TrackStart(path=9, controller=Controller.KINEMATIC), ErrorCode.BAD_MESSAGE, 0),
+            (TrackStart(path=PathKind.LINE, controller=7), ErrorCode.BAD_MESSAGE, 1),
+            (HilSensor(tick=1, time_us=0, enc_left=0, enc_right=0), ErrorCode.UNSUPPORTED, 0),
+            (Telemetry(), ErrorCode.UNSUPPORTED, 0),
+        ]
+        for msg, error, detail in cases:
+            nack = nack_of(app.request(msg))
+            assert (nack.error, nack.detail) == (error, detail), msg
+
+
+def test_native_build_persists_parameters(native_binary, tmp_path) -> None:
+    store = tmp_path / "params.bin"
+    with app_for("native", native_binary, ("--params", str(store))) as app:
+        assert app.request(ParamSet(id=0, value=3.5))[0].value == 3.5
+        assert app.request(ParamSet(id=18, value=800.0))[0].value == 800.0
+        app.tick(0, 0)  # the store is written from the main loop
+    assert store.exists() and store.stat().st_size > 0
+    with app_for("native", native_binary, ("--params", str(store))) as app:
+        listing = {m.name: m.value for m in app.request(ParamGet(id=255), replies=len(PARAMS))}
+        assert (listing["kx"], listing["cmd_timeout_ms"], listing["ky"]) == (3.5, 800.0, 5.0)
+    store.write_bytes(b"\x00" * store.stat().st_size)  # corrupt: back to the defaults
+    with app_for("native", native_binary, ("--params", str(store))) as app:
+        assert app.request(ParamGet(id=0))[0].value == 4.0
