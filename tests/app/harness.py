@@ -27,15 +27,18 @@ FIRMWARE = REPO / "firmware"
 
 
 def build_native(pd_rate_hz: int = 10, sanitize: bool = True) -> Path:
-    """make native (with ASan/UBSan unless told otherwise); returns the binary."""
-    args = ["make", "-s", "-C", str(FIRMWARE), "native", f"PD_RATE_HZ={pd_rate_hz}"]
+    """make native (with ASan/UBSan unless told otherwise); returns the binary.
+
+    Each PD rate builds in its own tree (build/app-tests-pdN), since the Makefile rebuilds a
+    changed PD_RATE_HZ in place and two session fixtures must not overwrite each other."""
+    tree = f"build/app-tests-pd{pd_rate_hz}"
+    args = ["make", "-s", "-C", str(FIRMWARE), "native", f"PD_RATE_HZ={pd_rate_hz}", f"BUILD={tree}"]
     if sanitize:
         args.append("SANITIZE=1")
     proc = subprocess.run(args, capture_output=True, text=True, timeout=300)
     if proc.returncode != 0:
         raise RuntimeError(f"make native failed:\n{proc.stdout}\n{proc.stderr}")
-    name = "native" + ("" if pd_rate_hz == 10 else f"-pd{pd_rate_hz}") + ("-san" if sanitize else "")
-    path = FIRMWARE / "build" / name / "wmr-native"
+    path = FIRMWARE / tree / ("native-san" if sanitize else "native") / "wmr-native"
     assert path.exists(), path
     return path
 

@@ -27,9 +27,11 @@ def test_core_unit_tests_pass_under_asan_ubsan() -> None:
     checks, failed = map(int, match.groups())
     assert failed == 0
     assert checks >= 150, "the unit tests lost checks"
-    for suite in ("kinematic", "limiter", "expiry", "wheels", "odometry", "paths", "ring"):
+    for suite in ("kinematic", "limiter", "expiry", "wheels", "odometry", "paths", "ring", "text"):
         assert re.search(rf"^{suite}\s+\d+ checks, 0 failed$", out, re.M), f"suite {suite} missing"
     assert "-fsanitize=address,undefined" in (FIRMWARE / "build" / "tests" / ".flags").read_text()
+    if (FIRMWARE / "proto" / "Makefile").exists():  # make test runs the codec's tests too
+        assert "wmr proto unit tests: all passed" in out
 
 
 def test_stm32_image_builds_and_fits() -> None:
@@ -41,8 +43,9 @@ def test_stm32_image_builds_and_fits() -> None:
     build = FIRMWARE / "build" / "stm32f4"
     for suffix in ("elf", "bin", "hex"):
         assert (build / f"wmr.{suffix}").stat().st_size > 0
-    # The raw image is exactly what goes to flash: it must match the flash figure.
-    assert abs((build / "wmr.bin").stat().st_size - flash) < 16
+    # The raw image is exactly what goes to flash: it must match the flash figure, up to the
+    # padding before .text (aligned to its most-aligned input: newlib's strlen, 64 bytes).
+    assert abs((build / "wmr.bin").stat().st_size - flash) < 64
 
 
 @pytest.mark.parametrize("settings", [["HIL=1"], ["PD_RATE_HZ=100"], ["HIL=1", "PD_RATE_HZ=100"]])
@@ -65,9 +68,9 @@ def test_cppcheck_clean() -> None:
 
 @pytest.mark.parametrize("sanitize", [False, True])
 def test_native_echoes_on_stdio(sanitize: bool) -> None:
-    args = ["native"] + (["SANITIZE=1"] if sanitize else [])
+    args = ["native", "APP=echo"] + (["SANITIZE=1"] if sanitize else [])
     make_ok(*args)
-    exe = FIRMWARE / "build" / ("native-san" if sanitize else "native") / "wmr-native"
+    exe = FIRMWARE / "build" / ("native-echo-san" if sanitize else "native-echo") / "wmr-native"
     proc = subprocess.run(
         [str(exe), "--link", "stdio"], input=b"ping\x00\xff", capture_output=True, timeout=20
     )
@@ -92,8 +95,8 @@ def test_native_rejects_bad_arguments() -> None:
 
 def test_size_report_by_module_adds_up() -> None:
     require_tool("arm-none-eabi-gcc")
-    flash, ram = stm32_sizes(make_ok("stm32f4"))
-    out = make_ok("size-report")  # exits non-zero when the modules do not sum to the sections
+    flash, ram = stm32_sizes(make_ok("stm32f4", "APP=echo"))
+    out = make_ok("size-report", "APP=echo")  # exits non-zero when the modules do not sum to the sections
     rows = {
         m.group(1).strip(): (int(m.group(2)), int(m.group(3)))
         for m in re.finditer(r"^(.{32}) +(\d+) +(\d+)$", out, re.M)
@@ -103,3 +106,14 @@ def test_size_report_by_module_adds_up() -> None:
     assert rows["stack (reserved)"] == (0, 4096)
     assert rows["targets/stm32f4/usart"][1] >= 2048  # the four USART rings
     assert "core/ring" in rows and "app/echo" in rows
+
+
+@pytest.mark.parametrize(
+    "limit, message",
+    [("FLASH_LIMIT=4096", "error: flash use"), ("RAM_LIMIT=4096", "error: RAM use")],
+)
+def test_size_gate_fails_the_build(limit: str, message: str) -> None:
+    require_tool("arm-none-eabi-gcc")
+    proc = run_make("stm32f4", limit)
+    assert proc.returncode != 0
+    assert message in proc.stdout and "exceeds the 4096-byte limit" in proc.stdout

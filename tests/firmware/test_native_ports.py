@@ -19,8 +19,8 @@ BANNER_END = b"Hz\r\n"
 
 @pytest.fixture(scope="module")
 def exe() -> Path:
-    make_ok("native")
-    return FIRMWARE / "build" / "native" / "wmr-native"
+    make_ok("native", "APP=echo")  # the default app is the control app; these tests use echo
+    return FIRMWARE / "build" / "native-echo" / "wmr-native"
 
 
 def recv_until(sock: socket.socket, wanted: bytes, timeout: float = 10.0) -> bytes:
