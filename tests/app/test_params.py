@@ -4,6 +4,7 @@ twin. Field ranges of commands are checked the same way; the native build persis
 from __future__ import annotations
 
 import math
+import time
 
 import pytest
 
@@ -98,8 +99,12 @@ def test_native_build_persists_parameters(native_binary, tmp_path) -> None:
     with app_for("native", native_binary, ("--params", str(store))) as app:
         assert app.request(ParamSet(id=0, value=3.5))[0].value == 3.5
         assert app.request(ParamSet(id=18, value=800.0))[0].value == 800.0
-        app.tick(0, 0)  # the store is written from the main loop
-    assert store.exists() and store.stat().st_size > 0
+        app.tick(0, 0)
+        # written by the main loop once the table has settled (0.5 s) with the wheels at rest
+        deadline = time.monotonic() + 5
+        while not (store.exists() and store.stat().st_size > 0) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert store.exists() and store.stat().st_size > 0, "stored while running"
     with app_for("native", native_binary, ("--params", str(store))) as app:
         listing = {m.name: m.value for m in app.request(ParamGet(id=255), replies=len(PARAMS))}
         assert (listing["kx"], listing["cmd_timeout_ms"], listing["ky"]) == (3.5, 800.0, 5.0)

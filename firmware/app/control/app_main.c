@@ -22,6 +22,7 @@
 #define IDLE_WAIT_US 10000u
 #define BASE_PERIOD_US (1000000u / (uint32_t)WMR_PD_RATE_HZ)
 #define CONTROL_PERIOD_US (1000000u / (uint32_t)WMR_CONTROL_RATE_HZ)
+#define PARAM_SETTLE_MS 500u
 
 /* An output port: frames are written whole or dropped (a partial frame would corrupt the
  * stream), with their own sequence numbers. */
@@ -148,9 +149,28 @@ static void load_params(wmr_params_t *params)
     }
 }
 
-static void store_params_if_changed(wmr_app_t *app)
+/* Store the table once it has settled (no PARAM_SET for PARAM_SETTLE_MS) and the wheels are at
+ * rest: a flash sector erase stalls the CPU for about a second (hal_stm32.c), which must never
+ * happen while the control loop drives the motors, and one write per burst of PARAM_SETs spares
+ * the flash. `now` stores whatever is pending (the native build on its way out). */
+typedef struct {
+    uint32_t seen_sets; /* app.param_set_count at the last look */
+    uint32_t last_set_ms;
+} param_saver_t;
+
+static void store_params_if_changed(wmr_app_t *app, param_saver_t *saver, bool now)
 {
+    if (app->param_set_count != saver->seen_sets) {
+        saver->seen_sets = app->param_set_count;
+        saver->last_set_ms = hal_time_ms();
+    }
     if (!app->params_dirty) {
+        return;
+    }
+    const bool at_rest = (app->mode == WMR_MODE_IDLE || app->mode == WMR_MODE_ESTOP) &&
+                         !app->wheels_active;
+    const bool settled = (uint32_t)(hal_time_ms() - saver->last_set_ms) >= PARAM_SETTLE_MS;
+    if (!now && !(at_rest && settled)) {
         return;
     }
     app->params_dirty = false;
@@ -182,15 +202,17 @@ int app_main(void)
 
     uint32_t next_tick_us = hal_time_us();
     uint64_t firmware_time_us = 0u;
+    param_saver_t saver = {0u, hal_time_ms()};
     for (;;) {
         hal_watchdog_kick();
         poll_link(&loop);
-        store_params_if_changed(&loop.app);
+        store_params_if_changed(&loop.app, &saver, false);
         uint32_t wait_us = IDLE_WAIT_US;
         if (hil) {
             poll_hil(&loop);
             if ((hil_was_open && hal_port_closed(HAL_PORT_HIL)) ||
                 (hal_port_closed(HAL_PORT_HIL) && hal_port_closed(HAL_PORT_LINK))) {
+                store_params_if_changed(&loop.app, &saver, true);
                 return 0; /* the emulator (or everyone) went away */
             }
         } else {

@@ -287,6 +287,7 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
             (void)wmr_params_set(&app->params, id, msg.u.param_set.value);
             app->expiry.timeout_ticks = timeout_ticks(app->params.cmd_timeout_ms);
             app->params_dirty = true;
+            app->param_set_count++;
             send_param_value(app, id, sink);
         }
         break;

@@ -79,6 +79,7 @@ typedef struct {
     /* PARAM_GET 255: next table index to send, or -1 */
     int param_dump_next;
     bool params_dirty; /* a PARAM_SET was accepted since the target last stored them */
+    uint32_t param_set_count; /* accepted PARAM_SETs since boot (wraps) */
 } wmr_app_t;
 
 /* True when the base tick about to run is a control tick (base ticks 0, N, 2N, ...). */
