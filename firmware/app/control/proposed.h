@@ -16,7 +16,7 @@
 
 /* What the controller sees at a control step. */
 typedef struct {
-    float x_e, y_e;       /* m: reference minus the point h (world frame) */
+    float x_h, y_h;       /* m: the point h from odometry */
     float psi;            /* rad: odometry heading */
     float xd, yd;         /* m: reference position of h */
     float xd_dot, yd_dot; /* m/s: reference velocity (feed-forward) */
@@ -29,15 +29,16 @@ typedef struct {
 typedef struct {
     wmr_body_vel_t command; /* (u, w) before the limiter */
     float kx, ky;           /* gains in use */
-    float adapt_param_norm; /* |theta_hat| */
+    float adapt_param_norm; /* |beta| */
     float adapt_error_norm; /* |error to the MRAC reference model| */
     uint32_t fault_flags;   /* NN_INVALID, ADAPT_BOUND, NONFINITE_STATE bits */
 } wmr_proposed_output_t;
 
-/* The controller's memory (MRAC estimates, reference model). Placeholder size until the port. */
+/* The controller's memory (MRAC estimates, reference model). Placeholder until the port. */
 typedef struct {
-    float theta_hat[6];
-    float model_state[2];
+    float beta1[4], beta2[4]; /* 2x2, row-major */
+    float h_m[2];
+    bool started;
 } wmr_proposed_state_t;
 
 /* False while the controller is not ported (then TRACK_START PROPOSED gets NACK UNSUPPORTED). */
@@ -46,8 +47,17 @@ bool wmr_proposed_available(void);
 /* Called on TRACK_START: estimates and reference model back to their initial values. */
 void wmr_proposed_reset(wmr_proposed_state_t *state, const wmr_params_t *params);
 
-/* One control step. */
-void wmr_proposed_step(wmr_proposed_state_t *state, const wmr_params_t *params,
+/* Phase 1 of a control step (docs/controller.md, "the exact discrete update", steps 1-3): the
+ * gains from the network, the kinematic law and the adaptive term -> out->command, before the
+ * limiter. Uses the old estimates; changes nothing in state. */
+void wmr_proposed_step(const wmr_proposed_state_t *state, const wmr_params_t *params,
                        const wmr_proposed_input_t *in, wmr_proposed_output_t *out);
+
+/* Phase 2 (steps 4-8), once the app has limited out->command to `limited`: the hedge from the
+ * difference, the reference model and the estimate update. Fills the adaptation norms and fault
+ * bits of out. */
+void wmr_proposed_update(wmr_proposed_state_t *state, const wmr_params_t *params,
+                         const wmr_proposed_input_t *in, wmr_body_vel_t limited,
+                         wmr_proposed_output_t *out);
 
 #endif

@@ -15,7 +15,7 @@ void wmr_proposed_reset(wmr_proposed_state_t *state, const wmr_params_t *params)
     memset(state, 0, sizeof *state);
 }
 
-void wmr_proposed_step(wmr_proposed_state_t *state, const wmr_params_t *params,
+void wmr_proposed_step(const wmr_proposed_state_t *state, const wmr_params_t *params,
                        const wmr_proposed_input_t *in, wmr_proposed_output_t *out)
 {
     (void)state;
@@ -23,4 +23,15 @@ void wmr_proposed_step(wmr_proposed_state_t *state, const wmr_params_t *params,
     memset(out, 0, sizeof *out);
     out->kx = params->kx;
     out->ky = params->ky;
+}
+
+void wmr_proposed_update(wmr_proposed_state_t *state, const wmr_params_t *params,
+                         const wmr_proposed_input_t *in, wmr_body_vel_t limited,
+                         wmr_proposed_output_t *out)
+{
+    (void)state;
+    (void)params;
+    (void)in;
+    (void)limited;
+    (void)out;
 }

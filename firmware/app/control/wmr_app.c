@@ -369,31 +369,39 @@ static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
         app->kx_used = gains.kx;
         app->ky_used = gains.ky;
     } else {
-        wmr_proposed_input_t in;
-        wmr_proposed_output_t out;
-        in.x_e = x_e;
-        in.y_e = y_e;
-        in.psi = app->odometry.psi;
-        in.xd = xd;
-        in.yd = yd;
-        in.xd_dot = xd_dot;
-        in.yd_dot = yd_dot;
-        in.measured = app->measured;
-        in.previous = app->limited;
-        in.dt = WMR_CONTROL_PERIOD_S;
-        wmr_proposed_step(&app->proposed, &app->params, &in, &out);
-        *cmd = out.command;
-        app->kx_used = out.kx;
-        app->ky_used = out.ky;
-        app->adapt_param_norm = out.adapt_param_norm;
-        app->adapt_error_norm = out.adapt_error_norm;
-        app->report_faults |= out.fault_flags & ~(uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
-        if ((out.fault_flags & (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE) != 0u) {
-            app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
-        }
+        wmr_proposed_input_t *in = &app->proposed_in;
+        wmr_proposed_output_t *out = &app->proposed_out;
+        in->x_h = x_h;
+        in->y_h = y_h;
+        in->psi = app->odometry.psi;
+        in->xd = xd;
+        in->yd = yd;
+        in->xd_dot = xd_dot;
+        in->yd_dot = yd_dot;
+        in->measured = app->measured;
+        in->previous = app->limited;
+        in->dt = WMR_CONTROL_PERIOD_S;
+        wmr_proposed_step(&app->proposed, &app->params, in, out);
+        *cmd = out->command;
+        app->kx_used = out->kx;
+        app->ky_used = out->ky;
+        app->proposed_pending = true;
     }
     app->track_step++;
     return true;
+}
+
+/* PROPOSED, phase 2: the MRAC update with the limited command (hedge). */
+static void proposed_update(wmr_app_t *app)
+{
+    wmr_proposed_output_t *out = &app->proposed_out;
+    wmr_proposed_update(&app->proposed, &app->params, &app->proposed_in, app->limited, out);
+    app->adapt_param_norm = out->adapt_param_norm;
+    app->adapt_error_norm = out->adapt_error_norm;
+    app->report_faults |= out->fault_flags & ~(uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
+    if ((out->fault_flags & (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE) != 0u) {
+        app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
+    }
 }
 
 static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
@@ -442,6 +450,7 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
 static void control_step(wmr_app_t *app, const wmr_app_sink_t *sink)
 {
     wmr_body_vel_t cmd = {0.0f, 0.0f};
+    app->proposed_pending = false;
     if (app->mode == WMR_MODE_TELEOP) {
         cmd = app->teleop;
     } else if (app->mode == WMR_MODE_TRACK) {
@@ -471,6 +480,9 @@ static void control_step(wmr_app_t *app, const wmr_app_sink_t *sink)
         app->limited = wmr_limit_command(&app->limiter, &limits, cmd, WMR_CONTROL_PERIOD_S);
         if (app->limited.u != u_speed || app->limited.w != w_speed) {
             app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_ACCEL_LIMITED;
+        }
+        if (app->proposed_pending) {
+            proposed_update(app);
         }
         const wmr_geometry_t g = geometry_of(&app->params);
         app->wheel_targets = wmr_wheels_from_body(app->limited, &g);

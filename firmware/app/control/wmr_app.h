@@ -75,6 +75,9 @@ typedef struct {
     float adapt_param_norm, adapt_error_norm;
     wmr_refbuf_t refbuf;
     wmr_proposed_state_t proposed;
+    wmr_proposed_input_t proposed_in; /* this step's input, for the update after the limiter */
+    wmr_proposed_output_t proposed_out;
+    bool proposed_pending; /* phase 2 (wmr_proposed_update) is due after the limiter */
 
     /* PARAM_GET 255: next table index to send, or -1 */
     int param_dump_next;
