@@ -455,28 +455,36 @@ class FirmwareApp:
 # ---- the target loop (app_main.c, HIL io mode) --------------------------------------------------
 
 class _FdOut:
-    """Frames written whole to a non-blocking fd, with their own sequence numbers."""
+    """Frames to a non-blocking fd through a bounded transmit buffer (the native port's 8 KB ring):
+    whole frames or nothing, so a peer that stops reading costs frames, never a stall."""
+
+    CAPACITY = 8192
 
     def __init__(self, fd: int) -> None:
         self.fd, self.seq, self.dropped = fd, 0, 0
+        self.pending = bytearray()
+
+    def flush(self) -> None:
+        while self.pending:
+            try:
+                n = os.write(self.fd, self.pending)
+            except BlockingIOError:
+                return
+            except OSError:  # the peer is gone: nothing will be read any more
+                self.pending.clear()
+                return
+            del self.pending[:n]
 
     def send(self, msg: Message) -> None:
-        data = memoryview(encode_frame(msg, self.seq))
-        self.seq = (self.seq + 1) & 0xFF
-        deadline = time.monotonic() + 1.0
-        while data:
-            try:
-                n = os.write(self.fd, data)
-            except BlockingIOError:
-                if time.monotonic() > deadline:
-                    self.dropped += 1
-                    return
-                select.select([], [self.fd], [], 0.05)
-                continue
-            except OSError:
+        data = encode_frame(msg, self.seq)
+        if len(self.pending) + len(data) > self.CAPACITY:
+            self.flush()
+            if len(self.pending) + len(data) > self.CAPACITY:
                 self.dropped += 1
                 return
-            data = data[n:]
+        self.seq = (self.seq + 1) & 0xFF
+        self.pending += data
+        self.flush()
 
 
 class PythonFirmware:
@@ -542,10 +550,14 @@ class PythonFirmware:
     def serve(self, stop_event: threading.Event) -> None:
         while not stop_event.is_set():
             fds = [self.hil_fd] + ([self.link_fd] if self.link_open else [])
+            outs = [o.fd for o in (self.link_out, self.hil_out) if o.pending]
             try:
-                ready, _, _ = select.select(fds, [], [], 0.05)
+                ready, writable, _ = select.select(fds, outs, [], 0.05)
             except (OSError, ValueError):
                 return
+            for out in (self.link_out, self.hil_out):
+                if out.fd in writable:
+                    out.flush()
             if self.link_fd in ready:
                 self.poll_link()
             if self.hil_fd in ready and not self.poll_hil():
