@@ -17,7 +17,7 @@ import math
 
 import pytest
 
-from wmrfil.protocol import (Controller, ErrorCode, FaultFlags, Heartbeat, Mode, Nack, ParamGet, ParamSet, ParamValue,
+from wmrfil.protocol import (Ack, Controller, ErrorCode, FaultFlags, Heartbeat, Mode, Nack, ParamGet, ParamSet, ParamValue,
                              PathKind, RefPoses, RefSample, Telemetry, TrackStart, Version, VersionRequest)
 
 from .harness import AppUnderTest, start_plant
@@ -92,8 +92,7 @@ def test_scripted_session_agrees(native_binary, capsys) -> None:
             hb_p = [m for m in rp.messages if isinstance(m, Heartbeat)]
             assert hb_c == hb_p and len(hb_c) == (1 if k % 10 == 0 else 0), k
             assert [m for m in rc.messages if not isinstance(m, (Telemetry, Heartbeat))] == []
-        modes = [m for m in (c.tick(*plant.encoder_counts()).telemetry.mode,)]
-        assert modes == [Mode.IDLE], "the 30 s circle ended"
+        assert c.tick(*plant.encoder_counts()).telemetry.mode == Mode.IDLE, "the 30 s circle ended"
         early_duty, late_duty = max(duty_err[:EARLY_TICKS]), max(duty_err)
         early_tel = {f: max(v[:EARLY_TICKS]) for f, v in tel_err.items()}
         late_tel = {f: max(v) for f, v in tel_err.items()}
@@ -116,7 +115,7 @@ def test_closed_loop_circle_paths_match(native_binary, capsys) -> None:
     traces = {}
     for target in ("native", "python"):
         with AppUnderTest(target, binary=native_binary) as app:
-            assert app.request(CIRCLE_30S)[0].__class__.__name__ == "Ack"
+            assert isinstance(app.request(CIRCLE_30S)[0], Ack)
             traces[target], _ = run_closed_loop(app, 305)
         assert app.returncode == 0
     c, p = traces["native"], traces["python"]
@@ -143,12 +142,11 @@ def test_streamed_reference_agrees(native_binary) -> None:
         with AppUnderTest(target, binary=native_binary) as app:
             for first in range(0, 22, 11):  # 22 samples: 5.25 s of path, then the host stops streaming
                 batch = samples[first:first + 11]
-                assert type(app.request(RefPoses(first_index=first, count=len(batch), final=0,
-                                                 samples=batch))[0]).__name__ == "Ack"
+                reply = app.request(RefPoses(first_index=first, count=len(batch), final=0, samples=batch))[0]
+                assert isinstance(reply, Ack)
             nack = app.request(RefPoses(first_index=5, count=1, final=0, samples=samples[:1]))[0]
             assert isinstance(nack, Nack) and nack.error == ErrorCode.REF_SEQUENCE
-            assert type(app.request(TrackStart(path=PathKind.STREAMED, controller=Controller.KINEMATIC))[0]).__name__ \
-                == "Ack"
+            assert isinstance(app.request(TrackStart(path=PathKind.STREAMED, controller=Controller.KINEMATIC))[0], Ack)
             traces[target], _ = run_closed_loop(app, 70)
     c, p = traces["native"], traces["python"]
     assert max(abs(a - b) for x, y in zip(c.duties, p.duties) for a, b in zip(x, y)) <= 1e-4

@@ -9,10 +9,6 @@
 
 #define BASE_PERIOD_S (1.0f / (float)WMR_PD_RATE_HZ)
 #define NO_END_STEP 0xFFFFFFFFu
-/* Faults that stay set until something clears them (the rest are per report). */
-#define STICKY_FAULTS                                                                     \
-    ((uint32_t)WMR_FAULT_FLAGS_CMD_TIMEOUT | (uint32_t)WMR_FAULT_FLAGS_ESTOP_ACTIVE |     \
-     (uint32_t)WMR_FAULT_FLAGS_REF_UNDERRUN | (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE)
 /* Cleared by a new motion command (VELOCITY_CMD, TRACK_START). */
 #define MOTION_CLEARS                                                                     \
     ((uint32_t)WMR_FAULT_FLAGS_CMD_TIMEOUT | (uint32_t)WMR_FAULT_FLAGS_REF_UNDERRUN |     \

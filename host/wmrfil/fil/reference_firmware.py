@@ -31,7 +31,7 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Esto
                         FrameDecoder, Heartbeat, HilActuator, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
                         ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
                         Version, VersionRequest, encode_frame, param_check_code)
-from ..protocol.messages import DEFINITION_HASH, ENUMS, PROTOCOL_VERSION, Controller, ParamType
+from ..protocol.messages import DEFINITION_HASH, ENUMS, PROTOCOL_VERSION, Controller
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
 CONTROL_RATE_HZ = 10
@@ -41,7 +41,6 @@ REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
 BUILD_ID = "python-twin"
 NO_END_STEP = 0xFFFFFFFF
 GEOMETRY_PARAMS = ("a", "wheel_radius", "track", "counts_per_rev")
-STICKY_FAULTS = FaultFlags.CMD_TIMEOUT | FaultFlags.ESTOP_ACTIVE | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
 MOTION_CLEARS = FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
 HOST_TO_FW = (Heartbeat, VersionRequest, Estop, VelocityCmd, TrackStart, TrackStop, RefPoses, ParamGet, ParamSet)
 
