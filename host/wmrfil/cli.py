@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import math
 import sys
 from pathlib import Path
@@ -44,6 +45,7 @@ def _number(kind: Callable[[str], float], low: float | None = None, strict: bool
 positive = _number(float, 0.0, strict=True)
 non_negative = _number(float, 0.0)
 seed_int = _number(int, 0)  # type: ignore[arg-type]
+count = _number(int, 1)  # type: ignore[arg-type]
 
 
 def _controllers(spec: str) -> list[str]:
@@ -118,6 +120,21 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train(args: argparse.Namespace) -> int:
+    from .learn.progress import ProgressBar
+    from .learn.train import TrainConfig, save, train
+    config = TrainConfig(mode=args.mode, epochs=int(args.epochs), samples=int(args.samples), seed=int(args.seed))
+    result = train(config, ProgressBar())
+    paths = save(result, args.out)
+    m = result.metadata
+    cost = m["test_cost"]
+    print(f"trained ({m['mode']}, seed {m['seed']}) in {m['training_time_s']:.1f} s: kept epoch {m['kept_epoch']} "
+          f"(validation loss {m['kept_validation_loss']:.4g}; last epoch {m['final_validation_loss']:.4g}); "
+          f"test cost {cost['model']:.4g} vs {cost['kinematic_baseline_k0.1']:.4g} with fixed gains 0.1")  # type: ignore[index]
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
 def _progress_line(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
     bar = "#" * int(fraction * 30)
     print(f"\r  t {tm.time_ms / 1000:7.1f} s  pose ({tm.x:6.2f}, {tm.y:6.2f})  ref ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})"
@@ -173,8 +190,17 @@ def cmd_emulate(args: argparse.Namespace) -> int:
 
     from .disturbances import parse_disturbance
     from .fil.emulated_robot import EmulatedRobot
+    link_fd = None
+    if args.link:
+        if not args.link.startswith("fd:") or not args.link[3:].isdigit():
+            raise UsageError(f"--link must be fd:N (an inherited file descriptor), got '{args.link}'")
+        link_fd = int(args.link[3:])
+        try:
+            os.fstat(link_fd)
+        except OSError:
+            raise UsageError(f"--link {args.link}: no such open file descriptor") from None
     robot = EmulatedRobot(target=args.target, disturbance=parse_disturbance(args.disturbance),
-                          pd_rate_hz=int(args.pd_rate)).start()
+                          pd_rate_hz=int(args.pd_rate), link_fd=link_fd).start()
     try:
         print(f"emulated robot ({args.target} firmware) on {robot.link_path}  (speed x{args.speed:g}; Ctrl-C stops)",
               flush=True)
@@ -318,6 +344,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out", help="directory for the figures (default %(default)s)")
     p.set_defaults(func=cmd_compare)
 
+    p = sub.add_parser("train", help="train the gain network; writes torch state, ONNX, metadata, loss plot")
+    p.add_argument("--out", default="models", help="output directory (default %(default)s)")
+    p.add_argument("--epochs", type=count, default=200)
+    p.add_argument("--samples", type=count, default=1000, help="situations to train on")
+    p.add_argument("--mode", choices=["search", "rollout"], default="search",
+                   help="search: targets by gain search; rollout: backpropagate through the closed loop")
+    p.add_argument("--seed", type=seed_int, default=0)
+    p.set_defaults(func=cmd_train)
+
     p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
     p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")
     p.add_argument("--port", help="serial device or pyserial URL; without it an emulated robot is started")
@@ -340,6 +375,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--disturbance", default="none")
     p.add_argument("--for", dest="for_seconds", type=positive, default=None, help="stop after this many seconds")
     p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
+    p.add_argument("--link", metavar="fd:N", help="use this inherited descriptor (e.g. a pty master) as the link")
     p.set_defaults(func=cmd_emulate)
 
     p = sub.add_parser("flash", help="write the STM32 image and verify it (ROM bootloader, ST-Link or OpenOCD)")
