@@ -1,0 +1,184 @@
+# wmr-fil firmware. Targets:
+#   native    POSIX build: build/native*/wmr-native
+#   stm32f4   STM32F405 image: build/stm32f4*/wmr.elf .bin .hex, prints flash and RAM use and
+#             fails over FLASH_LIMIT / RAM_LIMIT
+#   size-report  the image's flash and RAM by module, from the linker map (JSON=1: as JSON)
+#   test      C unit tests of core/ under ASan + UBSan (and proto/'s tests when present)
+#   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests
+#   cppcheck  static analysis of everything here; fails on any finding
+#   fuzz      the protocol fuzzers (proto/), when present
+#   clean
+#   print-dirs  the build directories of the given settings (for scripts and tests)
+# Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=<folder under app/>. The build
+# directory name carries HIL and a bring-up app (echo, clock, corebench): build/stm32f4-hil,
+# build/native-echo. The application proper always builds to build/native/wmr-native and
+# build/stm32f4[-hil]/wmr.elf, the paths the emulator launcher runs. A change of any other
+# setting (PD_RATE_HZ, flags) rebuilds in place (each directory keeps a .flags stamp).
+# The protocol codec (proto/sources.mk, when present) is compiled into native and STM32 builds.
+
+include config.mk
+
+.DEFAULT_GOAL := all
+.PHONY: all native stm32f4 stm32f4-hil size-report print-dirs test unit-tests corelib cppcheck fuzz clean FORCE
+
+Q := $(if $(V),,@)
+BUILD := build
+
+BRINGUP_APPS := echo clock corebench
+APP_VARIANT := $(if $(filter $(BRINGUP_APPS),$(APP)),-$(APP))
+VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)
+NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)
+
+WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
+            -Wstrict-prototypes -Wmissing-prototypes
+INCLUDES := -I. -Icore -Ihal -Iapp -Iconfig -Igenerated
+
+# The wire-protocol codec, when its folder is there (it defines WMR_PROTO_SRCS).
+WMR_PROTO_DIR := proto/
+-include $(WMR_PROTO_DIR)sources.mk
+ifneq ($(WMR_PROTO_SRCS),)
+PROTO_INCLUDES := -I$(WMR_PROTO_DIR)
+endif
+COMMON_CFLAGS := -std=c99 $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP
+# the build id the application reports (git describe of the sources; apps have a fallback)
+BUILD_ID ?= $(shell git describe --always --dirty 2>/dev/null | cut -c1-31)
+APP_CFLAGS := $(if $(BUILD_ID),-DWMR_BUILD_ID='"$(BUILD_ID)"')
+
+CORE_SRC := $(sort $(wildcard core/*.c))
+APP_SRC := $(sort $(wildcard app/$(APP)/*.c))
+STM32_SRC := $(sort $(wildcard targets/stm32f4/*.c))
+NATIVE_SRC := $(sort $(wildcard targets/native/*.c))
+TEST_SRC := $(sort $(wildcard tests/*.c))
+
+ifeq ($(APP_SRC),)
+$(error no sources in app/$(APP)/)
+endif
+
+all: native stm32f4 test
+
+# ---- native ----------------------------------------------------------------------------
+NATIVE_DIR := $(BUILD)/native$(NATIVE_VARIANT)
+SANITIZER_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+NATIVE_SAN := $(if $(SANITIZE),$(SANITIZER_FLAGS))
+NATIVE_CFLAGS := $(COMMON_CFLAGS) $(APP_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native \
+                 $(PROTO_INCLUDES)
+NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(NATIVE_SRC) $(WMR_PROTO_SRCS))
+
+native: $(NATIVE_DIR)/wmr-native
+
+$(NATIVE_DIR)/wmr-native: $(NATIVE_OBJ)
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) $(NATIVE_CFLAGS) -o $@ $^ -lm
+	@echo "native: $@"
+
+$(NATIVE_DIR)/%.o: %.c $(NATIVE_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_NATIVE) $(NATIVE_CFLAGS) -c -o $@ $<
+
+$(NATIVE_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_NATIVE) $(NATIVE_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(NATIVE_CFLAGS)' > $@
+
+# ---- STM32F405 -------------------------------------------------------------------------
+STM32_DIR := $(BUILD)/stm32f4$(VARIANT)
+CC_ARM := $(CROSS)gcc
+ARCH_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sections \
+                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -Itargets/stm32f4 $(PROTO_INCLUDES) \
+                $(APP_CFLAGS)
+STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
+                 -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
+STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
+
+stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
+	@tools/size_check.sh $(CROSS)size $(STM32_DIR)/wmr.elf $(FLASH_LIMIT) $(RAM_LIMIT)
+
+stm32f4-hil:
+	$(MAKE) stm32f4 HIL=1
+
+print-dirs:
+	@echo "NATIVE_DIR=$(NATIVE_DIR) STM32_DIR=$(STM32_DIR)"
+
+size-report: $(STM32_DIR)/wmr.elf
+	@python3 tools/size_by_module.py $(STM32_DIR)/wmr.map $(if $(JSON),--json)
+
+$(STM32_DIR)/wmr.elf: $(STM32_OBJ) targets/stm32f4/stm32f405.ld
+	@echo "  LD $@"
+	$(Q)$(CC_ARM) $(STM32_LDFLAGS) -o $@ $(STM32_OBJ) -lm
+
+$(STM32_DIR)/wmr.bin: $(STM32_DIR)/wmr.elf
+	$(Q)$(CROSS)objcopy -O binary $< $@
+
+$(STM32_DIR)/wmr.hex: $(STM32_DIR)/wmr.elf
+	$(Q)$(CROSS)objcopy -O ihex $< $@
+
+$(STM32_DIR)/%.o: %.c $(STM32_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_ARM) $(STM32_CFLAGS) -c -o $@ $<
+
+$(STM32_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_ARM) $(STM32_CFLAGS)' | cmp -s - $@ || echo '$(CC_ARM) $(STM32_CFLAGS)' > $@
+
+# ---- unit tests (ASan + UBSan) ---------------------------------------------------------
+TEST_DIR := $(BUILD)/tests
+TEST_CFLAGS := $(COMMON_CFLAGS) -O1 -g $(SANITIZER_FLAGS) -Itests
+TEST_OBJ := $(patsubst %.c,$(TEST_DIR)/%.o,$(CORE_SRC) $(TEST_SRC))
+
+test: unit-tests
+	@if [ -f proto/Makefile ]; then $(MAKE) -C proto test; \
+	 else echo "test: no proto/Makefile yet: protocol tests skipped"; fi
+
+unit-tests: $(TEST_DIR)/run_tests
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(TEST_DIR)/run_tests
+
+$(TEST_DIR)/run_tests: $(TEST_OBJ)
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) $(TEST_CFLAGS) -o $@ $^ -lm
+
+$(TEST_DIR)/%.o: %.c $(TEST_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_NATIVE) $(TEST_CFLAGS) -c -o $@ $<
+
+$(TEST_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_NATIVE) $(TEST_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(TEST_CFLAGS)' > $@
+
+# ---- core as a shared library for ctypes -----------------------------------------------
+LIB_DIR := $(BUILD)/lib
+LIB_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC
+
+corelib: $(LIB_DIR)/libwmrcore.so
+
+$(LIB_DIR)/libwmrcore.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(CORE_SRC))
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) -shared -o $@ $^ -lm
+
+$(LIB_DIR)/%.o: %.c $(LIB_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_NATIVE) $(LIB_CFLAGS) -c -o $@ $<
+
+$(LIB_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_NATIVE) $(LIB_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(LIB_CFLAGS)' > $@
+
+# ---- static analysis -------------------------------------------------------------------
+CPPCHECK_DIRS := core hal app config targets tests $(wildcard generated/*.h)
+cppcheck:
+	cppcheck --std=c99 --enable=warning,style,performance,portability --error-exitcode=1 \
+	  --inline-suppr --quiet --suppress=missingIncludeSystem \
+	  $(INCLUDES) -Itargets/stm32f4 -Itargets/native $(CPPCHECK_DIRS)
+
+# ---- fuzzing (the protocol decoder lives in proto/) ------------------------------------
+fuzz:
+	@if [ -f proto/Makefile ]; then $(MAKE) -C proto fuzz; \
+	 else echo "fuzz: no proto/Makefile yet: nothing to fuzz"; fi
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
