@@ -1,0 +1,90 @@
+#include "proposed_ctl.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "kinematic.h"
+#include "nn_gains.h"
+#include "wmr_math.h"
+
+void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params)
+{
+    memset(params, 0, sizeof *params);
+    params->a = 0.2f;
+    params->lx = 0.1f;
+    params->ly = 0.1f;
+    params->kx_fixed = 0.1f;
+    params->ky_fixed = 0.1f;
+    params->nn_enable = true;
+    params->mrac_enable = true;
+    params->limits.u_max = 1.75f;
+    params->limits.w_max = 1.75f;
+    params->limits.du_max = 0.0f; /* 0: no acceleration limit */
+    params->limits.dw_max = 0.0f;
+    wmr_mrac_default_params(&params->mrac);
+}
+
+bool wmr_proposed_ctl_params_valid(const wmr_proposed_ctl_params_t *params)
+{
+    const wmr_kin_gains_t fixed = {params->kx_fixed, params->ky_fixed, params->lx, params->ly};
+    return wmr_kinematic_params_valid(&fixed, params->a) && wmr_mrac_params_valid(&params->mrac);
+}
+
+void wmr_proposed_ctl_reset(wmr_proposed_ctl_state_t *state)
+{
+    const wmr_body_vel_t rest = {0.0f, 0.0f};
+    wmr_mrac_reset(&state->mrac);
+    wmr_limiter_reset(&state->limiter, rest);
+}
+
+void wmr_proposed_ctl_step(wmr_proposed_ctl_state_t *state, const wmr_proposed_ctl_params_t *params,
+                           const wmr_proposed_ctl_inputs_t *in, float dt,
+                           wmr_proposed_ctl_output_t *out)
+{
+    memset(out, 0, sizeof *out);
+    if (!wmr_proposed_ctl_params_valid(params)) {
+        out->faults = WMR_PROPOSED_CTL_BAD_PARAMS;
+        return;
+    }
+    float k[WMR_NN_GAINS_N_OUTPUTS] = {params->kx_fixed, params->ky_fixed};
+    if (params->nn_enable) {
+        const float x[WMR_NN_GAINS_N_INPUTS] = {in->x_d, in->y_d, wmr_wrap_angle(in->psi_d),
+                                                in->x_h, in->y_h, wmr_wrap_angle(in->psi)};
+        float nn[WMR_NN_GAINS_N_OUTPUTS];
+        if (wmr_nn_gains_infer(x, nn)) {
+            k[0] = nn[0];
+            k[1] = nn[1];
+        } else {
+            out->faults |= WMR_PROPOSED_CTL_NN_INVALID;
+        }
+    }
+    out->kx = k[0];
+    out->ky = k[1];
+    const wmr_kin_gains_t gains = {k[0], k[1], params->lx, params->ly};
+    wmr_body_vel_t cmd = wmr_kinematic_law(in->x_d - in->x_h, in->y_d - in->y_h, in->psi,
+                                           in->xd_dot, in->yd_dot, &gains, params->a);
+    if (params->mrac_enable) {
+        const wmr_vec2_t h = {in->x_h, in->y_h};
+        const wmr_vec2_t h_d = {in->x_d, in->y_d};
+        const wmr_vec2_t r = {in->xd_dot, in->yd_dot};
+        const wmr_vec2_t z = {h.x - h_d.x, h.y - h_d.y};
+        const float c = cosf(in->psi);
+        const float s = sinf(in->psi);
+        const float a = params->a;
+        const wmr_vec2_t u_a = wmr_mrac_adaptive_term(&state->mrac, z, r);
+        cmd.u += c * u_a.x + s * u_a.y;            /* J(psi)^-1 u_a */
+        cmd.w += (-s * u_a.x + c * u_a.y) / a;
+        const wmr_body_vel_t limited = wmr_limit_command(&state->limiter, &params->limits, cmd, dt);
+        const float du = limited.u - cmd.u;
+        const float dw = limited.w - cmd.w;
+        const wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
+        const wmr_vec2_t e = wmr_mrac_step(&state->mrac, &params->mrac, h, h_d, r, hedge, dt);
+        if (!wmr_mrac_state_finite(&state->mrac)) {
+            out->faults |= WMR_PROPOSED_CTL_NONFINITE;
+            wmr_proposed_ctl_reset(state);
+        }
+        out->beta_norm = wmr_mrac_beta_norm(&state->mrac);
+        out->mrac_error = sqrtf(e.x * e.x + e.y * e.y);
+    }
+    out->command = cmd;
+}

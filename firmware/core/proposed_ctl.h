@@ -1,0 +1,74 @@
+/* The proposed controller (paper section III, figure 2), one control period per call; the C
+ * port of host/wmrfil/controllers/proposed.py (ProposedController.step), held equal to it by
+ * tests/export. Per period (docs/controller.md):
+ *
+ *   (kx, ky)   = gain MLP(x_d, y_d, psi_d, x_h, y_h, psi)       (nn_enable; else kx_fixed, ky_fixed)
+ *   (u_k, w_k) = eq. 41 with those gains, lx, ly                (core/kinematic.h)
+ *   u_a        = beta1 (h - h_d) + beta2 h_d'                   (core/mrac.h, old betas)
+ *   (u, w)     = (u_k, w_k) + J(psi)^-1 u_a                     the output, NOT limited
+ *   hedge      = J(psi) (limit(u, w) - (u, w))                  the controller's own limiter copy
+ *   MRAC update (wmr_mrac_step) with that hedge
+ *
+ * J(psi) = [[cos, -a sin], [sin, a cos]], J^-1 = [[cos, sin], [-sin / a, cos / a]]. The caller
+ * still limits (u, w) before the wheels (docs/conventions.md); with the same limits and dt the
+ * controller's copy of the limited command equals the caller's. No heap, no globals. */
+#ifndef WMR_PROPOSED_CTL_H
+#define WMR_PROPOSED_CTL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "limiter.h"
+#include "mrac.h"
+#include "wmr_types.h"
+
+typedef struct {
+    float a;                  /* m, the point h ahead of the axle, > 0 */
+    float lx, ly;             /* m/s, saturation of eq. 41, > 0 */
+    float kx_fixed, ky_fixed; /* 1/s, the gains without the network or when it fails */
+    bool nn_enable;           /* true: the gain MLP picks kx, ky */
+    bool mrac_enable;         /* false: the NN-gain kinematic law alone (no MRAC term, no update) */
+    wmr_limits_t limits;      /* the limits the caller applies after this controller */
+    wmr_mrac_params_t mrac;
+} wmr_proposed_ctl_params_t;
+
+typedef struct {
+    float x_h, y_h, psi;   /* measured point h (m, world frame) and heading (rad) */
+    float x_d, y_d, psi_d; /* reference point (m) and path tangent heading atan2(yd_dot, xd_dot) */
+    float xd_dot, yd_dot;  /* reference velocity (m/s) */
+} wmr_proposed_ctl_inputs_t;
+
+/* fault bits of the output (the protocol's FaultFlags bits use the same meaning) */
+#define WMR_PROPOSED_CTL_NN_INVALID 0x1u   /* the network gave no finite gains: fixed gains used */
+#define WMR_PROPOSED_CTL_NONFINITE 0x2u    /* the MRAC state is not finite (it was reset) */
+#define WMR_PROPOSED_CTL_BAD_PARAMS 0x4u   /* invalid parameters: (0, 0) commanded, no update */
+
+typedef struct {
+    wmr_body_vel_t command; /* (u, w) before the limiter */
+    float kx, ky;           /* 1/s, the gains used */
+    float beta_norm;        /* (|beta1|_F^2 + |beta2|_F^2)^(1/2) after the update (0 without MRAC) */
+    float mrac_error;       /* |e| = |h - h_m| the update used (0 without MRAC) */
+    uint32_t faults;        /* WMR_PROPOSED_CTL_* bits */
+} wmr_proposed_ctl_output_t;
+
+typedef struct {
+    wmr_mrac_state_t mrac;
+    wmr_limiter_t limiter; /* the last limited command, for the hedge; (0, 0) at reset */
+} wmr_proposed_ctl_state_t;
+
+/* The defaults of ProposedController(a = 0.2, Limits()) with MracGains(): table 2's limits
+ * (no acceleration limit), lx = ly = 0.1, kx_fixed = ky_fixed = 0.1, network and MRAC on. */
+void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params);
+
+/* True when the step is defined for these parameters. */
+bool wmr_proposed_ctl_params_valid(const wmr_proposed_ctl_params_t *params);
+
+/* Start of a track: betas 0, the reference model restarts at the robot, limiter at (0, 0). */
+void wmr_proposed_ctl_reset(wmr_proposed_ctl_state_t *state);
+
+/* One control period of dt seconds. */
+void wmr_proposed_ctl_step(wmr_proposed_ctl_state_t *state, const wmr_proposed_ctl_params_t *params,
+                           const wmr_proposed_ctl_inputs_t *in, float dt,
+                           wmr_proposed_ctl_output_t *out);
+
+#endif
