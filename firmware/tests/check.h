@@ -23,5 +23,8 @@ void test_paths(void);
 void test_ring(void);
 void test_text(void);
 void test_param_record(void);
+void test_nn_gains(void);
+void test_mrac(void);
+void test_proposed_ctl(void);
 
 #endif

@@ -134,6 +134,16 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    from .learn.export import export
+    result = export(Path(args.model), int(args.bits), Path(args.out), per_channel=not args.per_tensor)
+    scheme = "per-tensor" if args.per_tensor else "per-channel"
+    print(f"wrote {result.header} ({result.bits}-bit {scheme} weights, {result.weight_bytes} bytes of weights, "
+          f"scales and biases)")
+    print(f"quantised C inference vs the float model: {result.error.describe()}")
+    return 0
+
+
 def _progress_line(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
     bar = "#" * int(fraction * 30)
     print(f"\r  t {tm.time_ms / 1000:7.1f} s  pose ({tm.x:6.2f}, {tm.y:6.2f})  ref ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})"
@@ -314,6 +324,10 @@ def _add_port_args(p: argparse.ArgumentParser) -> None:
                    help="firmware of the emulated robot when there is no --port")
 
 
+def _repo_path(*parts: str) -> Path:
+    return Path(__file__).resolve().parents[2].joinpath(*parts)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="host-tool", description="wmr-fil: simulate, train, flash and drive an NN-adaptive WMR")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -342,6 +356,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="search: targets by gain search; rollout: backpropagate through the closed loop")
     p.add_argument("--seed", type=seed_int, default=0)
     p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("export", help="quantise the gain network into the firmware's C header; prints the C error")
+    p.add_argument("--model", default=str(_repo_path("models", "gain_mlp.onnx")), help="ONNX gain model (6-50-50-2)")
+    p.add_argument("--bits", type=int, choices=[8, 16], default=8, help="weight bits (default %(default)s)")
+    p.add_argument("--out", default=str(_repo_path("firmware", "generated", "gain_mlp.h")), help="header to write")
+    p.add_argument("--per-tensor", action="store_true", help="one scale per weight tensor (default: per row)")
+    p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
     p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")

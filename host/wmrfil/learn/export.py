@@ -309,8 +309,9 @@ def export(model: Path = DEFAULT_MODEL, bits: int = 8, out: Path = DEFAULT_HEADE
     text, qm = render_gain_header(Path(model), bits, per_channel)
     error = measure_header(text, qm.source, error_test_set(qm.source, samples))
     out = Path(out)
+    if not out.parent.is_dir():
+        raise ExportError(f"{out}: no such directory {out.parent}")
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(text)
     except OSError as exc:
         raise ExportError(f"{out}: cannot write the header ({exc.strerror})") from None

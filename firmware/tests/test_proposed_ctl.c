@@ -1,0 +1,95 @@
+#include <math.h>
+
+#include "check.h"
+#include "kinematic.h"
+#include "nn_gains.h"
+#include "proposed_ctl.h"
+
+static wmr_proposed_ctl_inputs_t inputs(float x_h, float y_h, float psi, float x_d, float y_d,
+                                        float xd_dot, float yd_dot)
+{
+    const wmr_proposed_ctl_inputs_t in = {x_h, y_h, psi, x_d, y_d, atan2f(yd_dot, xd_dot),
+                                          xd_dot, yd_dot};
+    return in;
+}
+
+/* Final |h - h_d| of the point h driven by lambda J(psi) (u, w) (a speed shortfall lambda < 1,
+ * heading from w) on the line x = 0.5 t, 60 s at 10 Hz. */
+static float line_error(const wmr_proposed_ctl_params_t *p, float lambda)
+{
+    wmr_proposed_ctl_state_t s;
+    wmr_proposed_ctl_reset(&s);
+    float x = 0.0f;
+    float y = 0.3f;
+    float psi = 0.0f;
+    const float dt = 0.1f;
+    float err = 0.0f;
+    for (int k = 0; k < 600; k++) {
+        const float t = (float)k * dt;
+        const wmr_proposed_ctl_inputs_t in = inputs(x, y, psi, 0.5f * t, 0.0f, 0.5f, 0.0f);
+        wmr_proposed_ctl_output_t out;
+        wmr_proposed_ctl_step(&s, p, &in, dt, &out);
+        const float u = lambda * out.command.u;
+        const float w = lambda * out.command.w;
+        x += dt * (cosf(psi) * u - p->a * sinf(psi) * w);
+        y += dt * (sinf(psi) * u + p->a * cosf(psi) * w);
+        psi += dt * w;
+        err = hypotf(x - 0.5f * (t + dt), y);
+    }
+    return err;
+}
+
+void test_proposed_ctl(void)
+{
+    wmr_proposed_ctl_params_t p;
+    wmr_proposed_ctl_default_params(&p);
+    CHECK(wmr_proposed_ctl_params_valid(&p));
+    wmr_proposed_ctl_state_t s;
+    wmr_proposed_ctl_reset(&s);
+
+    /* first step: betas are 0, so the command is eq. 41 with the network's gains */
+    const wmr_proposed_ctl_inputs_t in = inputs(0.1f, 0.2f, 0.3f, 0.5f, -0.1f, 0.4f, 0.2f);
+    wmr_proposed_ctl_output_t out;
+    wmr_proposed_ctl_step(&s, &p, &in, 0.1f, &out);
+    const float x[6] = {in.x_d, in.y_d, in.psi_d, in.x_h, in.y_h, in.psi};
+    float k[2];
+    CHECK(wmr_nn_gains_infer(x, k));
+    CHECK(out.kx == k[0] && out.ky == k[1]);
+    const wmr_kin_gains_t g = {k[0], k[1], p.lx, p.ly};
+    const wmr_body_vel_t law = wmr_kinematic_law(0.4f, -0.3f, 0.3f, 0.4f, 0.2f, &g, p.a);
+    CHECK_NEAR(out.command.u, law.u, 1e-6);
+    CHECK_NEAR(out.command.w, law.w, 1e-5);
+    CHECK(out.faults == 0u && out.mrac_error == 0.0f && s.mrac.started);
+
+    /* without the network: the fixed gains */
+    p.nn_enable = false;
+    wmr_proposed_ctl_step(&s, &p, &in, 0.1f, &out);
+    CHECK(out.kx == p.kx_fixed && out.ky == p.ky_fixed);
+    p.nn_enable = true;
+
+    /* a NaN pose: NN_INVALID, the fixed gains, and a reset rather than a NaN state */
+    wmr_proposed_ctl_inputs_t nan_in = in;
+    nan_in.x_h = NAN;
+    wmr_proposed_ctl_step(&s, &p, &nan_in, 0.1f, &out);
+    CHECK((out.faults & WMR_PROPOSED_CTL_NN_INVALID) != 0u);
+    CHECK(out.kx == p.kx_fixed);
+    CHECK((out.faults & WMR_PROPOSED_CTL_NONFINITE) != 0u);
+    CHECK(wmr_mrac_state_finite(&s.mrac) && !s.mrac.started);
+
+    /* bad parameters: (0, 0) and no update */
+    wmr_proposed_ctl_params_t bad = p;
+    bad.a = 0.0f;
+    CHECK(!wmr_proposed_ctl_params_valid(&bad));
+    wmr_proposed_ctl_step(&s, &bad, &in, 0.1f, &out);
+    CHECK(out.faults == WMR_PROPOSED_CTL_BAD_PARAMS && out.command.u == 0.0f &&
+          out.command.w == 0.0f);
+    CHECK(!s.mrac.started);
+
+    /* the MRAC learns a 20 % speed shortfall on the line that the saturated law cannot remove */
+    const float with_mrac = line_error(&p, 0.8f);
+    p.mrac_enable = false;
+    const float without = line_error(&p, 0.8f);
+    CHECK(without > 0.5f);
+    CHECK(with_mrac < 0.1f);
+    CHECK(with_mrac < 0.2f * without);
+}
