@@ -1,0 +1,181 @@
+"""The C MRAC step and the C proposed controller step against the Python reference
+(wmrfil.controllers.mrac / proposed, float64) on thousands of random inputs and chained states.
+
+Inputs are float32 values so both sides start from the same numbers; the tolerance is 1e-5
+relative to the size of the terms each result sums ("absolute near zero"), as tests/firmware.
+"""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+import pytest
+
+from wmrfil.controllers.base import Observation
+from wmrfil.controllers.mrac import MracDesign, MracGains, MracState, Modification
+from wmrfil.controllers.proposed import ProposedController
+from wmrfil.learn import export as ex
+from wmrfil.learn.onnx_io import read_onnx
+from wmrfil.model import Limits
+from wmrfil.trajectories import Reference
+
+from . import c_abi
+from .c_abi import MracParams, MracState as CMracState, ProposedInputs, ProposedOutput, ProposedParams, \
+    ProposedState, Vec2, from_mat2, mat2
+
+RTOL = 1e-5
+
+
+def f32(a: np.ndarray) -> np.ndarray:
+    return np.asarray(a, dtype=np.float32).astype(np.float64)
+
+
+def assert_close(c: np.ndarray, py: np.ndarray, scale: np.ndarray, what: str) -> float:
+    """Checks |c - py| <= RTOL max(|py|, scale); returns the worst error relative to that bound's base."""
+    err = np.abs(c - py)
+    base = np.maximum(np.abs(py), scale)
+    worst = int(np.argmax(err / base))
+    assert np.all(err <= RTOL * base), (
+        f"{what}: C {c.flat[worst]!r} vs Python {py.flat[worst]!r} (error {err.flat[worst]:.3g} > "
+        f"{RTOL * base.flat[worst]:.3g})")
+    return float((err / base).max())
+
+
+def random_design(rng: np.random.Generator, mode: str) -> MracDesign:
+    """Any constants the C code could be given (A_m, P not diagonal), not only the LQR ones."""
+    gains = MracGains(gamma_w=float(f32(rng.uniform(0, 20))), gamma_r=float(f32(rng.uniform(0, 20))),
+                      modification=Modification(mode), sigma=float(f32(rng.uniform(0, 0.5))),
+                      beta_max=float(f32(rng.uniform(0.5, 5))), hedge=bool(rng.integers(2)),
+                      normalise=bool(rng.integers(2)))
+    a_m = f32(-np.diag(rng.uniform(0.5, 4, 2)) + rng.uniform(-0.3, 0.3, (2, 2)))
+    p = f32(np.diag(rng.uniform(0.1, 1, 2)) + rng.uniform(-0.05, 0.05, (2, 2)))
+    return MracDesign(-a_m, a_m, p, gains)
+
+
+def c_mrac_params(d: MracDesign) -> MracParams:
+    g = d.gains
+    return MracParams(mat2(d.a_m), mat2(d.p), g.gamma_w, g.gamma_r, g.sigma, g.beta_max,
+                      c_abi.MODES[g.modification.value], g.normalise, g.hedge)
+
+
+@pytest.mark.parametrize("mode", ["sigma", "projection", "off"])
+def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str) -> None:
+    rng = np.random.default_rng({"sigma": 1, "projection": 2, "off": 3}[mode])
+    n_designs, n, steps = 8, 50, 10  # 4000 steps per mode, states chained over 10 steps
+    worst = 0.0
+    for _ in range(n_designs):
+        d = random_design(rng, mode)
+        params = c_mrac_params(d)
+        ts = float(f32(rng.uniform(0.01, 0.2)))
+        py = MracState(f32(rng.uniform(-2, 2, (n, 2, 2))), f32(rng.uniform(-2, 2, (n, 2, 2))),
+                       f32(rng.uniform(-3, 3, (n, 2))), rng.integers(0, 2, n).astype(bool))
+        cs = [CMracState(mat2(py.beta1[i]), mat2(py.beta2[i]), Vec2(*py.h_m[i]), bool(py.started[i]))
+              for i in range(n)]
+        for _ in range(steps):
+            h, h_d = f32(rng.uniform(-3, 3, (n, 2))), f32(rng.uniform(-3, 3, (n, 2)))
+            r, hedge = f32(rng.uniform(-1.5, 1.5, (n, 2))), f32(rng.uniform(-0.5, 0.5, (n, 2)))
+            b1_old, b2_old, hm_old = py.beta1.copy(), py.beta2.copy(), np.where(py.started[:, None], py.h_m, h)
+            ua_py = py.adaptive_term(h - h_d, r)
+            ua_c = np.array([[v.x, v.y] for v in (lib_float.wmr_mrac_adaptive_term(
+                ctypes.byref(cs[i]), Vec2(*(h[i] - h_d[i])), Vec2(*r[i])) for i in range(n))])
+            e_py = py.step(h, h_d, r, hedge, d, ts)
+            e_c = np.array([[v.x, v.y] for v in (lib_float.wmr_mrac_step(
+                ctypes.byref(cs[i]), ctypes.byref(params), Vec2(*h[i]), Vec2(*h_d[i]), Vec2(*r[i]),
+                Vec2(*hedge[i]), ts) for i in range(n))])
+            z = h - h_d
+            az, ar = np.abs(z), np.abs(r)
+            ua_scale = np.einsum("nij,nj->ni", np.abs(b1_old), az) + np.einsum("nij,nj->ni", np.abs(b2_old), ar)
+            worst = max(worst, assert_close(ua_c, ua_py, ua_scale + 1e-6, "u_a"))
+            worst = max(worst, assert_close(e_c, e_py, np.abs(h) + np.abs(hm_old), "e"))
+            g_scale = np.abs(e_py) @ np.abs(d.p).T
+            for name, old, v, rate in (("beta1", b1_old, az, d.gains.gamma_w), ("beta2", b2_old, ar, d.gains.gamma_r)):
+                c_val = np.array([from_mat2(getattr(cs[i], name)) for i in range(n)])
+                scale = np.abs(old) + ts * (rate * g_scale[:, :, None] * v[:, None, :] + d.gains.sigma * np.abs(old))
+                worst = max(worst, assert_close(c_val, getattr(py, name), scale + 1e-6, name))
+            hm_c = np.array([[cs[i].h_m.x, cs[i].h_m.y] for i in range(n)])
+            hm_scale = np.abs(hm_old) + ts * (ar + np.abs(hm_old - h_d) @ np.abs(d.a_m).T + np.abs(hedge))
+            worst = max(worst, assert_close(hm_c, py.h_m, hm_scale, "h_m"))
+            # the C result becomes the next step's state on both sides (float32 for both)
+            py.beta1 = np.array([from_mat2(c.beta1) for c in cs])
+            py.beta2 = np.array([from_mat2(c.beta2) for c in cs])
+            py.h_m = hm_c
+    print(f"MRAC {mode}: worst error {worst:.2e} of the terms' size (bound {RTOL:g})")
+
+
+class ConstantGains:
+    def __init__(self, kx: float, ky: float) -> None:
+        self.k = np.array([kx, ky])
+
+    def forward(self, x: np.ndarray) -> np.ndarray:
+        return np.broadcast_to(self.k, (x.shape[0], 2)).copy()
+
+
+CASES = {
+    # name: (library fixture, Python gain model, nn_enable, mrac mode, acceleration limits)
+    "float C net vs committed ONNX, sigma": ("lib_float", "onnx", True, "sigma", False),
+    "float C net, projection, accel limits": ("lib_float", "onnx", True, "projection", True),
+    "quantised C net vs dequantised net, sigma": ("lib_quantised", "dequantised", True, "sigma", True),
+    "fixed gains, off": ("lib_float", "fixed", False, "off", True),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest) -> None:
+    lib_name, model_kind, nn_enable, mode, accel = CASES[case]
+    lib = request.getfixturevalue(lib_name)
+    rng = np.random.default_rng(10 + list(CASES).index(case))
+    n, steps, a, dt = 40, 100, 0.2, 0.1  # 4000 steps, each robot's state chained over 100
+    limits = Limits(1.75, 1.75, 5.0 if accel else float("inf"), 10.0 if accel else float("inf"))
+    if model_kind == "fixed":
+        gain_model = ConstantGains(0.7, 1.3)
+    else:
+        w = read_onnx(ex.DEFAULT_MODEL)
+        gain_model = w if model_kind == "onnx" else ex.quantise(w, 8, per_channel=True).dequantised()
+    mrac = MracGains(modification=Modification(mode))
+    py = ProposedController(a, limits, gain_model=gain_model, mrac=mrac)
+    py.reset(n)
+    params = ProposedParams()
+    lib.wmr_proposed_ctl_default_params(ctypes.byref(params))
+    params.nn_enable, params.kx_fixed, params.ky_fixed = nn_enable, 0.7, 1.3
+    params.limits.du_max, params.limits.dw_max = limits.du_max, limits.dw_max
+    params.mrac = c_mrac_params(py.design)
+    states = [ProposedState() for _ in range(n)]
+    for s in states:
+        lib.wmr_proposed_ctl_reset(ctypes.byref(s))
+    # a reference moving on random smooth paths, the robot near it (not a closed loop, so every
+    # part of the state space is reached, and saturation happens)
+    phase = rng.uniform(0, 2 * np.pi, n)
+    worst: dict[str, float] = {}
+    out = ProposedOutput()
+    saturated = 0
+    for k in range(steps):
+        t = k * dt
+        xd, yd = f32(np.cos(0.3 * t + phase) * 3), f32(np.sin(0.5 * t + phase) * 2)
+        xdd = f32(0.8 * np.sin(0.4 * t + 2 * phase) + rng.normal(0, 0.05, n))
+        ydd = f32(0.8 * np.cos(0.3 * t + 3 * phase) + rng.normal(0, 0.05, n))
+        xh, yh = f32(xd + rng.normal(0, 0.3, n)), f32(yd + rng.normal(0, 0.3, n))
+        ref = Reference(np.full(n, t), xd, yd, xdd, ydd, np.zeros(n), np.zeros(n))
+        psi_d = f32(ref.psi)
+        psi = f32(psi_d + rng.normal(0, 0.1, n))  # unwrapped near +-pi: the C wraps it for the network
+        cmd = py.step(t, Observation(xh, yh, psi, np.zeros(n), np.zeros(n)), ref, dt)
+        saturated += int(np.sum(np.abs(py._prev - np.stack([cmd.u, cmd.w], -1)).max(-1) > 1e-3))
+        c = np.empty((n, 6))
+        for i in range(n):
+            inp = ProposedInputs(xh[i], yh[i], psi[i], xd[i], yd[i], psi_d[i], xdd[i], ydd[i])
+            lib.wmr_proposed_ctl_step(ctypes.byref(states[i]), ctypes.byref(params), ctypes.byref(inp), dt,
+                                      ctypes.byref(out))
+            assert out.faults == 0
+            c[i] = (out.command.u, out.command.w, out.kx, out.ky, out.beta_norm, out.mrac_error)
+        speed = np.abs(xdd) + np.abs(ydd) + params.lx + params.ly
+        ua = np.abs(c[:, 4]) * (np.abs(xh - xd) + np.abs(yh - yd) + np.abs(xdd) + np.abs(ydd))
+        for j, (name, py_val, scale) in enumerate((
+                ("u", cmd.u, speed + ua), ("w", cmd.w, (speed + ua) / a),
+                ("kx", cmd.diagnostics["kx"], np.ones(n)), ("ky", cmd.diagnostics["ky"], np.ones(n)),
+                ("beta_norm", cmd.diagnostics["beta_norm"], np.full(n, 1e-3)),
+                ("mrac_error", cmd.diagnostics["mrac_error"], np.abs(xh) + np.abs(yh)))):
+            worst[name] = max(worst.get(name, 0.0), assert_close(c[:, j], py_val, scale, f"{case}: {name} step {k}"))
+    # the case did exercise the adaptation and, with acceleration limits, the hedge
+    assert cmd.diagnostics["beta_norm"].min() > 0.05
+    assert 0.1 * n * steps < saturated < 0.95 * n * steps
+    print(f"{case}: saturated {saturated} of {n * steps} steps; worst error / terms' size: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
