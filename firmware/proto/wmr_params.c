@@ -20,8 +20,8 @@ const wmr_param_info_t wmr_param_table[WMR_PARAM_COUNT] = {
     {12u, WMR_PARAM_TYPE_F32, "pd_kp", "s/rad", 0.0f, 10.0f, 0.05000000074505806f},
     {13u, WMR_PARAM_TYPE_F32, "pd_kd", "s^2/rad", 0.0f, 10.0f, 0.0f},
     {14u, WMR_PARAM_TYPE_F32, "pd_kff", "s/rad", 0.0f, 10.0f, 0.1589999943971634f},
-    {15u, WMR_PARAM_TYPE_F32, "mrac_gamma", "1", 0.0f, 1000.0f, 1.0f},
-    {16u, WMR_PARAM_TYPE_F32, "mrac_sigma", "1/s", 0.0f, 100.0f, 0.009999999776482582f},
+    {15u, WMR_PARAM_TYPE_F32, "mrac_gamma", "1", 0.0f, 1000.0f, 5.0f},
+    {16u, WMR_PARAM_TYPE_F32, "mrac_sigma", "1/s", 0.0f, 100.0f, 0.019999999552965164f},
     {17u, WMR_PARAM_TYPE_ENUM, "mrac_mode", "1", 0.0f, 2.0f, 1.0f},
     {18u, WMR_PARAM_TYPE_U32, "cmd_timeout_ms", "ms", 50.0f, 60000.0f, 500.0f},
     {19u, WMR_PARAM_TYPE_BOOL, "nn_enable", "1", 0.0f, 1.0f, 1.0f},
@@ -80,8 +80,8 @@ void wmr_params_defaults(wmr_params_t *params)
     params->pd_kp = 0.05000000074505806f;
     params->pd_kd = 0.0f;
     params->pd_kff = 0.1589999943971634f;
-    params->mrac_gamma = 1.0f;
-    params->mrac_sigma = 0.009999999776482582f;
+    params->mrac_gamma = 5.0f;
+    params->mrac_sigma = 0.019999999552965164f;
     params->mrac_mode = 1u;
     params->cmd_timeout_ms = 500u;
     params->nn_enable = 1u;

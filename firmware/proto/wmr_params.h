@@ -28,7 +28,7 @@ extern "C" {
 #define WMR_PARAM_PD_KP 12u /* s/rad: Wheel PD proportional gain (duty per rad/s of speed error). */
 #define WMR_PARAM_PD_KD 13u /* s^2/rad: Wheel PD derivative gain. */
 #define WMR_PARAM_PD_KFF 14u /* s/rad: Wheel feed-forward: 1 / no-load wheel speed at full duty (60 rpm -> 0.159). */
-#define WMR_PARAM_MRAC_GAMMA 15u /* 1: MRAC adaptation rate (0 freezes adaptation). */
+#define WMR_PARAM_MRAC_GAMMA 15u /* 1: MRAC adaptation rate of beta1 and beta2 (gamma_w = gamma_r; 0 freezes adaptation). */
 #define WMR_PARAM_MRAC_SIGMA 16u /* 1/s: MRAC sigma-modification leakage. */
 #define WMR_PARAM_MRAC_MODE 17u /* 1: MRAC robustness: 0 off (pure MRAC), 1 sigma-modification, 2 projection onto bounds. */
 #define WMR_PARAM_CMD_TIMEOUT_MS 18u /* ms: A motion command expires after this long without a command or heartbeat (firmware clock). */

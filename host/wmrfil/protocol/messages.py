@@ -10,7 +10,7 @@ from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar
 from .errors import ProtocolError
 
 PROTOCOL_VERSION = 1
-DEFINITION_HASH = 0x08D11D5E
+DEFINITION_HASH = 0x3D02B981
 MAX_PAYLOAD = 240
 
 
