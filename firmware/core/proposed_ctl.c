@@ -37,9 +37,9 @@ void wmr_proposed_ctl_reset(wmr_proposed_ctl_state_t *state)
     wmr_limiter_reset(&state->limiter, rest);
 }
 
-void wmr_proposed_ctl_step(wmr_proposed_ctl_state_t *state, const wmr_proposed_ctl_params_t *params,
-                           const wmr_proposed_ctl_inputs_t *in, float dt,
-                           wmr_proposed_ctl_output_t *out)
+void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
+                              const wmr_proposed_ctl_params_t *params,
+                              const wmr_proposed_ctl_inputs_t *in, wmr_proposed_ctl_output_t *out)
 {
     memset(out, 0, sizeof *out);
     if (!wmr_proposed_ctl_params_valid(params)) {
@@ -64,27 +64,55 @@ void wmr_proposed_ctl_step(wmr_proposed_ctl_state_t *state, const wmr_proposed_c
     wmr_body_vel_t cmd = wmr_kinematic_law(in->x_d - in->x_h, in->y_d - in->y_h, in->psi,
                                            in->xd_dot, in->yd_dot, &gains, params->a);
     if (params->mrac_enable) {
-        const wmr_vec2_t h = {in->x_h, in->y_h};
-        const wmr_vec2_t h_d = {in->x_d, in->y_d};
+        const wmr_vec2_t z = {in->x_h - in->x_d, in->y_h - in->y_d};
         const wmr_vec2_t r = {in->xd_dot, in->yd_dot};
-        const wmr_vec2_t z = {h.x - h_d.x, h.y - h_d.y};
         const float c = cosf(in->psi);
         const float s = sinf(in->psi);
-        const float a = params->a;
         const wmr_vec2_t u_a = wmr_mrac_adaptive_term(&state->mrac, z, r);
-        cmd.u += c * u_a.x + s * u_a.y;            /* J(psi)^-1 u_a */
-        cmd.w += (-s * u_a.x + c * u_a.y) / a;
-        const wmr_body_vel_t limited = wmr_limit_command(&state->limiter, &params->limits, cmd, dt);
-        const float du = limited.u - cmd.u;
-        const float dw = limited.w - cmd.w;
-        const wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
-        const wmr_vec2_t e = wmr_mrac_step(&state->mrac, &params->mrac, h, h_d, r, hedge, dt);
-        if (!wmr_mrac_state_finite(&state->mrac)) {
-            out->faults |= WMR_PROPOSED_CTL_NONFINITE;
-            wmr_proposed_ctl_reset(state);
-        }
-        out->beta_norm = wmr_mrac_beta_norm(&state->mrac);
-        out->mrac_error = sqrtf(e.x * e.x + e.y * e.y);
+        cmd.u += c * u_a.x + s * u_a.y; /* J(psi)^-1 u_a */
+        cmd.w += (-s * u_a.x + c * u_a.y) / params->a;
     }
     out->command = cmd;
+}
+
+void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed_ctl_params_t *params,
+                             const wmr_proposed_ctl_inputs_t *in, wmr_body_vel_t limited, float dt,
+                             wmr_proposed_ctl_output_t *out)
+{
+    wmr_limiter_reset(&state->limiter, limited);
+    if (!params->mrac_enable || (out->faults & WMR_PROPOSED_CTL_BAD_PARAMS) != 0u) {
+        return;
+    }
+    const wmr_vec2_t h = {in->x_h, in->y_h};
+    const wmr_vec2_t h_d = {in->x_d, in->y_d};
+    const wmr_vec2_t r = {in->xd_dot, in->yd_dot};
+    const float c = cosf(in->psi);
+    const float s = sinf(in->psi);
+    const float a = params->a;
+    const float du = limited.u - out->command.u;
+    const float dw = limited.w - out->command.w;
+    const wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
+    const wmr_vec2_t e = wmr_mrac_step(&state->mrac, &params->mrac, h, h_d, r, hedge, dt);
+    if (!wmr_mrac_state_finite(&state->mrac)) {
+        out->faults |= WMR_PROPOSED_CTL_NONFINITE;
+        wmr_proposed_ctl_reset(state);
+    }
+    out->beta_norm = wmr_mrac_beta_norm(&state->mrac);
+    out->mrac_error = sqrtf(e.x * e.x + e.y * e.y);
+}
+
+void wmr_proposed_ctl_step(wmr_proposed_ctl_state_t *state, const wmr_proposed_ctl_params_t *params,
+                           const wmr_proposed_ctl_inputs_t *in, float dt,
+                           wmr_proposed_ctl_output_t *out)
+{
+    wmr_proposed_ctl_command(state, params, in, out);
+    if ((out->faults & WMR_PROPOSED_CTL_BAD_PARAMS) != 0u) {
+        return;
+    }
+    if (!params->mrac_enable) {
+        return; /* as ProposedController(use_mrac=False): no limiter copy, no update */
+    }
+    wmr_limiter_t copy = state->limiter;
+    const wmr_body_vel_t limited = wmr_limit_command(&copy, &params->limits, out->command, dt);
+    wmr_proposed_ctl_update(state, params, in, limited, dt, out);
 }

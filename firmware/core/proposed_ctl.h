@@ -66,9 +66,24 @@ bool wmr_proposed_ctl_params_valid(const wmr_proposed_ctl_params_t *params);
 /* Start of a track: betas 0, the reference model restarts at the robot, limiter at (0, 0). */
 void wmr_proposed_ctl_reset(wmr_proposed_ctl_state_t *state);
 
-/* One control period of dt seconds. */
+/* One control period of dt seconds, in one call: command, then the controller's own limiter
+ * copy (params->limits), then update. Equal to ProposedController.step. */
 void wmr_proposed_ctl_step(wmr_proposed_ctl_state_t *state, const wmr_proposed_ctl_params_t *params,
                            const wmr_proposed_ctl_inputs_t *in, float dt,
                            wmr_proposed_ctl_output_t *out);
+
+/* The same period in two phases, for a caller whose own limiter is the one that counts:
+ *   phase 1, wmr_proposed_ctl_command: steps 1-3 (gains, eq. 41, + J^-1 u_a with the old betas)
+ *            -> out->command, kx, ky, NN_INVALID / BAD_PARAMS; the state is not changed;
+ *   phase 2, wmr_proposed_ctl_update, with the command of phase 1 and the caller's limited
+ *            command: the hedge J(psi) (limited - command), the MRAC update -> beta_norm,
+ *            mrac_error, NONFINITE. It also sets the limiter copy to `limited`.
+ * command + (caller's limiter with params->limits and dt) + update = wmr_proposed_ctl_step. */
+void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
+                              const wmr_proposed_ctl_params_t *params,
+                              const wmr_proposed_ctl_inputs_t *in, wmr_proposed_ctl_output_t *out);
+void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed_ctl_params_t *params,
+                             const wmr_proposed_ctl_inputs_t *in, wmr_body_vel_t limited, float dt,
+                             wmr_proposed_ctl_output_t *out);
 
 #endif

@@ -26,5 +26,6 @@ void test_param_record(void);
 void test_nn_gains(void);
 void test_mrac(void);
 void test_proposed_ctl(void);
+void test_proposed_ctl_phases(void);
 
 #endif

@@ -39,6 +39,7 @@ int main(void)
         {"ring", test_ring},           {"text", test_text},
         {"params", test_param_record},
         {"nn_gains", test_nn_gains},   {"mrac", test_mrac},       {"proposed", test_proposed_ctl},
+        {"phases", test_proposed_ctl_phases},
     };
     for (size_t i = 0; i < sizeof suites / sizeof suites[0]; i++) {
         const int before = failures;

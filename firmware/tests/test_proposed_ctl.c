@@ -1,4 +1,5 @@
 #include <math.h>
+#include <string.h>
 
 #include "check.h"
 #include "kinematic.h"
@@ -92,4 +93,38 @@ void test_proposed_ctl(void)
     CHECK(without > 0.5f);
     CHECK(with_mrac < 0.1f);
     CHECK(with_mrac < 0.2f * without);
+}
+
+/* The two-phase route with the caller's limiter equals the one-call step. */
+void test_proposed_ctl_phases(void)
+{
+    wmr_proposed_ctl_params_t p;
+    wmr_proposed_ctl_default_params(&p);
+    p.limits.du_max = 1.0f;
+    p.limits.dw_max = 2.0f;
+    wmr_proposed_ctl_state_t one;
+    wmr_proposed_ctl_state_t two;
+    wmr_proposed_ctl_reset(&one);
+    wmr_proposed_ctl_reset(&two);
+    wmr_limiter_t app_limiter;
+    const wmr_body_vel_t rest = {0.0f, 0.0f};
+    wmr_limiter_reset(&app_limiter, rest);
+    int equal = 1;
+    int limited_steps = 0;
+    for (int k = 0; k < 200; k++) {
+        const float t = 0.1f * (float)k;
+        const wmr_proposed_ctl_inputs_t in =
+            inputs(0.3f * sinf(t), 0.2f + 0.1f * cosf(2.0f * t), 0.5f * sinf(0.3f * t), 0.5f * t,
+                   0.1f * t, 0.5f, 0.1f);
+        wmr_proposed_ctl_output_t a;
+        wmr_proposed_ctl_output_t b;
+        wmr_proposed_ctl_step(&one, &p, &in, 0.1f, &a);
+        wmr_proposed_ctl_command(&two, &p, &in, &b);
+        const wmr_body_vel_t lim = wmr_limit_command(&app_limiter, &p.limits, b.command, 0.1f);
+        limited_steps += (lim.u != b.command.u || lim.w != b.command.w);
+        wmr_proposed_ctl_update(&two, &p, &in, lim, 0.1f, &b);
+        equal = equal && memcmp(&a, &b, sizeof a) == 0 && memcmp(&one, &two, sizeof one) == 0;
+    }
+    CHECK(equal);
+    CHECK(limited_steps > 0);
 }
