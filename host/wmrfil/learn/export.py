@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import WmrError
-from .onnx_io import read_onnx
+from .onnx_graph import read_gain_mlp
 from .weights import N_HIDDEN, N_INPUTS, N_OUTPUTS, GainMlpWeights
 
 REPO = Path(__file__).resolve().parents[3]
@@ -297,7 +297,7 @@ class ExportResult:
 
 def render_gain_header(model: Path, bits: int, per_channel: bool = True) -> tuple[str, QuantisedGainMlp]:
     """The header text for a model file (ModelFileError names a missing, unreadable or wrong model)."""
-    w = read_onnx(model)
+    w = read_gain_mlp(model)
     qm = quantise(w, bits, per_channel)
     sha = hashlib.sha256(model.read_bytes()).hexdigest()
     return gain_header(qm, model.name, sha), qm
