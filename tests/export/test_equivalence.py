@@ -131,7 +131,7 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
         gain_model = ConstantGains(0.7, 1.3)
     else:
         w = read_onnx(ex.DEFAULT_MODEL)
-        gain_model = w if model_kind == "onnx" else ex.quantise(w, 8, per_channel=True).dequantised()
+        gain_model = w if model_kind == "onnx" else ex.firmware_gain_model()
     mrac = MracGains(modification=Modification(mode))
     py = ProposedController(a, limits, gain_model=gain_model, mrac=mrac)
     py.reset(n)

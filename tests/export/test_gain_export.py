@@ -135,3 +135,16 @@ def test_committed_mrac_header_is_fresh() -> None:
     spec.loader.exec_module(gen)
     assert ex.DEFAULT_MRAC_HEADER.read_text() == gen.render(), \
         "firmware/generated/mrac_constants.h is stale: run tools/gen_mrac_header.py"
+
+
+def test_firmware_gain_model_follows_the_header(tmp_path: Path) -> None:
+    w8 = ex.firmware_gain_model()  # the committed header: 8-bit per channel
+    np.testing.assert_array_equal(w8.w2, ex.quantise(read_onnx(ex.DEFAULT_MODEL), 8).dequantised().w2)
+    other = tmp_path / "g.h"
+    other.write_text(ex.render_gain_header(ex.DEFAULT_MODEL, 16, per_channel=False)[0])
+    np.testing.assert_array_equal(ex.firmware_gain_model(other).w1,
+                                  ex.quantise(read_onnx(ex.DEFAULT_MODEL), 16, False).dequantised().w1)
+    stale = tmp_path / "m.onnx"
+    _narrow_model(stale)
+    with pytest.raises(ex.ExportError, match="exported from another model"):
+        ex.firmware_gain_model(other, stale)

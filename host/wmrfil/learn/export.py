@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import re
 import shutil
 import subprocess
 import tempfile
@@ -319,3 +320,18 @@ def export(model: Path = DEFAULT_MODEL, bits: int = 8, out: Path = DEFAULT_HEADE
     n_rows = sum(layer.scale.size for layer in qm.layers)
     weight_bytes = n_weights * bits // 8 + n_rows * 8  # weights + a float scale and an int32 bias per row
     return ExportResult(out, bits, per_channel, error, weight_bytes)
+
+
+def firmware_gain_model(header: Path = DEFAULT_HEADER, model: Path = DEFAULT_MODEL) -> GainMlpWeights:
+    """The network the firmware computes: the model quantised as `header` says (its bits and scale
+    scheme), as float weights with `.forward`, for the Python twin of the firmware. The header must
+    have been exported from `model` (tests/export checks the committed pair)."""
+    text = Path(header).read_text()
+    bits = re.search(r"#define GAIN_MLP_WEIGHT_BITS (\d+)", text)
+    per_channel = re.search(r"#define GAIN_MLP_PER_CHANNEL (\d)", text)
+    sha = re.search(r"sha256 ([0-9a-f]{64})", text)
+    if not bits or not per_channel or not sha:
+        raise ExportError(f"{header}: not a header written by `host-tool export`")
+    if sha.group(1) != hashlib.sha256(Path(model).read_bytes()).hexdigest():
+        raise ExportError(f"{header} was exported from another model than {model}: run `host-tool export`")
+    return quantise(read_gain_mlp(model), int(bits.group(1)), per_channel.group(1) == "1").dequantised()
