@@ -73,6 +73,11 @@ def load(out: Path, header_dir: Path | None = None, float_weights: bool = False)
         "wmr_proposed_ctl_reset": (None, [POINTER(ProposedState)]),
         "wmr_proposed_ctl_step": (None, [POINTER(ProposedState), POINTER(ProposedParams),
                                          POINTER(ProposedInputs), c_float, POINTER(ProposedOutput)]),
+        "wmr_proposed_ctl_command": (None, [POINTER(ProposedState), POINTER(ProposedParams),
+                                            POINTER(ProposedInputs), POINTER(ProposedOutput)]),
+        "wmr_proposed_ctl_update": (None, [POINTER(ProposedState), POINTER(ProposedParams),
+                                           POINTER(ProposedInputs), BodyVel, c_float, POINTER(ProposedOutput)]),
+        "wmr_limit_command": (BodyVel, [POINTER(Limiter), POINTER(Limits), BodyVel, c_float]),
         "wmr_nn_gains_weight_bits": (c_int, []),
     }
     for name, (restype, argtypes) in sigs.items():

@@ -179,3 +179,42 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
     assert cmd.diagnostics["beta_norm"].min() > 0.05
     assert 0.1 * n * steps < saturated < 0.95 * n * steps
     print(f"{case}: saturated {saturated} of {n * steps} steps; worst error / terms' size: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
+
+
+def test_two_phase_route_with_the_callers_limiter_matches_the_twin_recipe(lib_quantised: ctypes.CDLL) -> None:
+    """docs/export.md's twin recipe: ProposedController with `_prev` set to the caller's last
+    limited command equals the C command / caller's limiter / update route, also when the caller's
+    limiter does not start at rest (a track started while moving)."""
+    rng = np.random.default_rng(5)
+    a, dt, steps = 0.2, 0.1, 300
+    limits = Limits(1.75, 1.75, 1.0, 2.0)
+    py = ProposedController(a, limits, gain_model=ex.firmware_gain_model())
+    py.reset(1)
+    params = ProposedParams()
+    lib_quantised.wmr_proposed_ctl_default_params(ctypes.byref(params))
+    params.limits.du_max, params.limits.dw_max = limits.du_max, limits.dw_max
+    state, out = ProposedState(), ProposedOutput()
+    lib_quantised.wmr_proposed_ctl_reset(ctypes.byref(state))
+    caller = c_abi.Limiter(c_abi.BodyVel(0.8, -0.5))  # the wheels still move at TRACK_START
+    differs = 0
+    for k in range(steps):
+        t = k * dt
+        xd, yd, xdd, ydd = (f32(np.array([v])) for v in (0.5 * t, np.sin(0.2 * t), 0.5, 0.2 * np.cos(0.2 * t)))
+        xh, yh = f32(xd + rng.normal(0, 0.2, 1) - 0.3), f32(yd + rng.normal(0, 0.2, 1))
+        ref = Reference(np.array([t]), xd, yd, xdd, ydd, np.zeros(1), np.zeros(1))
+        psi = f32(ref.psi + rng.normal(0, 0.2, 1))
+        differs += int(k > 0 and np.abs(py._prev[0] - [caller.previous.u, caller.previous.w]).max() > 1e-5)
+        py._prev[0] = (caller.previous.u, caller.previous.w)  # the recipe
+        cmd = py.step(t, Observation(xh, yh, psi, np.zeros(1), np.zeros(1)), ref, dt)
+        inp = ProposedInputs(xh[0], yh[0], psi[0], xd[0], yd[0], f32(ref.psi)[0], xdd[0], ydd[0])
+        lib_quantised.wmr_proposed_ctl_command(ctypes.byref(state), ctypes.byref(params), ctypes.byref(inp),
+                                               ctypes.byref(out))
+        limited = lib_quantised.wmr_limit_command(ctypes.byref(caller), ctypes.byref(params.limits), out.command, dt)
+        lib_quantised.wmr_proposed_ctl_update(ctypes.byref(state), ctypes.byref(params), ctypes.byref(inp), limited,
+                                              dt, ctypes.byref(out))
+        scale = np.array([2.0, 2.0 / a])
+        assert_close(np.array([out.command.u, out.command.w]), np.array([cmd.u[0], cmd.w[0]]), scale, f"step {k}")
+        assert_close(np.array([out.beta_norm]), cmd.diagnostics["beta_norm"], np.array([1e-3]), f"beta step {k}")
+    assert differs == 0  # after the first step the controller's own copy is the caller's limited command
+    # (so the recipe matters at TRACK_START only: there the copy is (0, 0), the caller's (0.8, -0.5))
+    assert cmd.diagnostics["beta_norm"][0] > 0.05
