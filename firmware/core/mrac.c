@@ -113,6 +113,21 @@ float wmr_mrac_beta_norm(const wmr_mrac_state_t *state)
     return sqrtf(sum);
 }
 
+bool wmr_mrac_at_bound(const wmr_mrac_state_t *state, const wmr_mrac_params_t *params)
+{
+    if (params->mode != WMR_MRAC_PROJECTION) {
+        return false;
+    }
+    bool at = false;
+    for (int i = 0; i < 2; i++) {
+        for (int j = 0; j < 2; j++) {
+            at = at || fabsf(state->beta1[i][j]) >= params->beta_max ||
+                 fabsf(state->beta2[i][j]) >= params->beta_max;
+        }
+    }
+    return at;
+}
+
 bool wmr_mrac_state_finite(const wmr_mrac_state_t *state)
 {
     bool ok = isfinite(state->h_m.x) && isfinite(state->h_m.y);

@@ -66,6 +66,9 @@ wmr_vec2_t wmr_mrac_step(wmr_mrac_state_t *state, const wmr_mrac_params_t *param
 /* (|beta1|_F^2 + |beta2|_F^2)^(1/2), the diagnostic beta_norm. */
 float wmr_mrac_beta_norm(const wmr_mrac_state_t *state);
 
+/* True under WMR_MRAC_PROJECTION when an entry of beta1 or beta2 sits on the box (the bound acts). */
+bool wmr_mrac_at_bound(const wmr_mrac_state_t *state, const wmr_mrac_params_t *params);
+
 /* True when every beta and h_m are finite. */
 bool wmr_mrac_state_finite(const wmr_mrac_state_t *state);
 

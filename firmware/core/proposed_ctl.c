@@ -97,6 +97,9 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
         out->faults |= WMR_PROPOSED_CTL_NONFINITE;
         wmr_proposed_ctl_reset(state);
     }
+    if (wmr_mrac_at_bound(&state->mrac, &params->mrac)) {
+        out->faults |= WMR_PROPOSED_CTL_ADAPT_BOUND;
+    }
     out->beta_norm = wmr_mrac_beta_norm(&state->mrac);
     out->mrac_error = sqrtf(e.x * e.x + e.y * e.y);
 }

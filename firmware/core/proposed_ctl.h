@@ -42,6 +42,7 @@ typedef struct {
 #define WMR_PROPOSED_CTL_NN_INVALID 0x1u   /* the network gave no finite gains: fixed gains used */
 #define WMR_PROPOSED_CTL_NONFINITE 0x2u    /* the MRAC state is not finite (it was reset) */
 #define WMR_PROPOSED_CTL_BAD_PARAMS 0x4u   /* invalid parameters: (0, 0) commanded, no update */
+#define WMR_PROPOSED_CTL_ADAPT_BOUND 0x8u  /* projection: a beta entry is on its bound */
 
 typedef struct {
     wmr_body_vel_t command; /* (u, w) before the limiter */
@@ -77,7 +78,7 @@ void wmr_proposed_ctl_step(wmr_proposed_ctl_state_t *state, const wmr_proposed_c
  *            -> out->command, kx, ky, NN_INVALID / BAD_PARAMS; the state is not changed;
  *   phase 2, wmr_proposed_ctl_update, with the command of phase 1 and the caller's limited
  *            command: the hedge J(psi) (limited - command), the MRAC update -> beta_norm,
- *            mrac_error, NONFINITE. It also sets the limiter copy to `limited`.
+ *            mrac_error, NONFINITE, ADAPT_BOUND. It also sets the limiter copy to `limited`.
  * command + (caller's limiter with params->limits and dt) + update = wmr_proposed_ctl_step. */
 void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
                               const wmr_proposed_ctl_params_t *params,

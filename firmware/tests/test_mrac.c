@@ -119,6 +119,8 @@ void test_mrac(void)
         }
     }
     CHECK(boxed);
+    CHECK(wmr_mrac_at_bound(&s, &proj));
+    CHECK(!wmr_mrac_at_bound(&s, &sig)); /* only projection has a bound */
     CHECK_NEAR(fabsf(s.beta1[0][0]), proj.beta_max, 1e-6); /* it did reach the box */
     CHECK(wmr_mrac_state_finite(&s));
     s.beta2[1][1] = NAN;

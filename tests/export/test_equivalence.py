@@ -25,6 +25,7 @@ from .c_abi import MracParams, MracState as CMracState, ProposedInputs, Proposed
     ProposedState, Vec2, from_mat2, mat2
 
 RTOL = 1e-5
+ADAPT_BOUND = 0x8  # WMR_PROPOSED_CTL_ADAPT_BOUND
 
 
 def f32(a: np.ndarray) -> np.ndarray:
@@ -165,7 +166,7 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
             inp = ProposedInputs(xh[i], yh[i], psi[i], xd[i], yd[i], psi_d[i], xdd[i], ydd[i])
             lib.wmr_proposed_ctl_step(ctypes.byref(states[i]), ctypes.byref(params), ctypes.byref(inp), dt,
                                       ctypes.byref(out))
-            assert out.faults == 0
+            assert out.faults & ~ADAPT_BOUND == 0  # no NN_INVALID, NONFINITE, BAD_PARAMS
             c[i] = (out.command.u, out.command.w, out.kx, out.ky, out.beta_norm, out.mrac_error)
         speed = np.abs(xdd) + np.abs(ydd) + params.lx + params.ly
         ua = np.abs(c[:, 4]) * (np.abs(xh - xd) + np.abs(yh - yd) + np.abs(xdd) + np.abs(ydd))
