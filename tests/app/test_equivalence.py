@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -27,7 +28,7 @@ STEP_OVERRUN = int(FaultFlags.STEP_OVERRUN)  # wall-clock dependent, not part of
 EARLY_TICKS = 50  # the first 5 s
 
 
-def script() -> list:
+def script(controller: Controller = Controller.KINEMATIC) -> list:
     return [
         VersionRequest(),
         ParamSet(id=8, value=1.5),            # u_max: good
@@ -38,15 +39,15 @@ def script() -> list:
         ParamSet(id=77, value=1.0),           # UNKNOWN_PARAM
         ParamGet(id=7),
         ParamGet(id=200),                     # UNKNOWN_PARAM
-        TrackStart(path=PathKind.CIRCLE, controller=Controller.PROPOSED, scale=1.0, rate=1.0),  # UNSUPPORTED
+        TrackStart(path=PathKind.CIRCLE, controller=Controller.PROPOSED, scale=1.0, rate=1.0),  # ACK
         TrackStart(path=PathKind.CIRCLE, controller=Controller.KINEMATIC, scale=200.0),  # BAD_RANGE, field 2
-        CIRCLE_30S,
+        replace(CIRCLE_30S, controller=int(controller)),
     ]
 
 
-def replies_of(app: AppUnderTest) -> list:
+def replies_of(app: AppUnderTest, controller: Controller) -> list:
     out = []
-    for msg in script():
+    for msg in script(controller):
         out += app.request(msg)
     out += app.request(ParamGet(id=255), replies=20)
     return out
@@ -56,14 +57,15 @@ def normalise(msg):  # the build id is the only reply allowed to differ
     return Version(msg.protocol_version, msg.definition_hash, "") if isinstance(msg, Version) else msg
 
 
-def test_scripted_session_agrees(native_binary, capsys) -> None:
+@pytest.mark.parametrize("controller", [Controller.KINEMATIC, Controller.PROPOSED], ids=lambda c: c.name.lower())
+def test_scripted_session_agrees(native_binary, capsys, controller) -> None:
     with AppUnderTest("native", binary=native_binary) as c, AppUnderTest("python") as py:
-        c_replies, py_replies = replies_of(c), replies_of(py)
+        c_replies, py_replies = replies_of(c, controller), replies_of(py, controller)
         assert [normalise(m) for m in c_replies] == [normalise(m) for m in py_replies]
         codes = [(m.acked_msg_id, ErrorCode(m.error)) for m in c_replies if isinstance(m, Nack)]
         assert codes == [(0x21, ErrorCode.BAD_RANGE)] * 3 + [(0x21, ErrorCode.UNKNOWN_PARAM),
                                                             (0x20, ErrorCode.UNKNOWN_PARAM),
-                                                            (0x12, ErrorCode.UNSUPPORTED), (0x12, ErrorCode.BAD_RANGE)]
+                                                            (0x12, ErrorCode.BAD_RANGE)]
         dump = [m for m in c_replies if isinstance(m, ParamValue)][-20:]
         assert [m.index for m in dump] == list(range(20)) and dump[8].value == 1.5
 
@@ -97,7 +99,7 @@ def test_scripted_session_agrees(native_binary, capsys) -> None:
         early_tel = {f: max(v[:EARLY_TICKS]) for f, v in tel_err.items()}
         late_tel = {f: max(v) for f, v in tel_err.items()}
         with capsys.disabled():
-            print(f"\n[app equivalence] duties: first 5 s max |d| {early_duty:.2e}, 31 s {late_duty:.2e}")
+            print(f"\n[app equivalence, {controller.name}] duties: first 5 s max |d| {early_duty:.2e}, 31 s {late_duty:.2e}")
             print("[app equivalence] telemetry first 5 s: " + ", ".join(f"{f} {e:.1e}" for f, e in early_tel.items()))
             print("[app equivalence] telemetry 31 s:      " + ", ".join(f"{f} {e:.1e}" for f, e in late_tel.items()))
         assert early_duty <= 1e-5

@@ -22,7 +22,8 @@ from wmrfil.track import TrackSession, plan_track
 # float32 rounding; then an encoder count that flips one tick earlier in one run than in the other
 # (1 count = 0.24 mm of wheel travel, 0.8 mrad of heading) makes them drift apart slowly, and the
 # high-gain tanh law amplifies the heading difference into the w command. Measured over the 30 s
-# circle (native and QEMU alike): path gap max 1.3 mm, w command RMS difference 0.014 rad/s.
+# circle (native and QEMU alike): kinematic law: path gap max 1.3 mm, w command RMS difference
+# 0.014 rad/s; proposed controller: path gap max 1.6 mm, w command RMS difference 0.009 rad/s.
 PATH_TOLERANCE_M = 0.01
 EARLY_STEPS, EARLY_COMMAND_TOLERANCE = 40, 1e-3
 COMMAND_RMS_TOLERANCE = 0.03
@@ -47,11 +48,11 @@ def run_track(target: str, path: str = "circle", controller: str = "kinematic", 
 
 @pytest.fixture(scope="module")
 def twin_circle():
-    return run_track("python")
+    return {c: run_track("python", controller=c) for c in ("kinematic", "proposed")}
 
 
 def test_track_circle_json_on_the_native_emulated_robot(capsys):
-    assert main(["track", "circle", "--json", "--quiet", "--controller", "kinematic"]) == 0
+    assert main(["track", "circle", "--json", "--quiet"]) == 0  # the proposed controller, by default
     row = json.loads(capsys.readouterr().out)[0]
     for key in ("controller", "trajectory", "iae", "ise", "mae", "control_effort", "final_error_m"):
         assert key in row
@@ -59,15 +60,17 @@ def test_track_circle_json_on_the_native_emulated_robot(capsys):
     assert row["final_error_m"] < 0.2 and row["link"]["crc_errors"] == 0
 
 
+@pytest.mark.parametrize("controller", ["kinematic", "proposed"])
 @pytest.mark.parametrize("target", ["native", "qemu"])
-def test_firmware_and_python_reference_are_one_controller(target, twin_circle):
-    fw = run_track(target)
-    assert len(fw.telemetry) == len(twin_circle.telemetry) == 300
-    gap = np.hypot(*(fw.truth_h - twin_circle.truth_h).T)
+def test_firmware_and_python_reference_are_one_controller(target, controller, twin_circle):
+    fw, twin = run_track(target, controller=controller), twin_circle[controller]
+    assert len(fw.telemetry) == len(twin.telemetry) == 300
+    gap = np.hypot(*(fw.truth_h - twin.truth_h).T)
     assert gap.max() < PATH_TOLERANCE_M, f"{target} vs twin: max {gap.max():.2e} m"
-    diff = np.abs(fw.commands() - twin_circle.commands())
+    diff = np.abs(fw.commands() - twin.commands())
     assert diff[:EARLY_STEPS].max() < EARLY_COMMAND_TOLERANCE, f"{target} vs twin, first 4 s: {diff[:EARLY_STEPS].max():.2e}"
     rms = np.sqrt((diff**2).mean(axis=0))
+    print(f"[{target} vs twin, {controller}] path gap max {gap.max():.2e} m, command RMS {rms}")
     assert rms.max() < COMMAND_RMS_TOLERANCE, f"{target} vs twin: command RMS difference {rms}"
     # and the circle is tracked: the error at the end is that of the kinematic law on this plant
     assert np.hypot(*(fw.reference()[-1] - fw.truth_h[-1])) < 0.2

@@ -1,16 +1,16 @@
 /* The PROPOSED controller (gain MLP + eq. 41 kinematic law + MRAC, paper section III) as the
  * application calls it: one control step per call, over an explicit state struct.
  *
- * Not ported yet: proposed_stub.c says so (wmr_proposed_available() is false), and TRACK_START
- * with controller PROPOSED is refused with NACK UNSUPPORTED. The port (branch `controller`)
- * replaces proposed_stub.c with the real step and fills in wmr_proposed_state_t; the app does
- * not change. Units and frames: docs/conventions.md. */
+ * Implemented by proposed_adaptor.c over core/proposed_ctl.h (the gain MLP of
+ * firmware/generated/gain_mlp.h, eq. 41, the MRAC of docs/controller.md). Units and frames:
+ * docs/conventions.md. */
 #ifndef WMR_PROPOSED_H
 #define WMR_PROPOSED_H
 
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "proposed_ctl.h"
 #include "wmr_params.h"
 #include "wmr_types.h"
 
@@ -34,14 +34,12 @@ typedef struct {
     uint32_t fault_flags;   /* NN_INVALID, ADAPT_BOUND, NONFINITE_STATE bits */
 } wmr_proposed_output_t;
 
-/* The controller's memory (MRAC estimates, reference model). Placeholder until the port. */
+/* The controller's memory (MRAC estimates, reference model). */
 typedef struct {
-    float beta1[4], beta2[4]; /* 2x2, row-major */
-    float h_m[2];
-    bool started;
+    wmr_proposed_ctl_state_t ctl;
 } wmr_proposed_state_t;
 
-/* False while the controller is not ported (then TRACK_START PROPOSED gets NACK UNSUPPORTED). */
+/* True when the firmware has the controller (else TRACK_START PROPOSED gets NACK UNSUPPORTED). */
 bool wmr_proposed_available(void);
 
 /* Called on TRACK_START: estimates and reference model back to their initial values. */

@@ -27,6 +27,16 @@ DEFAULT_MODEL = Path(__file__).resolve().parents[3] / "models" / "gain_mlp.onnx"
 SATURATION = 0.1  # lx = ly [m/s], paper table 2
 
 
+class FixedGains:
+    """A gain model that always answers (kx, ky): the firmware's nn_enable = 0."""
+
+    def __init__(self, kx: float, ky: float) -> None:
+        self.kx, self.ky = kx, ky
+
+    def forward(self, x: np.ndarray) -> np.ndarray:
+        return np.tile([self.kx, self.ky], (len(x), 1))
+
+
 class GainModel(Protocol):
     def forward(self, x: np.ndarray) -> np.ndarray: ...
 
@@ -51,6 +61,11 @@ class ProposedController:
     def reset(self, n: int) -> None:
         self.mrac = MracState.zeros(n)
         self._prev = np.zeros((n, 2))
+
+    def set_previous_command(self, u: float, w: float) -> None:
+        """The limited command the wheels got last period, when a limiter outside this controller
+        (the firmware's) made it: the hedge and the acceleration limit then start from it."""
+        self._prev[:] = (u, w)
 
     def gains(self, obs: Observation, ref: Reference) -> np.ndarray:
         x = network_inputs(ref.x, ref.y, ref.psi, obs.x, obs.y, obs.psi)

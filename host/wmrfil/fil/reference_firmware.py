@@ -166,8 +166,25 @@ def track_reference(cfg: TrackStart, tau: float) -> tuple[float, float, float, f
 # ---- the application (wmr_app.c) ----------------------------------------------------------------
 
 def proposed_available() -> bool:
-    """The PROPOSED controller is not ported to the firmware yet (proposed.h): TRACK_START refuses it."""
-    return False
+    """The PROPOSED controller runs in the firmware (core/proposed_ctl.c over app/control/proposed.h)."""
+    return True
+
+
+def make_proposed(p: dict[str, float]):  # type: ignore[no-untyped-def]
+    """The Python controller that computes what the firmware's PROPOSED computes (docs/export.md):
+    the network as the committed header quantises it, the parameter table's MRAC settings."""
+    from ..controllers.mrac import MracGains
+    from ..controllers.proposed import FixedGains, ProposedController
+    from ..learn.export import firmware_gain_model
+    inf = math.inf
+    gains = firmware_gain_model() if p["nn_enable"] else FixedGains(p["kx"], p["ky"])
+    ctrl = ProposedController(
+        p["a"], Limits(p["u_max"], p["w_max"], p["du_max"] or inf, p["dw_max"] or inf), gain_model=gains,
+        mrac=MracGains(gamma_w=p["mrac_gamma"], gamma_r=p["mrac_gamma"], sigma=p["mrac_sigma"],
+                       modification=("off", "sigma", "projection")[int(p["mrac_mode"])]),
+        lx=p["lx"], ly=p["ly"])
+    ctrl.reset(1)
+    return ctrl
 
 
 Sink = Callable[[Message], None]
@@ -213,6 +230,7 @@ class FirmwareApp:
         self.kx_used, self.ky_used = self.params["kx"], self.params["ky"]
         self.adapt_param_norm = self.adapt_error_norm = 0.0
         self.refbuf = RefBuffer()
+        self.proposed = None  # the PROPOSED controller of the current track (make_proposed)
         self._stop_wheels_now()
 
     # -- helpers ---------------------------------------------------------------------------
@@ -314,6 +332,10 @@ class FirmwareApp:
                 self._nack(sink, frame, ErrorCode.BAD_STATE, msg.id)
                 return
             self.params[spec.name] = float(msg.value)
+            if self.proposed is not None:  # the C reads the table every step: rebuild, keep the MRAC's memory
+                memory = self.proposed.mrac
+                self.proposed = make_proposed(self.params)
+                self.proposed.mrac = memory
             self.expiry_timeout = timeout_ticks(int(self.params["cmd_timeout_ms"]), self.pd_rate_hz)
             sink(self._param_value(msg.id))
 
@@ -327,6 +349,7 @@ class FirmwareApp:
         self.odometry = OdometryState.start(-self.params["a"], 0.0, 0.0, o.counts_left, o.counts_right)
         self.sticky_faults &= ~MOTION_CLEARS
         self.mode = Mode.TRACK
+        self.proposed = make_proposed(self.params) if msg.controller == Controller.PROPOSED else None
 
     # -- the control step ------------------------------------------------------------------
     def _track_command(self) -> tuple[float, float] | None:
@@ -346,11 +369,22 @@ class FirmwareApp:
         p = self.params
         x_h, y_h = self.odometry.point_h(p["a"])
         psi = float(self.odometry.psi)
-        # only KINEMATIC gets here (PROPOSED is refused at TRACK_START until it is ported)
+        self.track_step += 1
+        if self.proposed is not None:
+            from ..controllers.base import Observation
+            from ..trajectories import Reference
+            one = lambda v: np.array([float(v)])  # noqa: E731
+            self.proposed.set_previous_command(*self.limiter_prev)
+            cmd = self.proposed.step(tau, Observation(one(x_h), one(y_h), one(psi), one(0.0), one(0.0)),
+                                     Reference(one(tau), one(xd), one(yd), one(xd_dot), one(yd_dot), one(0.0),
+                                               one(0.0)), CONTROL_PERIOD)
+            d = cmd.diagnostics
+            self.kx_used, self.ky_used = float(d["kx"][0]), float(d["ky"][0])
+            self.adapt_param_norm, self.adapt_error_norm = float(d["beta_norm"][0]), float(d["mrac_error"][0])
+            return float(cmd.u[0]), float(cmd.w[0])
         u, w = kinematic_law(xd - float(x_h), yd - float(y_h), psi, xd_dot, yd_dot, p["kx"], p["ky"], p["lx"], p["ly"],
                              p["a"])
         self.kx_used, self.ky_used = p["kx"], p["ky"]
-        self.track_step += 1
         return float(u), float(w)
 
     def _emit_reports(self, sink: Sink) -> None:
