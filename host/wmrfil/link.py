@@ -109,10 +109,18 @@ class Link:
 
     # -- requests ------------------------------------------------------------------------------
     def wait_for(self, match: Callable[[Message], bool], timeout: float) -> Message | None:
+        """The first message (already received or arriving within `timeout`) that matches; every
+        other message stays in the inbox for `messages()`."""
+        for i, msg in enumerate(self._inbox):
+            if match(msg):
+                del self._inbox[i]
+                return msg
         deadline = time.monotonic() + timeout
         while True:
-            for msg in self.poll(max(0.0, min(0.02, deadline - time.monotonic()))):
+            batch = self.poll(max(0.0, min(0.02, deadline - time.monotonic())))
+            for i, msg in enumerate(batch):
                 if match(msg):
+                    self._inbox.extend(batch[i + 1:])
                     return msg
                 self._inbox.append(msg)
             if time.monotonic() >= deadline:

@@ -48,15 +48,18 @@ def list_params(link: Link, pump: Callable[[], None] | None = None) -> list[Para
     first = link.request(ParamGet(id=PARAM_ID_ALL), (ParamValue,), "PARAM_GET all")
     assert isinstance(first, ParamValue)
     found = {first.index: first}
+    idle_rounds = 0
     while len(found) < first.count:
         if pump:
             pump()
         msg = link.wait_for(lambda m: isinstance(m, ParamValue), 0.05 if pump else link.timing.reply_timeout)
-        if msg is None and pump:
+        if msg is None and pump and idle_rounds < 20:  # 2 s of firmware time without a reply
+            idle_rounds += 1
             continue
         if msg is None:
             raise LinkError(f"the robot sent {len(found)} of {first.count} parameters, then stopped")
         assert isinstance(msg, ParamValue)
+        idle_rounds = 0
         found[msg.index] = msg
     return [_entry(found[i]) for i in sorted(found)]
 

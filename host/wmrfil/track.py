@@ -113,7 +113,6 @@ class TrackSession:
         steps = int(round(plan.duration / CONTROL_PERIOD))
         telemetry: list[Telemetry] = []
         truth: list[tuple[float, float]] = []
-        last_beat = 0.0
         started = time.monotonic()
         while len(telemetry) < steps:
             if self.step_robot is not None:
@@ -128,11 +127,10 @@ class TrackSession:
                 truth.append(self.truth_h())
             if plan.stream and ref_sent < len(plan.trajectory.t_knots):  # type: ignore[attr-defined]
                 ref_sent = self._stream(plan, ref_sent, len(telemetry) + REF_AHEAD)
-            now = time.monotonic()
-            if self.step_robot is not None or now - last_beat >= link.timing.heartbeat_period:
-                link.send(Heartbeat(uptime_ms=int((now - started) * 1000) & 0xFFFFFFFF, fault_flags=0,
-                                    mode=int(Mode.TRACK)))
-                last_beat = now
+            # a heartbeat per telemetry: the keep-alive runs in firmware time, so the link-loss
+            # timeout keeps its meaning whatever the speed of an emulated robot
+            link.send(Heartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF, fault_flags=0,
+                                mode=int(Mode.TRACK)))
             if self.progress:
                 self.progress(tm, len(telemetry) / steps)
         try:

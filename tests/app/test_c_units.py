@@ -14,7 +14,7 @@ WARNINGS = ["-Wall", "-Wextra", "-Werror", "-Wshadow", "-Wdouble-promotion", "-W
             "-Wstrict-prototypes", "-Wmissing-prototypes"]
 INCLUDES = ["-I.", "-Icore", "-Ihal", "-Iapp", "-Iapp/control", "-Iconfig", "-Igenerated", "-Iproto", "-Itests"]
 APP_SOURCES = ["app/control/refbuf.c", "app/control/track_ref.c", "app/control/param_store.c", "app/control/wmr_app.c",
-               "app/control/proposed_stub.c"]
+               "app/control/proposed_adaptor.c"]
 PROTO_SOURCES = ["proto/wmr_cobs.c", "proto/wmr_crc32c.c", "proto/wmr_frame.c", "proto/wmr_messages.c",
                  "proto/wmr_params.c"]
 

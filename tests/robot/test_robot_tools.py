@@ -71,7 +71,9 @@ def test_track_over_a_pty_pair_the_test_opened(tmp_path):
                               timeout=120)
         assert proc.returncode == 0, proc.stderr
         row = json.loads(proc.stdout)[0]
-        assert row["steps"] == 80 and row["target"] == port
+        # 80 control steps; the firmware may drop a telemetry frame or two while its transmit buffer
+        # still holds what it sent before anyone opened the port (it never blocks on output)
+        assert 78 <= row["steps"] <= 80 and row["target"] == port
         assert row["final_error_m"] < 0.5
     finally:
         emulator.terminate()
