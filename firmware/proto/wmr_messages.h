@@ -10,7 +10,7 @@ extern "C" {
 #endif
 
 #define WMR_PROTOCOL_VERSION 1u
-#define WMR_DEFINITION_HASH 0x3CACAA4Au
+#define WMR_DEFINITION_HASH 0xC04F1020u
 #define WMR_MAX_PAYLOAD 240u
 #define WMR_MSG_COUNT 16u
 

@@ -25,6 +25,7 @@ const wmr_param_info_t wmr_param_table[WMR_PARAM_COUNT] = {
     {17u, WMR_PARAM_TYPE_ENUM, "mrac_mode", "1", 0.0f, 2.0f, 1.0f},
     {18u, WMR_PARAM_TYPE_U32, "cmd_timeout_ms", "ms", 50.0f, 60000.0f, 500.0f},
     {19u, WMR_PARAM_TYPE_BOOL, "nn_enable", "1", 0.0f, 1.0f, 1.0f},
+    {20u, WMR_PARAM_TYPE_ENUM, "param_storage", "", 0.0f, 1.0f, 0.0f},
 };
 
 int wmr_param_index(uint8_t id)
@@ -85,6 +86,7 @@ void wmr_params_defaults(wmr_params_t *params)
     params->mrac_mode = 1u;
     params->cmd_timeout_ms = 500u;
     params->nn_enable = 1u;
+    params->param_storage = 0u;
 }
 
 wmr_error_code_t wmr_params_get(const wmr_params_t *params, uint8_t id, float *value)
@@ -152,6 +154,9 @@ wmr_error_code_t wmr_params_get(const wmr_params_t *params, uint8_t id, float *v
         return WMR_ERROR_CODE_OK;
     case WMR_PARAM_NN_ENABLE:
         *value = (float)params->nn_enable;
+        return WMR_ERROR_CODE_OK;
+    case WMR_PARAM_PARAM_STORAGE:
+        *value = (float)params->param_storage;
         return WMR_ERROR_CODE_OK;
     default:
         return WMR_ERROR_CODE_UNKNOWN_PARAM;
@@ -228,6 +233,9 @@ wmr_error_code_t wmr_params_set(wmr_params_t *params, uint8_t id, float value)
         return WMR_ERROR_CODE_OK;
     case WMR_PARAM_NN_ENABLE:
         params->nn_enable = (uint8_t)value;
+        return WMR_ERROR_CODE_OK;
+    case WMR_PARAM_PARAM_STORAGE:
+        params->param_storage = (uint8_t)value;
         return WMR_ERROR_CODE_OK;
     default:
         return WMR_ERROR_CODE_UNKNOWN_PARAM;

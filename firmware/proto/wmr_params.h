@@ -10,7 +10,7 @@
 extern "C" {
 #endif
 
-#define WMR_PARAM_COUNT 20u
+#define WMR_PARAM_COUNT 21u
 #define WMR_PARAM_ID_ALL 255u
 
 #define WMR_PARAM_KX 0u /* 1/s: Fixed kinematic gain kx (KINEMATIC controller; fallback of the gain network). */
@@ -33,6 +33,7 @@ extern "C" {
 #define WMR_PARAM_MRAC_MODE 17u /* 1: MRAC robustness: 0 off (pure MRAC), 1 sigma-modification, 2 projection onto bounds. */
 #define WMR_PARAM_CMD_TIMEOUT_MS 18u /* ms: A motion command expires after this long without a command or heartbeat (firmware clock). */
 #define WMR_PARAM_NN_ENABLE 19u /* 1: 1: the gain network picks kx, ky (PROPOSED); 0: fixed kx, ky. */
+#define WMR_PARAM_PARAM_STORAGE 20u /* : Read-only. 1: PARAM_SET values are stored on the board (STM32 flash sector, native --params FILE) and survive a reset; 0: they are lost at reset (QEMU, native without --params, the Python twin). PARAM_SET of it gets NACK BAD_STATE. */
 
 /* One row of the parameter table (ranges inclusive, values as float32). */
 typedef struct {
@@ -70,6 +71,7 @@ typedef struct {
     uint8_t mrac_mode; /* 1 */
     uint32_t cmd_timeout_ms; /* ms */
     uint8_t nn_enable; /* 1 */
+    uint8_t param_storage; /*  */
 } wmr_params_t;
 
 /* Row of parameter id, or NULL. */

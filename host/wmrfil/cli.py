@@ -278,7 +278,7 @@ def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], No
 
 
 def cmd_params(args: argparse.Namespace) -> int:
-    from .params import get_param, list_params, set_param
+    from .params import get_param, list_params, set_param, storage_note
     if args.action in ("get", "set") and not args.name:
         raise UsageError(f"params {args.action} needs a parameter NAME")
     if args.action == "set" and args.value is None:
@@ -292,6 +292,7 @@ def cmd_params(args: argparse.Namespace) -> int:
         else:
             entry = set_param(link, args.name, args.value)
             print(entry.formatted())
+            print(storage_note(link))
     return 0
 
 

@@ -69,6 +69,16 @@ def get_param(link: Link, name: str) -> ParamEntry:
     return _entry(reply)
 
 
+def storage_note(link: Link) -> str:
+    """Whether the board keeps a PARAM_SET over a reset (its read-only param_storage)."""
+    try:
+        stored = get_param(link, "param_storage").value
+    except LinkError:
+        return "(the robot does not say whether it stores parameters: an older firmware)"
+    return ("stored on the board: kept over a reset" if stored else
+            "NOT stored: this board has no parameter storage (QEMU, native without --params), lost at reset")
+
+
 def set_param(link: Link, name: str, value: float) -> ParamEntry:
     """Set and return the value the firmware now holds; a range error comes back as LinkError."""
     pid = param_id(name)

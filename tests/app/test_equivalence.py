@@ -18,7 +18,7 @@ from dataclasses import replace
 
 import pytest
 
-from wmrfil.protocol import (Ack, Controller, ErrorCode, FaultFlags, Heartbeat, Mode, Nack, ParamGet, ParamSet, ParamValue,
+from wmrfil.protocol import (PARAMS, Ack, Controller, ErrorCode, FaultFlags, Heartbeat, Mode, Nack, ParamGet, ParamSet, ParamValue,
                              PathKind, RefPoses, RefSample, Telemetry, TrackStart, Version, VersionRequest)
 
 from .harness import AppUnderTest, start_plant
@@ -49,7 +49,7 @@ def replies_of(app: AppUnderTest, controller: Controller) -> list:
     out = []
     for msg in script(controller):
         out += app.request(msg)
-    out += app.request(ParamGet(id=255), replies=20)
+    out += app.request(ParamGet(id=255), replies=len(PARAMS))
     return out
 
 
@@ -66,8 +66,8 @@ def test_scripted_session_agrees(native_binary, capsys, controller) -> None:
         assert codes == [(0x21, ErrorCode.BAD_RANGE)] * 3 + [(0x21, ErrorCode.UNKNOWN_PARAM),
                                                             (0x20, ErrorCode.UNKNOWN_PARAM),
                                                             (0x12, ErrorCode.BAD_RANGE)]
-        dump = [m for m in c_replies if isinstance(m, ParamValue)][-20:]
-        assert [m.index for m in dump] == list(range(20)) and dump[8].value == 1.5
+        dump = [m for m in c_replies if isinstance(m, ParamValue)][-len(PARAMS):]
+        assert [m.index for m in dump] == list(range(len(PARAMS))) and dump[8].value == 1.5
 
         plant = start_plant()
         duty_err: list[float] = []

@@ -126,3 +126,12 @@ def test_a_protocol_mismatch_is_refused(capsys):
         thread.join()
         os.close(master)
         os.close(slave)
+
+
+def test_params_set_says_whether_the_board_keeps_it(capsys):
+    # the emulated robot (native, no --params file) has no storage: the tool says so
+    assert main(["params", "set", "ky", "3.0"]) == 0
+    out = capsys.readouterr().out
+    assert "NOT stored" in out and "lost at reset" in out
+    assert main(["params", "set", "param_storage", "1"]) == 2
+    assert "BAD_STATE" in capsys.readouterr().err

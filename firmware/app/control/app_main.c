@@ -144,9 +144,11 @@ static void load_params(wmr_params_t *params)
     wmr_params_defaults(params);
     uint8_t image[WMR_PARAM_STORE_SIZE];
     unsigned rejected = 0u;
-    if (hal_param_capacity() >= sizeof image && hal_param_read(image, sizeof image)) {
+    const bool storage = hal_param_capacity() >= sizeof image;
+    if (storage && hal_param_read(image, sizeof image)) {
         (void)wmr_param_store_decode(params, image, &rejected);
     }
+    params->param_storage = storage ? 1u : 0u; /* what this board can do, whatever was stored */
 }
 
 /* Store the table once it has settled (no PARAM_SET for PARAM_SETTLE_MS) and the wheels are at

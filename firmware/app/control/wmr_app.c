@@ -277,7 +277,8 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
         const wmr_error_code_t check = wmr_param_check(id, msg.u.param_set.value);
         if (check != WMR_ERROR_CODE_OK) {
             send_nack(sink, msg_id, seq, check, id);
-        } else if (geometry_param(id) && moving_mode(app->mode)) {
+        } else if ((geometry_param(id) && moving_mode(app->mode)) || id == WMR_PARAM_PARAM_STORAGE) {
+            /* param_storage is read-only: it reports what the board can do */
             send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, id);
         } else {
             (void)wmr_params_set(&app->params, id, msg.u.param_set.value);

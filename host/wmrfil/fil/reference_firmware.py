@@ -328,7 +328,7 @@ class FirmwareApp:
                 self._nack(sink, frame, check, msg.id)
                 return
             spec = PARAMS_BY_ID[msg.id]
-            if spec.name in GEOMETRY_PARAMS and self.mode in (Mode.TELEOP, Mode.TRACK):
+            if (spec.name in GEOMETRY_PARAMS and self.mode in (Mode.TELEOP, Mode.TRACK)) or spec.name == "param_storage":
                 self._nack(sink, frame, ErrorCode.BAD_STATE, msg.id)
                 return
             self.params[spec.name] = float(msg.value)

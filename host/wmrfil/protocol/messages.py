@@ -10,7 +10,7 @@ from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar
 from .errors import ProtocolError
 
 PROTOCOL_VERSION = 1
-DEFINITION_HASH = 0x3CACAA4A
+DEFINITION_HASH = 0xC04F1020
 MAX_PAYLOAD = 240
 
 

@@ -68,6 +68,8 @@ PARAMS: tuple[ParamSpec, ...] = (
               'A motion command expires after this long without a command or heartbeat (firmware clock).', 18),
     ParamSpec(19, 'nn_enable', ParamType.BOOL, '1', 0.0, 1.0, 1.0,
               '1: the gain network picks kx, ky (PROPOSED); 0: fixed kx, ky.', 19),
+    ParamSpec(20, 'param_storage', ParamType.ENUM, '', 0.0, 1.0, 0.0,
+              'Read-only. 1: PARAM_SET values are stored on the board (STM32 flash sector, native --params FILE) and survive a reset; 0: they are lost at reset (QEMU, native without --params, the Python twin). PARAM_SET of it gets NACK BAD_STATE.', 20),
 )
 PARAMS_BY_ID: dict[int, ParamSpec] = {p.id: p for p in PARAMS}
 PARAMS_BY_NAME: dict[str, ParamSpec] = {p.name: p for p in PARAMS}
