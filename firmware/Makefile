@@ -10,7 +10,7 @@
 #   clean
 #   print-dirs  the build directories of the given settings (for scripts and tests)
 # Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=<folder under app/>. The build
-# directory name carries HIL and a bring-up app (echo, clock, corebench): build/stm32f4-hil,
+# directory name carries HIL and a bring-up app (echo, clock, corebench, tickbench): build/stm32f4-hil,
 # build/native-echo. The application proper always builds to build/native/wmr-native and
 # build/stm32f4[-hil]/wmr.elf, the paths the emulator launcher runs. A change of any other
 # setting (PD_RATE_HZ, flags) rebuilds in place (each directory keeps a .flags stamp).
@@ -24,7 +24,7 @@ include config.mk
 Q := $(if $(V),,@)
 BUILD := build
 
-BRINGUP_APPS := echo clock corebench
+BRINGUP_APPS := echo clock corebench tickbench
 APP_VARIANT := $(if $(filter $(BRINGUP_APPS),$(APP)),-$(APP))
 VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)
 NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)
@@ -46,6 +46,10 @@ APP_CFLAGS := $(if $(BUILD_ID),-DWMR_BUILD_ID='"$(BUILD_ID)"')
 
 CORE_SRC := $(sort $(wildcard core/*.c))
 APP_SRC := $(sort $(wildcard app/$(APP)/*.c))
+# tickbench (issue 8: cost of the whole 10 Hz tick) drives the control app's state machine
+ifeq ($(APP),tickbench)
+APP_SRC += $(filter-out app/control/app_main.c,$(sort $(wildcard app/control/*.c)))
+endif
 STM32_SRC := $(sort $(wildcard targets/stm32f4/*.c))
 NATIVE_SRC := $(sort $(wildcard targets/native/*.c))
 TEST_SRC := $(sort $(wildcard tests/*.c))

@@ -195,6 +195,13 @@ def cmd_track(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    from .bench import BenchConfig, run_bench
+    table = run_bench(BenchConfig(quick=args.quick), progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(json.dumps(table.as_dict(), indent=1) if args.json else table.markdown())
+    return 0
+
+
 def cmd_emulate(args: argparse.Namespace) -> int:
     import time as _time
 
@@ -398,6 +405,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
     p.add_argument("--link", metavar="fd:N", help="use this inherited descriptor (e.g. a pty master) as the link")
     p.set_defaults(func=cmd_emulate)
+
+    p = sub.add_parser("bench", help="measure the performance figures (firmware tick, sizes, FIL, sim, link, training)")
+    p.add_argument("--quick", action="store_true", help="short runs and small batches (CI); every row still printed")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("flash", help="write the STM32 image and verify it (ROM bootloader, ST-Link or OpenOCD)")
     p.add_argument("file", nargs="?", help="image (.bin, .hex or .elf; default firmware/build/stm32f4/wmr.bin)")

@@ -1,0 +1,197 @@
+/* Bench of the whole 10 Hz control tick of the real application (issue 8): the control app's
+ * state machine (app/control/wmr_app.c, unchanged) tracks the circle with the PROPOSED
+ * controller against a perfect plant (each wheel turns exactly at the app's wheel target; the
+ * encoder counts are integrated from that), fed as the HIL inputs a lockstep run gives it. Each
+ * timed call is one wmr_app_base_tick on a control tick: odometry, failsafe, the gain MLP, the
+ * kinematic law, the MRAC update, the limiter, the wheel PD and the TELEMETRY (and, every 10th
+ * step, HEARTBEAT) it emits, packed into wire frames (CRC + COBS) by the sink as the target loop
+ * would. The host's heartbeat that keeps the command alive is handled between ticks, untimed
+ * (it is link handling, not the control step). Timed with hal_cycles(). Prints one line:
+ *
+ *   tickbench ticks=.. runs=.. pd_steps=.. weight_bits=.. cycles_min=.. cycles_mean=..
+ *             cycles_max=.. cycles_hz=.. track_ticks=.. late_error_mm=.. wire_bytes=.. checksum=..
+ *
+ * track_ticks: ticks that ended in mode TRACK (all of them when the controller ran);
+ * late_error_mm: the largest |h - h_ref| over the last 30 s of a run; wire_bytes: bytes the
+ * firmware put on the link per run. Then it echoes bytes (so a caller knows it is alive). */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "app.h"
+#include "control/wmr_app.h"
+#include "hal.h"
+#include "nn_gains.h"
+#include "text.h"
+#include "wmr_frame.h"
+#include "wmr_messages.h"
+
+#define BENCH_TICKS 900u /* the 90 s of the paper's runs at 10 Hz */
+#define BENCH_RUNS 5u    /* whole runs, each from boot state, for a steadier native mean */
+#define LATE_TICKS 300u
+#define TWO_PI 6.2831853f
+
+typedef struct {
+    uint8_t seq;
+    uint32_t wire_bytes;
+    uint32_t frames;
+} bench_sink_t;
+
+/* The firmware's outgoing messages, packed into frames as app_main's port_send does. */
+static void pack_send(void *ctx, const wmr_msg_t *msg)
+{
+    bench_sink_t *s = (bench_sink_t *)ctx;
+    uint8_t wire[WMR_FRAME_WIRE_MAX];
+    const int n = wmr_msg_pack(msg, s->seq, wire, sizeof wire);
+    if (n > 0) {
+        s->wire_bytes += (uint32_t)n;
+        s->frames++;
+        s->seq = (uint8_t)(s->seq + 1u);
+    }
+}
+
+/* A host frame, decoded the way the target loop hands it over (payload only). */
+static void host_frame(wmr_app_t *app, const wmr_msg_t *msg, uint8_t seq,
+                       const wmr_app_sink_t *sink)
+{
+    uint8_t wire[WMR_FRAME_WIRE_MAX];
+    const int n = wmr_msg_pack(msg, seq, wire, sizeof wire);
+    wmr_decoder_t dec;
+    wmr_decoder_init(&dec);
+    for (int i = 0; i < n; i++) {
+        const wmr_frame_t *f = wmr_decoder_feed_byte(&dec, wire[i]);
+        if (f != NULL) {
+            wmr_app_handle_frame(app, f->msg_id, f->seq, f->payload, f->payload_len, sink);
+        }
+    }
+}
+
+/* The perfect plant: one wheel turns at its target for dt; whole counts advance the counter. */
+static void turn_wheel(uint32_t *counts, float *fraction, float omega, float dt, float cpr)
+{
+    const float total = *fraction + omega * dt * (cpr / TWO_PI);
+    const float whole = floorf(total);
+    *fraction = total - whole;
+    *counts += (uint32_t)(int32_t)whole; /* modulo 2^32, like the timer */
+}
+
+typedef struct {
+    uint32_t c_min;
+    uint32_t c_max;
+    uint64_t c_sum;
+    uint32_t track_ticks;
+    float worst_late_error;
+    float checksum;
+    uint32_t wire_bytes;
+} bench_totals_t;
+
+static void bench_run(wmr_app_t *app, bench_totals_t *tot)
+{
+    wmr_params_t params;
+    wmr_params_defaults(&params);
+    wmr_app_init(app, &params, "tickbench");
+    bench_sink_t out = {0u, 0u, 0u};
+    const wmr_app_sink_t sink = {pack_send, &out};
+
+    wmr_msg_t start;
+    memset(&start, 0, sizeof start);
+    start.msg_id = WMR_MSG_TRACK_START;
+    start.u.track_start.path = (uint8_t)WMR_PATH_KIND_CIRCLE;
+    start.u.track_start.controller = (uint8_t)WMR_CONTROLLER_PROPOSED;
+    start.u.track_start.scale = 1.0f;
+    start.u.track_start.rate = 1.0f;
+    start.u.track_start.duration = 0.0f; /* until TRACK_STOP: every tick of the run tracks */
+    host_frame(app, &start, 0u, &sink);
+
+    wmr_msg_t beat;
+    memset(&beat, 0, sizeof beat);
+    beat.msg_id = WMR_MSG_HEARTBEAT;
+    beat.u.heartbeat.mode = (uint8_t)WMR_MODE_TRACK;
+
+    const float dt = 1.0f / (float)WMR_PD_RATE_HZ;
+    const float cpr = (float)app->params.counts_per_rev;
+    uint32_t counts_left = 0u, counts_right = 0u;
+    float fraction_left = 0.0f, fraction_right = 0.0f;
+    const uint32_t base_ticks = BENCH_TICKS * (uint32_t)WMR_BASE_TICKS_PER_CONTROL;
+    for (uint32_t b = 0u; b < base_ticks; b++) {
+        const bool control = wmr_app_is_control_tick(app->base_count);
+        if (control && b % 2u == 0u) {
+            beat.u.heartbeat.uptime_ms = b * (1000u / (uint32_t)WMR_PD_RATE_HZ);
+            host_frame(app, &beat, (uint8_t)b, &sink); /* the host's 5 Hz heartbeat */
+        }
+        const uint64_t time_us = (uint64_t)b * (1000000u / (uint32_t)WMR_PD_RATE_HZ);
+        const uint32_t begin = hal_cycles();
+        const wmr_duties_t d = wmr_app_base_tick(app, time_us, counts_left, counts_right, &sink);
+        const uint32_t cost = hal_cycles() - begin;
+        hal_watchdog_kick();
+        tot->checksum += d.left + d.right;
+        turn_wheel(&counts_left, &fraction_left, app->wheel_targets.left, dt, cpr);
+        turn_wheel(&counts_right, &fraction_right, app->wheel_targets.right, dt, cpr);
+        if (!control) {
+            continue;
+        }
+        tot->c_min = cost < tot->c_min ? cost : tot->c_min;
+        tot->c_max = cost > tot->c_max ? cost : tot->c_max;
+        tot->c_sum += cost;
+        if (app->mode == WMR_MODE_TRACK) {
+            tot->track_ticks++;
+        }
+        const uint32_t k = b / (uint32_t)WMR_BASE_TICKS_PER_CONTROL;
+        if (k >= BENCH_TICKS - LATE_TICKS) {
+            float xh, yh;
+            wmr_odometry_point_h(&app->odometry, app->params.a, &xh, &yh);
+            const float err = hypotf(app->x_ref - xh, app->y_ref - yh);
+            tot->worst_late_error = err > tot->worst_late_error ? err : tot->worst_late_error;
+        }
+    }
+    tot->checksum += app->kx_used + app->ky_used;
+    tot->wire_bytes = out.wire_bytes;
+}
+
+static size_t field_uint(char *line, size_t len, size_t cap, const char *name, uint32_t v)
+{
+    len = text_append(line, len, cap, name);
+    return text_append_uint(line, len, cap, v);
+}
+
+int app_main(void)
+{
+    static wmr_app_t app; /* static storage: the streamed-reference buffer is too big a local */
+    bench_totals_t tot = {UINT32_MAX, 0u, 0u, 0u, 0.0f, 0.0f, 0u};
+    for (uint32_t r = 0u; r < BENCH_RUNS; r++) {
+        bench_run(&app, &tot);
+    }
+    const uint32_t ticks = BENCH_TICKS * BENCH_RUNS;
+    const float error_mm = 1000.0f * tot.worst_late_error;
+
+    char line[320];
+    size_t len = field_uint(line, 0u, sizeof line, "tickbench ticks=", ticks);
+    len = field_uint(line, len, sizeof line, " runs=", BENCH_RUNS);
+    len = field_uint(line, len, sizeof line, " pd_steps=", (uint32_t)WMR_BASE_TICKS_PER_CONTROL);
+    len = field_uint(line, len, sizeof line, " weight_bits=", (uint32_t)wmr_nn_gains_weight_bits());
+    len = field_uint(line, len, sizeof line, " cycles_min=", tot.c_min);
+    len = field_uint(line, len, sizeof line, " cycles_mean=", (uint32_t)(tot.c_sum / ticks));
+    len = field_uint(line, len, sizeof line, " cycles_max=", tot.c_max);
+    len = field_uint(line, len, sizeof line, " cycles_hz=", hal_cycles_hz());
+    len = field_uint(line, len, sizeof line, " track_ticks=", tot.track_ticks);
+    len = text_append(line, len, sizeof line, " late_error_mm=");
+    len = text_append_int(line, len, sizeof line, (int32_t)lroundf(error_mm));
+    len = field_uint(line, len, sizeof line, " wire_bytes=", tot.wire_bytes);
+    len = text_append(line, len, sizeof line, " checksum=");
+    len = text_append_int(line, len, sizeof line, (int32_t)lroundf(tot.checksum));
+    len = text_append(line, len, sizeof line, "\r\n");
+    (void)hal_port_write(HAL_PORT_LINK, (const uint8_t *)line, len);
+
+    for (;;) {
+        hal_watchdog_kick();
+        uint8_t chunk[64];
+        const size_t n = hal_port_read(HAL_PORT_LINK, chunk, sizeof chunk);
+        if (n > 0u) {
+            (void)hal_port_write(HAL_PORT_LINK, chunk, n);
+        }
+        if (hal_port_closed(HAL_PORT_LINK)) {
+            return 0;
+        }
+        hal_wait(10000u);
+    }
+}

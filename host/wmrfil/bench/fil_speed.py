@@ -1,0 +1,46 @@
+"""Firmware-in-the-loop speed-up over real time: the step path tracked with the PROPOSED
+controller by `host-tool track`'s machinery (EmulatedRobot + TrackSession in lockstep), on the
+native build and on the STM32 image under QEMU; simulated seconds / wall seconds."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from ..fil.emulated_robot import EmulatedRobot, build_firmware
+from ..link import Link
+from ..track import TrackSession, plan_track
+from .firmware_cost import BenchError
+
+
+@dataclass(frozen=True)
+class FilSpeed:
+    target: str
+    simulated_s: float
+    wall_s: float
+    steps: int
+
+    @property
+    def speedup(self) -> float:
+        return self.simulated_s / self.wall_s
+
+
+def measure_fil(target: str, duration: float) -> FilSpeed:
+    build_firmware("native" if target == "native" else "qemu")  # built before the clock starts
+    robot = EmulatedRobot(target=target).start()
+    try:
+        link = Link(robot.link_path)
+        lockstep = robot.lockstep
+        assert lockstep is not None
+        ticks = int(round(0.1 / robot.base_period))
+        session = TrackSession(link, step_robot=lambda: robot.step(ticks), truth_h=lockstep.plant.point_h)
+        plan = plan_track("step", "proposed", duration)
+        with link:
+            start = time.perf_counter()
+            result = session.run(plan)
+            wall = time.perf_counter() - start
+    finally:
+        robot.close()
+    steps = len(result.telemetry)
+    if steps < round(duration / 0.1) - 1:
+        raise BenchError(f"the {target} lockstep run stopped after {steps} control steps of {duration:g} s")
+    return FilSpeed(target, steps * 0.1, wall, steps)

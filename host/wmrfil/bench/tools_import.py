@@ -1,0 +1,29 @@
+"""Load a measuring script from tools/ (bench_sim.py, protocol_budget.py, bench_training.py) as a
+module, so the bench reuses their functions instead of copying them."""
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
+from .firmware_cost import BenchError
+
+
+def repo_root() -> Path:
+    return Path(__file__).resolve().parents[3]
+
+
+def load_tool(name: str) -> ModuleType:
+    path = repo_root() / "tools" / f"{name}.py"
+    if not path.exists():
+        raise BenchError(f"{path} is missing (the bench reuses its measurements)")
+    key = f"_wmr_tools_{name}"
+    if key in sys.modules:
+        return sys.modules[key]
+    spec = importlib.util.spec_from_file_location(key, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[key] = module
+    spec.loader.exec_module(module)
+    return module
