@@ -22,6 +22,7 @@ EXPECTED_ROWS = [
     ("1", "QEMU -icount, float weights"), ("1", "QEMU -icount, 8-bit weights"),
     ("1", "QEMU -icount, 16-bit weights"), ("1", "native build, float weights"),
     ("1", "native build, 8-bit weights"), ("1", "native build, 16-bit weights"),
+    ("1", "of which the gain MLP, 8-bit"), ("1", "TELEMETRY packed"),
     ("2", "STM32 image flash"), ("2", "STM32 image RAM"), ("2", "section .text"), ("2", "section .bss"),
     ("2", "module core"), ("2", "module gain-MLP weights"), ("2", "module libm"),
     ("3", "FIL speed-up, native lockstep"), ("3", "FIL speed-up, QEMU"),
@@ -58,7 +59,7 @@ def test_quick_bench_has_every_row_with_finite_figures(quick_bench: dict) -> Non
 def test_quick_bench_measured_the_real_tick(quick_bench: dict) -> None:  # type: ignore[type-arg]
     """The tickbench images tracked in TRACK throughout, native and STM32 agreed on the duties,
     and the counts are plausible instruction counts (not zero, not a wrapped counter)."""
-    ticks = [f for f in quick_bench["figures"] if f["group"] == "1" and "QEMU" in f["name"]]
+    ticks = [f for f in quick_bench["figures"] if f["name"].startswith("control tick, STM32F405")]
     assert len(ticks) == 3
     for f in ticks:
         assert "WARNING" not in f["note"], f
@@ -87,5 +88,6 @@ def test_tick_line_parse_names_a_missing_result() -> None:
     with pytest.raises(BenchError, match="no result line"):
         parse_tick_line(b"garbage\r\n", "QEMU")
     line = (b"tickbench ticks=4500 runs=5 pd_steps=1 weight_bits=8 cycles_min=1 cycles_mean=2 cycles_max=3 "
-            b"cycles_hz=168000000 track_ticks=4500 late_error_mm=19 wire_bytes=7 checksum=-4\r\n")
+            b"cycles_hz=168000000 track_ticks=4500 late_error_mm=19 wire_bytes=7 nn_cycles_mean=5 "
+            b"pack_cycles_mean=6 checksum=-4\r\n")
     assert parse_tick_line(line, "QEMU")["checksum"] == -4

@@ -13,7 +13,10 @@
  *
  * track_ticks: ticks that ended in mode TRACK (all of them when the controller ran);
  * late_error_mm: the largest |h - h_ref| over the last 30 s of a run; wire_bytes: bytes the
- * firmware put on the link per run. Then it echoes bytes (so a caller knows it is alive). */
+ * firmware put on the link per run. Then, for the breakdown, the same counter around two parts
+ * run alone BENCH_TICKS times each: nn_cycles_mean (wmr_nn_gains_infer on inputs along the
+ * circle) and pack_cycles_mean (one TELEMETRY packed into a wire frame). Then it echoes bytes
+ * (so a caller knows it is alive). */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -148,6 +151,44 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
     tot->wire_bytes = out.wire_bytes;
 }
 
+/* Mean cost of the gain MLP alone, on inputs along the unit circle with h a little off it. */
+static uint32_t nn_cost_mean(float *checksum)
+{
+    uint64_t sum = 0u;
+    for (uint32_t k = 0u; k < BENCH_TICKS; k++) {
+        const float t = 0.1f * (float)k;
+        const float in[WMR_NN_GAINS_N_INPUTS] = {cosf(t), sinf(t), 0.5f,
+                                                 0.97f * cosf(t - 0.05f), 0.97f * sinf(t - 0.05f),
+                                                 0.4f};
+        float gains[WMR_NN_GAINS_N_OUTPUTS];
+        const uint32_t begin = hal_cycles();
+        (void)wmr_nn_gains_infer(in, gains);
+        sum += hal_cycles() - begin;
+        *checksum += gains[0] + gains[1];
+        hal_watchdog_kick();
+    }
+    return (uint32_t)(sum / BENCH_TICKS);
+}
+
+/* Mean cost of packing one TELEMETRY (encode, CRC-32C, COBS) as the sink does each tick. */
+static uint32_t pack_cost_mean(void)
+{
+    wmr_msg_t m;
+    memset(&m, 0, sizeof m);
+    m.msg_id = WMR_MSG_TELEMETRY;
+    bench_sink_t out = {0u, 0u, 0u};
+    uint64_t sum = 0u;
+    for (uint32_t k = 0u; k < BENCH_TICKS; k++) {
+        m.u.telemetry.time_ms = 100u * k;
+        m.u.telemetry.x = 0.001f * (float)k;
+        m.u.telemetry.kx = 0.1f + 0.0001f * (float)k;
+        const uint32_t begin = hal_cycles();
+        pack_send(&out, &m);
+        sum += hal_cycles() - begin;
+    }
+    return (uint32_t)(sum / BENCH_TICKS);
+}
+
 static size_t field_uint(char *line, size_t len, size_t cap, const char *name, uint32_t v)
 {
     len = text_append(line, len, cap, name);
@@ -162,9 +203,11 @@ int app_main(void)
         bench_run(&app, &tot);
     }
     const uint32_t ticks = BENCH_TICKS * BENCH_RUNS;
+    const uint32_t nn_mean = nn_cost_mean(&tot.checksum);
+    const uint32_t pack_mean = pack_cost_mean();
     const float error_mm = 1000.0f * tot.worst_late_error;
 
-    char line[320];
+    char line[400];
     size_t len = field_uint(line, 0u, sizeof line, "tickbench ticks=", ticks);
     len = field_uint(line, len, sizeof line, " runs=", BENCH_RUNS);
     len = field_uint(line, len, sizeof line, " pd_steps=", (uint32_t)WMR_BASE_TICKS_PER_CONTROL);
@@ -177,6 +220,8 @@ int app_main(void)
     len = text_append(line, len, sizeof line, " late_error_mm=");
     len = text_append_int(line, len, sizeof line, (int32_t)lroundf(error_mm));
     len = field_uint(line, len, sizeof line, " wire_bytes=", tot.wire_bytes);
+    len = field_uint(line, len, sizeof line, " nn_cycles_mean=", nn_mean);
+    len = field_uint(line, len, sizeof line, " pack_cycles_mean=", pack_mean);
     len = text_append(line, len, sizeof line, " checksum=");
     len = text_append_int(line, len, sizeof line, (int32_t)lroundf(tot.checksum));
     len = text_append(line, len, sizeof line, "\r\n");

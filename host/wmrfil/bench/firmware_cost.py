@@ -16,9 +16,9 @@ from ..errors import WmrError
 TICK_LINE = re.compile(
     rb"tickbench ticks=(\d+) runs=(\d+) pd_steps=(\d+) weight_bits=(\d+) cycles_min=(\d+) "
     rb"cycles_mean=(\d+) cycles_max=(\d+) cycles_hz=(\d+) track_ticks=(\d+) late_error_mm=(-?\d+) "
-    rb"wire_bytes=(\d+) checksum=(-?\d+)\r?\n")
+    rb"wire_bytes=(\d+) nn_cycles_mean=(\d+) pack_cycles_mean=(\d+) checksum=(-?\d+)\r?\n")
 KEYS = ("ticks", "runs", "pd_steps", "weight_bits", "min", "mean", "max", "hz", "track_ticks",
-        "late_error_mm", "wire_bytes", "checksum")
+        "late_error_mm", "wire_bytes", "nn_mean", "pack_mean", "checksum")
 ICOUNT_NS_PER_INSN = 1.0  # -icount shift=0: 2^0 ns of virtual time per instruction
 STM32_HZ = 168_000_000
 CONTROL_PERIOD_S = 0.1
@@ -38,6 +38,8 @@ class TickRun:
     tracked: bool           # every tick ended in TRACK: the PROPOSED controller ran throughout
     checksums_agree: bool   # native and STM32 computed the same duties (float32 on both)
     weight_bits: int        # what the image reports (32 = float)
+    nn_instructions: float  # of which: the gain MLP alone (run apart, same counter)
+    pack_instructions: float  # of which: packing one TELEMETRY frame (run apart)
 
 
 def parse_tick_line(out: bytes, where: str) -> dict[str, int]:
@@ -103,7 +105,8 @@ def measure_variant(fw: Path, build: Path, weights: str, extra_flag: str) -> Tic
     run_s = arm["ticks"] / arm["runs"] * CONTROL_PERIOD_S
     return TickRun(weights, arm["mean"] / counts_per_insn, arm["max"] / counts_per_insn, float(nat["mean"]),
                    arm["wire_bytes"] / run_s, arm["track_ticks"] == arm["ticks"] == nat["track_ticks"],
-                   abs(arm["checksum"] - nat["checksum"]) <= 1, arm["weight_bits"])
+                   abs(arm["checksum"] - nat["checksum"]) <= 1, arm["weight_bits"],
+                   arm["nn_mean"] / counts_per_insn, arm["pack_mean"] / counts_per_insn)
 
 
 def measure_ticks(fw: Path, tmp: Path) -> tuple[list[TickRun], float]:

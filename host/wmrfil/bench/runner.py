@@ -60,6 +60,12 @@ def run_bench(cfg: BenchConfig, progress=None) -> BenchTable:  # type: ignore[no
         table.add(Figure("1", f"control tick, STM32F405 under QEMU -icount, {r.weights} weights",
                          round(r.instructions), "instructions", f"<= {TICK_AIM:,}", r.instructions <= TICK_AIM, note))
     for r in ticks:
+        table.add(Figure("1", f"of which the gain MLP, {r.weights} weights (timed alone, QEMU -icount)",
+                         round(r.nn_instructions), "instructions",
+                         note=f"{100 * r.nn_instructions / r.instructions:.0f} % of the tick"))
+    table.add(Figure("1", "of which one TELEMETRY packed into a frame (timed alone, QEMU -icount)",
+                     round(ticks[1].pack_instructions), "instructions"))
+    for r in ticks:
         table.add(Figure("1", f"control tick, native build, {r.weights} weights", r.native_ns, "ns",
                          note="mean of 4,500 ticks"))
 
