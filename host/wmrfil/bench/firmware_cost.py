@@ -5,9 +5,11 @@ neither the committed header nor the firmware's own build directories are touche
 from __future__ import annotations
 
 import re
+import select
 import shutil
 import subprocess
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,7 +63,6 @@ def _make(fw: Path, build: Path, target: str, extra_flag: str) -> None:
 
 def export_header(bits: int, out: Path) -> float:
     """`host-tool export --bits N --out FILE` as a user types it; returns its wall time (s)."""
-    import time
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "wmrfil", "export", "--bits", str(bits), "--out", str(out)],
                           capture_output=True, text=True)
@@ -80,7 +81,6 @@ def run_qemu(elf: Path, timeout: float = 60.0) -> dict[str, int]:
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     try:
         assert proc.stdout is not None
-        import select
         ready, _, _ = select.select([proc.stdout], [], [], timeout)
         line = proc.stdout.readline() if ready else b""
     finally:
@@ -90,7 +90,10 @@ def run_qemu(elf: Path, timeout: float = 60.0) -> dict[str, int]:
 
 
 def run_native(binary: Path) -> dict[str, int]:
-    proc = subprocess.run([str(binary)], input=b"", capture_output=True, timeout=60)
+    try:
+        proc = subprocess.run([str(binary)], input=b"", capture_output=True, timeout=60)
+    except subprocess.TimeoutExpired:
+        raise BenchError(f"{binary} printed no result within 60 s") from None
     return parse_tick_line(proc.stdout, "the native build")
 
 

@@ -5,6 +5,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 from ..fil.emulated_robot import firmware_dir
 from .table import BenchTable, Figure, machine_line
@@ -33,7 +34,7 @@ class BenchConfig:
         return 0.05 if self.quick else 0.5
 
 
-def run_bench(cfg: BenchConfig, progress=None) -> BenchTable:  # type: ignore[no-untyped-def]
+def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -> BenchTable:
     from .firmware_cost import export_header, measure_ticks
     from .fil_speed import measure_fil
     from .host_sim import measure_sim
@@ -41,7 +42,7 @@ def run_bench(cfg: BenchConfig, progress=None) -> BenchTable:  # type: ignore[no
     from .sizes import measure_size
     from .training import measure_training
 
-    say = progress or (lambda _msg: None)
+    say: Callable[[str], None] = progress or (lambda _msg: None)
     start = time.perf_counter()
     table = BenchTable(machine_line(), quick=cfg.quick)
     fw = firmware_dir()
