@@ -15,6 +15,7 @@ LAYOUTS = {
     "track (true pose)": (("x_h_true", "y_h_true"), ("x_ref", "y_ref"), ("v_cmd", "w_cmd")),
     "track": (("x_h", "y_h"), ("x_ref", "y_ref"), ("v_cmd", "w_cmd")),
     "sim": (("x", "y"), ("x_ref", "y_ref"), ("u_cmd", "w_cmd")),
+    "teleop": (("x", "y"), ("x_ref", "y_ref"), ("v_cmd", "w_cmd")),  # axle centre; no reference (zeros)
 }
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 from typing import Callable, Iterator
 
 from .link import Link
-from .protocol import Estop, EstopAction, FaultFlags, Heartbeat, Mode, Telemetry, VelocityCmd
+from .protocol import Estop, EstopAction, FaultFlags, Mode, Telemetry, VelocityCmd
 
 ARROWS = {"\x1b[A": "up", "\x1b[B": "down", "\x1b[C": "right", "\x1b[D": "left"}
 KEYMAP = {"w": "up", "s": "down", "a": "left", "d": "right", " ": "stop", "q": "quit", "\x1b": "quit",
@@ -111,8 +111,7 @@ def run_teleop(link: Link, keys: Iterator[str | None], state: TeleopState,
         if realtime:
             time.sleep(max(0.0, next_send - time.monotonic()))
         next_send += period
-        link.send(VelocityCmd(v=state.v, w=state.w))
-        link.send(Heartbeat(uptime_ms=0, fault_flags=0, mode=int(Mode.TELEOP)))
+        link.send(VelocityCmd(v=state.v, w=state.w))  # also the keep-alive: it restarts the firmware's timeout
         if tick is not None:
             tick()
         for msg in link.messages(0.02 if tick is None else 0.2):

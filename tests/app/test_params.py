@@ -42,6 +42,11 @@ def test_out_of_range_values_are_refused_with_bad_range(target, native_binary) -
                 assert (nack.error, nack.detail) == (ErrorCode.BAD_RANGE, spec.id), (spec.name, value)
             # the limits themselves are accepted, and nothing changed after the refusals
             now = app.request(ParamGet(id=spec.id))[0]
+            if spec.name == "param_storage":  # read-only: what the board can do (no storage here)
+                assert isinstance(now, ParamValue) and now.value == 0.0
+                nack = nack_of(app.request(ParamSet(id=spec.id, value=spec.max)))
+                assert (nack.error, nack.detail) == (ErrorCode.BAD_STATE, spec.id)
+                continue
             assert isinstance(now, ParamValue) and now.value == pytest.approx(spec.default, rel=1e-7), spec.name
             for value in (spec.min, spec.max, spec.default):
                 ok = app.request(ParamSet(id=spec.id, value=value))[0]
@@ -51,7 +56,7 @@ def test_out_of_range_values_are_refused_with_bad_range(target, native_binary) -
 @pytest.mark.parametrize("target", TARGETS)
 def test_unknown_parameters_and_the_full_listing(target, native_binary) -> None:
     with app_for(target, native_binary) as app:
-        for pid in (20, 21, 100, 254):
+        for pid in (len(PARAMS), len(PARAMS) + 1, 100, 254):
             assert (nack_of(app.request(ParamSet(id=pid, value=1.0))).error,
                     nack_of(app.request(ParamGet(id=pid))).error) == (ErrorCode.UNKNOWN_PARAM,) * 2
         listing = app.request(ParamGet(id=255), replies=len(PARAMS))

@@ -100,7 +100,7 @@ def test_parameter_table_is_what_the_team_agreed() -> None:
     by_name = params.PARAMS_BY_NAME
     expected = ["kx", "ky", "lx", "ly", "a", "wheel_radius", "track", "counts_per_rev", "u_max",
                 "w_max", "du_max", "dw_max", "pd_kp", "pd_kd", "pd_kff", "mrac_gamma", "mrac_sigma",
-                "mrac_mode", "cmd_timeout_ms", "nn_enable"]
+                "mrac_mode", "cmd_timeout_ms", "nn_enable", "param_storage"]
     assert [p.name for p in params.PARAMS] == expected
     assert [p.id for p in params.PARAMS] == list(range(len(expected)))
     f32 = lambda x: __import__("struct").unpack("<f", __import__("struct").pack("<f", x))[0]  # noqa: E731
@@ -109,5 +109,6 @@ def test_parameter_table_is_what_the_team_agreed() -> None:
     assert by_name["track"].default == f32(0.30) and by_name["counts_per_rev"].default == 1320
     assert by_name["u_max"].default == 1.75 and by_name["w_max"].default == 1.75
     assert by_name["cmd_timeout_ms"].default == 500 and by_name["mrac_mode"].max == 2
+    assert by_name["param_storage"].min == 0 and by_name["param_storage"].max == 1
     for p in params.PARAMS:
         assert len(p.name) <= 16 and re.match(r"^[a-z_]+$", p.name)

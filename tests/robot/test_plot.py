@@ -21,3 +21,11 @@ def test_plot_errors(tmp_path, capsys):
     assert "missing.csv: no such file" in err[0]
     assert "bad.csv:1: not a wmr log" in err[1]
     assert "broken.csv:3: missing or non-numeric" in err[2]
+
+
+def test_plot_a_teleop_log(tmp_path, capsys):
+    log = tmp_path / "drive.csv"
+    assert main(["teleop", "--keys", "www" + "." * 10, "--log", str(log)]) == 0
+    assert main(["plot", str(log), "--out", str(tmp_path / "drive.png")]) == 0
+    assert "teleop log" in capsys.readouterr().out
+    assert (tmp_path / "drive.png").stat().st_size > 10_000

@@ -137,3 +137,11 @@ def test_params_set_says_whether_the_board_keeps_it(capsys):
     assert "NOT stored" in out and "lost at reset" in out
     assert main(["params", "set", "param_storage", "1"]) == 2
     assert "BAD_STATE" in capsys.readouterr().err
+
+
+def test_pyserial_urls_are_ports(capsys):
+    # loop:// echoes our own frames back: a port that opens but where no robot answers
+    assert main(["params", "list", "--port", "loop://"]) == 2
+    assert "no answer from the robot on loop://" in capsys.readouterr().err
+    assert main(["params", "list", "--port", "socket://127.0.0.1:9"]) == 2  # nothing listens on port 9
+    assert "cannot open port socket://127.0.0.1:9" in capsys.readouterr().err
