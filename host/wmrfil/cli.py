@@ -146,8 +146,10 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def _progress_line(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
+    if (tm.time_ms // 100) % 5 and fraction < 1.0:  # twice a robot second is enough to watch
+        return
     bar = "#" * int(fraction * 30)
-    print(f"\r  t {tm.time_ms / 1000:7.1f} s  pose ({tm.x:6.2f}, {tm.y:6.2f})  ref ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})"
+    print(f"\r  t {tm.time_ms / 1000:7.1f} s  axle ({tm.x:6.2f}, {tm.y:6.2f})  ref h ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})"
           f"  v {tm.v_cmd:5.2f}  w {tm.w_cmd:5.2f}  [{bar:<30s}] {fraction:4.0%}", end="", file=sys.stderr, flush=True)
 
 
