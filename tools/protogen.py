@@ -1033,17 +1033,22 @@ def gen_py_messages(d: Definition) -> str:
           "def _bytes_str(raw: bytes) -> str:",
           "    # trailing NULs are padding; everything else maps byte for byte (latin-1)",
           "    return raw.rstrip(b\"\\x00\").decode(\"latin-1\")", "", "",
-          "def _validate(msg: Any) -> None:", "    for spec in msg.FIELDS:",
+          "def first_invalid_field(msg: Any) -> tuple[int, bool, str] | None:",
+          "    \"\"\"(field index, True if an enum value is invalid else False for a range error, reason),",
+          "    or None: the checks of the C wmr_validate_<msg>, in the same order.\"\"\"",
+          "    for index, spec in enumerate(msg.FIELDS):",
           "        value = getattr(msg, spec.name)", "        if spec.enum is not None:",
           "            enum = ENUMS[spec.enum]", "            if issubclass(enum, IntFlag):",
           "                allbits = 0", "                for member in enum:", "                    allbits |= int(member)",
           "                ok = (int(value) & ~allbits) == 0", "            else:",
           "                ok = int(value) in {int(member) for member in enum}", "            if not ok:",
-          "                raise ProtocolError(f\"{msg.NAME}.{spec.name} = {value} is not a valid {spec.enum}\")",
+          "                return index, True, f\"{msg.NAME}.{spec.name} = {value} is not a valid {spec.enum}\"",
           "        lo, hi = spec.min, spec.max",
           "        if (lo is not None and not value >= lo) or (hi is not None and not value <= hi):",
-          "            raise ProtocolError(f\"{msg.NAME}.{spec.name} = {value} outside [{lo}, {hi}]\")",
-          "", ""]
+          "            return index, False, f\"{msg.NAME}.{spec.name} = {value} outside [{lo}, {hi}]\"",
+          "    return None", "", "",
+          "def _validate(msg: Any) -> None:", "    bad = first_invalid_field(msg)", "    if bad is not None:",
+          "        raise ProtocolError(bad[2])", "", ""]
     for s in d.structs.values():
         L += _py_class(s.name, s.description, s.fields, d, None)
         L += ["", ""]

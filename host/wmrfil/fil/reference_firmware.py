@@ -20,7 +20,6 @@ import struct
 import threading
 import time
 from dataclasses import dataclass, field
-from enum import IntFlag
 from typing import Callable
 
 import numpy as np
@@ -31,7 +30,7 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Esto
                         FrameDecoder, Heartbeat, HilActuator, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
                         ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
                         Version, VersionRequest, encode_frame, param_check_code)
-from ..protocol.messages import DEFINITION_HASH, ENUMS, PROTOCOL_VERSION, Controller
+from ..protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION, Controller, first_invalid_field
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
 CONTROL_RATE_HZ = 10
@@ -53,23 +52,10 @@ def timeout_ticks(cmd_timeout_ms: int, pd_rate_hz: int) -> int:
 
 def validate_code(msg: Message) -> tuple[ErrorCode, int]:
     """(error, field index) as the C wmr_validate_<msg> gives them: enum -> BAD_MESSAGE, range -> BAD_RANGE."""
-    for index, spec in enumerate(msg.FIELDS):
-        value = getattr(msg, spec.name)
-        if spec.enum is not None:
-            enum = ENUMS[spec.enum]
-            if issubclass(enum, IntFlag):
-                allbits = 0
-                for member in enum:
-                    allbits |= int(member)
-                ok = (int(value) & ~allbits) == 0
-            else:
-                ok = int(value) in {int(m) for m in enum}
-            if not ok:
-                return ErrorCode.BAD_MESSAGE, index
-        lo, hi = spec.min, spec.max
-        if (lo is not None and not value >= lo) or (hi is not None and not value <= hi):
-            return ErrorCode.BAD_RANGE, index
-    return ErrorCode.OK, 0
+    bad = first_invalid_field(msg)
+    if bad is None:
+        return ErrorCode.OK, 0
+    return (ErrorCode.BAD_MESSAGE if bad[1] else ErrorCode.BAD_RANGE), bad[0]
 
 
 # ---- streamed reference (refbuf.c) --------------------------------------------------------------
