@@ -69,11 +69,11 @@ def terminal_keys(stop: Callable[[], bool]) -> Iterator[str | None]:
             if not ready:
                 yield None
                 continue
-            data = os.read(fd, 8).decode(errors="ignore")
-            if data.startswith("\x1b[") and data[:3] in ARROWS:
-                yield data[:3]
-            elif data:
-                yield data[0]
+            data = os.read(fd, 64).decode(errors="ignore")
+            while data:  # every key of the read, arrows as one key each
+                key = data[:3] if data[:3] in ARROWS else data[0]
+                data = data[len(key):]
+                yield key
     finally:
         termios.tcsetattr(fd, termios.TCSADRAIN, saved)
 

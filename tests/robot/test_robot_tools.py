@@ -145,3 +145,32 @@ def test_pyserial_urls_are_ports(capsys):
     assert "no answer from the robot on loop://" in capsys.readouterr().err
     assert main(["params", "list", "--port", "socket://127.0.0.1:9"]) == 2  # nothing listens on port 9
     assert "cannot open port socket://127.0.0.1:9" in capsys.readouterr().err
+
+
+def test_teleop_in_a_plain_terminal(tmp_path):
+    """teleop with a real terminal on stdin (a pty): keys typed, arrows as escape sequences, q quits."""
+    import time
+    master, slave = os.openpty()
+    log = tmp_path / "term.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "wmrfil", "teleop", "--log", str(log)], stdin=slave,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    os.close(slave)
+    try:
+        time.sleep(3.0)  # firmware build check, emulator start, handshake, parameter reads
+        os.write(master, b"ww")  # two keys in one read
+        time.sleep(0.3)
+        for key in (b"\x1b[A", b"\x1b[D"):  # faster, left: arrow keys
+            os.write(master, key)
+            time.sleep(0.3)
+        time.sleep(0.5)
+        os.write(master, b"q")
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+    assert proc.returncode == 0, proc.stderr.read().decode()
+    rows = list(csv.DictReader(open(log)))
+    assert max(float(r["v_cmd"]) for r in rows) == pytest.approx(0.15, abs=1e-6)
+    assert max(float(r["w_cmd"]) for r in rows) == pytest.approx(0.25, abs=1e-6)
+    assert int(rows[-1]["mode"]) == Mode.ESTOP
