@@ -3,22 +3,48 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "gain_mlp.h"
+
+/* The dense layers are 97 % of the inference's multiply-adds: let GCC unroll their loops (the
+ * loop overhead was as large as the arithmetic on the Cortex-M4; docs/bench.md). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define WMR_UNROLLED __attribute__((optimize("unroll-loops")))
+#else
+#define WMR_UNROLLED
+#endif
 
 #if GAIN_MLP_N_INPUTS != WMR_NN_GAINS_N_INPUTS || GAIN_MLP_N_OUTPUTS != WMR_NN_GAINS_N_OUTPUTS
 #error "generated/gain_mlp.h does not have the 6 inputs and 2 outputs nn_gains.h promises"
 #endif
 
-/* 1 / (1 + exp(-x)) in the form that cannot overflow (learn/weights.py uses the same). */
+/* exp(x) for the sigmoid, without libm: x log2(e) = n + f with n integral and |f| <= 0.5;
+ * 2^f by its degree-6 Taylor polynomial (relative error below 1.2e-7, float32 rounding's order);
+ * 2^n written into the exponent bits. x is clamped to [-87, 87], where exp stays a normal float. */
+static float exp_fast(float x)
+{
+    const float xc = (x < -87.0f) ? -87.0f : ((x > 87.0f) ? 87.0f : x); /* also maps NaN to 87 */
+    const float y = 1.44269504f * xc;
+    const int32_t n = (int32_t)(y + ((y >= 0.0f) ? 0.5f : -0.5f)); /* nearest, |y - n| <= 0.5 */
+    const float f = (y - (float)n) * 0.693147181f;                 /* f ln 2, in [-0.347, 0.347] */
+    const float p = 1.0f + f * (1.0f + f * (0.5f + f * (1.66666672e-1f + f * (4.16666679e-2f +
+                                                   f * (8.33333377e-3f + f * 1.38888892e-3f)))));
+    const uint32_t bits = (uint32_t)(n + 127) << 23;
+    float scale;
+    memcpy(&scale, &bits, sizeof scale);
+    return p * scale;
+}
+
+/* 1 / (1 + exp(-x)): about 25 instructions where tanhf took several times that (docs/bench.md). */
 static float sigmoid(float x)
 {
-    return 0.5f * (1.0f + tanhf(0.5f * x));
+    return 1.0f / (1.0f + exp_fast(-x));
 }
 
 #ifndef WMR_GAIN_MLP_FLOAT
 /* out_i = sigmoid(scale_i * (bias_i + sum_j q_ij in_j)), the weights of row i contiguous. */
-static void dense_sigmoid(const gain_mlp_weight_t *q, const float *scale, const int32_t *bias,
+WMR_UNROLLED static void dense_sigmoid(const gain_mlp_weight_t *q, const float *scale, const int32_t *bias,
                           const float *in, size_t n_in, float *out, size_t n_out)
 {
     for (size_t i = 0; i < n_out; i++) {
@@ -33,7 +59,7 @@ static void dense_sigmoid(const gain_mlp_weight_t *q, const float *scale, const 
 #define LAYER(n) gain_mlp_w##n, gain_mlp_scale##n, gain_mlp_b##n
 #else
 /* out_i = sigmoid(b_i + sum_j w_ij in_j) */
-static void dense_sigmoid(const float *w, const float *b, const float *in, size_t n_in,
+WMR_UNROLLED static void dense_sigmoid(const float *w, const float *b, const float *in, size_t n_in,
                           float *out, size_t n_out)
 {
     for (size_t i = 0; i < n_out; i++) {
