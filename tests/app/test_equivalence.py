@@ -92,7 +92,7 @@ def test_scripted_session_agrees(native_binary, capsys, controller) -> None:
                                   else abs(math.remainder(a - b, 2 * math.pi)))
             hb_c = [m for m in rc.messages if isinstance(m, Heartbeat)]
             hb_p = [m for m in rp.messages if isinstance(m, Heartbeat)]
-            assert hb_c == hb_p and len(hb_c) == (1 if k % 10 == 0 else 0), k
+            assert hb_c == hb_p and len(hb_c) == (1 if k % 2 == 0 else 0), k
             assert [m for m in rc.messages if not isinstance(m, (Telemetry, Heartbeat))] == []
         assert c.tick(*plant.encoder_counts()).telemetry.mode == Mode.IDLE, "the 30 s circle ended"
         early_duty, late_duty = max(duty_err[:EARLY_TICKS]), max(duty_err)

@@ -107,7 +107,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
                      f"{HEARTBEAT_HZ:g} Hz HEARTBEAT", down, "B/s",
                      note=f"{100 * down / link.uart_bytes_per_s:.2f} % of 115200 baud 8N1"))
     fw_bytes = ticks[1].wire_bytes_per_s
-    table.add(Figure("5", "firmware -> host as the tickbench firmware sent it (TRACK, 1 Hz HEARTBEAT)",
+    table.add(Figure("5", "firmware -> host as the tickbench firmware sent it (TRACK, 5 Hz HEARTBEAT)",
                      fw_bytes, "B/s", note=f"{100 * fw_bytes / link.uart_bytes_per_s:.2f} % of 115200 baud"))
     table.add(Figure("5", "highest control rate 115200 baud carries (telemetry-bound)", link.max_control_hz(),
                      "Hz", ">= 10 Hz", link.max_control_hz() >= CONTROL_HZ))

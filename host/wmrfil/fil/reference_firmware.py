@@ -35,7 +35,7 @@ from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeomet
 
 CONTROL_RATE_HZ = 10
 CONTROL_PERIOD = 0.1  # s, Ts
-HEARTBEAT_EVERY_CONTROL_STEPS = 10
+HEARTBEAT_EVERY_CONTROL_STEPS = 2  # 0.2 s: the protocol asks for at least every 0.25 s
 REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
 BUILD_ID = "python-twin"
 NO_END_STEP = 0xFFFFFFFF

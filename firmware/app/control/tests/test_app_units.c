@@ -205,13 +205,15 @@ static void test_state_machine(void)
     const wmr_app_sink_t sink = {capture, &cap};
     wmr_params_defaults(&p);
     wmr_app_init(&app, &p, "unit");
-    /* 25 control steps in IDLE: a TELEMETRY each, a HEARTBEAT every 10th (steps 0, 10, 20) */
+    /* 25 control steps in IDLE: a TELEMETRY each, a HEARTBEAT every WMR_HEARTBEAT_EVERY_CONTROL_STEPS
+     * (from step 0) */
     for (uint32_t k = 0u; k < 25u * WMR_BASE_TICKS_PER_CONTROL; k++) {
         const wmr_duties_t d = wmr_app_base_tick(&app, (uint64_t)k * (1000000u / WMR_PD_RATE_HZ),
                                                  0u, 0u, &sink);
         CHECK(d.left == 0.0f && d.right == 0.0f);
     }
-    CHECK(cap.telemetry == 25u && cap.heartbeats == 3u);
+    CHECK(cap.telemetry == 25u &&
+          cap.heartbeats == (25u + WMR_HEARTBEAT_EVERY_CONTROL_STEPS - 1u) / WMR_HEARTBEAT_EVERY_CONTROL_STEPS);
 
     /* VELOCITY_CMD: alive for cmd_timeout_ms of base ticks after the first tick that saw it */
     uint8_t payload[WMR_SIZE_VELOCITY_CMD + 1u];
