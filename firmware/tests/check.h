@@ -1,5 +1,5 @@
 /* A tiny assertion harness: CHECK* record a failure with its place and carry on, so one run
- * shows every broken property. run_tests.c prints the tally and exits non-zero on a failure. */
+ * shows every broken property. check.c keeps the tally; run_tests.c prints it and exits non-zero on a failure. */
 #ifndef CHECK_H
 #define CHECK_H
 
@@ -8,6 +8,10 @@
 void check_record(bool ok, const char *file, int line, const char *what);
 void check_near_record(double got, double want, double tol, const char *file, int line,
                        const char *what);
+
+/* Checks so far and how many failed (check.c). */
+int check_count(void);
+int check_failures(void);
 
 #define CHECK(cond) check_record((cond), __FILE__, __LINE__, #cond)
 #define CHECK_NEAR(got, want, tol) \

@@ -3,29 +3,6 @@
 
 #include "check.h"
 
-static int checks;
-static int failures;
-
-void check_record(bool ok, const char *file, int line, const char *what)
-{
-    checks++;
-    if (!ok) {
-        failures++;
-        (void)fprintf(stderr, "%s:%d: check failed: %s\n", file, line, what);
-    }
-}
-
-void check_near_record(double got, double want, double tol, const char *file, int line,
-                       const char *what)
-{
-    checks++;
-    if (!(fabs(got - want) <= tol)) {
-        failures++;
-        (void)fprintf(stderr, "%s:%d: %s = %.9g, want %.9g (tolerance %.3g)\n", file, line, what,
-                      got, want, tol);
-    }
-}
-
 typedef struct {
     const char *name;
     void (*run)(void);
@@ -42,12 +19,12 @@ int main(void)
         {"phases", test_proposed_ctl_phases},
     };
     for (size_t i = 0; i < sizeof suites / sizeof suites[0]; i++) {
-        const int before = failures;
-        const int checks_before = checks;
+        const int before = check_failures();
+        const int checks_before = check_count();
         suites[i].run();
-        (void)printf("%-10s %4d checks, %d failed\n", suites[i].name, checks - checks_before,
-                     failures - before);
+        (void)printf("%-10s %4d checks, %d failed\n", suites[i].name, check_count() - checks_before,
+                     check_failures() - before);
     }
-    (void)printf("core unit tests: %d checks, %d failed\n", checks, failures);
-    return failures == 0 ? 0 : 1;
+    (void)printf("core unit tests: %d checks, %d failed\n", check_count(), check_failures());
+    return check_failures() == 0 ? 0 : 1;
 }

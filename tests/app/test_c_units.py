@@ -26,7 +26,7 @@ def test_app_unit_tests_pass_under_sanitizers(pd_rate_hz, tmp_path) -> None:
     exe = tmp_path / "app_units"
     core = sorted(str(p.relative_to(FIRMWARE)) for p in (FIRMWARE / "core").glob("*.c"))
     cmd = ["gcc", "-std=c99", *WARNINGS, *INCLUDES, f"-DWMR_PD_RATE_HZ={pd_rate_hz}", "-O1", "-g",
-           "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "app/control/tests/test_app_units.c",
+           "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "app/control/tests/test_app_units.c", "tests/check.c",
            *APP_SOURCES, *core, *PROTO_SOURCES, "-lm", "-o", str(exe)]
     build = subprocess.run(cmd, cwd=FIRMWARE, capture_output=True, text=True, timeout=120)
     assert build.returncode == 0, build.stderr

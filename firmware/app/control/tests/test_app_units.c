@@ -12,29 +12,6 @@
 #include "wmr_crc32c.h"
 #include "wmr_app.h"
 
-static int checks;
-static int failures;
-
-void check_record(bool ok, const char *file, int line, const char *what)
-{
-    checks++;
-    if (!ok) {
-        failures++;
-        (void)fprintf(stderr, "%s:%d: check failed: %s\n", file, line, what);
-    }
-}
-
-void check_near_record(double got, double want, double tol, const char *file, int line,
-                       const char *what)
-{
-    checks++;
-    if (!(fabs(got - want) <= tol)) {
-        failures++;
-        (void)fprintf(stderr, "%s:%d: %s = %.9g, want %.9g (tolerance %.3g)\n", file, line, what,
-                      got, want, tol);
-    }
-}
-
 static wmr_ref_poses_t batch(uint32_t first, uint8_t count, uint8_t final, float t0, float dt)
 {
     wmr_ref_poses_t b;
@@ -239,6 +216,6 @@ int main(void)
     test_track_ref();
     test_param_store();
     test_state_machine();
-    (void)printf("app unit tests: %d checks, %d failed\n", checks, failures);
-    return failures == 0 ? 0 : 1;
+    (void)printf("app unit tests: %d checks, %d failed\n", check_count(), check_failures());
+    return check_failures() == 0 ? 0 : 1;
 }
