@@ -15,6 +15,7 @@
 #include <stdint.h>
 
 #include "app.h"
+#include "bench_idle.h"
 #include "expiry.h"
 #include "hal.h"
 #include "kinematic.h"
@@ -149,16 +150,5 @@ int app_main(void)
     len = text_append(line, len, sizeof line, "\r\n");
     (void)hal_port_write(HAL_PORT_LINK, (const uint8_t *)line, len);
 
-    for (;;) {
-        hal_watchdog_kick();
-        uint8_t chunk[64];
-        const size_t n = hal_port_read(HAL_PORT_LINK, chunk, sizeof chunk);
-        if (n > 0u) {
-            (void)hal_port_write(HAL_PORT_LINK, chunk, n);
-        }
-        if (hal_port_closed(HAL_PORT_LINK)) {
-            return 0;
-        }
-        hal_wait(10000u);
-    }
+    return bench_idle_echo();
 }
