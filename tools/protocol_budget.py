@@ -24,6 +24,7 @@ sys.path.insert(0, str(ROOT / "host"))
 
 from wmrfil.protocol import (  # noqa: E402
     Heartbeat,
+    HostHeartbeat,
     Mode,
     Telemetry,
     VelocityCmd,
@@ -47,24 +48,26 @@ def link_budget(telemetry_hz: float, heartbeat_hz: float, teleop_hz: float) -> l
     tel = [encode_frame(typical_telemetry(i), i & 0xFF) for i in range(100)]
     hb = [encode_frame(Heartbeat(uptime_ms=250 * i + 1, fault_flags=0, mode=Mode.TRACK), i & 0xFF)
           for i in range(100)]
+    host_hb = [encode_frame(HostHeartbeat(uptime_ms=250 * i + 1, mode=Mode.TRACK), i & 0xFF) for i in range(100)]
     cmd = [encode_frame(VelocityCmd(v=0.2 + 0.001 * i, w=-0.1), i & 0xFF) for i in range(100)]
     mean = lambda frames: sum(map(len, frames)) / len(frames)  # noqa: E731
-    tel_b, hb_b, cmd_b = mean(tel), mean(hb), mean(cmd)
+    tel_b, hb_b, host_hb_b, cmd_b = mean(tel), mean(hb), mean(host_hb), mean(cmd)
     up = telemetry_hz * tel_b + heartbeat_hz * hb_b
-    down = heartbeat_hz * hb_b + teleop_hz * cmd_b
-    overhead = HEADER_SIZE + CRC_SIZE + 1 + 1  # + COBS code byte + delimiter (frames < 254 bytes)
+    down = heartbeat_hz * host_hb_b + teleop_hz * cmd_b
+    overhead = HEADER_SIZE + CRC_SIZE + 1 + 2  # + COBS code byte + two delimiters (frames < 254 bytes)
     payload_tel = sum(len(typical_telemetry(i).encode()) for i in range(100)) / 100
     lines = [
         "| quantity | value |",
         "| --- | --- |",
         f"| TELEMETRY frame on the wire (payload {payload_tel:.0f} B) | {tel_b:.1f} B |",
         f"| HEARTBEAT frame on the wire | {hb_b:.1f} B |",
+        f"| HOST_HEARTBEAT frame on the wire | {host_hb_b:.1f} B |",
         f"| VELOCITY_CMD frame on the wire | {cmd_b:.1f} B |",
         f"| firmware -> host: {telemetry_hz:g} Hz TELEMETRY + {heartbeat_hz:g} Hz HEARTBEAT | "
         f"{up:.0f} B/s = {100 * up / UART_BYTES_PER_S:.2f} % of 115200 baud 8N1 ({UART_BYTES_PER_S:.0f} B/s) |",
-        f"| host -> firmware: {heartbeat_hz:g} Hz HEARTBEAT + {teleop_hz:g} Hz VELOCITY_CMD | "
+        f"| host -> firmware: {heartbeat_hz:g} Hz HOST_HEARTBEAT + {teleop_hz:g} Hz VELOCITY_CMD | "
         f"{down:.0f} B/s = {100 * down / UART_BYTES_PER_S:.2f} % |",
-        f"| framing overhead per frame (header {HEADER_SIZE} + CRC {CRC_SIZE} + COBS 1 + delimiter 1) | "
+        f"| framing overhead per frame (header {HEADER_SIZE} + CRC {CRC_SIZE} + COBS 1 + delimiters 2) | "
         f"{overhead} B (MAVLink 2: {MAVLINK2_OVERHEAD} B, its start byte included, unsigned) |",
         f"| TELEMETRY as MAVLink 2 would carry it (same payload + 12) | {payload_tel + MAVLINK2_OVERHEAD:.0f} B "
         f"vs {tel_b:.1f} B here |",

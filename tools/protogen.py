@@ -51,6 +51,9 @@ INT_LIMITS = {
     "u64": (0, 2**64 - 1), "i64": (-(2**63), 2**63 - 1),
 }
 PARAM_TYPES = ("F32", "U32", "BOOL", "ENUM")
+# Every message has one sender, so a receiver can ignore its own frames echoed back.
+DIRECTIONS = ("host_to_fw", "fw_to_host")
+PORTS = ("host", "hil")
 NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 MAX_MSG_ID = 255
 
@@ -103,7 +106,8 @@ class Struct:
 class Message:
     name: str
     id: int
-    direction: str
+    direction: str       # "host_to_fw" or "fw_to_host": who may send it
+    port: str            # "host" (the link to the host) or "hil" (the emulator's HIL port)
     frozen: bool
     description: str
     fields: tuple[Field, ...]
@@ -121,6 +125,8 @@ class Param:
     max: float
     default: float
     description: str
+    locked_while_moving: bool  # PARAM_SET refused (BAD_STATE) in TELEOP and TRACK
+    read_only: bool            # PARAM_SET always refused (BAD_STATE)
 
 
 @dataclass
@@ -285,7 +291,14 @@ def load_definition(path: Path) -> Definition:
         if size > d.max_payload:
             raise DefinitionError(f"{where}: payload of {size} bytes exceeds {d.max_payload}")
         crc_extra = _hash32([name, mid, _layout_signature(fields, d.structs)])
-        d.messages.append(Message(name, mid, rm.get("direction", "both"),
+        direction = _need(rm, "direction", where)
+        if direction not in DIRECTIONS:
+            raise DefinitionError(f"{where}: direction must be one of {DIRECTIONS} (one sender per "
+                                  "message, so a receiver recognises its own frames echoed back)")
+        port = rm.get("port", "host")
+        if port not in PORTS:
+            raise DefinitionError(f"{where}: port must be one of {PORTS}")
+        d.messages.append(Message(name, mid, direction, port,
                                   bool(rm.get("frozen", False)), rm.get("description", ""),
                                   fields, size, crc_extra))
     d.messages.sort(key=lambda m: m.id)
@@ -316,8 +329,15 @@ def load_definition(path: Path) -> Definition:
                                       "[0, 2^24] (exact in float32)")
         if ptype == "BOOL" and (lo, hi) != (0.0, 1.0):
             raise DefinitionError(f"{where}: BOOL range must be [0, 1]")
+        flags = {}
+        for key in ("settable_while_moving", "read_only"):
+            flags[key] = rp.get(key, False)
+            if not isinstance(flags[key], bool):
+                raise DefinitionError(f"{where}: {key} must be true or false")
         d.params.append(Param(pid, name, ptype, rp.get("unit", ""), lo, hi, df,
-                              rp.get("description", "")))
+                              rp.get("description", ""),
+                              locked_while_moving=not flags["settable_while_moving"],
+                              read_only=flags["read_only"]))
 
     d.definition_hash = _hash32(_semantic(d))
     _check_frozen(d)
@@ -329,9 +349,10 @@ def _semantic(d: Definition) -> dict:
     return {
         "protocol": [d.name, d.version, d.max_payload],
         "enums": [[e.name, e.bitmask, [[v.name, v.value] for v in e.values]] for e in d.enums],
-        "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields]]
-                     for m in d.messages],
-        "params": [[p.id, p.name, p.type, p.min, p.max, p.default] for p in d.params],
+        "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields],
+                      m.direction, m.port] for m in d.messages],
+        "params": [[p.id, p.name, p.type, p.min, p.max, p.default, p.locked_while_moving, p.read_only]
+                   for p in d.params],
     }
 
 
@@ -503,9 +524,17 @@ def gen_c_messages_h(d: Definition) -> str:
     for m in d.messages:
         L.append(f"        {c_struct_name(m.name)} {snake(m.name)};")
     L.append("    } u;\n} wmr_msg_t;\n")
-    L += ["/* Static description of a message. */", "typedef struct {", "    uint8_t id;",
+    L += ["/* Who sends a message: a receiver ignores frames of its own direction (echoes). */",
+          "typedef enum {", "    WMR_DIRECTION_HOST_TO_FW = 0,", "    WMR_DIRECTION_FW_TO_HOST = 1",
+          "} wmr_direction_t;", "",
+          "/* Which firmware port a message travels on. */",
+          "typedef enum {", "    WMR_PORT_HOST = 0, /* the link to the host (UART, Bluetooth SPP, pty) */",
+          "    WMR_PORT_HIL = 1   /* the emulator's lockstep HIL port */", "} wmr_port_t;", "",
+          "/* Static description of a message. */", "typedef struct {", "    uint8_t id;",
           "    uint8_t size;         /* payload bytes before trimming */",
           "    uint8_t frozen;       /* delivered whatever the frame's protocol version */",
+          "    uint8_t direction;    /* wmr_direction_t */",
+          "    uint8_t port;         /* wmr_port_t */",
           "    uint32_t crc_extra;   /* CRC seed: hash of the message layout */",
           "    const char *name;", "} wmr_msg_info_t;", "",
           "/* The message's description, or NULL for an unknown id. */",
@@ -519,7 +548,7 @@ def gen_c_messages_h(d: Definition) -> str:
           " *   wmr_validate_<msg>(msg, bad_field) checks enum values and ranges; returns",
           " *     WMR_ERROR_CODE_OK, _BAD_RANGE or _BAD_MESSAGE, and the index of the first bad field",
           " *     in *bad_field (if not NULL).",
-          " *   wmr_pack_<msg>(msg, seq, out, cap) writes a whole wire frame (COBS + delimiter);",
+          " *   wmr_pack_<msg>(msg, seq, out, cap) writes a whole wire frame (0x00, COBS, 0x00);",
           " *     returns its length or WMR_E_*. cap >= WMR_FRAME_WIRE_MAX always suffices.",
           " */"]
     for m in d.messages:
@@ -583,7 +612,10 @@ def gen_c_messages_c(d: Definition) -> str:
          '#include "wmr_bytes.h"', '#include "wmr_frame.h"', ""]
     L += ["static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {"]
     for m in d.messages:
-        L.append(f"    {{0x{m.id:02X}u, {m.size}u, {int(m.frozen)}u, 0x{m.crc_extra:08X}u, \"{m.name}\"}},")
+        direction = "WMR_DIRECTION_" + m.direction.upper()
+        port = "WMR_PORT_" + m.port.upper()
+        L.append(f"    {{0x{m.id:02X}u, {m.size}u, {int(m.frozen)}u, (uint8_t){direction}, (uint8_t){port}, "
+                 f"0x{m.crc_extra:08X}u, \"{m.name}\"}},")
     L += ["};", "", "const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id)", "{",
           "    size_t i;", "    for (i = 0; i < WMR_MSG_COUNT; ++i) {",
           "        if (wmr_msg_table_[i].id == msg_id) {", "            return &wmr_msg_table_[i];",
@@ -690,7 +722,10 @@ def gen_c_params_h(d: Definition) -> str:
     L += ["", "/* One row of the parameter table (ranges inclusive, values as float32). */",
           "typedef struct {", "    uint8_t id;", "    uint8_t type; /* wmr_param_type_t */",
           "    const char *name;", "    const char *unit;", "    float min;", "    float max;",
-          "    float default_value;", "} wmr_param_info_t;", "",
+          "    float default_value;",
+          "    uint8_t locked_while_moving; /* PARAM_SET refused (BAD_STATE) in TELEOP and TRACK */",
+          "    uint8_t read_only;           /* PARAM_SET always refused (BAD_STATE) */",
+          "} wmr_param_info_t;", "",
           "/* The table, ordered by index (what PARAM_VALUE.index reports). */",
           "extern const wmr_param_info_t wmr_param_table[WMR_PARAM_COUNT];", "",
           "/* All parameters as typed values, for the firmware's state. */", "typedef struct {"]
@@ -722,7 +757,8 @@ def gen_c_params_c(d: Definition) -> str:
          "const wmr_param_info_t wmr_param_table[WMR_PARAM_COUNT] = {"]
     for p in d.params:
         L.append(f"    {{{p.id}u, WMR_PARAM_TYPE_{p.type}, \"{p.name}\", {c_string(p.unit)}, "
-                 f"{c_float(p.min)}, {c_float(p.max)}, {c_float(p.default)}}},")
+                 f"{c_float(p.min)}, {c_float(p.max)}, {c_float(p.default)}, "
+                 f"{int(p.locked_while_moving)}u, {int(p.read_only)}u}},")
     L += ["};", "", "int wmr_param_index(uint8_t id)", "{", "    int i;",
           "    for (i = 0; i < (int)WMR_PARAM_COUNT; ++i) {",
           "        if (wmr_param_table[i].id == id) {", "            return i;", "        }", "    }",
@@ -870,6 +906,19 @@ def _py_leaf_codes(fields: tuple[Field, ...], d: Definition) -> str:
     return codes
 
 
+def _py_f32_leaves(fields: tuple[Field, ...], d: Definition) -> list[tuple[int, int]]:
+    """(leaf index in the flat tuple, byte offset) of every f32 leaf, in _py_leaf_codes' order."""
+    out: list[tuple[int, int]] = []
+    codes = _py_leaf_codes(fields, d)
+    index = offset = 0
+    for code in re.findall(r"\d+s|[A-Za-z]", codes):
+        if code == "f":
+            out.append((index, offset))
+        offset += int(code[:-1]) if code.endswith("s") else struct.calcsize("<" + code)
+        index += 1
+    return out
+
+
 def _py_annotation(f: Field) -> str:
     if f.type == "char":
         return "str"
@@ -905,13 +954,17 @@ def _py_class(name: str, doc: str, fields: tuple[Field, ...], d: Definition,
     if msg is not None:
         L += [f"    MSG_ID: ClassVar[int] = 0x{msg.id:02X}", f"    NAME: ClassVar[str] = \"{msg.name}\"",
               f"    SIZE: ClassVar[int] = {msg.size}", f"    CRC_EXTRA: ClassVar[int] = 0x{msg.crc_extra:08X}",
-              f"    FROZEN: ClassVar[bool] = {msg.frozen}"]
+              f"    FROZEN: ClassVar[bool] = {msg.frozen}",
+              f"    DIRECTION: ClassVar[str] = {msg.direction!r}", f"    PORT: ClassVar[str] = {msg.port!r}"]
     L.append(f"    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (")
     for f in fields:
         L.append(f"        FieldSpec({f.name!r}, {f.type!r}, {f.count if f.is_array else 0}, {f.unit!r}, "
                  f"{f.enum!r}, {f.min!r}, {f.max!r}),")
     L.append("    )")
     L.append(f"    _STRUCT: ClassVar[struct.Struct] = struct.Struct(\"<{codes}\")")
+    if msg is not None:
+        leaves = _py_f32_leaves(fields, d)
+        L.append(f"    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = {tuple(leaves)!r}  # (leaf, byte offset)")
     L.append("")
     for f in fields:
         L.append(f"    {f.name}: {_py_annotation(f)} = {_py_default(f)}")
@@ -976,15 +1029,17 @@ def _py_class(name: str, doc: str, fields: tuple[Field, ...], d: Definition,
     if msg is not None:
         L += ["    def encode(self) -> bytes:",
               '        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""',
-              "        try:", "            packed = self._STRUCT.pack(*self._flat())",
+              "        flat = self._flat()",
+              "        try:", "            packed = self._STRUCT.pack(*flat)",
               "        except (struct.error, OverflowError, TypeError) as exc:",
               f"            raise ProtocolError(f\"{msg.name}: a field does not fit its type: {{exc}}\") from None",
-              "        return packed.rstrip(b\"\\x00\")", "",
+              "        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b\"\\x00\")", "",
               "    @classmethod", f"    def decode(cls, payload: bytes) -> \"{cls}\":",
               '        """Read a (possibly trimmed) payload of at most SIZE bytes."""',
               "        if len(payload) > cls.SIZE:",
               f"            raise ProtocolError(f\"{msg.name}: payload of {{len(payload)}} bytes, at most {{cls.SIZE}}\")",
-              "        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))",
+              "        raw = bytes(payload) + bytes(cls.SIZE - len(payload))",
+              "        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))",
               "",
               "    def validate(self) -> None:",
               '        """Raise ProtocolError naming the first field outside its enum or range."""',
@@ -1047,6 +1102,26 @@ def gen_py_messages(d: Definition) -> str:
           "        if (lo is not None and not value >= lo) or (hi is not None and not value <= hi):",
           "            return index, False, f\"{msg.NAME}.{spec.name} = {value} outside [{lo}, {hi}]\"",
           "    return None", "", "",
+          "def _f32_nan_bits(x: float) -> int:",
+          "    \"\"\"The binary32 NaN carrying the float64 NaN x's sign and top payload bits (struct would quiet it).\"\"\"",
+          "    bits = struct.unpack(\"<Q\", struct.pack(\"<d\", x))[0]",
+          "    payload = (bits >> 29) & 0x7FFFFF",
+          "    return ((bits >> 63) << 31) | 0x7F800000 | (payload or 0x400000)", "", "",
+          "def _keep_nan_bits(packed: bytes, flat: list[Any], f32_at: tuple[tuple[int, int], ...]) -> bytes:",
+          "    \"\"\"packed with every NaN f32 leaf written bit for bit (signalling NaNs stay signalling).\"\"\"",
+          "    out = None", "    for leaf, offset in f32_at:", "        x = flat[leaf]",
+          "        if x != x:", "            out = bytearray(packed) if out is None else out",
+          "            out[offset:offset + 4] = _f32_nan_bits(x).to_bytes(4, \"little\")",
+          "    return packed if out is None else bytes(out)", "", "",
+          "def _nans_from_bits(values: tuple[Any, ...], raw: bytes, f32_at: tuple[tuple[int, int], ...]) -> tuple[Any, ...]:",
+          "    \"\"\"values with every NaN f32 leaf rebuilt from its bits: the float64 NaN with the same sign and",
+          "    payload, so re-encoding gives the same bytes (the float32 to float64 conversion would quiet it).\"\"\"",
+          "    out = None", "    for leaf, offset in f32_at:", "        x = values[leaf]",
+          "        if x != x:", "            bits = int.from_bytes(raw[offset:offset + 4], \"little\")",
+          "            wide = ((bits >> 31) << 63) | (0x7FF << 52) | ((bits & 0x7FFFFF) << 29)",
+          "            out = list(values) if out is None else out",
+          "            out[leaf] = struct.unpack(\"<d\", struct.pack(\"<Q\", wide))[0]",
+          "    return values if out is None else tuple(out)", "", "",
           "def _validate(msg: Any) -> None:", "    bad = first_invalid_field(msg)", "    if bad is not None:",
           "        raise ProtocolError(bad[2])", "", ""]
     for s in d.structs.values():
@@ -1071,12 +1146,14 @@ def gen_py_params(d: Definition) -> str:
          "@dataclass(frozen=True)", "class ParamSpec:",
          '    """One parameter: limits inclusive, all values exactly representable in float32."""',
          "", "    id: int", "    name: str", "    type: ParamType", "    unit: str", "    min: float",
-         "    max: float", "    default: float", "    description: str", "    index: int", "", "",
+         "    max: float", "    default: float", "    description: str", "    index: int",
+         "    locked_while_moving: bool  # PARAM_SET refused (BAD_STATE) in TELEOP and TRACK",
+         "    read_only: bool  # PARAM_SET always refused (BAD_STATE)", "", "",
          "PARAMS: tuple[ParamSpec, ...] = ("]
     for i, p in enumerate(d.params):
         L.append(f"    ParamSpec({p.id}, {p.name!r}, ParamType.{p.type}, {p.unit!r}, {p.min!r}, "
                  f"{p.max!r}, {p.default!r},")
-        L.append(f"              {p.description!r}, {i}),")
+        L.append(f"              {p.description!r}, {i}, {p.locked_while_moving}, {p.read_only}),")
     L += [")", "PARAMS_BY_ID: dict[int, ParamSpec] = {p.id: p for p in PARAMS}",
           "PARAMS_BY_NAME: dict[str, ParamSpec] = {p.name: p for p in PARAMS}", "", "",
           "def _to_f32(value: float) -> float:", "    try:",
@@ -1142,10 +1219,10 @@ def gen_markdown(d: Definition) -> str:
          f"maximum payload {d.max_payload} bytes. Layout rules: protocol/README.md. All fields "
          "little-endian, packed in the order shown (offsets in bytes from the start of the "
          "payload); trailing zero bytes of a payload are not sent.", "",
-         "## Messages", "", "| id | name | size | crc_extra | direction | frozen |",
-         "| --- | --- | --- | --- | --- | --- |"]
+         "## Messages", "", "| id | name | size | crc_extra | direction | port | frozen |",
+         "| --- | --- | --- | --- | --- | --- | --- |"]
     for m in d.messages:
-        L.append(f"| 0x{m.id:02X} | {m.name} | {m.size} | 0x{m.crc_extra:08X} | {m.direction} | "
+        L.append(f"| 0x{m.id:02X} | {m.name} | {m.size} | 0x{m.crc_extra:08X} | {m.direction} | {m.port} | "
                  f"{'yes' if m.frozen else ''} |")
     for m in d.messages:
         L += ["", f"### 0x{m.id:02X} {m.name} ({m.size} bytes)", "", m.description, ""]
@@ -1165,12 +1242,15 @@ def gen_markdown(d: Definition) -> str:
         L.append("")
     L += ["## Parameters", "",
           "Read with PARAM_GET, set with PARAM_SET (value as float32; the receiver refuses values "
-          "outside [min, max], non-finite ones, and non-integers for U32 / BOOL / ENUM).", "",
-          "| id | name | type | unit | min | max | default | meaning |",
-          "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+          "outside [min, max], non-finite ones, and non-integers for U32 / BOOL / ENUM). "
+          "While moving: `locked` parameters get NACK BAD_STATE in TELEOP and TRACK; "
+          "`read-only` ones always.", "",
+          "| id | name | type | unit | min | max | default | while moving | meaning |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for p in d.params:
+        moving = "read-only" if p.read_only else ("locked" if p.locked_while_moving else "settable")
         L.append(f"| {p.id} | {p.name} | {p.type} | {p.unit} | {p.min:.9g} | {p.max:.9g} | "
-                 f"{p.default:.9g} | {p.description} |")
+                 f"{p.default:.9g} | {moving} | {p.description} |")
     L.append("")
     return "\n".join(L)
 

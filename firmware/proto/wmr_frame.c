@@ -36,16 +36,18 @@ int wmr_frame_encode_raw(uint8_t version, uint8_t msg_id, uint8_t seq, const uin
     }
     body_len = WMR_HEADER_SIZE + len;
     wmr_put_u32(&raw[body_len], wmr_frame_crc(raw, body_len, crc_extra));
-    if (cap < 1u) {
+    if (cap < 2u) {
         return WMR_E_BUFFER;
     }
-    /* leave room for the delimiter */
-    n = wmr_cobs_encode(raw, body_len + WMR_CRC_SIZE, out, cap - 1u);
+    /* A delimiter before the frame too: whatever stray bytes came before it on the line end
+     * there, as a chunk of their own, instead of gluing onto this frame and killing it. */
+    out[0] = 0u;
+    n = wmr_cobs_encode(raw, body_len + WMR_CRC_SIZE, &out[1], cap - 2u);
     if (n < 0) {
         return WMR_E_BUFFER;
     }
-    out[n] = 0u;
-    return n + 1;
+    out[n + 1] = 0u;
+    return n + 2;
 }
 
 int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,

@@ -2,9 +2,10 @@
  *
  *   raw frame  = version u8 | seq u8 | msg_id u8 | len u8 | payload[len] | crc u32 (LE)
  *   crc        = CRC-32C(version .. payload, then crc_extra of msg_id as 4 LE bytes)
- *   wire frame = COBS(raw frame) | 0x00
+ *   wire frame = 0x00 | COBS(raw frame) | 0x00
  *
- * No heap, no globals beyond const tables: all state lives in the caller's wmr_decoder_t. */
+ * The leading delimiter ends any stray bytes before the frame (noise, a partial frame), so they
+ * cannot glue onto it; receivers ignore the empty chunk two delimiters make. No heap, no globals beyond const tables: all state lives in the caller's wmr_decoder_t. */
 #ifndef WMR_FRAME_H
 #define WMR_FRAME_H
 
@@ -22,8 +23,8 @@ extern "C" {
 #define WMR_CRC_SIZE 4u
 #define WMR_FRAME_RAW_MIN (WMR_HEADER_SIZE + WMR_CRC_SIZE)
 #define WMR_FRAME_RAW_MAX (WMR_HEADER_SIZE + WMR_MAX_PAYLOAD + WMR_CRC_SIZE)
-/* Whole frame on the wire, delimiter included: a buffer of this size always suffices. */
-#define WMR_FRAME_WIRE_MAX (WMR_COBS_MAX_ENCODED(WMR_FRAME_RAW_MAX) + 1u)
+/* Whole frame on the wire, both delimiters included: a buffer of this size always suffices. */
+#define WMR_FRAME_WIRE_MAX (WMR_COBS_MAX_ENCODED(WMR_FRAME_RAW_MAX) + 2u)
 
 /* A decoded, checked frame. payload points into the decoder and stays valid until the next
  * wmr_decoder_feed_byte on the same decoder. */
@@ -65,7 +66,7 @@ void wmr_decoder_init(wmr_decoder_t *dec);
  * valid frame, else NULL. Never reads or writes outside dec. */
 const wmr_frame_t *wmr_decoder_feed_byte(wmr_decoder_t *dec, uint8_t byte);
 
-/* Write a wire frame (COBS + delimiter) for payload into out (cap bytes) with this protocol's
+/* Write a wire frame (delimiter, COBS, delimiter) for payload into out (cap bytes) with this protocol's
  * version; returns the number of bytes or WMR_E_UNKNOWN (msg_id), WMR_E_LENGTH (len larger than
  * the message), WMR_E_BUFFER, WMR_E_ARG. */
 int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,

@@ -7,22 +7,23 @@
 #include "wmr_frame.h"
 
 static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
-    {0x01u, 9u, 0u, 0x84DB8B56u, "HEARTBEAT"},
-    {0x02u, 0u, 1u, 0x8684EE1Eu, "VERSION_REQUEST"},
-    {0x03u, 38u, 1u, 0x11CA75BFu, "VERSION"},
-    {0x04u, 2u, 0u, 0xFAD71988u, "ACK"},
-    {0x05u, 4u, 0u, 0x9438D887u, "NACK"},
-    {0x10u, 1u, 0u, 0x3FD9576Bu, "ESTOP"},
-    {0x11u, 8u, 0u, 0x8EA260A5u, "VELOCITY_CMD"},
-    {0x12u, 34u, 0u, 0xE0608B65u, "TRACK_START"},
-    {0x13u, 0u, 0u, 0xE190653Au, "TRACK_STOP"},
-    {0x14u, 226u, 0u, 0xB7CF715Fu, "REF_POSES"},
-    {0x20u, 1u, 0u, 0x2CC2E5C8u, "PARAM_GET"},
-    {0x21u, 5u, 0u, 0xFE028464u, "PARAM_SET"},
-    {0x22u, 32u, 0u, 0x56E9A20Au, "PARAM_VALUE"},
-    {0x30u, 69u, 0u, 0x009C950Fu, "TELEMETRY"},
-    {0x40u, 20u, 0u, 0x05D56A98u, "HIL_SENSOR"},
-    {0x41u, 12u, 0u, 0xEAD377E5u, "HIL_ACTUATOR"},
+    {0x01u, 9u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x84DB8B56u, "HEARTBEAT"},
+    {0x02u, 0u, 1u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x8684EE1Eu, "VERSION_REQUEST"},
+    {0x03u, 38u, 1u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x11CA75BFu, "VERSION"},
+    {0x04u, 2u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0xFAD71988u, "ACK"},
+    {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x9438D887u, "NACK"},
+    {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x99EE5F93u, "HOST_HEARTBEAT"},
+    {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x3FD9576Bu, "ESTOP"},
+    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x8EA260A5u, "VELOCITY_CMD"},
+    {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xE0608B65u, "TRACK_START"},
+    {0x13u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xE190653Au, "TRACK_STOP"},
+    {0x14u, 226u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xB7CF715Fu, "REF_POSES"},
+    {0x20u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x2CC2E5C8u, "PARAM_GET"},
+    {0x21u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xFE028464u, "PARAM_SET"},
+    {0x22u, 32u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x56E9A20Au, "PARAM_VALUE"},
+    {0x30u, 69u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x009C950Fu, "TELEMETRY"},
+    {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0x05D56A98u, "HIL_SENSOR"},
+    {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0xEAD377E5u, "HIL_ACTUATOR"},
 };
 
 const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id)
@@ -311,6 +312,59 @@ int wmr_pack_nack(const wmr_nack_t *msg, uint8_t seq, uint8_t *out, size_t cap)
         return len;
     }
     return wmr_frame_encode(WMR_MSG_NACK, seq, payload, (size_t)len, out, cap);
+}
+
+int wmr_encode_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *payload, size_t cap)
+{
+    if (msg == NULL || payload == NULL) {
+        return WMR_E_ARG;
+    }
+    if (cap < WMR_SIZE_HOST_HEARTBEAT) {
+        return WMR_E_BUFFER;
+    }
+    wmr_put_u32(&payload[0], msg->uptime_ms);
+    wmr_put_u8(&payload[4], msg->mode);
+    return wmr_trimmed_(payload, WMR_SIZE_HOST_HEARTBEAT);
+}
+
+int wmr_decode_host_heartbeat(const uint8_t *payload, size_t len, wmr_host_heartbeat_t *msg)
+{
+    uint8_t full[WMR_SIZE_HOST_HEARTBEAT + 1u]; /* +1: C99 has no zero-length arrays */
+    if (msg == NULL || (payload == NULL && len > 0u)) {
+        return WMR_E_ARG;
+    }
+    if (len > WMR_SIZE_HOST_HEARTBEAT) {
+        return WMR_E_LENGTH;
+    }
+    memset(full, 0, sizeof full);
+    if (len > 0u) {
+        memcpy(full, payload, len);
+    }
+    memset(msg, 0, sizeof *msg);
+    msg->uptime_ms = wmr_get_u32(&full[0]);
+    msg->mode = wmr_get_u8(&full[4]);
+    return 0;
+}
+
+wmr_error_code_t wmr_validate_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    if (msg->mode > 3u) {
+        return wmr_fail_(bad_field, 1u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    return WMR_ERROR_CODE_OK;
+}
+
+int wmr_pack_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    uint8_t payload[WMR_SIZE_HOST_HEARTBEAT + 1u];
+    int len = wmr_encode_host_heartbeat(msg, payload, sizeof payload);
+    if (len < 0) {
+        return len;
+    }
+    return wmr_frame_encode(WMR_MSG_HOST_HEARTBEAT, seq, payload, (size_t)len, out, cap);
 }
 
 int wmr_encode_estop(const wmr_estop_t *msg, uint8_t *payload, size_t cap)
@@ -1107,6 +1161,8 @@ int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap)
         return wmr_encode_ack(&msg->u.ack, payload, cap);
     case WMR_MSG_NACK:
         return wmr_encode_nack(&msg->u.nack, payload, cap);
+    case WMR_MSG_HOST_HEARTBEAT:
+        return wmr_encode_host_heartbeat(&msg->u.host_heartbeat, payload, cap);
     case WMR_MSG_ESTOP:
         return wmr_encode_estop(&msg->u.estop, payload, cap);
     case WMR_MSG_VELOCITY_CMD:
@@ -1151,6 +1207,8 @@ wmr_error_code_t wmr_msg_validate(const wmr_msg_t *msg, uint8_t *bad_field)
         return wmr_validate_ack(&msg->u.ack, bad_field);
     case WMR_MSG_NACK:
         return wmr_validate_nack(&msg->u.nack, bad_field);
+    case WMR_MSG_HOST_HEARTBEAT:
+        return wmr_validate_host_heartbeat(&msg->u.host_heartbeat, bad_field);
     case WMR_MSG_ESTOP:
         return wmr_validate_estop(&msg->u.estop, bad_field);
     case WMR_MSG_VELOCITY_CMD:
@@ -1196,6 +1254,8 @@ int wmr_msg_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
         return wmr_pack_ack(&msg->u.ack, seq, out, cap);
     case WMR_MSG_NACK:
         return wmr_pack_nack(&msg->u.nack, seq, out, cap);
+    case WMR_MSG_HOST_HEARTBEAT:
+        return wmr_pack_host_heartbeat(&msg->u.host_heartbeat, seq, out, cap);
     case WMR_MSG_ESTOP:
         return wmr_pack_estop(&msg->u.estop, seq, out, cap);
     case WMR_MSG_VELOCITY_CMD:
@@ -1242,6 +1302,8 @@ int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t
         return wmr_decode_ack(payload, len, &msg->u.ack);
     case WMR_MSG_NACK:
         return wmr_decode_nack(payload, len, &msg->u.nack);
+    case WMR_MSG_HOST_HEARTBEAT:
+        return wmr_decode_host_heartbeat(payload, len, &msg->u.host_heartbeat);
     case WMR_MSG_ESTOP:
         return wmr_decode_estop(payload, len, &msg->u.estop);
     case WMR_MSG_VELOCITY_CMD:

@@ -10,9 +10,9 @@ extern "C" {
 #endif
 
 #define WMR_PROTOCOL_VERSION 1u
-#define WMR_DEFINITION_HASH 0xC04F1020u
+#define WMR_DEFINITION_HASH 0x4BE4ACE1u
 #define WMR_MAX_PAYLOAD 240u
-#define WMR_MSG_COUNT 16u
+#define WMR_MSG_COUNT 17u
 
 /* Error returns of the codec functions (negative; lengths are >= 0). */
 #define WMR_E_ARG (-1)        /* NULL pointer */
@@ -43,10 +43,12 @@ typedef enum {
     WMR_FAULT_FLAGS_REF_UNDERRUN = 256u, /* Streamed reference ran out before the path ended. */
     WMR_FAULT_FLAGS_HIL_TIMEOUT = 512u, /* No HIL_SENSOR within the expected time (HIL builds). */
     WMR_FAULT_FLAGS_LINK_ERRORS = 1024u, /* The link decoder dropped frames since the last report. */
-    WMR_FAULT_FLAGS_WATCHDOG_RESET = 2048u, /* The last reset was caused by the watchdog. */
-    WMR_FAULT_FLAGS_NONFINITE_STATE = 4096u, /* A non-finite value appeared in the controller state; outputs zeroed. */
+    WMR_FAULT_FLAGS_WATCHDOG_RESET = 2048u, /* The last reset was caused by the independent watchdog (set from boot until the next VELOCITY_CMD or TRACK_START). */
+    WMR_FAULT_FLAGS_NONFINITE_STATE = 4096u, /* A non-finite value appeared in the controller's output or state: wheels stopped in that tick, mode IDLE; latched until the next VELOCITY_CMD or TRACK_START. */
+    WMR_FAULT_FLAGS_CONTROL_ENVELOPE = 8192u, /* The controller's output or adaptive state left its safe envelope: wheels stopped in that tick, mode IDLE; latched until the next VELOCITY_CMD or TRACK_START. */
+    WMR_FAULT_FLAGS_LINK_ECHO = 16384u, /* Frames the firmware itself sends (direction fw_to_host) or HIL frames arrived on its host port since the last report (an echoing link); ignored, never answered. */
 } wmr_fault_flags_t;
-#define WMR_FAULT_FLAGS_ALL 0x00001FFFu
+#define WMR_FAULT_FLAGS_ALL 0x00007FFFu
 
 /* Reference path of TRACK_START (paper eq. 44-47, scaled).
  */
@@ -101,6 +103,7 @@ typedef enum {
 #define WMR_MSG_VERSION 0x03u
 #define WMR_MSG_ACK 0x04u
 #define WMR_MSG_NACK 0x05u
+#define WMR_MSG_HOST_HEARTBEAT 0x06u
 #define WMR_MSG_ESTOP 0x10u
 #define WMR_MSG_VELOCITY_CMD 0x11u
 #define WMR_MSG_TRACK_START 0x12u
@@ -119,6 +122,7 @@ typedef enum {
 #define WMR_SIZE_VERSION 38u
 #define WMR_SIZE_ACK 2u
 #define WMR_SIZE_NACK 4u
+#define WMR_SIZE_HOST_HEARTBEAT 5u
 #define WMR_SIZE_ESTOP 1u
 #define WMR_SIZE_VELOCITY_CMD 8u
 #define WMR_SIZE_TRACK_START 34u
@@ -141,13 +145,14 @@ typedef struct {
     float yd_dot; /* m/s: Reference y velocity (feed-forward). */
 } wmr_ref_sample_t;
 
-/* HEARTBEAT (0x01, 9 bytes): Sent at least every 0.25 s by both sides; a host heartbeat also keeps
- * a TELEOP/TRACK command alive.
+/* HEARTBEAT (0x01, 9 bytes): The firmware's heartbeat, sent at least every 0.25 s. (The host sends
+ * HOST_HEARTBEAT: every message has one direction, so neither side mistakes its own frames echoed
+ * back for the peer's.)
  */
 typedef struct {
-    uint32_t uptime_ms; /* ms: Sender's time since boot (wraps). */
-    uint32_t fault_flags; /* FaultFlags bits (0 from the host). */
-    uint8_t mode; /* Sender's mode (the host sends the mode it expects). */
+    uint32_t uptime_ms; /* ms: Firmware time since boot (wraps). */
+    uint32_t fault_flags; /* FaultFlags bits. */
+    uint8_t mode; /* Firmware's mode. */
 } wmr_heartbeat_t;
 
 /* VERSION_REQUEST (0x02, 0 bytes): Asks for VERSION. Frozen: id and layout never change.
@@ -181,6 +186,15 @@ typedef struct {
     uint8_t error; /* Why. */
     uint8_t detail; /* Extra context: the parameter id for parameter errors, the field index for BAD_RANGE, else 0. */
 } wmr_nack_t;
+
+/* HOST_HEARTBEAT (0x06, 5 bytes): The host's heartbeat, sent at least every 0.25 s while a command
+ * must stay alive: like every valid host-to-firmware frame on the host port, it restarts the
+ * firmware's link timer (cmd_timeout_ms). No reply.
+ */
+typedef struct {
+    uint32_t uptime_ms; /* ms: Host time since its session began (wraps). */
+    uint8_t mode; /* The mode the host expects the firmware to be in. */
+} wmr_host_heartbeat_t;
 
 /* ESTOP (0x10, 1 bytes): Emergency stop (ENGAGE, the zero-length frame) or release. Always obeyed,
  * in any mode.
@@ -310,6 +324,7 @@ typedef struct {
         wmr_version_t version;
         wmr_ack_t ack;
         wmr_nack_t nack;
+        wmr_host_heartbeat_t host_heartbeat;
         wmr_estop_t estop;
         wmr_velocity_cmd_t velocity_cmd;
         wmr_track_start_t track_start;
@@ -324,11 +339,25 @@ typedef struct {
     } u;
 } wmr_msg_t;
 
+/* Who sends a message: a receiver ignores frames of its own direction (echoes). */
+typedef enum {
+    WMR_DIRECTION_HOST_TO_FW = 0,
+    WMR_DIRECTION_FW_TO_HOST = 1
+} wmr_direction_t;
+
+/* Which firmware port a message travels on. */
+typedef enum {
+    WMR_PORT_HOST = 0, /* the link to the host (UART, Bluetooth SPP, pty) */
+    WMR_PORT_HIL = 1   /* the emulator's lockstep HIL port */
+} wmr_port_t;
+
 /* Static description of a message. */
 typedef struct {
     uint8_t id;
     uint8_t size;         /* payload bytes before trimming */
     uint8_t frozen;       /* delivered whatever the frame's protocol version */
+    uint8_t direction;    /* wmr_direction_t */
+    uint8_t port;         /* wmr_port_t */
     uint32_t crc_extra;   /* CRC seed: hash of the message layout */
     const char *name;
 } wmr_msg_info_t;
@@ -345,7 +374,7 @@ const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id);
  *   wmr_validate_<msg>(msg, bad_field) checks enum values and ranges; returns
  *     WMR_ERROR_CODE_OK, _BAD_RANGE or _BAD_MESSAGE, and the index of the first bad field
  *     in *bad_field (if not NULL).
- *   wmr_pack_<msg>(msg, seq, out, cap) writes a whole wire frame (COBS + delimiter);
+ *   wmr_pack_<msg>(msg, seq, out, cap) writes a whole wire frame (0x00, COBS, 0x00);
  *     returns its length or WMR_E_*. cap >= WMR_FRAME_WIRE_MAX always suffices.
  */
 int wmr_encode_heartbeat(const wmr_heartbeat_t *msg, uint8_t *payload, size_t cap);
@@ -368,6 +397,10 @@ int wmr_encode_nack(const wmr_nack_t *msg, uint8_t *payload, size_t cap);
 int wmr_decode_nack(const uint8_t *payload, size_t len, wmr_nack_t *msg);
 wmr_error_code_t wmr_validate_nack(const wmr_nack_t *msg, uint8_t *bad_field);
 int wmr_pack_nack(const wmr_nack_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_host_heartbeat(const uint8_t *payload, size_t len, wmr_host_heartbeat_t *msg);
+wmr_error_code_t wmr_validate_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *bad_field);
+int wmr_pack_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t seq, uint8_t *out, size_t cap);
 int wmr_encode_estop(const wmr_estop_t *msg, uint8_t *payload, size_t cap);
 int wmr_decode_estop(const uint8_t *payload, size_t len, wmr_estop_t *msg);
 wmr_error_code_t wmr_validate_estop(const wmr_estop_t *msg, uint8_t *bad_field);

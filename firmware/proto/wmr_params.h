@@ -23,15 +23,15 @@ extern "C" {
 #define WMR_PARAM_COUNTS_PER_REV 7u /* counts: Encoder counts per wheel revolution (11 pulses x 4 quadrature x 30:1 gear). */
 #define WMR_PARAM_U_MAX 8u /* m/s: Forward speed limit (paper table 2). */
 #define WMR_PARAM_W_MAX 9u /* rad/s: Angular speed limit (paper table 2). */
-#define WMR_PARAM_DU_MAX 10u /* m/s^2: Forward acceleration limit; 0 disables. */
-#define WMR_PARAM_DW_MAX 11u /* rad/s^2: Angular acceleration limit; 0 disables. */
+#define WMR_PARAM_DU_MAX 10u /* m/s^2: Forward acceleration limit; 0 disables. A ramp-down (TRACK_STOP, end of a path) lasts at most cmd_timeout_ms: the firmware cuts what is left (wheels stop), so no limit can make it outlast the link timeout. */
+#define WMR_PARAM_DW_MAX 11u /* rad/s^2: Angular acceleration limit; 0 disables. A ramp-down (TRACK_STOP, end of a path) lasts at most cmd_timeout_ms: the firmware cuts what is left (wheels stop), so no limit can make it outlast the link timeout. */
 #define WMR_PARAM_PD_KP 12u /* s/rad: Wheel PD proportional gain (duty per rad/s of speed error). */
 #define WMR_PARAM_PD_KD 13u /* s^2/rad: Wheel PD derivative gain. */
 #define WMR_PARAM_PD_KFF 14u /* s/rad: Wheel feed-forward: 1 / no-load wheel speed at full duty (12 V / K_b 0.30 V s/rad -> 0.025). */
-#define WMR_PARAM_MRAC_GAMMA 15u /* 1: MRAC adaptation rate of beta1 and beta2 (gamma_w = gamma_r; 0 freezes adaptation). */
-#define WMR_PARAM_MRAC_SIGMA 16u /* 1/s: MRAC sigma-modification leakage. */
+#define WMR_PARAM_MRAC_GAMMA 15u /* 1: MRAC adaptation rate of beta1 and beta2 (gamma_w = gamma_r; 0 freezes adaptation). At most 10: tracking destabilises from about 20 (docs/controller.md). */
+#define WMR_PARAM_MRAC_SIGMA 16u /* 1/s: MRAC sigma-modification leakage. At most 1 / Ts = 10: the discrete leakage factor 1 - Ts sigma stays in [0, 1). */
 #define WMR_PARAM_MRAC_MODE 17u /* 1: MRAC robustness: 0 off (pure MRAC), 1 sigma-modification, 2 projection onto bounds. */
-#define WMR_PARAM_CMD_TIMEOUT_MS 18u /* ms: A motion command expires after this long without a command or heartbeat (firmware clock). */
+#define WMR_PARAM_CMD_TIMEOUT_MS 18u /* ms: Link timeout: the wheels stop at most this long (firmware clock) after the last valid host-to-firmware frame, whatever the mode (teleop, track, ramp-down). At most the 0.5 s the docs promise; at least 300 ms so a host heartbeating every 0.25 s keeps a command alive. */
 #define WMR_PARAM_NN_ENABLE 19u /* 1: 1: the gain network picks kx, ky (PROPOSED); 0: fixed kx, ky. */
 #define WMR_PARAM_PARAM_STORAGE 20u /* : Read-only. 1: PARAM_SET values are stored on the board (STM32 flash sector, native --params FILE) and survive a reset; 0: they are lost at reset (QEMU, native without --params, the Python twin). PARAM_SET of it gets NACK BAD_STATE. */
 
@@ -44,6 +44,8 @@ typedef struct {
     float min;
     float max;
     float default_value;
+    uint8_t locked_while_moving; /* PARAM_SET refused (BAD_STATE) in TELEOP and TRACK */
+    uint8_t read_only;           /* PARAM_SET always refused (BAD_STATE) */
 } wmr_param_info_t;
 
 /* The table, ordered by index (what PARAM_VALUE.index reports). */

@@ -17,7 +17,7 @@ import numpy as np
 
 from .link import Link, LinkError
 from .metrics import TrackingMetrics, step_response, tracking_metrics
-from .protocol import Heartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
+from .protocol import HostHeartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
 from .protocol.messages import Controller
 from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
 
@@ -129,8 +129,8 @@ class TrackSession:
                 ref_sent = self._stream(plan, ref_sent, len(telemetry) + REF_AHEAD)
             # a heartbeat per telemetry: the keep-alive runs in firmware time, so the link-loss
             # timeout keeps its meaning whatever the speed of an emulated robot
-            link.send(Heartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF, fault_flags=0,
-                                mode=int(Mode.TRACK)))
+            link.send(HostHeartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF,
+                                    mode=int(Mode.TRACK)))
             if self.progress:
                 self.progress(tm, len(telemetry) / steps)
         try:

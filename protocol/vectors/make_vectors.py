@@ -142,14 +142,19 @@ def stream_vectors(frames: list[dict[str, Any]]) -> list[dict[str, Any]]:
     too_long = framing.encode_raw_frame(PROTOCOL_VERSION, 0, Heartbeat.MSG_ID, bytes(range(1, 11)),
                                         Heartbeat.CRC_EXTRA)  # 10 bytes > HEARTBEAT's 9
     short = cobs_encode(b"\x01\x02\x03") + b"\x00"
-    bad_len = bytearray(framing.cobs_decode(hb[:-1]))
+    bad_len = bytearray(framing.cobs_decode(hb[1:-1]))
     bad_len[3] += 1
     bad_len_wire = cobs_encode(bytes(bad_len)) + b"\x00"
     cases: list[tuple[str, bytes, list[str]]] = [
         ("two_frames", tel + hb, ["telemetry_typical", "heartbeat_typical"]),
         ("idle_delimiters", b"\x00\x00" + est + b"\x00\x00\x00" + est, ["estop_zero", "estop_zero"]),
-        ("garbage_then_frame", bytes(range(1, 200)) + tel, []),  # garbage swallows the frame...
-        ("garbage_frame_frame", bytes(range(1, 200)) + tel + tel, ["telemetry_typical"]),  # ...not two
+        # the leading delimiter ends the garbage: no frame is lost to it
+        ("garbage_then_frame", bytes(range(1, 200)) + tel, ["telemetry_typical"]),
+        ("garbage_frame_frame", bytes(range(1, 200)) + tel + tel, ["telemetry_typical", "telemetry_typical"]),
+        ("noise_byte_before_each_frame", b"\x5a" + hb + b"\xa5" + tel + b"\x01" + est,
+         ["heartbeat_typical", "telemetry_typical", "estop_zero"]),
+        # a frame without its leading delimiter (the old framing) is swallowed by garbage before it
+        ("garbage_glued_to_undelimited_frame", bytes(range(1, 200)) + tel[1:] + hb, ["heartbeat_typical"]),
         ("garbage_delim_frame", b"\xde\xad\xbe\xef\x00" + hb, ["heartbeat_typical"]),
         ("truncated_then_frame", tel[: len(tel) // 2] + b"\x00" + hb, ["heartbeat_typical"]),
         ("bad_crc", bytes(bad_crc) + hb, ["heartbeat_typical"]),

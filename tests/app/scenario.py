@@ -5,7 +5,7 @@ import math
 from dataclasses import dataclass, field
 
 from wmrfil.fil.motor_plant import MotorLevelPlant
-from wmrfil.protocol import Controller, Heartbeat, Mode, PathKind, Telemetry, TrackStart
+from wmrfil.protocol import Controller, HostHeartbeat, Mode, PathKind, Telemetry, TrackStart
 
 from .harness import AppUnderTest, TickResult, start_plant
 
@@ -14,8 +14,8 @@ TELEMETRY_FLOATS = ("x", "y", "psi", "x_ref", "y_ref", "psi_ref", "v_cmd", "w_cm
                     "adapt_param_norm", "adapt_error_norm")
 
 
-def host_heartbeat() -> Heartbeat:
-    return Heartbeat(uptime_ms=0, fault_flags=0, mode=int(Mode.TRACK))
+def host_heartbeat() -> HostHeartbeat:
+    return HostHeartbeat(uptime_ms=0, mode=int(Mode.TRACK))
 
 
 @dataclass

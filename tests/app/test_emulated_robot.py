@@ -8,7 +8,7 @@ import pytest
 
 from wmrfil.fil.emulated_robot import EmulatedRobot
 from wmrfil.link import Link
-from wmrfil.protocol import Ack, Controller, FaultFlags, Heartbeat, Mode, PathKind, Telemetry, TrackStart
+from wmrfil.protocol import Ack, Controller, FaultFlags, HostHeartbeat, Mode, PathKind, Telemetry, TrackStart
 
 
 @pytest.mark.parametrize("target", ["native", "python"])
@@ -21,7 +21,7 @@ def test_track_over_the_emulated_robot(target) -> None:
             assert isinstance(link.request(TrackStart(path=PathKind.CIRCLE, controller=Controller.KINEMATIC,
                                                       scale=1.0, rate=1.0, duration=20.0)), Ack)
             for k in range(40):
-                link.send(Heartbeat(uptime_ms=0, fault_flags=0, mode=int(Mode.TRACK)))
+                link.send(HostHeartbeat(uptime_ms=0, mode=int(Mode.TRACK)))
                 time.sleep(0.003)  # the pty delivers asynchronously: let the frame land first
                 robot.step(1)
             tel = [m for m in link.messages(0.3) if isinstance(m, Telemetry)]

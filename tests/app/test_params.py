@@ -8,8 +8,8 @@ import time
 
 import pytest
 
-from wmrfil.protocol import (PARAMS, Ack, Controller, ErrorCode, HilSensor, Nack, ParamGet, ParamSet, ParamType,
-                             ParamValue, PathKind, Telemetry, TrackStart, VelocityCmd)
+from wmrfil.protocol import (PARAMS, Ack, Controller, ErrorCode, Nack, ParamGet, ParamSet, ParamType,
+                             ParamValue, PathKind, TrackStart, VelocityCmd)
 
 from .harness import AppUnderTest, start_plant
 from .scenario import CIRCLE_30S
@@ -69,10 +69,16 @@ def test_unknown_parameters_and_the_full_listing(target, native_binary) -> None:
 
 
 @pytest.mark.parametrize("target", TARGETS)
-def test_geometry_is_locked_while_moving_and_gains_are_not(target, native_binary) -> None:
+def test_unsafe_parameters_are_locked_while_moving_and_gains_are_not(target, native_binary) -> None:
+    """Geometry, limits, wheel PD, MRAC, the link timeout: locked in TRACK (wmr.toml); kx .. ly not."""
     with app_for(target, native_binary) as app:
         assert isinstance(app.request(CIRCLE_30S)[0], Ack)
         app.tick(*start_plant().encoder_counts())
+        locked = [s for s in PARAMS if s.locked_while_moving and not s.read_only]
+        assert {s.name for s in PARAMS if not s.locked_while_moving} == {"kx", "ky", "lx", "ly"}
+        for spec in locked:
+            nack = nack_of(app.request(ParamSet(id=spec.id, value=spec.min)))
+            assert (nack.error, nack.detail) == (ErrorCode.BAD_STATE, spec.id), spec.name
         for pid, value in ((4, 0.25), (5, 0.06), (6, 0.32), (7, 2048.0)):
             nack = nack_of(app.request(ParamSet(id=pid, value=value)))
             assert (nack.error, nack.detail) == (ErrorCode.BAD_STATE, pid)
@@ -91,8 +97,6 @@ def test_command_fields_are_range_checked(target, native_binary) -> None:
              ErrorCode.BAD_RANGE, 3),
             (TrackStart(path=9, controller=Controller.KINEMATIC), ErrorCode.BAD_MESSAGE, 0),
             (TrackStart(path=PathKind.LINE, controller=7), ErrorCode.BAD_MESSAGE, 1),
-            (HilSensor(tick=1, time_us=0, enc_left=0, enc_right=0), ErrorCode.UNSUPPORTED, 0),
-            (Telemetry(), ErrorCode.UNSUPPORTED, 0),
         ]
         for msg, error, detail in cases:
             nack = nack_of(app.request(msg))
@@ -103,7 +107,7 @@ def test_native_build_persists_parameters(native_binary, tmp_path) -> None:
     store = tmp_path / "params.bin"
     with app_for("native", native_binary, ("--params", str(store))) as app:
         assert app.request(ParamSet(id=0, value=3.5))[0].value == 3.5
-        assert app.request(ParamSet(id=18, value=800.0))[0].value == 800.0
+        assert app.request(ParamSet(id=18, value=400.0))[0].value == 400.0
         app.tick(0, 0)
         # written by the main loop once the table has settled (0.5 s) with the wheels at rest
         deadline = time.monotonic() + 5
@@ -112,7 +116,7 @@ def test_native_build_persists_parameters(native_binary, tmp_path) -> None:
         assert store.exists() and store.stat().st_size > 0, "stored while running"
     with app_for("native", native_binary, ("--params", str(store))) as app:
         listing = {m.name: m.value for m in app.request(ParamGet(id=255), replies=len(PARAMS))}
-        assert (listing["kx"], listing["cmd_timeout_ms"], listing["ky"]) == (3.5, 800.0, 5.0)
+        assert (listing["kx"], listing["cmd_timeout_ms"], listing["ky"]) == (3.5, 400.0, 5.0)
     store.write_bytes(b"\x00" * store.stat().st_size)  # corrupt: back to the defaults
     with app_for("native", native_binary, ("--params", str(store))) as app:
         assert app.request(ParamGet(id=0))[0].value == 4.0

@@ -114,13 +114,13 @@ def test_killing_the_host_mid_track_stops_the_wheels_within_the_timeout(tmp_path
 
 
 def test_estop_stops_the_wheels_at_once():
-    from wmrfil.protocol import Estop, EstopAction, Heartbeat
+    from wmrfil.protocol import Estop, EstopAction, HostHeartbeat
     plan = plan_track("circle", "kinematic", 30)
     with EmulatedRobot(target="native") as robot, Link(robot.link_path) as link:
         link.handshake()
         link.request(plan.start, (), "TRACK_START")
         for _ in range(30):
-            link.send(Heartbeat(uptime_ms=0, fault_flags=0, mode=int(Mode.TRACK)))
+            link.send(HostHeartbeat(uptime_ms=0, mode=int(Mode.TRACK)))
             robot.step(1)
         assert robot.lockstep is not None and abs(robot.lockstep.truth[-1].duty_left) > 0.05
         link.request(Estop(action=int(EstopAction.ENGAGE)), (), "ESTOP")

@@ -59,6 +59,9 @@ def _definition_with(tmp_path: Path, old: str, new: str) -> Path:
     ("count = 11, description", "count = 12, description", "exceeds 240"),
     ("default = 1320", "default = 0", "outside"),
     ('enum = "Mode"', 'enum = "Moods"', "unknown enum"),
+    ('direction = "fw_to_host"', 'direction = "both"', "one sender per message"),
+    ('port = "hil"', 'port = "usb"', "port must be"),
+    ("read_only = true\ndescription", "read_only = 1\ndescription", "true or false"),
 ])
 def test_generator_refuses_bad_definitions(tmp_path: Path, old: str, new: str, complaint: str) -> None:
     bad = _definition_with(tmp_path, old, new)
@@ -68,12 +71,12 @@ def test_generator_refuses_bad_definitions(tmp_path: Path, old: str, new: str, c
 
 
 def test_definition_hash_tracks_meaning_not_prose(tmp_path: Path) -> None:
-    prose = _definition_with(tmp_path, "Sender's time since boot (wraps).", "Reworded.")
+    prose = _definition_with(tmp_path, "Firmware time since boot (wraps).", "Reworded.")
     out = tmp_path / "prose"
     assert run_protogen("--definition", str(prose), "--out", str(out)).returncode == 0
     assert f"DEFINITION_HASH = 0x{messages.DEFINITION_HASH:08X}" in (out / GENERATED[6]).read_text()
     (tmp_path / "b").mkdir()
-    changed = _definition_with(tmp_path / "b", "default = 500", "default = 600")
+    changed = _definition_with(tmp_path / "b", "default = 500", "default = 400")
     out2 = tmp_path / "changed"
     assert run_protogen("--definition", str(changed), "--out", str(out2)).returncode == 0
     assert f"DEFINITION_HASH = 0x{messages.DEFINITION_HASH:08X}" not in (out2 / GENERATED[6]).read_text()
@@ -86,14 +89,18 @@ def test_c_and_python_tables_agree(c_driver: CDriver) -> None:
     c_msgs = {int(p[1]): p[2:] for p in (ln.split() for ln in lines if ln.startswith("M "))}
     assert set(c_msgs) == set(messages.MESSAGES)
     for msg_id, cls in messages.MESSAGES.items():
-        assert c_msgs[msg_id] == [cls.NAME, str(cls.SIZE), f"{cls.CRC_EXTRA:08x}", str(int(cls.FROZEN))]
+        direction = {"host_to_fw": "0", "fw_to_host": "1"}[cls.DIRECTION]
+        port = {"host": "0", "hil": "1"}[cls.PORT]
+        assert c_msgs[msg_id] == [cls.NAME, str(cls.SIZE), f"{cls.CRC_EXTRA:08x}", str(int(cls.FROZEN)),
+                                  direction, port]
         assert cls._STRUCT.size == cls.SIZE
     c_params = [ln.split()[1:] for ln in lines if ln.startswith("Q ")]
     assert len(c_params) == len(params.PARAMS)
     import struct
     for row, spec in zip(c_params, params.PARAMS):
         bits = [struct.pack("<f", v)[::-1].hex() for v in (spec.min, spec.max, spec.default)]
-        assert row == [str(spec.id), spec.name, str(int(spec.type)), *bits]
+        assert row == [str(spec.id), spec.name, str(int(spec.type)), *bits, str(int(spec.locked_while_moving)),
+                       str(int(spec.read_only))]
 
 
 def test_parameter_table_is_what_the_team_agreed() -> None:

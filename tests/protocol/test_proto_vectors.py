@@ -56,8 +56,8 @@ def test_every_message_and_edge_is_covered(frame_vectors: list[dict[str, Any]], 
     assert all(sizes[n] == MESSAGES_BY_NAME[n].SIZE for n in sizes), "every message at full length"
     assert max(sizes.values()) == 226 and 226 <= MAX_PAYLOAD
     # zeros inside the frame that COBS must escape (raw frame has zero bytes, wire has none)
-    assert sum(bytes.fromhex(v["wire"])[:-1].count(0) == 0 and
-               cobs_decode(bytes.fromhex(v["wire"])[:-1]).count(0) > 3 for v in frame_vectors) > 20
+    assert sum(bytes.fromhex(v["wire"])[1:-1].count(0) == 0 and
+               cobs_decode(bytes.fromhex(v["wire"])[1:-1]).count(0) > 3 for v in frame_vectors) > 20
     assert any(len(bytes.fromhex(v["decoded"])) >= 508 and 0 not in bytes.fromhex(v["decoded"])[:508]
                for v in cobs_vectors), "runs of 254+ non-zero bytes"
 
@@ -90,15 +90,15 @@ def test_c_decodes_and_reencodes_every_vector(c_driver: CDriver, frame_vectors: 
 def test_vectors_follow_the_readme_layout(frame_vectors: list[dict[str, Any]]) -> None:
     for v in frame_vectors:
         wire = bytes.fromhex(v["wire"])
-        assert wire[-1] == 0 and 0 not in wire[:-1]
-        raw = cobs_decode_reference(wire[:-1])
+        assert wire[0] == 0 and wire[-1] == 0 and 0 not in wire[1:-1], "0x00, COBS, 0x00"
+        raw = cobs_decode_reference(wire[1:-1])
         version, seq, msg_id, length = raw[:4]
         assert (version, seq, msg_id) == (v["version"], v["seq"], v["msg_id"])
         assert length == len(raw) - 8 and raw[4:4 + length].hex() == v["payload"]
         assert not raw[4:4 + length].endswith(b"\x00"), "payloads are sent trimmed"
         crc_extra = MESSAGES[msg_id].CRC_EXTRA
         assert struct.unpack("<I", raw[-4:])[0] == crc32c_bitwise(raw[:-4] + struct.pack("<I", crc_extra))
-        assert len(wire) == len(raw) + 2, "frames fit one COBS block: exactly one byte of overhead"
+        assert len(wire) == len(raw) + 3, "frames fit one COBS block: one byte of overhead, two delimiters"
 
 
 def test_cobs_vectors_both_sides(c_driver: CDriver, cobs_vectors: list[dict[str, Any]]) -> None:
@@ -132,8 +132,8 @@ def test_stream_vectors_both_sides(c_driver: CDriver, stream_vectors: list[dict[
 def test_readme_example_frame() -> None:
     from wmrfil.protocol import Estop
     wire = encode_frame(Estop(), 0)
-    assert wire == bytes.fromhex("02 01 02 10 05 3C 24 9D F5 00")
-    assert cobs_decode(wire[:-1]) == bytes.fromhex("01 00 10 00 3C 24 9D F5")
+    assert wire == bytes.fromhex("00 02 01 02 10 05 3C 24 9D F5 00")
+    assert cobs_decode(wire[1:-1]) == bytes.fromhex("01 00 10 00 3C 24 9D F5")
 
 
 def test_vectors_are_current(tmp_path) -> None:  # type: ignore[no-untyped-def]

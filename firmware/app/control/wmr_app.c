@@ -125,28 +125,23 @@ void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_
 
 /* ---- link frames -------------------------------------------------------------------- */
 
-static bool host_to_fw(uint8_t msg_id)
+/* Only host-to-firmware messages of the host port are the host's: the firmware's own frames
+ * echoed back (a pty or an rfcomm device with echo on) and HIL frames are ignored, never
+ * answered (a NACK would echo back too: a storm) and never taken as a sign of the host. */
+static bool from_host(uint8_t msg_id)
 {
-    switch (msg_id) {
-    case WMR_MSG_HEARTBEAT:
-    case WMR_MSG_VERSION_REQUEST:
-    case WMR_MSG_ESTOP:
-    case WMR_MSG_VELOCITY_CMD:
-    case WMR_MSG_TRACK_START:
-    case WMR_MSG_TRACK_STOP:
-    case WMR_MSG_REF_POSES:
-    case WMR_MSG_PARAM_GET:
-    case WMR_MSG_PARAM_SET:
-        return true;
-    default:
-        return false;
-    }
+    const wmr_msg_info_t *info = wmr_msg_info(msg_id);
+    return info != NULL && info->direction == (uint8_t)WMR_DIRECTION_HOST_TO_FW &&
+           info->port == (uint8_t)WMR_PORT_HOST;
 }
 
-static bool geometry_param(uint8_t id)
+/* The definition says which parameters may change while the wheels move (wmr.toml): moving is
+ * TELEOP, TRACK, or a ramp-down still under way. */
+static bool param_locked(const wmr_app_t *app, uint8_t id)
 {
-    return id == WMR_PARAM_A || id == WMR_PARAM_WHEEL_RADIUS || id == WMR_PARAM_TRACK ||
-           id == WMR_PARAM_COUNTS_PER_REV;
+    const wmr_param_info_t *info = wmr_param_find(id);
+    const bool moving = moving_mode(app->mode) || app->wheels_active;
+    return info == NULL || info->read_only != 0u || (info->locked_while_moving != 0u && moving);
 }
 
 static void send_param_value(const wmr_app_t *app, uint8_t id, const wmr_app_sink_t *sink)
@@ -191,10 +186,8 @@ static void on_track_start(wmr_app_t *app, const wmr_track_start_t *msg)
 void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
                           uint8_t payload_len, const wmr_app_sink_t *sink)
 {
-    /* any valid frame shows the host is there: it keeps a motion command alive */
-    wmr_expiry_feed(&app->expiry);
-    if (!host_to_fw(msg_id)) {
-        send_nack(sink, msg_id, seq, WMR_ERROR_CODE_UNSUPPORTED, 0u);
+    if (!from_host(msg_id)) {
+        app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_LINK_ECHO;
         return;
     }
     wmr_msg_t msg;
@@ -208,8 +201,10 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
         send_nack(sink, msg_id, seq, valid, bad_field);
         return;
     }
+    /* a valid host frame shows the host is there: it restarts the link timer */
+    wmr_expiry_feed(&app->expiry);
     switch (msg_id) {
-    case WMR_MSG_HEARTBEAT:
+    case WMR_MSG_HOST_HEARTBEAT:
         break;
     case WMR_MSG_VERSION_REQUEST: {
         wmr_msg_t v;
@@ -277,8 +272,7 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
         const wmr_error_code_t check = wmr_param_check(id, msg.u.param_set.value);
         if (check != WMR_ERROR_CODE_OK) {
             send_nack(sink, msg_id, seq, check, id);
-        } else if ((geometry_param(id) && moving_mode(app->mode)) || id == WMR_PARAM_PARAM_STORAGE) {
-            /* param_storage is read-only: it reports what the board can do */
+        } else if (param_locked(app, id)) {
             send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, id);
         } else {
             (void)wmr_params_set(&app->params, id, msg.u.param_set.value);

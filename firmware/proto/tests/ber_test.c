@@ -2,14 +2,14 @@
  *
  *   ber_test <frames> <bit error rate> <seed> [stream.bin]
  *
- * Encodes random frames back to back (each ends with its 0x00 delimiter), flips every bit of
+ * Encodes random frames back to back (each between its own two 0x00 delimiters), flips every bit of
  * the stream independently with the given probability, feeds the result to one decoder, and
  * prints one JSON line:
  *   frames, bits, bits_flipped, accepted, corrupted_accepted (accepted frames that differ from
- *   what was sent, or that end where no frame ended), predicted_exact (frames whose own bytes and
- *   delimiter and the previous frame's delimiter were untouched: exactly those must come
- *   through), expected_ok (sum over frames of (1-p)^(8 * (own wire bytes + 1)), from the frame
- *   lengths alone) and its standard deviation, decoder counters. With a fourth argument the
+ *   what was sent, or that end where no frame ended), predicted_exact (frames whose own bytes,
+ *   both delimiters included, were untouched: exactly those must come through, whatever happened
+ *   to their neighbours), expected_ok (sum over frames of (1-p)^(8 * own wire bytes), from the
+ *   frame lengths alone) and its standard deviation, decoder counters. With a fourth argument the
  *   corrupted stream is also written to that file (the Python decoder must count it alike). */
 #include <math.h>
 #include <stdio.h>
@@ -22,7 +22,7 @@ typedef struct {
     size_t end;       /* index of the delimiter in the stream */
     uint8_t seq, msg_id, len;
     uint8_t payload[WMR_MAX_PAYLOAD];
-    uint8_t hit;      /* a flipped bit in this frame's bytes (delimiter included) */
+    uint8_t hit;      /* a flipped bit in this frame's bytes (both delimiters included) */
 } sent_t;
 
 int main(int argc, char **argv)
@@ -64,10 +64,10 @@ int main(int argc, char **argv)
         sent[k].len = (uint8_t)len;
         total += (size_t)n;
         sent[k].end = total - 1u;
-        /* survives if its n bytes and the previous delimiter are clean */
-        q = pow(1.0 - p, 8.0 * (double)(n + (k > 0 ? 1 : 0)));
+        /* survives if its n bytes (both delimiters included) are clean */
+        q = pow(1.0 - p, 8.0 * (double)n);
         expected += q;
-        variance += q * (1.0 - q); /* neighbours share a delimiter: a slight underestimate */
+        variance += q * (1.0 - q); /* frames share no bytes: independent */
     }
     /* flip bits: geometric gaps between flips */
     if (p > 0.0) {
@@ -84,7 +84,7 @@ int main(int argc, char **argv)
             if (bit >= nbits) break;
         }
     }
-    /* which frames were hit (a frame owns its bytes up to and including its delimiter) */
+    /* which frames were hit (a frame owns its bytes from its leading to its trailing delimiter) */
     {
         size_t start = 0;
         for (k = 0; k < frames; ++k) {
@@ -96,10 +96,8 @@ int main(int argc, char **argv)
             start = sent[k].end + 1u;
         }
         for (k = 0; k < frames; ++k) {
-            if (!sent[k].hit && (k == 0 || !sent[k - 1].hit ||
-                                 stream[sent[k - 1].end] == 0u)) {
-                /* the previous frame may be hit elsewhere; only its delimiter matters */
-                predicted++;
+            if (!sent[k].hit) {
+                predicted++; /* its leading delimiter ends whatever the previous frame became */
             }
         }
     }

@@ -133,6 +133,9 @@ int main(int argc, char **argv)
             wmr_decoder_t dec;
             int other = 0;
             bytes += n;
+            /* corrupt the COBS bytes and the trailing delimiter: drop the leading delimiter */
+            memmove(wire, wire + 1, (size_t)n - 1u);
+            n -= 1;
             if (m == RAW_BER2 || m == RAW_RANDOM) {
                 /* corrupt behind the header, re-encode: the decoder's structure checks pass */
                 uint8_t raw[WMR_FRAME_RAW_MAX];

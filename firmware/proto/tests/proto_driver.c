@@ -231,14 +231,17 @@ static void cmd_tables(void)
     for (id = 0; id < 256u; ++id) {
         const wmr_msg_info_t *m = wmr_msg_info((uint8_t)id);
         if (m != NULL) {
-            printf("M %u %s %u %08" PRIx32 " %u\n", (unsigned)m->id, m->name, (unsigned)m->size,
-                   m->crc_extra, (unsigned)m->frozen);
+            printf("M %u %s %u %08" PRIx32 " %u %u %u\n", (unsigned)m->id, m->name,
+                   (unsigned)m->size, m->crc_extra, (unsigned)m->frozen, (unsigned)m->direction,
+                   (unsigned)m->port);
         }
     }
     for (i = 0; i < WMR_PARAM_COUNT; ++i) {
         const wmr_param_info_t *p = &wmr_param_table[i];
-        printf("Q %u %s %u %08" PRIx32 " %08" PRIx32 " %08" PRIx32 "\n", (unsigned)p->id, p->name,
-               (unsigned)p->type, f32_bits(p->min), f32_bits(p->max), f32_bits(p->default_value));
+        printf("Q %u %s %u %08" PRIx32 " %08" PRIx32 " %08" PRIx32 " %u %u\n", (unsigned)p->id,
+               p->name, (unsigned)p->type, f32_bits(p->min), f32_bits(p->max),
+               f32_bits(p->default_value), (unsigned)p->locked_while_moving,
+               (unsigned)p->read_only);
     }
 }
 

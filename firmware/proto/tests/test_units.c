@@ -95,16 +95,16 @@ static void test_frames(void)
     t.mode = WMR_MODE_TRACK;
     t.fault_flags = WMR_FAULT_FLAGS_SPEED_LIMITED;
     n = wmr_pack_telemetry(&t, 42, wire, sizeof wire);
-    CHECK(n > 0 && wire[n - 1] == 0u && memchr(wire, 0, (size_t)n - 1u) == NULL);
+    /* 0x00, COBS bytes (no zero among them), 0x00 */
+    CHECK(n > 2 && wire[0] == 0u && wire[n - 1] == 0u && memchr(&wire[1], 0, (size_t)n - 2u) == NULL);
     CHECK(wmr_pack_telemetry(&t, 42, wire, (size_t)n - 1u) == WMR_E_BUFFER);
 
     wmr_decoder_init(&dec);
     for (i = 0; i < sizeof garbage; ++i) garbage[i] = (uint8_t)((i * 37u + 11u) & 0xFFu);
     (void)feed(&dec, garbage, sizeof garbage, &count);
     CHECK(count == 0);
-    f = feed(&dec, wire, (size_t)n, &count); /* the garbage ends without delimiter */
-    CHECK(count == 0 && f == NULL);
-    f = feed(&dec, wire, (size_t)n, &count); /* decoded again within one frame */
+    /* the garbage ends without delimiter: the frame's leading delimiter ends it, the frame lives */
+    f = feed(&dec, wire, (size_t)n, &count);
     CHECK(count == 1 && f != NULL);
     if (f != NULL) {
         CHECK(f->seq == 42 && f->msg_id == WMR_MSG_TELEMETRY && f->version == WMR_PROTOCOL_VERSION);
@@ -155,16 +155,18 @@ static void test_frames(void)
     (void)feed(&dec, garbage, sizeof garbage, &count);
     n = wmr_pack_telemetry(&t, 1, wire, sizeof wire);
     (void)feed(&dec, wire, (size_t)n, &count);
-    CHECK(count == 0 && dec.stats.malformed == 1 && dec.stats.bytes_dropped == 2000u + (uint32_t)n - 1u);
-    (void)feed(&dec, wire, (size_t)n, &count);
-    CHECK(count == 1);
+    CHECK(count == 1 && dec.stats.malformed == 1 && dec.stats.bytes_dropped == 2000u);
+    /* without its leading delimiter (the old framing) the frame would have been swallowed */
+    (void)feed(&dec, garbage, 10u, &count);
+    (void)feed(&dec, &wire[1], (size_t)n - 1u, &count);
+    CHECK(count == 1 && dec.stats.malformed == 2);
 
     /* zero-length messages */
     {
         wmr_estop_t e;
         memset(&e, 0, sizeof e);
         n = wmr_pack_estop(&e, 0, wire, sizeof wire);
-        CHECK(n == 10); /* 8 raw bytes + 1 COBS + delimiter */
+        CHECK(n == 11); /* delimiter + 8 raw bytes + 1 COBS + delimiter */
         wmr_decoder_init(&dec);
         count = 0;
         f = feed(&dec, wire, (size_t)n, &count);

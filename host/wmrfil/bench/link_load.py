@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..protocol import Heartbeat, Mode, VelocityCmd, encode_frame
+from ..protocol import HostHeartbeat, Mode, VelocityCmd, encode_frame
 from .tools_import import load_tool
 
 CONTROL_HZ = 10.0
@@ -36,7 +36,7 @@ def measure_link() -> LinkLoad:
     budget = load_tool("protocol_budget")
     mean = lambda frames: sum(map(len, frames)) / len(frames)  # noqa: E731
     tel = mean([encode_frame(budget.typical_telemetry(i), i & 0xFF) for i in range(100)])
-    hb = mean([encode_frame(Heartbeat(uptime_ms=250 * i + 1, fault_flags=0, mode=Mode.TRACK), i & 0xFF)
+    hb = mean([encode_frame(HostHeartbeat(uptime_ms=250 * i + 1, mode=Mode.TRACK), i & 0xFF)
                for i in range(100)])
     cmd = mean([encode_frame(VelocityCmd(v=0.2 + 0.001 * i, w=-0.1), i & 0xFF) for i in range(100)])
     return LinkLoad(tel, hb, cmd, float(budget.UART_BYTES_PER_S))

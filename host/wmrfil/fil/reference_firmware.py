@@ -27,7 +27,7 @@ import numpy as np
 from ..control_law import kinematic_law, limit_command
 from ..model import Limits
 from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Estop, EstopAction, FaultFlags, Frame,
-                        FrameDecoder, Heartbeat, HilActuator, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
+                        FrameDecoder, Heartbeat, HilActuator, HostHeartbeat, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
                         ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
                         Version, VersionRequest, encode_frame, param_check_code)
 from ..protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION, Controller, first_invalid_field
@@ -39,9 +39,7 @@ HEARTBEAT_EVERY_CONTROL_STEPS = 2  # 0.2 s: the protocol asks for at least every
 REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
 BUILD_ID = "python-twin"
 NO_END_STEP = 0xFFFFFFFF
-GEOMETRY_PARAMS = ("a", "wheel_radius", "track", "counts_per_rev")
 MOTION_CLEARS = FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
-HOST_TO_FW = (Heartbeat, VersionRequest, Estop, VelocityCmd, TrackStart, TrackStop, RefPoses, ParamGet, ParamSet)
 
 
 def timeout_ticks(cmd_timeout_ms: int, pd_rate_hz: int) -> int:
@@ -252,16 +250,17 @@ class FirmwareApp:
 
     # -- link frames -----------------------------------------------------------------------
     def handle(self, frame: Frame, sink: Sink) -> None:
-        self.expiry_count, self.expiry_fed = 0, True  # any valid frame keeps a motion command alive
         msg = frame.message
-        if not isinstance(msg, HOST_TO_FW):
-            self._nack(sink, frame, ErrorCode.UNSUPPORTED)
+        if msg.DIRECTION != "host_to_fw" or msg.PORT != "host":
+            # its own frames echoed back, or HIL frames: ignored, never answered (wmr_app.c from_host)
+            self.report_faults |= FaultFlags.LINK_ECHO
             return
         code, bad_field = validate_code(msg)
         if code != ErrorCode.OK:
             self._nack(sink, frame, code, bad_field)
             return
-        if isinstance(msg, Heartbeat):
+        self.expiry_count, self.expiry_fed = 0, True  # a valid host frame restarts the link timer
+        if isinstance(msg, HostHeartbeat):
             return
         if isinstance(msg, VersionRequest):
             sink(Version(protocol_version=PROTOCOL_VERSION, definition_hash=DEFINITION_HASH, build_id=self.build_id))
@@ -314,7 +313,8 @@ class FirmwareApp:
                 self._nack(sink, frame, check, msg.id)
                 return
             spec = PARAMS_BY_ID[msg.id]
-            if (spec.name in GEOMETRY_PARAMS and self.mode in (Mode.TELEOP, Mode.TRACK)) or spec.name == "param_storage":
+            moving = self.mode in (Mode.TELEOP, Mode.TRACK) or self.wheels_active
+            if spec.read_only or (spec.locked_while_moving and moving):
                 self._nack(sink, frame, ErrorCode.BAD_STATE, msg.id)
                 return
             self.params[spec.name] = float(msg.value)

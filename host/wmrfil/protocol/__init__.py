@@ -27,6 +27,7 @@ from .messages import (
     EstopAction,
     FaultFlags,
     Heartbeat,
+    HostHeartbeat,
     HilActuator,
     HilSensor,
     Message,

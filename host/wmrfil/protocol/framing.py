@@ -2,7 +2,10 @@
 
     raw frame  = version u8 | seq u8 | msg_id u8 | len u8 | payload[len] | crc u32 (LE)
     crc        = CRC-32C(version .. payload, then the message's crc_extra as 4 LE bytes)
-    wire frame = COBS(raw frame) | 0x00
+    wire frame = 0x00 | COBS(raw frame) | 0x00
+
+The leading delimiter ends whatever stray bytes came before the frame (noise, a partial frame)
+as a chunk of their own, so they cannot glue onto it.
 
 The C twin is firmware/proto/wmr_frame.c; both classify rejected chunks the same way, so their
 counters agree on any byte stream (protocol/README.md gives the rules).
@@ -24,7 +27,7 @@ FRAME_RAW_MIN = HEADER_SIZE + CRC_SIZE
 FRAME_RAW_MAX = HEADER_SIZE + MAX_PAYLOAD + CRC_SIZE
 # a chunk longer than this always decodes to more than FRAME_RAW_MAX bytes
 CHUNK_MAX = FRAME_RAW_MAX + FRAME_RAW_MAX // 254 + 1
-FRAME_WIRE_MAX = CHUNK_MAX + 1
+FRAME_WIRE_MAX = CHUNK_MAX + 2  # both delimiters
 
 
 def frame_crc(body: bytes, crc_extra: int) -> int:
@@ -41,11 +44,11 @@ def encode_raw_frame(version: int, seq: int, msg_id: int, payload: bytes, crc_ex
         raise ProtocolError(f"payload of {len(payload)} bytes, at most {MAX_PAYLOAD}")
     body = bytes((version, seq, msg_id, len(payload))) + bytes(payload)
     raw = body + struct.pack("<I", frame_crc(body, crc_extra & 0xFFFFFFFF))
-    return cobs_encode(raw) + b"\x00"
+    return b"\x00" + cobs_encode(raw) + b"\x00"
 
 
 def encode_frame(msg: Message, seq: int) -> bytes:
-    """The wire bytes of msg with sequence number seq (0..255), delimiter included."""
+    """The wire bytes of msg with sequence number seq (0..255), both delimiters included."""
     if type(msg) not in MESSAGES.values():
         raise ProtocolError(f"not a protocol message: {type(msg).__name__}")
     if not isinstance(seq, int) or not 0 <= seq <= 255:
@@ -156,8 +159,10 @@ class FrameDecoder:
 
 
 def decode_frame(wire: bytes) -> Frame:
-    """Decode exactly one wire frame (with or without its delimiter); ProtocolError otherwise."""
+    """Decode exactly one wire frame (with or without its delimiters); ProtocolError otherwise."""
     data = bytes(wire)
+    if data.startswith(b"\x00"):
+        data = data[1:]
     if not data.endswith(b"\x00"):
         data += b"\x00"
     decoder = FrameDecoder()

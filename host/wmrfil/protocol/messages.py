@@ -10,7 +10,7 @@ from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar
 from .errors import ProtocolError
 
 PROTOCOL_VERSION = 1
-DEFINITION_HASH = 0xC04F1020
+DEFINITION_HASH = 0x4BE4ACE1
 MAX_PAYLOAD = 240
 
 
@@ -37,8 +37,10 @@ class FaultFlags(IntFlag):
     REF_UNDERRUN = 0x100  # Streamed reference ran out before the path ended.
     HIL_TIMEOUT = 0x200  # No HIL_SENSOR within the expected time (HIL builds).
     LINK_ERRORS = 0x400  # The link decoder dropped frames since the last report.
-    WATCHDOG_RESET = 0x800  # The last reset was caused by the watchdog.
-    NONFINITE_STATE = 0x1000  # A non-finite value appeared in the controller state; outputs zeroed.
+    WATCHDOG_RESET = 0x800  # The last reset was caused by the independent watchdog (set from boot until the next VELOCITY_CMD or TRACK_START).
+    NONFINITE_STATE = 0x1000  # A non-finite value appeared in the controller's output or state: wheels stopped in that tick, mode IDLE; latched until the next VELOCITY_CMD or TRACK_START.
+    CONTROL_ENVELOPE = 0x2000  # The controller's output or adaptive state left its safe envelope: wheels stopped in that tick, mode IDLE; latched until the next VELOCITY_CMD or TRACK_START.
+    LINK_ECHO = 0x4000  # Frames the firmware itself sends (direction fw_to_host) or HIL frames arrived on its host port since the last report (an echoing link); ignored, never answered.
 
 
 class PathKind(IntEnum):
@@ -169,6 +171,38 @@ def first_invalid_field(msg: Any) -> tuple[int, bool, str] | None:
     return None
 
 
+def _f32_nan_bits(x: float) -> int:
+    """The binary32 NaN carrying the float64 NaN x's sign and top payload bits (struct would quiet it)."""
+    bits = struct.unpack("<Q", struct.pack("<d", x))[0]
+    payload = (bits >> 29) & 0x7FFFFF
+    return ((bits >> 63) << 31) | 0x7F800000 | (payload or 0x400000)
+
+
+def _keep_nan_bits(packed: bytes, flat: list[Any], f32_at: tuple[tuple[int, int], ...]) -> bytes:
+    """packed with every NaN f32 leaf written bit for bit (signalling NaNs stay signalling)."""
+    out = None
+    for leaf, offset in f32_at:
+        x = flat[leaf]
+        if x != x:
+            out = bytearray(packed) if out is None else out
+            out[offset:offset + 4] = _f32_nan_bits(x).to_bytes(4, "little")
+    return packed if out is None else bytes(out)
+
+
+def _nans_from_bits(values: tuple[Any, ...], raw: bytes, f32_at: tuple[tuple[int, int], ...]) -> tuple[Any, ...]:
+    """values with every NaN f32 leaf rebuilt from its bits: the float64 NaN with the same sign and
+    payload, so re-encoding gives the same bytes (the float32 to float64 conversion would quiet it)."""
+    out = None
+    for leaf, offset in f32_at:
+        x = values[leaf]
+        if x != x:
+            bits = int.from_bytes(raw[offset:offset + 4], "little")
+            wide = ((bits >> 31) << 63) | (0x7FF << 52) | ((bits & 0x7FFFFF) << 29)
+            out = list(values) if out is None else out
+            out[leaf] = struct.unpack("<d", struct.pack("<Q", wide))[0]
+    return values if out is None else tuple(out)
+
+
 def _validate(msg: Any) -> None:
     bad = first_invalid_field(msg)
     if bad is not None:
@@ -218,8 +252,9 @@ class RefSample:
 @dataclass(frozen=True)
 class Heartbeat:
     """
-    HEARTBEAT (0x01): Sent at least every 0.25 s by both sides; a host heartbeat also keeps a
-    TELEOP/TRACK command alive.
+    HEARTBEAT (0x01): The firmware's heartbeat, sent at least every 0.25 s. (The host sends
+    HOST_HEARTBEAT: every message has one direction, so neither side mistakes its own frames echoed
+    back for the peer's.)
     """
 
     MSG_ID: ClassVar[int] = 0x01
@@ -227,12 +262,15 @@ class Heartbeat:
     SIZE: ClassVar[int] = 9
     CRC_EXTRA: ClassVar[int] = 0x84DB8B56
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('uptime_ms', 'u32', 0, 'ms', None, None, None),
         FieldSpec('fault_flags', 'u32', 0, '', 'FaultFlags', None, None),
         FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IIB")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     uptime_ms: int = 0
     fault_flags: int = 0
@@ -255,18 +293,20 @@ class Heartbeat:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"HEARTBEAT: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "Heartbeat":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"HEARTBEAT: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -283,9 +323,12 @@ class VersionRequest:
     SIZE: ClassVar[int] = 0
     CRC_EXTRA: ClassVar[int] = 0x8684EE1E
     FROZEN: ClassVar[bool] = True
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     # no fields
 
@@ -299,18 +342,20 @@ class VersionRequest:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"VERSION_REQUEST: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "VersionRequest":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"VERSION_REQUEST: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -331,12 +376,15 @@ class Version:
     SIZE: ClassVar[int] = 38
     CRC_EXTRA: ClassVar[int] = 0x11CA75BF
     FROZEN: ClassVar[bool] = True
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('protocol_version', 'u16', 0, '', None, None, None),
         FieldSpec('definition_hash', 'u32', 0, '', None, None, None),
         FieldSpec('build_id', 'char', 32, '', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<HI32s")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     protocol_version: int = 0
     definition_hash: int = 0
@@ -359,18 +407,20 @@ class Version:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"VERSION: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "Version":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"VERSION: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -387,11 +437,14 @@ class Ack:
     SIZE: ClassVar[int] = 2
     CRC_EXTRA: ClassVar[int] = 0xFAD71988
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('acked_msg_id', 'u8', 0, '', None, None, None),
         FieldSpec('acked_seq', 'u8', 0, '', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BB")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     acked_msg_id: int = 0
     acked_seq: int = 0
@@ -411,18 +464,20 @@ class Ack:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"ACK: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "Ack":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"ACK: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -439,6 +494,8 @@ class Nack:
     SIZE: ClassVar[int] = 4
     CRC_EXTRA: ClassVar[int] = 0x9438D887
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('acked_msg_id', 'u8', 0, '', None, None, None),
         FieldSpec('acked_seq', 'u8', 0, '', None, None, None),
@@ -446,6 +503,7 @@ class Nack:
         FieldSpec('detail', 'u8', 0, '', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBBB")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     acked_msg_id: int = 0
     acked_seq: int = 0
@@ -471,18 +529,81 @@ class Nack:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"NACK: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "Nack":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"NACK: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+@dataclass(frozen=True)
+class HostHeartbeat:
+    """
+    HOST_HEARTBEAT (0x06): The host's heartbeat, sent at least every 0.25 s while a command must
+    stay alive: like every valid host-to-firmware frame on the host port, it restarts the
+    firmware's link timer (cmd_timeout_ms). No reply.
+    """
+
+    MSG_ID: ClassVar[int] = 0x06
+    NAME: ClassVar[str] = "HOST_HEARTBEAT"
+    SIZE: ClassVar[int] = 5
+    CRC_EXTRA: ClassVar[int] = 0x99EE5F93
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+        FieldSpec('uptime_ms', 'u32', 0, 'ms', None, None, None),
+        FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IB")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    uptime_ms: int = 0
+    mode: int = 0
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        out.append(self.uptime_ms)
+        out.append(self.mode)
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "HostHeartbeat":
+        return cls(
+            uptime_ms=v[k + 0],
+            mode=v[k + 1],
+        )
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"HOST_HEARTBEAT: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "HostHeartbeat":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"HOST_HEARTBEAT: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -502,10 +623,13 @@ class Estop:
     SIZE: ClassVar[int] = 1
     CRC_EXTRA: ClassVar[int] = 0x3FD9576B
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('action', 'u8', 0, '', 'EstopAction', None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<B")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     action: int = 0
 
@@ -522,18 +646,20 @@ class Estop:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"ESTOP: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "Estop":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"ESTOP: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -553,11 +679,14 @@ class VelocityCmd:
     SIZE: ClassVar[int] = 8
     CRC_EXTRA: ClassVar[int] = 0x8EA260A5
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('v', 'f32', 0, 'm/s', None, -20.0, 20.0),
         FieldSpec('w', 'f32', 0, 'rad/s', None, -50.0, 50.0),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<ff")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((0, 0), (1, 4))  # (leaf, byte offset)
 
     v: float = 0.0
     w: float = 0.0
@@ -577,18 +706,20 @@ class VelocityCmd:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"VELOCITY_CMD: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "VelocityCmd":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"VELOCITY_CMD: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -608,6 +739,8 @@ class TrackStart:
     SIZE: ClassVar[int] = 34
     CRC_EXTRA: ClassVar[int] = 0xE0608B65
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('path', 'u8', 0, '', 'PathKind', None, None),
         FieldSpec('controller', 'u8', 0, '', 'Controller', None, None),
@@ -621,6 +754,7 @@ class TrackStart:
         FieldSpec('t_offset', 'f32', 0, 's', None, 0.0, 1000000.0),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBffffffff")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((2, 2), (3, 6), (4, 10), (5, 14), (6, 18), (7, 22), (8, 26), (9, 30))  # (leaf, byte offset)
 
     path: int = 0
     controller: int = 0
@@ -664,18 +798,20 @@ class TrackStart:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"TRACK_START: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "TrackStart":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"TRACK_START: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -695,9 +831,12 @@ class TrackStop:
     SIZE: ClassVar[int] = 0
     CRC_EXTRA: ClassVar[int] = 0xE190653A
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     # no fields
 
@@ -711,18 +850,20 @@ class TrackStop:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"TRACK_STOP: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "TrackStop":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"TRACK_STOP: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -743,6 +884,8 @@ class RefPoses:
     SIZE: ClassVar[int] = 226
     CRC_EXTRA: ClassVar[int] = 0xB7CF715F
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('first_index', 'u32', 0, '', None, None, None),
         FieldSpec('count', 'u8', 0, '', None, 0, 11),
@@ -750,6 +893,7 @@ class RefPoses:
         FieldSpec('samples', 'RefSample', 11, '', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IBBfffffffffffffffffffffffffffffffffffffffffffffffffffffff")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((3, 6), (4, 10), (5, 14), (6, 18), (7, 22), (8, 26), (9, 30), (10, 34), (11, 38), (12, 42), (13, 46), (14, 50), (15, 54), (16, 58), (17, 62), (18, 66), (19, 70), (20, 74), (21, 78), (22, 82), (23, 86), (24, 90), (25, 94), (26, 98), (27, 102), (28, 106), (29, 110), (30, 114), (31, 118), (32, 122), (33, 126), (34, 130), (35, 134), (36, 138), (37, 142), (38, 146), (39, 150), (40, 154), (41, 158), (42, 162), (43, 166), (44, 170), (45, 174), (46, 178), (47, 182), (48, 186), (49, 190), (50, 194), (51, 198), (52, 202), (53, 206), (54, 210), (55, 214), (56, 218), (57, 222))  # (leaf, byte offset)
 
     first_index: int = 0
     count: int = 0
@@ -776,18 +920,20 @@ class RefPoses:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"REF_POSES: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "RefPoses":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"REF_POSES: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -807,10 +953,13 @@ class ParamGet:
     SIZE: ClassVar[int] = 1
     CRC_EXTRA: ClassVar[int] = 0x2CC2E5C8
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('id', 'u8', 0, '', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<B")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     id: int = 0
 
@@ -827,18 +976,20 @@ class ParamGet:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"PARAM_GET: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "ParamGet":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"PARAM_GET: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -858,11 +1009,14 @@ class ParamSet:
     SIZE: ClassVar[int] = 5
     CRC_EXTRA: ClassVar[int] = 0xFE028464
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('id', 'u8', 0, '', None, None, None),
         FieldSpec('value', 'f32', 0, '', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<Bf")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((1, 1),)  # (leaf, byte offset)
 
     id: int = 0
     value: float = 0.0
@@ -882,18 +1036,20 @@ class ParamSet:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"PARAM_SET: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "ParamSet":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"PARAM_SET: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -913,6 +1069,8 @@ class ParamValue:
     SIZE: ClassVar[int] = 32
     CRC_EXTRA: ClassVar[int] = 0x56E9A20A
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('id', 'u8', 0, '', None, None, None),
         FieldSpec('type', 'u8', 0, '', 'ParamType', None, None),
@@ -924,6 +1082,7 @@ class ParamValue:
         FieldSpec('name', 'char', 16, '', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBBBfff16s")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((4, 4), (5, 8), (6, 12))  # (leaf, byte offset)
 
     id: int = 0
     type: int = 0
@@ -961,18 +1120,20 @@ class ParamValue:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"PARAM_VALUE: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "ParamValue":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"PARAM_VALUE: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -989,6 +1150,8 @@ class Telemetry:
     SIZE: ClassVar[int] = 69
     CRC_EXTRA: ClassVar[int] = 0x009C950F
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('time_ms', 'u32', 0, 'ms', None, None, None),
         FieldSpec('x', 'f32', 0, 'm', None, None, None),
@@ -1010,6 +1173,7 @@ class Telemetry:
         FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IffffffffffffffIIB")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((1, 4), (2, 8), (3, 12), (4, 16), (5, 20), (6, 24), (7, 28), (8, 32), (9, 36), (10, 40), (11, 44), (12, 48), (13, 52), (14, 56))  # (leaf, byte offset)
 
     time_ms: int = 0
     x: float = 0.0
@@ -1077,18 +1241,20 @@ class Telemetry:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"TELEMETRY: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "Telemetry":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"TELEMETRY: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -1108,6 +1274,8 @@ class HilSensor:
     SIZE: ClassVar[int] = 20
     CRC_EXTRA: ClassVar[int] = 0x05D56A98
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'hil'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('tick', 'u32', 0, '', None, None, None),
         FieldSpec('time_us', 'u64', 0, 'us', None, None, None),
@@ -1115,6 +1283,7 @@ class HilSensor:
         FieldSpec('enc_right', 'u32', 0, 'counts', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IQII")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     tick: int = 0
     time_us: int = 0
@@ -1140,18 +1309,20 @@ class HilSensor:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"HIL_SENSOR: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "HilSensor":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"HIL_SENSOR: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -1168,12 +1339,15 @@ class HilActuator:
     SIZE: ClassVar[int] = 12
     CRC_EXTRA: ClassVar[int] = 0xEAD377E5
     FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'hil'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('tick', 'u32', 0, '', None, None, None),
         FieldSpec('duty_left', 'f32', 0, '', None, -1.0, 1.0),
         FieldSpec('duty_right', 'f32', 0, '', None, -1.0, 1.0),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<Iff")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((1, 4), (2, 8))  # (leaf, byte offset)
 
     tick: int = 0
     duty_left: float = 0.0
@@ -1196,18 +1370,20 @@ class HilActuator:
 
     def encode(self) -> bytes:
         """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
         try:
-            packed = self._STRUCT.pack(*self._flat())
+            packed = self._STRUCT.pack(*flat)
         except (struct.error, OverflowError, TypeError) as exc:
             raise ProtocolError(f"HIL_ACTUATOR: a field does not fit its type: {exc}") from None
-        return packed.rstrip(b"\x00")
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
 
     @classmethod
     def decode(cls, payload: bytes) -> "HilActuator":
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"HIL_ACTUATOR: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        return cls._from_flat(cls._STRUCT.unpack(bytes(payload) + bytes(cls.SIZE - len(payload))))
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
     def validate(self) -> None:
         """Raise ProtocolError naming the first field outside its enum or range."""
@@ -1215,7 +1391,7 @@ class HilActuator:
 
 
 
-Message = Heartbeat | VersionRequest | Version | Ack | Nack | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator
+Message = Heartbeat | VersionRequest | Version | Ack | Nack | HostHeartbeat | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator
 
 MESSAGES: dict[int, type[Message]] = {
     0x01: Heartbeat,
@@ -1223,6 +1399,7 @@ MESSAGES: dict[int, type[Message]] = {
     0x03: Version,
     0x04: Ack,
     0x05: Nack,
+    0x06: HostHeartbeat,
     0x10: Estop,
     0x11: VelocityCmd,
     0x12: TrackStart,
