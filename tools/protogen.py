@@ -502,6 +502,16 @@ def gen_c_messages_h(d: Definition) -> str:
     for m in d.messages:
         L.append(f"#define WMR_SIZE_{m.name} {m.size}u")
     L.append("")
+    L.append("/* Field ranges the receiver checks (validate), for code that needs the same bounds */")
+    for m in d.messages:
+        for f in m.fields:
+            if f.min is None and f.max is None:
+                continue
+            for side, v in (("MIN", f.min), ("MAX", f.max)):
+                if v is not None:
+                    val = c_float(v) if PRIMITIVES[f.type][4] else f"{int(v)}"
+                    L.append(f"#define WMR_RANGE_{m.name}_{f.name.upper()}_{side} ({val})")
+    L.append("")
     for s in d.structs.values():
         L += c_comment(s.description)
         L.append("typedef struct {")

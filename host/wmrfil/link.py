@@ -46,6 +46,7 @@ class Link:
         self._seq = 0
         self._inbox: deque[Message] = deque()
         self.on_message: Callable[[Message], None] | None = None
+        self.echoed = 0  # our own (host-to-firmware) frames that came back: ignored
 
     # -- bytes ---------------------------------------------------------------------------------
     def close(self) -> None:
@@ -93,6 +94,9 @@ class Link:
                 raise LinkError(f"port {self.port_name}: read failed (robot gone?): {exc}") from None
             if data:
                 for frame in self._decoder.feed(data):
+                    if frame.message.DIRECTION != "fw_to_host":  # an echoing port returns our frames
+                        self.echoed += 1
+                        continue
                     out.append(frame.message)
                     if self.on_message:
                         self.on_message(frame.message)

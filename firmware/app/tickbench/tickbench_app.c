@@ -109,8 +109,8 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
 
     wmr_msg_t beat;
     memset(&beat, 0, sizeof beat);
-    beat.msg_id = WMR_MSG_HEARTBEAT;
-    beat.u.heartbeat.mode = (uint8_t)WMR_MODE_TRACK;
+    beat.msg_id = WMR_MSG_HOST_HEARTBEAT;
+    beat.u.host_heartbeat.mode = (uint8_t)WMR_MODE_TRACK;
 
     const float dt = 1.0f / (float)WMR_PD_RATE_HZ;
     const float cpr = (float)app->params.counts_per_rev;
@@ -120,7 +120,7 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
     for (uint32_t b = 0u; b < base_ticks; b++) {
         const bool control = wmr_app_is_control_tick(app->base_count);
         if (control && b % 2u == 0u) {
-            beat.u.heartbeat.uptime_ms = b * (1000u / (uint32_t)WMR_PD_RATE_HZ);
+            beat.u.host_heartbeat.uptime_ms = b * (1000u / (uint32_t)WMR_PD_RATE_HZ);
             host_frame(app, &beat, (uint8_t)b, &sink); /* the host's 5 Hz heartbeat */
         }
         const uint64_t time_us = (uint64_t)b * (1000000u / (uint32_t)WMR_PD_RATE_HZ);

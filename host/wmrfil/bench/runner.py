@@ -104,7 +104,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
                      f"{HEARTBEAT_HZ:g} Hz HEARTBEAT", up, "B/s", note=f"{100 * up / link.uart_bytes_per_s:.2f} % "
                      f"of 115200 baud 8N1"))
     table.add(Figure("5", f"host -> firmware: {CONTROL_HZ:g} Hz VELOCITY_CMD ({link.command_frame:.1f} B) + "
-                     f"{HEARTBEAT_HZ:g} Hz HEARTBEAT", down, "B/s",
+                     f"{HEARTBEAT_HZ:g} Hz HOST_HEARTBEAT", down, "B/s",
                      note=f"{100 * down / link.uart_bytes_per_s:.2f} % of 115200 baud 8N1"))
     fw_bytes = ticks[1].wire_bytes_per_s
     table.add(Figure("5", "firmware -> host as the tickbench firmware sent it (TRACK, 5 Hz HEARTBEAT)",

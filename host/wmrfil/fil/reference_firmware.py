@@ -512,6 +512,9 @@ class PythonFirmware:
     def __init__(self, link_fd: int, hil_fd: int, pd_rate_hz: int = 10, params: dict[str, float] | None = None,
                  build_id: str = BUILD_ID) -> None:
         self.app = FirmwareApp(pd_rate_hz, params, build_id)
+        # the firmware has its network in flash at boot: load the twin's now (seconds of imports the
+        # first time), not on the first TRACK_START, whose ACK the host waits for
+        make_proposed(self.app.params)
         self.link_fd, self.hil_fd = link_fd, hil_fd
         self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)

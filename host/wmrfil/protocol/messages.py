@@ -10,7 +10,7 @@ from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar
 from .errors import ProtocolError
 
 PROTOCOL_VERSION = 1
-DEFINITION_HASH = 0x4BE4ACE1
+DEFINITION_HASH = 0x53713AB3
 MAX_PAYLOAD = 240
 
 
