@@ -12,7 +12,7 @@ from .table import BenchTable, Figure, machine_line
 
 TICK_AIM = 20_000          # instructions per 10 Hz tick (issue 8)
 FIL_AIM = 100.0            # native lockstep speed-up over real time (issue 6)
-SIM_AIM = 1e6              # robot-steps/s, kinematic, two cores (issue 2)
+SIM_AIMS = {"kinematic": 1e7, "dynamic": 3e6}  # robot-steps/s on two cores (issue 16)
 FLASH_LIMIT, RAM_LIMIT = 65536, 20480  # firmware/config.mk
 PERIOD_S = 0.1
 
@@ -23,7 +23,7 @@ class BenchConfig:
 
     @property
     def sim_batch(self) -> tuple[int, int]:
-        return (2_000, 20) if self.quick else (20_000, 100)
+        return (2_000, 20) if self.quick else (20_000, 300)
 
     @property
     def fil_durations(self) -> tuple[float, float]:  # native, QEMU (s of the step path)
@@ -91,11 +91,15 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
                      qemu.speedup, "x real time", note=f"{qemu.wall_s:.2f} s wall"))
 
     n, steps = cfg.sim_batch
-    say(f"4/6 host simulation: {n} robots x {steps} steps, one and two cores")
-    sim = measure_sim(n, steps)
-    table.add(Figure("4", f"batched sim, kinematic, 1 core, n={n}", sim.one_core, "robot-steps/s"))
-    table.add(Figure("4", f"batched sim, kinematic, 2 cores, 2 x n={n}", sim.two_cores, "robot-steps/s",
-                     f">= {SIM_AIM:.0e}", sim.two_cores >= SIM_AIM, f"x{sim.two_cores / sim.one_core:.2f} of 1 core"))
+    say(f"4/6 host simulation: {n} robots x {steps} steps, one and two cores, kinematic and dynamic plants")
+    for case, what in (("kinematic", "kinematic plant"), ("dynamic", "dynamic plant (eq. 12, RK4), paper disturbances")):
+        sim = measure_sim(case, n, steps)
+        aim = SIM_AIMS[case]
+        table.add(Figure("4", f"batched sim, {what}, 1 core, n={n}", sim.one_core, "robot-steps/s",
+                         note=f"{sim.one_core_cpu:.3g} per CPU-second; reference `simulate`: "
+                              f"{sim.reference_one_core:.3g}"))
+        table.add(Figure("4", f"batched sim, {what}, 2 cores, 2 x n={n}", sim.two_cores, "robot-steps/s",
+                         f">= {aim:.0e}", sim.two_cores >= aim, f"x{sim.two_cores / sim.one_core:.2f} of 1 core"))
 
     say("5/6 link load")
     link = measure_link()
