@@ -3,26 +3,32 @@
 #   stm32f4   STM32F405 image: build/stm32f4*/wmr.elf .bin .hex, prints flash and RAM use and
 #             fails over FLASH_LIMIT / RAM_LIMIT
 #   size-report  the image's flash and RAM by module, from the linker map (JSON=1: as JSON)
-#   test      C unit tests of core/ under ASan + UBSan (and proto/'s tests when present)
-#   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests
-#   cppcheck  static analysis of everything here; fails on any finding
-#   fuzz      the protocol fuzzers (proto/), when present
+#   test      every C unit test under ASan + UBSan: core/ (unit-tests), the control app's pieces
+#             (app-unit-tests) and the protocol codec's (proto/Makefile)
+#   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests and the
+#             export's error measurement: CORELIB_SRC= a subset, GAIN_HEADER_DIR= a gain_mlp.h to
+#             use instead of generated/'s, GAIN_MLP_FLOAT=1 its float weights
+#   cppcheck  static analysis of everything here (CPPCHECK_DIRS= fewer folders); fails on any finding
+#   fuzz      the protocol fuzzers (proto/)
 #   clean
 #   print-dirs  the build directories of the given settings (for scripts and tests)
+# Every other tool (pytest, host-tool export, the benches) builds through these targets: this file
+# and the sources.mk it includes are the only places that know the sources and the flags.
 # Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=<folder under app/>. The build
 # directory name carries HIL and a bring-up app (echo, clock, corebench, tickbench): build/stm32f4-hil,
 # build/native-echo. The application proper always builds to build/native/wmr-native and
 # build/stm32f4[-hil]/wmr.elf, the paths the emulator launcher runs. A change of any other
 # setting (PD_RATE_HZ, flags) rebuilds in place (each directory keeps a .flags stamp).
-# The protocol codec (proto/sources.mk, when present) is compiled into native and STM32 builds.
+# The protocol codec (proto/sources.mk) is compiled into native and STM32 builds.
 
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil size-report print-dirs test unit-tests corelib cppcheck fuzz clean FORCE
+.PHONY: all native stm32f4 stm32f4-hil size-report print-dirs test unit-tests app-unit-tests corelib cppcheck \
+        fuzz clean FORCE
 
 Q := $(if $(V),,@)
-BUILD := build
+BUILD ?= build
 
 BRINGUP_APPS := echo clock corebench tickbench
 APP_VARIANT := $(if $(filter $(BRINGUP_APPS),$(APP)),-$(APP))
@@ -33,12 +39,10 @@ WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wund
             -Wstrict-prototypes -Wmissing-prototypes
 INCLUDES := -I. -Icore -Ihal -Iapp -Iconfig -Igenerated
 
-# The wire-protocol codec, when its folder is there (it defines WMR_PROTO_SRCS).
+# The wire-protocol codec (it defines WMR_PROTO_SRCS).
 WMR_PROTO_DIR := proto/
--include $(WMR_PROTO_DIR)sources.mk
-ifneq ($(WMR_PROTO_SRCS),)
+include $(WMR_PROTO_DIR)sources.mk
 PROTO_INCLUDES := -I$(WMR_PROTO_DIR)
-endif
 COMMON_CFLAGS := -std=c99 $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP
 # the build id the application reports (git describe of the sources; apps have a fallback)
 BUILD_ID ?= $(shell git describe --always --dirty 2>/dev/null | cut -c1-31)
@@ -46,9 +50,11 @@ APP_CFLAGS := $(if $(BUILD_ID),-DWMR_BUILD_ID='"$(BUILD_ID)"')
 
 CORE_SRC := $(sort $(wildcard core/*.c))
 APP_SRC := $(sort $(wildcard app/$(APP)/*.c))
+# the control app's pieces without its main loop (the tick bench and the app unit tests drive them)
+CONTROL_SRC := $(filter-out app/control/app_main.c,$(sort $(wildcard app/control/*.c)))
 # tickbench (issue 8: cost of the whole 10 Hz tick) drives the control app's state machine
 ifeq ($(APP),tickbench)
-APP_SRC += $(filter-out app/control/app_main.c,$(sort $(wildcard app/control/*.c)))
+APP_SRC += $(CONTROL_SRC)
 endif
 STM32_SRC := $(sort $(wildcard targets/stm32f4/*.c))
 NATIVE_SRC := $(sort $(wildcard targets/native/*.c))
@@ -131,9 +137,8 @@ TEST_DIR := $(BUILD)/tests
 TEST_CFLAGS := $(COMMON_CFLAGS) -O1 -g $(SANITIZER_FLAGS) -Itests
 TEST_OBJ := $(patsubst %.c,$(TEST_DIR)/%.o,$(CORE_SRC) $(TEST_SRC))
 
-test: unit-tests
-	@if [ -f proto/Makefile ]; then $(MAKE) -C proto test; \
-	 else echo "test: no proto/Makefile yet: protocol tests skipped"; fi
+test: unit-tests app-unit-tests
+	$(MAKE) -C proto test
 
 unit-tests: $(TEST_DIR)/run_tests
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(TEST_DIR)/run_tests
@@ -151,15 +156,39 @@ $(TEST_DIR)/.flags: FORCE
 	@mkdir -p $(@D)
 	@echo '$(CC_NATIVE) $(TEST_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(TEST_CFLAGS)' > $@
 
+# ---- app unit tests (ASan + UBSan), one build per PD rate ------------------------------
+APP_TEST_DIR := $(BUILD)/app-tests-pd$(PD_RATE_HZ)
+APP_TEST_CFLAGS := $(TEST_CFLAGS) -Iapp/control $(PROTO_INCLUDES)
+APP_TEST_OBJ := $(patsubst %.c,$(APP_TEST_DIR)/%.o,app/control/tests/test_app_units.c tests/check.c \
+                  $(CORE_SRC) $(CONTROL_SRC) $(WMR_PROTO_SRCS))
+
+app-unit-tests: $(APP_TEST_DIR)/app_units
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(APP_TEST_DIR)/app_units
+
+$(APP_TEST_DIR)/app_units: $(APP_TEST_OBJ)
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) $(APP_TEST_CFLAGS) -o $@ $^ -lm
+
+$(APP_TEST_DIR)/%.o: %.c $(APP_TEST_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_NATIVE) $(APP_TEST_CFLAGS) -c -o $@ $<
+
+$(APP_TEST_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_NATIVE) $(APP_TEST_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(APP_TEST_CFLAGS)' > $@
+
 # ---- core as a shared library for ctypes -----------------------------------------------
 LIB_DIR := $(BUILD)/lib
-LIB_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC
+CORELIB_SRC ?= $(CORE_SRC)
+LIB_CFLAGS := $(if $(GAIN_HEADER_DIR),-I$(GAIN_HEADER_DIR)) $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC \
+              $(if $(GAIN_MLP_FLOAT),-DWMR_GAIN_MLP_FLOAT)
 
 corelib: $(LIB_DIR)/libwmrcore.so
 
-$(LIB_DIR)/libwmrcore.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(CORE_SRC))
+$(LIB_DIR)/libwmrcore.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(CORELIB_SRC)) $(LIB_DIR)/.flags
 	@echo "  LD $@"
-	$(Q)$(CC_NATIVE) -shared -o $@ $^ -lm
+	$(Q)$(CC_NATIVE) -shared -o $@ $(filter %.o,$^) -lm
 
 $(LIB_DIR)/%.o: %.c $(LIB_DIR)/.flags
 	@mkdir -p $(@D)
@@ -171,16 +200,15 @@ $(LIB_DIR)/.flags: FORCE
 	@echo '$(CC_NATIVE) $(LIB_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(LIB_CFLAGS)' > $@
 
 # ---- static analysis -------------------------------------------------------------------
-CPPCHECK_DIRS := core hal app config targets tests $(wildcard generated/*.h)
+CPPCHECK_DIRS ?= core hal app config targets tests $(wildcard generated/*.h)
 cppcheck:
 	cppcheck --std=c99 --enable=warning,style,performance,portability --error-exitcode=1 \
-	  --inline-suppr --quiet --suppress=missingIncludeSystem \
-	  $(INCLUDES) -Itargets/stm32f4 -Itargets/native $(CPPCHECK_DIRS)
+	  --inline-suppr --quiet --suppress=missingIncludeSystem -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) \
+	  $(INCLUDES) -Iapp/control $(PROTO_INCLUDES) -Itargets/stm32f4 -Itargets/native $(CPPCHECK_DIRS)
 
 # ---- fuzzing (the protocol decoder lives in proto/) ------------------------------------
 fuzz:
-	@if [ -f proto/Makefile ]; then $(MAKE) -C proto fuzz; \
-	 else echo "fuzz: no proto/Makefile yet: nothing to fuzz"; fi
+	$(MAKE) -C proto fuzz
 
 clean:
 	rm -rf $(BUILD)

@@ -56,7 +56,7 @@ def main() -> None:
     simulate(SimConfig(Step(), robot), make_controller("kinematic", robot))
     inproc = time.perf_counter() - t0
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "wmrfil", "sim", "--trajectory", "step", "--controller", "kinematic"],
+    subprocess.run([sys.executable, "-m", "wmrfil", "sim", "step", "--controller", "kinematic"],
                    check=True, capture_output=True)
     cmd = time.perf_counter() - t0
     print(f"single 90 s step-path run, dynamic plant: {inproc:.3f} s in process, {cmd:.2f} s as `host-tool sim` "

@@ -19,6 +19,7 @@ from wmrfil.controllers.proposed import ProposedController  # noqa: E402
 from wmrfil.disturbances import parse_disturbance  # noqa: E402
 from wmrfil.experiments import Scenario, evaluate  # noqa: E402
 from wmrfil.learn import export as ex  # noqa: E402
+from wmrfil.resources import model_path
 from wmrfil.learn.gain_model import GainMLP, GainRange  # noqa: E402
 from wmrfil.learn.onnx_io import read_onnx  # noqa: E402
 from wmrfil.sim import SimConfig, simulate  # noqa: E402
@@ -26,7 +27,7 @@ from wmrfil.trajectories import PAPER_PATHS, trajectory_by_name  # noqa: E402
 
 
 def error_table() -> None:
-    committed = read_onnx(ex.DEFAULT_MODEL)
+    committed = read_onnx(model_path())
     torch.manual_seed(0)
     fresh = GainMLP(committed.input_mean, committed.input_std,
                     GainRange(tuple(map(float, committed.gain_min)), tuple(map(float, committed.gain_max)))).weights()
@@ -46,7 +47,7 @@ def error_table() -> None:
 
 
 def closed_loop_table() -> None:
-    w = read_onnx(ex.DEFAULT_MODEL)
+    w = read_onnx(model_path())
     models = {"float": w, "8-bit": ex.quantise(w, 8).dequantised(), "16-bit": ex.quantise(w, 16).dequantised()}
     print("\n| disturbance | network | " + " | ".join(PAPER_PATHS) + " |")
     print("| --- | --- |" + " --- |" * len(PAPER_PATHS))

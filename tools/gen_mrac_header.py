@@ -13,7 +13,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
 
 from wmrfil.controllers.mrac import MracDesign  # noqa: E402
-from wmrfil.learn.export import DEFAULT_MRAC_HEADER, mrac_header  # noqa: E402
+from wmrfil.learn.export import MRAC_HEADER, mrac_header  # noqa: E402
+from wmrfil.resources import generated_header  # noqa: E402
 
 CONTROL_PERIOD_S = 0.1  # docs/conventions.md
 
@@ -26,7 +27,7 @@ def render() -> str:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=DEFAULT_MRAC_HEADER)
+    parser.add_argument("--out", type=Path, default=generated_header(MRAC_HEADER))
     parser.add_argument("--check", action="store_true", help="compare instead of writing")
     args = parser.parse_args()
     text = render()

@@ -15,7 +15,9 @@ ARM_CC ?= arm-none-eabi-gcc
 CPPCHECK ?= cppcheck
 FUZZ_SECONDS ?= 10
 
-SRCS := wmr_cobs.c wmr_crc32c.c wmr_frame.c wmr_messages.c wmr_params.c
+WMR_PROTO_DIR :=
+include sources.mk
+SRCS := $(WMR_PROTO_SRCS)
 TEST_SRCS := $(SRCS) wmr_reflect.c
 HDRS := $(wildcard *.h) $(wildcard tests/*.h)
 WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wshadow -Wconversion -Wno-sign-conversion

@@ -1,6 +1,7 @@
 """host-tool: a thin command line over the wmrfil library.
 
-Every user error ends in one line on stderr and exit status 2; tracebacks are for bugs only.
+Every user error (a WmrError: bad option, file, port, robot) ends in one line on stderr and exit
+status 2. Anything else is a bug: one line saying so, the traceback in a file it names, exit 1.
 """
 from __future__ import annotations
 
@@ -10,17 +11,39 @@ import json
 import os
 import math
 import sys
+import tempfile
+import time
+import traceback
 from pathlib import Path
 from typing import Any, Callable, Iterator, NoReturn, Sequence
 
-from .errors import WmrError
+from . import __version__
+from .errors import InputError, WmrError
 from .protocol.errors import ProtocolError
 
 EXIT_USAGE = 2
+EXIT_BUG = 1
 
 
-class UsageError(Exception):
+class UsageError(InputError):
     """A problem with what the user asked for; the message says what."""
+
+
+def _warn(message: str) -> None:
+    print(f"host-tool: warning: {message}", file=sys.stderr)
+
+
+class _DeprecatedAlias(argparse.Action):
+    """An old spelling of an option: stores into the new one's dest and says what to type instead."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, use_instead: str = "", **kwargs: Any) -> None:
+        self.use_instead = use_instead
+        super().__init__(option_strings, dest, help=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        _warn(f"{option_string} is deprecated: use {self.use_instead}")
+        setattr(namespace, self.dest, values)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -82,6 +105,12 @@ def cmd_sim(args: argparse.Namespace) -> int:
     from .experiments import run_case, write_log
     from .report import metrics_table
     from .trajectories import trajectory_by_name
+    if args.trajectory_option:
+        if args.trajectory:
+            raise UsageError(f"two paths given: '{args.trajectory}' and --trajectory {args.trajectory_option}")
+        args.trajectory = args.trajectory_option
+    if not args.trajectory:
+        raise UsageError("sim needs a path: host-tool sim circle|lemniscate|line|step|FILE.csv")
     trajectory = trajectory_by_name(args.trajectory)
     scenario = _scenario(args)
     cases = [run_case(name, trajectory, scenario) for name in _controllers(args.controller)]
@@ -120,12 +149,29 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _new_run_dir(prefix: str) -> Path:
+    """out/<prefix>-<UTC time>, a directory no earlier run wrote (so the committed model is never
+    overwritten unless asked for with --out models)."""
+    stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
+    path = Path("out") / f"{prefix}-{stamp}"
+    n = 1
+    while path.exists():
+        n += 1
+        path = Path("out") / f"{prefix}-{stamp}-{n}"
+    return path
+
+
 def cmd_train(args: argparse.Namespace) -> int:
-    from .learn.progress import ProgressBar
     from .learn.train import TrainConfig, save, train
+    from .progress import ProgressDisplay
     config = TrainConfig(mode=args.mode, epochs=int(args.epochs), samples=int(args.samples), seed=int(args.seed))
-    result = train(config, ProgressBar())
-    paths = save(result, args.out)
+    out = Path(args.out) if args.out else _new_run_dir("train")
+    display = ProgressDisplay()
+    try:
+        result = train(config, display)
+    finally:
+        display.close()
+    paths = save(result, out)
     m = result.metadata
     cost = m["test_cost"]
     print(f"trained ({m['mode']}, seed {m['seed']}) in {m['training_time_s']:.1f} s: kept epoch {m['kept_epoch']} "
@@ -137,7 +183,8 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_export(args: argparse.Namespace) -> int:
     from .learn.export import export
-    result = export(Path(args.model), int(args.bits), Path(args.out), per_channel=not args.per_tensor)
+    result = export(Path(args.model) if args.model else None, int(args.bits), Path(args.out) if args.out else None,
+                    per_channel=not args.per_tensor)
     scheme = "per-tensor" if args.per_tensor else "per-channel"
     print(f"wrote {result.header} ({result.bits}-bit {scheme} weights, {result.weight_bytes} bytes of weights, "
           f"scales and biases)")
@@ -145,42 +192,40 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress_line(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
-    if (tm.time_ms // 100) % 5 and fraction < 1.0:  # twice a robot second is enough to watch
-        return
-    bar = "#" * int(fraction * 30)
-    print(f"\r  t {tm.time_ms / 1000:7.1f} s  axle ({tm.x:6.2f}, {tm.y:6.2f})  ref h ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})"
-          f"  v {tm.v_cmd:5.2f}  w {tm.w_cmd:5.2f}  [{bar:<30s}] {fraction:4.0%}", end="", file=sys.stderr, flush=True)
+def _track_progress(display: Any, a: float) -> Callable[[Any, float], None]:
+    """The live line of a track: path time, point h (from the odometry) and its reference, the command."""
+    def show(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
+        if (tm.time_ms // 100) % 5 and fraction < 1.0:  # twice a robot second is enough to watch
+            return
+        x_h, y_h = tm.x + a * math.cos(tm.psi), tm.y + a * math.sin(tm.psi)
+        display.show("track", fraction, f"t {tm.time_ms / 1000:6.1f} s  h ({x_h:6.2f}, {y_h:6.2f})  "
+                                        f"ref ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})  v {tm.v_cmd:5.2f}  w {tm.w_cmd:5.2f}")
+    return show
+
+
+def _open_robot(args: argparse.Namespace, disturbance: str = "none"):  # type: ignore[no-untyped-def]
+    """The robot on --port, or the emulated robot --emulator names (not started)."""
+    from .connect import open_robot
+    from .disturbances import parse_disturbance
+    if args.port:
+        return open_robot("serial", port=args.port, baud=args.baud)
+    return open_robot(args.emulator, disturbance=parse_disturbance(disturbance))
 
 
 def cmd_track(args: argparse.Namespace) -> int:
-    from .fil.emulated_robot import EmulatedRobot
-    from .link import Link
+    from .progress import ProgressDisplay
     from .report import metrics_table_rows
     from .track import TrackSession, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
-    progress = None if args.quiet else _progress_line
-    robot = None
-    try:
-        if args.port:
-            link = Link(args.port, args.baud)
-            session = TrackSession(link, progress=progress)
-        else:
-            from .disturbances import parse_disturbance
-            robot = EmulatedRobot(target=args.emulator, disturbance=parse_disturbance(args.disturbance)).start()
-            link = Link(robot.link_path)
-            ticks = int(round(0.1 / robot.base_period))
-            lockstep = robot.lockstep
-            assert lockstep is not None
-            session = TrackSession(link, step_robot=lambda: robot.step(ticks), truth_h=lockstep.plant.point_h,
-                                   progress=progress)
-        with link:
+    display = ProgressDisplay(enabled=not args.quiet)
+    with _open_robot(args, args.disturbance) as robot, robot.open_link() as link:
+        session = TrackSession(link, step_robot=robot.step if robot.lockstep else None,
+                               truth_h=robot.truth_h if robot.lockstep else None,
+                               progress=_track_progress(display, 0.2))
+        try:
             result = session.run(plan)
-    finally:
-        if progress:
-            print(file=sys.stderr)
-        if robot:
-            robot.close()
+        finally:
+            display.close()
     metrics = track_metrics(result)
     row = {"controller": args.controller, "trajectory": plan.name, **metrics.as_dict(),
            "target": args.port or f"emulated-{args.emulator}", "steps": len(result.telemetry),
@@ -205,10 +250,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_emulate(args: argparse.Namespace) -> int:
-    import time as _time
-
+    from .connect import open_robot
     from .disturbances import parse_disturbance
-    from .fil.emulated_robot import EmulatedRobot
     link_fd = None
     if args.link:
         if not args.link.startswith("fd:") or not args.link[3:].isdigit():
@@ -218,21 +261,21 @@ def cmd_emulate(args: argparse.Namespace) -> int:
             os.fstat(link_fd)
         except OSError:
             raise UsageError(f"--link {args.link}: no such open file descriptor") from None
-    robot = EmulatedRobot(target=args.target, disturbance=parse_disturbance(args.disturbance),
-                          pd_rate_hz=int(args.pd_rate), link_fd=link_fd).start()
+    robot = open_robot(args.emulator, disturbance=parse_disturbance(args.disturbance), pd_rate_hz=int(args.pd_rate),
+                       link_fd=link_fd).start()
     try:
-        print(f"emulated robot ({args.target} firmware) on {robot.link_path}  (speed x{args.speed:g}; Ctrl-C stops)",
+        print(f"emulated robot ({args.emulator} firmware) on {robot.link_path}  (speed x{args.speed:g}; Ctrl-C stops)",
               flush=True)
-        robot.run_paced(args.speed)
-        t_end = _time.monotonic() + args.for_seconds if args.for_seconds else None
-        while robot.error is None and (t_end is None or _time.monotonic() < t_end):
-            _time.sleep(0.1)
+        robot.pace(args.speed)
+        t_end = time.monotonic() + args.for_seconds if args.for_seconds else None
+        while robot.error is None and (t_end is None or time.monotonic() < t_end):
+            time.sleep(0.1)
         if robot.error is not None:
             raise robot.error
     finally:
-        robot.close()
+        robot.stop()
         if args.truth_log:
-            _write_truth(robot, args.truth_log)
+            _write_truth(robot.robot, args.truth_log)
     return 0
 
 
@@ -246,9 +289,9 @@ def _write_truth(robot, path: str) -> None:  # type: ignore[no-untyped-def]
 
 
 def cmd_flash(args: argparse.Namespace) -> int:
-    from .fil.emulated_robot import repo_root
     from .flash import plan_flash, run_flash
-    default = repo_root() / "firmware" / "build" / "stm32f4" / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
+    from .resources import firmware_dir
+    default = firmware_dir() / "build" / "stm32f4" / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
     plan = plan_flash(Path(args.file) if args.file else default, args.via, args.port, args.baud)
     print("running: " + " ".join(plan.argv), file=sys.stderr)
     out = run_flash(plan)
@@ -270,20 +313,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 @contextlib.contextmanager
 def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], None] | None]]:
-    """The link to --port, or to an emulated robot started here (with its lockstep tick)."""
-    from .fil.emulated_robot import EmulatedRobot
-    from .link import Link
-    if args.port:
-        with Link(args.port, args.baud) as link:
-            yield link, None
-        return
-    robot = EmulatedRobot(target=args.emulator).start()
-    try:
-        ticks = int(round(0.1 / robot.base_period))
-        with Link(robot.link_path) as link:
-            yield link, lambda: robot.step(ticks)
-    finally:
-        robot.close()
+    """The link to the robot, and its step when the host owns its time (an emulated robot)."""
+    with _open_robot(args) as robot, robot.open_link() as link:
+        yield link, (robot.step if robot.lockstep else None)
 
 
 def cmd_params(args: argparse.Namespace) -> int:
@@ -326,34 +358,32 @@ def cmd_teleop(args: argparse.Namespace) -> int:
         if interactive:
             print(file=sys.stderr)
     if args.log:
-        import csv
-        from .protocol import Telemetry
-        names = [f.name for f in Telemetry.FIELDS]
-        with open(args.log, "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["t", *names])
-            w.writerows([[f"{m.time_ms / 1000:.3f}", *(getattr(m, n) for n in names)] for m in rows])
+        from .logs import write_telemetry_log
+        write_telemetry_log(rows, args.log)
     print("teleop: ESTOP sent", file=sys.stderr)
     return 0
+
+
+def _add_emulator_arg(p: argparse.ArgumentParser) -> None:
+    from .connect import EMULATORS
+    p.add_argument("--emulator", choices=EMULATORS, default="native",
+                   help="firmware of the emulated robot: native build, the STM32 image under QEMU, or the Python twin")
 
 
 def _add_port_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--port", help="serial device or pyserial URL; without it an emulated robot is started")
     p.add_argument("--baud", type=int, default=115200)
-    p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native",
-                   help="firmware of the emulated robot when there is no --port")
-
-
-def _repo_path(*parts: str) -> Path:
-    return Path(__file__).resolve().parents[2].joinpath(*parts)
+    _add_emulator_arg(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="host-tool", description="wmr-fil: simulate, train, flash and drive an NN-adaptive WMR")
+    parser.add_argument("--version", action="version", version=f"host-tool (wmrfil) {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("sim", help="simulate controllers on one path and print the metrics")
-    p.add_argument("--trajectory", required=True, help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y)")
+    p.add_argument("trajectory", nargs="?", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y)")
+    p.add_argument("--trajectory", dest="trajectory_option", action=_DeprecatedAlias, use_instead="host-tool sim PATH")
     p.add_argument("--controller", default="all", help="a name, a comma list, or all")
     _add_scenario_args(p, "none")
     p.add_argument("--json", action="store_true", help="print a JSON list, one object per run")
@@ -369,7 +399,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("train", help="train the gain network; writes torch state, ONNX, metadata, loss plot")
-    p.add_argument("--out", default="models", help="output directory (default %(default)s)")
+    p.add_argument("--out", help="output directory (default: a new out/train-<time>; `--out models` replaces "
+                                 "the committed model)")
     p.add_argument("--epochs", type=count, default=200)
     p.add_argument("--samples", type=count, default=1000, help="situations to train on")
     p.add_argument("--mode", choices=["search", "rollout"], default="search",
@@ -378,18 +409,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("export", help="quantise the gain network into the firmware's C header; prints the C error")
-    p.add_argument("--model", default=str(_repo_path("models", "gain_mlp.onnx")), help="ONNX gain model (6-50-50-2)")
+    p.add_argument("--model", help="ONNX gain model (6-50-50-2; default: the committed models/gain_mlp.onnx)")
     p.add_argument("--bits", type=int, choices=[8, 16], default=8, help="weight bits (default %(default)s)")
-    p.add_argument("--out", default=str(_repo_path("firmware", "generated", "gain_mlp.h")), help="header to write")
+    p.add_argument("--out", help="header to write (default: the firmware's generated/gain_mlp.h)")
     p.add_argument("--per-tensor", action="store_true", help="one scale per weight tensor (default: per row)")
     p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
     p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")
-    p.add_argument("--port", help="serial device or pyserial URL; without it an emulated robot is started")
-    p.add_argument("--baud", type=int, default=115200)
-    p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native",
-                   help="firmware of the emulated robot: native build, the STM32 image under QEMU, or the Python twin")
+    _add_port_args(p)
     p.add_argument("--controller", choices=["proposed", "kinematic"], default="proposed")
     p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
     p.add_argument("--duration", type=positive, default=None)
@@ -400,7 +428,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_track)
 
     p = sub.add_parser("emulate", help="start an emulated robot whose link is a pty any serial client can open")
-    p.add_argument("--target", choices=["native", "qemu", "python"], default="native")
+    _add_emulator_arg(p)
+    p.add_argument("--target", dest="emulator", action=_DeprecatedAlias, use_instead="--emulator",
+                   choices=["native", "qemu", "python"])
     p.add_argument("--speed", type=positive, default=1.0, help="times real time (default 1)")
     p.add_argument("--pd-rate", type=positive, default=10, help="wheel PD rate of the firmware build: 10 or 100 Hz")
     p.add_argument("--disturbance", default="none")
@@ -439,23 +469,62 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keys", metavar="SCRIPT", help="scripted keys, one per 0.1 s ('.' = none, <up> etc.)")
     p.add_argument("--log", metavar="FILE.csv", help="telemetry log")
     p.set_defaults(func=cmd_teleop)
+
+    p = sub.add_parser("info", help="what is on the other end: firmware build, protocol, robot file, key")
+    _add_port_args(p)
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("listen", help="print (or log) the robot's telemetry without commanding it")
+    _add_port_args(p)
+    p.add_argument("--for", dest="for_seconds", type=positive, default=None,
+                   help="stop after this many robot seconds (default: until Ctrl-C; 5 s on an emulated robot)")
+    p.add_argument("--log", metavar="FILE.csv", help="write the telemetry here instead of printing it")
+    p.set_defaults(func=cmd_listen)
     return parser
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from .info import robot_info
+    with _robot_link(args) as (link, tick):
+        for key, value in robot_info(link, tick).rows():
+            print(f"{key:<18} {value}")
+    return 0
+
+
+def cmd_listen(args: argparse.Namespace) -> int:
+    from .info import listen
+    seconds = args.for_seconds if args.for_seconds is not None else (None if args.port else 5.0)
+    with _robot_link(args) as (link, tick):
+        count = listen(link, tick, seconds, args.log, lambda line: print(line, flush=True))
+    if args.log:
+        print(f"wrote {args.log} ({count} telemetry messages)")
+    return 0
+
+
+def _report_bug(exc: BaseException) -> str:
+    """Write the traceback to a file and return its path."""
+    fd, path = tempfile.mkstemp(prefix="host-tool-bug-", suffix=".txt")
+    with os.fdopen(fd, "w") as f:
+        f.write(f"host-tool {__version__}, argv {sys.argv!r}\n")
+        f.write("".join(traceback.format_exception(type(exc), exc, exc.__traceback__)))
+    return path
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args))
-    except UsageError as exc:
+    except (WmrError, ProtocolError, OSError) as exc:  # the user can fix these; the message says how
         print(f"host-tool: error: {exc}", file=sys.stderr)
-    except (ValueError, OSError) as exc:  # the library's errors name the problem (file, line, value)
-        print(f"host-tool: error: {exc}", file=sys.stderr)
-    except (WmrError, ProtocolError) as exc:
-        print(f"host-tool: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     except KeyboardInterrupt:
         print("host-tool: interrupted", file=sys.stderr)
         return 130
-    return EXIT_USAGE
+    except Exception as exc:  # noqa: BLE001 - anything else is a bug in host-tool
+        path = _report_bug(exc)
+        print(f"host-tool: internal error (a bug, please report it): {type(exc).__name__}: {exc}; "
+              f"traceback in {path}", file=sys.stderr)
+        return EXIT_BUG
 
 
 if __name__ == "__main__":

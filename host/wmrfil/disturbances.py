@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .errors import InputError
 from .model import PSI, U, W, RobotParams
 
 
@@ -82,7 +83,7 @@ def parse_disturbance(spec: str, noise_sigma: float | None = None) -> Disturbanc
     for part in spec.split("+"):
         name = part.strip()
         if name not in PRESETS:
-            raise ValueError(f"unknown disturbance '{name}' (known: {', '.join(PRESETS)}; join with '+')")
+            raise InputError(f"unknown disturbance '{name}' (known: {', '.join(PRESETS)}; join with '+')")
         preset = PRESETS[name]
         total = Disturbance(**{k: getattr(total, k) + getattr(preset, k) for k in total.__dict__})
     if noise_sigma is not None:

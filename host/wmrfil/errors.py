@@ -3,3 +3,8 @@
 
 class WmrError(Exception):
     """A problem the message explains in one line; `host-tool` prints it and exits with status 2."""
+
+
+class InputError(WmrError, ValueError):
+    """Bad input the user gave (a name, a number, a file's contents); a ValueError too, so code
+    that validates with ValueError keeps working."""

@@ -129,15 +129,17 @@ class Link:
     def request(self, msg: Message, reply: Iterable[type[Message]] = (), what: str = "") -> Message:
         """Send and wait for the reply of a given type, or the ACK/NACK naming this frame.
 
-        A NACK raises LinkError with its error code; no answer after the retries raises too.
+        A NACK raises LinkError with its error code; no answer after the retries raises too. A late
+        answer to an earlier copy of this request counts (a slow robot is not a lost frame).
         """
         reply_types = tuple(reply)
+        sent: set[int] = set()
         for _ in range(self.timing.retries + 1):
-            seq = self.send(msg)
+            sent.add(self.send(msg))
 
             def matches(m: Message) -> bool:
                 if isinstance(m, (Ack, Nack)):
-                    return m.acked_msg_id == msg.MSG_ID and m.acked_seq == seq
+                    return m.acked_msg_id == msg.MSG_ID and m.acked_seq in sent
                 return isinstance(m, reply_types)
 
             got = self.wait_for(matches, self.timing.reply_timeout)

@@ -4,11 +4,15 @@ from __future__ import annotations
 import csv
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import WmrError
 from .plots import Series
+
+if TYPE_CHECKING:
+    from .protocol import Telemetry
 
 # (path of h, reference, commands) column names, per log kind; the first kind that fits wins
 LAYOUTS = {
@@ -57,3 +61,14 @@ def read_log(path: str | Path) -> tuple[str, Series]:
         data.append(values)
     a = np.array(data)
     return kind, Series(path.stem, a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 4], a[:, 5], a[:, 6])
+
+
+def write_telemetry_log(messages: list[Telemetry], path: str | Path) -> None:
+    """TELEMETRY messages as CSV: the robot time in s, then every field (teleop and listen logs)."""
+    from .protocol import Telemetry
+
+    names = [f.name for f in Telemetry.FIELDS]
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", *names])
+        w.writerows([[f"{m.time_ms / 1000:.3f}", *(getattr(m, n) for n in names)] for m in messages])

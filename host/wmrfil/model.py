@@ -14,6 +14,8 @@ from enum import Enum
 
 import numpy as np
 
+from .errors import InputError
+
 STATE_SIZE = 5
 X, Y, PSI, U, W = range(STATE_SIZE)
 
@@ -139,7 +141,7 @@ class RobotParams:
     @staticmethod
     def literature(name: str, a: float = 0.2, limits: Limits | None = None) -> "RobotParams":
         if name not in LITERATURE_ALPHA:
-            raise ValueError(f"unknown robot '{name}' (known: {', '.join(ROBOT_NAMES)})")
+            raise InputError(f"unknown robot '{name}' (known: {', '.join(ROBOT_NAMES)})")
         return RobotParams(alpha=LITERATURE_ALPHA[name], a=a, limits=limits or Limits(), name=name)
 
 

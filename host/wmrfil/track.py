@@ -15,6 +15,7 @@ from typing import Callable
 
 import numpy as np
 
+from .errors import InputError
 from .link import Link, LinkError
 from .metrics import TrackingMetrics, step_response, tracking_metrics
 from .protocol import Heartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
@@ -40,11 +41,11 @@ def plan_track(path: str, controller: str = "proposed", duration: float | None =
     try:
         ctrl = Controller[controller.upper()]
     except KeyError:
-        raise ValueError(f"unknown controller '{controller}' (the firmware runs: proposed, kinematic)") from None
+        raise InputError(f"unknown controller '{controller}' (the firmware runs: proposed, kinematic)") from None
     traj = trajectory_by_name(path)
     dur = float(duration if duration is not None else traj.default_duration)
     if not dur > 0:
-        raise ValueError(f"duration must be > 0 s, got {dur}")
+        raise InputError(f"duration must be > 0 s, got {dur}")
     common = dict(controller=int(ctrl), duration=dur, t_offset=0.0)
     kinds = {"circle": dict(path=int(PathKind.CIRCLE), scale=1.0, rate=1.0),
              "lemniscate": dict(path=int(PathKind.LEMNISCATE), scale=1.0, rate=1.0),

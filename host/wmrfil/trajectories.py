@@ -14,6 +14,8 @@ from typing import Protocol
 
 import numpy as np
 
+from .errors import InputError
+
 
 @dataclass(frozen=True)
 class Reference:
@@ -121,7 +123,7 @@ class Step:
         return Reference(t, t.copy(), y.astype(float), z + 1.0, z.copy(), z.copy(), z.copy())
 
 
-class PathFileError(ValueError):
+class PathFileError(InputError):
     """A path file that cannot be used; the message names the file and, where known, the line."""
 
 

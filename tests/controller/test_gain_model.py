@@ -102,8 +102,8 @@ def test_cli_missing_or_bad_model_gives_one_line_and_exit_2(content: bytes | Non
     path = tmp_path / "gain_mlp.onnx"
     if content is not None:
         path.write_bytes(content)
-    monkeypatch.setattr(proposed, "DEFAULT_MODEL", path)
-    status = cli.main(["sim", "--trajectory", "line", "--controller", "proposed", "--duration", "1"])
+    monkeypatch.setattr(proposed, "model_path", lambda: path)
+    status = cli.main(["sim", "line", "--controller", "proposed", "--duration", "1"])
     err = capsys.readouterr().err
     assert status == 2
     assert err.count("\n") == 1 and str(path) in err and err.startswith("host-tool: error:")

@@ -16,6 +16,7 @@ from wmrfil.controllers.base import Observation
 from wmrfil.controllers.mrac import MracDesign, MracGains, MracState, Modification
 from wmrfil.controllers.proposed import ProposedController
 from wmrfil.learn import export as ex
+from wmrfil.resources import model_path
 from wmrfil.learn.onnx_io import read_onnx
 from wmrfil.model import Limits
 from wmrfil.trajectories import Reference
@@ -131,7 +132,7 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
     if model_kind == "fixed":
         gain_model = ConstantGains(0.7, 1.3)
     else:
-        w = read_onnx(ex.DEFAULT_MODEL)
+        w = read_onnx(model_path())
         gain_model = w if model_kind == "onnx" else ex.firmware_gain_model()
     mrac = MracGains(modification=Modification(mode))
     py = ProposedController(a, limits, gain_model=gain_model, mrac=mrac)

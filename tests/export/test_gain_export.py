@@ -14,6 +14,7 @@ import torch
 
 from wmrfil import cli
 from wmrfil.learn import export as ex
+from wmrfil.resources import generated_header, model_path
 from wmrfil.learn.gain_model import GainMLP
 from wmrfil.learn.onnx_io import read_onnx
 
@@ -23,7 +24,7 @@ TORCH_VS_NUMPY = 1e-5  # float32 torch vs the float64 numpy forward the export c
 
 
 def torch_gains(x: np.ndarray) -> np.ndarray:
-    model = GainMLP.from_weights(read_onnx(ex.DEFAULT_MODEL))
+    model = GainMLP.from_weights(read_onnx(model_path()))
     with torch.no_grad():
         return model(torch.tensor(x, dtype=torch.float32)).double().numpy()
 
@@ -32,14 +33,14 @@ def torch_gains(x: np.ndarray) -> np.ndarray:
 def exported(request: pytest.FixtureRequest, c_compiler: None,
              tmp_path_factory: pytest.TempPathFactory) -> tuple[ex.ExportResult, ex.CGainModel]:
     d = tmp_path_factory.mktemp(f"export{request.param}")
-    result = ex.export(ex.DEFAULT_MODEL, request.param, d / "gain_mlp.h")
+    result = ex.export(model_path(), request.param, d / "gain_mlp.h")
     lib = ex.compile_core_library(d / "libnn.so", header_dir=d)
     return result, ex.CGainModel(lib)
 
 
 def test_c_mlp_agrees_with_torch_within_the_reported_error(exported) -> None:  # type: ignore[no-untyped-def]
     result, c_model = exported
-    w = read_onnx(ex.DEFAULT_MODEL)
+    w = read_onnx(model_path())
     x = ex.error_test_set(w)  # the export's test set
     ref = torch_gains(x)
     assert np.abs(ref - w.forward(x)).max() < TORCH_VS_NUMPY
@@ -53,7 +54,7 @@ def test_error_is_within_the_issue_bounds_on_other_inputs(exported) -> None:  # 
     result, c_model = exported
     assert result.error.max_fraction < BOUND[result.bits]
     # another draw, and inputs far outside the training data
-    w = read_onnx(ex.DEFAULT_MODEL)
+    w = read_onnx(model_path())
     rng = np.random.default_rng(7)
     far = np.column_stack([rng.uniform(-100, 100, (2000, 2)), rng.uniform(-np.pi, np.pi, 2000),
                            rng.uniform(-100, 100, (2000, 2)), rng.uniform(-np.pi, np.pi, 2000)])
@@ -64,12 +65,12 @@ def test_error_is_within_the_issue_bounds_on_other_inputs(exported) -> None:  # 
 
 def test_float_build_equals_torch(c_compiler: None, tmp_path: Path) -> None:
     lib = ex.compile_core_library(tmp_path / "libnn_f.so", float_weights=True)
-    x = ex.error_test_set(read_onnx(ex.DEFAULT_MODEL), 3000)
+    x = ex.error_test_set(read_onnx(model_path()), 3000)
     assert np.abs(ex.CGainModel(lib).forward(x) - torch_gains(x)).max() < 1e-5
 
 
 def test_per_tensor_scales_are_one_per_tensor() -> None:
-    w = read_onnx(ex.DEFAULT_MODEL)
+    w = read_onnx(model_path())
     per_tensor, per_channel = ex.quantise(w, 8, per_channel=False), ex.quantise(w, 8)
     for t, c in zip(per_tensor.layers, per_channel.layers):
         assert np.unique(t.scale).size == 1 and np.unique(c.scale).size > 1
@@ -89,7 +90,7 @@ def test_cli_prints_the_measured_figures(c_compiler: None, tmp_path: Path,
 
 
 def _narrow_model(path: Path) -> Path:
-    model = onnx.load(str(ex.DEFAULT_MODEL))
+    model = onnx.load(str(model_path()))
     for init in model.graph.initializer:
         if init.name in ("w1", "b1"):
             arr = onnx.numpy_helper.to_array(init)
@@ -113,9 +114,9 @@ def test_cli_errors_are_one_line_and_exit_2(case: str, message: str, tmp_path: P
     elif case == "narrow":
         _narrow_model(model)
     elif case == "bits":
-        model, extra = ex.DEFAULT_MODEL, ["--bits", "4"]
+        model, extra = model_path(), ["--bits", "4"]
     elif case == "outdir":
-        model, out = ex.DEFAULT_MODEL, tmp_path / "nowhere" / "g.h"
+        model, out = model_path(), tmp_path / "nowhere" / "g.h"
     assert cli.main(["export", "--model", str(model), "--out", str(out), *extra]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err and "Traceback" not in err, err
@@ -123,7 +124,7 @@ def test_cli_errors_are_one_line_and_exit_2(case: str, message: str, tmp_path: P
 
 
 def test_committed_gain_header_is_fresh() -> None:
-    text, _ = ex.render_gain_header(ex.DEFAULT_MODEL, 8, per_channel=True)
+    text, _ = ex.render_gain_header(model_path(), 8, per_channel=True)
     assert (REPO / "firmware" / "generated" / "gain_mlp.h").read_text() == text, \
         "firmware/generated/gain_mlp.h is stale: run `host-tool export`"
 
@@ -133,17 +134,17 @@ def test_committed_mrac_header_is_fresh() -> None:
     assert spec and spec.loader
     gen = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(gen)
-    assert ex.DEFAULT_MRAC_HEADER.read_text() == gen.render(), \
+    assert generated_header(ex.MRAC_HEADER).read_text() == gen.render(), \
         "firmware/generated/mrac_constants.h is stale: run tools/gen_mrac_header.py"
 
 
 def test_firmware_gain_model_follows_the_header(tmp_path: Path) -> None:
     w8 = ex.firmware_gain_model()  # the committed header: 8-bit per channel
-    np.testing.assert_array_equal(w8.w2, ex.quantise(read_onnx(ex.DEFAULT_MODEL), 8).dequantised().w2)
+    np.testing.assert_array_equal(w8.w2, ex.quantise(read_onnx(model_path()), 8).dequantised().w2)
     other = tmp_path / "g.h"
-    other.write_text(ex.render_gain_header(ex.DEFAULT_MODEL, 16, per_channel=False)[0])
+    other.write_text(ex.render_gain_header(model_path(), 16, per_channel=False)[0])
     np.testing.assert_array_equal(ex.firmware_gain_model(other).w1,
-                                  ex.quantise(read_onnx(ex.DEFAULT_MODEL), 16, False).dequantised().w1)
+                                  ex.quantise(read_onnx(model_path()), 16, False).dequantised().w1)
     stale = tmp_path / "m.onnx"
     _narrow_model(stale)
     with pytest.raises(ex.ExportError, match="exported from another model"):

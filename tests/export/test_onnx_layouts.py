@@ -12,6 +12,7 @@ import torch
 from onnx import TensorProto, helper, numpy_helper
 
 from wmrfil.learn import export as ex
+from wmrfil.resources import model_path
 from wmrfil.learn.gain_model import GainMLP
 from wmrfil.learn.onnx_graph import read_gain_mlp
 from wmrfil.learn.onnx_io import ModelFileError, read_onnx
@@ -23,7 +24,7 @@ def assert_same_weights(a, b) -> None:  # type: ignore[no-untyped-def]
 
 
 def test_torch_onnx_export_of_the_network_reads_the_same(tmp_path: Path) -> None:
-    w = read_onnx(ex.DEFAULT_MODEL)
+    w = read_onnx(model_path())
     path = tmp_path / "torch.onnx"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -33,7 +34,7 @@ def test_torch_onnx_export_of_the_network_reads_the_same(tmp_path: Path) -> None
     assert "hidden1.weight" in names and "w1" not in names  # not wmrfil's names
     assert_same_weights(read_gain_mlp(path), w)
     a, _ = ex.render_gain_header(path, 8)
-    b, _ = ex.render_gain_header(ex.DEFAULT_MODEL, 8)
+    b, _ = ex.render_gain_header(model_path(), 8)
     assert a.split("\n", 3)[3] == b.split("\n", 3)[3]  # all but the source line
 
 
@@ -71,7 +72,7 @@ def _matmul_model(w, path: Path, op_after_norm: str = "Mul", hidden_op: str = "S
 
 
 def test_matmul_add_constant_nodes_layout_reads_the_same(tmp_path: Path) -> None:
-    w = read_onnx(ex.DEFAULT_MODEL)
+    w = read_onnx(model_path())
     path = _matmul_model(w, tmp_path / "matmul.onnx")
     x = ex.error_test_set(w, 500)
     import onnxruntime as ort
@@ -86,6 +87,6 @@ def test_matmul_add_constant_nodes_layout_reads_the_same(tmp_path: Path) -> None
     ({"op_after_norm": "Add"}, "expected Div or Mul"),
 ])
 def test_other_layouts_are_refused_by_name(change: dict, message: str, tmp_path: Path) -> None:
-    path = _matmul_model(read_onnx(ex.DEFAULT_MODEL), tmp_path / "other.onnx", **change)
+    path = _matmul_model(read_onnx(model_path()), tmp_path / "other.onnx", **change)
     with pytest.raises(ModelFileError, match=f"other.onnx: not a gain MLP of the documented layout.*{message}"):
         read_gain_mlp(path)

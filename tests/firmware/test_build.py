@@ -30,8 +30,9 @@ def test_core_unit_tests_pass_under_asan_ubsan() -> None:
     for suite in ("kinematic", "limiter", "expiry", "wheels", "odometry", "paths", "ring", "text"):
         assert re.search(rf"^{suite}\s+\d+ checks, 0 failed$", out, re.M), f"suite {suite} missing"
     assert "-fsanitize=address,undefined" in (FIRMWARE / "build" / "tests" / ".flags").read_text()
-    if (FIRMWARE / "proto" / "Makefile").exists():  # make test runs the codec's tests too
-        assert "wmr proto unit tests: all passed" in out
+    # make test runs every C unit test: the control app's pieces and the codec's too
+    assert re.search(r"app unit tests: (\d+) checks, 0 failed", out)
+    assert "wmr proto unit tests: all passed" in out
 
 
 def test_stm32_image_builds_and_fits() -> None:

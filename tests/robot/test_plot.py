@@ -3,7 +3,7 @@ from wmrfil.cli import main
 
 def test_plot_a_sim_log(tmp_path, capsys):
     log = tmp_path / "run.csv"
-    assert main(["sim", "--trajectory", "circle", "--controller", "kinematic", "--duration", "5", "--log", str(log)]) == 0
+    assert main(["sim", "circle", "--controller", "kinematic", "--duration", "5", "--log", str(log)]) == 0
     assert main(["plot", str(log)]) == 0
     assert "wrote" in capsys.readouterr().out
     assert (tmp_path / "run.png").stat().st_size > 10_000

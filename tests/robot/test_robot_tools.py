@@ -174,3 +174,23 @@ def test_teleop_in_a_plain_terminal(tmp_path):
     assert max(float(r["v_cmd"]) for r in rows) == pytest.approx(0.15, abs=1e-6)
     assert max(float(r["w_cmd"]) for r in rows) == pytest.approx(0.25, abs=1e-6)
     assert int(rows[-1]["mode"]) == Mode.ESTOP
+
+
+def test_info_reports_the_firmware_build_and_protocol(capsys):
+    from wmrfil.protocol.messages import DEFINITION_HASH
+    assert main(["info", "--emulator", "python"]) == 0
+    out = capsys.readouterr().out
+    assert f"0x{DEFINITION_HASH:08X} (host: " in out and ": same)" in out
+    assert "robot file" in out and "key                none" in out
+
+
+def test_listen_prints_and_logs_telemetry_in_robot_time(capsys, tmp_path):
+    assert main(["listen", "--emulator", "python", "--for", "1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert 10 <= len(lines) <= 12 and all(" IDLE " in line for line in lines)  # 10 Hz for 1 s of robot time
+    log = tmp_path / "listen.csv"
+    assert main(["listen", "--emulator", "python", "--for", "2", "--log", str(log)]) == 0
+    rows = log.read_text().splitlines()
+    assert rows[0].startswith("t,time_ms,x,y,psi") and 20 <= len(rows) - 1 <= 22
+    t = [float(r.split(",")[0]) for r in rows[1:]]
+    assert all(abs(b - a - 0.1) < 1e-9 for a, b in zip(t, t[1:]))  # one row per control period

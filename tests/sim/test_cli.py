@@ -15,17 +15,17 @@ def run(capsys, *argv):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["sim", "--trajectory", "spiral"], "unknown trajectory 'spiral'"),
-    (["sim", "--trajectory", "circle", "--controller", "lqg"], "unknown controller 'lqg'"),
-    (["sim", "--trajectory", "circle", "--duration", "abc"], "not a number: 'abc'"),
-    (["sim", "--trajectory", "circle", "--duration", "0"], "must be > 0"),
-    (["sim", "--trajectory", "circle", "--noise", "-1"], "must be >= 0"),
-    (["sim", "--trajectory", "circle", "--seed", "1.5"], "not a number: '1.5'"),
-    (["sim", "--trajectory", "circle", "--disturbance", "wind"], "unknown disturbance 'wind'"),
-    (["sim", "--trajectory", "circle", "--plant", "hover"], "invalid choice: 'hover'"),
-    (["sim", "--trajectory", "circle", "--robot", "tank"], "unknown robot 'tank'"),
-    (["sim", "--trajectory", "/nonexistent/p.csv"], "/nonexistent/p.csv: no such file"),
-    (["sim"], "required: --trajectory"),
+    (["sim", "spiral"], "unknown trajectory 'spiral'"),
+    (["sim", "circle", "--controller", "lqg"], "unknown controller 'lqg'"),
+    (["sim", "circle", "--duration", "abc"], "not a number: 'abc'"),
+    (["sim", "circle", "--duration", "0"], "must be > 0"),
+    (["sim", "circle", "--noise", "-1"], "must be >= 0"),
+    (["sim", "circle", "--seed", "1.5"], "not a number: '1.5'"),
+    (["sim", "circle", "--disturbance", "wind"], "unknown disturbance 'wind'"),
+    (["sim", "circle", "--plant", "hover"], "invalid choice: 'hover'"),
+    (["sim", "circle", "--robot", "tank"], "unknown robot 'tank'"),
+    (["sim", "/nonexistent/p.csv"], "/nonexistent/p.csv: no such file"),
+    (["sim"], "sim needs a path"),
     (["fly"], "invalid choice: 'fly'"),
 ])
 def test_every_user_error_is_one_line_and_exit_2(capsys, argv, message):
@@ -38,22 +38,22 @@ def test_every_user_error_is_one_line_and_exit_2(capsys, argv, message):
 def test_unreadable_csv_and_unwritable_log(capsys, tmp_path):
     bad = tmp_path / "p.csv"
     bad.write_text("t,x,y\n0,0,0\n1,one,1\n")
-    code, _, err = run(capsys, "sim", "--trajectory", str(bad))
+    code, _, err = run(capsys, "sim", str(bad))
     assert code == 2 and f"{bad}:3: not a number" in err
-    code, _, err = run(capsys, "sim", "--trajectory", "line", "--controller", "kinematic", "--duration", "1",
+    code, _, err = run(capsys, "sim", "line", "--controller", "kinematic", "--duration", "1",
                        "--log", str(tmp_path / "no" / "dir" / "log.csv"))
     assert code == 2 and "No such file or directory" in err and err.count("\n") == 1
 
 
 def test_errors_from_the_installed_script_have_no_traceback():
-    proc = subprocess.run([sys.executable, "-m", "wmrfil", "sim", "--trajectory", "nope"], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "wmrfil", "sim", "nope"], capture_output=True,
                           text=True)
     assert proc.returncode == 2 and proc.stderr.startswith("host-tool: error: unknown trajectory")
     assert "Traceback" not in proc.stderr
 
 
 def test_sim_json_keys_and_step_metrics(capsys):
-    code, out, _ = run(capsys, "sim", "--trajectory", "step", "--controller", "kinematic,pid", "--json")
+    code, out, _ = run(capsys, "sim", "step", "--controller", "kinematic,pid", "--json")
     assert code == 0
     rows = json.loads(out)
     assert [r["controller"] for r in rows] == ["kinematic", "pid"]
@@ -66,7 +66,7 @@ def test_sim_json_keys_and_step_metrics(capsys):
 
 def test_sim_writes_log_and_plot(capsys, tmp_path):
     log, png = tmp_path / "run.csv", tmp_path / "run.png"
-    code, out, _ = run(capsys, "sim", "--trajectory", "circle", "--controller", "kinematic", "--duration", "5",
+    code, out, _ = run(capsys, "sim", "circle", "--controller", "kinematic", "--duration", "5",
                        "--log", str(log), "--plot", str(png))
     assert code == 0 and "kinematic" in out
     lines = log.read_text().splitlines()
@@ -87,3 +87,48 @@ def test_compare_json_lists_every_baseline_on_every_paper_path(capsys, tmp_path)
             assert math.isfinite(r[key]), (r["controller"], r["trajectory"], key)
     assert sorted(f.name for f in tmp_path.glob("*.png")) == [
         "compare-circle.png", "compare-lemniscate.png", "compare-line.png", "compare-step.png"]
+
+
+def test_version_names_the_package_version(capsys):
+    from wmrfil import __version__
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0 and capsys.readouterr().out.strip() == f"host-tool (wmrfil) {__version__}"
+
+
+def test_a_bug_is_one_line_exit_1_and_its_traceback_in_the_named_file(capsys, monkeypatch):
+    import wmrfil.experiments as experiments
+
+    def broken(*_args, **_kwargs):
+        return [1, 2][5]  # an IndexError: a bug, not something the user did
+    monkeypatch.setattr(experiments, "run_case", broken)
+    code, _, err = run(capsys, "sim", "line", "--controller", "kinematic")
+    assert code == 1 and err.count("\n") == 1 and "internal error (a bug" in err and "IndexError" in err
+    path = err.rsplit("traceback in ", 1)[1].strip()
+    text = open(path).read()
+    assert "Traceback" in text and "broken" in text
+
+
+def test_a_value_error_inside_the_library_is_a_bug_not_a_user_error(capsys, monkeypatch):
+    import wmrfil.experiments as experiments
+    monkeypatch.setattr(experiments, "run_case", lambda *a, **k: float("x"))  # numpy/float ValueError
+    code, _, err = run(capsys, "sim", "line", "--controller", "kinematic")
+    assert code == 1 and "internal error" in err
+
+
+def test_deprecated_spelling_still_works_and_says_what_to_type(capsys):
+    code, out, err = run(capsys, "sim", "--trajectory", "line", "--controller", "kinematic", "--duration", "1")
+    assert code == 0 and "kinematic" in out
+    assert "--trajectory is deprecated: use host-tool sim PATH" in err
+    code, _, err = run(capsys, "sim", "line", "--trajectory", "circle")
+    assert code == 2 and "two paths given" in err
+
+
+def test_train_writes_a_new_directory_by_default(monkeypatch, tmp_path):
+    from wmrfil import cli
+    monkeypatch.chdir(tmp_path)
+    first = cli._new_run_dir("train")
+    first.mkdir(parents=True)
+    second = cli._new_run_dir("train")
+    assert first.parent == second.parent == __import__("pathlib").Path("out") and first != second
+    assert cli.build_parser().parse_args(["train"]).out is None  # no --out: never models/

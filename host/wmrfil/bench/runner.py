@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from ..fil.emulated_robot import firmware_dir
+from ..resources import firmware_dir
 from .table import BenchTable, Figure, machine_line
 
 TICK_AIM = 20_000          # instructions per 10 Hz tick (issue 8)

@@ -4,18 +4,14 @@ from __future__ import annotations
 
 import importlib.util
 import sys
-from pathlib import Path
 from types import ModuleType
 
+from ..resources import project_path
 from .firmware_cost import BenchError
 
 
-def repo_root() -> Path:
-    return Path(__file__).resolve().parents[3]
-
-
 def load_tool(name: str) -> ModuleType:
-    path = repo_root() / "tools" / f"{name}.py"
+    path = project_path("tools", f"{name}.py")
     if not path.exists():
         raise BenchError(f"{path} is missing (the bench reuses its measurements)")
     key = f"_wmr_tools_{name}"

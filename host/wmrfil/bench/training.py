@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .firmware_cost import BenchError
-from .tools_import import load_tool, repo_root
+from ..resources import project_path
+from .tools_import import load_tool
 
 
 @dataclass(frozen=True)
@@ -21,7 +22,7 @@ class TrainingFigures:
 
 def measure_training(min_time: float) -> TrainingFigures:
     from ..learn.onnx_io import read_onnx
-    models = repo_root() / "models"
+    models = project_path("models")
     try:
         meta = json.loads((models / "gain_mlp.json").read_text())
         training_s = float(meta["training_time_s"])

@@ -1,6 +1,7 @@
 """Tracking controllers by name; each module holds one controller and its documented tuning."""
 from __future__ import annotations
 
+from ..errors import InputError
 from ..model import RobotParams
 from .adaptive_dynamic import AdaptiveDynamicController, AdaptiveDynamicGains
 from .base import Command, Controller, Observation
@@ -22,7 +23,7 @@ def make_controller(name: str, nominal: RobotParams) -> Controller:
         return AdaptiveDynamicController(nominal.a, nominal.alpha, nominal.limits, KinematicGains())
     if name == "proposed":  # the committed gain model, models/gain_mlp.onnx
         return ProposedController(nominal.a, nominal.limits)
-    raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLER_NAMES)}, or all)")
+    raise InputError(f"unknown controller '{name}' (known: {', '.join(CONTROLLER_NAMES)}, or all)")
 
 
 __all__ = ["AdaptiveDynamicController", "AdaptiveDynamicGains", "BASELINES", "CONTROLLER_NAMES", "Command",

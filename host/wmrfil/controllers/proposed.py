@@ -19,11 +19,11 @@ from ..control_law import kinematic_law, limit_command, point_velocity_to_comman
 from ..learn.weights import GainMlpWeights, network_inputs
 from ..learn.onnx_io import read_onnx
 from ..model import Limits
+from ..resources import model_path
 from ..trajectories import Reference
 from .base import Command, Observation
 from .mrac import MracDesign, MracGains, MracState, point_jacobian
 
-DEFAULT_MODEL = Path(__file__).resolve().parents[3] / "models" / "gain_mlp.onnx"
 SATURATION = 0.1  # lx = ly [m/s], paper table 2
 
 
@@ -43,7 +43,7 @@ class GainModel(Protocol):
 
 def load_gain_model(path: str | Path | None = None) -> GainMlpWeights:
     """The committed model (models/gain_mlp.onnx) or another file; ModelFileError names any problem."""
-    return read_onnx(path or DEFAULT_MODEL)
+    return read_onnx(path or model_path())
 
 
 class ProposedController:

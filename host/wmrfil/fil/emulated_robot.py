@@ -14,29 +14,18 @@ import time
 import tty
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 from ..disturbances import Disturbance
 from .hil import FdPort, HilError, Lockstep
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from ..errors import WmrError
+from ..resources import firmware_dir
 
-TARGETS = ("native", "qemu", "python")
 
 
 class EmulatorError(WmrError):
     """The emulated robot could not start or died; the message says what to install or check."""
-
-
-def repo_root() -> Path:
-    return Path(__file__).resolve().parents[3]
-
-
-def firmware_dir() -> Path:
-    override = os.environ.get("WMR_FIRMWARE_DIR")
-    path = Path(override) if override else repo_root() / "firmware"
-    if not (path / "Makefile").exists():
-        raise EmulatorError(f"firmware sources not found at {path} (set WMR_FIRMWARE_DIR to the firmware/ folder)")
-    return path
 
 
 def build_firmware(target: str, pd_rate_hz: int = 10) -> Path:
@@ -67,8 +56,8 @@ class EmulatedRobot:
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
 
     def __post_init__(self) -> None:
-        if self.target not in TARGETS:
-            raise EmulatorError(f"unknown emulator target '{self.target}' (known: {', '.join(TARGETS)})")
+        if self.target not in FIRMWARES:
+            raise EmulatorError(f"unknown emulator target '{self.target}' (known: {', '.join(FIRMWARES)})")
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
         self.link_path = ""
@@ -91,42 +80,56 @@ class EmulatedRobot:
         # to the same pose on TRACK_START: docs/firmware-app.md)
         a = self.plant_params.a
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
-        if self.target == "qemu":
-            if self.link_fd is not None:
-                raise EmulatorError("--link fd:N is not supported with the QEMU target (QEMU makes its own pty)")
-            hil_fd = self._start_qemu()
-        else:
-            if self.link_fd is not None:
-                link_master = os.dup(self.link_fd)
-                self._fds.append(link_master)
-                self.link_path = f"fd:{self.link_fd}"
-            else:
-                link_master, link_slave = os.openpty()
-                tty.setraw(link_slave)
-                self._fds += [link_master, link_slave]
-                self.link_path = os.ttyname(link_slave)
-            hil_ours, hil_theirs = socket.socketpair()
-            hil_fd = hil_ours.detach()
-            theirs_fd = hil_theirs.detach()
-            self._fds += [hil_fd, theirs_fd]
-            if self.target == "native":
-                binary = self.firmware_path or build_firmware("native", self.pd_rate_hz)
-                self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_master}", "--hil", f"fd:{theirs_fd}"],
-                                              pass_fds=(link_master, theirs_fd), stdout=subprocess.DEVNULL,
-                                              stderr=subprocess.PIPE)
-                # the child has them now; closing ours lets a dead firmware show as a hang-up
-                for fd in (link_master, theirs_fd):
-                    os.close(fd)
-                    self._fds.remove(fd)
-            else:
-                from .reference_firmware import PythonFirmware
-                twin = PythonFirmware(link_fd=link_master, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)
-                self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
-                self._thread.start()
+        hil_fd = FIRMWARES[self.target](self)
         self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period)
         return self
 
+    def _link_pty(self) -> int:
+        """The firmware's end of the link (the caller's --link fd, or a new raw pty whose other end
+        is `link_path`)."""
+        if self.link_fd is not None:
+            link_master = os.dup(self.link_fd)
+            self._fds.append(link_master)
+            self.link_path = f"fd:{self.link_fd}"
+            return link_master
+        link_master, link_slave = os.openpty()
+        tty.setraw(link_slave)
+        self._fds += [link_master, link_slave]
+        self.link_path = os.ttyname(link_slave)
+        return link_master
+
+    def _hil_pair(self) -> tuple[int, int]:
+        """(our end, the firmware's end) of the HIL byte stream."""
+        ours, theirs = socket.socketpair()
+        pair = (ours.detach(), theirs.detach())
+        self._fds += list(pair)
+        return pair
+
+    def _start_native(self) -> int:
+        link_fd = self._link_pty()
+        hil_fd, theirs_fd = self._hil_pair()
+        binary = self.firmware_path or build_firmware("native", self.pd_rate_hz)
+        self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}"],
+                                      pass_fds=(link_fd, theirs_fd), stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.PIPE)
+        # the child has them now; closing ours lets a dead firmware show as a hang-up
+        for fd in (link_fd, theirs_fd):
+            os.close(fd)
+            self._fds.remove(fd)
+        return hil_fd
+
+    def _start_twin(self) -> int:
+        from .reference_firmware import PythonFirmware
+        link_fd = self._link_pty()
+        hil_fd, theirs_fd = self._hil_pair()
+        twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)
+        self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
+        self._thread.start()
+        return hil_fd
+
     def _start_qemu(self) -> int:
+        if self.link_fd is not None:
+            raise EmulatorError("--link fd:N is not supported with the QEMU target (QEMU makes its own pty)")
         qemu = shutil.which("qemu-system-arm")
         if qemu is None:
             raise EmulatorError("qemu-system-arm is not installed (run tools/bootstrap, or apt-get install qemu-system-arm)")
@@ -137,11 +140,13 @@ class EmulatedRobot:
             [qemu, "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-kernel", str(image),
              "-serial", "pty", "-chardev", f"socket,id=hil,path={sock_path},server=on,wait=off",
              "-serial", "chardev:hil"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-        assert self._proc.stdout is not None
+        out = self._proc.stdout
+        if out is None:
+            raise EmulatorError("QEMU started without an output pipe")
         deadline = time.monotonic() + 10
         line = b""
         while time.monotonic() < deadline:
-            line = self._proc.stdout.readline()
+            line = out.readline()
             m = re.search(rb"char device redirected to (/dev/pts/\d+)", line)
             if m:
                 self.link_path = m.group(1).decode()
@@ -200,7 +205,8 @@ class EmulatedRobot:
 
     def step(self, ticks: int = 1) -> None:
         """Advance the lockstep by `ticks` base ticks (synchronously)."""
-        assert self.lockstep is not None, "start() first"
+        if self.lockstep is None:
+            raise EmulatorError("the emulated robot is not started")
         try:
             self.lockstep.run(ticks)
         except HilError as exc:
@@ -226,3 +232,12 @@ class EmulatedRobot:
 
         self._pacer = threading.Thread(target=loop, daemon=True)
         self._pacer.start()
+
+
+# The firmware an emulated robot runs, by name: each starts it with its link on `link_path` and
+# returns our end of its HIL port.
+FIRMWARES: dict[str, Callable[[EmulatedRobot], int]] = {
+    "native": EmulatedRobot._start_native,  # the native build (firmware/targets/native)
+    "qemu": EmulatedRobot._start_qemu,  # the STM32F405 HIL image under qemu-system-arm
+    "python": EmulatedRobot._start_twin,  # the firmware's Python twin (fil/reference_firmware.py)
+}

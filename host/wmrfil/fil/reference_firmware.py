@@ -156,14 +156,13 @@ def proposed_available() -> bool:
     return True
 
 
-def make_proposed(p: dict[str, float]):  # type: ignore[no-untyped-def]
+def make_proposed(p: dict[str, float], network):  # type: ignore[no-untyped-def]
     """The Python controller that computes what the firmware's PROPOSED computes (docs/export.md):
-    the network as the committed header quantises it, the parameter table's MRAC settings."""
+    `network` (the model as the committed header quantises it), the parameter table's MRAC settings."""
     from ..controllers.mrac import MracGains
     from ..controllers.proposed import FixedGains, ProposedController
-    from ..learn.export import firmware_gain_model
     inf = math.inf
-    gains = firmware_gain_model() if p["nn_enable"] else FixedGains(p["kx"], p["ky"])
+    gains = network if p["nn_enable"] else FixedGains(p["kx"], p["ky"])
     ctrl = ProposedController(
         p["a"], Limits(p["u_max"], p["w_max"], p["du_max"] or inf, p["dw_max"] or inf), gain_model=gains,
         mrac=MracGains(gamma_w=p["mrac_gamma"], gamma_r=p["mrac_gamma"], sigma=p["mrac_sigma"],
@@ -192,6 +191,10 @@ class FirmwareApp:
                 raise ValueError(f"parameter {name} = {value} is unknown or out of range")
             self.params[name] = float(struct.unpack("<f", struct.pack("<f", value))[0])
         self.build_id = build_id[:32]
+        # the network the firmware has compiled in, read once (reading it takes ~1 s under load,
+        # longer than a host waits for the ACK of a TRACK_START)
+        from ..learn.export import firmware_gain_model
+        self.network = firmware_gain_model()
         self.mode = Mode.IDLE
         self.sticky_faults = FaultFlags(0)
         self.report_faults = FaultFlags(0)
@@ -320,7 +323,7 @@ class FirmwareApp:
             self.params[spec.name] = float(msg.value)
             if self.proposed is not None:  # the C reads the table every step: rebuild, keep the MRAC's memory
                 memory = self.proposed.mrac
-                self.proposed = make_proposed(self.params)
+                self.proposed = make_proposed(self.params, self.network)
                 self.proposed.mrac = memory
             self.expiry_timeout = timeout_ticks(int(self.params["cmd_timeout_ms"]), self.pd_rate_hz)
             sink(self._param_value(msg.id))
@@ -335,7 +338,7 @@ class FirmwareApp:
         self.odometry = OdometryState.start(-self.params["a"], 0.0, 0.0, o.counts_left, o.counts_right)
         self.sticky_faults &= ~MOTION_CLEARS
         self.mode = Mode.TRACK
-        self.proposed = make_proposed(self.params) if msg.controller == Controller.PROPOSED else None
+        self.proposed = make_proposed(self.params, self.network) if msg.controller == Controller.PROPOSED else None
 
     # -- the control step ------------------------------------------------------------------
     def _track_command(self) -> tuple[float, float] | None:

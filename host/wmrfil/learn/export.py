@@ -27,14 +27,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import WmrError
+from ..resources import firmware_dir, generated_header, model_path
 from .onnx_graph import read_gain_mlp
 from .weights import N_HIDDEN, N_INPUTS, N_OUTPUTS, GainMlpWeights
 
-REPO = Path(__file__).resolve().parents[3]
-FIRMWARE = REPO / "firmware"
-DEFAULT_MODEL = REPO / "models" / "gain_mlp.onnx"
-DEFAULT_HEADER = FIRMWARE / "generated" / "gain_mlp.h"
-DEFAULT_MRAC_HEADER = FIRMWARE / "generated" / "mrac_constants.h"
+GAIN_HEADER = "gain_mlp.h"  # under firmware/generated/ (resources.generated_header)
+MRAC_HEADER = "mrac_constants.h"
 LAYERS = (("w1", "b1"), ("w2", "b2"), ("w3", "b3"))
 SUPPORTED_BITS = (8, 16)
 EXACT_INT_IN_FLOAT32 = 2 ** 24
@@ -194,27 +192,29 @@ def mrac_header(constants: dict[str, object]) -> str:
 # ---- the C inference, compiled and run -----------------------------------------------------------
 
 CORE_SOURCES = ("nn_gains.c",)
-C_FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror")
 
 
 def compile_core_library(out: Path, header_dir: Path | None = None, float_weights: bool = False,
                          sources: tuple[str, ...] = CORE_SOURCES) -> Path:
-    """firmware/core sources as a shared library, with gain_mlp.h taken from header_dir first."""
-    cc = shutil.which("gcc") or shutil.which("cc")
-    if cc is None:
-        raise ExportError("no C compiler (gcc) found: the export measures the error of the C inference "
-                          "(tools/bootstrap installs gcc)")
-    core = FIRMWARE / "core"
-    missing = [s for s in sources if not (core / s).is_file()]
+    """firmware/core sources as a shared library (firmware/Makefile's corelib target, its flags),
+    with gain_mlp.h taken from header_dir first; built under out's folder, copied to out."""
+    if shutil.which("make") is None or (shutil.which("gcc") is None and shutil.which("cc") is None):
+        raise ExportError("make and a C compiler (gcc) are needed: the export measures the error of the C "
+                          "inference (tools/bootstrap installs them)")
+    firmware = firmware_dir()
+    missing = [s for s in sources if not (firmware / "core" / s).is_file()]
     if missing:
-        raise ExportError(f"firmware sources not found: {', '.join(str(core / s) for s in missing)}")
-    includes = ([f"-I{header_dir}"] if header_dir else []) + [f"-I{core}", f"-I{FIRMWARE / 'generated'}"]
-    cmd = [cc, *C_FLAGS, *(["-DWMR_GAIN_MLP_FLOAT"] if float_weights else []), *includes,
-           *(str(core / s) for s in sources), "-o", str(out), "-lm"]
+        raise ExportError(f"firmware sources not found: {', '.join(str(firmware / 'core' / s) for s in missing)}")
+    build = Path(out).resolve().parent / f"{Path(out).stem}-build"
+    cmd = ["make", "-s", "-C", str(firmware), "corelib", f"BUILD={build}",
+           "CORELIB_SRC=" + " ".join(f"core/{s}" for s in sources),
+           *([f"GAIN_HEADER_DIR={Path(header_dir).resolve()}"] if header_dir else []),
+           *(["GAIN_MLP_FLOAT=1"] if float_weights else [])]
     proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if proc.returncode != 0:
-        raise ExportError(f"compiling the C inference failed:\n{proc.stderr.strip()}")
-    return out
+        raise ExportError(f"compiling the C inference failed:\n{(proc.stderr or proc.stdout).strip()}")
+    shutil.copyfile(build / "lib" / "libwmrcore.so", out)
+    return Path(out)
 
 
 class CGainModel:
@@ -304,9 +304,12 @@ def render_gain_header(model: Path, bits: int, per_channel: bool = True) -> tupl
     return gain_header(qm, model.name, sha), qm
 
 
-def export(model: Path = DEFAULT_MODEL, bits: int = 8, out: Path = DEFAULT_HEADER, per_channel: bool = True,
+def export(model: Path | None = None, bits: int = 8, out: Path | None = None, per_channel: bool = True,
            samples: int = 10000) -> ExportResult:
-    """Write the header and measure the C inference built from it against the float model."""
+    """Write the header (default: the firmware's) and measure the C inference built from it
+    against the float model (default: the committed one)."""
+    model = model or model_path()
+    out = out or generated_header(GAIN_HEADER)
     text, qm = render_gain_header(Path(model), bits, per_channel)
     error = measure_header(text, qm.source, error_test_set(qm.source, samples))
     out = Path(out)
@@ -322,10 +325,12 @@ def export(model: Path = DEFAULT_MODEL, bits: int = 8, out: Path = DEFAULT_HEADE
     return ExportResult(out, bits, per_channel, error, weight_bytes)
 
 
-def firmware_gain_model(header: Path = DEFAULT_HEADER, model: Path = DEFAULT_MODEL) -> GainMlpWeights:
+def firmware_gain_model(header: Path | None = None, model: Path | None = None) -> GainMlpWeights:
     """The network the firmware computes: the model quantised as `header` says (its bits and scale
     scheme), as float weights with `.forward`, for the Python twin of the firmware. The header must
     have been exported from `model` (tests/export checks the committed pair)."""
+    header = header or generated_header(GAIN_HEADER)
+    model = model or model_path()
     text = Path(header).read_text()
     bits = re.search(r"#define GAIN_MLP_WEIGHT_BITS (\d+)", text)
     per_channel = re.search(r"#define GAIN_MLP_PER_CHANNEL (\d)", text)

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..errors import InputError
 from .weights import N_INPUTS, N_OUTPUTS, GainMlpWeights
 
 if TYPE_CHECKING:
@@ -21,7 +22,7 @@ OPSET = 13
 INPUT, OUTPUT = "poses", "gains"
 
 
-class ModelFileError(ValueError):
+class ModelFileError(InputError):
     """A gain model file that cannot be used; the message names the file and the problem."""
 
 

@@ -29,7 +29,7 @@ import torch
 from .gain_model import INPUT_NAMES, GainMLP, GainRange, network_inputs
 from .gain_search import search_gains
 from .onnx_io import write_onnx
-from .progress import ProgressBar
+from ..progress import ProgressDisplay
 from .situations import SituationSpec, sample_situations
 from .torch_plant import LoopConstants, Situations, rollout
 
@@ -118,8 +118,8 @@ def _minibatches(n: int, size: int, gen: torch.Generator) -> list[torch.Tensor]:
     return list(torch.randperm(n, generator=gen).split(size))
 
 
-def train(config: TrainConfig, progress: ProgressBar | None = None) -> TrainResult:
-    progress = progress or ProgressBar(enabled=False)
+def train(config: TrainConfig, progress: ProgressDisplay | None = None) -> TrainResult:
+    progress = progress or ProgressDisplay(enabled=False)
     torch.set_num_threads(1)
     torch.manual_seed(config.seed)
     gen = torch.Generator().manual_seed(config.seed)

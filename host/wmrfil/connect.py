@@ -1,0 +1,137 @@
+"""The robot a command talks to, behind one small interface, chosen by name: a real robot on a
+serial port (`serial`), or an emulated one running the native build (`native`), the STM32 image
+under QEMU (`qemu`) or the firmware's Python twin (`python`).
+
+    with open_robot("native") as robot:       # start
+        with robot.open_link() as link:       # link
+            robot.step()                      # one control period, when the host owns time
+        ...                                   # stop (leaving the with)
+
+`robot.lockstep` says who owns time (docs/timing.md): True for an emulated robot, which advances
+only when the host calls `step()`; False for a real robot (or a paced emulator), which runs in
+real time and whose `step()` does nothing.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from .disturbances import Disturbance
+from .errors import InputError
+from .link import Link
+
+CONTROL_PERIOD = 0.1  # s; the firmware's control period (docs/timing.md)
+EMULATORS = ("native", "qemu", "python")
+SERIAL = "serial"
+
+
+class Robot(Protocol):
+    name: str
+    lockstep: bool
+
+    def start(self) -> "Robot": ...
+    def open_link(self) -> Link: ...
+    def step(self) -> None: ...
+    def truth_h(self) -> tuple[float, float] | None: ...
+    def stop(self) -> None: ...
+    def __enter__(self) -> "Robot": ...
+    def __exit__(self, *exc: object) -> None: ...
+
+
+@dataclass
+class SerialRobot:
+    """A robot on a serial device or pyserial URL; it keeps its own time."""
+
+    port: str
+    baud: int = 115200
+    name: str = SERIAL
+    lockstep: bool = False
+
+    def start(self) -> "SerialRobot":
+        return self
+
+    def open_link(self) -> Link:
+        return Link(self.port, self.baud)
+
+    def step(self) -> None:
+        return None
+
+    def truth_h(self) -> tuple[float, float] | None:
+        return None  # a real robot's true pose is not known
+
+    def stop(self) -> None:
+        return None
+
+    def __enter__(self) -> "SerialRobot":
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+
+@dataclass
+class EmulatedTarget:
+    """An emulated robot (fil/emulated_robot.py) stepped in lockstep by the host, one control
+    period per `step()`; `pace(speed)` instead lets it run on its own at `speed` x real time."""
+
+    name: str = "native"
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    pd_rate_hz: int = 10
+    link_fd: int | None = None
+    lockstep: bool = True
+
+    def __post_init__(self) -> None:
+        from .fil.emulated_robot import EmulatedRobot
+        self.robot = EmulatedRobot(target=self.name, disturbance=self.disturbance, pd_rate_hz=self.pd_rate_hz,
+                                   link_fd=self.link_fd)
+
+    @property
+    def link_path(self) -> str:
+        return self.robot.link_path
+
+    def start(self) -> "EmulatedTarget":
+        self.robot.start()
+        return self
+
+    def open_link(self) -> Link:
+        return Link(self.robot.link_path)
+
+    def step(self) -> None:
+        if self.lockstep:
+            self.robot.step(int(round(CONTROL_PERIOD / self.robot.base_period)))
+
+    def pace(self, speed: float) -> None:
+        """Run on its own at `speed` x real time from now on (`step()` then does nothing)."""
+        self.lockstep = False
+        self.robot.run_paced(speed)
+
+    def truth_h(self) -> tuple[float, float] | None:
+        lockstep = self.robot.lockstep
+        return lockstep.plant.point_h() if lockstep is not None else None
+
+    @property
+    def error(self) -> BaseException | None:
+        """What stopped a paced robot, if anything did."""
+        return self.robot.error
+
+    def stop(self) -> None:
+        self.robot.close()
+
+    def __enter__(self) -> "EmulatedTarget":
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+
+def open_robot(name: str, port: str | None = None, baud: int = 115200,
+               disturbance: Disturbance | None = None, pd_rate_hz: int = 10,
+               link_fd: int | None = None) -> SerialRobot | EmulatedTarget:
+    """The robot called `name` (not started): `serial` (needs `port`) or one of EMULATORS."""
+    if name == SERIAL:
+        if not port:
+            raise InputError("the serial robot needs a port (--port DEVICE or a pyserial URL)")
+        return SerialRobot(port, baud)
+    if name not in EMULATORS:
+        raise InputError(f"unknown robot '{name}' (known: {', '.join((*EMULATORS, SERIAL))})")
+    return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd)

@@ -1,0 +1,82 @@
+"""What is on the other end of a link (`host-tool info`), and its telemetry as it comes
+(`host-tool listen`)."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from . import __version__
+from .link import Link
+from .logs import write_telemetry_log
+from .protocol import FaultFlags, Heartbeat, Mode, Telemetry
+from .protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION
+
+Tick = Callable[[], None] | None
+
+
+@dataclass(frozen=True)
+class RobotInfo:
+    build_id: str
+    protocol_version: int
+    definition_hash: int
+    robot_file: str
+    key_status: str
+
+    def rows(self) -> list[tuple[str, str]]:
+        return [("firmware build", self.build_id or "(none reported)"),
+                ("protocol", f"v{self.protocol_version}, definition hash 0x{self.definition_hash:08X} "
+                             f"(host: v{PROTOCOL_VERSION}, 0x{DEFINITION_HASH:08X}: "
+                             f"{'same' if self.definition_hash == DEFINITION_HASH else 'DIFFERENT'})"),
+                ("robot file", self.robot_file),
+                ("key", self.key_status),
+                ("host-tool", __version__)]
+
+
+def robot_info(link: Link, tick: Tick = None) -> RobotInfo:
+    """Ask the firmware for its VERSION (the handshake refuses another protocol, so ask raw)."""
+    from .protocol import Version, VersionRequest
+    if tick is not None:
+        tick()
+    reply = link.request(VersionRequest(), (Version,), "VERSION_REQUEST")
+    if not isinstance(reply, Version):  # request returns only the reply types asked for
+        raise TypeError(f"VERSION_REQUEST answered with {type(reply).__name__}")
+    # the firmware carries no robot file and no signing key yet: it runs its built-in parameter table
+    return RobotInfo(reply.build_id, reply.protocol_version, reply.definition_hash,
+                     robot_file="none (the firmware's built-in parameters)", key_status="none")
+
+
+def telemetry_line(tm: Telemetry) -> str:
+    faults = [f.name for f in FaultFlags if tm.fault_flags & f] or ["none"]
+    return (f"t {tm.time_ms / 1000:8.1f} s  {Mode(tm.mode).name:<6} axle ({tm.x:7.3f}, {tm.y:7.3f}, {tm.psi:6.3f})  "
+            f"cmd v {tm.v_cmd:6.3f} w {tm.w_cmd:6.3f}  wheels {tm.wheel_l:6.2f} {tm.wheel_r:6.2f} rad/s  "
+            f"faults {','.join(faults)}")
+
+
+def listen(link: Link, tick: Tick, seconds: float | None, log: str | Path | None,
+           show: Callable[[str], None]) -> int:
+    """Print each TELEMETRY (or write them to `log` as CSV) for `seconds` of robot time (None: until
+    interrupted); returns how many came. With `tick` (an emulated robot) the host steps it one
+    control period at a time, and sends the heartbeat a listening host owes the firmware."""
+    received: list[Telemetry] = []
+    first_ms: int | None = None
+    started = time.monotonic()
+    try:
+        while True:
+            if tick is not None:
+                tick()
+            for msg in link.messages(0.05 if tick is None else 0.5):
+                if not isinstance(msg, Telemetry):
+                    continue
+                first_ms = msg.time_ms if first_ms is None else first_ms
+                received.append(msg)
+                if log is None:
+                    show(telemetry_line(msg))
+            link.send(Heartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF, fault_flags=0,
+                                mode=int(Mode.IDLE)))
+            if seconds is not None and received and (received[-1].time_ms - (first_ms or 0)) / 1000 >= seconds:
+                return len(received)
+    finally:
+        if log is not None:
+            write_telemetry_log(received, log)
