@@ -18,10 +18,16 @@ def kinematic_law(x_e: np.ndarray, y_e: np.ndarray, psi: np.ndarray, xd_dot: np.
     Near the path the closed loop of the point h is x_e' = -kx x_e (kinematic plant); far from
     it the correction saturates at lx, ly [m/s].
     """
-    px = xd_dot + lx * np.tanh(kx / lx * x_e)
-    py = yd_dot + ly * np.tanh(ky / ly * y_e)
+    cx, cy = law_correction(x_e, y_e, kx, ky, lx, ly)
+    px, py = xd_dot + cx, yd_dot + cy
     c, s = np.cos(psi), np.sin(psi)
     return c * px + s * py, (-s * px + c * py) / a
+
+
+def law_correction(x_e: np.ndarray, y_e: np.ndarray, kx: np.ndarray | float, ky: np.ndarray | float, lx: float,
+                   ly: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 41's saturated correction of the velocity of h, world frame: (lx tanh(kx x_e / lx), ...)."""
+    return lx * np.tanh(kx / lx * x_e), ly * np.tanh(ky / ly * y_e)
 
 
 def point_velocity_to_command(vx: np.ndarray, vy: np.ndarray, psi: np.ndarray,

@@ -136,7 +136,8 @@ class MracState:
         return v
 
     def step(self, h: np.ndarray, h_d: np.ndarray, r: np.ndarray, hedge: np.ndarray, design: MracDesign,
-             ts: float) -> np.ndarray:
+             ts: float, a_m: np.ndarray | None = None, p: np.ndarray | None = None,
+             dead_zone: float = 0.0) -> np.ndarray:
         """Advance one control period; returns e = h - h_m used by the update (n, 2).
 
         Exact order (the C code does the same):
@@ -148,6 +149,10 @@ class MracState:
             projection: clip every entry of beta1, beta2 to [-beta_max, beta_max]
             h_m += Ts * (r + A_m (h_m - h_d) + hedge)               (hedge = 0 if hedging is off)
         The adaptive term of this period is computed before the update, with the old betas.
+        Options of the improved controller (docs/controller.md), all off by default (the paper's
+        update, the firmware's): a_m, p (n, 2, 2) per robot instead of the design's (a reference
+        model that follows the law's own gains); dead_zone [m]: no gradient term while |e| is
+        below it (the leakage still runs, so a right model lets beta decay to 0).
         """
         g = design.gains
         if self.started.shape != (h.shape[0],):
@@ -156,7 +161,9 @@ class MracState:
         self.started = np.ones(h.shape[0], dtype=bool)
         z = h - h_d
         e = h - self.h_m
-        pe = e @ design.p.T
+        pe = e @ design.p.T if p is None else np.einsum("nij,nj->ni", p, e)
+        if dead_zone > 0:
+            pe = np.where((np.hypot(e[:, 0], e[:, 1]) < dead_zone)[:, None], 0.0, pe)
         if g.normalise:
             pe = pe / (1.0 + (z * z).sum(-1) + (r * r).sum(-1))[:, None]
         leak = g.sigma if g.modification is Modification.SIGMA else 0.0
@@ -165,7 +172,8 @@ class MracState:
         if g.modification is Modification.PROJECTION:
             self.beta1 = np.clip(self.beta1, -g.beta_max, g.beta_max)
             self.beta2 = np.clip(self.beta2, -g.beta_max, g.beta_max)
-        model_velocity = r + (self.h_m - h_d) @ design.a_m.T
+        offset = self.h_m - h_d
+        model_velocity = r + (offset @ design.a_m.T if a_m is None else np.einsum("nij,nj->ni", a_m, offset))
         if g.hedge:
             model_velocity = model_velocity + hedge
         self.h_m = self.h_m + ts * model_velocity

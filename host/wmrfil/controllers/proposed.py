@@ -7,15 +7,20 @@ Per control period, for each robot (docs/controller.md):
     (u, w) = (u_k, w_k) + J(psi)^-1 u_a                              the command
     MRAC update with hedge = J(psi) (limit(u, w) - (u, w))           mrac.py, MracState.step
 `use_mrac=False` gives the NN-gain kinematic law alone (for the ablation in docs/controller.md).
+
+`ProposedOptions` holds the deviations from the paper (docs/controller.md, "The improved
+controller"); `ProposedOptions.paper()` switches every one off (`--controller proposed-paper`).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+from enum import Enum
 from pathlib import Path
 from typing import Protocol
 
 import numpy as np
 
-from ..control_law import kinematic_law, limit_command, point_velocity_to_command
+from ..control_law import kinematic_law, law_correction, limit_command, point_velocity_to_command
 from ..learn.weights import GainMlpWeights, network_inputs
 from ..learn.onnx_io import read_onnx
 from ..model import Limits
@@ -25,6 +30,43 @@ from .mrac import MracDesign, MracGains, MracState, point_jacobian
 
 DEFAULT_MODEL = Path(__file__).resolve().parents[3] / "models" / "gain_mlp.onnx"
 SATURATION = 0.1  # lx = ly [m/s], paper table 2
+
+
+class Saturation(str, Enum):
+    PAPER = "paper"  # lx = ly = 0.1 m/s (table 2)
+    LIMITS = "limits"  # lx = ly = scale * min(u_max, a w_max): what h can do in any direction
+
+
+def saturation_from_limits(a: float, limits: Limits, scale: float = 1.0) -> float:
+    """The radius of the velocity disc the point h reaches in every direction from the command box
+    |u| <= u_max, |w| <= w_max: along the body axis u_max, across it a w_max (J(psi) = R(psi) diag(1, a))."""
+    return scale * min(limits.u_max, a * limits.w_max)
+
+
+@dataclass(frozen=True)
+class ProposedOptions:
+    """Named deviations from the paper's controller (docs/controller.md); `paper()` has none.
+
+    saturation, saturation_scale: eq. 41's lx = ly, the paper's 0.1 m/s or from the robot's limits.
+    law_hedge: also hedge the reference model by the law's own tanh cut (c(h) - K_m (h_d - h)), so
+        e = h - h_m measures only what the robot fails to do of what the law asked: with a right
+        model and no disturbance it stays near 0 and the MRAC has nothing to learn.
+    dead_zone_m: no adaptation gradient while |e| is below it [m] (sigma leakage still runs).
+    """
+
+    saturation: Saturation = Saturation.LIMITS
+    saturation_scale: float = 1.0
+    law_hedge: bool = True
+    dead_zone_m: float = 0.02
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "saturation", Saturation(self.saturation))
+        if not self.saturation_scale > 0 or self.dead_zone_m < 0:
+            raise ValueError("saturation_scale must be > 0 and dead_zone_m >= 0")
+
+    @staticmethod
+    def paper() -> "ProposedOptions":
+        return ProposedOptions(saturation=Saturation.PAPER, law_hedge=False, dead_zone_m=0.0)
 
 
 class FixedGains:
@@ -50,9 +92,15 @@ class ProposedController:
     name = "proposed"
 
     def __init__(self, a: float, limits: Limits, gain_model: GainModel | None = None,
-                 mrac: MracGains | None = None, use_mrac: bool = True, lx: float = SATURATION,
-                 ly: float = SATURATION) -> None:
-        self.a, self.limits, self.lx, self.ly = a, limits, lx, ly
+                 mrac: MracGains | None = None, use_mrac: bool = True, lx: float | None = None,
+                 ly: float | None = None, options: ProposedOptions | None = None) -> None:
+        """options default to the paper's (the firmware's); lx, ly given explicitly override them."""
+        self.options = options or ProposedOptions.paper()
+        l_default = SATURATION if self.options.saturation is Saturation.PAPER \
+            else saturation_from_limits(a, limits, self.options.saturation_scale)
+        self.a, self.limits = a, limits
+        self.lx = l_default if lx is None else lx
+        self.ly = l_default if ly is None else ly
         self.gain_model = gain_model if gain_model is not None else load_gain_model()
         self.design = MracDesign.from_gains(mrac)
         self.use_mrac = use_mrac
@@ -87,7 +135,11 @@ class ProposedController:
             u_lim, w_lim = limit_command(u, w, self._prev[:, 0], self._prev[:, 1], self.limits, dt)
             shortfall = np.stack([u_lim - u, w_lim - w], axis=-1)
             hedge = np.einsum("nij,nj->ni", point_jacobian(obs.psi, self.a), shortfall)
-            e = self.mrac.step(h, h_d, r, hedge, self.design, dt)
+            if self.options.law_hedge:
+                cut = np.stack(law_correction(h_d[:, 0] - h[:, 0], h_d[:, 1] - h[:, 1], k[:, 0], k[:, 1], self.lx,
+                                              self.ly), axis=-1)
+                hedge = hedge + cut - (h_d - h) @ self.design.k_lqr.T
+            e = self.mrac.step(h, h_d, r, hedge, self.design, dt, dead_zone=self.options.dead_zone_m)
             self._prev = np.stack([u_lim, w_lim], axis=-1)
             diagnostics.update({"mrac_error": np.linalg.norm(e, axis=-1),
                                 "beta_norm": np.sqrt((self.mrac.beta1 ** 2).sum((1, 2))
