@@ -43,7 +43,7 @@ void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
 {
     memset(out, 0, sizeof *out);
     if (!wmr_proposed_ctl_params_valid(params)) {
-        out->faults = WMR_PROPOSED_CTL_BAD_PARAMS;
+        out->faults.bad_params = true;
         return;
     }
     float k[WMR_NN_GAINS_N_OUTPUTS] = {params->kx_fixed, params->ky_fixed};
@@ -55,7 +55,7 @@ void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
             k[0] = nn[0];
             k[1] = nn[1];
         } else {
-            out->faults |= WMR_PROPOSED_CTL_NN_INVALID;
+            out->faults.nn_invalid = true;
         }
     }
     out->kx = k[0];
@@ -80,7 +80,7 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
                              wmr_proposed_ctl_output_t *out)
 {
     wmr_limiter_reset(&state->limiter, limited);
-    if (!params->mrac_enable || (out->faults & WMR_PROPOSED_CTL_BAD_PARAMS) != 0u) {
+    if (!params->mrac_enable || out->faults.bad_params) {
         return;
     }
     const wmr_vec2_t h = {in->x_h, in->y_h};
@@ -94,11 +94,11 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
     const wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
     const wmr_vec2_t e = wmr_mrac_step(&state->mrac, &params->mrac, h, h_d, r, hedge, dt);
     if (!wmr_mrac_state_finite(&state->mrac)) {
-        out->faults |= WMR_PROPOSED_CTL_NONFINITE;
+        out->faults.nonfinite = true;
         wmr_proposed_ctl_reset(state);
     }
     if (wmr_mrac_at_bound(&state->mrac, &params->mrac)) {
-        out->faults |= WMR_PROPOSED_CTL_ADAPT_BOUND;
+        out->faults.adapt_bound = true;
     }
     out->beta_norm = wmr_mrac_beta_norm(&state->mrac);
     out->mrac_error = sqrtf(e.x * e.x + e.y * e.y);
@@ -109,7 +109,7 @@ void wmr_proposed_ctl_step(wmr_proposed_ctl_state_t *state, const wmr_proposed_c
                            wmr_proposed_ctl_output_t *out)
 {
     wmr_proposed_ctl_command(state, params, in, out);
-    if ((out->faults & WMR_PROPOSED_CTL_BAD_PARAMS) != 0u) {
+    if (out->faults.bad_params) {
         return;
     }
     if (!params->mrac_enable) {

@@ -16,7 +16,6 @@
 #define WMR_PROPOSED_CTL_H
 
 #include <stdbool.h>
-#include <stdint.h>
 
 #include "limiter.h"
 #include "mrac.h"
@@ -38,18 +37,21 @@ typedef struct {
     float xd_dot, yd_dot;  /* reference velocity (m/s) */
 } wmr_proposed_ctl_inputs_t;
 
-/* fault bits of the output (the protocol's FaultFlags bits use the same meaning) */
-#define WMR_PROPOSED_CTL_NN_INVALID 0x1u   /* the network gave no finite gains: fixed gains used */
-#define WMR_PROPOSED_CTL_NONFINITE 0x2u    /* the MRAC state is not finite (it was reset) */
-#define WMR_PROPOSED_CTL_BAD_PARAMS 0x4u   /* invalid parameters: (0, 0) commanded, no update */
-#define WMR_PROPOSED_CTL_ADAPT_BOUND 0x8u  /* projection: a beta entry is on its bound */
+/* What went wrong in a step. The core knows no protocol: the app reports each as the FaultFlags
+ * bit of protocol/wmr.toml named here. */
+typedef struct {
+    bool nn_invalid;  /* NN_INVALID: the network gave no finite gains: fixed gains used */
+    bool nonfinite;   /* NONFINITE_STATE: the MRAC state was not finite (it was reset) */
+    bool bad_params;  /* NONFINITE_STATE: invalid parameters: (0, 0) commanded, no update */
+    bool adapt_bound; /* ADAPT_BOUND: projection: a beta entry is on its bound */
+} wmr_proposed_ctl_faults_t;
 
 typedef struct {
     wmr_body_vel_t command; /* (u, w) before the limiter */
     float kx, ky;           /* 1/s, the gains used */
     float beta_norm;        /* (|beta1|_F^2 + |beta2|_F^2)^(1/2) after the update (0 without MRAC) */
     float mrac_error;       /* |e| = |h - h_m| the update used (0 without MRAC) */
-    uint32_t faults;        /* WMR_PROPOSED_CTL_* bits */
+    wmr_proposed_ctl_faults_t faults;
 } wmr_proposed_ctl_output_t;
 
 typedef struct {
@@ -73,12 +75,13 @@ void wmr_proposed_ctl_step(wmr_proposed_ctl_state_t *state, const wmr_proposed_c
                            const wmr_proposed_ctl_inputs_t *in, float dt,
                            wmr_proposed_ctl_output_t *out);
 
-/* The same period in two phases, for a caller whose own limiter is the one that counts:
+/* The same period in two phases, for a caller whose own limiter is the one that counts (the
+ * control app):
  *   phase 1, wmr_proposed_ctl_command: steps 1-3 (gains, eq. 41, + J^-1 u_a with the old betas)
- *            -> out->command, kx, ky, NN_INVALID / BAD_PARAMS; the state is not changed;
- *   phase 2, wmr_proposed_ctl_update, with the command of phase 1 and the caller's limited
- *            command: the hedge J(psi) (limited - command), the MRAC update -> beta_norm,
- *            mrac_error, NONFINITE, ADAPT_BOUND. It also sets the limiter copy to `limited`.
+ *            -> out->command, kx, ky, faults.nn_invalid / bad_params; reads the state only;
+ *   phase 2, wmr_proposed_ctl_update, with phase 1's out and the caller's limited command: the
+ *            hedge J(psi) (limited - command), the MRAC update -> beta_norm, mrac_error,
+ *            faults.nonfinite / adapt_bound. It also sets the limiter copy to `limited`.
  * command + (caller's limiter with params->limits and dt) + update = wmr_proposed_ctl_step. */
 void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
                               const wmr_proposed_ctl_params_t *params,

@@ -60,7 +60,8 @@ void test_proposed_ctl(void)
     const wmr_body_vel_t law = wmr_kinematic_law(0.4f, -0.3f, 0.3f, 0.4f, 0.2f, &g, p.a);
     CHECK_NEAR(out.command.u, law.u, 1e-6);
     CHECK_NEAR(out.command.w, law.w, 1e-5);
-    CHECK(out.faults == 0u && out.mrac_error == 0.0f && s.mrac.started);
+    CHECK(!out.faults.nn_invalid && !out.faults.nonfinite && !out.faults.bad_params &&
+          !out.faults.adapt_bound && out.mrac_error == 0.0f && s.mrac.started);
 
     /* without the network: the fixed gains */
     p.nn_enable = false;
@@ -72,9 +73,9 @@ void test_proposed_ctl(void)
     wmr_proposed_ctl_inputs_t nan_in = in;
     nan_in.x_h = NAN;
     wmr_proposed_ctl_step(&s, &p, &nan_in, 0.1f, &out);
-    CHECK((out.faults & WMR_PROPOSED_CTL_NN_INVALID) != 0u);
+    CHECK(out.faults.nn_invalid);
     CHECK(out.kx == p.kx_fixed);
-    CHECK((out.faults & WMR_PROPOSED_CTL_NONFINITE) != 0u);
+    CHECK(out.faults.nonfinite);
     CHECK(wmr_mrac_state_finite(&s.mrac) && !s.mrac.started);
 
     /* bad parameters: (0, 0) and no update */
@@ -82,7 +83,7 @@ void test_proposed_ctl(void)
     bad.a = 0.0f;
     CHECK(!wmr_proposed_ctl_params_valid(&bad));
     wmr_proposed_ctl_step(&s, &bad, &in, 0.1f, &out);
-    CHECK(out.faults == WMR_PROPOSED_CTL_BAD_PARAMS && out.command.u == 0.0f &&
+    CHECK(out.faults.bad_params && !out.faults.nn_invalid && out.command.u == 0.0f &&
           out.command.w == 0.0f);
     CHECK(!s.mrac.started);
 

@@ -22,11 +22,12 @@ from wmrfil.model import Limits
 from wmrfil.trajectories import Reference
 
 from . import c_abi
-from .c_abi import MracParams, MracState as CMracState, ProposedInputs, ProposedOutput, ProposedParams, \
-    ProposedState, Vec2, from_mat2, mat2
+from core_abi import BodyVel, Limiter, MracParams, MracState as CMracState, ProposedInputs, ProposedOutput, \
+    ProposedParams, ProposedState, Vec2
+
+from .c_abi import from_mat2, mat2
 
 RTOL = 1e-5
-ADAPT_BOUND = 0x8  # WMR_PROPOSED_CTL_ADAPT_BOUND
 
 
 def f32(a: np.ndarray) -> np.ndarray:
@@ -167,7 +168,7 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
             inp = ProposedInputs(xh[i], yh[i], psi[i], xd[i], yd[i], psi_d[i], xdd[i], ydd[i])
             lib.wmr_proposed_ctl_step(ctypes.byref(states[i]), ctypes.byref(params), ctypes.byref(inp), dt,
                                       ctypes.byref(out))
-            assert out.faults & ~ADAPT_BOUND == 0  # no NN_INVALID, NONFINITE, BAD_PARAMS
+            assert not (out.faults.nn_invalid or out.faults.nonfinite or out.faults.bad_params)
             c[i] = (out.command.u, out.command.w, out.kx, out.ky, out.beta_norm, out.mrac_error)
         speed = np.abs(xdd) + np.abs(ydd) + params.lx + params.ly
         ua = np.abs(c[:, 4]) * (np.abs(xh - xd) + np.abs(yh - yd) + np.abs(xdd) + np.abs(ydd))
@@ -197,7 +198,7 @@ def test_two_phase_route_with_the_callers_limiter_matches_the_twin_recipe(lib_qu
     params.limits.du_max, params.limits.dw_max = limits.du_max, limits.dw_max
     state, out = ProposedState(), ProposedOutput()
     lib_quantised.wmr_proposed_ctl_reset(ctypes.byref(state))
-    caller = c_abi.Limiter(c_abi.BodyVel(0.8, -0.5))  # the wheels still move at TRACK_START
+    caller = Limiter(BodyVel(0.8, -0.5))  # the wheels still move at TRACK_START
     differs = 0
     for k in range(steps):
         t = k * dt

@@ -7,14 +7,13 @@ Inputs are drawn as float32 values so both sides start from the same numbers; th
 from __future__ import annotations
 
 import ctypes
-import importlib.util
 
 import numpy as np
 import pytest
 
 from wmrfil import wheels
 
-from .corelib_abi import (
+from core_abi import (
     PATH_KINDS, BodyVel, EncoderConfig, Geometry, KinGains, Limiter, Limits, Odometry, Path,
     PdGains, PdState, WheelSpeeds, bind,
 )
@@ -204,12 +203,8 @@ def test_kinematic_law_matches_formula(lib: ctypes.CDLL) -> None:
     assert np.mean(np.abs(kx / lx * x_e) > 3) > 0.1 and np.mean(np.abs(kx / lx * x_e) < 0.3) > 0.02
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("wmrfil.control_law") is None,
-    reason="wmrfil.control_law (the lead's reference of eq. 41) is not in this tree yet",
-)
 def test_kinematic_law_matches_python_reference(lib: ctypes.CDLL) -> None:
-    from wmrfil.control_law import kinematic_law  # type: ignore[import-not-found]
+    from wmrfil.control_law import kinematic_law
 
     args = kinematic_inputs(6)
     cu, cw = c_kinematic(lib, args)
@@ -268,13 +263,9 @@ def test_paths_match_the_paper_formulas(lib: ctypes.CDLL) -> None:
     assert line["y"][0] == -1.0 and line["y_dot"][0] == -0.5
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("wmrfil.control_law") is None,
-    reason="wmrfil.control_law (the lead's limiter reference) is not in this tree yet",
-)
 def test_limiter_matches_python_reference(lib: ctypes.CDLL) -> None:
-    from wmrfil.control_law import limit_command  # type: ignore[import-not-found]
-    from wmrfil.model import Limits as PyLimits  # type: ignore[import-not-found]
+    from wmrfil.control_law import limit_command
+    from wmrfil.model import Limits as PyLimits
 
     rng = np.random.default_rng(8)
     u, w = f32(rng, -3.0, 3.0), f32(rng, -3.0, 3.0)

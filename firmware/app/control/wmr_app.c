@@ -50,6 +50,24 @@ static wmr_limits_t limits_of(const wmr_params_t *p)
     return l;
 }
 
+/* The PROPOSED controller's parameters from the table (read every step: a PARAM_SET acts at the
+ * next one); A_m, P, beta_max, normalise and hedge are compile-time (mrac_constants.h). */
+static void proposed_params_of(const wmr_params_t *p, wmr_proposed_ctl_params_t *c)
+{
+    wmr_proposed_ctl_default_params(c);
+    c->a = p->a;
+    c->lx = p->lx;
+    c->ly = p->ly;
+    c->kx_fixed = p->kx;
+    c->ky_fixed = p->ky;
+    c->nn_enable = p->nn_enable != 0u;
+    c->limits = limits_of(p);
+    c->mrac.gamma_w = p->mrac_gamma;
+    c->mrac.gamma_r = p->mrac_gamma;
+    c->mrac.sigma = p->mrac_sigma;
+    c->mrac.mode = (wmr_mrac_mode_t)p->mrac_mode;
+}
+
 static void send(const wmr_app_sink_t *sink, const wmr_msg_t *msg)
 {
     if (sink != NULL && sink->send != NULL) {
@@ -110,7 +128,6 @@ void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_
             app->build_id[i] = build_id[i];
         }
     }
-    app->proposed_available = wmr_proposed_available();
     app->mode = WMR_MODE_IDLE;
     wmr_odometry_init(&app->odometry, 0.0f, 0.0f, 0.0f, 0u, 0u);
     wmr_expiry_init(&app->expiry, timeout_ticks(params->cmd_timeout_ms));
@@ -119,7 +136,7 @@ void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_
     app->kx_used = params->kx;
     app->ky_used = params->ky;
     wmr_refbuf_reset(&app->refbuf);
-    wmr_proposed_reset(&app->proposed, params);
+    wmr_proposed_ctl_reset(&app->proposed);
     app->param_dump_next = -1;
 }
 
@@ -183,7 +200,7 @@ static void on_track_start(wmr_app_t *app, const wmr_track_start_t *msg)
     /* the point h at the path frame's origin, heading +x (docs/firmware-app.md) */
     wmr_odometry_init(&app->odometry, -app->params.a, 0.0f, 0.0f, app->odometry.counts_left,
                       app->odometry.counts_right);
-    wmr_proposed_reset(&app->proposed, &app->params);
+    wmr_proposed_ctl_reset(&app->proposed);
     app->sticky_faults &= ~MOTION_CLEARS;
     app->mode = WMR_MODE_TRACK;
 }
@@ -239,9 +256,6 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
     case WMR_MSG_TRACK_START:
         if (app->mode == WMR_MODE_ESTOP) {
             send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, 0u);
-        } else if (msg.u.track_start.controller == (uint8_t)WMR_CONTROLLER_PROPOSED &&
-                   !app->proposed_available) {
-            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_UNSUPPORTED, 1u);
         } else {
             on_track_start(app, &msg.u.track_start);
             send_ack(sink, msg_id, seq);
@@ -366,19 +380,12 @@ static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
         app->kx_used = gains.kx;
         app->ky_used = gains.ky;
     } else {
-        wmr_proposed_input_t *in = &app->proposed_in;
-        wmr_proposed_output_t *out = &app->proposed_out;
-        in->x_h = x_h;
-        in->y_h = y_h;
-        in->psi = app->odometry.psi;
-        in->xd = xd;
-        in->yd = yd;
-        in->xd_dot = xd_dot;
-        in->yd_dot = yd_dot;
-        in->measured = app->measured;
-        in->previous = app->limited;
-        in->dt = WMR_CONTROL_PERIOD_S;
-        wmr_proposed_step(&app->proposed, &app->params, in, out);
+        const wmr_proposed_ctl_inputs_t in = {x_h, y_h, app->odometry.psi, xd, yd,
+                                              atan2f(yd_dot, xd_dot), xd_dot, yd_dot};
+        wmr_proposed_ctl_output_t *out = &app->proposed_out;
+        app->proposed_in = in;
+        proposed_params_of(&app->params, &app->proposed_params);
+        wmr_proposed_ctl_command(&app->proposed, &app->proposed_params, &app->proposed_in, out);
         *cmd = out->command;
         app->kx_used = out->kx;
         app->ky_used = out->ky;
@@ -388,15 +395,22 @@ static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
     return true;
 }
 
-/* PROPOSED, phase 2: the MRAC update with the limited command (hedge). */
+/* PROPOSED, phase 2: the MRAC update with the limited command (hedge); the controller's faults
+ * as the protocol's bits (NONFINITE_STATE sticky, the others reported once). */
 static void proposed_update(wmr_app_t *app)
 {
-    wmr_proposed_output_t *out = &app->proposed_out;
-    wmr_proposed_update(&app->proposed, &app->params, &app->proposed_in, app->limited, out);
-    app->adapt_param_norm = out->adapt_param_norm;
-    app->adapt_error_norm = out->adapt_error_norm;
-    app->report_faults |= out->fault_flags & ~(uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
-    if ((out->fault_flags & (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE) != 0u) {
+    wmr_proposed_ctl_output_t *out = &app->proposed_out;
+    wmr_proposed_ctl_update(&app->proposed, &app->proposed_params, &app->proposed_in, app->limited,
+                            WMR_CONTROL_PERIOD_S, out);
+    app->beta_norm = out->beta_norm;
+    app->mrac_error = out->mrac_error;
+    if (out->faults.nn_invalid) {
+        app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_NN_INVALID;
+    }
+    if (out->faults.adapt_bound) {
+        app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_ADAPT_BOUND;
+    }
+    if (out->faults.nonfinite || out->faults.bad_params) {
         app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
     }
 }
@@ -426,8 +440,8 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     t->wheel_r = app->measured_wheels.right;
     t->kx = app->kx_used;
     t->ky = app->ky_used;
-    t->adapt_param_norm = app->adapt_param_norm;
-    t->adapt_error_norm = app->adapt_error_norm;
+    t->adapt_param_norm = app->beta_norm;
+    t->adapt_error_norm = app->mrac_error;
     t->step_time_us = app->step_time_us;
     t->fault_flags = faults;
     t->mode = (uint8_t)app->mode;

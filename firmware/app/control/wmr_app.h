@@ -11,7 +11,7 @@
 #include "expiry.h"
 #include "limiter.h"
 #include "odometry.h"
-#include "proposed.h"
+#include "proposed_ctl.h"
 #include "refbuf.h"
 #include "wheels.h"
 #include "wmr_build_config.h"
@@ -33,7 +33,6 @@ typedef struct {
     /* configuration */
     wmr_params_t params;
     char build_id[WMR_BUILD_ID_LEN];
-    bool proposed_available;
 
     /* mode and faults */
     wmr_mode_t mode;
@@ -72,12 +71,13 @@ typedef struct {
     uint32_t track_end_step; /* k at which tracking ends (duration > 0), else UINT32_MAX */
     float x_ref, y_ref, psi_ref;
     float kx_used, ky_used;
-    float adapt_param_norm, adapt_error_norm;
+    float beta_norm, mrac_error; /* the PROPOSED controller's (core/proposed_ctl.h); 0 otherwise */
     wmr_refbuf_t refbuf;
-    wmr_proposed_state_t proposed;
-    wmr_proposed_input_t proposed_in; /* this step's input, for the update after the limiter */
-    wmr_proposed_output_t proposed_out;
-    bool proposed_pending; /* phase 2 (wmr_proposed_update) is due after the limiter */
+    wmr_proposed_ctl_state_t proposed;
+    wmr_proposed_ctl_params_t proposed_params; /* this step's, from the parameter table */
+    wmr_proposed_ctl_inputs_t proposed_in;     /* this step's, for the update after the limiter */
+    wmr_proposed_ctl_output_t proposed_out;
+    bool proposed_pending; /* phase 2 (wmr_proposed_ctl_update) is due after the limiter */
 
     /* PARAM_GET 255: next table index to send, or -1 */
     int param_dump_next;

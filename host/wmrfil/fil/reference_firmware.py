@@ -151,11 +151,6 @@ def track_reference(cfg: TrackStart, tau: float) -> tuple[float, float, float, f
 
 # ---- the application (wmr_app.c) ----------------------------------------------------------------
 
-def proposed_available() -> bool:
-    """The PROPOSED controller runs in the firmware (core/proposed_ctl.c over app/control/proposed.h)."""
-    return True
-
-
 def make_proposed(p: dict[str, float], network):  # type: ignore[no-untyped-def]
     """The Python controller that computes what the firmware's PROPOSED computes (docs/export.md):
     `network` (the model as the committed header quantises it), the parameter table's MRAC settings."""
@@ -288,8 +283,6 @@ class FirmwareApp:
         elif isinstance(msg, TrackStart):
             if self.mode == Mode.ESTOP:
                 self._nack(sink, frame, ErrorCode.BAD_STATE)
-            elif msg.controller == Controller.PROPOSED and not proposed_available():
-                self._nack(sink, frame, ErrorCode.UNSUPPORTED, 1)
             else:
                 self._track_start(msg)
                 self._ack(sink, frame)
