@@ -14,7 +14,6 @@ from onnx import TensorProto, helper, numpy_helper
 from wmrfil.learn import export as ex
 from wmrfil.resources import model_path
 from wmrfil.learn.gain_model import GainMLP
-from wmrfil.learn.onnx_graph import read_gain_mlp
 from wmrfil.learn.onnx_io import ModelFileError, read_onnx
 
 
@@ -32,7 +31,7 @@ def test_torch_onnx_export_of_the_network_reads_the_same(tmp_path: Path) -> None
                           output_names=["k"], dynamic_axes={"x": {0: "n"}}, dynamo=False)
     names = {i.name for i in onnx.load(str(path)).graph.initializer}
     assert "hidden1.weight" in names and "w1" not in names  # not wmrfil's names
-    assert_same_weights(read_gain_mlp(path), w)
+    assert_same_weights(read_onnx(path), w)
     a, _ = ex.render_gain_header(path, 8)
     b, _ = ex.render_gain_header(model_path(), 8)
     assert a.split("\n", 3)[3] == b.split("\n", 3)[3]  # all but the source line
@@ -79,7 +78,7 @@ def test_matmul_add_constant_nodes_layout_reads_the_same(tmp_path: Path) -> None
     sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
     ort_gains = sess.run(None, {"in": x.astype(np.float32)})[0]
     np.testing.assert_allclose(ort_gains, w.forward(x), atol=1e-5)  # the file is the same model
-    assert_same_weights(read_gain_mlp(path), w)
+    assert_same_weights(read_onnx(path), w)
 
 
 @pytest.mark.parametrize("change, message", [
@@ -89,4 +88,4 @@ def test_matmul_add_constant_nodes_layout_reads_the_same(tmp_path: Path) -> None
 def test_other_layouts_are_refused_by_name(change: dict, message: str, tmp_path: Path) -> None:
     path = _matmul_model(read_onnx(model_path()), tmp_path / "other.onnx", **change)
     with pytest.raises(ModelFileError, match=f"other.onnx: not a gain MLP of the documented layout.*{message}"):
-        read_gain_mlp(path)
+        read_onnx(path)

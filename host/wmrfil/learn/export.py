@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import WmrError
 from ..resources import firmware_dir, generated_header, model_path
-from .onnx_graph import read_gain_mlp
+from .onnx_io import read_onnx
 from .weights import N_HIDDEN, N_INPUTS, N_OUTPUTS, GainMlpWeights
 
 GAIN_HEADER = "gain_mlp.h"  # under firmware/generated/ (resources.generated_header)
@@ -298,7 +298,7 @@ class ExportResult:
 
 def render_gain_header(model: Path, bits: int, per_channel: bool = True) -> tuple[str, QuantisedGainMlp]:
     """The header text for a model file (ModelFileError names a missing, unreadable or wrong model)."""
-    w = read_gain_mlp(model)
+    w = read_onnx(model)
     qm = quantise(w, bits, per_channel)
     sha = hashlib.sha256(model.read_bytes()).hexdigest()
     return gain_header(qm, model.name, sha), qm
@@ -339,4 +339,4 @@ def firmware_gain_model(header: Path | None = None, model: Path | None = None) -
         raise ExportError(f"{header}: not a header written by `host-tool export`")
     if sha.group(1) != hashlib.sha256(Path(model).read_bytes()).hexdigest():
         raise ExportError(f"{header} was exported from another model than {model}: run `host-tool export`")
-    return quantise(read_gain_mlp(model), int(bits.group(1)), per_channel.group(1) == "1").dequantised()
+    return quantise(read_onnx(model), int(bits.group(1)), per_channel.group(1) == "1").dequantised()
