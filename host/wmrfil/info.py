@@ -10,7 +10,7 @@ from typing import Callable
 from . import __version__
 from .link import Link
 from .logs import write_telemetry_log
-from .protocol import FaultFlags, Heartbeat, Mode, Telemetry
+from .protocol import FaultFlags, HostHeartbeat, Mode, Telemetry
 from .protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION
 
 Tick = Callable[[], None] | None
@@ -73,8 +73,8 @@ def listen(link: Link, tick: Tick, seconds: float | None, log: str | Path | None
                 received.append(msg)
                 if log is None:
                     show(telemetry_line(msg))
-            link.send(Heartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF, fault_flags=0,
-                                mode=int(Mode.IDLE)))
+            link.send(HostHeartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF,
+                                    mode=int(Mode.IDLE)))
             if seconds is not None and received and (received[-1].time_ms - (first_ms or 0)) / 1000 >= seconds:
                 return len(received)
     finally:

@@ -188,6 +188,9 @@ class FirmwareApp:
         # longer than a host waits for the ACK of a TRACK_START)
         from ..learn.export import firmware_gain_model
         self.network = firmware_gain_model()
+        # and the first PROPOSED controller built now: its reference-model design imports
+        # python-control, seconds on a loaded machine, which must not fall in a TRACK_START
+        make_proposed(self.params, self.network)
         self.mode = Mode.IDLE
         self.sticky_faults = FaultFlags(0)
         self.report_faults = FaultFlags(0)
@@ -508,9 +511,6 @@ class PythonFirmware:
     def __init__(self, link_fd: int, hil_fd: int, pd_rate_hz: int = 10, params: dict[str, float] | None = None,
                  build_id: str = BUILD_ID) -> None:
         self.app = FirmwareApp(pd_rate_hz, params, build_id)
-        # the firmware has its network in flash at boot: load the twin's now (seconds of imports the
-        # first time), not on the first TRACK_START, whose ACK the host waits for
-        make_proposed(self.app.params)
         self.link_fd, self.hil_fd = link_fd, hil_fd
         self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)
