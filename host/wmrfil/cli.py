@@ -249,6 +249,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .progress import ProgressDisplay
+    from .sweep import load_spec, run_sweep
+    spec = load_spec(args.spec)
+    out = Path(args.out) if args.out else Path(f"{Path(args.spec).stem}-results.csv")
+    display = ProgressDisplay(enabled=not args.quiet)
+    try:
+        report = run_sweep(spec, out, args.scheduler, int(args.workers) if args.workers else None,
+                           lambda done, total, note: display("sweep", done, total, f"runs  {note}"))
+    finally:
+        display.close()
+    if args.plot:
+        from .sweep.plot import plot_distributions
+        plot_distributions(list(report.summary_rows), spec.controllers, args.plot, spec.name)
+    if args.json:
+        print(json.dumps({"spec": str(args.spec), "results": str(out), "runs": report.runs_total,
+                          "computed": report.runs_computed, "resumed": report.runs_resumed,
+                          "wall_s": report.wall_s, "workers": report.workers, **report.summary.as_dict()}, indent=1))
+    else:
+        print(f"sweep '{spec.name}': {report.runs_total} runs ({report.runs_computed} computed on "
+              f"{report.workers} workers, {report.runs_resumed} already in {out}) in {report.wall_s:.1f} s")
+        print(report.summary.text())
+    return 0
+
+
 def cmd_emulate(args: argparse.Namespace) -> int:
     from .connect import open_robot
     from .disturbances import parse_disturbance
@@ -443,6 +468,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="short runs and small batches (CI); every row still printed")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("sweep", help="Monte Carlo study from a TOML spec on Dask (docs/sweep.md); resumable")
+    p.add_argument("spec", help="the sweep spec (TOML; examples/sweep/*.toml)")
+    p.add_argument("--out", help="results CSV, appended as runs finish and resumed from (default SPEC-results.csv)")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--workers", type=count, help="local cluster: worker processes (default: one per core)")
+    p.add_argument("--plot", help="draw the IAE distributions to this PNG")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("flash", help="write the STM32 image and verify it (ROM bootloader, ST-Link or OpenOCD)")
     p.add_argument("file", nargs="?", help="image (.bin, .hex or .elf; default firmware/build/stm32f4/wmr.bin)")

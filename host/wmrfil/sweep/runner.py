@@ -1,0 +1,98 @@
+"""Running a sweep on Dask: a local cluster with one single-threaded worker process per core by
+default, or an existing cluster (`scheduler` address). Batches are submitted as tasks; their rows
+are written to the results file as each finishes; batches whose runs are all in the file already
+are not submitted again (resume)."""
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterator
+
+from ..errors import WmrError
+from .engine import execute, result_fields
+from .runs import FIRMWARE, Batch, batches
+from .spec import SweepSpec
+from .stats import Summary, summarise
+from .store import ResultsStore
+
+Progress = Callable[[int, int, str], None]  # runs done, runs in the sweep, note
+
+
+class SweepError(WmrError):
+    """The cluster could not be reached or a task failed; the message says which."""
+
+
+@dataclass(frozen=True)
+class SweepReport:
+    summary: Summary
+    runs_total: int
+    runs_computed: int
+    runs_resumed: int  # already in the results file
+    batches_computed: int
+    wall_s: float
+    workers: int
+    results: Path
+    summary_rows: list[dict[str, str]]
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[object]:
+    """A Dask client: to `scheduler` (tcp://host:port), or to a local cluster of `workers`
+    single-threaded processes (default: one per core)."""
+    from distributed import Client, LocalCluster
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = workers or os.cpu_count() or 1
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+        yield client
+
+
+def worker_count(client: object) -> int:
+    return len(client.scheduler_info().get("workers", {}))  # type: ignore[attr-defined]
+
+
+def run_sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None, workers: int | None = None,
+              progress: Progress | None = None) -> SweepReport:
+    start = time.monotonic()
+    store = ResultsStore(out, result_fields(spec))
+    every = list(batches(spec))
+    total = sum(b.size for b in every)
+    todo = [b for b in every if not all(store.has(k) for k in b.keys())]
+    resumed = total - sum(b.size for b in todo)
+    computed, n_workers = 0, 0
+    say: Progress = progress or (lambda done, all_, note: None)
+    if todo:
+        if any(b.engine == FIRMWARE for b in todo):
+            from ..fil.emulated_robot import build_firmware
+            build_firmware(spec.firmware.target)  # once, here, before workers race to build it
+        from distributed import as_completed
+        with dask_client(scheduler, workers) as client:
+            n_workers = worker_count(client)
+            say(resumed, total, f"{n_workers} workers, {len(todo)} batches")
+            futures = {client.submit(execute, spec, b, pure=False): b for b in todo}  # type: ignore[attr-defined]
+            for fut in as_completed(futures):
+                batch: Batch = futures[fut]
+                try:
+                    rows = fut.result()
+                except WmrError as exc:
+                    raise SweepError(f"{batch.engine} batch {batch.path}/{batch.disturbance}/{batch.controller} "
+                                     f"variations {batch.start}-{batch.stop - 1} failed: {exc}") from None
+                store.append(rows)
+                computed += len(rows)
+                say(resumed + computed, total, f"{n_workers} workers")
+    rows = list(store.rows.values())
+    return SweepReport(summarise(rows, spec.proposed, spec.controllers), total, computed, resumed, len(todo),
+                       time.monotonic() - start, n_workers, Path(out), rows)

@@ -1,0 +1,176 @@
+"""host-tool sweep: a 2-worker local Dask sweep, a killed-and-resumed sweep, bad specs, random paths."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wmrfil.cli import main
+from wmrfil.controllers import make_controller
+from wmrfil.disturbances import parse_disturbance
+from wmrfil.metrics import integral_errors
+from wmrfil.model import Limits, robot_by_name
+from wmrfil.sim import SimConfig, simulate
+from wmrfil.sweep import parse_spec
+from wmrfil.sweep.random_path import RandomPath
+from wmrfil.sweep.runs import make_path
+from wmrfil.sweep.variation import draw_variation
+
+ROOT = Path(__file__).resolve().parents[2]
+SMALL = """
+[sweep]
+name = "ci"
+variations = 6
+duration = 8.0
+batch_size = 3
+
+[variation]
+mass = { normal = 0.15 }
+inertia = { uniform = [-0.3, 0.3] }
+torque_constant = { normal = 0.05 }
+kp_linear = { uniform = [-0.2, 0.2] }
+payload_kg = { uniform = [0.0, 0.5] }
+
+[paths]
+names = ["circle"]
+random = { count = 1, seed = 3 }
+
+[disturbances]
+names = ["none", "paper"]
+noise_sigma = [0.01]
+
+[controllers]
+names = ["kinematic", "proposed"]
+
+[firmware]
+variations = 1
+controllers = ["proposed"]
+"""
+
+
+def _host_tool(*argv: str, **kw: object) -> subprocess.Popen[str]:
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "host"))
+    return subprocess.Popen([sys.executable, "-m", "wmrfil", *argv], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)  # type: ignore[call-overload]
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    import csv
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:  # type: ignore[type-arg]
+    tmp = tmp_path_factory.mktemp("sweep")
+    spec = tmp / "ci.toml"
+    spec.write_text(SMALL)
+    out = tmp / "ci.csv"
+    proc = _host_tool("sweep", str(spec), "--out", str(out), "--workers", "2", "--json", "--quiet",
+                      "--plot", str(tmp / "ci.png"))
+    stdout, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 0, stderr[-3000:]
+    return out, json.loads(stdout)
+
+
+def test_two_worker_local_sweep(uninterrupted: tuple[Path, dict]) -> None:  # type: ignore[type-arg]
+    out, report = uninterrupted
+    assert report["workers"] == 2
+    rows = _rows(out)
+    sim = [r for r in rows if r["engine"] == "sim"]
+    firmware = [r for r in rows if r["engine"] == "firmware"]
+    assert len(sim) == 2 * 2 * 2 * 6 and len(firmware) == 2 * 2 * 1 == report["runs"] - len(sim)
+    assert report["computed"] == report["runs"] and report["resumed"] == 0
+    assert (out.parent / "ci.png").stat().st_size > 10_000
+    # a row is the run it names: the same robot variation through the reference simulator
+    spec = parse_spec(SMALL)
+    for r in (x for x in sim if x["variation"] in ("0", "4") and x["disturbance"] == "paper"):
+        var = draw_variation(spec, int(r["seed"]), int(r["variation"]))
+        dist = parse_disturbance(r["disturbance"], float(r["noise_sigma"]))
+        path = make_path(spec, r["path"])
+        ref = simulate(SimConfig(path, var.robot(spec, dist.payload_kg), nominal=robot_by_name("table2"),
+                                 disturbance=dist, duration=8.0, seed=var.noise_seed),
+                       make_controller(r["controller"], robot_by_name("table2")))
+        err = ref.distance_error()[:, 0]
+        iae, _, _ = integral_errors(err[:-1], 0.1)
+        assert abs(float(r["iae"]) - iae) < 1e-9 and abs(float(r["final_error_m"]) - err[-1]) < 1e-9
+    # the variations are different robots, and the summary and win rates are there
+    assert len({r["alpha_1"] for r in sim}) == 6
+    engines = {(g["engine"], g["controller"]) for g in report["groups"]}
+    assert engines == {("sim", "kinematic"), ("sim", "proposed"), ("firmware", "proposed")}
+    win = [w for w in report["win_rates"] if w["engine"] == "sim"]
+    assert len(win) == 1 and win[0]["pairs"] == 2 * 2 * 6 and 0 <= win[0]["low"] <= win[0]["rate"] <= win[0]["high"]
+    # the C firmware tracked: an undisturbed circle ends within a few cm (README: 0.097 m at 30 s)
+    fw_circle = [r for r in firmware if r["path"] == "circle" and r["disturbance"] == "none"]
+    assert fw_circle and float(fw_circle[0]["final_error_m"]) < 0.3
+
+
+def test_killed_sweep_resumes_to_the_same_table(uninterrupted: tuple[Path, dict],
+                                                tmp_path: Path) -> None:  # type: ignore[type-arg]
+    full_out, full = uninterrupted
+    spec = tmp_path / "ci.toml"
+    spec.write_text(SMALL)
+    out = tmp_path / "killed.csv"
+    proc = _host_tool("sweep", str(spec), "--out", str(out), "--workers", "2", "--quiet", start_new_session=True)
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and proc.poll() is None:
+        if out.exists() and out.read_text().count("\n") >= 4:  # header + some batches
+            break
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)  # the command and its Dask workers, mid-sweep
+    proc.communicate()
+    kept = _rows(out)
+    assert 3 <= len(kept) < full["runs"], "the sweep was not interrupted"
+    resumed = _host_tool("sweep", str(spec), "--out", str(out), "--workers", "2", "--json", "--quiet")
+    stdout, stderr = resumed.communicate(timeout=300)
+    assert resumed.returncode == 0, stderr[-3000:]
+    again = json.loads(stdout)
+    assert again["resumed"] >= len(kept) - 2 and again["computed"] == full["runs"] - again["resumed"]
+    assert again["groups"] == full["groups"] and again["win_rates"] == full["win_rates"]
+    key = lambda r: tuple(r[k] for k in ("engine", "path", "disturbance", "controller", "variation"))  # noqa: E731
+    assert sorted(_rows(out), key=key) == sorted(_rows(full_out), key=key)
+
+
+@pytest.mark.parametrize("edit, key", [
+    (("[variation]", "[variation]\nmas = { normal = 0.1 }"), "variation.mas: unknown key"),
+    (("[sweep]", "[sweep]\nworkers = 3"), "sweep.workers: unknown key"),
+    (('inertia = { uniform = [-0.3, 0.3] }', 'inertia = { uniform = [0.2, 0.2] }'),
+     "variation.inertia.uniform: empty range [0.2, 0.2]"),
+    (('names = ["kinematic", "proposed"]', 'names = ["kinematic", "lqr"]'),
+     "controllers.names: unknown controller 'lqr'"),
+    (('names = ["none", "paper"]', 'names = ["none", "gale"]'), "disturbances.names: unknown disturbance 'gale'"),
+    (('mass = { normal = 0.15 }', 'mass = { normal = -0.1 }'), "variation.mass.normal: sigma must be > 0"),
+    (('names = ["circle"]', 'names = ["spiral"]'), "paths.names: unknown path 'spiral'"),
+])
+def test_bad_spec_exits_2_naming_the_key(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                         edit: tuple[str, str], key: str) -> None:
+    spec = tmp_path / "bad.toml"
+    assert edit[0] in SMALL
+    spec.write_text(SMALL.replace(edit[0], edit[1], 1))
+    code = main(["sweep", str(spec), "--out", str(tmp_path / "r.csv")])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and f"{spec}: {key}" in err, err
+    assert not (tmp_path / "r.csv").exists()
+
+
+def test_random_paths_are_seeded_smooth_and_within_limits() -> None:
+    limits = Limits(u_max=1.2, w_max=0.8)
+    t = np.arange(0, 30.0 + 1e-9, 0.01)
+    for index in range(5):
+        p = RandomPath(7, index, 30.0, 0.6, limits)
+        r = p.sample(t)
+        assert r.x[0] == 0 and r.y[0] == 0
+        assert 0.6 * 1.2 * (1 - 1e-4) <= r.speed.max() <= 0.6 * 1.2 * (1 + 1e-6)  # the peak, to the grid
+        assert np.abs(r.turn_rate).max() <= 0.6 * 0.8 * (1 + 1e-9)
+        # the analytic velocity is the derivative of the position
+        assert np.abs(np.gradient(r.x, t)[1:-1] - r.x_dot[1:-1]).max() < 1e-3
+        assert np.array_equal(RandomPath(7, index, 30.0, 0.6, limits).sample(t).x, r.x)
+    assert not np.allclose(RandomPath(7, 0).sample(t).x, RandomPath(8, 0).sample(t).x)
