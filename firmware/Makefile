@@ -9,24 +9,33 @@
 #   fuzz      the protocol fuzzers (proto/), when present
 #   clean
 #   print-dirs  the build directories of the given settings (for scripts and tests)
-# Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=<folder under app/>. The build
+# Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=<folder under app/>,
+# BOARD=<name of firmware/boards/NAME.toml> (STM32; docs/boards.md). The build
 # directory name carries HIL and a bring-up app (echo, clock, corebench, tickbench): build/stm32f4-hil,
 # build/native-echo. The application proper always builds to build/native/wmr-native and
 # build/stm32f4[-hil]/wmr.elf, the paths the emulator launcher runs. A change of any other
-# setting (PD_RATE_HZ, flags) rebuilds in place (each directory keeps a .flags stamp).
+# setting (PD_RATE_HZ, flags) rebuilds in place (each directory keeps a .flags stamp). A board
+# other than the default one builds to build/stm32f4[-hil][-app]-BOARD. The board header
+# (targets/stm32f4/boards/BOARD/board.h) is generated from the board file and committed:
+# `make boards` regenerates every board's (tools/boardgen.py; the tests check for drift).
 # The protocol codec (proto/sources.mk, when present) is compiled into native and STM32 builds.
 
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil size-report print-dirs test unit-tests corelib cppcheck fuzz clean FORCE
+.PHONY: all native stm32f4 stm32f4-hil size-report print-dirs test unit-tests corelib cppcheck fuzz clean boards FORCE
 
 Q := $(if $(V),,@)
 BUILD := build
 
 BRINGUP_APPS := echo clock corebench tickbench
 APP_VARIANT := $(if $(filter $(BRINGUP_APPS),$(APP)),-$(APP))
-VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)
+BOARD_HEADER_DIR := targets/stm32f4/boards/$(BOARD)
+ifeq ($(wildcard $(BOARD_HEADER_DIR)/board.h),)
+$(error unknown BOARD '$(BOARD)': no $(BOARD_HEADER_DIR)/board.h (boards: $(notdir $(wildcard targets/stm32f4/boards/*)); a new firmware/boards/NAME.toml needs `make boards`))
+endif
+BOARD_VARIANT := $(if $(filter $(DEFAULT_BOARD),$(BOARD)),,-$(BOARD))
+VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)$(BOARD_VARIANT)
 NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
@@ -89,7 +98,8 @@ STM32_DIR := $(BUILD)/stm32f4$(VARIANT)
 CC_ARM := $(CROSS)gcc
 ARCH_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sections \
-                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -Itargets/stm32f4 $(PROTO_INCLUDES) \
+                -fdata-sections -fno-common -DWMR_HIL=$(HIL) -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 \
+                $(PROTO_INCLUDES) \
                 $(APP_CFLAGS)
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
                  -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
@@ -103,6 +113,9 @@ stm32f4-hil:
 
 print-dirs:
 	@echo "NATIVE_DIR=$(NATIVE_DIR) STM32_DIR=$(STM32_DIR)"
+
+boards:
+	python3 ../tools/boardgen.py
 
 size-report: $(STM32_DIR)/wmr.elf
 	@python3 tools/size_by_module.py $(STM32_DIR)/wmr.map $(if $(JSON),--json)
@@ -175,7 +188,7 @@ CPPCHECK_DIRS := core hal app config targets tests $(wildcard generated/*.h)
 cppcheck:
 	cppcheck --std=c99 --enable=warning,style,performance,portability --error-exitcode=1 \
 	  --inline-suppr --quiet --suppress=missingIncludeSystem \
-	  $(INCLUDES) -Itargets/stm32f4 -Itargets/native $(CPPCHECK_DIRS)
+	  $(INCLUDES) -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 -Itargets/native $(CPPCHECK_DIRS)
 
 # ---- fuzzing (the protocol decoder lives in proto/) ------------------------------------
 fuzz:

@@ -4,6 +4,9 @@ PD_RATE_HZ ?= 10
 # STM32 only: 1 = sensors and actuators as HIL messages over USART2 (QEMU, lockstep runs);
 # 0 = PWM timers, direction GPIOs and encoder timers (a real robot). Native is always HIL.
 HIL ?= 0
+# STM32 board: the name of a description in boards/ (boards/NAME.toml; docs/boards.md).
+DEFAULT_BOARD := wmr_f405
+BOARD ?= $(DEFAULT_BOARD)
 # Application folder under app/: control (the 10 Hz control application), echo (bring-up).
 APP ?= control
 # Size limits of the STM32 image (a port to an STM32F103C8-class part must also fit).

@@ -82,9 +82,14 @@ void hal_encoder_read(uint32_t *left, uint32_t *right);
 /* ---- watchdog ------------------------------------------------------------------------- */
 
 /* Start the watchdog: the board resets (native: the process exits with status 70) unless
- * hal_watchdog_kick is called at least every timeout_ms. Cannot be stopped once started. */
+ * hal_watchdog_kick is called at least every timeout_ms (STM32: or the board file's shorter
+ * watchdog timeout). Cannot be stopped once started. */
 void hal_watchdog_start(uint32_t timeout_ms);
 void hal_watchdog_kick(void);
+
+/* True when the last reset was the watchdog's (STM32: RCC_CSR IWDGRSTF, read and cleared at
+ * boot). Native: always false (its watchdog ends the process). */
+bool hal_reset_was_watchdog(void);
 
 /* ---- persistent parameters ------------------------------------------------------------ */
 

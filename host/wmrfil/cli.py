@@ -247,9 +247,20 @@ def _write_truth(robot, path: str) -> None:  # type: ignore[no-untyped-def]
 
 def cmd_flash(args: argparse.Namespace) -> int:
     from .fil.emulated_robot import repo_root
-    from .flash import plan_flash, run_flash
-    default = repo_root() / "firmware" / "build" / "stm32f4" / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
-    plan = plan_flash(Path(args.file) if args.file else default, args.via, args.port, args.baud)
+    from .flash import DEFAULT_BOARD, board_mcu, flash_serial, plan_flash, run_flash
+    board_mcu(args.board)  # an unknown board is refused first
+    build = "stm32f4" + ("" if args.board == DEFAULT_BOARD else f"-{args.board}")
+    default = repo_root() / "firmware" / "build" / build / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
+    image = Path(args.file) if args.file else default
+    if args.via == "serial":
+        plan = plan_flash(image, "serial", args.port, args.baud, resume=True)
+        print("running: " + " ".join(plan.argv), file=sys.stderr)
+        out = flash_serial(image, args.port, args.baud, args.board)
+        if args.verbose:
+            print(out)
+        print(f"flashed and verified {image} via serial on {args.port} (board {args.board})")
+        return 0
+    plan = plan_flash(image, args.via, args.port, args.baud)
     print("running: " + " ".join(plan.argv), file=sys.stderr)
     out = run_flash(plan)
     if args.verbose:
@@ -419,6 +430,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--via", choices=["serial", "stlink", "openocd"], default="serial")
     p.add_argument("--port", help="for --via serial: the USB-serial adapter on USART1")
     p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--board", default="wmr_f405", help="board file name (firmware/boards/NAME.toml): its image "
+                   "and, over serial, the chip id expected (default wmr_f405)")
     p.add_argument("--verbose", action="store_true", help="print the tool's output")
     p.set_defaults(func=cmd_flash)
 

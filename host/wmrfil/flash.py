@@ -1,19 +1,30 @@
 """Write the STM32 image to the board: ROM serial bootloader (stm32flash), ST-Link (st-flash) or
 OpenOCD, each verifying after writing. The library builds and runs the command line;
 `host-tool flash` only wraps it. Every failure is a `FlashError` naming what to install or check.
+
+Over the ROM bootloader (ST's AN3155) the chip is asked for its id first (`probe_chip`), and a
+chip that is not the board file's MCU is refused before anything is written; stm32flash then
+resumes that session (-c), erases, writes, verifies and starts the image. Its failures are told
+apart (`explain_stm32flash_failure`): a refused write, a verify mismatch, a port that went away.
 """
 from __future__ import annotations
 
+import os
+import re
 import shutil
 import struct
 import subprocess
+import time
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+
+import serial
 
 from .errors import WmrError
 
 FLASH_BASE = 0x0800_0000
-FLASH_SIZE = 1024 * 1024  # STM32F405
+FLASH_SIZE = 1024 * 1024  # STM32F405 (the F411 and F446 have 512 KB: the image keeps to 64 KB anyway)
 RAM_RANGES = ((0x2000_0000, 0x2002_0000), (0x1000_0000, 0x1001_0000))  # SRAM, CCM
 METHODS = ("serial", "stlink", "openocd")
 INSTALL_HINT = {"stm32flash": "apt-get install stm32flash", "st-flash": "apt-get install stlink-tools",
@@ -22,6 +33,41 @@ INSTALL_HINT = {"stm32flash": "apt-get install stm32flash", "st-flash": "apt-get
 
 class FlashError(WmrError):
     pass
+
+
+# AN2606 "product ID" the ROM bootloader's GET_ID answers, by the board files' MCU names
+CHIP_IDS = {"STM32F405": 0x413, "STM32F411": 0x431, "STM32F446": 0x421}
+KNOWN_CHIPS = {0x413: "STM32F405/407/415/417", 0x431: "STM32F411", 0x421: "STM32F446", 0x423: "STM32F401xB/C",
+               0x433: "STM32F401xD/E", 0x419: "STM32F42x/43x", 0x410: "STM32F10x medium-density",
+               0x412: "STM32F10x low-density", 0x414: "STM32F10x high-density"}
+DEFAULT_BOARD = "wmr_f405"
+ACK, NACK = 0x79, 0x1F
+
+
+def boards_dir() -> Path:
+    return Path(__file__).resolve().parents[2] / "firmware" / "boards"
+
+
+def board_mcu(board: str) -> str:
+    """The MCU named by firmware/boards/BOARD.toml."""
+    path = boards_dir() / f"{board}.toml"
+    if not path.exists():
+        known = ", ".join(sorted(p.stem for p in boards_dir().glob("*.toml")))
+        raise FlashError(f"unknown board '{board}' (boards: {known})")
+    mcu = tomllib.loads(path.read_text())["board"]["mcu"]
+    if mcu not in CHIP_IDS:
+        raise FlashError(f"board {board}: no bootloader chip id known for {mcu}")
+    return str(mcu)
+
+
+def is_pty(port: str) -> bool:
+    """A pseudo-terminal (an emulator or a socat bridge): it carries no parity bit."""
+    return port.startswith("/dev/pts/")
+
+
+def serial_mode(port: str) -> str:
+    """The ROM bootloader talks 8E1; a pty cannot set parity (Linux clears PARENB), so 8N1 there."""
+    return "8n1" if is_pty(port) else "8e1"
 
 
 @dataclass(frozen=True)
@@ -108,7 +154,8 @@ def _check_hex(path: Path, data: bytes) -> str:
     return "hex"
 
 
-def plan_flash(image: Path, method: str = "serial", port: str | None = None, baud: int = 115200) -> FlashPlan:
+def plan_flash(image: Path, method: str = "serial", port: str | None = None, baud: int = 115200,
+               resume: bool = False) -> FlashPlan:
     """The verified-write command line for one method (the image is checked first)."""
     if method not in METHODS:
         raise FlashError(f"unknown flashing method '{method}' (known: {', '.join(METHODS)})")
@@ -122,7 +169,9 @@ def plan_flash(image: Path, method: str = "serial", port: str | None = None, bau
             raise FlashError(f"port {port} does not exist (is the adapter plugged in? ls /dev/ttyUSB* /dev/ttyACM*)")
         if kind == "elf":
             raise FlashError(f"stm32flash writes .bin or .hex images, not ELF: use {image.with_suffix('.bin')}")
-        argv = ("stm32flash", "-b", str(baud), "-w", img, "-v", "-g", f"0x{FLASH_BASE:08x}", port)
+        # resume (-c): the session probe_chip opened, so no second 0x7F init is sent
+        argv = ("stm32flash", "-b", str(baud), "-m", serial_mode(port), *(("-c",) if resume else ()),
+                "-w", img, "-v", "-g", f"0x{FLASH_BASE:08x}", port)
     elif method == "stlink":
         if kind == "elf":
             raise FlashError(f"st-flash writes .bin or .hex images, not ELF: use {image.with_suffix('.bin')}")
@@ -133,6 +182,95 @@ def plan_flash(image: Path, method: str = "serial", port: str | None = None, bau
         argv = ("openocd", "-f", "interface/stlink.cfg", "-f", "target/stm32f4x.cfg",
                 "-c", f"program {where} verify reset exit")
     return FlashPlan(method, image, argv)
+
+
+def _expect_ack(port: serial.Serial, what: str) -> None:
+    got = port.read(1)
+    if got != bytes([ACK]):
+        raise FlashError(f"the ROM bootloader on {port.port} answered {got.hex() or 'nothing'} to {what} "
+                         "(not ACK): reset the board with BOOT0 high and try again")
+
+
+def probe_chip(port_name: str, baud: int = 115200, timeout: float = 1.0) -> int:
+    """Open a bootloader session (0x7F) and return the chip's product id (GET_ID, 0x02)."""
+    parity = serial.PARITY_NONE if is_pty(port_name) else serial.PARITY_EVEN
+    try:
+        port = serial.Serial(port_name, baud, parity=parity, timeout=timeout)
+    except (serial.SerialException, OSError) as exc:
+        raise FlashError(f"cannot open {port_name}: {exc}") from None
+    with port:
+        try:
+            port.reset_input_buffer()
+            port.write(b"\x7f")
+            got = port.read(1)
+            if got not in (bytes([ACK]), bytes([NACK])):  # NACK: a session is open already
+                raise FlashError(f"no answer from the ROM bootloader on {port_name}: set BOOT0 high, press reset, "
+                                 "check the adapter's TX goes to PA10 and RX to PA9, then try again")
+            port.write(b"\x02\xfd")
+            _expect_ack(port, "GET_ID")
+            reply = port.read(4)
+            if len(reply) != 4 or reply[0] != 1 or reply[3] != ACK:
+                raise FlashError(f"the ROM bootloader on {port_name} sent a malformed GET_ID reply ({reply.hex()}): "
+                                 "reset the board with BOOT0 high and try again")
+        except (serial.SerialException, OSError) as exc:
+            raise FlashError(f"{port_name} failed while asking the chip's id ({exc}): reconnect the adapter and "
+                             "try again") from None
+    return (reply[1] << 8) | reply[2]
+
+
+def check_chip(chip_id: int, board: str) -> None:
+    mcu = board_mcu(board)
+    if chip_id != CHIP_IDS[mcu]:
+        found = KNOWN_CHIPS.get(chip_id, "an unknown part")
+        raise FlashError(f"the chip answers with id 0x{chip_id:03X} ({found}), but board {board} is an {mcu} "
+                         f"(0x{CHIP_IDS[mcu]:03X}): nothing written; connect the right board or pass its --board")
+
+
+def explain_stm32flash_failure(out: str, port: str) -> str:
+    """One line saying what went wrong in a failed stm32flash run, and what to do."""
+    gone = not os.path.exists(port)
+    verify = re.search(r"Failed to verify at address (0x[0-9a-fA-F]+), expected (0x[0-9a-fA-F]+) and found "
+                       r"(0x[0-9a-fA-F]+)", out)
+    write = re.search(r"Failed to write memory at address (0x[0-9a-fA-F]+)", out)
+    if gone:
+        return (f"the port {port} went away while flashing (adapter unplugged?): reconnect it, reset the board "
+                "with BOOT0 high and flash again (the board holds a partial image until then)")
+    if verify:
+        a, e, f = verify.groups()
+        return (f"verify failed at {a}: wrote {e}, read back {f}; the flash did not take the image: check the "
+                "supply is 2.7-3.6 V (word programming), then flash again")
+    if write:
+        return (f"the bootloader refused the write at {write.group(1)} (NACK): the flash is write- or "
+                "read-protected; remove it with `stm32flash -u PORT` (write) or `-k PORT` (read, erases the chip), "
+                "then flash again")
+    if "Failed to erase" in out:
+        return ("the bootloader refused the erase (NACK): the flash is protected; remove it with "
+                "`stm32flash -u PORT` or `-k PORT`, then flash again")
+    last = out.strip().splitlines()[-1] if out.strip() else "no output"
+    return f"stm32flash failed ({last}): check the port, BOOT0 high and a reset into the bootloader"
+
+
+def flash_serial(image: Path, port: str | None, baud: int = 115200, board: str = DEFAULT_BOARD,
+                 timeout: float = 120.0) -> str:
+    """Check the image and the chip, then write, verify and start it with stm32flash."""
+    plan = plan_flash(image, "serial", port, baud, resume=True)
+    assert port is not None
+    if shutil.which("stm32flash") is None:
+        raise FlashError(f"stm32flash is not installed: {INSTALL_HINT['stm32flash']}")
+    check_chip(probe_chip(port, baud), board)
+    start = time.monotonic()
+    try:
+        proc = subprocess.run(plan.argv, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise FlashError(f"stm32flash did not finish within {timeout:g} s: reset the board with BOOT0 high "
+                         "and flash again") from None
+    out = (proc.stdout + proc.stderr).strip()
+    if proc.returncode != 0:
+        raise FlashError(explain_stm32flash_failure(out, port))
+    if "Wrote and verified" not in out and "Done." not in out:
+        raise FlashError(f"stm32flash ended without confirming the write ({out.splitlines()[-1] if out else 'no output'})"
+                         ": flash again with --verbose")
+    return out + f"\n({time.monotonic() - start:.1f} s)"
 
 
 def run_flash(plan: FlashPlan, timeout: float = 120.0) -> str:

@@ -37,7 +37,7 @@ def test_command_lines_for_each_tool(tmp_path):
     port.touch()
     # (a file in /dev is what the check wants; use a real one that always exists)
     assert plan_flash(img, "serial", "/dev/null").argv == (
-        "stm32flash", "-b", "115200", "-w", str(img), "-v", "-g", "0x08000000", "/dev/null")
+        "stm32flash", "-b", "115200", "-m", "8e1", "-w", str(img), "-v", "-g", "0x08000000", "/dev/null")
     assert plan_flash(img, "stlink").argv == ("st-flash", "--reset", "write", str(img), "0x08000000")
     assert plan_flash(img, "openocd").argv == (
         "openocd", "-f", "interface/stlink.cfg", "-f", "target/stm32f4x.cfg", "-c",

@@ -222,6 +222,11 @@ void hal_watchdog_kick(void)
     }
 }
 
+bool hal_reset_was_watchdog(void)
+{
+    return false; /* the native watchdog ends the process: a new one starts from nothing */
+}
+
 size_t hal_param_capacity(void)
 {
     return param_path != NULL ? PARAM_CAPACITY : 0u;

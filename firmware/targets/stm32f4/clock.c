@@ -1,11 +1,18 @@
-/* Clock setup: 168 MHz from the PLL (HSE crystal, else HSI), APB1 42 MHz, APB2 84 MHz.
- * Every wait on a ready flag is bounded: QEMU's RCC is not emulated and reads as 0, so a flag
- * never comes up there and the setup falls back, in order, to PLL-from-HSI and to the plain
- * 16 MHz HSI (which is what the chip runs on out of reset).
+/* Clock setup from the board file (boards/<name>.toml -> board.h): the PLL from the HSE
+ * (a crystal, or an external clock with HSE bypass), the AHB/APB prescalers and the flash wait
+ * states. Every wait on a ready flag is bounded (docs/boards.md, "a crystal that never starts"):
+ *   - the crystal never becomes ready (not fitted, broken, wrong load capacitors): HSE is turned
+ *     off again and the PLL runs from the 16 MHz HSI with the same VCO input, so SYSCLK and every
+ *     bus clock are what the board file says, only less accurate (HSI +-1 %: fine for 115200
+ *     baud and the PWM, it shows as "PLL from HSI: no crystal" in the board description);
+ *   - the PLL does not lock either: the chip stays on the plain 16 MHz HSI (reset state) with no
+ *     prescalers, and the drivers are set up for 16 MHz.
  *
  * An RCC whose HSION bit reads back 0 is not silicon (HSI is on out of reset and HSION reads 1):
- * that is QEMU, whose core and SysTick run at a fixed 168 MHz. Assuming HSI there would make the
- * firmware's clock run 10.5 times fast, so the emulator's clock is assumed instead. */
+ * that is QEMU, whose RCC is not emulated (it reads 0, so no flag would ever come up), and whose
+ * core and SysTick run at a fixed 168 MHz. There the setup stops at once: the core clock is
+ * QEMU's, the bus clocks are the board file's (so the drivers compute the same PSC, ARR and BRR
+ * as on the board, which is what the register-level tests check). */
 #include "board.h"
 #include "regs.h"
 #include "target.h"
@@ -14,11 +21,6 @@
  * 4-cycle loop are ~50 ms at 16 MHz. */
 #define CLOCK_READY_SPINS 200000u
 
-/* PLL: VCO input 1 MHz (M = input MHz), VCO 336 MHz (N), SYSCLK = VCO / 2, USB clock / 7 */
-#define PLL_N 336u
-#define PLL_Q 7u
-#define PLL_SYSCLK_HZ 168000000u
-#define FLASH_WAIT_STATES_168MHZ 5u
 
 static bool wait_set(const volatile uint32_t *reg, uint32_t mask, uint32_t value)
 {
@@ -32,13 +34,17 @@ static bool wait_set(const volatile uint32_t *reg, uint32_t mask, uint32_t value
 
 static bool start_pll(bool from_hse)
 {
-    const uint32_t input_mhz = (from_hse ? BOARD_HSE_HZ : BOARD_HSI_HZ) / 1000000u;
+    const uint32_t m = from_hse ? BOARD_PLL_M_HSE : BOARD_PLL_M_HSI;
     RCC_CR &= ~RCC_CR_PLLON;
     if (!wait_set(&RCC_CR, RCC_CR_PLLRDY, 0u)) {
         return false;
     }
-    /* P = 2 is encoded as 0 in bits 17:16 */
-    RCC_PLLCFGR = input_mhz | (PLL_N << 6) | (PLL_Q << 24) | (from_hse ? RCC_PLLCFGR_SRC_HSE : 0u);
+    uint32_t pllcfgr = m | (BOARD_PLL_N << 6) | (BOARD_PLL_Q << 24);
+    pllcfgr |= BOARD_PLL_P_BITS << 16; /* fields that are 0 on some boards: one at a time */
+    if (from_hse) {
+        pllcfgr |= RCC_PLLCFGR_SRC_HSE;
+    }
+    RCC_PLLCFGR = pllcfgr;
     RCC_CR |= RCC_CR_PLLON;
     return wait_set(&RCC_CR, RCC_CR_PLLRDY, RCC_CR_PLLRDY);
 }
@@ -46,14 +52,16 @@ static bool start_pll(bool from_hse)
 static bool switch_to_pll(void)
 {
     /* More wait states before the faster clock; the setting must read back (not on QEMU). */
-    FLASH_ACR = FLASH_ACR_PRFTEN | FLASH_ACR_ICEN | FLASH_ACR_DCEN | FLASH_WAIT_STATES_168MHZ;
-    if ((FLASH_ACR & FLASH_ACR_LATENCY_MASK) != FLASH_WAIT_STATES_168MHZ) {
+    FLASH_ACR = FLASH_ACR_PRFTEN | FLASH_ACR_ICEN | FLASH_ACR_DCEN | BOARD_FLASH_WAIT_STATES;
+    if ((FLASH_ACR & FLASH_ACR_LATENCY_MASK) != BOARD_FLASH_WAIT_STATES) {
         return false;
     }
-    RCC_CFGR = (RCC_CFGR & ~((0xFu << RCC_CFGR_HPRE_SHIFT) | (0x7u << RCC_CFGR_PPRE1_SHIFT) |
-                             (0x7u << RCC_CFGR_PPRE2_SHIFT) | RCC_CFGR_SW_MASK)) |
-               (RCC_CFGR_PPRE_DIV4 << RCC_CFGR_PPRE1_SHIFT) |
-               (RCC_CFGR_PPRE_DIV2 << RCC_CFGR_PPRE2_SHIFT) | RCC_CFGR_SW_PLL;
+    uint32_t cfgr = RCC_CFGR & ~((0xFu << RCC_CFGR_HPRE_SHIFT) | (0x7u << RCC_CFGR_PPRE1_SHIFT) |
+                                 (0x7u << RCC_CFGR_PPRE2_SHIFT) | RCC_CFGR_SW_MASK);
+    cfgr |= BOARD_HPRE_BITS << RCC_CFGR_HPRE_SHIFT; /* fields that are 0 on some boards */
+    cfgr |= BOARD_PPRE1_BITS << RCC_CFGR_PPRE1_SHIFT;
+    cfgr |= BOARD_PPRE2_BITS << RCC_CFGR_PPRE2_SHIFT;
+    RCC_CFGR = cfgr | RCC_CFGR_SW_PLL;
     return wait_set(&RCC_CFGR, RCC_CFGR_SW_MASK << RCC_CFGR_SWS_SHIFT,
                     RCC_CFGR_SW_PLL << RCC_CFGR_SWS_SHIFT);
 }
@@ -72,20 +80,23 @@ clock_config_t clock_init(void)
 {
     RCC_CR |= RCC_CR_HSION;
     if ((RCC_CR & RCC_CR_HSION) == 0u) {
-        const uint32_t f = BOARD_EMULATOR_SYSCLK_HZ;
-        clock_config_t emulated = {CLOCK_SOURCE_EMULATED, f, f / 4u, f / 2u, f / 2u};
+        clock_config_t emulated = {CLOCK_SOURCE_EMULATED, BOARD_EMULATOR_SYSCLK_HZ, BOARD_PCLK1_HZ,
+                                   BOARD_PCLK2_HZ, BOARD_APB1_TIMER_HZ};
         return emulated;
     }
     (void)wait_set(&RCC_CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY); /* HSI is running out of reset */
 
     clock_source_t source = CLOCK_SOURCE_PLL_HSE;
+#if BOARD_HSE_BYPASS
+    RCC_CR |= RCC_CR_HSEBYP; /* an external clock on OSC_IN: set while HSE is off */
+#endif
     RCC_CR |= RCC_CR_HSEON;
     bool pll_ok = false;
     if (wait_set(&RCC_CR, RCC_CR_HSERDY, RCC_CR_HSERDY)) {
         pll_ok = start_pll(true);
     }
     if (!pll_ok) {
-        RCC_CR &= ~RCC_CR_HSEON;
+        RCC_CR &= ~(RCC_CR_HSEON | RCC_CR_HSEBYP);
         source = CLOCK_SOURCE_PLL_HSI;
         pll_ok = start_pll(false);
     }
@@ -94,9 +105,9 @@ clock_config_t clock_init(void)
     }
     clock_config_t c;
     c.source = source;
-    c.sysclk_hz = PLL_SYSCLK_HZ;
-    c.pclk1_hz = PLL_SYSCLK_HZ / 4u;
-    c.pclk2_hz = PLL_SYSCLK_HZ / 2u;
-    c.apb1_timer_hz = 2u * c.pclk1_hz;
+    c.sysclk_hz = BOARD_SYSCLK_HZ;
+    c.pclk1_hz = BOARD_PCLK1_HZ;
+    c.pclk2_hz = BOARD_PCLK2_HZ;
+    c.apb1_timer_hz = BOARD_APB1_TIMER_HZ;
     return c;
 }

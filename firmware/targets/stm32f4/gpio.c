@@ -1,26 +1,43 @@
-/* GPIO configuration (RM0090 section 8). Read-modify-write of the 2- and 4-bit fields. */
+/* GPIO (RM0090 section 8): every pin the board uses is set up at once, port by port, from the
+ * generated board.h (tools/boardgen.py works the fields out from boards/<name>.toml). Each
+ * register is read, the board's fields replaced and written back once, so pins the board does
+ * not name (SWD on PA13/PA14 among them) keep their reset configuration. */
+#include "board.h"
 #include "regs.h"
 #include "target.h"
 
-void gpio_set_mode(uint32_t port_base, unsigned pin, uint32_t mode)
+typedef struct {
+    uint32_t base;
+    uint32_t moder_mask;
+    uint32_t moder;
+    uint32_t otyper_mask;
+    uint32_t otyper;
+    uint32_t ospeedr; /* same mask as MODER */
+    uint32_t pupdr;   /* same mask as MODER */
+    uint32_t afr_mask[2];
+    uint32_t afr[2];
+} gpio_port_config_t;
+
+static const gpio_port_config_t board_ports[BOARD_GPIO_PORT_COUNT] = BOARD_GPIO_PORTS;
+
+static void replace_fields(volatile uint32_t *reg, uint32_t mask, uint32_t value)
 {
-    const uint32_t shift = 2u * pin;
-    GPIO_MODER(port_base) = (GPIO_MODER(port_base) & ~(0x3u << shift)) | (mode << shift);
-    GPIO_OSPEEDR(port_base) |= (0x2u << shift); /* fast: enough for 115200 baud and 20 kHz */
+    *reg = (*reg & ~mask) | value;
 }
 
-void gpio_set_af(uint32_t port_base, unsigned pin, unsigned af)
+void gpio_init_board(void)
 {
-    const uint32_t shift = 4u * (pin & 7u);
-    const unsigned reg = pin >> 3;
-    GPIO_AFR(port_base, reg) = (GPIO_AFR(port_base, reg) & ~(0xFu << shift)) | ((uint32_t)af << shift);
-    gpio_set_mode(port_base, pin, GPIO_MODE_AF);
-}
-
-void gpio_set_pull(uint32_t port_base, unsigned pin, uint32_t pull)
-{
-    const uint32_t shift = 2u * pin;
-    GPIO_PUPDR(port_base) = (GPIO_PUPDR(port_base) & ~(0x3u << shift)) | (pull << shift);
+    for (unsigned i = 0u; i < BOARD_GPIO_PORT_COUNT; i++) {
+        const gpio_port_config_t *p = &board_ports[i];
+        /* function, pull and speed first, the mode last: a pin becomes an output or an
+         * alternate function only once the rest is right (the output level was preset) */
+        replace_fields(&GPIO_AFR(p->base, 0u), p->afr_mask[0], p->afr[0]);
+        replace_fields(&GPIO_AFR(p->base, 1u), p->afr_mask[1], p->afr[1]);
+        replace_fields(&GPIO_OTYPER(p->base), p->otyper_mask, p->otyper);
+        replace_fields(&GPIO_OSPEEDR(p->base), p->moder_mask, p->ospeedr);
+        replace_fields(&GPIO_PUPDR(p->base), p->moder_mask, p->pupdr);
+        replace_fields(&GPIO_MODER(p->base), p->moder_mask, p->moder);
+    }
 }
 
 void gpio_write(uint32_t port_base, unsigned pin, bool high)

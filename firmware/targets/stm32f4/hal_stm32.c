@@ -1,4 +1,4 @@
-/* hal.h on the STM32F405. */
+/* hal.h on the STM32F4 boards of firmware/boards/ (board.h is generated from the board file). */
 #include "hal.h"
 
 #include "board.h"
@@ -8,9 +8,6 @@
 
 #define LINK_PORT 0u
 #define HIL_PORT 1u
-#define LSI_HZ 32000u
-#define IWDG_MAX_RELOAD 4095u
-#define IWDG_LONGEST_PRESCALER 6u /* 4 << 6 = 256: 8 ms per count, 32.8 s at most */
 
 static clock_config_t clocks;
 static bool have_dwt; /* the cycle counter; QEMU has none (and its PPB there is unmapped) */
@@ -34,7 +31,7 @@ static void describe_board(void)
         mhz[i - 1u] = (char)('0' + (char)(value % 10u));
         value /= 10u;
     }
-    size_t len = append(description, 0u, "stm32f405 sysclk ");
+    size_t len = append(description, 0u, BOARD_MCU " sysclk ");
     len = append(description, len, mhz);
     len = append(description, len, " MHz");
     switch (clocks.source) {
@@ -53,8 +50,18 @@ static void describe_board(void)
     }
 }
 
+static void status_led(bool lit)
+{
+#if BOARD_LED_PRESENT
+    gpio_write(BOARD_LED_GPIO, BOARD_LED_PIN, lit != (BOARD_LED_ACTIVE_LOW != 0));
+#else
+    (void)lit;
+#endif
+}
+
 void board_init(void)
 {
+    reset_cause_latch();
     clocks = clock_init();
     systick_init(clocks.sysclk_hz);
     have_dwt = clocks.source != CLOCK_SOURCE_EMULATED;
@@ -63,13 +70,19 @@ void board_init(void)
         DWT_CYCCNT = 0u;
         DWT_CTRL |= DWT_CTRL_CYCCNTENA;
     }
-    RCC_AHB1ENR |= RCC_AHB1ENR_GPIOA | RCC_AHB1ENR_GPIOB | RCC_AHB1ENR_GPIOC;
+    /* every GPIO port of the board file clocked before its first access; outputs preset to
+     * their safe level before they become outputs (motor driver in standby, LED off) */
+    RCC_AHB1ENR |= BOARD_AHB1ENR_GPIO;
+    motors_preset_pins();
+    status_led(false);
+    gpio_init_board();
     usart_init(LINK_PORT, clocks.pclk2_hz, BOARD_LINK_BAUD);
     usart_init(HIL_PORT, clocks.pclk1_hz, BOARD_HIL_BAUD);
 #if !WMR_HIL
     motors_init(clocks.apb1_timer_hz);
 #endif
     describe_board();
+    status_led(true); /* lit: the board is up (clock, pins, ports, timers) */
 }
 
 const char *hal_board_description(void)
@@ -171,61 +184,33 @@ void hal_encoder_read(uint32_t *left, uint32_t *right)
 #endif
 }
 
-static bool watchdog_running;
-static uint32_t watchdog_prescaler;
-static uint32_t watchdog_reload;
-
-static void iwdg_wait_idle(void)
-{
-    /* Prescaler and reload updates take a few LSI cycles; bounded (QEMU reads SR as 0). */
-    for (uint32_t i = 0u; i < 100000u && (IWDG_SR & IWDG_SR_BUSY) != 0u; i++) {
-    }
-}
-
-static void iwdg_configure(uint32_t prescaler, uint32_t reload)
-{
-    IWDG_KR = IWDG_KEY_UNLOCK;
-    iwdg_wait_idle();
-    IWDG_PR = prescaler;
-    IWDG_RLR = reload;
-    iwdg_wait_idle();
-    IWDG_KR = IWDG_KEY_RELOAD;
-}
-
 void hal_watchdog_start(uint32_t timeout_ms)
 {
-    /* LSI ~32 kHz; prescaler 4 << pr; pick the smallest that fits the 12-bit reload. */
-    uint32_t pr = 0u;
-    uint32_t reload = (timeout_ms * (LSI_HZ / 1000u)) / 4u;
-    while (reload > IWDG_MAX_RELOAD && pr < IWDG_LONGEST_PRESCALER) {
-        pr++;
-        reload /= 2u;
-    }
-    if (reload > IWDG_MAX_RELOAD) {
-        reload = IWDG_MAX_RELOAD;
-    }
-    if (reload == 0u) {
-        reload = 1u;
-    }
-    DBGMCU_APB1_FZ |= DBGMCU_APB1_FZ_IWDG_STOP; /* a halted debugger does not trip it */
-    RCC_CSR |= RCC_CSR_LSION;
-    IWDG_KR = IWDG_KEY_START; /* starts the LSI and the watchdog */
-    iwdg_configure(pr, reload);
-    watchdog_prescaler = pr;
-    watchdog_reload = reload;
-    watchdog_running = true;
+    iwdg_start(timeout_ms);
 }
 
 void hal_watchdog_kick(void)
 {
-    IWDG_KR = IWDG_KEY_RELOAD;
+    iwdg_refresh();
+}
+
+bool hal_reset_was_watchdog(void)
+{
+    return reset_cause_watchdog();
 }
 
 /* Persistent parameters in flash (flash_params.c), on silicon only: QEMU does not emulate the
- * flash interface, so there the capacity is 0 and reads and writes say "unsupported". */
+ * flash interface, so there the capacity is 0 and reads and writes say "unsupported".
+ * WMR_FLASH_PARAMS_ON_EMULATOR=1 (register-level tests only) runs the driver under QEMU anyway,
+ * so its register sequence can be checked; QEMU's flash is ROM, so the first programmed word
+ * does not read back and the write fails there (after locking the flash again). */
+#ifndef WMR_FLASH_PARAMS_ON_EMULATOR
+#define WMR_FLASH_PARAMS_ON_EMULATOR 0
+#endif
+
 static bool params_supported(void)
 {
-    return clocks.source != CLOCK_SOURCE_EMULATED;
+    return WMR_FLASH_PARAMS_ON_EMULATOR != 0 || clocks.source != CLOCK_SOURCE_EMULATED;
 }
 
 size_t hal_param_capacity(void)
@@ -245,12 +230,8 @@ bool hal_param_write(const uint8_t *buf, size_t len)
     }
     /* The sector erase stalls the CPU for up to ~1.1 s: stretch a running watchdog to its
      * longest period (~32 s) for the write, then put it back. */
-    if (watchdog_running) {
-        iwdg_configure(IWDG_LONGEST_PRESCALER, IWDG_MAX_RELOAD);
-    }
+    iwdg_stretch();
     const bool ok = flash_params_write(buf, len);
-    if (watchdog_running) {
-        iwdg_configure(watchdog_prescaler, watchdog_reload);
-    }
+    iwdg_restore();
     return ok;
 }

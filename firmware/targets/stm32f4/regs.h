@@ -43,6 +43,7 @@
 #define RCC_CR_HSIRDY (1u << 1)
 #define RCC_CR_HSEON (1u << 16)
 #define RCC_CR_HSERDY (1u << 17)
+#define RCC_CR_HSEBYP (1u << 18)
 #define RCC_CR_PLLON (1u << 24)
 #define RCC_CR_PLLRDY (1u << 25)
 #define RCC_PLLCFGR_SRC_HSE (1u << 22)
@@ -53,16 +54,10 @@
 #define RCC_CFGR_HPRE_SHIFT 4u
 #define RCC_CFGR_PPRE1_SHIFT 10u
 #define RCC_CFGR_PPRE2_SHIFT 13u
-#define RCC_CFGR_PPRE_DIV2 0x4u
-#define RCC_CFGR_PPRE_DIV4 0x5u
 #define RCC_CSR_LSION (1u << 0)
+#define RCC_CSR_RMVF (1u << 24)
+#define RCC_CSR_IWDGRSTF (1u << 29)
 
-#define RCC_AHB1ENR_GPIOA (1u << 0)
-#define RCC_AHB1ENR_GPIOB (1u << 1)
-#define RCC_AHB1ENR_GPIOC (1u << 2)
-#define RCC_APB1ENR_TIM2 (1u << 0)
-#define RCC_APB1ENR_TIM3 (1u << 1)
-#define RCC_APB1ENR_TIM5 (1u << 3)
 #define RCC_APB1ENR_USART2 (1u << 17)
 #define RCC_APB2ENR_USART1 (1u << 4)
 
@@ -98,10 +93,6 @@
 #define GPIO_PUPDR(base) REG32((base) + 0x0Cu)
 #define GPIO_BSRR(base) REG32((base) + 0x18u)
 #define GPIO_AFR(base, n) REG32((base) + 0x20u + 4u * (n))
-#define GPIO_MODE_INPUT 0x0u
-#define GPIO_MODE_OUTPUT 0x1u
-#define GPIO_MODE_AF 0x2u
-#define GPIO_PULL_UP 0x1u
 
 /* ---- USART ---- */
 #define USART1_BASE 0x40011000u
@@ -124,6 +115,7 @@
 /* ---- general-purpose timers (TIM2..TIM5 share this layout) ---- */
 #define TIM2_BASE 0x40000000u
 #define TIM3_BASE 0x40000400u
+#define TIM4_BASE 0x40000800u
 #define TIM5_BASE 0x40000C00u
 #define TIM_CR1(base) REG32((base) + 0x00u)
 #define TIM_SMCR(base) REG32((base) + 0x08u)
@@ -139,6 +131,7 @@
 #define TIM_CR1_ARPE (1u << 7)
 #define TIM_EGR_UG (1u << 0)
 #define TIM_SMCR_SMS_ENCODER3 0x3u
+#define TIM_CCER_CC1P (1u << 1)
 
 /* ---- independent watchdog ---- */
 #define IWDG_KR REG32(0x40003000u)

@@ -6,7 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* hal_stm32.c: clocks, SysTick, USARTs and (HIL=0) motors; called by main first */
+/* hal_stm32.c: reset cause, clocks, SysTick, pins, USARTs and (HIL=0) motors; main calls it first */
 void board_init(void);
 
 /* clock.c */
@@ -40,6 +40,7 @@ size_t usart_rx_pending(unsigned port);
 uint32_t usart_rx_dropped(unsigned port);
 
 /* motors.c: TB6612 PWM and direction, encoder timers */
+void motors_preset_pins(void); /* direction and standby outputs low, before the pins are set up */
 void motors_init(uint32_t timer_hz);
 void motors_set_duty(float left, float right);
 void motors_enable(bool enable);
@@ -50,11 +51,17 @@ void encoders_read(uint32_t *left, uint32_t *right);
 bool flash_params_read(uint8_t *buf, size_t len);
 bool flash_params_write(const uint8_t *buf, size_t len);
 
-/* gpio.c */
-void gpio_set_mode(uint32_t port_base, unsigned pin, uint32_t mode);
-void gpio_set_af(uint32_t port_base, unsigned pin, unsigned af);
+/* gpio.c: every pin of the board file at once (the GPIO ports' clocks must be on) */
+void gpio_init_board(void);
 void gpio_write(uint32_t port_base, unsigned pin, bool high);
-void gpio_set_pull(uint32_t port_base, unsigned pin, uint32_t pull);
+
+/* watchdog.c: the independent watchdog (IWDG) and the reset cause in RCC_CSR */
+void reset_cause_latch(void); /* read and clear RCC_CSR's reset flags; call once, first */
+bool reset_cause_watchdog(void);
+void iwdg_start(uint32_t timeout_ms);
+void iwdg_refresh(void);
+void iwdg_stretch(void); /* the longest period (~32 s) for a flash erase; iwdg_restore undoes it */
+void iwdg_restore(void);
 
 /* Interrupt masking for short critical sections (PRIMASK). */
 static inline uint32_t irq_save(void)

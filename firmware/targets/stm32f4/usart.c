@@ -5,7 +5,6 @@
  * for a few cycles, feeds the data register while it is empty and enables the TXE interrupt
  * for the rest. The ISR never waits. This also works on QEMU 7.2, whose USART sends at once,
  * keeps TXE set, and raises no TXE interrupt: there the direct feed sends everything. */
-#include "board.h"
 #include "core/ring.h"
 #include "regs.h"
 #include "target.h"
@@ -17,10 +16,17 @@ typedef struct {
     volatile uint32_t rx_dropped;
 } usart_port_t;
 
-static volatile uint8_t link_rx_storage[BOARD_LINK_RX_SIZE];
-static volatile uint8_t link_tx_storage[BOARD_LINK_TX_SIZE];
-static volatile uint8_t hil_rx_storage[BOARD_HIL_RX_SIZE];
-static volatile uint8_t hil_tx_storage[BOARD_HIL_TX_SIZE];
+/* Ring sizes (powers of two), bytes. Link RX holds more than one 100 ms tick of 115200 baud
+ * (~1150 bytes), so a slow tick never loses streamed input. */
+#define LINK_RX_SIZE 2048u
+#define LINK_TX_SIZE 1024u
+#define HIL_RX_SIZE 256u
+#define HIL_TX_SIZE 256u
+
+static volatile uint8_t link_rx_storage[LINK_RX_SIZE];
+static volatile uint8_t link_tx_storage[LINK_TX_SIZE];
+static volatile uint8_t hil_rx_storage[HIL_RX_SIZE];
+static volatile uint8_t hil_tx_storage[HIL_TX_SIZE];
 
 static usart_port_t ports[2];
 
@@ -31,18 +37,12 @@ void usart_init(unsigned port, uint32_t pclk_hz, uint32_t baud)
         p->base = USART1_BASE;
         (void)wmr_ring_init(&p->rx, link_rx_storage, sizeof link_rx_storage);
         (void)wmr_ring_init(&p->tx, link_tx_storage, sizeof link_tx_storage);
-        RCC_APB2ENR |= RCC_APB2ENR_USART1;
-        gpio_set_af(BOARD_LINK_GPIO, BOARD_LINK_TX_PIN, BOARD_LINK_AF);
-        gpio_set_af(BOARD_LINK_GPIO, BOARD_LINK_RX_PIN, BOARD_LINK_AF);
-        gpio_set_pull(BOARD_LINK_GPIO, BOARD_LINK_RX_PIN, GPIO_PULL_UP);
+        RCC_APB2ENR |= RCC_APB2ENR_USART1; /* its pins: gpio_init_board */
     } else {
         p->base = USART2_BASE;
         (void)wmr_ring_init(&p->rx, hil_rx_storage, sizeof hil_rx_storage);
         (void)wmr_ring_init(&p->tx, hil_tx_storage, sizeof hil_tx_storage);
         RCC_APB1ENR |= RCC_APB1ENR_USART2;
-        gpio_set_af(BOARD_HIL_GPIO, BOARD_HIL_TX_PIN, BOARD_HIL_AF);
-        gpio_set_af(BOARD_HIL_GPIO, BOARD_HIL_RX_PIN, BOARD_HIL_AF);
-        gpio_set_pull(BOARD_HIL_GPIO, BOARD_HIL_RX_PIN, GPIO_PULL_UP);
     }
     p->rx_dropped = 0u;
     const uint32_t base = p->base;
