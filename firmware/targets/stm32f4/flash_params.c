@@ -4,9 +4,12 @@
  * clear stale error flags, erase (SER + SNB + STRT), program (PG, 32-bit writes), lock; the data
  * cache is off meanwhile and reset after, so stale lines of the old record are never read.
  *
- * Not exercised in this repository's tests (QEMU does not emulate the flash interface, so
- * hal_param_capacity() is 0 there): the record format is unit-tested natively, this driver only
- * on a board. The CPU stalls on instruction fetch while the flash is busy; interrupts wait. */
+ * QEMU does not emulate the flash interface (hal_param_capacity() is 0 there), but its trace
+ * shows every register access: tests/robot/test_registers.py runs this driver under QEMU (a test
+ * build with WMR_FLASH_PARAMS_ON_EMULATOR=1) and checks the sequence up to the first programmed
+ * word, which QEMU's read-only flash does not take, and the lock and cache reset after the
+ * failure. The record format is unit-tested natively. The CPU stalls on instruction fetch while
+ * the flash is busy; interrupts wait. */
 #include <string.h>
 
 #include "board.h"
@@ -119,8 +122,10 @@ bool flash_params_write(const uint8_t *buf, size_t len)
     bool ok = flash_wait_not_busy();
     FLASH_SR = FLASH_SR_ERRORS; /* write 1 to clear stale error flags */
     if (ok) {
-        FLASH_CR = FLASH_CR_PSIZE_X32 | FLASH_CR_SER | (BOARD_PARAM_SECTOR << FLASH_CR_SNB_SHIFT);
-        FLASH_CR |= FLASH_CR_STRT;
+        /* whole-register writes (no read-modify-write): SER and SNB first, then STRT */
+        const uint32_t erase = FLASH_CR_PSIZE_X32 | FLASH_CR_SER | (BOARD_PARAM_SECTOR << FLASH_CR_SNB_SHIFT);
+        FLASH_CR = erase;
+        FLASH_CR = erase | FLASH_CR_STRT;
         ok = flash_wait_idle();
         FLASH_CR = FLASH_CR_PSIZE_X32;
     }
