@@ -45,7 +45,8 @@ ACK, NACK = 0x79, 0x1F
 
 
 def boards_dir() -> Path:
-    return Path(__file__).resolve().parents[2] / "firmware" / "boards"
+    from .resources import firmware_dir
+    return firmware_dir() / "boards"
 
 
 def board_mcu(board: str) -> str:
