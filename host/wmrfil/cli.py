@@ -249,6 +249,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .progress import ProgressDisplay
+    from .sweep import load_spec, run_sweep
+    spec = load_spec(args.spec)
+    out = Path(args.out) if args.out else Path(f"{Path(args.spec).stem}-results.csv")
+    display = ProgressDisplay(enabled=not args.quiet)
+    try:
+        report = run_sweep(spec, out, args.scheduler, int(args.workers) if args.workers else None,
+                           lambda done, total, note: display("sweep", done, total, f"runs  {note}"))
+    finally:
+        display.close()
+    if args.plot:
+        from .sweep.plot import plot_distributions
+        plot_distributions(list(report.summary_rows), spec.controllers, args.plot, spec.name)
+    if args.json:
+        print(json.dumps({"spec": str(args.spec), "results": str(out), "runs": report.runs_total,
+                          "computed": report.runs_computed, "resumed": report.runs_resumed,
+                          "wall_s": report.wall_s, "workers": report.workers, **report.summary.as_dict()}, indent=1))
+    else:
+        print(f"sweep '{spec.name}': {report.runs_total} runs ({report.runs_computed} computed on "
+              f"{report.workers} workers, {report.runs_resumed} already in {out}) in {report.wall_s:.1f} s")
+        print(report.summary.text())
+    return 0
+
+
 def cmd_emulate(args: argparse.Namespace) -> int:
     from .connect import open_robot
     from .disturbances import parse_disturbance
@@ -289,10 +314,21 @@ def _write_truth(robot, path: str) -> None:  # type: ignore[no-untyped-def]
 
 
 def cmd_flash(args: argparse.Namespace) -> int:
-    from .flash import plan_flash, run_flash
+    from .flash import DEFAULT_BOARD, board_mcu, flash_serial, plan_flash, run_flash
     from .resources import firmware_dir
-    default = firmware_dir() / "build" / "stm32f4" / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
-    plan = plan_flash(Path(args.file) if args.file else default, args.via, args.port, args.baud)
+    board_mcu(args.board)  # an unknown board is refused first
+    build = "stm32f4" + ("" if args.board == DEFAULT_BOARD else f"-{args.board}")
+    default = firmware_dir() / "build" / build / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
+    image = Path(args.file) if args.file else default
+    if args.via == "serial":
+        plan = plan_flash(image, "serial", args.port, args.baud, resume=True)
+        print("running: " + " ".join(plan.argv), file=sys.stderr)
+        out = flash_serial(image, args.port, args.baud, args.board)
+        if args.verbose:
+            print(out)
+        print(f"flashed and verified {image} via serial on {args.port} (board {args.board})")
+        return 0
+    plan = plan_flash(image, args.via, args.port, args.baud)
     print("running: " + " ".join(plan.argv), file=sys.stderr)
     out = run_flash(plan)
     if args.verbose:
@@ -444,11 +480,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench)
 
+    p = sub.add_parser("sweep", help="Monte Carlo study from a TOML spec on Dask (docs/sweep.md); resumable")
+    p.add_argument("spec", help="the sweep spec (TOML; examples/sweep/*.toml)")
+    p.add_argument("--out", help="results CSV, appended as runs finish and resumed from (default SPEC-results.csv)")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--workers", type=count, help="local cluster: worker processes (default: one per core)")
+    p.add_argument("--plot", help="draw the IAE distributions to this PNG")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.set_defaults(func=cmd_sweep)
+
     p = sub.add_parser("flash", help="write the STM32 image and verify it (ROM bootloader, ST-Link or OpenOCD)")
     p.add_argument("file", nargs="?", help="image (.bin, .hex or .elf; default firmware/build/stm32f4/wmr.bin)")
     p.add_argument("--via", choices=["serial", "stlink", "openocd"], default="serial")
     p.add_argument("--port", help="for --via serial: the USB-serial adapter on USART1")
     p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--board", default="wmr_f405", help="board file name (firmware/boards/NAME.toml): its image "
+                   "and, over serial, the chip id expected (default wmr_f405)")
     p.add_argument("--verbose", action="store_true", help="print the tool's output")
     p.set_defaults(func=cmd_flash)
 
