@@ -77,7 +77,8 @@ all: native stm32f4 test
 
 # ---- native ----------------------------------------------------------------------------
 NATIVE_DIR := $(BUILD)/native$(NATIVE_VARIANT)
-SANITIZER_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+SANITIZER_FLAGS := -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer \
+                   -fno-sanitize-recover=all
 NATIVE_SAN := $(if $(SANITIZE),$(SANITIZER_FLAGS))
 NATIVE_CFLAGS := $(COMMON_CFLAGS) $(APP_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native \
                  $(PROTO_INCLUDES)

@@ -24,7 +24,9 @@
  * 2^n written into the exponent bits. x is clamped to [-87, 87], where exp stays a normal float. */
 static float exp_fast(float x)
 {
-    const float xc = (x < -87.0f) ? -87.0f : ((x > 87.0f) ? 87.0f : x); /* also maps NaN to 87 */
+    /* written so that NaN, for which every comparison is false, becomes -87: (int32_t)NaN below
+     * would be undefined behaviour (reachable from the link with huge streamed references) */
+    const float xc = (x > -87.0f) ? ((x < 87.0f) ? x : 87.0f) : -87.0f;
     const float y = 1.44269504f * xc;
     const int32_t n = (int32_t)(y + ((y >= 0.0f) ? 0.5f : -0.5f)); /* nearest, |y - n| <= 0.5 */
     const float f = (y - (float)n) * 0.693147181f;                 /* f ln 2, in [-0.347, 0.347] */

@@ -85,6 +85,10 @@ void hal_encoder_read(uint32_t *left, uint32_t *right);
  * hal_watchdog_kick is called at least every timeout_ms (STM32: or the board file's shorter
  * watchdog timeout). Cannot be stopped once started. */
 void hal_watchdog_start(uint32_t timeout_ms);
+
+/* True when the watchdog caused the last reset (STM32: RCC_CSR IWDGRSTF, then the reset flags
+ * are cleared; native: --watchdog-reset). Call once, at boot. */
+bool hal_reset_by_watchdog(void);
 void hal_watchdog_kick(void);
 
 /* True when the last reset was the watchdog's (STM32: RCC_CSR IWDGRSTF, read and cleared at

@@ -82,6 +82,15 @@ void test_nn_gains(void)
     CHECK(wmr_nn_gains_infer(far, k));
     CHECK(k[0] >= low[0] && k[0] <= high[0] && k[1] >= low[1] && k[1] <= high[1]);
 
+    /* issue 12 defect 7: finite inputs so large that the first layer's sums overflow to
+     * inf - inf = NaN, which reached the exponent's clamp (streamed references x = 3e38,
+     * y = +-3e38): no undefined float-to-int conversion (-fsanitize=float-cast-overflow), and
+     * whatever comes out is a gain in range or the fixed-gain fallback */
+    const float huge[6] = {3e38f, -3e38f, 3.0f, -3e38f, 3e38f, -3.0f};
+    const bool huge_ok = wmr_nn_gains_infer(huge, k);
+    CHECK(isfinite(k[0]) && isfinite(k[1]));
+    CHECK(!huge_ok || (k[0] >= low[0] && k[0] <= high[0] && k[1] >= low[1] && k[1] <= high[1]));
+
     /* a non-finite input: false, and the gains are the bottom of the range, never NaN */
     const float bad[6] = {0.0f, NAN, 0.0f, 0.0f, 0.0f, 0.0f};
     CHECK(!wmr_nn_gains_infer(bad, k));

@@ -188,7 +188,7 @@ int app_main(void)
     static loop_t loop; /* one instance, static storage: too big for a small stack */
     wmr_params_t params;
     load_params(&params);
-    wmr_app_init(&loop.app, &params, WMR_BUILD_ID);
+    wmr_app_init(&loop.app, &params, WMR_BUILD_ID, hal_reset_by_watchdog());
     wmr_decoder_init(&loop.link_decoder);
     wmr_decoder_init(&loop.hil_decoder);
     loop.link_out.port = HAL_PORT_LINK;

@@ -12,17 +12,10 @@
 /* Cleared by a new motion command (VELOCITY_CMD, TRACK_START). */
 #define MOTION_CLEARS                                                                     \
     ((uint32_t)WMR_FAULT_FLAGS_CMD_TIMEOUT | (uint32_t)WMR_FAULT_FLAGS_REF_UNDERRUN |     \
-     (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE)
+     (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE | (uint32_t)WMR_FAULT_FLAGS_CONTROL_ENVELOPE | \
+     (uint32_t)WMR_FAULT_FLAGS_WATCHDOG_RESET)
 
 /* ---- small helpers ------------------------------------------------------------------ */
-
-static uint32_t timeout_ticks(uint32_t cmd_timeout_ms)
-{
-    /* A frame arrives between two ticks; the first tick after it counts 1. The command is stale
-     * on the first tick at least cmd_timeout_ms after that one: ceil(ms * rate / 1000) + 1
-     * ticks, so it never expires early and at most one base period late. */
-    return (uint32_t)(((uint64_t)cmd_timeout_ms * (uint64_t)WMR_PD_RATE_HZ + 999u) / 1000u) + 1u;
-}
 
 static wmr_geometry_t geometry_of(const wmr_params_t *p)
 {
@@ -119,7 +112,8 @@ static bool moving_mode(wmr_mode_t mode)
 
 /* ---- init --------------------------------------------------------------------------- */
 
-void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_id)
+void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_id,
+                  bool watchdog_reset)
 {
     memset(app, 0, sizeof *app);
     app->params = *params;
@@ -130,7 +124,10 @@ void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_
     }
     app->mode = WMR_MODE_IDLE;
     wmr_odometry_init(&app->odometry, 0.0f, 0.0f, 0.0f, 0u, 0u);
-    wmr_expiry_init(&app->expiry, timeout_ticks(params->cmd_timeout_ms));
+    wmr_supervisor_init(&app->supervisor, params->cmd_timeout_ms);
+    if (watchdog_reset) {
+        app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_WATCHDOG_RESET;
+    }
     stop_wheels_now(app);
     app->track_end_step = NO_END_STEP;
     app->kx_used = params->kx;
@@ -219,7 +216,7 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
         return;
     }
     /* a valid host frame shows the host is there: it restarts the link timer */
-    wmr_expiry_feed(&app->expiry);
+    wmr_supervisor_host_frame(&app->supervisor);
     switch (msg_id) {
     case WMR_MSG_HOST_HEARTBEAT:
         break;
@@ -258,7 +255,8 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
         break;
     case WMR_MSG_TRACK_STOP:
         if (moving_mode(app->mode)) {
-            app->mode = WMR_MODE_IDLE; /* ramps to rest within the acceleration limits */
+            app->mode = WMR_MODE_IDLE; /* ramps to rest within the acceleration limits ... */
+            wmr_supervisor_ramp_begins(&app->supervisor); /* ... for cmd_timeout_ms at most */
         }
         send_ack(sink, msg_id, seq);
         break;
@@ -290,7 +288,7 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
             send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, id);
         } else {
             (void)wmr_params_set(&app->params, id, msg.u.param_set.value);
-            app->expiry.timeout_ticks = timeout_ticks(app->params.cmd_timeout_ms);
+            wmr_supervisor_set_timeout(&app->supervisor, app->params.cmd_timeout_ms);
             app->params_dirty = true;
             app->param_set_count++;
             send_param_value(app, id, sink);
@@ -404,9 +402,16 @@ static void proposed_update(wmr_app_t *app)
     if (out->faults.adapt_bound) {
         app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_ADAPT_BOUND;
     }
-    if (out->faults.nonfinite || out->faults.bad_params) {
-        app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
+}
+
+/* The supervisor's verdict on the control step's output: latch the fault, wheels off now. */
+static void stop_on_fault(wmr_app_t *app, uint32_t fault)
+{
+    app->sticky_faults |= fault;
+    if (app->mode != WMR_MODE_ESTOP) {
+        app->mode = WMR_MODE_IDLE;
     }
+    stop_wheels_now(app);
 }
 
 static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
@@ -460,19 +465,16 @@ static void control_step(wmr_app_t *app, const wmr_app_sink_t *sink)
         cmd = app->teleop;
     } else if (app->mode == WMR_MODE_TRACK) {
         if (!track_command(app, &cmd)) {
-            app->mode = WMR_MODE_IDLE; /* end of the path: ramp to rest */
+            app->mode = WMR_MODE_IDLE; /* end of the path: ramp to rest ... */
+            wmr_supervisor_ramp_begins(&app->supervisor); /* ... for cmd_timeout_ms at most */
             cmd.u = 0.0f;
             cmd.w = 0.0f;
         }
     }
-    const bool finite = isfinite(cmd.u) && isfinite(cmd.w) && isfinite(app->odometry.x) &&
-                        isfinite(app->odometry.y) && isfinite(app->odometry.psi);
-    if (!finite) {
-        app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
-        if (app->mode != WMR_MODE_ESTOP) {
-            app->mode = WMR_MODE_IDLE;
-        }
-        stop_wheels_now(app);
+    const uint32_t fault = wmr_supervisor_check_command(cmd, app->odometry.x, app->odometry.y,
+                                                        app->odometry.psi);
+    if (fault != 0u) {
+        stop_on_fault(app, fault);
     } else if (app->mode == WMR_MODE_ESTOP) {
         stop_wheels_now(app);
     } else {
@@ -486,8 +488,20 @@ static void control_step(wmr_app_t *app, const wmr_app_sink_t *sink)
         if (app->limited.u != u_speed || app->limited.w != w_speed) {
             app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_ACCEL_LIMITED;
         }
+        uint32_t adapt_fault = 0u;
         if (app->proposed_pending) {
             proposed_update(app);
+            const wmr_proposed_ctl_faults_t *f = &app->proposed_out.faults;
+            adapt_fault = (f->nonfinite || f->bad_params)
+                              ? (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE
+                              : wmr_supervisor_check_adaptation(app->beta_norm,
+                                                                app->proposed_params.mrac.beta_max);
+        }
+        if (adapt_fault != 0u) {
+            stop_on_fault(app, adapt_fault); /* this tick's duties are 0 (NONFINITE_STATE) */
+            emit_reports(app, sink);
+            app->control_count++;
+            return;
         }
         const wmr_geometry_t g = geometry_of(&app->params);
         app->wheel_targets = wmr_wheels_from_body(app->limited, &g);
@@ -523,11 +537,17 @@ wmr_duties_t wmr_app_base_tick(wmr_app_t *app, uint64_t time_us, uint32_t enc_le
     const wmr_geometry_t g = geometry_of(&app->params);
     app->measured_wheels = wmr_wheels_from_body(app->measured, &g);
 
-    /* 2. link-loss failsafe, counted in base ticks of the firmware clock */
-    const bool stale = wmr_expiry_tick(&app->expiry);
-    if (stale && moving_mode(app->mode)) {
-        app->mode = WMR_MODE_IDLE;
+    /* 2. the supervisor: link loss and the ramp-down's time, in base ticks of the firmware clock */
+    const bool moving = moving_mode(app->mode) || app->wheels_active;
+    const bool ramping = app->mode == WMR_MODE_IDLE && app->wheels_active;
+    const wmr_motion_verdict_t verdict = wmr_supervisor_tick(&app->supervisor, moving, ramping);
+    if (verdict == WMR_MOTION_LINK_LOST) {
+        if (app->mode != WMR_MODE_ESTOP) {
+            app->mode = WMR_MODE_IDLE;
+        }
         app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_CMD_TIMEOUT;
+        stop_wheels_now(app);
+    } else if (verdict == WMR_MOTION_RAMP_OVER) {
         stop_wheels_now(app);
     }
 

@@ -13,6 +13,7 @@
 #include "odometry.h"
 #include "proposed_ctl.h"
 #include "refbuf.h"
+#include "supervisor.h"
 #include "wheels.h"
 #include "wmr_build_config.h"
 #include "wmr_messages.h"
@@ -36,7 +37,8 @@ typedef struct {
 
     /* mode and faults */
     wmr_mode_t mode;
-    uint32_t sticky_faults; /* CMD_TIMEOUT, ESTOP_ACTIVE, REF_UNDERRUN, NONFINITE_STATE */
+    uint32_t sticky_faults; /* CMD_TIMEOUT, ESTOP_ACTIVE, REF_UNDERRUN, NONFINITE_STATE,
+                               CONTROL_ENVELOPE, WATCHDOG_RESET */
     uint32_t report_faults; /* bits since the last TELEMETRY: limits, duty, overrun */
     uint32_t link_errors_total;    /* decoder rejections so far (set by the target) */
     uint32_t link_errors_reported; /* ... at the last TELEMETRY */
@@ -54,7 +56,7 @@ typedef struct {
     wmr_wheel_speeds_t measured_wheels;
 
     /* commanding */
-    wmr_expiry_t expiry;
+    wmr_supervisor_t supervisor; /* owns the wheels' permission to move */
     wmr_limiter_t limiter;
     wmr_body_vel_t limited;
     wmr_wheel_speeds_t wheel_targets;
@@ -97,7 +99,8 @@ static inline bool wmr_app_is_control_tick(uint32_t base_count)
 }
 
 /* Boot state with these parameters (defaults, or what was stored). */
-void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_id);
+void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_id,
+                  bool watchdog_reset);
 
 /* One frame from the link port, already checked by the decoder. Replies go to sink. */
 void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uint8_t *payload,

@@ -93,7 +93,7 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
 {
     wmr_params_t params;
     wmr_params_defaults(&params);
-    wmr_app_init(app, &params, "tickbench");
+    wmr_app_init(app, &params, "tickbench", false);
     bench_sink_t out = {0u, 0u, 0u};
     const wmr_app_sink_t sink = {pack_send, &out};
 

@@ -24,6 +24,7 @@ static native_port_t ports[HAL_PORT_COUNT];
 static struct timespec boot_time;
 static bool watchdog_enabled = true;
 static bool watchdog_running;
+static bool watchdog_reset;
 static struct itimerval watchdog_period;
 static const char *param_path;
 
@@ -37,6 +38,7 @@ bool native_hal_open(const native_options_t *options, char *err, size_t err_len)
     (void)clock_gettime(CLOCK_MONOTONIC, &boot_time);
     (void)signal(SIGPIPE, SIG_IGN); /* a vanished peer shows up as EPIPE, not a signal */
     watchdog_enabled = options->watchdog;
+    watchdog_reset = options->watchdog_reset;
     param_path = options->param_path;
     for (unsigned i = 0u; i < (unsigned)HAL_PORT_COUNT; i++) {
         native_port_init_closed(&ports[i]);
@@ -195,6 +197,11 @@ static void watchdog_expired(int signum)
     static const char message[] = "wmr-native: watchdog expired (no kick in time)\n";
     (void)write(STDERR_FILENO, message, sizeof message - 1u);
     _exit(70);
+}
+
+bool hal_reset_by_watchdog(void)
+{
+    return watchdog_reset;
 }
 
 void hal_watchdog_start(uint32_t timeout_ms)

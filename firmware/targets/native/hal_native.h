@@ -11,6 +11,7 @@ typedef struct {
     const char *hil_spec;
     const char *param_path; /* NULL: no persistent parameters */
     bool watchdog;          /* false: hal_watchdog_* do nothing (debugging) */
+    bool watchdog_reset;    /* hal_reset_by_watchdog() says true (--watchdog-reset) */
 } native_options_t;
 
 bool native_hal_open(const native_options_t *options, char *err, size_t err_len);

@@ -10,6 +10,7 @@ static void usage(FILE *out)
 {
     (void)fprintf(out,
                   "usage: wmr-native [--link PORT] [--hil PORT] [--params FILE] [--no-watchdog]\n"
+                  "                  [--watchdog-reset]\n"
                   "  PORT is one of:\n"
                   "    stdio        standard input and output (the default for --link)\n"
                   "    fd:N         one inherited read-write descriptor (socketpair end)\n"
@@ -19,12 +20,14 @@ static void usage(FILE *out)
                   "    /dev/...     a tty or pty device (set to raw mode)\n"
                   "    none         no port (the default for --hil)\n"
                   "  --params FILE  persistent parameter storage (else none)\n"
-                  "  --no-watchdog  never exit on a missed watchdog kick\n");
+                  "  --no-watchdog  never exit on a missed watchdog kick\n"
+                  "  --watchdog-reset  boot as after a watchdog reset (what whoever restarts a\n"
+                  "                 process that exited with status 70 passes; the app reports it)\n");
 }
 
 int main(int argc, char **argv)
 {
-    native_options_t options = {"stdio", "none", NULL, true};
+    native_options_t options = {"stdio", "none", NULL, true, false};
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i];
         const bool takes_value = strcmp(arg, "--link") == 0 || strcmp(arg, "--hil") == 0 ||
@@ -34,6 +37,8 @@ int main(int argc, char **argv)
             return 0;
         } else if (strcmp(arg, "--no-watchdog") == 0) {
             options.watchdog = false;
+        } else if (strcmp(arg, "--watchdog-reset") == 0) {
+            options.watchdog_reset = true;
         } else if (takes_value && i + 1 < argc) {
             const char *value = argv[++i];
             if (strcmp(arg, "--link") == 0) {

@@ -184,6 +184,13 @@ void hal_encoder_read(uint32_t *left, uint32_t *right)
 #endif
 }
 
+bool hal_reset_by_watchdog(void)
+{
+    const bool by_watchdog = (RCC_CSR & RCC_CSR_IWDGRSTF) != 0u;
+    RCC_CSR |= RCC_CSR_RMVF; /* clear the reset flags: the next reset tells its own cause */
+    return by_watchdog;
+}
+
 void hal_watchdog_start(uint32_t timeout_ms)
 {
     iwdg_start(timeout_ms);

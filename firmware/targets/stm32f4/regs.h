@@ -55,6 +55,8 @@
 #define RCC_CFGR_PPRE1_SHIFT 10u
 #define RCC_CFGR_PPRE2_SHIFT 13u
 #define RCC_CSR_LSION (1u << 0)
+#define RCC_CSR_RMVF (1u << 24)     /* write 1: clear the reset flags */
+#define RCC_CSR_IWDGRSTF (1u << 29) /* the independent watchdog caused the last reset */
 #define RCC_CSR_RMVF (1u << 24)
 #define RCC_CSR_IWDGRSTF (1u << 29)
 

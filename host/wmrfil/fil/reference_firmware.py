@@ -31,6 +31,7 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Esto
                         ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
                         Version, VersionRequest, encode_frame, param_check_code)
 from ..protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION, Controller, first_invalid_field
+from .supervisor import Supervisor, Verdict, check_adaptation, check_command
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
 CONTROL_RATE_HZ = 10
@@ -39,13 +40,8 @@ HEARTBEAT_EVERY_CONTROL_STEPS = 2  # 0.2 s: the protocol asks for at least every
 REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
 BUILD_ID = "python-twin"
 NO_END_STEP = 0xFFFFFFFF
-MOTION_CLEARS = FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
-
-
-def timeout_ticks(cmd_timeout_ms: int, pd_rate_hz: int) -> int:
-    """ceil(ms * rate / 1000) + 1: stale on the first tick at least cmd_timeout_ms after the first tick that saw
-    the frame (never early, at most one base period late)."""
-    return (int(cmd_timeout_ms) * pd_rate_hz + 999) // 1000 + 1
+MOTION_CLEARS = (FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
+                 | FaultFlags.CONTROL_ENVELOPE | FaultFlags.WATCHDOG_RESET)
 
 
 def validate_code(msg: Message) -> tuple[ErrorCode, int]:
@@ -171,7 +167,8 @@ Sink = Callable[[Message], None]
 class FirmwareApp:
     """The control application's state machine. `handle(frame, sink)` and `base_tick(...)`."""
 
-    def __init__(self, pd_rate_hz: int = 10, params: dict[str, float] | None = None, build_id: str = BUILD_ID) -> None:
+    def __init__(self, pd_rate_hz: int = 10, params: dict[str, float] | None = None, build_id: str = BUILD_ID,
+                 watchdog_reset: bool = False) -> None:
         if pd_rate_hz % CONTROL_RATE_HZ or not CONTROL_RATE_HZ <= pd_rate_hz <= 1000:
             raise ValueError(f"PD rate must be a multiple of {CONTROL_RATE_HZ} Hz up to 1000, got {pd_rate_hz}")
         self.pd_rate_hz = pd_rate_hz
@@ -204,9 +201,10 @@ class FirmwareApp:
         self.odometry_primed = False
         self.measured = (0.0, 0.0)
         self.measured_wheels = (0.0, 0.0)
-        self.expiry_timeout = timeout_ticks(int(self.params["cmd_timeout_ms"]), pd_rate_hz)
-        self.expiry_count = 0
-        self.expiry_fed = False
+        self.supervisor = Supervisor(int(self.params["cmd_timeout_ms"]), pd_rate_hz)
+        if watchdog_reset:
+            self.sticky_faults |= FaultFlags.WATCHDOG_RESET
+        self.proposed_pending = False
         self.teleop = (0.0, 0.0)
         self.track = TrackStart()
         self.track_step = 0
@@ -230,11 +228,12 @@ class FirmwareApp:
         self.pd = PDState.reset((2,))
         self.duties = (0.0, 0.0)
 
-    def _expiry_tick(self) -> bool:
-        # core/expiry.c: stale before the first feed; then after timeout_ticks ticks
-        if self.expiry_count < 0xFFFFFFFF:
-            self.expiry_count += 1
-        return (not self.expiry_fed) or self.expiry_count >= self.expiry_timeout
+    def _stop_on_fault(self, fault: FaultFlags) -> None:
+        """The supervisor's verdict on a control step's output: latch the fault, wheels off now."""
+        self.sticky_faults |= fault
+        if self.mode != Mode.ESTOP:
+            self.mode = Mode.IDLE
+        self._stop_wheels_now()
 
     @staticmethod
     def _ack(sink: Sink, frame: Frame) -> None:
@@ -260,7 +259,7 @@ class FirmwareApp:
         if code != ErrorCode.OK:
             self._nack(sink, frame, code, bad_field)
             return
-        self.expiry_count, self.expiry_fed = 0, True  # a valid host frame restarts the link timer
+        self.supervisor.host_frame()  # a valid host frame restarts the link timer
         if isinstance(msg, HostHeartbeat):
             return
         if isinstance(msg, VersionRequest):
@@ -290,7 +289,8 @@ class FirmwareApp:
                 self._ack(sink, frame)
         elif isinstance(msg, TrackStop):
             if self.mode in (Mode.TELEOP, Mode.TRACK):
-                self.mode = Mode.IDLE
+                self.mode = Mode.IDLE  # ramps to rest within the acceleration limits ...
+                self.supervisor.ramp_begins()  # ... for cmd_timeout_ms at most
             self._ack(sink, frame)
         elif isinstance(msg, RefPoses):
             code, bad = self.refbuf.push(msg)
@@ -321,7 +321,7 @@ class FirmwareApp:
                 memory = self.proposed.mrac
                 self.proposed = make_proposed(self.params, self.network)
                 self.proposed.mrac = memory
-            self.expiry_timeout = timeout_ticks(int(self.params["cmd_timeout_ms"]), self.pd_rate_hz)
+            self.supervisor.set_timeout(int(self.params["cmd_timeout_ms"]))
             sink(self._param_value(msg.id))
 
     def _track_start(self, msg: TrackStart) -> None:
@@ -366,6 +366,7 @@ class FirmwareApp:
             d = cmd.diagnostics
             self.kx_used, self.ky_used = float(d["kx"][0]), float(d["ky"][0])
             self.adapt_param_norm, self.adapt_error_norm = float(d["beta_norm"][0]), float(d["mrac_error"][0])
+            self.proposed_pending = True
             return float(cmd.u[0]), float(cmd.w[0])
         u, w = kinematic_law(xd - float(x_h), yd - float(y_h), psi, xd_dot, yd_dot, p["kx"], p["ky"], p["lx"], p["ly"],
                              p["a"])
@@ -393,21 +394,20 @@ class FirmwareApp:
 
     def _control_step(self, sink: Sink) -> None:
         cmd = (0.0, 0.0)
+        self.proposed_pending = False
         if self.mode == Mode.TELEOP:
             cmd = self.teleop
         elif self.mode == Mode.TRACK:
             tracked = self._track_command()
             if tracked is None:
-                self.mode = Mode.IDLE  # end of the path: ramp to rest
+                self.mode = Mode.IDLE  # end of the path: ramp to rest ...
+                self.supervisor.ramp_begins()  # ... for cmd_timeout_ms at most
             else:
                 cmd = tracked
         o = self.odometry
-        finite = all(math.isfinite(v) for v in (cmd[0], cmd[1], float(o.x), float(o.y), float(o.psi)))
-        if not finite:
-            self.sticky_faults |= FaultFlags.NONFINITE_STATE
-            if self.mode != Mode.ESTOP:
-                self.mode = Mode.IDLE
-            self._stop_wheels_now()
+        fault = check_command(cmd[0], cmd[1], float(o.x), float(o.y), float(o.psi))
+        if fault:
+            self._stop_on_fault(fault)
         elif self.mode == Mode.ESTOP:
             self._stop_wheels_now()
         else:
@@ -423,6 +423,13 @@ class FirmwareApp:
             self.limited = self.limiter_prev = (float(u), float(w))
             if self.limited[0] != u_speed or self.limited[1] != w_speed:
                 self.report_faults |= FaultFlags.ACCEL_LIMITED
+            if self.proposed_pending:
+                fault = check_adaptation(self.adapt_param_norm, self.proposed.design.gains.beta_max)
+                if fault:
+                    self._stop_on_fault(fault)  # this tick's duties are 0
+                    self._emit_reports(sink)
+                    self.control_count += 1
+                    return
             left, right = wheel_speeds(self.limited[0], self.limited[1], self._geometry())
             self.wheel_targets = (float(left), float(right))
             active = self.mode in (Mode.TELEOP, Mode.TRACK) or self.limited != (0.0, 0.0)
@@ -449,9 +456,15 @@ class FirmwareApp:
         left, right = wheel_speeds(self.measured[0], self.measured[1], self._geometry())
         self.measured_wheels = (float(left), float(right))
 
-        if self._expiry_tick() and self.mode in (Mode.TELEOP, Mode.TRACK):
-            self.mode = Mode.IDLE
+        moving = self.mode in (Mode.TELEOP, Mode.TRACK) or self.wheels_active
+        ramping = self.mode == Mode.IDLE and self.wheels_active
+        verdict = self.supervisor.tick(moving, ramping)
+        if verdict == Verdict.LINK_LOST:
+            if self.mode != Mode.ESTOP:
+                self.mode = Mode.IDLE
             self.sticky_faults |= FaultFlags.CMD_TIMEOUT
+            self._stop_wheels_now()
+        elif verdict == Verdict.RAMP_OVER:
             self._stop_wheels_now()
 
         if self.base_count % self.ticks_per_control == 0:
@@ -509,8 +522,8 @@ class PythonFirmware:
     """The twin as a process would run it: `serve(stop_event)` until stopped or the HIL peer hangs up."""
 
     def __init__(self, link_fd: int, hil_fd: int, pd_rate_hz: int = 10, params: dict[str, float] | None = None,
-                 build_id: str = BUILD_ID) -> None:
-        self.app = FirmwareApp(pd_rate_hz, params, build_id)
+                 build_id: str = BUILD_ID, watchdog_reset: bool = False) -> None:
+        self.app = FirmwareApp(pd_rate_hz, params, build_id, watchdog_reset)
         self.link_fd, self.hil_fd = link_fd, hil_fd
         self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)

@@ -181,7 +181,7 @@ static void test_state_machine(void)
     memset(&cap, 0, sizeof cap);
     const wmr_app_sink_t sink = {capture, &cap};
     wmr_params_defaults(&p);
-    wmr_app_init(&app, &p, "unit");
+    wmr_app_init(&app, &p, "unit", false);
     /* 25 control steps in IDLE: a TELEMETRY each, a HEARTBEAT every WMR_HEARTBEAT_EVERY_CONTROL_STEPS
      * (from step 0) */
     for (uint32_t k = 0u; k < 25u * WMR_BASE_TICKS_PER_CONTROL; k++) {
@@ -192,14 +192,17 @@ static void test_state_machine(void)
     CHECK(cap.telemetry == 25u &&
           cap.heartbeats == (25u + WMR_HEARTBEAT_EVERY_CONTROL_STEPS - 1u) / WMR_HEARTBEAT_EVERY_CONTROL_STEPS);
 
-    /* VELOCITY_CMD: alive for cmd_timeout_ms of base ticks after the first tick that saw it */
+    /* VELOCITY_CMD: the supervisor stops the wheels on the tick cmd_timeout_ms after the last
+     * tick before the frame (never later than cmd_timeout_ms after the frame itself) */
     uint8_t payload[WMR_SIZE_VELOCITY_CMD + 1u];
     const wmr_velocity_cmd_t v = {0.2f, 0.0f};
     const int len = wmr_encode_velocity_cmd(&v, payload, sizeof payload);
     CHECK(len > 0);
     wmr_app_handle_frame(&app, WMR_MSG_VELOCITY_CMD, 3u, payload, (uint8_t)len, &sink);
     CHECK(cap.last.msg_id == WMR_MSG_ACK && app.mode == WMR_MODE_TELEOP);
-    const uint32_t alive = 500u * WMR_PD_RATE_HZ / 1000u; /* ticks 0 .. alive-1 after the frame */
+    /* the ticks after the frame run at t0 + 1 .. t0 + k periods; the k-th one, 500 ms after t0,
+     * already has the wheels off */
+    const uint32_t alive = 500u * WMR_PD_RATE_HZ / 1000u - 1u;
     uint32_t moving = 0u;
     for (uint32_t k = 0u; k < alive + 3u; k++) {
         const wmr_duties_t d = wmr_app_base_tick(&app, 0u, 0u, 0u, &sink);
