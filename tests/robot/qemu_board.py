@@ -96,6 +96,16 @@ class QemuBoard:
         assert m, f"no value in the monitor's answer: {out!r}"
         return int(m.group(1), 16)
 
+    def wait_for_log(self, needle: str, count: int = 1, timeout: float = 15.0) -> None:
+        """Until the log holds `needle` count times (QEMU writes it as it runs: the SysTick and
+        USART traffic keeps its buffer flushing), or fail after timeout seconds."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.log_path.exists() and self.log_path.read_text(errors="replace").count(needle) >= count:
+                return
+            time.sleep(0.05)
+        pytest.fail(f"QEMU's log did not show {needle!r} {count} times within {timeout:g} s")
+
     def accesses(self) -> list[Access]:
         """Every logged MMIO access in order (peripheral space only: no SysTick/NVIC)."""
         out = []

@@ -57,7 +57,9 @@ def run_board(elf: Path, b: dict, workdir: Path, drive: bool) -> Run:
                 for name in ("pd_kp", "pd_kd", "du_max", "dw_max"):  # duty = kff * wheel speed target
                     set_param(link, name, 0.0)
                 kff, r, d = (get_param(link, n).value for n in ("pd_kff", "wheel_radius", "track"))
-                time.sleep(0.9)  # the firmware stores the table once settled (0.5 s) and at rest
+                # the firmware stores the table once settled (0.5 s) and at rest: wait for the
+                # write's end (the data cache reset, its last step)
+                qemu.wait_for_log("addr 0x40023c00 value 0x1000 ")
                 telemetry: list[Telemetry] = []
                 for _ in range(12):
                     link.send(VelocityCmd(v=V_CMD, w=W_CMD))
@@ -67,8 +69,10 @@ def run_board(elf: Path, b: dict, workdir: Path, drive: bool) -> Run:
                 last = telemetry[-1]
                 assert last.mode == 1 and abs(last.v_cmd - V_CMD) < 1e-6 and abs(last.w_cmd - W_CMD) < 1e-6
                 duty = (kff * (last.v_cmd - last.w_cmd * d / 2) / r, kff * (last.v_cmd + last.w_cmd * d / 2) / r)
-            else:
-                time.sleep(0.6)
+            else:  # a few control ticks (the left PWM compare written each tick)
+                md = b["motor_driver"]
+                ccr = rc.TIMERS[md["pwm_timer"]] + 0x34 + 4 * (md["left"]["channel"] - 1)
+                qemu.wait_for_log(f"addr 0x{ccr:08x} value", 8)
         qemu.monitor("stop")
         pwm = rc.TIMERS[b["motor_driver"]["pwm_timer"]]
         readback = {a: qemu.read_word(a) for a in (pwm + 0x28, pwm + 0x2C, pwm + 0x3C, pwm + 0x40, pwm + 0x1C)}

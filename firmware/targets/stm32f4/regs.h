@@ -5,7 +5,10 @@
 
 #include <stdint.h>
 
+/* A host test of clock.c (tests/robot/clock_sim/) defines REG32 first, to a simulated RCC. */
+#ifndef REG32
 #define REG32(addr) (*(volatile uint32_t *)(uintptr_t)(addr))
+#endif
 
 /* ---- Cortex-M4 core ---- */
 #define SYST_CSR REG32(0xE000E010u)
