@@ -215,7 +215,7 @@ def _open_robot(args: argparse.Namespace, disturbance: str = "none"):  # type: i
 def cmd_track(args: argparse.Namespace) -> int:
     from .progress import ProgressDisplay
     from .report import metrics_table_rows
-    from .track import TrackSession, plan_track, track_metrics, write_track_log
+    from .track import TrackAborted, TrackSession, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
     display = ProgressDisplay(enabled=not args.quiet)
     with _open_robot(args, args.disturbance) as robot, robot.open_link() as link:
@@ -224,6 +224,10 @@ def cmd_track(args: argparse.Namespace) -> int:
                                progress=_track_progress(display, 0.2))
         try:
             result = session.run(plan)
+        except TrackAborted as exc:
+            if args.log:  # what it did track is worth keeping
+                write_track_log(exc.result, args.log)
+            raise
         finally:
             display.close()
     metrics = track_metrics(result)
@@ -564,7 +568,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args))
     except (WmrError, ProtocolError, OSError) as exc:  # the user can fix these; the message says how
         print(f"host-tool: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+        return int(getattr(exc, "exit_status", EXIT_USAGE))
     except KeyboardInterrupt:
         print("host-tool: interrupted", file=sys.stderr)
         return 130

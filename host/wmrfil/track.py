@@ -18,7 +18,7 @@ import numpy as np
 from .errors import InputError
 from .link import Link, LinkError
 from .metrics import TrackingMetrics, step_response, tracking_metrics
-from .protocol import HostHeartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
+from .protocol import FaultFlags, HostHeartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
 from .protocol.messages import Controller
 from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
 
@@ -95,6 +95,35 @@ def track_metrics(result: TrackResult) -> TrackingMetrics:
     return m
 
 
+# Why a robot leaves TRACK before the path ends, by its fault bits, most telling first.
+ABORT_REASONS = (
+    (FaultFlags.ESTOP_ACTIVE, "an emergency stop (ESTOP)"),
+    (FaultFlags.NONFINITE_STATE, "a non-finite value in the controller (NONFINITE_STATE)"),
+    (FaultFlags.CONTROL_ENVELOPE, "the controller left its safe envelope (CONTROL_ENVELOPE)"),
+    (FaultFlags.CMD_TIMEOUT, "its link timeout: no valid frame from the host for cmd_timeout_ms "
+                             "(a lossy, echoing or stalled link)"),
+)
+
+
+class TrackAborted(LinkError):
+    """The robot stopped tracking before the path ended; `result` holds what it tracked."""
+
+    exit_status = 1  # the run failed (not a usage error)
+
+    def __init__(self, result: TrackResult, steps: int, last: Telemetry) -> None:
+        self.result = result
+        why = next((text for bit, text in ABORT_REASONS if last.fault_flags & bit), None)
+        if why is None:
+            try:
+                mode = Mode(last.mode).name
+            except ValueError:
+                mode = f"mode {last.mode}"
+            why = f"it went to {mode} (fault flags 0x{last.fault_flags:X})"
+        done = len(result.telemetry)
+        super().__init__(f"the robot stopped tracking after {done} of {steps} steps "
+                         f"({done * CONTROL_PERIOD:.1f} of {result.plan.duration:g} s): {why}")
+
+
 class TrackSession:
     """Runs one TRACK on a link. With `step_robot` (an in-process emulated robot) the session and
     the emulator alternate in lockstep: one control period of firmware ticks, then the telemetry
@@ -134,13 +163,17 @@ class TrackSession:
                                     mode=int(Mode.TRACK)))
             if self.progress:
                 self.progress(tm, len(telemetry) / steps)
+        left_track = tm if len(telemetry) < steps else None
         try:
             link.send(TrackStop())
         except LinkError:
             pass
         stats = link.decoder_stats
-        return TrackResult(plan, telemetry, self.a, np.array(truth) if truth else None,
-                           {k: getattr(stats, k) for k in ("frames_ok", "crc_errors", "malformed", "bytes_dropped")})
+        result = TrackResult(plan, telemetry, self.a, np.array(truth) if truth else None,
+                             {k: getattr(stats, k) for k in ("frames_ok", "crc_errors", "malformed", "bytes_dropped")})
+        if left_track is not None:
+            raise TrackAborted(result, steps, left_track)
+        return result
 
     def _next_telemetry(self, timeout: float) -> Telemetry:
         deadline = time.monotonic() + timeout

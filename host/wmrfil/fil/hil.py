@@ -58,6 +58,9 @@ class FdPort:
         return [f.message for f in self.decoder.feed(data)]
 
 
+BOOT_RESEND_S = 0.2  # the first HIL sample is resent this often until the firmware answers
+
+
 @dataclass
 class TruthSample:
     """Ground truth after a tick: what the emulator knows and the firmware can only estimate."""
@@ -83,18 +86,30 @@ class Lockstep:
     def tick(self) -> HilActuator:
         left, right = self.plant.encoder_counts()
         time_us = int(round(self.tick_count * self.base_period * 1e6))
-        self.port.send(HilSensor(tick=self.tick_count, time_us=time_us, enc_left=left, enc_right=right))
-        deadline = time.monotonic() + self.answer_timeout
+        sample = HilSensor(tick=self.tick_count, time_us=time_us, enc_left=left, enc_right=right)
+        self.port.send(sample)
+        sent = time.monotonic()
+        deadline = sent + self.answer_timeout
+        # Until the firmware has answered once it may still be booting (QEMU's guest sets up its
+        # UART after the emulator connects) and lose the sample: resend it. The answers to the
+        # copies that did arrive carry an older tick than the one awaited then, and are dropped.
+        booting = self.tick_count == 0
         answer: HilActuator | None = None
         while answer is None:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 raise HilError(f"firmware did not answer HIL tick {self.tick_count} within {self.answer_timeout:g} s")
-            for msg in self.port.receive(remaining):
+            wait = min(remaining, BOOT_RESEND_S) if booting else remaining
+            for msg in self.port.receive(wait):
                 if isinstance(msg, HilActuator):
+                    if msg.tick < self.tick_count and self.tick_count <= 1:
+                        continue  # the firmware's answer to a resent first sample
                     if msg.tick != self.tick_count:
                         raise HilError(f"firmware answered tick {msg.tick} to tick {self.tick_count}")
                     answer = msg
+            if answer is None and booting and time.monotonic() - sent >= BOOT_RESEND_S:
+                self.port.send(sample)
+                sent = time.monotonic()
         self.plant.advance(answer.duty_left, answer.duty_right, self.base_period)
         self.tick_count += 1
         if self.record:
