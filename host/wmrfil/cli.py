@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, NoReturn, Sequence
 
 from . import __version__
+from . import input_limits as limits
 from .errors import InputError, WmrError
 from .protocol.errors import ProtocolError
 
@@ -51,24 +52,44 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def _number(kind: Callable[[str], float], low: float | None = None, strict: bool = False) -> Callable[[str], float]:
+def _number(kind: Callable[[str], float], low: float | None = None, strict: bool = False,
+            high: float | None = None, why: str = "") -> Callable[[str], float]:
     def parse(text: str) -> float:
         try:
             value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"not a number: '{text}'") from None
+            what = "an integer" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"not {what}: '{text}'") from None
+        except OverflowError:
+            raise argparse.ArgumentTypeError(f"too large: '{text}'") from None
         if not math.isfinite(value):
             raise argparse.ArgumentTypeError(f"must be finite: '{text}'")
         if low is not None and (value <= low if strict else value < low):
             raise argparse.ArgumentTypeError(f"must be {'>' if strict else '>='} {low:g}: '{text}'")
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"must be at most {high:g}{why}: '{text}'")
         return value
     return parse
 
 
+def _port(text: str) -> str:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("names no port (give a device such as /dev/rfcomm0, or leave --port out "
+                                         "for the emulated robot)")
+    return text
+
+
 positive = _number(float, 0.0, strict=True)
 non_negative = _number(float, 0.0)
-seed_int = _number(int, 0)  # type: ignore[arg-type]
+seed_int = _number(int, 0, high=2**32 - 1)  # type: ignore[arg-type]
 count = _number(int, 1)  # type: ignore[arg-type]
+duration_s = _number(float, limits.MIN_DURATION_S, high=limits.MAX_DURATION_S,
+                     why=" s (one hour of robot time)")
+noise_m = _number(float, 0.0, high=limits.MAX_NOISE_M, why=" m")
+samples = _number(int, 1, high=limits.MAX_SAMPLES)  # type: ignore[arg-type]
+epochs = _number(int, 1, high=limits.MAX_EPOCHS)  # type: ignore[arg-type]
+workers = _number(int, 1, high=limits.MAX_WORKERS)  # type: ignore[arg-type]
+speed_x = _number(float, 0.0, strict=True, high=limits.MAX_SPEED, why=" times real time")
 
 
 def _controllers(spec: str) -> list[str]:
@@ -95,9 +116,9 @@ def _add_scenario_args(p: argparse.ArgumentParser, disturbance: str) -> None:
                    help="dynamic: eq. 12; kinematic: the robot follows commanded velocities exactly")
     p.add_argument("--disturbance", default=disturbance,
                    help="none, paper, kinematic, dynamic, slip, payload, sand; join with '+' (default %(default)s)")
-    p.add_argument("--noise", type=non_negative, default=None, help="sigma of Gaussian noise on measured x, y [m]")
+    p.add_argument("--noise", type=noise_m, default=None, help="sigma of Gaussian noise on measured x, y [m]")
     p.add_argument("--robot", default="table2", help="table2 (eq. 13 from table 2) or a literature set")
-    p.add_argument("--duration", type=positive, default=None, help="seconds (default: the path's own)")
+    p.add_argument("--duration", type=duration_s, default=None, help="seconds (default: the path's own)")
     p.add_argument("--seed", type=seed_int, default=0)
 
 
@@ -381,15 +402,13 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     from .params import get_param
     from .teleop import HELP, TeleopState, run_teleop, scripted_keys, terminal_keys
     rows: list[Any] = []
+    scripted = scripted_keys(args.keys) if args.keys is not None else None  # checked before connecting
+    if scripted is None and not sys.stdin.isatty():
+        raise UsageError("teleop needs a terminal (or --keys SCRIPT)")
     with _robot_link(args) as (link, tick):
-        limits = {n: get_param(link, n).value for n in ("u_max", "w_max")}
-        state = TeleopState(u_max=limits["u_max"], w_max=limits["w_max"])
-        if args.keys is not None:
-            keys = scripted_keys(args.keys)
-        elif sys.stdin.isatty():
-            keys = terminal_keys(lambda: False)
-        else:
-            raise UsageError("teleop needs a terminal (or --keys SCRIPT)")
+        speed_limits = {n: get_param(link, n).value for n in ("u_max", "w_max")}
+        state = TeleopState(u_max=speed_limits["u_max"], w_max=speed_limits["w_max"])
+        keys = scripted if scripted is not None else terminal_keys(lambda: False)
         print(HELP, file=sys.stderr)
         interactive = args.keys is None
         show = (lambda line: print("\r" + line, end="", file=sys.stderr, flush=True)) if interactive else \
@@ -411,8 +430,8 @@ def _add_emulator_arg(p: argparse.ArgumentParser) -> None:
 
 
 def _add_port_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--port", help="serial device or pyserial URL; without it an emulated robot is started")
-    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--port", type=_port, help="serial device or pyserial URL; without it an emulated robot is started")
+    p.add_argument("--baud", type=int, choices=limits.BAUD_RATES, default=115200, metavar="BAUD")
     _add_emulator_arg(p)
 
 
@@ -441,8 +460,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("train", help="train the gain network; writes torch state, ONNX, metadata, loss plot")
     p.add_argument("--out", help="output directory (default: a new out/train-<time>; `--out models` replaces "
                                  "the committed model)")
-    p.add_argument("--epochs", type=count, default=200)
-    p.add_argument("--samples", type=count, default=1000, help="situations to train on")
+    p.add_argument("--epochs", type=epochs, default=200)
+    p.add_argument("--samples", type=samples, default=1000, help="situations to train on")
     p.add_argument("--mode", choices=["search", "rollout"], default="search",
                    help="search: targets by gain search; rollout: backpropagate through the closed loop")
     p.add_argument("--seed", type=seed_int, default=0)
@@ -460,7 +479,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_port_args(p)
     p.add_argument("--controller", choices=["proposed", "kinematic"], default="proposed")
     p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
-    p.add_argument("--duration", type=positive, default=None)
+    p.add_argument("--duration", type=duration_s, default=None)
     p.add_argument("--log", metavar="FILE.csv")
     p.add_argument("--plot", metavar="FILE.png")
     p.add_argument("--json", action="store_true")
@@ -471,10 +490,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_emulator_arg(p)
     p.add_argument("--target", dest="emulator", action=_DeprecatedAlias, use_instead="--emulator",
                    choices=["native", "qemu", "python"])
-    p.add_argument("--speed", type=positive, default=1.0, help="times real time (default 1)")
-    p.add_argument("--pd-rate", type=positive, default=10, help="wheel PD rate of the firmware build: 10 or 100 Hz")
+    p.add_argument("--speed", type=speed_x, default=1.0, help="times real time (default 1)")
+    p.add_argument("--pd-rate", type=int, choices=limits.PD_RATES_HZ, default=10,
+                   help="wheel PD rate of the firmware build: 10 or 100 Hz")
     p.add_argument("--disturbance", default="none")
-    p.add_argument("--for", dest="for_seconds", type=positive, default=None, help="stop after this many seconds")
+    p.add_argument("--for", dest="for_seconds", type=duration_s, default=None, help="stop after this many seconds")
     p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
     p.add_argument("--link", metavar="fd:N", help="use this inherited descriptor (e.g. a pty master) as the link")
     p.set_defaults(func=cmd_emulate)
@@ -488,7 +508,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", help="the sweep spec (TOML; examples/sweep/*.toml)")
     p.add_argument("--out", help="results CSV, appended as runs finish and resumed from (default SPEC-results.csv)")
     p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
-    p.add_argument("--workers", type=count, help="local cluster: worker processes (default: one per core)")
+    p.add_argument("--workers", type=workers, help="local cluster: worker processes (default: one per core)")
     p.add_argument("--plot", help="draw the IAE distributions to this PNG")
     p.add_argument("--json", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no progress line")
@@ -497,8 +517,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("flash", help="write the STM32 image and verify it (ROM bootloader, ST-Link or OpenOCD)")
     p.add_argument("file", nargs="?", help="image (.bin, .hex or .elf; default firmware/build/stm32f4/wmr.bin)")
     p.add_argument("--via", choices=["serial", "stlink", "openocd"], default="serial")
-    p.add_argument("--port", help="for --via serial: the USB-serial adapter on USART1")
-    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--port", type=_port, help="for --via serial: the USB-serial adapter on USART1")
+    p.add_argument("--baud", type=int, choices=limits.BAUD_RATES, default=115200, metavar="BAUD")
     p.add_argument("--board", default="wmr_f405", help="board file name (firmware/boards/NAME.toml): its image "
                    "and, over serial, the chip id expected (default wmr_f405)")
     p.add_argument("--verbose", action="store_true", help="print the tool's output")
@@ -528,7 +548,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("listen", help="print (or log) the robot's telemetry without commanding it")
     _add_port_args(p)
-    p.add_argument("--for", dest="for_seconds", type=positive, default=None,
+    p.add_argument("--for", dest="for_seconds", type=duration_s, default=None,
                    help="stop after this many robot seconds (default: until Ctrl-C; 5 s on an emulated robot)")
     p.add_argument("--log", metavar="FILE.csv", help="write the telemetry here instead of printing it")
     p.set_defaults(func=cmd_listen)

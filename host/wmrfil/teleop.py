@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 from typing import Callable, Iterator
 
 from .link import Link
+from .errors import InputError
 from .protocol import Estop, EstopAction, FaultFlags, Mode, Telemetry, VelocityCmd
 
 ARROWS = {"\x1b[A": "up", "\x1b[B": "down", "\x1b[C": "right", "\x1b[D": "left"}
@@ -79,18 +80,25 @@ def terminal_keys(stop: Callable[[], bool]) -> Iterator[str | None]:
 
 
 def scripted_keys(script: str) -> Iterator[str | None]:
-    """One key (or '.' for none) per control period; arrows as <up> <down> <left> <right>."""
+    """One key (or '.' for none) per control period; arrows as <up> <down> <left> <right>.
+    The whole script is checked first: an unknown key is an InputError naming it."""
+    keys: list[str | None] = []
     i = 0
     while i < len(script):
         for name, seq in (("<up>", "\x1b[A"), ("<down>", "\x1b[B"), ("<right>", "\x1b[C"), ("<left>", "\x1b[D")):
             if script.startswith(name, i):
-                yield seq
+                keys.append(seq)
                 i += len(name)
                 break
         else:
-            yield None if script[i] == "." else script[i]
+            key = script[i]
+            if key != "." and KEYMAP.get(key.lower()) is None:
+                raise InputError(f"--keys: unknown key {key!r} at position {i + 1} (known: w a s d, space, q, "
+                                 f"<up> <down> <left> <right>, and '.' for none)")
+            keys.append(None if key == "." else key)
             i += 1
-    yield "q"
+    keys.append("q")
+    return iter(keys)
 
 
 def run_teleop(link: Link, keys: Iterator[str | None], state: TeleopState,

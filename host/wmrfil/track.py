@@ -105,6 +105,19 @@ ABORT_REASONS = (
 )
 
 
+STOPPING_FAULTS = FaultFlags.ESTOP_ACTIVE | FaultFlags.NONFINITE_STATE | FaultFlags.CONTROL_ENVELOPE | \
+    FaultFlags.CMD_TIMEOUT
+
+
+def stopped_early(left: Telemetry, tracked: list[Telemetry], plan: TrackPlan) -> bool:
+    """Did the robot leave TRACK before its path ended? A fault that stops it says so; without one
+    it may just have finished with a telemetry frame or two lost on the way (counted in firmware
+    time from the first TRACK step, the path lasts plan.duration)."""
+    if left.fault_flags & STOPPING_FAULTS or left.mode == Mode.ESTOP or not tracked:
+        return True
+    return (left.time_ms - tracked[0].time_ms) / 1000.0 + CONTROL_PERIOD / 2 < plan.duration
+
+
 class TrackAborted(LinkError):
     """The robot stopped tracking before the path ended; `result` holds what it tracked."""
 
@@ -163,7 +176,7 @@ class TrackSession:
                                     mode=int(Mode.TRACK)))
             if self.progress:
                 self.progress(tm, len(telemetry) / steps)
-        left_track = tm if len(telemetry) < steps else None
+        left_track = tm if len(telemetry) < steps and stopped_early(tm, telemetry, plan) else None
         try:
             link.send(TrackStop())
         except LinkError:

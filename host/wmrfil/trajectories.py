@@ -148,7 +148,8 @@ class CsvPath:
 
     @staticmethod
     def load(path: str | Path) -> "CsvPath":
-        path = Path(path)
+        from . import input_limits as limits
+        path = limits.regular_file(path, "CSV path file")
         try:
             text = path.read_text()
         except FileNotFoundError:
@@ -177,9 +178,21 @@ class CsvPath:
                 raise PathFileError(f"{path}:{lineno}: values must be finite")
             if data and values[0] <= data[-1][0]:
                 raise PathFileError(f"{path}:{lineno}: time {values[0]:g} does not increase (previous {data[-1][0]:g})")
+            if not (0.0 <= values[0] <= limits.MAX_DURATION_S):
+                raise PathFileError(f"{path}:{lineno}: time {values[0]:g} s outside [0, {limits.MAX_DURATION_S:g}] s "
+                                    f"(a path lasts at most one hour)")
+            if max(abs(values[1]), abs(values[2])) > limits.MAX_PATH_COORD_M:
+                raise PathFileError(f"{path}:{lineno}: coordinate beyond {limits.MAX_PATH_COORD_M:g} m")
+            if data and math.hypot(values[1] - data[-1][1], values[2] - data[-1][2]) > \
+                    limits.MAX_PATH_SPEED * (values[0] - data[-1][0]):
+                raise PathFileError(f"{path}:{lineno}: the path moves faster than {limits.MAX_PATH_SPEED:g} m/s "
+                                    f"from the previous row")
             data.append(values)
         if len(data) < 2:
             raise PathFileError(f"{path}: needs at least 2 rows of t,x,y")
+        if data[-1][0] < limits.MIN_DURATION_S:
+            raise PathFileError(f"{path}: the path ends at t = {data[-1][0]:g} s, before one control period "
+                                f"({limits.MIN_DURATION_S:g} s)")
         arr = np.array(data)
         return CsvPath(arr[:, 0], arr[:, 1], arr[:, 2], name=path.stem)
 
