@@ -110,12 +110,10 @@ STOPPING_FAULTS = FaultFlags.ESTOP_ACTIVE | FaultFlags.NONFINITE_STATE | FaultFl
 
 
 def stopped_early(left: Telemetry, tracked: list[Telemetry], plan: TrackPlan) -> bool:
-    """Did the robot leave TRACK before its path ended? A fault that stops it says so; without one
-    it may just have finished with a telemetry frame or two lost on the way (counted in firmware
-    time from the first TRACK step, the path lasts plan.duration)."""
-    if left.fault_flags & STOPPING_FAULTS or left.mode == Mode.ESTOP or not tracked:
-        return True
-    return (left.time_ms - tracked[0].time_ms) / 1000.0 + CONTROL_PERIOD / 2 < plan.duration
+    """Did the robot leave TRACK before its path ended? Only a fault that stops it (or ESTOP) says
+    so: without one the firmware ended the path itself (its duration, a streamed path's final
+    sample), and the host merely lost a telemetry frame or two on the way (a real-time link)."""
+    return bool(left.fault_flags & STOPPING_FAULTS) or left.mode == Mode.ESTOP or not tracked
 
 
 class TrackAborted(LinkError):

@@ -149,7 +149,10 @@ class CsvPath:
     @staticmethod
     def load(path: str | Path) -> "CsvPath":
         from . import input_limits as limits
-        path = limits.regular_file(path, "CSV path file")
+        try:
+            path = limits.regular_file(path, "CSV path file")
+        except InputError as exc:
+            raise PathFileError(str(exc)) from None
         try:
             text = path.read_text()
         except FileNotFoundError:

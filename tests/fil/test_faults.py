@@ -68,6 +68,10 @@ def test_native_fault(fault, clean) -> None:
         assert "link timeout" in run.failure  # the host says why
     if fault.kind in ("echo", "drop", "duplicate", "reorder"):
         assert not run.failure, run.failure  # the protocol absorbs these
+    # and the host vanishing mid-path on top of the fault: the wheels stop within 0.5 s all the same
+    gone = run_faulty_track(fault, "native", host_leaves_at=40)
+    assert gone.failure and gone.steps < STEPS, gone.failure
+    assert gone.stop_after_s <= STOP_BOUND_S + 1e-9, f"{fault}: host gone, at rest {gone.stop_after_s:.1f} s after"
 
 
 @pytest.mark.parametrize("fault", QEMU_FAULTS, ids=NAMES)

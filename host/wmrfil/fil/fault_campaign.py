@@ -36,14 +36,20 @@ def stop_latency(duties: np.ndarray, last_intact_tick: int) -> float:
 
 
 def run_faulty_track(fault: Fault, target: str = "native", path: str = "circle", controller: str = "kinematic",
-                     duration: float = 8.0) -> FaultRun:
+                     duration: float = 8.0, host_leaves_at: int | None = None) -> FaultRun:
+    """host_leaves_at: from this firmware tick on, nothing the host writes reaches the firmware
+    (the host vanished mid-path, on top of the fault)."""
     plan = plan_track(path, controller, duration)
     with EmulatedRobot(target=target) as robot:
         lockstep = robot.lockstep
         assert lockstep is not None
         with FaultyLink(robot.link_path, fault, lambda: lockstep.tick_count) as proxy, Link(proxy.host_path) as link:
-            session = TrackSession(link, step_robot=lambda: proxy.step(lambda: robot.step(1)),
-                                   truth_h=lockstep.plant.point_h)
+            def step() -> None:
+                if host_leaves_at is not None and lockstep.tick_count >= host_leaves_at:
+                    proxy.cut()
+                proxy.step(lambda: robot.step(1))
+
+            session = TrackSession(link, step_robot=step, truth_h=lockstep.plant.point_h)
             metrics, failure, steps = None, "", 0
             try:
                 result = session.run(plan)

@@ -8,17 +8,20 @@ reorders, truncates or silences frames (issue 12's campaign; docs/firmware-app.m
         ... before each robot.step(1): fl.to_firmware() ...
 
 `step(advance)` forwards what the host wrote and then runs one base tick (advance), holding a
-lock; between steps a background thread forwards too (requests before the first tick), under the
-same lock. So no frame is forwarded while a tick runs, and the proxy knows the tick that drains
-every frame (a frame forwarded while tick_count is n arrives after tick n - 1 and acts on tick n).
-The same thread moves firmware-to-host bytes (and the echo). Faults are seeded and counted in
-firmware ticks; noise is added once per base tick (rate x 0.1 s), so not before the first tick.
+lock; when no step came for a while (the host waits for a reply, e.g. before the first tick) a
+background thread forwards too, under the same lock. So no frame is forwarded while a tick runs,
+and the proxy knows the tick that drains every frame (a frame forwarded while tick_count is n
+arrives after tick n - 1 and acts on tick n). The same thread moves firmware-to-host bytes (and
+the echo). Faults are seeded and counted in firmware ticks; noise is added in each step (rate x
+0.1 s of line time), so not before the first tick. Frame decisions and noise draw from separate
+seeded generators, so a run is reproducible.
 """
 from __future__ import annotations
 
 import os
 import random
 import threading
+import time
 import tty
 from dataclasses import dataclass, field
 from typing import Callable
@@ -28,6 +31,7 @@ from ..protocol import FrameDecoder
 FAULT_KINDS = ("none", "echo", "noise", "drop", "duplicate", "delay", "reorder", "partial", "silence")
 BASE_PERIOD_S = 0.1
 LINE_BYTES_PER_TICK = 1152  # 115200 baud 8N1 for 0.1 s: the byte slots noise can land in
+BACKGROUND_AFTER_S = 0.1  # the background thread forwards only when no step came for this long
 
 
 @dataclass(frozen=True)
@@ -84,7 +88,9 @@ class FaultyLink:
     counts: FaultCounts = field(default_factory=FaultCounts)
 
     def __post_init__(self) -> None:
-        self._rng = random.Random(self.fault.seed)
+        self._rng = random.Random(self.fault.seed)  # per-frame decisions
+        self._noise_rng = random.Random(self.fault.seed + 1)
+        self._last_step = 0.0  # time.monotonic() of the last step
         self._fw = os.open(self.firmware_path, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
         tty.setraw(self._fw)
         self._host_master, host_slave = os.openpty()
@@ -97,7 +103,6 @@ class FaultyLink:
         self._stop = threading.Event()
         self._lock = threading.Lock()       # writes
         self._step_lock = threading.Lock()  # no forwarding while a tick runs
-        self._noised_tick = -1
         self._cut = False  # the host is gone: nothing more is forwarded
         self._thread = threading.Thread(target=self._to_host_loop, daemon=True)
         self._thread.start()
@@ -131,10 +136,11 @@ class FaultyLink:
     def step(self, advance: Callable[[], None]) -> None:
         """Forward what the host wrote, then run one base tick."""
         with self._step_lock:
-            self._to_firmware()
+            self._to_firmware(noise=True)
             advance()
+            self._last_step = time.monotonic()
 
-    def _to_firmware(self) -> None:
+    def _to_firmware(self, noise: bool = False) -> None:
         """Forward what the host wrote, with the fault (the lock is held)."""
         tick = self.tick()
         try:
@@ -172,8 +178,7 @@ class FaultyLink:
         self._held = [(t, f) for t, f in self._held if t > tick]
         out += due  # after this tick's frames: a held frame arrives late, out of order
         stream = b"".join(out)
-        if active and kind == "noise" and tick != self._noised_tick:
-            self._noised_tick = tick
+        if active and kind == "noise" and noise:
             stream = self._add_noise(stream)
         intact = len(FrameDecoder().feed(stream))  # what the firmware will take as valid frames
         if intact:
@@ -185,7 +190,7 @@ class FaultyLink:
     def _add_noise(self, stream: bytes) -> bytes:
         """Noise bytes at `rate` per second, each in a random byte slot of this tick's line time:
         inside the traffic (it corrupts the frame it lands in) or in the idle time after it."""
-        rng = self._rng
+        rng = self._noise_rng
         expected = self.fault.rate * BASE_PERIOD_S
         n = int(expected) + (1 if rng.random() < expected - int(expected) else 0)
         buf = bytearray(stream)
@@ -203,7 +208,8 @@ class FaultyLink:
                 ready, _, _ = select.select([self._fw], [], [], 0.02)
             except (OSError, ValueError):
                 return
-            if self._step_lock.acquire(blocking=False):
+            idle = time.monotonic() - self._last_step > BACKGROUND_AFTER_S
+            if idle and self._step_lock.acquire(blocking=False):
                 try:
                     self._to_firmware()
                 finally:
