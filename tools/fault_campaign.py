@@ -49,10 +49,12 @@ def main() -> int:
     print(f"Noise on the host-to-firmware direction ({target}, 8 s circle, kinematic law):\n")
     print("| noise | host frames | seen intact | lost | track |")
     print("| --- | --- | --- | --- | --- |")
-    for rate in NOISE_RATES:
-        r = run_faulty_track(Fault("noise", rate=rate), target)
+    for fault in [Fault("noise", rate=rate) for rate in NOISE_RATES] + \
+            [Fault("noise", rate=rate, between_frames=True) for rate in (1000.0, 11520.0)]:
+        r = run_faulty_track(fault, target)
         lost = 1 - r.counts.forwarded_intact / max(1, r.counts.host_frames)
-        print(f"| {rate:g} B/s | {r.counts.host_frames} | {r.counts.forwarded_intact} | {100 * lost:.1f} % | "
+        where = " between frames" if fault.between_frames else ""
+        print(f"| {fault.rate:g} B/s{where} | {r.counts.host_frames} | {r.counts.forwarded_intact} | {100 * lost:.1f} % | "
               f"{outcome(r)} |", flush=True)
 
     print(f"\nPer fault ({target}): the whole track, then the host vanishing at 4 s on top of the fault:\n")

@@ -24,6 +24,7 @@ FAULTS = [
     Fault("echo"),
     Fault("noise", rate=100.0),
     Fault("noise", rate=1000.0),
+    Fault("noise", rate=11520.0, between_frames=True),  # the line full of noise, none inside a frame
     Fault("drop", rate=0.3),
     Fault("duplicate", rate=0.3),
     Fault("delay", rate=0.3, delay_ticks=3),
@@ -33,7 +34,7 @@ FAULTS = [
     Fault("silence", after_ticks=30, echo=True),  # defect 3: the echo kept the wheels going 20 s
 ]
 QEMU_FAULTS = [f for f in FAULTS if f.kind in ("echo", "silence") or (f.kind == "noise" and f.rate == 100.0)]
-NAMES = lambda f: f"{f.kind}-{f.rate:g}" + ("-echo" if f.echo else "")  # noqa: E731
+NAMES = lambda f: f"{f.kind}-{f.rate:g}" + ("-echo" if f.echo else "") + ("-gaps" if f.between_frames else "")  # noqa: E731
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +67,7 @@ def test_native_fault(fault, clean) -> None:
     check(run, clean["native"])
     if fault.kind == "silence":
         assert "link timeout" in run.failure  # the host says why
-    if fault.kind in ("echo", "drop", "duplicate", "reorder"):
+    if fault.kind in ("echo", "drop", "duplicate", "reorder") or fault.between_frames:
         assert not run.failure, run.failure  # the protocol absorbs these
     # and the host vanishing mid-path on top of the fault: the wheels stop within 0.5 s all the same
     gone = run_faulty_track(fault, "native", host_leaves_at=40)

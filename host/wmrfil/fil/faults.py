@@ -47,6 +47,7 @@ class Fault:
     after_ticks: int = 0
     seed: int = 12
     echo: bool = False
+    between_frames: bool = False  # noise: only in the gaps between frames (never inside one)
 
     def __post_init__(self) -> None:
         if self.kind not in FAULT_KINDS:
@@ -179,7 +180,10 @@ class FaultyLink:
         out += due  # after this tick's frames: a held frame arrives late, out of order
         stream = b"".join(out)
         if active and kind == "noise" and noise:
-            stream = self._add_noise(stream)
+            gaps = [0]
+            for f in out:
+                gaps.append(gaps[-1] + len(f))
+            stream = self._add_noise(stream, gaps if self.fault.between_frames else None)
         intact = len(FrameDecoder().feed(stream))  # what the firmware will take as valid frames
         if intact:
             self.counts.forwarded_intact += intact
@@ -187,12 +191,19 @@ class FaultyLink:
         if stream:
             self._write(self._fw, stream)
 
-    def _add_noise(self, stream: bytes) -> bytes:
+    def _add_noise(self, stream: bytes, gaps: list[int] | None = None) -> bytes:
         """Noise bytes at `rate` per second, each in a random byte slot of this tick's line time:
-        inside the traffic (it corrupts the frame it lands in) or in the idle time after it."""
+        inside the traffic (it corrupts the frame it lands in) or in the idle time after it; with
+        `gaps` (the offsets between frames) only there."""
         rng = self._noise_rng
         expected = self.fault.rate * BASE_PERIOD_S
         n = int(expected) + (1 if rng.random() < expected - int(expected) else 0)
+        if gaps is not None:
+            pieces = [bytearray(stream[a:b]) for a, b in zip(gaps, gaps[1:])] + [bytearray()]
+            for _ in range(n):
+                pieces[rng.randrange(len(pieces))][:0] = bytes([rng.randrange(256)])
+            self.counts.noise_bytes += n
+            return b"".join(bytes(piece) for piece in pieces)
         buf = bytearray(stream)
         for _ in range(n):
             slot = rng.randrange(LINE_BYTES_PER_TICK)
