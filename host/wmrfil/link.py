@@ -6,6 +6,7 @@ emulated robot, COM3) and pyserial URLs (socket://host:port, rfc2217://host:port
 """
 from __future__ import annotations
 
+import select
 import time
 from collections import deque
 from dataclasses import dataclass
@@ -46,6 +47,26 @@ class Link:
         self._seq = 0
         self._inbox: deque[Message] = deque()
         self.on_message: Callable[[Message], None] | None = None
+        self._fd = self._descriptor()
+
+    def _descriptor(self) -> int | None:
+        """The port's file descriptor, to wait on with select; None for ports without one (some URLs)."""
+        try:
+            fd = self._serial.fileno()
+        except (AttributeError, ValueError, OSError, serial.SerialException):
+            return None
+        return fd if isinstance(fd, int) and fd >= 0 else None
+
+    def _wait_readable(self, timeout: float) -> None:
+        """Until a byte can be read or `timeout` passes: select on the descriptor, so a reply wakes
+        the host at once; a port without one is polled every 0.5 ms."""
+        if self._fd is None:
+            time.sleep(min(timeout, 0.0005))
+            return
+        try:
+            select.select([self._fd], [], [], timeout)
+        except (OSError, ValueError):  # closed under us: the next read reports it
+            time.sleep(min(timeout, 0.0005))
 
     # -- bytes ---------------------------------------------------------------------------------
     def close(self) -> None:
@@ -97,9 +118,10 @@ class Link:
                     if self.on_message:
                         self.on_message(frame.message)
                 continue
-            if out or time.monotonic() >= deadline:
+            remaining = deadline - time.monotonic()
+            if out or remaining <= 0:
                 return out
-            time.sleep(0.0005)
+            self._wait_readable(remaining)
 
     def messages(self, timeout: float = 0.0) -> list[Message]:
         """Everything received so far (including what arrived while waiting for replies)."""

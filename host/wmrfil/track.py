@@ -25,6 +25,7 @@ from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
 CONTROL_PERIOD = 0.1
 REF_BATCH = 11  # samples per REF_POSES frame (protocol/wmr.toml)
 REF_AHEAD = 40  # samples streamed ahead of the robot's path time
+LOCKSTEP_HEARTBEAT_EVERY = 2  # telemetries (0.2 s of firmware time) between host heartbeats in lockstep
 
 
 @dataclass(frozen=True)
@@ -128,10 +129,12 @@ class TrackSession:
                 truth.append(self.truth_h())
             if plan.stream and ref_sent < len(plan.trajectory.t_knots):  # type: ignore[attr-defined]
                 ref_sent = self._stream(plan, ref_sent, len(telemetry) + REF_AHEAD)
-            # a heartbeat per telemetry: the keep-alive runs in firmware time, so the link-loss
-            # timeout keeps its meaning whatever the speed of an emulated robot
-            link.send(Heartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF, fault_flags=0,
-                                mode=int(Mode.TRACK)))
+            # heartbeats counted in telemetries, i.e. in firmware time, so the link-loss timeout keeps
+            # its meaning whatever the speed of an emulated robot: in lockstep every second one
+            # (0.2 s, within the protocol's "at least every 0.25 s"), in real time every one
+            if len(telemetry) % (LOCKSTEP_HEARTBEAT_EVERY if self.step_robot else 1) == 0:
+                link.send(Heartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF, fault_flags=0,
+                                    mode=int(Mode.TRACK)))
             if self.progress:
                 self.progress(tm, len(telemetry) / steps)
         try:

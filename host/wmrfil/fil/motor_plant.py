@@ -4,12 +4,16 @@ dynamics (with the paper's slip terms and disturbances) -> wheel speeds -> encod
 This is what the emulator hands the firmware instead of motors and encoders. Its velocity-level
 behaviour is eq. 12: with the firmware's wheel PD loop closed around it, alpha follows from the
 motor constants and the PD gains (`alpha_with_wheel_pd`, derived in docs/emulator.md).
-Scalar Python math: one robot, stepped in lockstep, fast enough at 1e3-1e4 steps per tick.
+`advance` runs the RK4 substeps in one compiled call (numba, `_advance_rk4`); `derivative` is
+the same right-hand side in plain Python, the reference a test holds the compiled one to.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
 
 from ..disturbances import Disturbance
 from ..model import PhysicalParams
@@ -80,6 +84,54 @@ class MotorPlantState:
     wheel_angle_right: float = 0.0
 
 
+# constants of the right-hand side, in this order, as _advance_rk4 reads them
+_CONSTANTS = ("wheel_radius", "track", "mass", "com_offset", "k_elec", "supply_voltage", "back_emf_constant",
+              "viscous_friction", "mass_eff", "inertia_eff", "grip", "kinematic_amp", "lateral_slip_gain",
+              "dynamic_amp")
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _rates(t: float, psi: float, u: float, w: float, dl: float, dr: float, c: np.ndarray
+           ) -> tuple[float, float, float, float, float, float, float]:
+    """MotorLevelPlant.derivative, term by term in its order (c: the _CONSTANTS values)."""
+    r, d, m, b, k_elec, vs, kb, be, mass_eff, inertia_eff, grip, kin_amp, lat_gain, dyn_amp = (
+        c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13])
+    half = d / 2
+    om_l, om_r = (u - w * half) / r, (u + w * half) / r
+    tau_l = k_elec * (vs * dl - kb * om_l) - be * om_l
+    tau_r = k_elec * (vs * dr - kb * om_r) - be * om_r
+    du = (m * b * w * w + (tau_r + tau_l) / r) / mass_eff
+    dw = (-m * b * u * w + d / (2 * r) * (tau_r - tau_l)) / inertia_eff
+    lateral = kin_amp * math.sin(t) + lat_gain * u * w
+    cs, sn = math.cos(psi), math.sin(psi)
+    du += dyn_amp * (2 * math.sin(t) + math.cos(t))
+    dw += dyn_amp * (2 * math.cos(t) - math.sin(t))
+    return grip * u * cs - lateral * sn, grip * u * sn + lateral * cs, grip * w, du, dw, om_l, om_r
+
+
+@njit(cache=True, nogil=True)
+def _advance_rk4(s: np.ndarray, t: float, dl: float, dr: float, h: float, n: int, c: np.ndarray) -> float:
+    """n RK4 substeps of h on s = [x, y, psi, u, w, angle_l, angle_r] in place; returns the new time.
+    Only psi, u, w enter the right-hand side, so the stages carry those three."""
+    h2, h6 = h / 2, h / 6
+    x, y, psi, u, w, al, ar = s[0], s[1], s[2], s[3], s[4], s[5], s[6]
+    for _ in range(n):
+        a1, b1, p1, u1, w1, l1, r1 = _rates(t, psi, u, w, dl, dr, c)
+        a2, b2, p2, u2, w2, l2, r2 = _rates(t + h2, psi + h2 * p1, u + h2 * u1, w + h2 * w1, dl, dr, c)
+        a3, b3, p3, u3, w3, l3, r3 = _rates(t + h2, psi + h2 * p2, u + h2 * u2, w + h2 * w2, dl, dr, c)
+        a4, b4, p4, u4, w4, l4, r4 = _rates(t + h, psi + h * p3, u + h * u3, w + h * w3, dl, dr, c)
+        x = x + h6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        y = y + h6 * (b1 + 2 * b2 + 2 * b3 + b4)
+        psi = psi + h6 * (p1 + 2 * p2 + 2 * p3 + p4)
+        u = u + h6 * (u1 + 2 * u2 + 2 * u3 + u4)
+        w = w + h6 * (w1 + 2 * w2 + 2 * w3 + w4)
+        al = al + h6 * (l1 + 2 * l2 + 2 * l3 + l4)
+        ar = ar + h6 * (r1 + 2 * r2 + 2 * r3 + r4)
+        t += h
+    s[0], s[1], s[2], s[3], s[4], s[5], s[6] = x, y, psi, u, w, al, ar
+    return t
+
+
 class MotorLevelPlant:
     """One robot. `advance(duty_left, duty_right, seconds)`; `encoder_counts()` as the timers read them."""
 
@@ -96,6 +148,14 @@ class MotorLevelPlant:
         r, d = phys.wheel_radius, phys.track
         self._mass_eff = phys.mass + 2 * mo.rotor_gear_inertia / r**2
         self._inertia_eff = phys.inertia + phys.mass * phys.com_offset**2 + mo.rotor_gear_inertia * d * d / (2 * r * r)
+        dist = self.disturbance
+        values = dict(wheel_radius=r, track=d, mass=phys.mass, com_offset=phys.com_offset,
+                      k_elec=mo.torque_constant / mo.armature_resistance, supply_voltage=mo.supply_voltage,
+                      back_emf_constant=mo.back_emf_constant, viscous_friction=mo.viscous_friction,
+                      mass_eff=self._mass_eff, inertia_eff=self._inertia_eff, grip=1.0 - dist.slip_ratio,
+                      kinematic_amp=dist.kinematic_amp, lateral_slip_gain=dist.lateral_slip_gain,
+                      dynamic_amp=dist.dynamic_amp)
+        self._constants = np.array([values[k] for k in _CONSTANTS], dtype=float)
 
     # -- physics -------------------------------------------------------------------------------
     def wheel_speeds(self, u: float, w: float) -> tuple[float, float]:
@@ -103,7 +163,8 @@ class MotorLevelPlant:
         r = self.phys.wheel_radius
         return (u - w * half) / r, (u + w * half) / r
 
-    def _derivative(self, t: float, s: tuple[float, ...], duty_l: float, duty_r: float) -> tuple[float, ...]:
+    def derivative(self, t: float, s: tuple[float, ...], duty_l: float, duty_r: float) -> tuple[float, ...]:
+        """d/dt [x, y, psi, u, w, angle_l, angle_r] (plain Python; _rates is the compiled copy)."""
         x, y, psi, u, w, _, _ = s
         p, mo, dist = self.phys, self.phys.motor, self.disturbance
         r, d, m, b = p.wheel_radius, p.track, p.mass, p.com_offset
@@ -127,11 +188,21 @@ class MotorLevelPlant:
         dl = min(1.0, max(-1.0, float(duty_left)))
         dr = min(1.0, max(-1.0, float(duty_right)))
         n = max(1, int(math.ceil(seconds / self.params.substep - 1e-9)))
+        st = self.state
+        s = np.array([st.x, st.y, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right])
+        t = _advance_rk4(s, st.t, dl, dr, seconds / n, n, self._constants)
+        self.state = MotorPlantState(t, *(float(v) for v in s))
+
+    def advance_reference(self, duty_left: float, duty_right: float, seconds: float) -> None:
+        """`advance` in plain Python through `derivative` (what the compiled one is tested against)."""
+        dl = min(1.0, max(-1.0, float(duty_left)))
+        dr = min(1.0, max(-1.0, float(duty_right)))
+        n = max(1, int(math.ceil(seconds / self.params.substep - 1e-9)))
         h = seconds / n
         st = self.state
         s = (st.x, st.y, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right)
         t = st.t
-        f = self._derivative
+        f = self.derivative
         for _ in range(n):
             k1 = f(t, s, dl, dr)
             k2 = f(t + h / 2, tuple(a + h / 2 * k for a, k in zip(s, k1)), dl, dr)

@@ -2,6 +2,8 @@
 emulated robot (the firmware itself). Returns one result row (a dict of text) per run."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from ..batch_sim import BatchPlant, noise_per_run, run_batch
@@ -67,7 +69,7 @@ def run_sim_batch(spec: SweepSpec, batch: Batch) -> list[dict[str, str]]:
             for j, (var, robot) in enumerate(zip(variations, robots))]
 
 
-def run_firmware(spec: SweepSpec, batch: Batch) -> list[dict[str, str]]:
+def run_firmware(spec: SweepSpec, batch: Batch, firmware_path: str | None = None) -> list[dict[str, str]]:
     """One run of the C firmware (native build or the STM32 image under QEMU) on the emulated robot
     whose motor-level plant has this variation's physical parameters; the firmware keeps its own
     nominal constants (wheel radius, track), as a real robot's would."""
@@ -81,7 +83,8 @@ def run_firmware(spec: SweepSpec, batch: Batch) -> list[dict[str, str]]:
     dist = parse_disturbance(batch.disturbance)
     params = MotorRobotParams(physical=var.physical(PhysicalParams()))  # the plant adds dist's payload itself
     plan = firmware_plan(spec, batch.path, batch.controller)
-    robot = EmulatedRobot(target=spec.firmware.target, disturbance=dist, plant_params=params).start()
+    robot = EmulatedRobot(target=spec.firmware.target, disturbance=dist, plant_params=params,
+                          firmware_path=Path(firmware_path) if firmware_path else None).start()
     try:
         lockstep = robot.lockstep
         assert lockstep is not None
@@ -95,6 +98,6 @@ def run_firmware(spec: SweepSpec, batch: Batch) -> list[dict[str, str]]:
     return [_row(spec, batch, var, None, (m.iae, m.ise, m.mae, m.final_error_m, m.max_error_m, m.control_effort))]
 
 
-def execute(spec: SweepSpec, batch: Batch) -> list[dict[str, str]]:
-    """The task a Dask worker runs."""
-    return run_firmware(spec, batch) if batch.engine == FIRMWARE else run_sim_batch(spec, batch)
+def execute(spec: SweepSpec, batch: Batch, firmware_path: str | None = None) -> list[dict[str, str]]:
+    """The task a Dask worker runs; firmware runs use the image the client built (workers never run make)."""
+    return run_firmware(spec, batch, firmware_path) if batch.engine == FIRMWARE else run_sim_batch(spec, batch)

@@ -75,14 +75,15 @@ def run_sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None, wo
     computed, n_workers = 0, 0
     say: Progress = progress or (lambda done, all_, note: None)
     if todo:
+        firmware_path = None
         if any(b.engine == FIRMWARE for b in todo):
             from ..fil.emulated_robot import build_firmware
-            build_firmware(spec.firmware.target)  # once, here, before workers race to build it
+            firmware_path = str(build_firmware(spec.firmware.target))  # once, here: workers never run make
         from distributed import as_completed
         with dask_client(scheduler, workers) as client:
             n_workers = worker_count(client)
             say(resumed, total, f"{n_workers} workers, {len(todo)} batches")
-            futures = {client.submit(execute, spec, b, pure=False): b for b in todo}  # type: ignore[attr-defined]
+            futures = {client.submit(execute, spec, b, firmware_path, pure=False): b for b in todo}  # type: ignore[attr-defined]
             for fut in as_completed(futures):
                 batch: Batch = futures[fut]
                 try:
