@@ -18,7 +18,7 @@ import numpy as np
 from .errors import InputError
 from .link import Link, LinkError
 from .metrics import TrackingMetrics, step_response, tracking_metrics
-from .protocol import Heartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
+from .protocol import HostHeartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
 from .protocol.messages import Controller
 from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
 
@@ -133,8 +133,8 @@ class TrackSession:
             # its meaning whatever the speed of an emulated robot: in lockstep every second one
             # (0.2 s, within the protocol's "at least every 0.25 s"), in real time every one
             if len(telemetry) % (LOCKSTEP_HEARTBEAT_EVERY if self.step_robot else 1) == 0:
-                link.send(Heartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF, fault_flags=0,
-                                    mode=int(Mode.TRACK)))
+                link.send(HostHeartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF,
+                                        mode=int(Mode.TRACK)))
             if self.progress:
                 self.progress(tm, len(telemetry) / steps)
         try:
