@@ -164,11 +164,16 @@ def _new_run_dir(prefix: str) -> Path:
 def cmd_train(args: argparse.Namespace) -> int:
     from .learn.train import TrainConfig, save, train
     from .progress import ProgressDisplay
+    from .cluster import dask_client
     config = TrainConfig(mode=args.mode, epochs=int(args.epochs), samples=int(args.samples), seed=int(args.seed))
     out = Path(args.out) if args.out else _new_run_dir("train")
     display = ProgressDisplay()
     try:
-        result = train(config, display)
+        if config.mode.value == "search":  # the gain search runs on Dask (local cluster by default)
+            with dask_client(args.scheduler, int(args.workers) if args.workers else None) as client:
+                result = train(config, display, client)
+        else:
+            result = train(config, display)
     finally:
         display.close()
     paths = save(result, out)
@@ -442,6 +447,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=["search", "rollout"], default="search",
                    help="search: targets by gain search; rollout: backpropagate through the closed loop")
     p.add_argument("--seed", type=seed_int, default=0)
+    p.add_argument("--scheduler", help="search mode: run the gain search on this Dask scheduler (default: a local "
+                                       "cluster); the same seed gives the same model either way")
+    p.add_argument("--workers", type=count, help="local cluster: worker processes (default: one per core)")
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("export", help="quantise the gain network into the firmware's C header; prints the C error")

@@ -93,3 +93,18 @@ def test_situations_are_reproducible_and_varied() -> None:
     assert torch.equal(a.ref, b.ref) and torch.equal(a.alpha, b.alpha)
     assert (a.kin_amp > 0).any() and (a.kin_amp == 0).any()
     assert isinstance(robot_by_name("table2"), RobotParams)
+
+
+def test_gain_search_on_a_two_worker_dask_cluster_gives_the_same_model() -> None:
+    """`host-tool train --scheduler`: the search's chunks on Dask give what they give in process."""
+    from wmrfil.cluster import dask_client, worker_count
+    from wmrfil.learn.search_on_dask import SEARCH_CHUNK
+    config = TrainConfig(mode="search", seed=2, **{**TINY, "samples": SEARCH_CHUNK + 7})  # type: ignore[arg-type]
+    local = train(config)
+    with dask_client(workers=2) as client:
+        assert worker_count(client) == 2
+        on_dask = train(config, client=client)
+    for pa, pb in zip(local.model.state_dict().values(), on_dask.model.state_dict().values()):
+        assert torch.equal(pa, pb)
+    assert local.metadata["search_mean_cost"] == on_dask.metadata["search_mean_cost"]
+    assert local.train_loss == on_dask.train_loss

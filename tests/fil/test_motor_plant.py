@@ -78,3 +78,21 @@ def test_bad_encoder_resolution():
     from wmrfil.fil.motor_plant import EncoderParams
     with pytest.raises(ValueError, match="counts_per_rev"):
         EncoderParams(counts_per_rev=0)
+
+
+def test_compiled_advance_equals_the_python_reference():
+    """The compiled RK4 (numba) and the plain-Python derivative give the same states, bit for bit."""
+    import numpy as np
+    from wmrfil.disturbances import parse_disturbance
+    rng = np.random.default_rng(5)
+    for dist in ("none", "paper+slip", "sand"):
+        fast = MotorLevelPlant(disturbance=parse_disturbance(dist))
+        slow = MotorLevelPlant(disturbance=parse_disturbance(dist))
+        for _ in range(40):
+            dl, dr = rng.uniform(-1.2, 1.2, 2)
+            seconds = float(rng.choice([0.1, 0.01, 0.0537]))
+            fast.advance(dl, dr, seconds)
+            slow.advance_reference(dl, dr, seconds)
+            assert fast.state == slow.state
+            assert fast.encoder_counts() == slow.encoder_counts()
+        assert abs(fast.state.x) + abs(fast.state.psi) > 0.01  # it moved

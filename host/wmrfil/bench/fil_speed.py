@@ -1,31 +1,39 @@
-"""Firmware-in-the-loop speed-up over real time: the step path tracked with the PROPOSED
-controller by `host-tool track`'s machinery (EmulatedRobot + TrackSession in lockstep), on the
-native build and on the STM32 image under QEMU; simulated seconds / wall seconds."""
+"""Firmware-in-the-loop speed-up over real time: the 30 s circle tracked with the PROPOSED controller
+by `host-tool track`'s machinery (EmulatedRobot + TrackSession in lockstep), on the native build
+and on the STM32 image under QEMU. Two clocks: the lockstep loop alone (handshake to last
+telemetry; the build, the robot's start and the first-call costs outside), and the whole
+`host-tool track circle` command as a user types it."""
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
 from dataclasses import dataclass
 
 from ..fil.emulated_robot import EmulatedRobot, build_firmware
+from ..fil.motor_plant import MotorLevelPlant
 from ..link import Link
 from ..track import TrackSession, plan_track
 from .firmware_cost import BenchError
+
+PATH = "circle"
 
 
 @dataclass(frozen=True)
 class FilSpeed:
     target: str
     simulated_s: float
-    wall_s: float
+    wall_s: float  # the lockstep loop, best of the repeats
     steps: int
+    command_s: float  # the whole `host-tool track circle --emulator TARGET`
 
     @property
     def speedup(self) -> float:
         return self.simulated_s / self.wall_s
 
 
-def measure_fil(target: str, duration: float) -> FilSpeed:
-    build_firmware("native" if target == "native" else "qemu")  # built before the clock starts
+def _lockstep_once(target: str, duration: float) -> tuple[float, int]:
     robot = EmulatedRobot(target=target).start()
     try:
         link = Link(robot.link_path)
@@ -33,14 +41,32 @@ def measure_fil(target: str, duration: float) -> FilSpeed:
         assert lockstep is not None
         ticks = int(round(0.1 / robot.base_period))
         session = TrackSession(link, step_robot=lambda: robot.step(ticks), truth_h=lockstep.plant.point_h)
-        plan = plan_track("step", "proposed", duration)
+        plan = plan_track(PATH, "proposed", duration)
         with link:
             start = time.perf_counter()
             result = session.run(plan)
             wall = time.perf_counter() - start
     finally:
         robot.close()
-    steps = len(result.telemetry)
+    return wall, len(result.telemetry)
+
+
+def _command_time(target: str, duration: float) -> float:
+    env = dict(os.environ)
+    start = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "wmrfil", "track", PATH, "--emulator", target, "--duration",
+                           f"{duration:g}", "--quiet"], capture_output=True, text=True, env=env)
+    elapsed = time.perf_counter() - start
+    if proc.returncode != 0:
+        raise BenchError(f"`host-tool track {PATH} --emulator {target}` failed: {proc.stderr.strip()[-300:]}")
+    return elapsed
+
+
+def measure_fil(target: str, duration: float, repeats: int = 3) -> FilSpeed:
+    build_firmware("native" if target == "native" else "qemu")  # built before the clock starts
+    MotorLevelPlant().advance(0.0, 0.0, 0.1)  # the compiled plant loaded before the clock starts
+    runs = [_lockstep_once(target, duration) for _ in range(repeats)]
+    wall, steps = min(runs)
     if steps < round(duration / 0.1) - 1:
         raise BenchError(f"the {target} lockstep run stopped after {steps} control steps of {duration:g} s")
-    return FilSpeed(target, steps * 0.1, wall, steps)
+    return FilSpeed(target, steps * 0.1, wall, steps, _command_time(target, duration))

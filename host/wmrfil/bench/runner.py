@@ -11,7 +11,8 @@ from ..resources import firmware_dir
 from .table import BenchTable, Figure, machine_line
 
 TICK_AIM = 20_000          # instructions per 10 Hz tick (issue 8)
-FIL_AIM = 100.0            # native lockstep speed-up over real time (issue 6)
+FIL_AIM = 1000.0           # native lockstep speed-up over real time (issue 16)
+FIL_QEMU_AIM = 50.0        # QEMU lockstep speed-up (issue 16)
 SIM_AIMS = {"kinematic": 1e7, "dynamic": 3e6}  # robot-steps/s on two cores (issue 16)
 FLASH_LIMIT, RAM_LIMIT = 65536, 20480  # firmware/config.mk
 PERIOD_S = 0.1
@@ -26,8 +27,8 @@ class BenchConfig:
         return (2_000, 20) if self.quick else (20_000, 300)
 
     @property
-    def fil_durations(self) -> tuple[float, float]:  # native, QEMU (s of the step path)
-        return (30.0, 10.0) if self.quick else (90.0, 90.0)
+    def fil_durations(self) -> tuple[float, float]:  # native, QEMU (s of the circle)
+        return (10.0, 5.0) if self.quick else (30.0, 30.0)
 
     @property
     def inference_time(self) -> float:
@@ -81,14 +82,13 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
         table.add(Figure("2", f"module {group}", use["flash"], "B flash", note=f"{use['ram']:,} B RAM"))
 
     native_s, qemu_s = cfg.fil_durations
-    say(f"3/6 firmware in the loop: the step path, {native_s:g} s native and {qemu_s:g} s under QEMU")
-    nat = measure_fil("native", native_s)
-    table.add(Figure("3", f"FIL speed-up, native lockstep, step path {nat.simulated_s:g} s, proposed",
-                     nat.speedup, "x real time", f">= {FIL_AIM:g}x", nat.speedup >= FIL_AIM,
-                     f"{nat.wall_s:.2f} s wall"))
-    qemu = measure_fil("qemu", qemu_s)
-    table.add(Figure("3", f"FIL speed-up, QEMU STM32F405 lockstep, step path {qemu.simulated_s:g} s, proposed",
-                     qemu.speedup, "x real time", note=f"{qemu.wall_s:.2f} s wall"))
+    say(f"3/6 firmware in the loop: the circle, {native_s:g} s native and {qemu_s:g} s under QEMU")
+    for target, what, aim in (("native", "native", FIL_AIM), ("qemu", "QEMU STM32F405", FIL_QEMU_AIM)):
+        fil = measure_fil(target, native_s if target == "native" else qemu_s)
+        table.add(Figure("3", f"FIL speed-up, {what} lockstep loop, circle {fil.simulated_s:g} s, proposed",
+                         fil.speedup, "x real time", f">= {aim:g}x", fil.speedup >= aim,
+                         f"{fil.wall_s:.3f} s wall, best of 3; whole `host-tool track circle` command "
+                         f"{fil.command_s:.2f} s = {fil.simulated_s / fil.command_s:.0f}x"))
 
     n, steps = cfg.sim_batch
     say(f"4/6 host simulation: {n} robots x {steps} steps, one and two cores, kinematic and dynamic plants")

@@ -1,6 +1,7 @@
 """Train the gain MLP, in one of two modes, and write the model files.
 
-search:  targets by gain search (gain_search.py), then supervised backpropagation of the MSE
+search:  targets by gain search (gain_search.py, in fixed chunks of situations on a Dask client:
+         search_on_dask.py, so the targets do not depend on the cluster), then supervised backpropagation of the MSE
          between the network's unit gains and the targets' (the paper's procedure, automated).
 rollout: the short-horizon tracking cost itself, backpropagated through the differentiable
          closed loop (torch_plant.py) into the network; no targets.
@@ -21,13 +22,13 @@ import time
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 import torch
 
 from .gain_model import INPUT_NAMES, GainMLP, GainRange, network_inputs
-from .gain_search import search_gains
+from .search_on_dask import search_gains_chunked
 from .onnx_io import write_onnx
 from ..progress import ProgressDisplay
 from .situations import SituationSpec, sample_situations
@@ -118,7 +119,8 @@ def _minibatches(n: int, size: int, gen: torch.Generator) -> list[torch.Tensor]:
     return list(torch.randperm(n, generator=gen).split(size))
 
 
-def train(config: TrainConfig, progress: ProgressDisplay | None = None) -> TrainResult:
+def train(config: TrainConfig, progress: ProgressDisplay | None = None, client: Any = None) -> TrainResult:
+    """Train; the gain search of search mode runs on `client` (a Dask client) when given."""
     progress = progress or ProgressDisplay(enabled=False)
     torch.set_num_threads(1)
     torch.manual_seed(config.seed)
@@ -141,8 +143,9 @@ def train(config: TrainConfig, progress: ProgressDisplay | None = None) -> Train
     best = _BestValidation()
     if config.mode is TrainMode.SEARCH:
         t0 = time.monotonic()
-        found = search_gains(sit, config.gain_range, config.loop, config.search_grid, config.search_iterations,
-                             progress=lambda stage, d, t: progress(f"search {stage}", d, t))
+        found = search_gains_chunked(sit, config.gain_range, config.loop, config.search_grid,
+                                     config.search_iterations, client,
+                                     progress=lambda stage, d, t: progress(f"search {stage}", d, t))
         search_time = time.monotonic() - t0
         low, high = np.asarray(config.gain_range.low), np.asarray(config.gain_range.high)
         targets = torch.as_tensor((found.gains - low) / (high - low), dtype=torch.float32)

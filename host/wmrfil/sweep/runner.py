@@ -4,14 +4,12 @@ are written to the results file as each finishes; batches whose runs are all in 
 are not submitted again (resume)."""
 from __future__ import annotations
 
-import contextlib
-import logging
-import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable
 
+from ..cluster import dask_client, worker_count
 from ..errors import WmrError
 from .engine import execute, result_fields
 from .runs import FIRMWARE, Batch, batches
@@ -23,7 +21,7 @@ Progress = Callable[[int, int, str], None]  # runs done, runs in the sweep, note
 
 
 class SweepError(WmrError):
-    """The cluster could not be reached or a task failed; the message says which."""
+    """A task failed; the message says which."""
 
 
 @dataclass(frozen=True)
@@ -37,31 +35,6 @@ class SweepReport:
     workers: int
     results: Path
     summary_rows: list[dict[str, str]]
-
-
-@contextlib.contextmanager
-def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[object]:
-    """A Dask client: to `scheduler` (tcp://host:port), or to a local cluster of `workers`
-    single-threaded processes (default: one per core)."""
-    from distributed import Client, LocalCluster
-    if scheduler:
-        try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
-        try:
-            yield client
-        finally:
-            client.close()
-        return
-    n = workers or os.cpu_count() or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-        yield client
-
-
-def worker_count(client: object) -> int:
-    return len(client.scheduler_info().get("workers", {}))  # type: ignore[attr-defined]
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None, workers: int | None = None,
