@@ -3,10 +3,10 @@
 #   stm32f4   STM32F405 image: build/stm32f4*/wmr.elf .bin .hex, prints flash and RAM use and
 #             fails over FLASH_LIMIT / RAM_LIMIT
 #   size-report  the image's flash and RAM by module, from the linker map (JSON=1: as JSON)
-#   test      C unit tests of core/ under ASan + UBSan (and proto/'s tests when present)
+#   test      C unit tests of core/ under ASan + UBSan, crypto/'s tests (and proto/'s when present)
 #   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests
 #   cppcheck  static analysis of everything here; fails on any finding
-#   fuzz      the protocol fuzzers (proto/), when present
+#   fuzz      the signed-link verifier's fuzzer (crypto/) and the protocol fuzzers (proto/)
 #   clean
 #   print-dirs  the build directories of the given settings (for scripts and tests)
 # Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=<folder under app/>. The build
@@ -24,14 +24,14 @@ include config.mk
 Q := $(if $(V),,@)
 BUILD := build
 
-BRINGUP_APPS := echo clock corebench tickbench
+BRINGUP_APPS := echo clock corebench tickbench signbench
 APP_VARIANT := $(if $(filter $(BRINGUP_APPS),$(APP)),-$(APP))
 VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)
 NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
             -Wstrict-prototypes -Wmissing-prototypes
-INCLUDES := -I. -Icore -Ihal -Iapp -Iconfig -Igenerated
+INCLUDES := -I. -Icore -Icrypto -Ihal -Iapp -Iconfig -Igenerated
 
 # The wire-protocol codec, when its folder is there (it defines WMR_PROTO_SRCS).
 WMR_PROTO_DIR := proto/
@@ -45,6 +45,8 @@ BUILD_ID ?= $(shell git describe --always --dirty 2>/dev/null | cut -c1-31)
 APP_CFLAGS := $(if $(BUILD_ID),-DWMR_BUILD_ID='"$(BUILD_ID)"')
 
 CORE_SRC := $(sort $(wildcard core/*.c))
+# the signed link's MAC and verifier (crypto/Makefile has its own tests and fuzzer)
+CRYPTO_SRC := $(sort $(wildcard crypto/*.c))
 APP_SRC := $(sort $(wildcard app/$(APP)/*.c))
 # tickbench (issue 8: cost of the whole 10 Hz tick) drives the control app's state machine
 ifeq ($(APP),tickbench)
@@ -66,7 +68,7 @@ SANITIZER_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-san
 NATIVE_SAN := $(if $(SANITIZE),$(SANITIZER_FLAGS))
 NATIVE_CFLAGS := $(COMMON_CFLAGS) $(APP_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native \
                  $(PROTO_INCLUDES)
-NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(NATIVE_SRC) $(WMR_PROTO_SRCS))
+NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(CRYPTO_SRC) $(APP_SRC) $(NATIVE_SRC) $(WMR_PROTO_SRCS))
 
 native: $(NATIVE_DIR)/wmr-native
 
@@ -93,7 +95,7 @@ STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sectio
                 $(APP_CFLAGS)
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
                  -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
-STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
+STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(CRYPTO_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
 
 stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
 	@tools/size_check.sh $(CROSS)size $(STM32_DIR)/wmr.elf $(FLASH_LIMIT) $(RAM_LIMIT)
@@ -132,6 +134,7 @@ TEST_CFLAGS := $(COMMON_CFLAGS) -O1 -g $(SANITIZER_FLAGS) -Itests
 TEST_OBJ := $(patsubst %.c,$(TEST_DIR)/%.o,$(CORE_SRC) $(TEST_SRC))
 
 test: unit-tests
+	$(MAKE) -C crypto test
 	@if [ -f proto/Makefile ]; then $(MAKE) -C proto test; \
 	 else echo "test: no proto/Makefile yet: protocol tests skipped"; fi
 
@@ -171,7 +174,7 @@ $(LIB_DIR)/.flags: FORCE
 	@echo '$(CC_NATIVE) $(LIB_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(LIB_CFLAGS)' > $@
 
 # ---- static analysis -------------------------------------------------------------------
-CPPCHECK_DIRS := core hal app config targets tests $(wildcard generated/*.h)
+CPPCHECK_DIRS := core crypto hal app config targets tests $(wildcard generated/*.h)
 cppcheck:
 	cppcheck --std=c99 --enable=warning,style,performance,portability --error-exitcode=1 \
 	  --inline-suppr --quiet --suppress=missingIncludeSystem \
@@ -179,6 +182,7 @@ cppcheck:
 
 # ---- fuzzing (the protocol decoder lives in proto/) ------------------------------------
 fuzz:
+	$(MAKE) -C crypto fuzz
 	@if [ -f proto/Makefile ]; then $(MAKE) -C proto fuzz; \
 	 else echo "fuzz: no proto/Makefile yet: nothing to fuzz"; fi
 

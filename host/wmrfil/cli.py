@@ -157,8 +157,10 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .fil.emulated_robot import EmulatedRobot
     from .link import Link
     from .report import metrics_table_rows
+    from .signing.keyfile import key_for_link
     from .track import TrackSession, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
+    key_for_link(args.key)
     progress = None if args.quiet else _progress_line
     robot = None
     try:
@@ -273,6 +275,8 @@ def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], No
     """The link to --port, or to an emulated robot started here (with its lockstep tick)."""
     from .fil.emulated_robot import EmulatedRobot
     from .link import Link
+    from .signing.keyfile import key_for_link
+    key_for_link(args.key)
     if args.port:
         with Link(args.port, args.baud) as link:
             yield link, None
@@ -337,9 +341,21 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_keys(args: argparse.Namespace) -> int:
+    from .signing.keyfile import default_key_path, new_key_file
+    path = new_key_file(Path(args.out) if args.out else default_key_path())
+    print(f"wrote a new link key to {path} (mode 0600, not shown; docs/security.md says how to provision it)")
+    return 0
+
+
+def _add_key_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--key", metavar="FILE", help="sign commands with this link key (host-tool keys new)")
+
+
 def _add_port_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--port", help="serial device or pyserial URL; without it an emulated robot is started")
     p.add_argument("--baud", type=int, default=115200)
+    _add_key_arg(p)
     p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native",
                    help="firmware of the emulated robot when there is no --port")
 
@@ -397,6 +413,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png")
     p.add_argument("--json", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    _add_key_arg(p)
     p.set_defaults(func=cmd_track)
 
     p = sub.add_parser("emulate", help="start an emulated robot whose link is a pty any serial client can open")
@@ -439,6 +456,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keys", metavar="SCRIPT", help="scripted keys, one per 0.1 s ('.' = none, <up> etc.)")
     p.add_argument("--log", metavar="FILE.csv", help="telemetry log")
     p.set_defaults(func=cmd_teleop)
+
+    p = sub.add_parser("keys", help="link keys for signed commands (docs/security.md)")
+    p.add_argument("action", choices=["new"])
+    p.add_argument("--out", metavar="FILE", help="where to write it (default ~/.config/wmr-fil/link.key); never overwritten")
+    p.set_defaults(func=cmd_keys)
     return parser
 
 

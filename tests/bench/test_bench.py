@@ -30,6 +30,7 @@ EXPECTED_ROWS = [
     ("5", "firmware -> host"), ("5", "host -> firmware"), ("5", "highest control rate"),
     ("6", "training time"), ("6", "export time, `host-tool export --bits 8`"),
     ("6", "export time, `host-tool export --bits 16`"),
+    ("7", "signed VELOCITY_CMD verified"), ("7", "forged VELOCITY_CMD refused"), ("7", "MAC and verifier code"),
 ]
 
 

@@ -10,6 +10,7 @@
 #include "wmr_app.h"
 #include "wmr_build_config.h"
 #include "wmr_frame.h"
+#include "wmr_key_block.h"
 #include "wmr_messages.h"
 
 #ifndef WMR_BUILD_ID
@@ -39,6 +40,7 @@ typedef struct {
     out_port_t link_out;
     out_port_t hil_out;
     wmr_app_sink_t link_sink;
+    wmr_key_block_t link_key; /* stored after the parameters; its epoch is this boot's */
 } loop_t;
 
 static void port_send(void *ctx, const wmr_msg_t *msg)
@@ -139,16 +141,39 @@ static void poll_hil(loop_t *loop)
     }
 }
 
-static void load_params(wmr_params_t *params)
+/* The persistent record: the parameter image, then the link key block (docs/security.md). */
+#define RECORD_SIZE (WMR_PARAM_STORE_SIZE + WMR_KEY_BLOCK_SIZE)
+
+static void write_record(const wmr_params_t *params, const wmr_key_block_t *key)
+{
+    uint8_t image[RECORD_SIZE];
+    if (hal_param_capacity() >= sizeof image) {
+        wmr_param_store_encode(params, image);
+        wmr_key_block_encode(key, &image[WMR_PARAM_STORE_SIZE]);
+        (void)hal_param_write(image, sizeof image);
+    }
+}
+
+/* Parameters and link key from the record (one written before the key block existed has the
+ * parameters only). A boot that finds a key steps its epoch and writes it back before any frame
+ * is read, so no two boots share an epoch. */
+static void load_params(wmr_params_t *params, wmr_key_block_t *key)
 {
     wmr_params_defaults(params);
-    uint8_t image[WMR_PARAM_STORE_SIZE];
+    uint8_t image[RECORD_SIZE];
     unsigned rejected = 0u;
     const bool storage = hal_param_capacity() >= sizeof image;
+    memset(key, 0, sizeof *key); /* no key unless the record holds one */
     if (storage && hal_param_read(image, sizeof image)) {
+        (void)wmr_param_store_decode(params, image, &rejected);
+        (void)wmr_key_block_decode(key, &image[WMR_PARAM_STORE_SIZE]);
+    } else if (storage && hal_param_read(image, WMR_PARAM_STORE_SIZE)) {
         (void)wmr_param_store_decode(params, image, &rejected);
     }
     params->param_storage = storage ? 1u : 0u; /* what this board can do, whatever was stored */
+    if (wmr_key_block_next_boot(key)) {
+        write_record(params, key);
+    }
 }
 
 /* Store the table once it has settled (no PARAM_SET for PARAM_SETTLE_MS) and the wheels are at
@@ -160,7 +185,8 @@ typedef struct {
     uint32_t last_set_ms;
 } param_saver_t;
 
-static void store_params_if_changed(wmr_app_t *app, param_saver_t *saver, bool now)
+static void store_params_if_changed(wmr_app_t *app, const wmr_key_block_t *key, param_saver_t *saver,
+                                    bool now)
 {
     if (app->param_set_count != saver->seen_sets) {
         saver->seen_sets = app->param_set_count;
@@ -176,18 +202,14 @@ static void store_params_if_changed(wmr_app_t *app, param_saver_t *saver, bool n
         return;
     }
     app->params_dirty = false;
-    uint8_t image[WMR_PARAM_STORE_SIZE];
-    if (hal_param_capacity() >= sizeof image) {
-        wmr_param_store_encode(&app->params, image);
-        (void)hal_param_write(image, sizeof image);
-    }
+    write_record(&app->params, key);
 }
 
 int app_main(void)
 {
     static loop_t loop; /* one instance, static storage: too big for a small stack */
     wmr_params_t params;
-    load_params(&params);
+    load_params(&params, &loop.link_key);
     wmr_app_init(&loop.app, &params, WMR_BUILD_ID);
     wmr_decoder_init(&loop.link_decoder);
     wmr_decoder_init(&loop.hil_decoder);
@@ -208,13 +230,13 @@ int app_main(void)
     for (;;) {
         hal_watchdog_kick();
         poll_link(&loop);
-        store_params_if_changed(&loop.app, &saver, false);
+        store_params_if_changed(&loop.app, &loop.link_key, &saver, false);
         uint32_t wait_us = IDLE_WAIT_US;
         if (hil) {
             poll_hil(&loop);
             if ((hil_was_open && hal_port_closed(HAL_PORT_HIL)) ||
                 (hal_port_closed(HAL_PORT_HIL) && hal_port_closed(HAL_PORT_LINK))) {
-                store_params_if_changed(&loop.app, &saver, true);
+                store_params_if_changed(&loop.app, &loop.link_key, &saver, true);
                 return 0; /* the emulator (or everyone) went away */
             }
         } else {

@@ -12,6 +12,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 from ..errors import WmrError
 
@@ -72,7 +73,8 @@ def export_header(bits: int, out: Path) -> float:
     return took
 
 
-def run_qemu(elf: Path, timeout: float = 60.0) -> dict[str, int]:
+def run_qemu(elf: Path, timeout: float = 60.0,
+             parse: Callable[[bytes, str], dict[str, int]] = parse_tick_line) -> dict[str, int]:
     qemu = shutil.which("qemu-system-arm")
     if qemu is None:
         raise BenchError("qemu-system-arm is not installed (run tools/bootstrap)")
@@ -86,15 +88,15 @@ def run_qemu(elf: Path, timeout: float = 60.0) -> dict[str, int]:
     finally:
         proc.kill()
         proc.wait(timeout=10)
-    return parse_tick_line(line, "QEMU")
+    return parse(line, "QEMU")
 
 
-def run_native(binary: Path) -> dict[str, int]:
+def run_native(binary: Path, parse: Callable[[bytes, str], dict[str, int]] = parse_tick_line) -> dict[str, int]:
     try:
         proc = subprocess.run([str(binary)], input=b"", capture_output=True, timeout=60)
     except subprocess.TimeoutExpired:
         raise BenchError(f"{binary} printed no result within 60 s") from None
-    return parse_tick_line(proc.stdout, "the native build")
+    return parse(proc.stdout, "the native build")
 
 
 def measure_variant(fw: Path, build: Path, weights: str, extra_flag: str) -> TickRun:

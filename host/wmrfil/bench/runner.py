@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..fil.emulated_robot import firmware_dir
+from .sign_cost import SignCost
 from .table import BenchTable, Figure, machine_line
 
 TICK_AIM = 20_000          # instructions per 10 Hz tick (issue 8)
@@ -34,12 +35,35 @@ class BenchConfig:
         return 0.05 if self.quick else 0.5
 
 
+SIGNED_HZ = 15.0  # 10 Hz VELOCITY_CMD + 5 Hz HEARTBEAT from the host, each signed
+FORGER_HZ = 1000.0
+
+
+def _signing_rows(table: BenchTable, cost: SignCost) -> None:
+    ins, ns = cost.instructions, cost.native_ns
+    share = SIGNED_HZ * ins["verify_cmd"] / 168e6
+    table.add(Figure("7", "signed VELOCITY_CMD verified (BLAKE2s tag + freshness), QEMU -icount", round(ins["verify_cmd"]),
+                     "instructions", "< 1 % CPU at 10 Hz", share < 0.01,
+                     f"{SIGNED_HZ:g} signed frames/s = {100 * share:.3f} % of the CPU; native {ns['verify_cmd']:.0f} ns"))
+    table.add(Figure("7", "signed REF_POSES (largest signed message) verified, QEMU -icount", round(ins["verify_ref"]),
+                     "instructions", note=f"native {ns['verify_ref']:.0f} ns"))
+    table.add(Figure("7", "forged VELOCITY_CMD refused, QEMU -icount", round(ins["forged_cmd"]), "instructions",
+                     note=f"a forger at {FORGER_HZ:g} frames/s takes "
+                          f"{100 * FORGER_HZ * ins['forged_cmd'] / 168e6:.1f} % of the CPU"))
+    table.add(Figure("7", "baseline: MAVLink 2's truncated SHA-256 on the same VELOCITY_CMD / REF_POSES",
+                     round(ins["sha_cmd"]), "instructions", note=f"REF_POSES {ins['sha_ref']:,.0f}"))
+    table.add(Figure("7", "MAC and verifier code (crypto/) in the signbench image", cost.mac_flash, "B flash",
+                     "<= 2,048", cost.mac_flash <= 2048,
+                     f"{cost.accepted} real frames accepted, {cost.refused} forged or replayed refused"))
+
+
 def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -> BenchTable:
     from .firmware_cost import export_header, measure_ticks
     from .fil_speed import measure_fil
     from .host_sim import measure_sim
     from .link_load import CONTROL_HZ, HEARTBEAT_HZ, measure_link
     from .sizes import measure_size
+    from .sign_cost import measure_signing
     from .training import measure_training
 
     say: Callable[[str], None] = progress or (lambda _msg: None)
@@ -47,7 +71,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     table = BenchTable(machine_line(), quick=cfg.quick)
     fw = firmware_dir()
     with tempfile.TemporaryDirectory(prefix="wmr-bench-") as tmp:
-        say("1/6 control tick: building float, 8-bit and 16-bit tickbench images, QEMU -icount and native")
+        say("1/7 control tick: building float, 8-bit and 16-bit tickbench images, QEMU -icount and native")
         ticks, export16_s = measure_ticks(fw, Path(tmp))
         export8_s = export_header(8, Path(tmp) / "gain_mlp_8.h")
     for r in ticks:
@@ -70,7 +94,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
         table.add(Figure("1", f"control tick, native build, {r.weights} weights", r.native_ns, "ns",
                          note="mean of 4,500 ticks"))
 
-    say("2/6 flash and RAM: make size-report")
+    say("2/7 flash and RAM: make size-report")
     size = measure_size(fw)
     table.add(Figure("2", "STM32 image flash (APP=control, HIL=0)", size.flash, "B", f"<= {FLASH_LIMIT:,}",
                      size.flash <= FLASH_LIMIT))
@@ -97,7 +121,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     table.add(Figure("4", f"batched sim, kinematic, 2 cores, 2 x n={n}", sim.two_cores, "robot-steps/s",
                      f">= {SIM_AIM:.0e}", sim.two_cores >= SIM_AIM, f"x{sim.two_cores / sim.one_core:.2f} of 1 core"))
 
-    say("5/6 link load")
+    say("5/7 link load")
     link = measure_link()
     up, down = link.up(), link.down()
     table.add(Figure("5", f"firmware -> host: {CONTROL_HZ:g} Hz TELEMETRY ({link.telemetry_frame:.1f} B) + "
@@ -112,12 +136,15 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     table.add(Figure("5", "highest control rate 115200 baud carries (telemetry-bound)", link.max_control_hz(),
                      "Hz", ">= 10 Hz", link.max_control_hz() >= CONTROL_HZ))
 
-    say("6/6 training and export")
+    say("6/7 training and export")
     tr = measure_training(cfg.inference_time)
     table.add(Figure("6", f"training time of the committed model ({tr.samples} samples, {tr.epochs} epochs)",
                      tr.training_s, "s", note="recorded in models/gain_mlp.json when trained"))
     table.add(Figure("6", "gain-MLP inference, numpy, one sample per call", tr.inference_us, "us"))
     table.add(Figure("6", "export time, `host-tool export --bits 8`", export8_s, "s", note="whole command"))
     table.add(Figure("6", "export time, `host-tool export --bits 16`", export16_s, "s", note="whole command"))
+    say("7/7 signed link: signbench image, QEMU -icount and native")
+    with tempfile.TemporaryDirectory(prefix="wmr-bench-") as tmp:
+        _signing_rows(table, measure_signing(fw, Path(tmp)))
     table.elapsed_s = time.perf_counter() - start
     return table

@@ -22,12 +22,12 @@ class ImageSize:
     modules: dict[str, dict[str, int]]
 
     def by_group(self) -> dict[str, dict[str, int]]:
-        """Modules summed by folder (core, app/control, targets/stm32f4, proto); the libraries,
+        """Modules summed by folder (core, crypto, app/control, targets/stm32f4, proto); the libraries,
         the gain-MLP weights, the stack and padding keep their own lines."""
         groups: dict[str, dict[str, int]] = {}
         for name, use in self.modules.items():
             parts = name.split("/")
-            group = "/".join(parts[:-1]) if len(parts) == 3 or parts[0] in ("core", "proto") else name
+            group = "/".join(parts[:-1]) if len(parts) == 3 or parts[0] in ("core", "crypto", "proto") else name
             g = groups.setdefault(group, {"flash": 0, "ram": 0})
             g["flash"] += use.get("flash", 0)
             g["ram"] += use.get("ram", 0)
