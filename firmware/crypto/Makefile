@@ -14,7 +14,7 @@ ARM_CC ?= arm-none-eabi-gcc
 CPPCHECK ?= cppcheck
 FUZZ_SECONDS ?= 10
 
-SRCS := wmr_blake2s.c wmr_sign.c wmr_key_block.c ../core/param_record.c
+SRCS := wmr_blake2s.c wmr_sign.c wmr_key_block.c wmr_link_auth.c ../core/param_record.c
 HDRS := $(wildcard *.h) $(wildcard tests/*.h)
 INC := -I. -I../core -I../tests -I../app
 WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wshadow -Wconversion -Wdouble-promotion \

@@ -7,7 +7,6 @@ from __future__ import annotations
 import hashlib
 import random
 import re
-import shutil
 import subprocess
 from pathlib import Path
 from typing import Iterator
@@ -156,21 +155,9 @@ def test_million_forgeries_none_accepted(build: Path) -> None:
     assert valid_sent >= 1_000_000 and valid_accepted == valid_sent
 
 
-def _libfuzzer(tmp: Path) -> str | None:
-    clang = shutil.which("clang-14") or shutil.which("clang")
-    if clang is None:
-        return "clang is not installed"
-    src = tmp / "probe.c"
-    src.write_text("#include <stdint.h>\n#include <stddef.h>\n"
-                   "int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n) { (void)d; (void)n; return 0; }\n")
-    probe = subprocess.run([clang, "-fsanitize=fuzzer", str(src), "-o", str(tmp / "probe")], capture_output=True)
-    return None if probe.returncode == 0 else "clang lacks libFuzzer"
-
-
-def test_fuzz_verifier_briefly(build: Path, tmp_path: Path) -> None:
-    reason = _libfuzzer(tmp_path)
-    if reason:
-        pytest.skip(reason)
+def test_fuzz_verifier_briefly(build: Path, libfuzzer_missing: str | None) -> None:
+    if libfuzzer_missing:
+        pytest.skip(libfuzzer_missing)
     proc = subprocess.run(["make", "-s", "-C", str(CRYPTO), "fuzz", f"BUILD={build}", "FUZZ_SECONDS=3"],
                           capture_output=True, text=True, timeout=180)
     log = proc.stdout + proc.stderr
@@ -178,3 +165,28 @@ def test_fuzz_verifier_briefly(build: Path, tmp_path: Path) -> None:
     assert "ERROR:" not in log and "deadly signal" not in log
     runs = re.search(r"Done (\d+) runs in (\d+) second", log)
     assert runs is not None and int(runs.group(1)) > 1000, log[-2000:]
+
+
+def test_link_auth_twin_follows_the_c_rules() -> None:
+    """The cases of firmware/crypto/tests/test_crypto.c's test_link_auth, on the Python twin."""
+    from wmrfil.signing.key_block import KeyBlock
+    from wmrfil.signing.link_auth import AuthResult, LinkAuth
+    key, raw = bytes(3 * i + 1 for i in range(32)), bytes([1, 5, 0x11, 0, 0xAA, 0xBB, 0xCC, 0xDD])
+    keyless = LinkAuth(KeyBlock(None, 0), fresh_epoch=False)
+    signed = split_trailer(sign_frame(key, raw, 0, timestamp(0, 1)))[1]
+    assert keyless.check(True, raw, None) == AuthResult.PASS
+    assert keyless.check(True, raw, signed) == AuthResult.DROP_BAD
+    a = LinkAuth(KeyBlock(key, 5), fresh_epoch=True)
+    assert a.check(True, raw, None) == AuthResult.DROP_UNSIGNED
+    assert a.check(False, raw, None) == AuthResult.PASS
+    assert a.check(True, raw, signed) == AuthResult.DROP_REPLAY  # epoch 0, robot at 5
+    good = split_trailer(sign_frame(key, raw, 0, timestamp(5, 1)))[1]
+    assert a.check(True, raw, good) == AuthResult.PASS
+    assert a.check(True, raw, good) == AuthResult.DROP_REPLAY
+    assert a.check(True, raw[:5] + bytes([raw[5] ^ 1]) + raw[6:], good) == AuthResult.DROP_BAD
+    assert a.dropped() == 4
+    locked = LinkAuth(KeyBlock(key, 5), fresh_epoch=False)
+    assert locked.check(True, raw, split_trailer(sign_frame(key, raw, 0, timestamp(5, 9)))[1]) == AuthResult.DROP_LOCKED
+    t0 = 0xFFFFFF00
+    assert a.notice(t0) and not a.notice(t0 + 1) and not a.notice(t0 + 999) and a.notice(t0 + 1000)
+    assert sum(a.notice(t0 + 2000 + t) for t in range(10_000)) == 10

@@ -24,22 +24,9 @@ def test_make_test_units_arm_cppcheck(c_build: Path) -> None:
         assert "cppcheck: clean" in result.stdout
 
 
-def _libfuzzer_available(tmp: Path) -> str | None:
-    clang = shutil.which("clang-14") or shutil.which("clang")
-    if clang is None:
-        return "clang is not installed"
-    src = tmp / "probe.c"
-    src.write_text("#include <stdint.h>\n#include <stddef.h>\n"
-                   "int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n) { (void)d; (void)n; return 0; }\n")
-    probe = subprocess.run([clang, "-fsanitize=fuzzer", str(src), "-o", str(tmp / "probe")],
-                           capture_output=True, text=True)
-    return None if probe.returncode == 0 else f"clang lacks libFuzzer: {probe.stderr.strip()[:200]}"
-
-
-def test_fuzz_decoder_briefly(c_build: Path, tmp_path: Path) -> None:
-    reason = _libfuzzer_available(tmp_path)
-    if reason:
-        pytest.skip(reason)
+def test_fuzz_decoder_briefly(c_build: Path, libfuzzer_missing: str | None) -> None:
+    if libfuzzer_missing:
+        pytest.skip(libfuzzer_missing)
     result = subprocess.run(["make", "-s", "-C", str(PROTO_DIR), "fuzz", f"BUILD={c_build}",
                              "FUZZ_SECONDS=3"], capture_output=True, text=True, timeout=120)
     log = result.stdout + result.stderr

@@ -9,6 +9,7 @@
 #include "signbench/sha256_ref.h"
 #include "wmr_blake2s.h"
 #include "wmr_key_block.h"
+#include "wmr_link_auth.h"
 #include "wmr_sign.h"
 
 static bool digest_is(const uint8_t *got, const char *hex, size_t n)
@@ -192,8 +193,71 @@ static void test_sha256_baseline(void)
     CHECK(digest_is(out, "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1", 32u));
 }
 
+static void test_link_auth(void)
+{
+    const uint8_t raw[8] = {0x01, 0x05, 0x11, 0x00, 0xAA, 0xBB, 0xCC, 0xDD};
+    uint8_t signed_frame[8 + WMR_SIG_TRAILER_SIZE];
+    wmr_key_block_t kb;
+    memset(&kb, 0, sizeof kb);
+    for (unsigned i = 0u; i < WMR_SIG_KEY_SIZE; i++) {
+        kb.key[i] = (uint8_t)(3u * i + 1u);
+    }
+    wmr_sig_key_t k;
+    wmr_sig_key_init(&k, kb.key);
+    memcpy(signed_frame, raw, sizeof raw);
+
+    /* no key: unsigned frames pass, signed ones are dropped */
+    wmr_link_auth_t a;
+    wmr_link_auth_init(&a, &kb, false);
+    (void)wmr_sig_sign(&k, signed_frame, 8u, sizeof signed_frame, 0u, wmr_sig_timestamp(0u, 1u));
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, NULL) == WMR_AUTH_PASS);
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, &signed_frame[8]) == WMR_AUTH_DROP_BAD);
+
+    /* a key, epoch 5 */
+    kb.key_set = true;
+    kb.epoch = 5u;
+    wmr_link_auth_init(&a, &kb, true);
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, NULL) == WMR_AUTH_DROP_UNSIGNED);
+    CHECK(wmr_link_auth_check(&a, false, raw, 8u, NULL) == WMR_AUTH_PASS); /* a query */
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, &signed_frame[8]) == WMR_AUTH_DROP_REPLAY);
+    (void)wmr_sig_sign(&k, signed_frame, 8u, sizeof signed_frame, 0u, wmr_sig_timestamp(5u, 1u));
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, &signed_frame[8]) == WMR_AUTH_PASS);
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, &signed_frame[8]) == WMR_AUTH_DROP_REPLAY);
+    (void)wmr_sig_sign(&k, signed_frame, 8u, sizeof signed_frame, 0u, wmr_sig_timestamp(5u, 2u));
+    uint8_t other_raw[8];
+    memcpy(other_raw, raw, sizeof other_raw);
+    other_raw[5] ^= 1u; /* the trailer was made for raw, not for this */
+    CHECK(wmr_link_auth_check(&a, true, other_raw, 8u, &signed_frame[8]) == WMR_AUTH_DROP_BAD);
+    CHECK(wmr_link_auth_check(&a, false, raw, 8u, &signed_frame[8]) == WMR_AUTH_PASS);
+    CHECK(a.counts.unsigned_frames == 1u && a.counts.replayed_frames == 2u && a.counts.bad_frames == 1u);
+    CHECK(wmr_link_auth_dropped(&a) == 4u);
+
+    /* used-up epochs: signed frames are refused, even good ones */
+    wmr_link_auth_init(&a, &kb, false);
+    (void)wmr_sig_sign(&k, signed_frame, 8u, sizeof signed_frame, 0u, wmr_sig_timestamp(5u, 9u));
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, &signed_frame[8]) == WMR_AUTH_DROP_LOCKED);
+    CHECK(a.counts.locked_frames == 1u);
+
+    /* at most one notice per WMR_AUTH_NOTICE_MS, whatever the clock's wrap */
+    wmr_link_auth_init(&a, &kb, true);
+    CHECK(wmr_link_auth_notice(&a, 0xFFFFFF00u));
+    CHECK(!wmr_link_auth_notice(&a, 0xFFFFFF00u + 1u));
+    CHECK(!wmr_link_auth_notice(&a, 0xFFFFFF00u + WMR_AUTH_NOTICE_MS - 1u));
+    CHECK(wmr_link_auth_notice(&a, 0xFFFFFF00u + WMR_AUTH_NOTICE_MS));
+    unsigned notices = 0u;
+    for (uint32_t t = 0u; t < 10000u; t++) { /* a forger's 1,000 frames/s for 10 s */
+        notices += wmr_link_auth_notice(&a, 0xFFFFFF00u + 2u * WMR_AUTH_NOTICE_MS + t);
+    }
+    CHECK(notices == 10u);
+    a.counts.bad_frames = UINT32_MAX;
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, &signed_frame[8]) == WMR_AUTH_PASS);
+    (void)wmr_link_auth_check(&a, true, other_raw, 8u, &signed_frame[8]);
+    CHECK(a.counts.bad_frames == UINT32_MAX && wmr_link_auth_dropped(&a) == UINT32_MAX);
+}
+
 int main(void)
 {
+    test_link_auth();
     test_vectors();
     test_sha256_baseline();
     test_sign_verify();

@@ -1,0 +1,74 @@
+#include "wmr_link_auth.h"
+
+#include <string.h>
+
+void wmr_link_auth_init(wmr_link_auth_t *a, const wmr_key_block_t *kb, bool fresh_epoch)
+{
+    memset(a, 0, sizeof *a);
+    a->key_set = kb->key_set;
+    a->locked = kb->key_set && !fresh_epoch;
+    a->notice_armed = true;
+    if (kb->key_set) {
+        wmr_sig_verifier_init(&a->verifier, kb->key, kb->epoch);
+    }
+}
+
+static void count(uint32_t *c)
+{
+    if (*c != UINT32_MAX) {
+        (*c)++;
+    }
+}
+
+wmr_auth_result_t wmr_link_auth_check(wmr_link_auth_t *a, bool must_be_signed, const uint8_t *raw,
+                                      size_t raw_len, const uint8_t *trailer)
+{
+    if (!a->key_set) {
+        if (trailer != NULL) {
+            count(&a->counts.bad_frames);
+            return WMR_AUTH_DROP_BAD;
+        }
+        return WMR_AUTH_PASS;
+    }
+    if (trailer == NULL) {
+        if (must_be_signed) {
+            count(&a->counts.unsigned_frames);
+            return WMR_AUTH_DROP_UNSIGNED;
+        }
+        return WMR_AUTH_PASS;
+    }
+    if (a->locked) {
+        count(&a->counts.locked_frames);
+        return WMR_AUTH_DROP_LOCKED;
+    }
+    switch (wmr_sig_verify(&a->verifier, raw, raw_len, trailer)) {
+    case WMR_SIG_ACCEPTED:
+        return WMR_AUTH_PASS;
+    case WMR_SIG_OLD_EPOCH:
+    case WMR_SIG_REPLAYED:
+        count(&a->counts.replayed_frames);
+        return WMR_AUTH_DROP_REPLAY;
+    case WMR_SIG_BAD_TAG:
+    case WMR_SIG_NO_LINK_SLOT:
+    default:
+        count(&a->counts.bad_frames);
+        return WMR_AUTH_DROP_BAD;
+    }
+}
+
+bool wmr_link_auth_notice(wmr_link_auth_t *a, uint32_t now_ms)
+{
+    if (!a->notice_armed && (uint32_t)(now_ms - a->last_notice_ms) < WMR_AUTH_NOTICE_MS) {
+        return false;
+    }
+    a->notice_armed = false;
+    a->last_notice_ms = now_ms;
+    return true;
+}
+
+uint32_t wmr_link_auth_dropped(const wmr_link_auth_t *a)
+{
+    const uint64_t sum = (uint64_t)a->counts.unsigned_frames + a->counts.bad_frames +
+                         a->counts.replayed_frames + a->counts.locked_frames;
+    return sum > UINT32_MAX ? UINT32_MAX : (uint32_t)sum;
+}
