@@ -328,7 +328,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], None] | None]]:
     """The link to the robot, and its step when the host owns its time (an emulated robot)."""
     from .signing.keyfile import key_for_link
-    key_for_link(args.key)
+    key_for_link(getattr(args, "key", None))  # info and listen command nothing: no --key
     with _open_robot(args) as robot, robot.open_link() as link:
         yield link, (robot.step if robot.lockstep else None)
 
