@@ -66,6 +66,36 @@ bool wmr_link_auth_notice(wmr_link_auth_t *a, uint32_t now_ms)
     return true;
 }
 
+wmr_provision_result_t wmr_link_auth_provision(wmr_link_auth_t *a, wmr_key_block_t *kb,
+                                               const uint8_t *new_key, bool at_rest,
+                                               bool signed_ok)
+{
+    if (!at_rest) {
+        return WMR_PROVISION_MOVING;
+    }
+    if (kb->key_set && !signed_ok) {
+        return WMR_PROVISION_UNSIGNED;
+    }
+    if (new_key != NULL) {
+        uint8_t any = 0u;
+        for (unsigned i = 0u; i < WMR_SIG_KEY_SIZE; i++) {
+            any |= new_key[i];
+        }
+        if (any == 0u) {
+            return WMR_PROVISION_WEAK_KEY;
+        }
+    }
+    const wmr_auth_counts_t counts = a->counts;
+    memset(kb, 0, sizeof *kb);
+    if (new_key != NULL) {
+        kb->key_set = true;
+        memcpy(kb->key, new_key, WMR_SIG_KEY_SIZE);
+    }
+    wmr_link_auth_init(a, kb, true);
+    a->counts = counts; /* the drop counters run on across keys */
+    return WMR_PROVISION_DONE;
+}
+
 uint32_t wmr_link_auth_dropped(const wmr_link_auth_t *a)
 {
     const uint64_t sum = (uint64_t)a->counts.unsigned_frames + a->counts.bad_frames +

@@ -59,6 +59,22 @@ wmr_auth_result_t wmr_link_auth_check(wmr_link_auth_t *a, bool must_be_signed, c
  * the allowance. */
 bool wmr_link_auth_notice(wmr_link_auth_t *a, uint32_t now_ms);
 
+typedef enum {
+    WMR_PROVISION_DONE = 0,
+    WMR_PROVISION_MOVING,   /* the robot is not at rest */
+    WMR_PROVISION_UNSIGNED, /* a key is set: a new one must come signed with it */
+    WMR_PROVISION_WEAK_KEY  /* all zero bytes: a mistake, never a key */
+} wmr_provision_result_t;
+
+/* Set (new_key) or clear (NULL) the link key on a provisioning request: only at rest, and, when
+ * a key is set, only when the request itself was a verified signed frame (signed_ok: its
+ * wmr_link_auth_check passed with a trailer). The first key may come unsigned. On
+ * WMR_PROVISION_DONE *kb holds the new key at epoch 0 (this boot; the next boot steps it) and
+ * the gate uses it from the next frame on; the caller stores *kb. */
+wmr_provision_result_t wmr_link_auth_provision(wmr_link_auth_t *a, wmr_key_block_t *kb,
+                                               const uint8_t *new_key, bool at_rest,
+                                               bool signed_ok);
+
 /* All drops so far (saturating), for the robot's status. */
 uint32_t wmr_link_auth_dropped(const wmr_link_auth_t *a);
 

@@ -190,3 +190,23 @@ def test_link_auth_twin_follows_the_c_rules() -> None:
     t0 = 0xFFFFFF00
     assert a.notice(t0) and not a.notice(t0 + 1) and not a.notice(t0 + 999) and a.notice(t0 + 1000)
     assert sum(a.notice(t0 + 2000 + t) for t in range(10_000)) == 10
+
+
+def test_provisioning_twin_follows_the_c_rules() -> None:
+    """The cases of test_crypto.c's test_provision on the Python twin."""
+    from wmrfil.signing.key_block import KeyBlock
+    from wmrfil.signing.link_auth import AuthResult, LinkAuth, ProvisionResult
+    k1, k2, raw = bytes(range(1, 33)), bytes(200 - i for i in range(32)), bytes([1, 2, 0x11, 0, 1, 2, 3, 4])
+    a = LinkAuth(KeyBlock(None, 0), fresh_epoch=False)
+    assert a.provision(k1, at_rest=False, signed_ok=False) == ProvisionResult.MOVING and a.block.key is None
+    assert a.provision(bytes(32), at_rest=True, signed_ok=False) == ProvisionResult.WEAK_KEY
+    assert a.provision(k1, at_rest=True, signed_ok=False) == ProvisionResult.DONE and a.block == KeyBlock(k1, 0)
+    assert a.check(True, raw, None) == AuthResult.DROP_UNSIGNED
+    assert a.check(True, raw, split_trailer(sign_frame(k1, raw, 0, timestamp(0, 1)))[1]) == AuthResult.PASS
+    assert a.provision(k2, at_rest=True, signed_ok=False) == ProvisionResult.UNSIGNED and a.block.key == k1
+    assert a.provision(k2, at_rest=False, signed_ok=True) == ProvisionResult.MOVING
+    assert a.provision(k2, at_rest=True, signed_ok=True) == ProvisionResult.DONE and a.block == KeyBlock(k2, 0)
+    assert a.check(True, raw, split_trailer(sign_frame(k1, raw, 0, timestamp(0, 2)))[1]) == AuthResult.DROP_BAD
+    assert a.counts[AuthResult.DROP_UNSIGNED] == 1 and a.counts[AuthResult.DROP_BAD] == 1
+    assert a.provision(None, at_rest=True, signed_ok=True) == ProvisionResult.DONE and a.block.key is None
+    assert a.check(True, raw, None) == AuthResult.PASS

@@ -255,9 +255,50 @@ static void test_link_auth(void)
     CHECK(a.counts.bad_frames == UINT32_MAX && wmr_link_auth_dropped(&a) == UINT32_MAX);
 }
 
+static void test_provision(void)
+{
+    uint8_t k1[WMR_SIG_KEY_SIZE], k2[WMR_SIG_KEY_SIZE], zero[WMR_SIG_KEY_SIZE];
+    memset(zero, 0, sizeof zero);
+    for (unsigned i = 0u; i < WMR_SIG_KEY_SIZE; i++) {
+        k1[i] = (uint8_t)(i + 1u);
+        k2[i] = (uint8_t)(200u - i);
+    }
+    const uint8_t raw[8] = {0x01, 0x02, 0x11, 0x00, 1, 2, 3, 4};
+    uint8_t buf[8 + WMR_SIG_TRAILER_SIZE];
+    memcpy(buf, raw, sizeof raw);
+    wmr_key_block_t kb;
+    memset(&kb, 0, sizeof kb);
+    wmr_link_auth_t a;
+    wmr_link_auth_init(&a, &kb, false);
+    /* first key: unsigned is fine, but never while moving, never all zero */
+    CHECK(wmr_link_auth_provision(&a, &kb, k1, false, false) == WMR_PROVISION_MOVING && !kb.key_set);
+    CHECK(wmr_link_auth_provision(&a, &kb, zero, true, false) == WMR_PROVISION_WEAK_KEY && !kb.key_set);
+    CHECK(wmr_link_auth_provision(&a, &kb, k1, true, false) == WMR_PROVISION_DONE);
+    CHECK(kb.key_set && kb.epoch == 0u && memcmp(kb.key, k1, sizeof k1) == 0);
+    /* the gate now wants k1 at epoch 0 */
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, NULL) == WMR_AUTH_DROP_UNSIGNED);
+    wmr_sig_key_t s1;
+    wmr_sig_key_init(&s1, k1);
+    (void)wmr_sig_sign(&s1, buf, 8u, sizeof buf, 0u, wmr_sig_timestamp(0u, 1u));
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, &buf[8]) == WMR_AUTH_PASS);
+    /* rotation: unsigned refused, signed with the old key accepted; then the old key is dead */
+    CHECK(wmr_link_auth_provision(&a, &kb, k2, true, false) == WMR_PROVISION_UNSIGNED);
+    CHECK(memcmp(kb.key, k1, sizeof k1) == 0);
+    CHECK(wmr_link_auth_provision(&a, &kb, k2, false, true) == WMR_PROVISION_MOVING);
+    CHECK(wmr_link_auth_provision(&a, &kb, k2, true, true) == WMR_PROVISION_DONE);
+    CHECK(memcmp(kb.key, k2, sizeof k2) == 0 && kb.epoch == 0u);
+    (void)wmr_sig_sign(&s1, buf, 8u, sizeof buf, 0u, wmr_sig_timestamp(0u, 2u));
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, &buf[8]) == WMR_AUTH_DROP_BAD);
+    CHECK(a.counts.unsigned_frames == 1u && a.counts.bad_frames == 1u); /* kept across keys */
+    /* revocation by the key holder: back to an unsigned robot */
+    CHECK(wmr_link_auth_provision(&a, &kb, NULL, true, true) == WMR_PROVISION_DONE && !kb.key_set);
+    CHECK(wmr_link_auth_check(&a, true, raw, 8u, NULL) == WMR_AUTH_PASS);
+}
+
 int main(void)
 {
     test_link_auth();
+    test_provision();
     test_vectors();
     test_sha256_baseline();
     test_sign_verify();

@@ -21,6 +21,14 @@ class AuthResult(enum.IntEnum):
     DROP_LOCKED = 4
 
 
+class ProvisionResult(enum.IntEnum):
+    """wmr_provision_result_t, value for value."""
+    DONE = 0
+    MOVING = 1
+    UNSIGNED = 2
+    WEAK_KEY = 3
+
+
 @dataclass
 class LinkAuth:
     block: KeyBlock
@@ -62,6 +70,20 @@ class LinkAuth:
         self._notice_armed = False
         self._last_notice_ms = now_ms % (1 << 32)
         return True
+
+    def provision(self, new_key: bytes | None, at_rest: bool, signed_ok: bool) -> ProvisionResult:
+        """Set (or, with None, clear) the key: at rest only; signed with the current key when one is set.
+        On DONE, self.block is what the robot stores (the new key at epoch 0)."""
+        if not at_rest:
+            return ProvisionResult.MOVING
+        if self.block.key is not None and not signed_ok:
+            return ProvisionResult.UNSIGNED
+        if new_key is not None and not any(new_key):
+            return ProvisionResult.WEAK_KEY
+        self.block, self.fresh_epoch = KeyBlock(new_key, 0), True
+        self._verifier = Verifier(new_key, 0) if new_key is not None else None
+        self._notice_armed = True
+        return ProvisionResult.DONE
 
     def dropped(self) -> int:
         return min(sum(self.counts.values()), U32_MAX)
