@@ -104,6 +104,7 @@ void wmr_blake2s_prekey(wmr_blake2s_t *s)
         s->t0 += WMR_BLAKE2S_BLOCK;
         blake2s_compress(s, s->buf, false);
         s->buflen = 0u;
+        memset(s->buf, 0, sizeof s->buf); /* the key's bytes are not kept beside its state */
     }
 }
 
