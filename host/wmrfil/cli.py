@@ -321,9 +321,8 @@ def cmd_flash(args: argparse.Namespace) -> int:
     default = firmware_dir() / "build" / build / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
     image = Path(args.file) if args.file else default
     if args.via == "serial":
-        plan = plan_flash(image, "serial", args.port, args.baud, resume=True)
-        print("running: " + " ".join(plan.argv), file=sys.stderr)
-        out = flash_serial(image, args.port, args.baud, args.board)
+        out = flash_serial(image, args.port, args.baud, args.board,
+                           on_start=lambda argv: print("running: " + " ".join(argv), file=sys.stderr))
         if args.verbose:
             print(out)
         print(f"flashed and verified {image} via serial on {args.port} (board {args.board})")

@@ -18,6 +18,7 @@ import time
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import serial
 
@@ -252,13 +253,16 @@ def explain_stm32flash_failure(out: str, port: str) -> str:
 
 
 def flash_serial(image: Path, port: str | None, baud: int = 115200, board: str = DEFAULT_BOARD,
-                 timeout: float = 120.0) -> str:
-    """Check the image and the chip, then write, verify and start it with stm32flash."""
+                 timeout: float = 120.0, on_start: Callable[[tuple[str, ...]], None] | None = None) -> str:
+    """Check the image and the chip, then write, verify and start it with stm32flash (on_start
+    is told its command line once the chip is known to be the board's)."""
     plan = plan_flash(image, "serial", port, baud, resume=True)
     assert port is not None
     if shutil.which("stm32flash") is None:
         raise FlashError(f"stm32flash is not installed: {INSTALL_HINT['stm32flash']}")
     check_chip(probe_chip(port, baud), board)
+    if on_start:
+        on_start(plan.argv)
     start = time.monotonic()
     try:
         proc = subprocess.run(plan.argv, capture_output=True, text=True, timeout=timeout)

@@ -1,6 +1,7 @@
-"""The clock set-up's choices on silicon that QEMU cannot show (its RCC reads 0): clock.c runs on
-the host against a simulated RCC whose ready flags follow the enable bits, with a crystal that
-starts, one that never does, and a PLL that never locks either (docs/boards.md)."""
+"""What QEMU cannot show (its RCC and IWDG read 0), run on the host against a simulated RCC whose
+ready flags follow the enable bits: the clock set-up with a crystal that starts, one that never
+does, and a PLL that never locks either (docs/boards.md); the reset cause after a watchdog reset
+and the watchdog's prescaler and reload (watchdog.c)."""
 from __future__ import annotations
 
 import shutil
@@ -25,12 +26,12 @@ def clock_sim(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-unty
         exe = out / f"clock_sim_{board}"
         subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-g",
                         "-fsanitize=address,undefined", "-include", str(SIM / "fake_rcc.h"),
-                        f"-I{TARGET / 'boards' / board}", f"-I{TARGET}", str(TARGET / "clock.c"),
+                        f"-I{TARGET / 'boards' / board}", f"-I{TARGET}", str(TARGET / "clock.c"), str(TARGET / "watchdog.c"),
                         str(SIM / "clock_sim.c"), "-o", str(exe)], check=True, capture_output=True, text=True)
         return exe
 
-    def run(board: str, scenario: str) -> dict[str, int]:
-        text = subprocess.run([str(build(board)), scenario], check=True, capture_output=True, text=True).stdout
+    def run(board: str, scenario: str, *args: str) -> dict[str, int]:
+        text = subprocess.run([str(build(board)), scenario, *args], check=True, capture_output=True, text=True).stdout
         return {k: int(v, 0) for k, v in (line.split("=") for line in text.split())}
     return run
 
@@ -71,3 +72,15 @@ def test_other_boards_clock_trees(clock_sim) -> None:  # type: ignore[no-untyped
     assert f446["sysclk"] == 168_000_000 and 0 < f446["first_hsebyp"] < f446["first_hseon"]  # bypass first
     f446_off = clock_sim("nucleo_f446re", "no-crystal")
     assert f446_off["source"] == PLL_HSI and not f446_off["cr"] & (1 << 16 | 1 << 18)  # HSEON, HSEBYP off
+
+
+def test_reset_cause_and_watchdog_setting(clock_sim) -> None:  # type: ignore[no-untyped-def]
+    r = clock_sim("wmr_f405", "reset-by-watchdog", "500")
+    assert r["watchdog_reset"] == 1 and r["csr"] & 1 << 24  # seen, then cleared with RMVF
+    assert (r["pr"], r["rlr"], r["kr"]) == (0, 4000, 0xAAAA)  # 500 ms: 4000 counts of 32 kHz / 4
+    assert clock_sim("wmr_f405", "reset-by-pin", "500")["watchdog_reset"] == 0
+    # 2 s asked, but the board file's 500 ms is shorter: the board wins
+    longer = clock_sim("wmr_f405", "reset-by-pin", "2000")
+    assert (longer["pr"], longer["rlr"]) == (0, 4000)
+    # 300 ms (shorter than the board's): PR 0, RLR 300 * 32 / 4 = 2400
+    assert clock_sim("wmr_f405", "reset-by-pin", "300")["rlr"] == 2400

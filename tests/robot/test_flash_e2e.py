@@ -66,17 +66,18 @@ def test_a_broken_bootloader_exits_2_with_what_to_do(image: Path, faults: Faults
     with Bootloader(faults=faults) as bl:
         assert flash(bl, image) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert message in err[-1] and ": " in err[-1], err
-    assert err[-1].count("\n") == 0 and "Traceback" not in "\n".join(err)
-    if faults.chip_id != 0x413:
-        assert not any(e.startswith(("ERASE", "WRITE")) for e in bl.log)  # refused before writing
+    assert message in err[-1] and "Traceback" not in "\n".join(err), err
+    if faults.chip_id != 0x413:  # refused before anything ran or was written: the one line alone
+        assert len(err) == 1 and not any(e.startswith(("ERASE", "WRITE")) for e in bl.log)
+    else:  # what ran, then what went wrong and what to do
+        assert len(err) == 2 and err[0].startswith("running: stm32flash")
 
 
 def test_a_port_that_vanishes_mid_write_exits_2(image: Path, capsys) -> None:
     with Bootloader(faults=Faults(vanish_after_bytes=8192)) as bl:
         assert flash(bl, image) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert "went away while flashing" in err[-1] and "flash again" in err[-1], err
+    assert len(err) == 2 and "went away while flashing" in err[-1] and "flash again" in err[-1], err
     assert bl.written_bytes == 8192
 
 

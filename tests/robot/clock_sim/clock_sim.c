@@ -1,6 +1,7 @@
 /* Runs the STM32F4 clock set-up (targets/stm32f4/clock.c) on a simulated RCC, one scenario per
- * run: argv[1] = ok | no-crystal | no-crystal-no-pll | emulator. Prints what it chose and the
- * registers it left, as key=value lines for the test to check. */
+ * run: argv[1] = ok | no-crystal | no-crystal-no-pll | emulator; or the reset cause and watchdog
+ * start (watchdog.c): argv[1] = reset-by-watchdog | reset-by-pin, argv[2] = the timeout asked.
+ * Prints what it chose and the registers it left, as key=value lines for the test to check. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,6 +14,7 @@
 
 static uint32_t rcc[0x80 / 4];
 static uint32_t flash_if[0x20 / 4];
+static uint32_t iwdg[0x10 / 4];
 static uint32_t sink;
 static int crystal_starts;
 static int pll_locks;
@@ -46,6 +48,9 @@ volatile uint32_t *fake_reg(uintptr_t addr)
     if (addr >= RCC_BASE && addr < RCC_BASE + sizeof rcc) {
         return &rcc[(addr - RCC_BASE) / 4];
     }
+    if (addr >= 0x40003000u && addr < 0x40003000u + sizeof iwdg) {
+        return &iwdg[(addr - 0x40003000u) / 4];
+    }
     if (addr >= 0x40023C00u && addr < 0x40023C00u + sizeof flash_if) {
         return &flash_if[(addr - 0x40023C00u) / 4];
     }
@@ -55,6 +60,18 @@ volatile uint32_t *fake_reg(uintptr_t addr)
 int main(int argc, char **argv)
 {
     const char *scenario = argc > 1 ? argv[1] : "ok";
+    if (strncmp(scenario, "reset-by-", 9) == 0) {
+        rcc[0x74 / 4] = strcmp(scenario, "reset-by-watchdog") == 0 ? RCC_CSR_IWDGRSTF : (1u << 26); /* PINRSTF */
+        reset_cause_latch();
+        const uint32_t csr_after = rcc[0x74 / 4];
+        iwdg_start((uint32_t)strtoul(argc > 2 ? argv[2] : "500", NULL, 10));
+        const uint32_t kr_after_start = iwdg[0];
+        iwdg_refresh();
+        printf("watchdog_reset=%d\ncsr=0x%08X\npr=%u\nrlr=%u\nkr_start=0x%X\nkr=0x%X\n",
+               (int)reset_cause_watchdog(), (unsigned)csr_after, (unsigned)iwdg[1], (unsigned)iwdg[2],
+               (unsigned)kr_after_start, (unsigned)iwdg[0]);
+        return 0;
+    }
     crystal_starts = strcmp(scenario, "ok") == 0;
     pll_locks = strcmp(scenario, "no-crystal-no-pll") != 0;
     emulator = strcmp(scenario, "emulator") == 0;
