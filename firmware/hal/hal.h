@@ -86,13 +86,11 @@ void hal_encoder_read(uint32_t *left, uint32_t *right);
  * watchdog timeout). Cannot be stopped once started. */
 void hal_watchdog_start(uint32_t timeout_ms);
 
-/* True when the watchdog caused the last reset (STM32: RCC_CSR IWDGRSTF, then the reset flags
- * are cleared; native: --watchdog-reset). Call once, at boot. */
-bool hal_reset_by_watchdog(void);
 void hal_watchdog_kick(void);
 
 /* True when the last reset was the watchdog's (STM32: RCC_CSR IWDGRSTF, read and cleared at
- * boot). Native: always false (its watchdog ends the process). */
+ * boot). Native: its watchdog ends the process; --watchdog-reset boots the next one as after a
+ * watchdog reset. */
 bool hal_reset_was_watchdog(void);
 
 /* ---- persistent parameters ------------------------------------------------------------ */

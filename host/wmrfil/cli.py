@@ -185,11 +185,16 @@ def _new_run_dir(prefix: str) -> Path:
 def cmd_train(args: argparse.Namespace) -> int:
     from .learn.train import TrainConfig, save, train
     from .progress import ProgressDisplay
+    from .cluster import dask_client
     config = TrainConfig(mode=args.mode, epochs=int(args.epochs), samples=int(args.samples), seed=int(args.seed))
     out = Path(args.out) if args.out else _new_run_dir("train")
     display = ProgressDisplay()
     try:
-        result = train(config, display)
+        if config.mode.value == "search":  # the gain search runs on Dask (local cluster by default)
+            with dask_client(args.scheduler, int(args.workers) if args.workers else None) as client:
+                result = train(config, display, client)
+        else:
+            result = train(config, display)
     finally:
         display.close()
     paths = save(result, out)
@@ -236,8 +241,10 @@ def _open_robot(args: argparse.Namespace, disturbance: str = "none"):  # type: i
 def cmd_track(args: argparse.Namespace) -> int:
     from .progress import ProgressDisplay
     from .report import metrics_table_rows
+    from .signing.keyfile import key_for_link
     from .track import TrackAborted, TrackSession, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
+    key_for_link(args.key)
     display = ProgressDisplay(enabled=not args.quiet)
     with _open_robot(args, args.disturbance) as robot, robot.open_link() as link:
         session = TrackSession(link, step_robot=robot.step if robot.lockstep else None,
@@ -346,9 +353,8 @@ def cmd_flash(args: argparse.Namespace) -> int:
     default = firmware_dir() / "build" / build / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
     image = Path(args.file) if args.file else default
     if args.via == "serial":
-        plan = plan_flash(image, "serial", args.port, args.baud, resume=True)
-        print("running: " + " ".join(plan.argv), file=sys.stderr)
-        out = flash_serial(image, args.port, args.baud, args.board)
+        out = flash_serial(image, args.port, args.baud, args.board,
+                           on_start=lambda argv: print("running: " + " ".join(argv), file=sys.stderr))
         if args.verbose:
             print(out)
         print(f"flashed and verified {image} via serial on {args.port} (board {args.board})")
@@ -375,6 +381,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
 @contextlib.contextmanager
 def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], None] | None]]:
     """The link to the robot, and its step when the host owns its time (an emulated robot)."""
+    from .signing.keyfile import key_for_link
+    key_for_link(getattr(args, "key", None))  # info and listen command nothing: no --key
     with _open_robot(args) as robot, robot.open_link() as link:
         yield link, (robot.step if robot.lockstep else None)
 
@@ -423,6 +431,17 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_keys(args: argparse.Namespace) -> int:
+    from .signing.keyfile import default_key_path, new_key_file
+    path = new_key_file(Path(args.out) if args.out else default_key_path())
+    print(f"wrote a new link key to {path} (mode 0600, not shown; docs/security.md says how to provision it)")
+    return 0
+
+
+def _add_key_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--key", metavar="FILE", help="sign commands with this link key (host-tool keys new)")
+
+
 def _add_emulator_arg(p: argparse.ArgumentParser) -> None:
     from .connect import EMULATORS
     p.add_argument("--emulator", choices=EMULATORS, default="native",
@@ -465,6 +484,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=["search", "rollout"], default="search",
                    help="search: targets by gain search; rollout: backpropagate through the closed loop")
     p.add_argument("--seed", type=seed_int, default=0)
+    p.add_argument("--scheduler", help="search mode: run the gain search on this Dask scheduler (default: a local "
+                                       "cluster); the same seed gives the same model either way")
+    p.add_argument("--workers", type=count, help="local cluster: worker processes (default: one per core)")
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("export", help="quantise the gain network into the firmware's C header; prints the C error")
@@ -484,6 +506,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png")
     p.add_argument("--json", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    _add_key_arg(p)
     p.set_defaults(func=cmd_track)
 
     p = sub.add_parser("emulate", help="start an emulated robot whose link is a pty any serial client can open")
@@ -534,10 +557,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", nargs="?")
     p.add_argument("value", nargs="?", type=_number(float))
     _add_port_args(p)
+    _add_key_arg(p)
     p.set_defaults(func=cmd_params)
 
     p = sub.add_parser("teleop", help="drive the robot from the keyboard (arrows/WASD, space stops, q quits)")
     _add_port_args(p)
+    _add_key_arg(p)
     p.add_argument("--keys", metavar="SCRIPT", help="scripted keys, one per 0.1 s ('.' = none, <up> etc.)")
     p.add_argument("--log", metavar="FILE.csv", help="telemetry log")
     p.set_defaults(func=cmd_teleop)
@@ -552,6 +577,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop after this many robot seconds (default: until Ctrl-C; 5 s on an emulated robot)")
     p.add_argument("--log", metavar="FILE.csv", help="write the telemetry here instead of printing it")
     p.set_defaults(func=cmd_listen)
+
+    p = sub.add_parser("keys", help="link keys for signed commands (docs/security.md)")
+    p.add_argument("action", choices=["new"])
+    p.add_argument("--out", metavar="FILE", help="where to write it (default ~/.config/wmr-fil/link.key); never overwritten")
+    p.set_defaults(func=cmd_keys)
     return parser
 
 

@@ -199,11 +199,6 @@ static void watchdog_expired(int signum)
     _exit(70);
 }
 
-bool hal_reset_by_watchdog(void)
-{
-    return watchdog_reset;
-}
-
 void hal_watchdog_start(uint32_t timeout_ms)
 {
     if (!watchdog_enabled || watchdog_running || timeout_ms == 0u) {
@@ -231,7 +226,9 @@ void hal_watchdog_kick(void)
 
 bool hal_reset_was_watchdog(void)
 {
-    return false; /* the native watchdog ends the process: a new one starts from nothing */
+    /* the native watchdog ends the process (status 70); whoever starts the next one says so
+     * with --watchdog-reset */
+    return watchdog_reset;
 }
 
 size_t hal_param_capacity(void)
