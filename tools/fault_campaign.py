@@ -17,7 +17,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "host"))
 from wmrfil.fil.emulated_robot import EmulatedRobot  # noqa: E402
 from wmrfil.fil.fault_campaign import run_faulty_track  # noqa: E402
 from wmrfil.fil.faults import Fault  # noqa: E402
-from wmrfil.link import Link, LinkError  # noqa: E402
+from wmrfil.errors import WmrError  # noqa: E402
+from wmrfil.link import Link  # noqa: E402
 from wmrfil.protocol import Ack, ErrorCode, Nack, ParamSet, TrackStart, lookup_param  # noqa: E402
 from wmrfil.track import plan_track  # noqa: E402
 
@@ -93,6 +94,6 @@ def answer(link: Link, pname: str, value: float) -> str:
 if __name__ == "__main__":
     try:
         sys.exit(main())
-    except LinkError as exc:
+    except WmrError as exc:
         print(f"fault_campaign: {exc}", file=sys.stderr)
         sys.exit(2)

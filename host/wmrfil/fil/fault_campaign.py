@@ -43,7 +43,8 @@ def run_faulty_track(fault: Fault, target: str = "native", path: str = "circle",
     with EmulatedRobot(target=target) as robot:
         lockstep = robot.lockstep
         assert lockstep is not None
-        with FaultyLink(robot.link_path, fault, lambda: lockstep.tick_count) as proxy, Link(proxy.host_path) as link:
+        with FaultyLink(robot.link_path, fault, lambda: lockstep.tick_count, line_paced=target == "qemu") as proxy, \
+                Link(proxy.host_path) as link:
             def step() -> None:
                 if host_leaves_at is not None and lockstep.tick_count >= host_leaves_at:
                     proxy.cut()

@@ -87,6 +87,10 @@ class FaultyLink:
     fault: Fault
     tick: Callable[[], int]  # the firmware tick about to run (lockstep.tick_count)
     counts: FaultCounts = field(default_factory=FaultCounts)
+    # Write to the firmware no faster than a 115200-baud line carries bytes, in wall time. QEMU's
+    # USART takes bytes only as fast as the guest reads them; unpaced, a lockstep far faster than
+    # real time piles the echo's or the noise's bytes up in front of the host's frames.
+    line_paced: bool = False
 
     def __post_init__(self) -> None:
         self._rng = random.Random(self.fault.seed)  # per-frame decisions
@@ -242,6 +246,8 @@ class FaultyLink:
 
     def _write(self, fd: int, data: bytes) -> None:
         import select
+        if self.line_paced and fd == self._fw:
+            time.sleep(len(data) / (LINE_BYTES_PER_TICK / BASE_PERIOD_S))
         with self._lock:
             view = memoryview(data)
             while view:
