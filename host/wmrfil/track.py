@@ -144,8 +144,12 @@ class TrackSession:
 
     def __init__(self, link: Link, a: float = 0.2, step_robot: Callable[[], None] | None = None,
                  truth_h: Callable[[], tuple[float, float]] | None = None,
-                 progress: Callable[[Telemetry, float], None] | None = None) -> None:
+                 progress: Callable[[Telemetry, float], None] | None = None,
+                 heartbeat_every: int | None = None) -> None:
+        """heartbeat_every: telemetries between host heartbeats (default: 2 in lockstep, 1 in real
+        time; the fault campaign asks for 1 in lockstep too, to send what the real-time host sends)."""
         self.link, self.a, self.step_robot, self.truth_h, self.progress = link, a, step_robot, truth_h, progress
+        self.heartbeat_every = heartbeat_every or (LOCKSTEP_HEARTBEAT_EVERY if step_robot else 1)
 
     def run(self, plan: TrackPlan) -> TrackResult:
         link = self.link
@@ -172,7 +176,7 @@ class TrackSession:
             # heartbeats counted in telemetries, i.e. in firmware time, so the link-loss timeout keeps
             # its meaning whatever the speed of an emulated robot: in lockstep every second one
             # (0.2 s, within the protocol's "at least every 0.25 s"), in real time every one
-            if len(telemetry) % (LOCKSTEP_HEARTBEAT_EVERY if self.step_robot else 1) == 0:
+            if len(telemetry) % self.heartbeat_every == 0:
                 link.send(HostHeartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF,
                                         mode=int(Mode.TRACK)))
             if self.progress:

@@ -67,7 +67,7 @@ def test_native_fault(fault, clean) -> None:
     check(run, clean["native"])
     if fault.kind == "silence":
         assert "link timeout" in run.failure  # the host says why
-    if fault.kind in ("echo", "duplicate", "reorder") or fault.between_frames:
+    if fault.kind in ("echo", "drop", "duplicate", "reorder") or fault.between_frames:
         assert not run.failure, run.failure  # nothing is lost: the protocol absorbs these
     # and the host vanishing mid-path on top of the fault: the wheels stop within 0.5 s all the same
     gone = run_faulty_track(fault, "native", host_leaves_at=40)
