@@ -3,6 +3,8 @@
 #   stm32f4   STM32F405 image: build/stm32f4*/wmr.elf .bin .hex, prints flash and RAM use and
 #             fails over FLASH_LIMIT / RAM_LIMIT
 #   size-report  the image's flash and RAM by module, from the linker map (JSON=1: as JSON)
+#   tick-check  the 10 Hz control tick's instructions under QEMU -icount (APP=tickbench HIL=1);
+#             fails over TICK_LIMIT
 #   test      C unit tests of core/ under ASan + UBSan (and proto/'s tests when present)
 #   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests
 #   cppcheck  static analysis of everything here; fails on any finding
@@ -19,7 +21,7 @@
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil size-report print-dirs test unit-tests corelib cppcheck fuzz clean FORCE
+.PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests corelib cppcheck fuzz clean FORCE
 
 Q := $(if $(V),,@)
 BUILD := build
@@ -100,6 +102,11 @@ stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
 
 stm32f4-hil:
 	$(MAKE) stm32f4 HIL=1
+
+# the tick gate (tools/tick_check.sh): deterministic instruction counts, like the size gate
+tick-check:
+	$(Q)$(MAKE) --no-print-directory stm32f4 APP=tickbench HIL=1 > /dev/null
+	@tools/tick_check.sh $(BUILD)/stm32f4-hil-tickbench/wmr.elf $(TICK_LIMIT)
 
 print-dirs:
 	@echo "NATIVE_DIR=$(NATIVE_DIR) STM32_DIR=$(STM32_DIR)"

@@ -7,8 +7,154 @@
 
 #include "gain_mlp.h"
 
-/* The dense layers are 97 % of the inference's multiply-adds: let GCC unroll their loops (the
- * loop overhead was as large as the arithmetic on the Cortex-M4; docs/bench.md). */
+#ifndef WMR_GAIN_MLP_FLOAT
+/* ---- the integer kernel (docs/firmware.md; the Python twin is host/wmrfil/learn/gain_kernel.py) ----
+ * Activations are int16 a = (sigmoid(z) - 0.5) 2^16, weights int16 (two per word), accumulators
+ * int32 that the export proves cannot overflow. On a core with the DSP extension (Cortex-M4) the
+ * dot products use SMLAD / SMLAWB / SMLAWT and LDM blocks; elsewhere the same sums in portable C
+ * (tests/firmware checks that both give the same gains, bit for bit). */
+#if defined(__ARM_FEATURE_DSP) && defined(__GNUC__)
+#define WMR_NN_DSP 1
+#include <arm_acle.h>
+#else
+#define WMR_NN_DSP 0
+#endif
+
+#if defined(__GNUC__)
+#define WMR_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define WMR_ALWAYS_INLINE inline
+#endif
+
+typedef union {
+    int16_t a[GAIN_MLP_N_HIDDEN];
+    uint32_t word; /* cppcheck-suppress unusedStructMember ; word alignment: the kernel reads int16 pairs */
+} activations_t;
+
+#if GAIN_MLP_N_HIDDEN != 50
+#error "dot50 assumes 50 hidden units (25 words, 5 LDM blocks of 5)"
+#endif
+
+/* acc + sum_j w_j a_j over 50 int16 pairs; *w moves on to the next row */
+static WMR_ALWAYS_INLINE int32_t dot50(const int16_t **w, const int16_t *a, int32_t acc)
+{
+#if WMR_NN_DSP
+    const int16_t *wp = *w;
+    const int16_t *ap = a;
+    /* 5 blocks: 5 weight words and 5 activation words in one LDM each, 5 SMLADs (10 MACs) */
+#define WMR_DOT_BLOCK                                                                            \
+    "ldmia %1!, {r4-r8}\n\t"                                                                     \
+    "ldmia %2!, {r9-r12, r14}\n\t"                                                               \
+    "smlad %0, r4, r9, %0\n\t"                                                                   \
+    "smlad %0, r5, r10, %0\n\t"                                                                  \
+    "smlad %0, r6, r11, %0\n\t"                                                                  \
+    "smlad %0, r7, r12, %0\n\t"                                                                  \
+    "smlad %0, r8, r14, %0\n\t"
+    /* the arrays are read through the pointers: a "memory" clobber keeps the stores before */
+    __asm__(WMR_DOT_BLOCK WMR_DOT_BLOCK WMR_DOT_BLOCK WMR_DOT_BLOCK WMR_DOT_BLOCK
+            : "+r"(acc), "+r"(wp), "+r"(ap)
+            :
+            : "r4", "r5", "r6", "r7", "r8", "r9", "r10", "r11", "r12", "r14", "memory");
+#undef WMR_DOT_BLOCK
+    *w = wp;
+    return acc;
+#else
+    const int16_t *row = *w;
+    for (size_t j = 0; j < GAIN_MLP_N_HIDDEN; j++) {
+        acc += (int32_t)row[j] * (int32_t)a[j];
+    }
+    *w = row + GAIN_MLP_N_HIDDEN;
+    return acc;
+#endif
+}
+
+/* acc + floor(x (w & 0xffff) / 2^16) + floor(x' (w >> 16) / 2^16): SMLAWB, SMLAWT */
+static WMR_ALWAYS_INLINE int32_t smlaw_pair(int32_t x_lo, int32_t x_hi, const int16_t *w, int32_t acc)
+{
+#if WMR_NN_DSP
+    uint32_t pair;
+    memcpy(&pair, w, sizeof pair);
+    return __smlawt(x_hi, (int32_t)pair, __smlawb(x_lo, (int32_t)pair, acc));
+#else
+    acc += (int32_t)(((int64_t)x_lo * w[0]) >> 16);
+    return acc + (int32_t)(((int64_t)x_hi * w[1]) >> 16);
+#endif
+}
+
+/* The activation from a row's accumulator: t = floor(acc mult / 2^shift) = z 2^16, clamped to
+ * the table's [-16, 16), then the sigmoid table linearly interpolated (16 steps per unit of z). */
+static WMR_ALWAYS_INLINE int16_t activation(int32_t acc, int32_t mult, int shift)
+{
+    int32_t t = (int32_t)(((int64_t)acc * mult) >> shift);
+#if WMR_NN_DSP
+    __asm__("ssat %0, #21, %1" : "=r"(t) : "r"(t)); /* [-2^20, 2^20 - 1] in one instruction */
+#else
+    t = (t < -GAIN_MLP_T_LIMIT) ? -GAIN_MLP_T_LIMIT : ((t >= GAIN_MLP_T_LIMIT) ? GAIN_MLP_T_LIMIT - 1 : t);
+#endif
+    const uint32_t u = (uint32_t)(t + GAIN_MLP_T_LIMIT);
+    const uint32_t k = u >> GAIN_MLP_SIG_FRAC_BITS;
+    const int32_t f = (int32_t)(u & ((1u << GAIN_MLP_SIG_FRAC_BITS) - 1u));
+    const int32_t lo = gain_mlp_sigmoid[k];
+    return (int16_t)(lo + (((gain_mlp_sigmoid[k + 1u] - lo) * f) >> GAIN_MLP_SIG_FRAC_BITS));
+}
+#if (2 << 20) != 2 * GAIN_MLP_T_LIMIT || (GAIN_MLP_SIG_ENTRIES - 1) << GAIN_MLP_SIG_FRAC_BITS != 2 * GAIN_MLP_T_LIMIT
+#error "the sigmoid table's range does not match the kernel's clamp"
+#endif
+
+/* h1 = sigmoid(L1 x_n): x_q = x_n 2^26 (int32), three weight pairs per row */
+static void layer1(const float x_n[GAIN_MLP_N_INPUTS], int16_t h1[GAIN_MLP_N_HIDDEN])
+{
+    int32_t xq[GAIN_MLP_N_INPUTS];
+    for (size_t j = 0; j < GAIN_MLP_N_INPUTS; j++) {
+        const float v = x_n[j];
+        const float c = (v > GAIN_MLP_INPUT_LIMIT) ? GAIN_MLP_INPUT_LIMIT
+                                                   : ((v < -GAIN_MLP_INPUT_LIMIT) ? -GAIN_MLP_INPUT_LIMIT : v);
+        xq[j] = (int32_t)(c * (float)(1L << GAIN_MLP_INPUT_FRAC_BITS)); /* exact, truncated */
+    }
+    const int16_t *w = gain_mlp_w1;
+    for (size_t i = 0; i < GAIN_MLP_N_HIDDEN; i++, w += GAIN_MLP_N_INPUTS) {
+        int32_t acc = smlaw_pair(xq[0], xq[1], w, gain_mlp_rows1[2u * i]);
+        acc = smlaw_pair(xq[2], xq[3], w + 2, acc);
+        acc = smlaw_pair(xq[4], xq[5], w + 4, acc);
+        h1[i] = activation(acc, gain_mlp_rows1[2u * i + 1u], GAIN_MLP_SHIFT1);
+    }
+}
+#if GAIN_MLP_N_INPUTS != 6
+#error "layer1 is written for 6 inputs"
+#endif
+
+static void layer2(const int16_t h1[GAIN_MLP_N_HIDDEN], int16_t h2[GAIN_MLP_N_HIDDEN])
+{
+    const int16_t *w = gain_mlp_w2;
+    for (size_t i = 0; i < GAIN_MLP_N_HIDDEN; i++) {
+        h2[i] = activation(dot50(&w, h1, gain_mlp_rows2[2u * i]), gain_mlp_rows2[2u * i + 1u], GAIN_MLP_SHIFT2);
+    }
+}
+
+static void layer3(const int16_t h2[GAIN_MLP_N_HIDDEN], int16_t out[GAIN_MLP_N_OUTPUTS])
+{
+    const int16_t *w = gain_mlp_w3;
+    for (size_t i = 0; i < GAIN_MLP_N_OUTPUTS; i++) {
+        out[i] = activation(dot50(&w, h2, gain_mlp_rows3[2u * i]), gain_mlp_rows3[2u * i + 1u], GAIN_MLP_SHIFT3);
+    }
+}
+
+/* unit_i = sigmoid(L3 sigmoid(L2 sigmoid(L1 x_n))) */
+static void network(const float x_n[GAIN_MLP_N_INPUTS], float unit[GAIN_MLP_N_OUTPUTS])
+{
+    activations_t h1;
+    activations_t h2;
+    int16_t out[GAIN_MLP_N_OUTPUTS];
+    layer1(x_n, h1.a);
+    layer2(h1.a, h2.a);
+    layer3(h2.a, out);
+    for (size_t i = 0; i < GAIN_MLP_N_OUTPUTS; i++) {
+        unit[i] = 0.5f + (float)out[i] * (1.0f / (float)GAIN_MLP_ACT_ONE);
+    }
+}
+#else
+/* ---- the float build (-DWMR_GAIN_MLP_FLOAT): float weights, float sigmoids ----
+ * The dense layers are 97 % of the inference's multiply-adds: let GCC unroll their loops. */
 #if defined(__GNUC__) && !defined(__clang__)
 #define WMR_UNROLLED __attribute__((optimize("unroll-loops")))
 #else
@@ -24,7 +170,7 @@
  * 2^n written into the exponent bits. x is clamped to [-87, 87], where exp stays a normal float. */
 static float exp_fast(float x)
 {
-    const float xc = (x < -87.0f) ? -87.0f : ((x > 87.0f) ? 87.0f : x); /* also maps NaN to 87 */
+    const float xc = (x > -87.0f) ? ((x < 87.0f) ? x : 87.0f) : -87.0f; /* NaN fails: -87 */
     const float y = 1.44269504f * xc;
     const int32_t n = (int32_t)(y + ((y >= 0.0f) ? 0.5f : -0.5f)); /* nearest, |y - n| <= 0.5 */
     const float f = (y - (float)n) * 0.693147181f;                 /* f ln 2, in [-0.347, 0.347] */
@@ -42,22 +188,6 @@ static float sigmoid(float x)
     return 1.0f / (1.0f + exp_fast(-x));
 }
 
-#ifndef WMR_GAIN_MLP_FLOAT
-/* out_i = sigmoid(scale_i * (bias_i + sum_j q_ij in_j)), the weights of row i contiguous. */
-WMR_UNROLLED static void dense_sigmoid(const gain_mlp_weight_t *q, const float *scale, const int32_t *bias,
-                          const float *in, size_t n_in, float *out, size_t n_out)
-{
-    for (size_t i = 0; i < n_out; i++) {
-        float acc = (float)bias[i];
-        const gain_mlp_weight_t *row = &q[i * n_in];
-        for (size_t j = 0; j < n_in; j++) {
-            acc += (float)row[j] * in[j];
-        }
-        out[i] = sigmoid(scale[i] * acc);
-    }
-}
-#define LAYER(n) gain_mlp_w##n, gain_mlp_scale##n, gain_mlp_b##n
-#else
 /* out_i = sigmoid(b_i + sum_j w_ij in_j) */
 WMR_UNROLLED static void dense_sigmoid(const float *w, const float *b, const float *in, size_t n_in,
                           float *out, size_t n_out)
@@ -71,40 +201,42 @@ WMR_UNROLLED static void dense_sigmoid(const float *w, const float *b, const flo
         out[i] = sigmoid(acc);
     }
 }
-#define LAYER(n) gain_mlp_w##n##_f, gain_mlp_b##n##_f
+
+static void network(const float x_n[GAIN_MLP_N_INPUTS], float unit[GAIN_MLP_N_OUTPUTS])
+{
+    float h1[GAIN_MLP_N_HIDDEN];
+    float h2[GAIN_MLP_N_HIDDEN];
+    dense_sigmoid(gain_mlp_w1_f, gain_mlp_b1_f, x_n, GAIN_MLP_N_INPUTS, h1, GAIN_MLP_N_HIDDEN);
+    dense_sigmoid(gain_mlp_w2_f, gain_mlp_b2_f, h1, GAIN_MLP_N_HIDDEN, h2, GAIN_MLP_N_HIDDEN);
+    dense_sigmoid(gain_mlp_w3_f, gain_mlp_b3_f, h2, GAIN_MLP_N_HIDDEN, unit, GAIN_MLP_N_OUTPUTS);
+}
 #endif
 
 bool wmr_nn_gains_infer(const float inputs[WMR_NN_GAINS_N_INPUTS],
                         float gains[WMR_NN_GAINS_N_OUTPUTS])
 {
     float x[GAIN_MLP_N_INPUTS];
-    float h1[GAIN_MLP_N_HIDDEN];
-    float h2[GAIN_MLP_N_HIDDEN];
     float unit[GAIN_MLP_N_OUTPUTS];
     bool finite = true;
     for (size_t j = 0; j < GAIN_MLP_N_INPUTS; j++) {
         finite = finite && isfinite(inputs[j]);
         x[j] = (inputs[j] - gain_mlp_input_mean[j]) / gain_mlp_input_std[j];
     }
-    dense_sigmoid(LAYER(1), x, GAIN_MLP_N_INPUTS, h1, GAIN_MLP_N_HIDDEN);
-    dense_sigmoid(LAYER(2), h1, GAIN_MLP_N_HIDDEN, h2, GAIN_MLP_N_HIDDEN);
-    dense_sigmoid(LAYER(3), h2, GAIN_MLP_N_HIDDEN, unit, GAIN_MLP_N_OUTPUTS);
-    for (size_t i = 0; i < GAIN_MLP_N_OUTPUTS; i++) {
-        const float low = gain_mlp_gain_min[i];
-        const float high = gain_mlp_gain_max[i];
-        float k = low + (high - low) * unit[i];
-        if (!isfinite(k)) {
-            finite = false;
-        }
-        /* a NaN fails both tests and ends at low; rounding cannot leave the range either */
-        gains[i] = (k > low) ? ((k < high) ? k : high) : low;
-    }
-    if (!finite) {
+    if (!finite) { /* before the network: a NaN must not reach the integer conversions */
         for (size_t i = 0; i < GAIN_MLP_N_OUTPUTS; i++) {
             gains[i] = gain_mlp_gain_min[i];
         }
+        return false;
     }
-    return finite;
+    network(x, unit);
+    for (size_t i = 0; i < GAIN_MLP_N_OUTPUTS; i++) {
+        const float low = gain_mlp_gain_min[i];
+        const float high = gain_mlp_gain_max[i];
+        const float k = low + (high - low) * unit[i];
+        /* a NaN fails both tests and ends at low; rounding cannot leave the range either */
+        gains[i] = (k > low) ? ((k < high) ? k : high) : low;
+    }
+    return true;
 }
 
 void wmr_nn_gains_range(float low[WMR_NN_GAINS_N_OUTPUTS], float high[WMR_NN_GAINS_N_OUTPUTS])

@@ -89,5 +89,5 @@ def test_tick_line_parse_names_a_missing_result() -> None:
         parse_tick_line(b"garbage\r\n", "QEMU")
     line = (b"tickbench ticks=4500 runs=5 pd_steps=1 weight_bits=8 cycles_min=1 cycles_mean=2 cycles_max=3 "
             b"cycles_hz=168000000 track_ticks=4500 late_error_mm=19 wire_bytes=7 nn_cycles_mean=5 "
-            b"pack_cycles_mean=6 checksum=-4\r\n")
+            b"pack_cycles_mean=6 nn_hash=7 checksum=-4\r\n")
     assert parse_tick_line(line, "QEMU")["checksum"] == -4

@@ -139,12 +139,38 @@ def test_committed_mrac_header_is_fresh() -> None:
 
 def test_firmware_gain_model_follows_the_header(tmp_path: Path) -> None:
     w8 = ex.firmware_gain_model()  # the committed header: 8-bit per channel
-    np.testing.assert_array_equal(w8.w2, ex.quantise(read_onnx(ex.DEFAULT_MODEL), 8).dequantised().w2)
+    np.testing.assert_array_equal(w8.layers[1].q, ex.quantise(read_onnx(ex.DEFAULT_MODEL), 8).layers[1].q)
     other = tmp_path / "g.h"
     other.write_text(ex.render_gain_header(ex.DEFAULT_MODEL, 16, per_channel=False)[0])
-    np.testing.assert_array_equal(ex.firmware_gain_model(other).w1,
-                                  ex.quantise(read_onnx(ex.DEFAULT_MODEL), 16, False).dequantised().w1)
+    np.testing.assert_array_equal(ex.firmware_gain_model(other).layers[0].q,
+                                  ex.quantise(read_onnx(ex.DEFAULT_MODEL), 16, False).layers[0].q)
     stale = tmp_path / "m.onnx"
     _narrow_model(stale)
     with pytest.raises(ex.ExportError, match="exported from another model"):
         ex.firmware_gain_model(other, stale)
+
+
+def test_twin_kernel_is_the_c_kernel_bit_for_bit(exported) -> None:  # type: ignore[no-untyped-def]
+    """learn/gain_kernel.py computes the firmware's integers: the same gains to the last bit on the
+    export's test set and far outside it (one activation step apart would be 1.5e-4 1/s)."""
+    result, c_model = exported
+    w = read_onnx(ex.DEFAULT_MODEL)
+    twin = ex.quantise(w, result.bits).kernel()
+    rng = np.random.default_rng(3)
+    far = np.column_stack([rng.uniform(-300, 300, (2000, 2)), rng.uniform(-np.pi, np.pi, 2000),
+                           rng.uniform(-300, 300, (2000, 2)), rng.uniform(-np.pi, np.pi, 2000)])
+    for x in (ex.error_test_set(w, 5000, seed=11), far.astype(np.float32).astype(np.float64)):
+        np.testing.assert_array_equal(c_model.forward(x), twin.forward(x))
+    # the kernel's integers are what the C accumulates: no row can overflow int32 for any input
+    for layer in ex.quantise(w, result.bits).layers:
+        assert (np.abs(layer.bias) + 32768 * np.abs(layer.q).sum(axis=1)).max() < 2 ** 31
+
+
+def test_accumulator_bound_makes_16_bit_rows_coarser_only_where_needed() -> None:
+    """At 16 bits the no-overflow scale binds for rows with a large sum |w| (layer 2's 50 inputs);
+    at 8 bits every row keeps the full +-127."""
+    w = read_onnx(ex.DEFAULT_MODEL)
+    q8, q16 = ex.quantise(w, 8), ex.quantise(w, 16)
+    assert all(np.abs(layer.q).max(axis=1).min() == 127 for layer in q8.layers)
+    peak16 = np.abs(q16.layers[1].q).max(axis=1)
+    assert peak16.max() < 32767 and peak16.min() > 1000  # bound binds, still > 10 bits per weight

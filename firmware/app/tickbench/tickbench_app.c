@@ -171,6 +171,36 @@ static uint32_t nn_cost_mean(float *checksum)
     return (uint32_t)(sum / BENCH_TICKS);
 }
 
+/* The gain MLP on NN_HASH_INPUTS inputs made from integers only (an LCG; values k / 1024 in
+ * [-32, 32) m and k / 8192 rad: no float arithmetic, so every build starts from the same floats),
+ * hashed (FNV-1a over the gains' bits). The native build, the STM32 image and the Python twin
+ * (tests/firmware/test_tick_gate.py) must print the same hash: the kernel is one computation. */
+#define NN_HASH_INPUTS 2000u
+static uint32_t nn_hash(void)
+{
+    uint32_t lcg = 12345u;
+    uint32_t hash = 2166136261u;
+    for (uint32_t k = 0u; k < NN_HASH_INPUTS; k++) {
+        float in[WMR_NN_GAINS_N_INPUTS];
+        for (size_t j = 0; j < WMR_NN_GAINS_N_INPUTS; j++) {
+            lcg = lcg * 1664525u + 1013904223u;
+            const int32_t v = (int32_t)(lcg >> 16) - 32768;
+            in[j] = (float)v * ((j == 2u || j == 5u) ? (1.0f / 8192.0f) : (1.0f / 1024.0f));
+        }
+        float gains[WMR_NN_GAINS_N_OUTPUTS];
+        (void)wmr_nn_gains_infer(in, gains);
+        for (size_t i = 0; i < WMR_NN_GAINS_N_OUTPUTS; i++) {
+            uint32_t bits;
+            memcpy(&bits, &gains[i], sizeof bits);
+            for (unsigned b = 0u; b < 4u; b++) {
+                hash = (hash ^ ((bits >> (8u * b)) & 0xffu)) * 16777619u;
+            }
+        }
+        hal_watchdog_kick();
+    }
+    return hash;
+}
+
 /* Mean cost of packing one TELEMETRY (encode, CRC-32C, COBS) as the sink does each tick. */
 static uint32_t pack_cost_mean(void)
 {
@@ -223,6 +253,7 @@ int app_main(void)
     len = field_uint(line, len, sizeof line, " wire_bytes=", tot.wire_bytes);
     len = field_uint(line, len, sizeof line, " nn_cycles_mean=", nn_mean);
     len = field_uint(line, len, sizeof line, " pack_cycles_mean=", pack_mean);
+    len = field_uint(line, len, sizeof line, " nn_hash=", nn_hash());
     len = text_append(line, len, sizeof line, " checksum=");
     len = text_append_int(line, len, sizeof line, (int32_t)lroundf(tot.checksum));
     len = text_append(line, len, sizeof line, "\r\n");

@@ -18,9 +18,9 @@ from ..errors import WmrError
 TICK_LINE = re.compile(
     rb"tickbench ticks=(\d+) runs=(\d+) pd_steps=(\d+) weight_bits=(\d+) cycles_min=(\d+) "
     rb"cycles_mean=(\d+) cycles_max=(\d+) cycles_hz=(\d+) track_ticks=(\d+) late_error_mm=(-?\d+) "
-    rb"wire_bytes=(\d+) nn_cycles_mean=(\d+) pack_cycles_mean=(\d+) checksum=(-?\d+)\r?\n")
+    rb"wire_bytes=(\d+) nn_cycles_mean=(\d+) pack_cycles_mean=(\d+) nn_hash=(\d+) checksum=(-?\d+)\r?\n")
 KEYS = ("ticks", "runs", "pd_steps", "weight_bits", "min", "mean", "max", "hz", "track_ticks",
-        "late_error_mm", "wire_bytes", "nn_mean", "pack_mean", "checksum")
+        "late_error_mm", "wire_bytes", "nn_mean", "pack_mean", "nn_hash", "checksum")
 ICOUNT_NS_PER_INSN = 1.0  # -icount shift=0: 2^0 ns of virtual time per instruction
 STM32_HZ = 168_000_000
 CONTROL_PERIOD_S = 0.1

@@ -1,17 +1,18 @@
-"""The gain MLP as a C header for the firmware: symmetric weight quantisation, header text, and the
-error of the quantised C inference (compiled and run, never imitated in Python).
+"""The gain MLP as a C header for the firmware: symmetric weight quantisation for the firmware's
+integer kernel (learn/gain_kernel.py, core/nn_gains.c), header text, and the error of the C
+inference (compiled and run, never imitated in Python).
 
-Scheme (docs/export.md gives the measured reasons):
+Scheme (docs/export.md and docs/firmware.md give the measured reasons and the derivation):
 
-* Only W and b are quantised. The input normalisation, the hidden and output sigmoids and the
-  affine gain map stay in float, so the gains cannot leave [gain_min, gain_max].
 * W: symmetric, q = round(W / s) in [-Q, Q], Q = 2^(bits-1) - 1 (127 or 32767), one scale s per
-  output channel (row of W; `per_channel=False`: one per tensor, written out per row too, so the
-  C code is the same). Zero point 0, as TFLite's int8 weights.
-* b: int32 at the row's scale, qb = round(b / s) (TFLite's bias scale = input scale x weight
-  scale, with the float activations' scale 1). |qb| < 2^24, so the C float conversion is exact.
-* C inference per layer: z_i = s_i * (qb_i + sum_j q_ij x_j), float accumulation (the F4 has an
-  FPU); `dequantised()` is the same model in numpy, for the Python twin of the firmware.
+  output channel (row of W; `per_channel=False`: one per tensor, written out per row too), stored
+  as int16 (the SMLAD kernel reads weight pairs). s is the larger of max|W_i| / Q and the scale
+  that keeps the row's int32 accumulator from overflowing for any input (binding only at 16 bits).
+* The activations are int16, a = (sigmoid - 0.5) 2^16; layer 1's inputs x_n are int32 at 2^-26.
+  b becomes the accumulator's start B (int32), including layer 2's and 3's 0.5 offset.
+* Each row's accumulator goes to the sigmoid table's input t = z 2^16 by an int32 multiplier and
+  a per-layer shift. Only x_n = (x - mean) / std and the gain map are float, so the gains cannot
+  leave [gain_min, gain_max]; `kernel()` is the firmware's arithmetic in numpy (the twin).
 """
 from __future__ import annotations
 
@@ -27,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import WmrError
+from . import gain_kernel as gk
 from .onnx_graph import read_gain_mlp
 from .weights import N_HIDDEN, N_INPUTS, N_OUTPUTS, GainMlpWeights
 
@@ -37,7 +39,10 @@ DEFAULT_HEADER = FIRMWARE / "generated" / "gain_mlp.h"
 DEFAULT_MRAC_HEADER = FIRMWARE / "generated" / "mrac_constants.h"
 LAYERS = (("w1", "b1"), ("w2", "b2"), ("w3", "b3"))
 SUPPORTED_BITS = (8, 16)
-EXACT_INT_IN_FLOAT32 = 2 ** 24
+# z per accumulator step / weight scale: layer 1 sums floor(x_q q / 2^16), x_q at 2^-26 -> 2^-10;
+# layers 2 and 3 sum q a, a at 2^-16
+ACC_UNIT = (2.0 ** (16 - gk.INPUT_FRAC_BITS), 2.0 ** -16, 2.0 ** -16)
+ACC_HEADROOM = 0.99  # the scale leaves 1 % of the int32 range unused
 
 
 class ExportError(WmrError):
@@ -47,13 +52,19 @@ class ExportError(WmrError):
 @dataclass(frozen=True)
 class QuantisedLayer:
     q: np.ndarray  # (out, in) int32 values in [-Q, Q]
-    scale: np.ndarray  # (out,) float32
-    bias: np.ndarray  # (out,) int32, at the row's scale
+    scale: np.ndarray  # (out,) float64 weight scale
+    bias: np.ndarray  # (out,) int64: the accumulator's start B_i
+    mult: np.ndarray  # (out,) int64: M_i, t = acc M_i / 2^shift
+    shift: int
+    acc_unit: float  # z per accumulator step, / scale
 
-    def dequantised(self) -> tuple[np.ndarray, np.ndarray]:
-        """(W, b) as float64 that the C code computes with."""
-        s = self.scale.astype(np.float64)
-        return self.q * s[:, None], self.bias * s
+    def dequantised(self, offset: bool) -> tuple[np.ndarray, np.ndarray]:
+        """(W, b) as float64 of the quantised weights (b back from B; `offset`: layers 2, 3's 0.5)."""
+        s = self.scale
+        b = self.bias.astype(np.float64)
+        if offset:
+            b = b - 32768.0 * self.q.sum(axis=1)
+        return self.q * s[:, None], b * s * self.acc_unit
 
 
 @dataclass(frozen=True)
@@ -64,31 +75,54 @@ class QuantisedGainMlp:
     layers: tuple[QuantisedLayer, QuantisedLayer, QuantisedLayer]
 
     def dequantised(self) -> GainMlpWeights:
-        """The quantised model as float weights (what the firmware computes, up to float32 rounding)."""
-        wb = [layer.dequantised() for layer in self.layers]
+        """The quantised weights as a float model (the firmware's weights with float activations)."""
+        wb = [layer.dequantised(n > 0) for n, layer in enumerate(self.layers)]
         s = self.source
         return GainMlpWeights(s.input_mean, s.input_std, *(np.asarray(a, dtype=np.float64) for pair in wb
                                                              for a in pair), s.gain_min, s.gain_max)
 
+    def kernel(self) -> gk.FirmwareGainKernel:
+        """The firmware's integer arithmetic on these weights (the Python twin's gain network)."""
+        s = self.source
+        layers = tuple(gk.KernelLayer(la.q.astype(np.int64), la.bias, la.mult, la.shift) for la in self.layers)
+        f32 = lambda a: np.asarray(a, dtype=np.float32)  # noqa: E731
+        return gk.FirmwareGainKernel(f32(s.input_mean), f32(s.input_std), layers,  # type: ignore[arg-type]
+                                     f32(s.gain_min), f32(s.gain_max), gk.sigmoid_table())
+
+
+def _layer(weight: np.ndarray, bias: np.ndarray, q_max: int, per_channel: bool, acc_unit: float,
+           offset: bool, name: str) -> QuantisedLayer:
+    peak = np.abs(weight).max(axis=1)
+    # no overflow: |B| + 2^15 sum|q| < 2^31, B ~ |b| / (s u) + 2^15 sum q  =>  s >= that / 2^31
+    need = (np.abs(bias) / acc_unit + 2.0 ** 16 * np.abs(weight).sum(axis=1)) / (ACC_HEADROOM * gk.ACC_LIMIT)
+    scale = np.maximum(peak / q_max, need)
+    if not per_channel:
+        scale = np.full_like(scale, scale.max())
+    scale = np.where(scale > 0, scale, 1.0)
+    q = np.clip(np.rint(weight / scale[:, None]), -q_max, q_max).astype(np.int64)
+    b = np.rint(bias / (scale * acc_unit)).astype(np.int64) + (32768 * q.sum(axis=1) if offset else 0)
+    worst = np.abs(b) + 32768 * np.abs(q).sum(axis=1) + weight.shape[1]
+    if np.any(worst >= gk.ACC_LIMIT):
+        raise ExportError(f"{name}: the int32 accumulator could overflow; the model cannot be quantised this way")
+    f = scale * acc_unit * 2.0 ** gk.T_FRAC_BITS  # t per accumulator step
+    if np.any(f >= 1.0):
+        raise ExportError(f"{name}: a weight scale is too large for the kernel's fixed point")
+    shift = int(np.floor(np.log2((2 ** 31 - 1) / f.max())))
+    mult = np.rint(f * 2.0 ** shift).astype(np.int64)
+    while mult.max() >= 2 ** 31:  # rounding up at the top
+        shift -= 1
+        mult = np.rint(f * 2.0 ** shift).astype(np.int64)
+    return QuantisedLayer(q, scale, b, mult, shift, acc_unit)
+
 
 def quantise(w: GainMlpWeights, bits: int = 8, per_channel: bool = True) -> QuantisedGainMlp:
-    """Symmetric quantisation of W (per output channel or per tensor) and of b at W's scale."""
+    """Symmetric quantisation of W (per output channel or per tensor) for the integer kernel."""
     if bits not in SUPPORTED_BITS:
         raise ExportError(f"weight bits must be one of {SUPPORTED_BITS}, got {bits}")
     q_max = 2 ** (bits - 1) - 1
-    layers = []
-    for w_name, b_name in LAYERS:
-        weight = np.asarray(getattr(w, w_name), dtype=np.float64)
-        bias = np.asarray(getattr(w, b_name), dtype=np.float64)
-        peak = np.abs(weight).max(axis=1) if per_channel else np.full(weight.shape[0], np.abs(weight).max())
-        scale = np.where(peak > 0, peak / q_max, 1.0).astype(np.float32)
-        s = scale.astype(np.float64)[:, None]
-        q = np.clip(np.rint(weight / s), -q_max, q_max).astype(np.int32)
-        qb = np.rint(bias / s[:, 0])
-        if np.any(np.abs(qb) >= EXACT_INT_IN_FLOAT32):
-            raise ExportError(f"{b_name}: a bias is over 2^24 weight steps; the model cannot be quantised at "
-                              f"{bits} bits this way")
-        layers.append(QuantisedLayer(q, scale, qb.astype(np.int32)))
+    layers = [_layer(np.asarray(getattr(w, w_name), dtype=np.float64), np.asarray(getattr(w, b_name), dtype=np.float64),
+                     q_max, per_channel, ACC_UNIT[n], n > 0, w_name)
+              for n, (w_name, b_name) in enumerate(LAYERS)]
     return QuantisedGainMlp(w, bits, per_channel, (layers[0], layers[1], layers[2]))
 
 
@@ -113,17 +147,19 @@ def _array(c_type: str, name: str, values: np.ndarray, fmt, per_line: int) -> st
 
 
 def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> str:
-    """firmware/generated/gain_mlp.h: dims, normalisation, gain range, quantised and float weights."""
+    """firmware/generated/gain_mlp.h: dims, normalisation, gain range, the kernel's weights and
+    constants (learn/gain_kernel.py), the sigmoid table, and the float weights (build option)."""
     w = qm.source
-    wtype = "int8_t" if qm.bits == 8 else "int16_t"
     scheme = "per-channel" if qm.per_channel else "per-tensor"
     out = [
         "/* Generated by `host-tool export` (host/wmrfil/learn/export.py); do not edit, regenerate.",
         f" * Source: {source_name}, sha256 {source_sha256}",
-        f" * Weights: {qm.bits}-bit symmetric, one scale {scheme.replace('-', ' ')} (docs/export.md);",
-        " * biases int32 at their row's scale. Layer l computes, for output i,",
-        " *     z_i = scale_i * (bias_i + sum_j w_ij x_j)     (quantised)",
-        " *     z_i = bias_f_i + sum_j w_f_ij x_j              (WMR_GAIN_MLP_FLOAT defined)",
+        f" * Weights: {qm.bits}-bit symmetric, one scale {scheme.replace('-', ' ')}, stored as int16 "
+        "(docs/export.md).",
+        " * The integer kernel (learn/gain_kernel.py, core/nn_gains.c; docs/firmware.md), row i of layer l:",
+        " *     acc_i = bias_i + sum_j w_ij a_j   (layer 1: sum_j floor(w_ij x_q_j / 2^16))",
+        " *     t_i = floor(acc_i mult_i / 2^SHIFTl),  a_i = sigmoid table at t_i / 2^16, interpolated",
+        " * Float weights (WMR_GAIN_MLP_FLOAT defined): z_i = bias_f_i + sum_j w_f_ij x_j.",
         " * Model: x_n = (x - input_mean) / input_std; h1 = sig(L1 x_n); h2 = sig(L2 h1);",
         " *        k = gain_min + (gain_max - gain_min) sig(L3 h2). Included by core/nn_gains.c only. */",
         "#ifndef WMR_GENERATED_GAIN_MLP_H",
@@ -136,8 +172,20 @@ def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> s
         f"#define GAIN_MLP_N_OUTPUTS {N_OUTPUTS}",
         f"#define GAIN_MLP_WEIGHT_BITS {qm.bits}",
         f"#define GAIN_MLP_PER_CHANNEL {int(qm.per_channel)}",
+        f"#define GAIN_MLP_INPUT_FRAC_BITS {gk.INPUT_FRAC_BITS}",
+        f"#define GAIN_MLP_INPUT_LIMIT {c_float(float(gk.INPUT_LIMIT))}",
+        f"#define GAIN_MLP_T_FRAC_BITS {gk.T_FRAC_BITS}",
+        f"#define GAIN_MLP_T_LIMIT {gk.T_LIMIT}",
+        f"#define GAIN_MLP_SIG_FRAC_BITS {gk.SIG_FRAC_BITS}",
+        f"#define GAIN_MLP_SIG_ENTRIES {gk.SIG_ENTRIES}",
+        f"#define GAIN_MLP_ACT_ONE {gk.ACT_ONE}",
+        *(f"#define GAIN_MLP_SHIFT{n} {layer.shift}" for n, layer in enumerate(qm.layers, start=1)),
         "",
-        f"typedef {wtype} gain_mlp_weight_t;",
+        "#if defined(__GNUC__)",
+        "#define GAIN_MLP_WORD_ALIGNED __attribute__((aligned(4))) /* read as int16 pairs */",
+        "#else",
+        "#define GAIN_MLP_WORD_ALIGNED",
+        "#endif",
         "",
         _array("float", "gain_mlp_input_mean", w.input_mean, c_float, 6),
         _array("float", "gain_mlp_input_std", w.input_std, c_float, 6),
@@ -145,11 +193,15 @@ def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> s
         _array("float", "gain_mlp_gain_max", w.gain_max, c_float, 6),
         "",
         "#ifndef WMR_GAIN_MLP_FLOAT",
+        "/* (sigmoid(z) - 0.5) 2^16 at z = -16 + k / 16 */",
+        _array("int16_t", "gain_mlp_sigmoid", gk.sigmoid_table(), str, 16),
     ]
     for n, layer in enumerate(qm.layers, start=1):
-        out.append(_array("gain_mlp_weight_t", f"gain_mlp_w{n}", layer.q, str, 16 if qm.bits == 8 else 12))
-        out.append(_array("float", f"gain_mlp_scale{n}", layer.scale, c_float, 6))
-        out.append(_array("int32_t", f"gain_mlp_b{n}", layer.bias, str, 10))
+        out.append(_array("int16_t", f"gain_mlp_w{n}", layer.q, str, 12).replace(
+            f"gain_mlp_w{n}[{layer.q.size}]", f"gain_mlp_w{n}[{layer.q.size}] GAIN_MLP_WORD_ALIGNED"))
+        rows = np.column_stack([layer.bias, layer.mult])  # one LDRD per row: {bias_i, mult_i}
+        out.append("/* per row: the accumulator's start (bias) and the multiplier to t */")
+        out.append(_array("int32_t", f"gain_mlp_rows{n}", rows, str, 8))
     out.append("#else /* float weights, as in the ONNX file */")
     for n, (w_name, b_name) in enumerate(LAYERS, start=1):
         out.append(_array("float", f"gain_mlp_w{n}_f", getattr(w, w_name), c_float, 6))
@@ -318,13 +370,14 @@ def export(model: Path = DEFAULT_MODEL, bits: int = 8, out: Path = DEFAULT_HEADE
         raise ExportError(f"{out}: cannot write the header ({exc.strerror})") from None
     n_weights = sum(layer.q.size for layer in qm.layers)
     n_rows = sum(layer.scale.size for layer in qm.layers)
-    weight_bytes = n_weights * bits // 8 + n_rows * 8  # weights + a float scale and an int32 bias per row
+    # int16 weights, an int32 bias and multiplier per row, the int16 sigmoid table
+    weight_bytes = n_weights * 2 + n_rows * 8 + gk.SIG_ENTRIES * 2
     return ExportResult(out, bits, per_channel, error, weight_bytes)
 
 
-def firmware_gain_model(header: Path = DEFAULT_HEADER, model: Path = DEFAULT_MODEL) -> GainMlpWeights:
+def firmware_gain_model(header: Path = DEFAULT_HEADER, model: Path = DEFAULT_MODEL) -> gk.FirmwareGainKernel:
     """The network the firmware computes: the model quantised as `header` says (its bits and scale
-    scheme), as float weights with `.forward`, for the Python twin of the firmware. The header must
+    scheme), in the firmware's integer arithmetic with `.forward`, for the Python twin of the firmware. The header must
     have been exported from `model` (tests/export checks the committed pair)."""
     text = Path(header).read_text()
     bits = re.search(r"#define GAIN_MLP_WEIGHT_BITS (\d+)", text)
@@ -334,4 +387,4 @@ def firmware_gain_model(header: Path = DEFAULT_HEADER, model: Path = DEFAULT_MOD
         raise ExportError(f"{header}: not a header written by `host-tool export`")
     if sha.group(1) != hashlib.sha256(Path(model).read_bytes()).hexdigest():
         raise ExportError(f"{header} was exported from another model than {model}: run `host-tool export`")
-    return quantise(read_gain_mlp(model), int(bits.group(1)), per_channel.group(1) == "1").dequantised()
+    return quantise(read_gain_mlp(model), int(bits.group(1)), per_channel.group(1) == "1").kernel()

@@ -1,0 +1,75 @@
+"""The tick gate (make tick-check): the 10 Hz control tick's instruction count under QEMU -icount
+shift=0 is deterministic, so it is gated like the image size; a lowered budget fails the build.
+And the gain kernel is one computation on the native build (portable C), the STM32 image
+(SMLAD/SMLAW and LDM blocks) and the Python twin (learn/gain_kernel.py): the same gains' bits."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wmrfil.learn import export as ex
+
+from .fwbuild import FIRMWARE, require_tool, run_make
+
+TICK = re.compile(r"^TICK instructions_max=(\d+) instructions_mean=(\d+) tick_limit=(\d+)$", re.M)
+HASH = re.compile(r"nn_hash=(\d+)")
+NN_HASH_INPUTS = 2000  # app/tickbench/tickbench_app.c
+
+
+@pytest.fixture(scope="module")
+def build(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    require_tool("arm-none-eabi-gcc")
+    require_tool("qemu-system-arm")
+    return tmp_path_factory.mktemp("tickgate")
+
+
+def tick_check(build: Path, *settings: str) -> subprocess.CompletedProcess[str]:
+    return run_make("tick-check", f"BUILD={build}", *settings, timeout=600)
+
+
+def test_tick_is_within_the_budget_and_the_gate_fails_over_a_lowered_one(build: Path) -> None:
+    ok = tick_check(build)
+    assert ok.returncode == 0, ok.stdout + ok.stderr
+    m = TICK.search(ok.stdout)
+    assert m, ok.stdout
+    worst, mean, limit = map(int, m.groups())
+    assert 1000 < mean <= worst <= limit  # the real tick ran (the MLP alone is thousands)
+    again = tick_check(build)  # deterministic: the same count on a second run
+    assert TICK.search(again.stdout).groups() == m.groups()  # type: ignore[union-attr]
+    over = tick_check(build, f"TICK_LIMIT={worst - 1}")
+    assert over.returncode != 0
+    assert f"error: control tick {worst} instructions exceeds the {worst - 1}-instruction limit" in over.stdout
+
+
+def twin_hash() -> int:
+    """tickbench's nn_hash from the Python twin: the same LCG inputs, FNV-1a over the gains' bits."""
+    lcg, values = 12345, []
+    for _ in range(NN_HASH_INPUTS * 6):
+        lcg = (lcg * 1664525 + 1013904223) & 0xFFFFFFFF
+        values.append((lcg >> 16) - 32768)
+    x = np.array(values, dtype=np.float64).reshape(-1, 6) / np.array([1024, 1024, 8192, 1024, 1024, 8192])
+    gains = ex.firmware_gain_model().forward(x).astype(np.float32)
+    h = 2166136261
+    for byte in gains.tobytes():  # little-endian float32s in order, as the C hashes them
+        h = ((h ^ byte) * 16777619) & 0xFFFFFFFF
+    return h
+
+
+def test_native_stm32_and_twin_kernels_give_the_same_gains(build: Path) -> None:
+    arm = tick_check(build, "TICK_LIMIT=1000000")
+    assert arm.returncode == 0, arm.stdout + arm.stderr
+    native = run_make("native", "APP=tickbench", f"BUILD={build}")
+    assert native.returncode == 0, native.stdout + native.stderr
+    out = subprocess.run([str(build / "native-tickbench" / "wmr-native")], input=b"", capture_output=True,
+                         timeout=120).stdout.decode()
+    arm_hash, native_hash = (int(HASH.search(t).group(1)) for t in (arm.stdout, out))  # type: ignore[union-attr]
+    assert arm_hash == native_hash == twin_hash()
+    # and the image did use the DSP kernel (SMLAD), the native one the portable C
+    dis = subprocess.run(["arm-none-eabi-objdump", "-d", str(build / "stm32f4-hil-tickbench" / "wmr.elf")],
+                         capture_output=True, text=True, check=True).stdout
+    assert "smlad" in dis and "smlawb" in dis and "ssat" in dis
