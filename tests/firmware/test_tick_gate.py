@@ -14,7 +14,7 @@ import pytest
 
 from wmrfil.learn import export as ex
 
-from .fwbuild import FIRMWARE, require_tool, run_make
+from .fwbuild import require_tool, run_make
 
 TICK = re.compile(r"^TICK instructions_max=(\d+) instructions_mean=(\d+) tick_limit=(\d+)$", re.M)
 HASH = re.compile(r"nn_hash=(\d+)")
