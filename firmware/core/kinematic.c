@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "wmr_math.h"
+
 static bool positive_finite(float v)
 {
     return isfinite(v) && v > 0.0f;
@@ -20,10 +22,11 @@ wmr_body_vel_t wmr_kinematic_law(float x_e, float y_e, float psi, float xd_dot, 
     if (!wmr_kinematic_params_valid(gains, a)) {
         return cmd;
     }
-    const float px = xd_dot + gains->lx * tanhf(gains->kx / gains->lx * x_e);
-    const float py = yd_dot + gains->ly * tanhf(gains->ky / gains->ly * y_e);
-    const float c = cosf(psi);
-    const float s = sinf(psi);
+    const float px = xd_dot + gains->lx * wmr_tanhf(gains->kx / gains->lx * x_e);
+    const float py = yd_dot + gains->ly * wmr_tanhf(gains->ky / gains->ly * y_e);
+    float s;
+    float c;
+    wmr_sincosf(psi, &s, &c);
     cmd.u = c * px + s * py;
     cmd.w = (-s * px + c * py) / a;
     return cmd;

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "gain_mlp.h"
+#include "wmr_math.h"
 
 #ifndef WMR_GAIN_MLP_FLOAT
 /* ---- the integer kernel (docs/firmware.md; the Python twin is host/wmrfil/learn/gain_kernel.py) ----
@@ -165,27 +166,10 @@ static void network(const float x_n[GAIN_MLP_N_INPUTS], float unit[GAIN_MLP_N_OU
 #error "generated/gain_mlp.h does not have the 6 inputs and 2 outputs nn_gains.h promises"
 #endif
 
-/* exp(x) for the sigmoid, without libm: x log2(e) = n + f with n integral and |f| <= 0.5;
- * 2^f by its degree-6 Taylor polynomial (relative error below 1.2e-7, float32 rounding's order);
- * 2^n written into the exponent bits. x is clamped to [-87, 87], where exp stays a normal float. */
-static float exp_fast(float x)
-{
-    const float xc = (x > -87.0f) ? ((x < 87.0f) ? x : 87.0f) : -87.0f; /* NaN fails: -87 */
-    const float y = 1.44269504f * xc;
-    const int32_t n = (int32_t)(y + ((y >= 0.0f) ? 0.5f : -0.5f)); /* nearest, |y - n| <= 0.5 */
-    const float f = (y - (float)n) * 0.693147181f;                 /* f ln 2, in [-0.347, 0.347] */
-    const float p = 1.0f + f * (1.0f + f * (0.5f + f * (1.66666672e-1f + f * (4.16666679e-2f +
-                                                   f * (8.33333377e-3f + f * 1.38888892e-3f)))));
-    const uint32_t bits = (uint32_t)(n + 127) << 23;
-    float scale;
-    memcpy(&scale, &bits, sizeof scale);
-    return p * scale;
-}
-
 /* 1 / (1 + exp(-x)): about 25 instructions where tanhf took several times that (docs/bench.md). */
 static float sigmoid(float x)
 {
-    return 1.0f / (1.0f + exp_fast(-x));
+    return 1.0f / (1.0f + wmr_expf(-x));
 }
 
 /* out_i = sigmoid(b_i + sum_j w_ij in_j) */

@@ -35,8 +35,11 @@ wmr_body_vel_t wmr_odometry_update(wmr_odometry_t *odo, const wmr_encoder_config
     const float dpsi = (d_right - d_left) / config->geometry.track;
     const float heading_mid = odo->psi + dpsi * 0.5f;
 
-    odo->x += ds * cosf(heading_mid);
-    odo->y += ds * sinf(heading_mid);
+    float s;
+    float c;
+    wmr_sincosf(heading_mid, &s, &c);
+    odo->x += ds * c;
+    odo->y += ds * s;
     odo->psi = wmr_wrap_angle(odo->psi + dpsi);
     odo->counts_left = counts_left;
     odo->counts_right = counts_right;
@@ -51,6 +54,9 @@ wmr_body_vel_t wmr_odometry_update(wmr_odometry_t *odo, const wmr_encoder_config
 
 void wmr_odometry_point_h(const wmr_odometry_t *odo, float a, float *x_h, float *y_h)
 {
-    *x_h = odo->x + a * cosf(odo->psi);
-    *y_h = odo->y + a * sinf(odo->psi);
+    float s;
+    float c;
+    wmr_sincosf(odo->psi, &s, &c);
+    *x_h = odo->x + a * c;
+    *y_h = odo->y + a * s;
 }

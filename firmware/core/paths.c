@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "wmr_math.h"
+
 wmr_path_t wmr_path_default(wmr_path_kind_t kind)
 {
     wmr_path_t path;
@@ -12,8 +14,9 @@ wmr_path_t wmr_path_default(wmr_path_kind_t kind)
 
 static wmr_path_point_t circle(float t)
 {
-    const float c = cosf(t);
-    const float s = sinf(t);
+    float s;
+    float c;
+    wmr_sincosf(t, &s, &c);
     wmr_path_point_t p = {c, s, -s, c, -c, -s, 0.0f};
     return p;
 }
@@ -21,10 +24,12 @@ static wmr_path_point_t circle(float t)
 static wmr_path_point_t lemniscate(float t)
 {
     /* x = sin t cos t = sin(2t) / 2, y = (cos t - 1) / 2 */
-    const float s2 = sinf(2.0f * t);
-    const float c2 = cosf(2.0f * t);
-    const float s = sinf(t);
-    const float c = cosf(t);
+    float s;
+    float c;
+    wmr_sincosf(t, &s, &c);
+    float s2;
+    float c2;
+    wmr_sincosf(2.0f * t, &s2, &c2);
     wmr_path_point_t p = {0.5f * s2, 0.5f * c - 0.5f, c2, -0.5f * s, -2.0f * s2, -0.5f * c, 0.0f};
     return p;
 }

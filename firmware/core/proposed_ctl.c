@@ -66,8 +66,9 @@ void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
     if (params->mrac_enable) {
         const wmr_vec2_t z = {in->x_h - in->x_d, in->y_h - in->y_d};
         const wmr_vec2_t r = {in->xd_dot, in->yd_dot};
-        const float c = cosf(in->psi);
-        const float s = sinf(in->psi);
+        float s;
+        float c;
+        wmr_sincosf(in->psi, &s, &c);
         const wmr_vec2_t u_a = wmr_mrac_adaptive_term(&state->mrac, z, r);
         cmd.u += c * u_a.x + s * u_a.y; /* J(psi)^-1 u_a */
         cmd.w += (-s * u_a.x + c * u_a.y) / params->a;
@@ -86,8 +87,9 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
     const wmr_vec2_t h = {in->x_h, in->y_h};
     const wmr_vec2_t h_d = {in->x_d, in->y_d};
     const wmr_vec2_t r = {in->xd_dot, in->yd_dot};
-    const float c = cosf(in->psi);
-    const float s = sinf(in->psi);
+    float s;
+    float c;
+    wmr_sincosf(in->psi, &s, &c);
     const float a = params->a;
     const float du = limited.u - out->command.u;
     const float dw = limited.w - out->command.w;

@@ -3,6 +3,8 @@
 #define WMR_MATH_H
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 #define WMR_PI_F 3.14159265358979323846f
 #define WMR_TWO_PI_F 6.28318530717958647692f
@@ -22,14 +24,42 @@ static inline float wmr_clampf(float x, float lo, float hi)
     return x;
 }
 
-/* Wrap an angle to (-pi, pi], as docs/conventions.md asks: pi - mod(pi - a, 2 pi). */
+/* Wrap an angle to (-pi, pi], as docs/conventions.md asks: pi - mod(pi - a, 2 pi). fmodf is
+ * exact, so for pi - a in [-2 pi, 2 pi) (every heading a tick sees) the same result comes without
+ * the call: fmodf(y, 2 pi) is y itself there. */
 static inline float wmr_wrap_angle(float a)
 {
-    float m = fmodf(WMR_PI_F - a, WMR_TWO_PI_F);
+    const float y = WMR_PI_F - a;
+    float m = (y >= -WMR_TWO_PI_F && y < WMR_TWO_PI_F) ? y : fmodf(y, WMR_TWO_PI_F);
     if (m < 0.0f) {
         m += WMR_TWO_PI_F;
     }
     return WMR_PI_F - m;
 }
+
+/* exp(x) without libm: x log2(e) = n + f with n integral and |f| <= 0.5; 2^f by its degree-6
+ * Taylor polynomial (relative error below 1.2e-7, float32 rounding's order); 2^n written into the
+ * exponent bits. x is clamped to [-87, 87], where exp stays a normal float; a NaN gives exp(-87). */
+static inline float wmr_expf(float x)
+{
+    const float xc = (x > -87.0f) ? ((x < 87.0f) ? x : 87.0f) : -87.0f;
+    const float y = 1.44269504f * xc;
+    const int32_t n = (int32_t)(y + ((y >= 0.0f) ? 0.5f : -0.5f)); /* nearest, |y - n| <= 0.5 */
+    const float f = (y - (float)n) * 0.693147181f;                 /* f ln 2, in [-0.347, 0.347] */
+    const float p = 1.0f + f * (1.0f + f * (0.5f + f * (1.66666672e-1f + f * (4.16666679e-2f +
+                                                   f * (8.33333377e-3f + f * 1.38888892e-3f)))));
+    const uint32_t bits = (uint32_t)(n + 127) << 23;
+    float scale;
+    memcpy(&scale, &bits, sizeof scale);
+    return p * scale;
+}
+
+/* Bounded-range trigonometry for the control tick (core/wmr_trig.c; docs/firmware.md): sin and
+ * cos of one angle together, about 1 ulp for |x| < WMR_TRIG_RANGE (beyond, x is first reduced by
+ * the float 2 pi: see wmr_trig.c); tanh within 2 ulp. libm's versions carry a 3 KB large-argument reduction and cost
+ * several times more per call. */
+#define WMR_TRIG_RANGE 12800.0f
+void wmr_sincosf(float x, float *s, float *c);
+float wmr_tanhf(float x);
 
 #endif

@@ -23,6 +23,8 @@ EXPECTED_ROWS = [
     ("1", "QEMU -icount, 16-bit weights"), ("1", "native build, float weights"),
     ("1", "native build, 8-bit weights"), ("1", "native build, 16-bit weights"),
     ("1", "of which the gain MLP, 8-bit"), ("1", "TELEMETRY packed"),
+    ("1", "control tick traced"), ("1", "of which MLP dense"), ("1", "of which MLP sigmoid"),
+    ("1", "of which MRAC"), ("1", "of which framing"), ("1", "of which libm"), ("1", "of which rest"),
     ("2", "STM32 image flash"), ("2", "STM32 image RAM"), ("2", "section .text"), ("2", "section .bss"),
     ("2", "module core"), ("2", "module gain-MLP weights"), ("2", "module libm"),
     ("3", "FIL speed-up, native lockstep"), ("3", "FIL speed-up, QEMU"),
@@ -64,6 +66,12 @@ def test_quick_bench_measured_the_real_tick(quick_bench: dict) -> None:  # type:
     for f in ticks:
         assert "WARNING" not in f["note"], f
         assert 1_000 < f["value"] < 1_000_000, f
+    # the traced parts add up to the traced mean tick (each instruction counted once)
+    figures = {f["name"]: f for f in quick_bench["figures"]}
+    traced = next(f for name, f in figures.items() if name.startswith("control tick traced"))
+    parts = [f["value"] for name, f in figures.items() if "(traced, mean per tick)" in name]
+    mean = float(traced["note"].split()[1].rstrip(";").replace(",", ""))
+    assert len(parts) == 7 and abs(sum(parts) - mean) <= 7  # rounding of 7 parts
     sizes = {f["name"]: f["value"] for f in quick_bench["figures"] if f["group"] == "2"}
     assert sizes["module gain-MLP weights"] > 0
     assert sizes["STM32 image flash (APP=control, HIL=0)"] >= sizes["module gain-MLP weights"]

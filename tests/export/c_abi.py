@@ -9,7 +9,7 @@ from pathlib import Path
 
 from wmrfil.learn.export import compile_core_library
 
-SOURCES = ("nn_gains.c", "mrac.c", "proposed_ctl.c", "kinematic.c", "limiter.c")
+SOURCES = ("nn_gains.c", "mrac.c", "proposed_ctl.c", "kinematic.c", "limiter.c", "wmr_trig.c")
 Mat2 = (c_float * 2) * 2
 
 

@@ -40,7 +40,8 @@ def test_tick_is_within_the_budget_and_the_gate_fails_over_a_lowered_one(build: 
     worst, mean, limit = map(int, m.groups())
     assert 1000 < mean <= worst <= limit  # the real tick ran (the MLP alone is thousands)
     again = tick_check(build)  # deterministic: the same count on a second run
-    assert TICK.search(again.stdout).groups() == m.groups()  # type: ignore[union-attr]
+    m_again = TICK.search(again.stdout)
+    assert m_again and m_again.groups() == m.groups(), again.stdout + again.stderr
     over = tick_check(build, f"TICK_LIMIT={worst - 1}")
     assert over.returncode != 0
     assert f"error: control tick {worst} instructions exceeds the {worst - 1}-instruction limit" in over.stdout

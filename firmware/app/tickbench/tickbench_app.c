@@ -30,9 +30,16 @@
 #include "wmr_frame.h"
 #include "wmr_messages.h"
 
+#ifndef TICKBENCH_PROFILE
 #define BENCH_TICKS 900u /* the 90 s of the paper's runs at 10 Hz */
 #define BENCH_RUNS 5u    /* whole runs, each from boot state, for a steadier native mean */
-#define LATE_TICKS 300u
+#else
+/* the profile build (host/wmrfil/bench/tick_profile.py traces it under QEMU): one 30 s run,
+ * each control tick between the two marker calls; the tracer stops after the 300th */
+#define BENCH_TICKS 300u
+#define BENCH_RUNS 1u
+#endif
+#define LATE_TICKS 300u /* the last 30 s (the profile build: all of its run) */
 #define TWO_PI 6.2831853f
 
 typedef struct {
@@ -89,6 +96,18 @@ typedef struct {
     uint32_t wire_bytes;
 } bench_totals_t;
 
+/* Markers for the profile's trace: a control tick runs between them (empty, never inlined). */
+void tickbench_tick_begin(void);
+void tickbench_tick_end(void);
+__attribute__((noinline)) void tickbench_tick_begin(void)
+{
+    __asm__ volatile("");
+}
+__attribute__((noinline)) void tickbench_tick_end(void)
+{
+    __asm__ volatile("");
+}
+
 static void bench_run(wmr_app_t *app, bench_totals_t *tot)
 {
     wmr_params_t params;
@@ -124,9 +143,19 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
             host_frame(app, &beat, (uint8_t)b, &sink); /* the host's 5 Hz heartbeat */
         }
         const uint64_t time_us = (uint64_t)b * (1000000u / (uint32_t)WMR_PD_RATE_HZ);
+#ifdef TICKBENCH_PROFILE
+        if (control) {
+            tickbench_tick_begin();
+        }
+#endif
         const uint32_t begin = hal_cycles();
         const wmr_duties_t d = wmr_app_base_tick(app, time_us, counts_left, counts_right, &sink);
         const uint32_t cost = hal_cycles() - begin;
+#ifdef TICKBENCH_PROFILE
+        if (control) {
+            tickbench_tick_end();
+        }
+#endif
         hal_watchdog_kick();
         tot->checksum += d.left + d.right;
         turn_wheel(&counts_left, &fraction_left, app->wheel_targets.left, dt, cpr);
@@ -141,7 +170,7 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
             tot->track_ticks++;
         }
         const uint32_t k = b / (uint32_t)WMR_BASE_TICKS_PER_CONTROL;
-        if (k >= BENCH_TICKS - LATE_TICKS) {
+        if (k + LATE_TICKS >= BENCH_TICKS) {
             float xh, yh;
             wmr_odometry_point_h(&app->odometry, app->params.a, &xh, &yh);
             const float err = hypotf(app->x_ref - xh, app->y_ref - yh);

@@ -35,6 +35,7 @@ class TickRun:
     weights: str            # "float", "8-bit", "16-bit"
     instructions: float     # per control tick, STM32 image under QEMU -icount shift=0
     instructions_max: float
+    ticks: int              # control ticks the max and mean are over
     native_ns: float        # per control tick, native build
     wire_bytes_per_s: float  # firmware -> host bytes per second of the run (TELEMETRY, HEARTBEAT, ACK)
     tracked: bool           # every tick ended in TRACK: the PROPOSED controller ran throughout
@@ -106,7 +107,7 @@ def measure_variant(fw: Path, build: Path, weights: str, extra_flag: str) -> Tic
         raise BenchError(f"the STM32 image counts at {arm['hz']} Hz, not QEMU's {STM32_HZ} (RCC detection?)")
     counts_per_insn = STM32_HZ * ICOUNT_NS_PER_INSN * 1e-9
     run_s = arm["ticks"] / arm["runs"] * CONTROL_PERIOD_S
-    return TickRun(weights, arm["mean"] / counts_per_insn, arm["max"] / counts_per_insn, float(nat["mean"]),
+    return TickRun(weights, arm["mean"] / counts_per_insn, arm["max"] / counts_per_insn, arm["ticks"], float(nat["mean"]),
                    arm["wire_bytes"] / run_s, arm["track_ticks"] == arm["ticks"] == nat["track_ticks"],
                    abs(arm["checksum"] - nat["checksum"]) <= 1, arm["weight_bits"],
                    arm["nn_mean"] / counts_per_insn, arm["pack_mean"] / counts_per_insn)

@@ -10,10 +10,11 @@ from typing import Callable
 from ..resources import firmware_dir
 from .table import BenchTable, Figure, machine_line
 
-TICK_AIM = 20_000          # instructions per 10 Hz tick (issue 8)
+TICK_AIM = 8_000           # instructions per 10 Hz tick, max over a 30 s PROPOSED circle (issue 14)
 FIL_AIM = 100.0            # native lockstep speed-up over real time (issue 6)
 SIM_AIM = 1e6              # robot-steps/s, kinematic, two cores (issue 2)
 FLASH_LIMIT, RAM_LIMIT = 65536, 20480  # firmware/config.mk
+FLASH_AIM, RAM_AIM = 28_672, 8_192     # APP=control HIL=0 (issue 14)
 PERIOD_S = 0.1
 
 
@@ -40,6 +41,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     from .host_sim import measure_sim
     from .link_load import CONTROL_HZ, HEARTBEAT_HZ, measure_link
     from .sizes import measure_size
+    from .tick_profile import profile
     from .training import measure_training
 
     say: Callable[[str], None] = progress or (lambda _msg: None)
@@ -50,16 +52,25 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
         say("1/6 control tick: building float, 8-bit and 16-bit tickbench images, QEMU -icount and native")
         ticks, export16_s = measure_ticks(fw, Path(tmp))
         export8_s = export_header(8, Path(tmp) / "gain_mlp_8.h")
+        say("1/6 control tick by part: the tickbench profile image traced under QEMU")
+        prof = profile(fw, Path(tmp) / "profile")
     for r in ticks:
-        ms = r.instructions / 168e6 * 1e3
-        note = (f"{ms:.3f} ms at 168 MHz = {100 * ms / (PERIOD_S * 1e3):.2f} % of the 100 ms period; "
-                f"max {r.instructions_max:,.0f}")
+        ms = r.instructions_max / 168e6 * 1e3
+        note = (f"max over {r.ticks:,} ticks (mean {r.instructions:,.0f}); {ms:.3f} ms at 168 MHz = "
+                f"{100 * ms / (PERIOD_S * 1e3):.2f} % of the 100 ms period")
         if not r.tracked:
             note += "; WARNING: left TRACK during the run"
         if not r.checksums_agree:
             note += "; WARNING: native and STM32 duties differ"
         table.add(Figure("1", f"control tick, STM32F405 under QEMU -icount, {r.weights} weights",
-                         round(r.instructions), "instructions", f"<= {TICK_AIM:,}", r.instructions <= TICK_AIM, note))
+                         round(r.instructions_max), "instructions", f"<= {TICK_AIM:,}", r.instructions_max <= TICK_AIM,
+                         note))
+    table.add(Figure("1", f"control tick traced, 8-bit weights: max of a {prof.ticks / 10:g} s circle run",
+                     prof.worst, "instructions", f"<= {TICK_AIM:,}", prof.worst <= TICK_AIM,
+                     f"mean {prof.mean:,.0f}; every executed instruction attributed to its source line"))
+    for part, n in prof.parts.items():
+        table.add(Figure("1", f"of which {part} (traced, mean per tick)", round(n), "instructions",
+                         note=f"{100 * n / prof.mean:.1f} % of the tick"))
     for r in ticks:
         table.add(Figure("1", f"of which the gain MLP, {r.weights} weights (timed alone, QEMU -icount)",
                          round(r.nn_instructions), "instructions",
@@ -72,9 +83,10 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
 
     say("2/6 flash and RAM: make size-report")
     size = measure_size(fw)
-    table.add(Figure("2", "STM32 image flash (APP=control, HIL=0)", size.flash, "B", f"<= {FLASH_LIMIT:,}",
-                     size.flash <= FLASH_LIMIT))
-    table.add(Figure("2", "STM32 image RAM", size.ram, "B", f"<= {RAM_LIMIT:,}", size.ram <= RAM_LIMIT))
+    table.add(Figure("2", "STM32 image flash (APP=control, HIL=0)", size.flash, "B", f"<= {FLASH_AIM:,}",
+                     size.flash <= FLASH_AIM, f"the build's gate: {FLASH_LIMIT:,}"))
+    table.add(Figure("2", "STM32 image RAM", size.ram, "B", f"<= {RAM_AIM:,}", size.ram <= RAM_AIM,
+                     f"the build's gate: {RAM_LIMIT:,}"))
     for name, n in size.sections.items():
         table.add(Figure("2", f"section {name}", n, "B"))
     for group, use in sorted(size.by_group().items(), key=lambda kv: -kv[1]["flash"] - kv[1]["ram"]):

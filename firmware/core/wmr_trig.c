@@ -1,0 +1,67 @@
+#include "wmr_math.h"
+
+#include <stdint.h>
+#include <string.h>
+
+/* Cody-Waite pieces of pi/2 (Cephes sinf's DP1-3, doubled): PIO2_1 has 8 significant bits and
+ * PIO2_2 11, so k PIO2_1 and k PIO2_2 are exact in float for |k| < 2^13, i.e. |x| < 12,867. */
+#define PIO2_1 1.5703125f
+#define PIO2_2 4.837512969970703125e-4f
+#define PIO2_3 7.54978995489188216e-8f
+#define TWO_OVER_PI 0.636619772367581343f
+
+void wmr_sincosf(float x, float *s, float *c)
+{
+    if (isnan(x) || isinf(x)) {
+        *s = *c = NAN;
+        return;
+    }
+    if (!(x > -WMR_TRIG_RANGE && x < WMR_TRIG_RANGE)) {
+        /* beyond the exact reduction: fmodf (exact) by the float 2 pi, which is 1.7e-7 short,
+         * so the angle is off by |x| / 2 pi 1.7e-7 (3.5e-4 rad at 12,800: 3.5 h of a 1 rad/s
+         * path); libm's exact reduction would cost 3 KB of flash */
+        x = fmodf(x, WMR_TWO_PI_F);
+    }
+    const float kf = x * TWO_OVER_PI;
+    const int32_t k = (int32_t)(kf + ((kf >= 0.0f) ? 0.5f : -0.5f)); /* nearest quadrant */
+    const float kq = (float)k;
+    const float r = ((x - kq * PIO2_1) - kq * PIO2_2) - kq * PIO2_3; /* |r| <= pi/4 (+ rounding) */
+    const float z = r * r;
+    /* Cephes sinf / cosf minimax polynomials on [-pi/4, pi/4] (about 1 ulp) */
+    const float sr = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+    const float cr = 1.0f - 0.5f * z + z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f +
+                                                                           z * 2.443315711809948e-5f));
+    switch ((uint32_t)k & 3u) {
+    case 0u:
+        *s = sr;
+        *c = cr;
+        break;
+    case 1u:
+        *s = cr;
+        *c = -sr;
+        break;
+    case 2u:
+        *s = -sr;
+        *c = -cr;
+        break;
+    default:
+        *s = -cr;
+        *c = sr;
+        break;
+    }
+}
+
+float wmr_tanhf(float x)
+{
+    const float a = fabsf(x);
+    if (!(a < 9.0f)) { /* tanh(9) = 1 - 3e-8: 1.0f; a NaN stays NaN */
+        return (a > 0.0f) ? copysignf(1.0f, x) : x;
+    }
+    if (a < 0.625f) { /* Cephes tanhf: x + x z P(z), z = x^2 */
+        const float z = x * x;
+        return x + x * z * ((((-5.70498872745e-3f * z + 2.06390887954e-2f) * z - 5.37397155531e-2f) * z +
+                             1.33314422036e-1f) * z - 3.33332819422e-1f);
+    }
+    const float t = 1.0f - 2.0f / (wmr_expf(2.0f * a) + 1.0f);
+    return copysignf(t, x);
+}
