@@ -109,6 +109,14 @@ STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sectio
                 -fdata-sections -fno-common -DWMR_HIL=$(HIL) -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 \
                 $(PROTO_INCLUDES) \
                 $(APP_CFLAGS)
+# The image is built for speed (OPT_STM32) only where the control tick spends its instructions
+# (the core and the frame's CRC and COBS: `make tick-check`, the profile in host-tool bench) and
+# for size (OPT_STM32_COLD, after it on the command line) everywhere else: the cold code (frame
+# handling, parameters, set-up) is most of the flash. Measured: -3.2 KB flash, +107 instructions
+# per tick against -O2 everywhere (docs/firmware.md).
+STM32_HOT_SRC ?= $(CORE_SRC) $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
+OPT_STM32_COLD ?= -Os
+stm32_opt = $(if $(filter $(1),$(STM32_HOT_SRC)),,$(OPT_STM32_COLD))
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
                  -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
 STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
@@ -146,11 +154,12 @@ $(STM32_DIR)/wmr.hex: $(STM32_DIR)/wmr.elf
 $(STM32_DIR)/%.o: %.c $(STM32_DIR)/.flags
 	@mkdir -p $(@D)
 	@echo "  CC $<"
-	$(Q)$(CC_ARM) $(STM32_CFLAGS) -c -o $@ $<
+	$(Q)$(CC_ARM) $(STM32_CFLAGS) $(call stm32_opt,$<) -c -o $@ $<
 
 $(STM32_DIR)/.flags: FORCE
 	@mkdir -p $(@D)
-	@echo '$(CC_ARM) $(STM32_CFLAGS)' | cmp -s - $@ || echo '$(CC_ARM) $(STM32_CFLAGS)' > $@
+	@echo '$(CC_ARM) $(STM32_CFLAGS) hot: $(STM32_HOT_SRC) cold: $(OPT_STM32_COLD)' | cmp -s - $@ || \
+	 echo '$(CC_ARM) $(STM32_CFLAGS) hot: $(STM32_HOT_SRC) cold: $(OPT_STM32_COLD)' > $@
 
 # ---- unit tests (ASan + UBSan) ---------------------------------------------------------
 TEST_DIR := $(BUILD)/tests

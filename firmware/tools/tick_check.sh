@@ -8,18 +8,19 @@
 set -eu
 elf=$1 limit=$2 qemu=${3:-qemu-system-arm}
 out=$(mktemp)
+done_line=$(printf '^tickbench .*\r$') # complete: the app ends its line with \r\n
 trap 'rm -f "$out"' EXIT
 "$qemu" -M netduinoplus2 -nographic -monitor none -icount shift=0 -serial stdio -serial null \
     -kernel "$elf" < /dev/null > "$out" 2> /dev/null &
 pid=$!
 waited=0
-while ! grep -q '^tickbench ' "$out" && [ "$waited" -lt 1200 ] && kill -0 "$pid" 2> /dev/null; do
+while ! grep -q "$done_line" "$out" && [ "$waited" -lt 1200 ] && kill -0 "$pid" 2> /dev/null; do
     sleep 0.1
     waited=$((waited + 1))
 done
 kill "$pid" 2> /dev/null || true
 wait "$pid" 2> /dev/null || true
-line=$(grep -m1 '^tickbench ' "$out" || true)
+line=$(grep -m1 "$done_line" "$out" | tr -d '\r' || true)
 if [ -z "$line" ]; then
     echo "error: $elf printed no tickbench line under QEMU within 120 s" >&2
     exit 1

@@ -47,11 +47,13 @@ def _activation_lines(nn_gains: Path) -> range:
 def _part(source: str, line: int, symbol: str, activation: range) -> str:
     if source.endswith("core/nn_gains.c"):
         return "MLP sigmoid" if line in activation else "MLP dense"
+    if source.endswith("arm_acle.h"):  # SMLAWB/SMLAWT, inlined only into the MLP's layer 1
+        return "MLP dense"
     if source.endswith("core/mrac.c"):
         return "MRAC"
     if "/proto/" in source:
         return "framing"
-    if source.endswith("core/wmr_trig.c") or (source == "??" and LIBM_SYMBOL.match(symbol)):
+    if source.endswith(("core/wmr_trig.c", "core/wmr_math.h")) or (source == "??" and LIBM_SYMBOL.match(symbol)):
         return "libm and trig"
     if symbol in ("memset", "memcpy", "memmove"):
         return "memset/memcpy"
