@@ -1,7 +1,8 @@
 # wmr-fil firmware. Targets:
 #   native    POSIX build: build/native*/wmr-native
 #   stm32f4   STM32F405 image: build/stm32f4*/wmr.elf .bin .hex, prints flash and RAM use and
-#             fails over FLASH_LIMIT / RAM_LIMIT
+#             fails over FLASH_LIMIT / RAM_LIMIT, and when the worst-case stack
+#             (tools/stack_depth.py) exceeds the stack the linker script reserves
 #   size-report  the image's flash and RAM by module, from the linker map (JSON=1: as JSON)
 #   tick-check  the 10 Hz control tick's instructions under QEMU -icount (APP=tickbench HIL=1);
 #             fails over TICK_LIMIT
@@ -105,7 +106,7 @@ $(NATIVE_DIR)/.flags: FORCE
 STM32_DIR := $(BUILD)/stm32f4$(VARIANT)
 CC_ARM := $(CROSS)gcc
 ARCH_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
-STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sections \
+STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -fstack-usage -ffunction-sections \
                 -fdata-sections -fno-common -DWMR_HIL=$(HIL) -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 \
                 $(PROTO_INCLUDES) \
                 $(APP_CFLAGS)
@@ -121,8 +122,12 @@ STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --s
                  -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
 STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
 
+# the size gate, then the stack gate: the worst-case stack (-fstack-usage frames along the call
+# graph, interrupts nested on top) must fit the linker script's reservation
 stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
 	@tools/size_check.sh $(CROSS)size $(STM32_DIR)/wmr.elf $(FLASH_LIMIT) $(RAM_LIMIT)
+	@python3 tools/stack_depth.py $(STM32_DIR)/wmr.elf $(STM32_DIR) --objdump $(CROSS)objdump \
+	  --size-tool $(CROSS)size $(if $(filter tickbench,$(APP)),--indirect pack_send)
 
 stm32f4-hil:
 	$(MAKE) stm32f4 HIL=1

@@ -92,11 +92,24 @@ static WMR_ALWAYS_INLINE int16_t activation(int32_t acc, int32_t mult, int shift
 #else
     t = (t < -GAIN_MLP_T_LIMIT) ? -GAIN_MLP_T_LIMIT : ((t >= GAIN_MLP_T_LIMIT) ? GAIN_MLP_T_LIMIT - 1 : t);
 #endif
-    const uint32_t u = (uint32_t)(t + GAIN_MLP_T_LIMIT);
-    const uint32_t k = u >> GAIN_MLP_SIG_FRAC_BITS;
-    const int32_t f = (int32_t)(u & ((1u << GAIN_MLP_SIG_FRAC_BITS) - 1u));
-    const int32_t lo = gain_mlp_sigmoid[k];
-    return (int16_t)(lo + (((gain_mlp_sigmoid[k + 1u] - lo) * f) >> GAIN_MLP_SIG_FRAC_BITS));
+    /* k = floor(t / 2^12) indexes from the table's middle (z = 0): the same entries as
+     * (t + 2^20) >> 12 from its start, one addition fewer; f = t mod 2^12 */
+    const int16_t *mid = &gain_mlp_sigmoid[(GAIN_MLP_SIG_ENTRIES - 1) / 2];
+    /* >> of a negative value: arithmetic in GCC (its manual, "Integers implementation"), as the
+     * requantisation above relies on too; the twin's numpy >> is the same floor */
+    /* cppcheck-suppress shiftNegativeLHS */
+    const int32_t k = t >> GAIN_MLP_SIG_FRAC_BITS;
+    const int32_t f = (int32_t)((uint32_t)t & ((1u << GAIN_MLP_SIG_FRAC_BITS) - 1u));
+#if WMR_NN_DSP
+    uint32_t pair; /* both entries in one (unaligned) word load; the M4 is little-endian */
+    memcpy(&pair, &mid[k], sizeof pair);
+    const int32_t lo = (int16_t)(pair & 0xffffu);
+    const int32_t step = ((int32_t)pair >> 16) - lo;
+#else
+    const int32_t lo = mid[k];
+    const int32_t step = mid[k + 1] - lo;
+#endif
+    return (int16_t)(lo + ((step * f) >> GAIN_MLP_SIG_FRAC_BITS));
 }
 #if (2 << 20) != 2 * GAIN_MLP_T_LIMIT || (GAIN_MLP_SIG_ENTRIES - 1) << GAIN_MLP_SIG_FRAC_BITS != 2 * GAIN_MLP_T_LIMIT
 #error "the sigmoid table's range does not match the kernel's clamp"

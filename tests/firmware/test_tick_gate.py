@@ -74,3 +74,15 @@ def test_native_stm32_and_twin_kernels_give_the_same_gains(build: Path) -> None:
     dis = subprocess.run(["arm-none-eabi-objdump", "-d", str(build / "stm32f4-hil-tickbench" / "wmr.elf")],
                          capture_output=True, text=True, check=True).stdout
     assert "smlad" in dis and "smlawb" in dis and "ssat" in dis
+
+
+def test_stack_gate_reports_a_worst_case_within_the_reservation(build: Path) -> None:
+    """make stm32f4 follows the -fstack-usage frames along the call graph (tools/stack_depth.py):
+    the control app's deepest chain runs through the frame handler and the frame encoder."""
+    out = run_make("stm32f4", f"BUILD={build}")
+    assert out.returncode == 0, out.stdout + out.stderr
+    m = re.search(r"^STACK worst=(\d+) reserved=(\d+) margin=(-?\d+)$", out.stdout, re.M)
+    assert m, out.stdout
+    worst, reserved, margin = map(int, m.groups())
+    assert 1000 < worst <= reserved and margin == reserved - worst
+    assert re.search(r"deepest chain .*app_main .*wmr_app_handle_frame .*wmr_frame_encode_raw", out.stdout)
