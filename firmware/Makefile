@@ -7,12 +7,13 @@
 #   tick-check  the 10 Hz control tick's instructions under QEMU -icount (APP=tickbench HIL=1);
 #             fails over TICK_LIMIT
 #   test      every C unit test under ASan + UBSan: core/ (unit-tests), the control app's pieces
-#             (app-unit-tests) and the protocol codec's (proto/Makefile)
+#             (app-unit-tests), the signed link's (crypto/Makefile) and the protocol codec's
+#             (proto/Makefile)
 #   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests and the
 #             export's error measurement: CORELIB_SRC= a subset, GAIN_HEADER_DIR= a gain_mlp.h to
 #             use instead of generated/'s, GAIN_MLP_FLOAT=1 its float weights
 #   cppcheck  static analysis of everything here (CPPCHECK_DIRS= fewer folders); fails on any finding
-#   fuzz      the protocol fuzzers (proto/)
+#   fuzz      the signed-link verifier's fuzzer (crypto/) and the protocol fuzzers (proto/)
 #   clean
 #   print-dirs  the build directories of the given settings (for scripts and tests)
 # Every other tool (pytest, host-tool export, the benches) builds through these targets: this file
@@ -37,7 +38,7 @@ include config.mk
 Q := $(if $(V),,@)
 BUILD ?= build
 
-BRINGUP_APPS := echo clock corebench tickbench
+BRINGUP_APPS := echo clock corebench tickbench signbench
 APP_VARIANT := $(if $(filter $(BRINGUP_APPS),$(APP)),-$(APP))
 BOARD_HEADER_DIR := targets/stm32f4/boards/$(BOARD)
 ifeq ($(wildcard $(BOARD_HEADER_DIR)/board.h),)
@@ -49,7 +50,7 @@ NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
             -Wstrict-prototypes -Wmissing-prototypes
-INCLUDES := -I. -Icore -Ihal -Iapp -Iconfig -Igenerated
+INCLUDES := -I. -Icore -Icrypto -Ihal -Iapp -Iconfig -Igenerated
 
 # The wire-protocol codec (it defines WMR_PROTO_SRCS).
 WMR_PROTO_DIR := proto/
@@ -61,6 +62,8 @@ BUILD_ID ?= $(shell git describe --always --dirty 2>/dev/null | cut -c1-31)
 APP_CFLAGS := $(if $(BUILD_ID),-DWMR_BUILD_ID='"$(BUILD_ID)"')
 
 CORE_SRC := $(sort $(wildcard core/*.c))
+# the signed link's MAC and verifier (crypto/Makefile has its own tests and fuzzer)
+CRYPTO_SRC := $(sort $(wildcard crypto/*.c))
 APP_SRC := $(sort $(wildcard app/$(APP)/*.c))
 # the control app's pieces without its main loop (the tick bench and the app unit tests drive them)
 CONTROL_SRC := $(filter-out app/control/app_main.c,$(sort $(wildcard app/control/*.c)))
@@ -84,7 +87,7 @@ SANITIZER_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-san
 NATIVE_SAN := $(if $(SANITIZE),$(SANITIZER_FLAGS))
 NATIVE_CFLAGS := $(COMMON_CFLAGS) $(APP_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native \
                  $(PROTO_INCLUDES)
-NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(NATIVE_SRC) $(WMR_PROTO_SRCS))
+NATIVE_OBJ := $(patsubst %.c,$(NATIVE_DIR)/%.o,$(CORE_SRC) $(CRYPTO_SRC) $(APP_SRC) $(NATIVE_SRC) $(WMR_PROTO_SRCS))
 
 native: $(NATIVE_DIR)/wmr-native
 
@@ -120,7 +123,7 @@ OPT_STM32_COLD ?= -Os
 stm32_opt = $(if $(filter $(1),$(STM32_HOT_SRC)),,$(OPT_STM32_COLD))
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
                  -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
-STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
+STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(CRYPTO_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
 
 # the size gate, then the stack gate: the worst-case stack (-fstack-usage frames along the call
 # graph, interrupts nested on top) must fit the linker script's reservation
@@ -172,6 +175,7 @@ TEST_CFLAGS := $(COMMON_CFLAGS) -O1 -g $(SANITIZER_FLAGS) -Itests
 TEST_OBJ := $(patsubst %.c,$(TEST_DIR)/%.o,$(CORE_SRC) $(TEST_SRC))
 
 test: unit-tests app-unit-tests
+	$(MAKE) -C crypto test BUILD=$(abspath $(BUILD))/crypto
 	$(MAKE) -C proto test
 
 unit-tests: $(TEST_DIR)/run_tests
@@ -234,7 +238,7 @@ $(LIB_DIR)/.flags: FORCE
 	@echo '$(CC_NATIVE) $(LIB_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(LIB_CFLAGS)' > $@
 
 # ---- static analysis -------------------------------------------------------------------
-CPPCHECK_DIRS ?= core hal app config targets tests $(wildcard generated/*.h)
+CPPCHECK_DIRS ?= core crypto hal app config targets tests $(wildcard generated/*.h)
 cppcheck:
 	cppcheck --std=c99 --enable=warning,style,performance,portability --error-exitcode=1 \
 	  --inline-suppr --quiet --suppress=missingIncludeSystem -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) \
@@ -243,6 +247,7 @@ cppcheck:
 
 # ---- fuzzing (the protocol decoder lives in proto/) ------------------------------------
 fuzz:
+	$(MAKE) -C crypto fuzz BUILD=$(abspath $(BUILD))/crypto
 	$(MAKE) -C proto fuzz
 
 clean:
