@@ -4,14 +4,12 @@ are written to the results file as each finishes; batches whose runs are all in 
 are not submitted again (resume)."""
 from __future__ import annotations
 
-import contextlib
-import logging
-import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable
 
+from ..cluster import dask_client, worker_count
 from ..errors import WmrError
 from .engine import execute, result_fields
 from .runs import FIRMWARE, Batch, batches
@@ -23,7 +21,7 @@ Progress = Callable[[int, int, str], None]  # runs done, runs in the sweep, note
 
 
 class SweepError(WmrError):
-    """The cluster could not be reached or a task failed; the message says which."""
+    """A task failed; the message says which."""
 
 
 @dataclass(frozen=True)
@@ -39,31 +37,6 @@ class SweepReport:
     summary_rows: list[dict[str, str]]
 
 
-@contextlib.contextmanager
-def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[object]:
-    """A Dask client: to `scheduler` (tcp://host:port), or to a local cluster of `workers`
-    single-threaded processes (default: one per core)."""
-    from distributed import Client, LocalCluster
-    if scheduler:
-        try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
-        try:
-            yield client
-        finally:
-            client.close()
-        return
-    n = workers or os.cpu_count() or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-        yield client
-
-
-def worker_count(client: object) -> int:
-    return len(client.scheduler_info().get("workers", {}))  # type: ignore[attr-defined]
-
-
 def run_sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None, workers: int | None = None,
               progress: Progress | None = None) -> SweepReport:
     start = time.monotonic()
@@ -75,14 +48,15 @@ def run_sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None, wo
     computed, n_workers = 0, 0
     say: Progress = progress or (lambda done, all_, note: None)
     if todo:
+        firmware_path = None
         if any(b.engine == FIRMWARE for b in todo):
             from ..fil.emulated_robot import build_firmware
-            build_firmware(spec.firmware.target)  # once, here, before workers race to build it
+            firmware_path = str(build_firmware(spec.firmware.target))  # once, here: workers never run make
         from distributed import as_completed
         with dask_client(scheduler, workers) as client:
             n_workers = worker_count(client)
             say(resumed, total, f"{n_workers} workers, {len(todo)} batches")
-            futures = {client.submit(execute, spec, b, pure=False): b for b in todo}  # type: ignore[attr-defined]
+            futures = {client.submit(execute, spec, b, firmware_path, pure=False): b for b in todo}  # type: ignore[attr-defined]
             for fut in as_completed(futures):
                 batch: Batch = futures[fut]
                 try:
