@@ -174,3 +174,25 @@ def test_random_paths_are_seeded_smooth_and_within_limits() -> None:
         assert np.abs(np.gradient(r.x, t)[1:-1] - r.x_dot[1:-1]).max() < 1e-3
         assert np.array_equal(RandomPath(7, index, 30.0, 0.6, limits).sample(t).x, r.x)
     assert not np.allclose(RandomPath(7, 0).sample(t).x, RandomPath(8, 0).sample(t).x)
+
+
+def test_scheduler_address_runs_on_an_existing_cluster(tmp_path: Path) -> None:
+    """`--scheduler ADDRESS`: the sweep connects to a cluster it did not start (here one in this
+    process) and gives the rows a local run of the same spec gives."""
+    import logging
+
+    from distributed import LocalCluster
+
+    from wmrfil.sweep import run_sweep
+    from wmrfil.sweep.engine import run_sim_batch
+    from wmrfil.sweep.runs import batches
+    text = SMALL.replace('names = ["kinematic", "proposed"]', 'names = ["kinematic"]\nproposed = "kinematic"')
+    text = text.replace("variations = 1\n", "variations = 0\n").replace("duration = 8.0", "duration = 2.0")
+    spec = parse_spec(text)
+    with LocalCluster(n_workers=1, processes=False, threads_per_worker=1, dashboard_address=None,
+                      silence_logs=logging.ERROR) as cluster:
+        report = run_sweep(spec, tmp_path / "r.csv", scheduler=cluster.scheduler_address)
+    assert report.workers == 1 and report.runs_computed == report.runs_total == 2 * 2 * 6
+    expected = [row for b in batches(spec) for row in run_sim_batch(spec, b)]
+    key = lambda r: (r["path"], r["disturbance"], int(r["variation"]))  # noqa: E731
+    assert sorted(_rows(tmp_path / "r.csv"), key=key) == sorted(expected, key=key)
