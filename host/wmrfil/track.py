@@ -7,6 +7,7 @@ and collects telemetry, `track_metrics` scores it with the simulator's metrics.
 from __future__ import annotations
 
 import csv
+from collections import deque
 import math
 import time
 from dataclasses import dataclass, field
@@ -106,6 +107,7 @@ class TrackSession:
                  truth_h: Callable[[], tuple[float, float]] | None = None,
                  progress: Callable[[Telemetry, float], None] | None = None) -> None:
         self.link, self.a, self.step_robot, self.truth_h, self.progress = link, a, step_robot, truth_h, progress
+        self._telemetry_backlog: deque[Telemetry] = deque()
 
     def run(self, plan: TrackPlan) -> TrackResult:
         link = self.link
@@ -146,11 +148,16 @@ class TrackSession:
                            {k: getattr(stats, k) for k in ("frames_ok", "crc_errors", "malformed", "bytes_dropped")})
 
     def _next_telemetry(self, timeout: float) -> Telemetry:
+        """The oldest telemetry not yet consumed: one read can bring several (a slow or loaded host),
+        and each is a control step of its own."""
         deadline = time.monotonic() + timeout
         while True:
-            for msg in self.link.messages(min(0.05, max(0.0, deadline - time.monotonic()))):
-                if isinstance(msg, Telemetry):
-                    return msg
+            if self._telemetry_backlog:
+                return self._telemetry_backlog.popleft()
+            wait = min(0.05, max(0.0, deadline - time.monotonic()))
+            self._telemetry_backlog.extend(m for m in self.link.messages(wait) if isinstance(m, Telemetry))
+            if self._telemetry_backlog:
+                continue
             if time.monotonic() >= deadline:
                 raise LinkError(f"the robot on {self.link.port_name} stopped sending telemetry "
                                 f"(nothing for {timeout:g} s)")

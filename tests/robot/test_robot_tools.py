@@ -62,18 +62,19 @@ def test_track_over_a_pty_pair_the_test_opened(tmp_path):
     master, slave = os.openpty()
     tty.setraw(slave)
     port = os.ttyname(slave)
-    emulator = subprocess.Popen([sys.executable, "-m", "wmrfil", "emulate", "--link", f"fd:{master}", "--speed", "10",
+    # real time (speed 1): the host's heartbeats then have the firmware's whole link timeout (0.5 s) to
+    # arrive, as on a robot; at speed 10 that is 50 ms of wall time, which a loaded machine misses
+    emulator = subprocess.Popen([sys.executable, "-m", "wmrfil", "emulate", "--link", f"fd:{master}", "--speed", "1",
                                  "--for", "60"], pass_fds=(master,), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     os.close(master)
     try:
         proc = subprocess.run([sys.executable, "-m", "wmrfil", "track", "circle", "--port", port, "--controller",
-                               "kinematic", "--duration", "8", "--json", "--quiet"], capture_output=True, text=True,
+                               "kinematic", "--duration", "4", "--json", "--quiet"], capture_output=True, text=True,
                               timeout=120)
         assert proc.returncode == 0, proc.stderr
         row = json.loads(proc.stdout)[0]
-        # 80 control steps; the firmware may drop a telemetry frame or two while its transmit buffer
-        # still holds what it sent before anyone opened the port (it never blocks on output)
-        assert 78 <= row["steps"] <= 80 and row["target"] == port
+        # every one of the 40 control steps: telemetry that arrives in one read is not dropped
+        assert row["steps"] == 40 and row["target"] == port
         assert row["final_error_m"] < 0.5
     finally:
         emulator.terminate()
