@@ -1,8 +1,11 @@
 # wmr-fil firmware. Targets:
 #   native    POSIX build: build/native*/wmr-native
 #   stm32f4   STM32F405 image: build/stm32f4*/wmr.elf .bin .hex, prints flash and RAM use and
-#             fails over FLASH_LIMIT / RAM_LIMIT
+#             fails over FLASH_LIMIT / RAM_LIMIT, and when the worst-case stack
+#             (tools/stack_depth.py) exceeds the stack the linker script reserves
 #   size-report  the image's flash and RAM by module, from the linker map (JSON=1: as JSON)
+#   tick-check  the 10 Hz control tick's instructions under QEMU -icount (APP=tickbench HIL=1);
+#             fails over TICK_LIMIT
 #   test      every C unit test under ASan + UBSan: core/ (unit-tests), the control app's pieces
 #             (app-unit-tests), the signed link's (crypto/Makefile) and the protocol codec's
 #             (proto/Makefile)
@@ -29,7 +32,7 @@
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil size-report print-dirs test unit-tests app-unit-tests corelib cppcheck \
+.PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib cppcheck \
         fuzz clean boards FORCE
 
 Q := $(if $(V),,@)
@@ -107,19 +110,36 @@ $(NATIVE_DIR)/.flags: FORCE
 STM32_DIR := $(BUILD)/stm32f4$(VARIANT)
 CC_ARM := $(CROSS)gcc
 ARCH_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
-STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -ffunction-sections \
+STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -fstack-usage -ffunction-sections \
                 -fdata-sections -fno-common -DWMR_HIL=$(HIL) -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 \
                 $(PROTO_INCLUDES) \
                 $(APP_CFLAGS)
+# The image is built for speed (OPT_STM32) only where the control tick spends its instructions
+# (the core and the frame's CRC and COBS: `make tick-check`, the profile in host-tool bench) and
+# for size (OPT_STM32_COLD, after it on the command line) everywhere else: the cold code (frame
+# handling, parameters, set-up) is most of the flash. Measured: -3.2 KB flash, +107 instructions
+# per tick against -O2 everywhere (docs/firmware.md).
+STM32_HOT_SRC ?= $(CORE_SRC) $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
+OPT_STM32_COLD ?= -Os
+stm32_opt = $(if $(filter $(1),$(STM32_HOT_SRC)),,$(OPT_STM32_COLD))
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
                  -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
 STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(CRYPTO_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
 
+# the size gate, then the stack gate: the worst-case stack (-fstack-usage frames along the call
+# graph, interrupts nested on top) must fit the linker script's reservation
 stm32f4: $(STM32_DIR)/wmr.bin $(STM32_DIR)/wmr.hex
 	@tools/size_check.sh $(CROSS)size $(STM32_DIR)/wmr.elf $(FLASH_LIMIT) $(RAM_LIMIT)
+	@python3 tools/stack_depth.py $(STM32_DIR)/wmr.elf $(STM32_DIR) --objdump $(CROSS)objdump \
+	  --size-tool $(CROSS)size $(if $(filter tickbench,$(APP)),--indirect pack_send)
 
 stm32f4-hil:
 	$(MAKE) stm32f4 HIL=1
+
+# the tick gate (tools/tick_check.sh): deterministic instruction counts, like the size gate
+tick-check:
+	$(Q)$(MAKE) --no-print-directory stm32f4 APP=tickbench HIL=1 > /dev/null
+	@tools/tick_check.sh $(BUILD)/stm32f4-hil-tickbench/wmr.elf $(TICK_LIMIT)
 
 print-dirs:
 	@echo "NATIVE_DIR=$(NATIVE_DIR) STM32_DIR=$(STM32_DIR)"
@@ -143,11 +163,12 @@ $(STM32_DIR)/wmr.hex: $(STM32_DIR)/wmr.elf
 $(STM32_DIR)/%.o: %.c $(STM32_DIR)/.flags
 	@mkdir -p $(@D)
 	@echo "  CC $<"
-	$(Q)$(CC_ARM) $(STM32_CFLAGS) -c -o $@ $<
+	$(Q)$(CC_ARM) $(STM32_CFLAGS) $(call stm32_opt,$<) -c -o $@ $<
 
 $(STM32_DIR)/.flags: FORCE
 	@mkdir -p $(@D)
-	@echo '$(CC_ARM) $(STM32_CFLAGS)' | cmp -s - $@ || echo '$(CC_ARM) $(STM32_CFLAGS)' > $@
+	@echo '$(CC_ARM) $(STM32_CFLAGS) hot: $(STM32_HOT_SRC) cold: $(OPT_STM32_COLD)' | cmp -s - $@ || \
+	 echo '$(CC_ARM) $(STM32_CFLAGS) hot: $(STM32_HOT_SRC) cold: $(OPT_STM32_COLD)' > $@
 
 # ---- unit tests (ASan + UBSan) ---------------------------------------------------------
 TEST_DIR := $(BUILD)/tests
