@@ -409,8 +409,10 @@ def cmd_params(args: argparse.Namespace) -> int:
 def cmd_teleop(args: argparse.Namespace) -> int:
     from .params import get_param
     from .teleop import HELP, TeleopState, run_teleop, scripted_keys, terminal_keys
+    from .signing.keyfile import key_for_link
     rows: list[Any] = []
-    scripted = scripted_keys(args.keys) if args.keys is not None else None  # checked before connecting
+    key_for_link(getattr(args, "key", None))  # every input checked before connecting: the key file,
+    scripted = scripted_keys(args.keys) if args.keys is not None else None  # the keys, the terminal
     if scripted is None and not sys.stdin.isatty():
         raise UsageError("teleop needs a terminal (or --keys SCRIPT)")
     with _robot_link(args) as (link, tick):
