@@ -60,20 +60,27 @@ def _controllers(spec: str) -> list[str]:
 def _scenario(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     from .disturbances import parse_disturbance
     from .experiments import Scenario
-    from .model import ROBOT_NAMES, PlantKind
-    if args.robot not in ROBOT_NAMES:
-        raise UsageError(f"unknown robot '{args.robot}' (known: {', '.join(ROBOT_NAMES)})")
+    from .model import PlantKind
+    from .robots import load_robot
+    load_robot(args.robot)  # a bad name or file: one line naming the key, exit 2
     return Scenario(plant=PlantKind(args.plant), disturbance=parse_disturbance(args.disturbance, args.noise),
                     robot_name=args.robot, duration=args.duration, seed=int(args.seed))
 
 
+def _add_robot_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--robot", default="table2", metavar="NAME|FILE",
+                   help="a built-in robot (table2, table2-kpt50, mini, pioneer3dx, pioneer3dx-nolaser, "
+                        "pioneer3dx-laut2011, khepera3) or a robot file ROBOT.toml (default %(default)s)")
+
+
 def _add_scenario_args(p: argparse.ArgumentParser, disturbance: str) -> None:
-    p.add_argument("--plant", choices=["dynamic", "kinematic"], default="dynamic",
-                   help="dynamic: eq. 12; kinematic: the robot follows commanded velocities exactly")
+    p.add_argument("--plant", choices=["dynamic", "kinematic", "emulated"], default="dynamic",
+                   help="dynamic: eq. 12; kinematic: the robot follows commanded velocities exactly; emulated: the "
+                        "emulator's motor-level robot with the firmware's odometry and wheel loop")
     p.add_argument("--disturbance", default=disturbance,
                    help="none, paper, kinematic, dynamic, slip, payload, sand; join with '+' (default %(default)s)")
     p.add_argument("--noise", type=non_negative, default=None, help="sigma of Gaussian noise on measured x, y [m]")
-    p.add_argument("--robot", default="table2", help="table2 (eq. 13 from table 2) or a literature set")
+    _add_robot_arg(p)
     p.add_argument("--duration", type=positive, default=None, help="seconds (default: the path's own)")
     p.add_argument("--seed", type=seed_int, default=0)
 
@@ -153,28 +160,48 @@ def _progress_line(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
           f"  v {tm.v_cmd:5.2f}  w {tm.w_cmd:5.2f}  [{bar:<30s}] {fraction:4.0%}", end="", file=sys.stderr, flush=True)
 
 
-def cmd_track(args: argparse.Namespace) -> int:
+def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]
+    """The emulated robot of a robot file (its motor-level plant, its firmware's wheel-loop rate)."""
     from .fil.emulated_robot import EmulatedRobot
+    plant = robot_file.motor_robot()
+    rate = int(robot_file.wheel_loop.rate_hz)
+    if rate not in (10, 100):
+        raise UsageError(f"robot '{robot_file.name}': wheel_loop.rate_hz = {rate}: the emulated firmware builds "
+                         "10 or 100 Hz")
+    return EmulatedRobot(target=args.emulator, plant_params=plant, pd_rate_hz=rate, **kwargs)
+
+
+def _warn(message: str | None) -> None:
+    if message:
+        print(f"host-tool: {message}", file=sys.stderr)
+
+
+def cmd_track(args: argparse.Namespace) -> int:
     from .link import Link
     from .report import metrics_table_rows
-    from .track import TrackSession, plan_track, track_metrics, write_track_log
+    from .robots import load_robot
+    from .robots.check import configure_firmware, mismatch_warning, model_warning
+    from .track import TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
+    robot_file = load_robot(args.robot)
     progress = None if args.quiet else _progress_line
     robot = None
+    if args.controller == "proposed":
+        _warn(model_warning(_repo_path("models", "gain_mlp.onnx"), robot_file))
     try:
         if args.port:
             link = Link(args.port, args.baud)
-            session = TrackSession(link, progress=progress)
+            session = TrackSession(link, robot_file.a, progress=progress)
         else:
             from .disturbances import parse_disturbance
-            robot = EmulatedRobot(target=args.emulator, disturbance=parse_disturbance(args.disturbance)).start()
+            robot = _emulated_robot(args, robot_file, disturbance=parse_disturbance(args.disturbance)).start()
             link = Link(robot.link_path)
-            ticks = int(round(0.1 / robot.base_period))
-            lockstep = robot.lockstep
-            assert lockstep is not None
-            session = TrackSession(link, step_robot=lambda: robot.step(ticks), truth_h=lockstep.plant.point_h,
-                                   progress=progress)
+            session = TrackSession.for_emulated(link, robot, progress)
         with link:
+            if robot is None:
+                _warn(mismatch_warning(link, robot_file))
+            else:  # the emulated firmware is the firmware exported for this robot file
+                configure_firmware(link, robot_file)
             result = session.run(plan)
     finally:
         if progress:
@@ -183,6 +210,7 @@ def cmd_track(args: argparse.Namespace) -> int:
             robot.close()
     metrics = track_metrics(result)
     row = {"controller": args.controller, "trajectory": plan.name, **metrics.as_dict(),
+           "rms_last10_m": last_window_rms(result, 10.0), "robot": robot_file.name,
            "target": args.port or f"emulated-{args.emulator}", "steps": len(result.telemetry),
            "link": result.link_stats}
     if args.log:
@@ -218,11 +246,17 @@ def cmd_emulate(args: argparse.Namespace) -> int:
             os.fstat(link_fd)
         except OSError:
             raise UsageError(f"--link {args.link}: no such open file descriptor") from None
-    robot = EmulatedRobot(target=args.target, disturbance=parse_disturbance(args.disturbance),
-                          pd_rate_hz=int(args.pd_rate), link_fd=link_fd).start()
+    from .robots import load_robot
+    robot_file = load_robot(args.robot)
+    args.emulator = args.target
+    robot = _emulated_robot(args, robot_file, disturbance=parse_disturbance(args.disturbance), link_fd=link_fd)
+    if args.pd_rate is not None and int(args.pd_rate) != robot.pd_rate_hz:
+        raise UsageError(f"--pd-rate {args.pd_rate:g}: robot '{robot_file.name}' runs its wheel loop at "
+                         f"{robot.pd_rate_hz} Hz (wheel_loop.rate_hz of the robot file)")
+    robot.start()
     try:
-        print(f"emulated robot ({args.target} firmware) on {robot.link_path}  (speed x{args.speed:g}; Ctrl-C stops)",
-              flush=True)
+        print(f"emulated robot '{robot_file.name}' ({args.target} firmware) on {robot.link_path}  "
+              f"(speed x{args.speed:g}; Ctrl-C stops)", flush=True)
         robot.run_paced(args.speed)
         t_end = _time.monotonic() + args.for_seconds if args.for_seconds else None
         while robot.error is None and (t_end is None or _time.monotonic() < t_end):
@@ -397,12 +431,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png")
     p.add_argument("--json", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    _add_robot_arg(p)
     p.set_defaults(func=cmd_track)
 
     p = sub.add_parser("emulate", help="start an emulated robot whose link is a pty any serial client can open")
     p.add_argument("--target", choices=["native", "qemu", "python"], default="native")
     p.add_argument("--speed", type=positive, default=1.0, help="times real time (default 1)")
-    p.add_argument("--pd-rate", type=positive, default=10, help="wheel PD rate of the firmware build: 10 or 100 Hz")
+    p.add_argument("--pd-rate", type=positive, default=None,
+                   help="wheel PD rate of the firmware build: 10 or 100 Hz (default: the robot file's)")
+    _add_robot_arg(p)
     p.add_argument("--disturbance", default="none")
     p.add_argument("--for", dest="for_seconds", type=positive, default=None, help="stop after this many seconds")
     p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")

@@ -10,7 +10,8 @@ import numpy as np
 from .controllers import make_controller
 from .disturbances import Disturbance
 from .metrics import TrackingMetrics, step_response, tracking_metrics
-from .model import PSI, U, W, X, Y, PlantKind, RobotParams, robot_by_name
+from .model import PSI, U, W, X, Y, PlantKind, RobotParams
+from .robots import DEFAULT_ROBOT, Robot, load_robot
 from .sim import SimConfig, SimResult, simulate
 from .trajectories import Step, Trajectory
 
@@ -21,15 +22,18 @@ class Scenario:
 
     plant: PlantKind = PlantKind.DYNAMIC
     disturbance: Disturbance = Disturbance()
-    robot_name: str = "table2"
+    robot_name: str = DEFAULT_ROBOT  # a built-in robot or a robot file path
     duration: float | None = None
     seed: int = 0
 
+    def robot_file(self) -> Robot:
+        return load_robot(self.robot_name)
+
     def true_robot(self) -> RobotParams:
-        return robot_by_name(self.robot_name, self.disturbance.payload_kg)
+        return self.robot_file().params(self.disturbance.payload_kg)
 
     def nominal_robot(self) -> RobotParams:
-        return robot_by_name(self.robot_name)
+        return self.robot_file().params()
 
 
 @dataclass
@@ -59,7 +63,8 @@ def evaluate(sim: SimResult, trajectory: Trajectory) -> TrackingMetrics:
 def run_case(controller: str, trajectory: Trajectory, scenario: Scenario) -> CaseResult:
     nominal = scenario.nominal_robot()
     config = SimConfig(trajectory=trajectory, robot=scenario.true_robot(), nominal=nominal, plant=scenario.plant,
-                       disturbance=scenario.disturbance, duration=scenario.duration, seed=scenario.seed)
+                       disturbance=scenario.disturbance, duration=scenario.duration, seed=scenario.seed,
+                       robot_file=scenario.robot_file() if scenario.plant is PlantKind.EMULATED else None)
     sim = simulate(config, make_controller(controller, nominal))
     return CaseResult(controller, trajectory.name, evaluate(sim, trajectory), sim)
 

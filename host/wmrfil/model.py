@@ -21,39 +21,33 @@ X, Y, PSI, U, W = range(STATE_SIZE)
 class PlantKind(str, Enum):
     KINEMATIC = "kinematic"
     DYNAMIC = "dynamic"
+    EMULATED = "emulated"  # the emulator's motor-level robot with the firmware's wheel loop (emulated_plant.py)
 
 
 @dataclass(frozen=True)
 class MotorParams:
-    """DC gear motor and its speed loop, values at the wheel shaft (after the 30:1 gearbox).
+    """DC gear motor and its driver, values at the wheel shaft (gearbox included). No defaults:
+    the numbers live in the robot files (host/wmrfil/robots/*.toml)."""
 
-    Chosen for a 12 V gear motor whose no-load wheel speed (12 V / k_b = 40 rad/s, 2.0 m/s on a
-    5 cm wheel) just covers table 2's 1.75 m/s; see docs/model.md.
-    """
-
-    armature_resistance: float = 5.0  # R_a [ohm]
-    torque_constant: float = 0.30  # K_a [N m / A]
-    back_emf_constant: float = 0.30  # K_b [V s / rad]
-    viscous_friction: float = 0.005  # B_e [N m s / rad]
-    rotor_gear_inertia: float = 0.001  # I_e, reflected to the wheel [kg m^2]
-    kp_linear: float = 50.0  # K_PT (K_PL in the paper) [V s / m]
-    kd_linear: float = 5.0  # K_DT [V s^2 / m]
-    kp_angular: float = 50.0  # K_PR
-    kd_angular: float = 5.0  # K_DR
-    supply_voltage: float = 12.0  # [V]
+    armature_resistance: float  # R_a [ohm]
+    torque_constant: float  # K_a [N m / A]
+    back_emf_constant: float  # K_b [V s / rad]
+    viscous_friction: float  # B_e [N m s / rad]
+    rotor_gear_inertia: float  # I_e, reflected to the wheel [kg m^2]
+    supply_voltage: float  # V_s, the driver's full-duty voltage [V]
 
 
 @dataclass(frozen=True)
 class PhysicalParams:
-    """The paper's table 2 robot plus what eq. 13 also needs."""
+    """The body (the paper's table 2 quantities) and its motors: what eq. 13 needs."""
 
-    mass: float = 3.0  # m [kg]
-    inertia: float = 0.006  # I_z about the vertical axis through the axle centre [kg m^2]
-    wheel_radius: float = 0.05  # r [m]
-    tire_radius: float = 0.05  # R_t, nominal tyre radius [m]
-    track: float = 0.30  # d, wheel to wheel [m]
-    com_offset: float = 0.02  # b, centre of mass ahead of the axle centre [m]
-    motor: MotorParams = field(default_factory=MotorParams)
+    mass: float  # m [kg]
+    inertia: float  # I_z about the vertical axis through the axle centre [kg m^2]
+    wheel_radius: float  # r [m]
+    tire_radius: float  # R_t, nominal tyre radius [m]
+    track: float  # d, wheel to wheel [m]
+    com_offset: float  # b, centre of mass ahead of the axle centre [m]
+    motor: MotorParams
 
     def with_payload(self, payload_kg: float) -> "PhysicalParams":
         """The robot with a point payload over the axle centre (the paper's 400 g test)."""
@@ -62,8 +56,20 @@ class PhysicalParams:
         return replace(self, mass=self.mass + payload_kg)
 
 
-def alpha_from_physical(p: PhysicalParams) -> np.ndarray:
-    """Eq. 13 (De La Cruz & Carelli 2008): the six dynamic parameters from physical ones.
+@dataclass(frozen=True)
+class WheelLoopGains:
+    """The firmware's per-wheel speed loop (docs/conventions.md), duty per rad/s of wheel speed:
+    duty = kff target + kp (target - measured) + kd d(error)/dt, run at rate_hz."""
+
+    kp: float
+    kd: float
+    kff: float
+    rate_hz: float = 10.0
+
+
+def alpha_eq13(p: PhysicalParams, k_pt: float, k_dt: float, k_pr: float, k_dr: float) -> np.ndarray:
+    """Eq. 13 (De La Cruz & Carelli 2008) literally: the six dynamic parameters from physical ones and
+    the continuous speed-loop gains K_PT, K_DT (linear) and K_PR, K_DR (angular).
 
     Two corrections to the paper's typesetting, both restoring De La Cruz & Carelli's original and
     dimensional consistency: alpha_2's first term is divided by K_a, and alpha_4 does not carry
@@ -75,24 +81,36 @@ def alpha_from_physical(p: PhysicalParams) -> np.ndarray:
     back_emf_and_friction = ra_ka * (
         mo.torque_constant * mo.back_emf_constant / mo.armature_resistance + mo.viscous_friction
     )
-    a1 = (ra_ka * (m * rt * r + 2 * mo.rotor_gear_inertia) + 2 * r * mo.kd_linear) / (2 * r * mo.kp_linear)
-    a2 = (
-        ra_ka * (mo.rotor_gear_inertia * d**2 + 2 * rt * r * (p.inertia + m * b**2)) + 2 * r * d * mo.kd_angular
-    ) / (2 * r * d * mo.kp_angular)
-    a3 = ra_ka * m * b * rt / (2 * mo.kp_linear)
-    a4 = back_emf_and_friction / (r * mo.kp_linear) + 1
-    a5 = ra_ka * m * b * rt / (d * mo.kp_angular)
-    a6 = back_emf_and_friction * d / (2 * r * mo.kp_angular) + 1
+    a1 = (ra_ka * (m * rt * r + 2 * mo.rotor_gear_inertia) + 2 * r * k_dt) / (2 * r * k_pt)
+    a2 = (ra_ka * (mo.rotor_gear_inertia * d**2 + 2 * rt * r * (p.inertia + m * b**2)) + 2 * r * d * k_dr) / (
+        2 * r * d * k_pr)
+    a3 = ra_ka * m * b * rt / (2 * k_pt)
+    a4 = back_emf_and_friction / (r * k_pt) + 1
+    a5 = ra_ka * m * b * rt / (d * k_pr)
+    a6 = back_emf_and_friction * d / (2 * r * k_pr) + 1
     return np.array([a1, a2, a3, a4, a5, a6])
 
 
-# Identified sets from Martins' Simulink library (MathWorks File Exchange 44850), th1..th6.
-LITERATURE_ALPHA: dict[str, tuple[float, ...]] = {
-    "pioneer3dx": (0.2604, 0.2509, -0.000499, 0.9965, 0.00263, 1.0768),
-    "pioneer3dx-nolaser": (0.5338, 0.2168, -0.0134, 0.9560, -0.0843, 1.0590),
-    "pioneer3dx-laut2011": (0.2183, 0.1918, -0.0050, 0.9993, -0.0279, 1.0142),
-    "khepera3": (0.0228, 0.0568, -0.0001, 1.0030, 0.0732, 0.9981),
-}
+def alpha_from_physical(p: PhysicalParams, loop: WheelLoopGains) -> np.ndarray:
+    """Eq. 12's alpha for a robot whose per-wheel loop is `loop`: eq. 13 generalised to a
+    feed-forward kff (docs/model.md, docs/emulator.md). kff = 0 and kp = r K_PT / V_s give eq. 13
+    back with K_PR = K_PT d / 2, K_DR = K_DT d / 2 (tests/fil/test_motor_plant.py, to 1e-12).
+    alpha3..alpha6 (steady state) hold at any loop rate; alpha1, alpha2 are the continuous loop's."""
+    m, r, d, b = p.mass, p.wheel_radius, p.track, p.com_offset
+    mo = p.motor
+    vs, ka, kb, ra, be, ie = (mo.supply_voltage, mo.torque_constant, mo.back_emf_constant, mo.armature_resistance,
+                              mo.viscous_friction, mo.rotor_gear_inertia)
+    gain = 2 * ka * vs * (loop.kff + loop.kp) / (ra * r * r)  # force per (m/s) of u_ref, normalises to 1
+    damping = 2 * ka * vs * loop.kp / (ra * r * r) + 2 * (ka * kb / ra + be) / (r * r)
+    a1 = (m + 2 * ie / r**2 + 2 * ka * vs * loop.kd / (ra * r * r)) / gain
+    a3 = m * b / gain
+    a4 = damping / gain
+    # rotation: the same loop acting on the wheel speed difference, torque arm d/2
+    rot_gain = gain * d * d / 4
+    a2 = (p.inertia + m * b * b + ie * d * d / (2 * r * r) + 2 * ka * vs * loop.kd / (ra * r * r) * d * d / 4) / rot_gain
+    a5 = m * b / rot_gain
+    a6 = damping * d * d / 4 / rot_gain
+    return np.array([a1, a2, a3, a4, a5, a6])
 
 
 @dataclass(frozen=True)
@@ -129,31 +147,12 @@ class RobotParams:
         if self.a <= 0:
             raise ValueError(f"point of interest distance a must be > 0 (eq. 41 divides by it), got {self.a}")
 
-    @staticmethod
-    def from_physical(p: PhysicalParams | None = None, a: float = 0.2, limits: Limits | None = None,
-                      name: str = "table2") -> "RobotParams":
-        p = p or PhysicalParams()
-        return RobotParams(alpha=tuple(float(v) for v in alpha_from_physical(p)), a=a,  # type: ignore[arg-type]
-                           wheel_radius=p.wheel_radius, track=p.track, limits=limits or Limits(), name=name)
-
-    @staticmethod
-    def literature(name: str, a: float = 0.2, limits: Limits | None = None) -> "RobotParams":
-        if name not in LITERATURE_ALPHA:
-            raise ValueError(f"unknown robot '{name}' (known: {', '.join(ROBOT_NAMES)})")
-        return RobotParams(alpha=LITERATURE_ALPHA[name], a=a, limits=limits or Limits(), name=name)
-
-
-ROBOT_NAMES = ("table2", *LITERATURE_ALPHA)
 
 
 def robot_by_name(name: str, payload_kg: float = 0.0) -> RobotParams:
-    """The robot presets: 'table2' (eq. 13 from the paper's table 2) or a literature set."""
-    if name == "table2":
-        return RobotParams.from_physical(PhysicalParams().with_payload(payload_kg),
-                                         name="table2" if payload_kg == 0 else f"table2+{payload_kg:g}kg")
-    if payload_kg:
-        raise ValueError("a payload can only be added to the physical 'table2' robot")
-    return RobotParams.literature(name)
+    """The simulator's view of a robot file: a built-in name (host/wmrfil/robots/) or a TOML path."""
+    from .robots import load_robot
+    return load_robot(name).params(payload_kg)
 
 
 def dynamic_derivative(state: np.ndarray, command: np.ndarray, alpha: np.ndarray, a: float,

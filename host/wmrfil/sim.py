@@ -5,14 +5,19 @@ Batched: n robots run at once on the same path (each row its own noise draw); on
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .control_law import limit_command
 from .controllers.base import Controller, Observation
 from .disturbances import Disturbance
+from .emulated_plant import EmulatedPlant
 from .model import PSI, STATE_SIZE, U, W, X, Y, PlantKind, RobotParams, dynamic_derivative, kinematic_derivative
 from .trajectories import Reference, Trajectory
+
+if TYPE_CHECKING:
+    from .robots import Robot
 
 
 @dataclass(frozen=True)
@@ -28,6 +33,7 @@ class SimConfig:
     seed: int = 0
     n_robots: int = 1
     initial_state: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)
+    robot_file: "Robot | None" = None  # the robot file, for PlantKind.EMULATED
 
     def __post_init__(self) -> None:
         if not self.control_period > 0 or not self.plant_step > 0:
@@ -38,6 +44,8 @@ class SimConfig:
             raise ValueError(f"duration must be > 0 s, got {self.duration}")
         if self.n_robots < 1:
             raise ValueError("n_robots must be >= 1")
+        if self.plant is PlantKind.EMULATED and (self.robot_file is None or any(self.initial_state)):
+            raise ValueError("the emulated plant needs the robot file and starts at rest at the origin")
 
     @property
     def steps(self) -> int:
@@ -79,6 +87,10 @@ class Plant:
         self.disturbance = config.disturbance
         self.substeps = max(1, int(round(config.control_period / config.plant_step)))
 
+    def sensed(self, state: np.ndarray) -> np.ndarray:
+        """(n, 3): the pose (x_h, y_h, psi) the controller measures (before noise): the true one."""
+        return state[:, :3]
+
     def advance(self, state: np.ndarray, command: np.ndarray, t0: float, period: float) -> np.ndarray:
         h = period / self.substeps
         robot, dist, alpha, a = self.robot, self.disturbance, self.alpha, self.robot.a
@@ -102,7 +114,12 @@ def simulate(config: SimConfig, controller: Controller) -> SimResult:
     n, steps, ts = config.n_robots, config.steps, config.control_period
     t = np.arange(steps + 1) * ts
     ref = config.trajectory.sample(t)
-    plant = Plant(config)
+    plant: Plant | EmulatedPlant
+    if config.plant is PlantKind.EMULATED:
+        assert config.robot_file is not None
+        plant = EmulatedPlant(config.robot_file, config.disturbance, config.n_robots, config.control_period)
+    else:
+        plant = Plant(config)
     rng = np.random.default_rng(config.seed)
     limits = config.robot.limits
     state = np.tile(np.asarray(config.initial_state, dtype=float), (n, 1))
@@ -116,10 +133,11 @@ def simulate(config: SimConfig, controller: Controller) -> SimResult:
     for k in range(steps):
         states[k] = state
         noise = rng.normal(0.0, sigma, (n, 2)) if sigma > 0 else 0.0
-        meas = state[:, :2] + noise
+        pose = plant.sensed(state)
+        meas = pose[:, :2] + noise
         measured[k] = meas
         ref_k = Reference(t[k], ref.x[k], ref.y[k], ref.x_dot[k], ref.y_dot[k], ref.x_ddot[k], ref.y_ddot[k])
-        obs = Observation(meas[:, 0], meas[:, 1], state[:, PSI], state[:, U], state[:, W])
+        obs = Observation(meas[:, 0], meas[:, 1], pose[:, 2], state[:, U], state[:, W])
         cmd = controller.step(float(t[k]), obs, ref_k, ts)
         u, w = limit_command(cmd.u, cmd.w, prev[:, 0], prev[:, 1], limits, ts)
         prev = np.stack([u, w], axis=-1)

@@ -11,7 +11,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -20,6 +20,9 @@ from .metrics import TrackingMetrics, step_response, tracking_metrics
 from .protocol import Heartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
 from .protocol.messages import Controller
 from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
+
+if TYPE_CHECKING:
+    from .fil.emulated_robot import EmulatedRobot
 
 CONTROL_PERIOD = 0.1
 REF_BATCH = 11  # samples per REF_POSES frame (protocol/wmr.toml)
@@ -60,7 +63,7 @@ class TrackResult:
     plan: TrackPlan
     telemetry: list[Telemetry]
     a: float
-    truth_h: np.ndarray | None = None  # (K, 2) true h at each control step, when emulated
+    truth_h: np.ndarray | None = None  # (K, 2) true h at each telemetry's time stamp, when emulated
     link_stats: dict[str, int] = field(default_factory=dict)
 
     @property
@@ -101,9 +104,20 @@ class TrackSession:
     Without it the session runs in real time against whatever is on the port."""
 
     def __init__(self, link: Link, a: float = 0.2, step_robot: Callable[[], None] | None = None,
-                 truth_h: Callable[[], tuple[float, float]] | None = None,
+                 truth_h_at: Callable[[int], tuple[float, float] | None] | None = None,
                  progress: Callable[[Telemetry, float], None] | None = None) -> None:
-        self.link, self.a, self.step_robot, self.truth_h, self.progress = link, a, step_robot, truth_h, progress
+        self.link, self.a, self.step_robot, self.truth_h_at, self.progress = link, a, step_robot, truth_h_at, progress
+
+    @staticmethod
+    def for_emulated(link: Link, robot: "EmulatedRobot",
+                     progress: Callable[[Telemetry, float], None] | None = None) -> "TrackSession":
+        """A lockstep session on an in-process emulated robot: one control period of base ticks per
+        step, and the emulator's truth looked up by the time stamp of each telemetry."""
+        lockstep = robot.lockstep
+        assert lockstep is not None, "start the emulated robot first"
+        ticks = int(round(CONTROL_PERIOD / robot.base_period))
+        return TrackSession(link, robot.plant_params.a, step_robot=lambda: robot.step(ticks),
+                            truth_h_at=lockstep.truth_h_at, progress=progress)
 
     def run(self, plan: TrackPlan) -> TrackResult:
         link = self.link
@@ -112,7 +126,6 @@ class TrackSession:
         link.request(plan.start, (), "TRACK_START")
         steps = int(round(plan.duration / CONTROL_PERIOD))
         telemetry: list[Telemetry] = []
-        truth: list[tuple[float, float]] = []
         started = time.monotonic()
         while len(telemetry) < steps:
             if self.step_robot is not None:
@@ -123,8 +136,6 @@ class TrackSession:
             if tm.mode != Mode.TRACK:
                 break  # the robot left TRACK (duration over, link timeout, ESTOP)
             telemetry.append(tm)
-            if self.truth_h:
-                truth.append(self.truth_h())
             if plan.stream and ref_sent < len(plan.trajectory.t_knots):  # type: ignore[attr-defined]
                 ref_sent = self._stream(plan, ref_sent, len(telemetry) + REF_AHEAD)
             # a heartbeat per telemetry: the keep-alive runs in firmware time, so the link-loss
@@ -138,8 +149,22 @@ class TrackSession:
         except LinkError:
             pass
         stats = link.decoder_stats
-        return TrackResult(plan, telemetry, self.a, np.array(truth) if truth else None,
+        truth = self._aligned_truth(telemetry) if self.truth_h_at and telemetry else None
+        return TrackResult(plan, telemetry, self.a, truth,
                            {k: getattr(stats, k) for k in ("frames_ok", "crc_errors", "malformed", "bytes_dropped")})
+
+    def _aligned_truth(self, telemetry: list[Telemetry]) -> np.ndarray:
+        """The emulator's true h at each telemetry's own time stamp (never by loop position: the
+        plant has advanced past a telemetry's instant by the time the host reads it)."""
+        assert self.truth_h_at is not None
+        rows = []
+        for tm in telemetry:
+            h = self.truth_h_at(tm.time_ms * 1000)
+            if h is None:
+                raise LinkError(f"no emulator truth stamped t = {tm.time_ms / 1000:.3f} s: telemetry and truth "
+                                "cannot be aligned (is the firmware's base period a whole number of ms?)")
+            rows.append(h)
+        return np.array(rows)
 
     def _next_telemetry(self, timeout: float) -> Telemetry:
         deadline = time.monotonic() + timeout
@@ -170,7 +195,8 @@ class TrackSession:
 
 
 def write_track_log(result: TrackResult, path: str | Path) -> None:
-    """Every telemetry field per control step, plus the true h when the robot was emulated."""
+    """Every telemetry field per control step, plus the true h when the robot was emulated; one time
+    stamp per row (the firmware's time of that control step, which the truth was looked up by)."""
     fields = [f.name for f in Telemetry.FIELDS]
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
@@ -181,3 +207,12 @@ def write_track_log(result: TrackResult, path: str | Path) -> None:
             if result.truth_h is not None:
                 row += list(result.truth_h[k])
             w.writerow(row)
+
+
+def last_window_rms(result: TrackResult, window_s: float) -> float:
+    """RMS distance error of h over the last `window_s` seconds of the run (truth when emulated)."""
+    h = result.truth_h if result.truth_h is not None else result.estimated_h()
+    err = np.hypot(*(result.reference() - h).T)
+    t = result.t
+    keep = t > t[-1] - window_s + 1e-9
+    return float(np.sqrt(np.mean(err[keep] ** 2)))

@@ -42,7 +42,7 @@ def run_track(target: str, path: str = "circle", controller: str = "kinematic", 
                     link.write_raw(garbage)
                 robot.step(1)
 
-            result = TrackSession(link, step_robot=step, truth_h=lockstep.plant.point_h).run(plan)
+            result = TrackSession(link, step_robot=step, truth_h_at=lockstep.truth_h_at).run(plan)
     return result
 
 
@@ -74,6 +74,23 @@ def test_firmware_and_python_reference_are_one_controller(target, controller, tw
     assert rms.max() < COMMAND_RMS_TOLERANCE, f"{target} vs twin: command RMS difference {rms}"
     # and the circle is tracked: the error at the end is that of the kinematic law on this plant
     assert np.hypot(*(fw.reference()[-1] - fw.truth_h[-1])) < 0.2
+
+
+@pytest.mark.parametrize("target", ["native", "python"])
+def test_truth_and_telemetry_align_by_time_stamp(target):
+    """Slip-free: the firmware's odometry and the emulator's truth, taken at the same time stamp,
+    agree to encoder quantisation (1 count = 0.24 mm of wheel travel). Read one control period
+    apart (the bug this replaced: truth read after the plant had advanced) they differ by the path
+    covered in 0.1 s, about 0.1 m on the circle."""
+    result = run_track(target, duration=12)
+    odometry_h, truth_h = result.estimated_h(), result.truth_h
+    aligned = np.hypot(*(odometry_h - truth_h).T).max()
+    shifted = np.hypot(*(odometry_h[:-1] - truth_h[1:]).T)[10:].min()
+    print(f"[{target}] odometry vs truth: same stamp max {aligned * 1e3:.2f} mm, one period apart min {shifted:.3f} m")
+    assert aligned < 1e-3
+    assert shifted > 0.01
+    t = result.t
+    assert np.allclose(np.diff(t), 0.1)  # one telemetry per control period, stamped in firmware time
 
 
 def test_garbage_on_the_link_does_not_disturb_tracking():

@@ -1,27 +1,32 @@
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from wmrfil.disturbances import Disturbance
 from wmrfil.fil.motor_plant import MotorLevelPlant, MotorRobotParams, WheelPdGains, alpha_with_wheel_pd
-from wmrfil.model import MotorParams, PhysicalParams, alpha_from_physical
+from wmrfil.model import alpha_eq13
+from wmrfil.robots import load_robot
+
+
+def table2():
+    physical = load_robot("table2").physical
+    assert physical is not None
+    return physical
 
 
 def test_without_feed_forward_the_wheel_pd_alpha_is_eq13():
     # a per-wheel loop acts on w like eq. 13's rotational loop with K_PR = K_PT d / 2, K_DR = K_DT d / 2
-    p = PhysicalParams()
+    p = table2()
     r, d, vs = p.wheel_radius, p.track, p.motor.supply_voltage
     pd = WheelPdGains(kp=0.2, kd=0.03, kff=0.0)
     k_pt, k_dt = pd.kp * vs / r, pd.kd * vs / r
-    eq13 = alpha_from_physical(replace(p, motor=replace(p.motor, kp_linear=k_pt, kd_linear=k_dt,
-                                                        kp_angular=k_pt * d / 2, kd_angular=k_dt * d / 2)))
+    eq13 = alpha_eq13(p, k_pt, k_dt, k_pt * d / 2, k_dt * d / 2)
     assert np.allclose(alpha_with_wheel_pd(p, pd), eq13, rtol=1e-12)
 
 
 def test_feed_forward_cancelling_back_emf_brings_alpha4_near_one():
-    p = PhysicalParams()
+    p = table2()
     a_ff = alpha_with_wheel_pd(p, WheelPdGains(kp=0.2, kd=0.0, kff=p.motor.back_emf_constant / p.motor.supply_voltage))
     a_no = alpha_with_wheel_pd(p, WheelPdGains(kp=0.2, kd=0.0, kff=0.0))
     assert 1 < a_ff[3] < 1.05 < a_no[3]

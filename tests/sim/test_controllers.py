@@ -19,14 +19,16 @@ def test_kinematic_law_converges_on_the_circle_with_the_ideal_plant():
 def test_kinematic_law_leaves_an_error_on_the_dynamic_plant():
     ideal = run_case("kinematic", Circle(), Scenario(plant=PlantKind.KINEMATIC)).metrics
     real = run_case("kinematic", Circle(), Scenario(plant=PlantKind.DYNAMIC)).metrics
-    assert real.final_error_m > 5 * ideal.final_error_m  # the lag and the 13 % speed deficit of alpha4
+    assert real.final_error_m > 5 * ideal.final_error_m  # the lag of the wheel loops and alpha4 > 1
 
 
 def test_adaptive_dynamic_compensation_removes_the_speed_deficit_on_the_line():
-    # alpha4 = 1.15: commanding u gives u/1.15; the line asks 1.41 m/s, so the kinematic law
-    # (correction saturated at 0.1 m/s) falls behind for good, the dynamic compensation does not.
-    kin = run_case("kinematic", Line(), Scenario()).metrics
-    ada = run_case("adaptive", Line(), Scenario()).metrics
+    # the earlier robot, alpha4 = 1.15: commanding u gives u/1.15; the line asks 1.41 m/s, so the
+    # kinematic law (correction saturated at 0.1 m/s) falls behind for good, the dynamic
+    # compensation does not. (On the default robot, alpha4 = 1.02, the law keeps up: README.)
+    old = Scenario(robot_name="table2-kpt50")
+    kin = run_case("kinematic", Line(), old).metrics
+    ada = run_case("adaptive", Line(), old).metrics
     assert kin.final_error_m > 1.0
     assert ada.final_error_m < 0.2 * kin.final_error_m
 

@@ -3,8 +3,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from wmrfil.disturbances import Disturbance
-from wmrfil.model import (PSI, U, W, X, Y, MotorParams, PhysicalParams, PlantKind, RobotParams, alpha_from_physical,
+from wmrfil.model import (PSI, U, W, X, Y, MotorParams, PhysicalParams, PlantKind, RobotParams, alpha_eq13,
                           dynamic_derivative, robot_by_name)
+from wmrfil.robots import load_robot
 from wmrfil.sim import Plant, SimConfig
 from wmrfil.trajectories import Line
 
@@ -19,7 +20,7 @@ def advance(robot: RobotParams, state, command, seconds: float, plant=PlantKind.
     return s[0]
 
 
-@pytest.mark.parametrize("plant", list(PlantKind))
+@pytest.mark.parametrize("plant", [PlantKind.KINEMATIC, PlantKind.DYNAMIC])
 def test_rest_stays_at_rest(plant):
     s = advance(robot_by_name("table2"), [0.3, -0.2, 0.5, 0, 0], [0, 0], 5.0, plant)
     assert np.allclose(s, [0.3, -0.2, 0.5, 0, 0], atol=1e-12)
@@ -47,9 +48,9 @@ def test_kinematic_plant_follows_command_exactly():
 def test_eq13_on_hand_computed_numbers():
     # round numbers: R_a/K_a = 2, K_a K_b / R_a + B_e = 1 + 0 -> terms are easy to do by hand
     motor = MotorParams(armature_resistance=2.0, torque_constant=1.0, back_emf_constant=2.0, viscous_friction=0.0,
-                        rotor_gear_inertia=0.01, kp_linear=10.0, kd_linear=1.0, kp_angular=20.0, kd_angular=2.0)
+                        rotor_gear_inertia=0.01, supply_voltage=12.0)
     p = PhysicalParams(mass=4.0, inertia=0.1, wheel_radius=0.1, tire_radius=0.1, track=0.5, com_offset=0.05, motor=motor)
-    a = alpha_from_physical(p)
+    a = alpha_eq13(p, k_pt=10.0, k_dt=1.0, k_pr=20.0, k_dr=2.0)
     # a1 = (2 (4*0.1*0.1 + 0.02) + 2*0.1*1) / (2*0.1*10) = (0.12 + 0.2) / 2
     assert a[0] == pytest.approx(0.16)
     # a2 = (2 (0.01*0.25 + 2*0.1*0.1*(0.1 + 4*0.0025)) + 2*0.1*0.5*2) / (2*0.1*0.5*20) = (0.0094 + 0.2) / 2
@@ -61,7 +62,8 @@ def test_eq13_on_hand_computed_numbers():
 
 
 def test_payload_raises_the_inertia_terms():
-    light, heavy = alpha_from_physical(PhysicalParams()), alpha_from_physical(PhysicalParams().with_payload(0.4))
+    robot = load_robot("table2")
+    light, heavy = robot.alpha(), robot.alpha(0.4)
     assert heavy[0] > light[0] and heavy[1] > light[1] and heavy[2] > light[2]
 
 
@@ -84,6 +86,6 @@ def test_bad_parameters_are_refused():
     with pytest.raises(ValueError, match="point of interest"):
         RobotParams(alpha=(0.1, 0.2, 0, 1, 0, 1), a=0.0)
     with pytest.raises(ValueError, match="payload"):
-        PhysicalParams().with_payload(-1)
+        load_robot("table2").physical.with_payload(-1)
     with pytest.raises(ValueError, match="unknown robot"):
         robot_by_name("tank")

@@ -29,10 +29,7 @@ def measure_fil(target: str, duration: float) -> FilSpeed:
     robot = EmulatedRobot(target=target).start()
     try:
         link = Link(robot.link_path)
-        lockstep = robot.lockstep
-        assert lockstep is not None
-        ticks = int(round(0.1 / robot.base_period))
-        session = TrackSession(link, step_robot=lambda: robot.step(ticks), truth_h=lockstep.plant.point_h)
+        session = TrackSession.for_emulated(link, robot)
         plan = plan_track("step", "proposed", duration)
         with link:
             start = time.perf_counter()

@@ -6,6 +6,7 @@ base period with those duties. Runs are deterministic and as fast as the firmwar
 """
 from __future__ import annotations
 
+import math
 import os
 import select
 import time
@@ -60,14 +61,20 @@ class FdPort:
 
 @dataclass
 class TruthSample:
-    """Ground truth after a tick: what the emulator knows and the firmware can only estimate."""
+    """Ground truth of one tick, stamped with the emulator time the firmware was told (HIL_SENSOR
+    time_us): the axle pose when the encoders were read, and the duties the firmware answered,
+    held from then until the next tick. What the emulator knows and the firmware can only estimate."""
 
-    t: float
+    time_us: int
     x: float
     y: float
     psi: float
     duty_left: float
     duty_right: float
+
+    @property
+    def t(self) -> float:
+        return self.time_us / 1e6
 
 
 @dataclass
@@ -79,6 +86,7 @@ class Lockstep:
     tick_count: int = 0
     truth: list[TruthSample] = field(default_factory=list)
     record: bool = True
+    _index_by_time: dict[int, int] = field(default_factory=dict, repr=False)
 
     def tick(self) -> HilActuator:
         left, right = self.plant.encoder_counts()
@@ -95,12 +103,26 @@ class Lockstep:
                     if msg.tick != self.tick_count:
                         raise HilError(f"firmware answered tick {msg.tick} to tick {self.tick_count}")
                     answer = msg
+        if self.record:  # the pose the encoders were read at, before the plant moves on
+            st = self.plant.state
+            self._index_by_time[time_us] = len(self.truth)
+            self.truth.append(TruthSample(time_us, st.x, st.y, st.psi, answer.duty_left, answer.duty_right))
         self.plant.advance(answer.duty_left, answer.duty_right, self.base_period)
         self.tick_count += 1
-        if self.record:
-            st = self.plant.state
-            self.truth.append(TruthSample(st.t, st.x, st.y, st.psi, answer.duty_left, answer.duty_right))
         return answer
+
+    def truth_at(self, time_us: int) -> TruthSample | None:
+        """The truth recorded at exactly this emulator time (None: no tick was stamped with it)."""
+        i = self._index_by_time.get(int(time_us))
+        return None if i is None else self.truth[i]
+
+    def truth_h_at(self, time_us: int) -> tuple[float, float] | None:
+        """The true point h (a ahead of the axle) at exactly this emulator time."""
+        s = self.truth_at(time_us)
+        if s is None:
+            return None
+        a = self.plant.params.a
+        return s.x + a * math.cos(s.psi), s.y + a * math.sin(s.psi)
 
     def run(self, ticks: int) -> None:
         for _ in range(ticks):

@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass, field
 
 from ..disturbances import Disturbance
-from ..model import PhysicalParams
+from ..model import PhysicalParams, WheelLoopGains, alpha_from_physical
 
 
 @dataclass(frozen=True)
@@ -24,48 +24,31 @@ class EncoderParams:
             raise ValueError(f"counts_per_rev must be > 0, got {self.counts_per_rev}")
 
 
-@dataclass(frozen=True)
-class WheelPdGains:
-    """The firmware's wheel loop (docs/conventions.md), duty per rad/s of wheel speed.
+# The firmware's wheel loop gains (duty per rad/s); the numbers come from the robot file.
+WheelPdGains = WheelLoopGains
 
-    Defaults are the firmware's (10 Hz loop): a feed-forward kff = K_b / V_s that cancels the
-    back-EMF and a modest kp. The continuous-time gains of docs/model.md's table-2 robot
-    (kp = r K_PT / V_s = 0.208, kd = 0.0208) are unstable when sampled at 10 Hz (docs/emulator.md).
-    """
 
-    kp: float = 0.05
-    kd: float = 0.0
-    kff: float = 0.30 / 12.0
+def _default_physical() -> PhysicalParams:
+    from ..robots import load_robot
+    physical = load_robot().physical
+    assert physical is not None
+    return physical
 
 
 @dataclass(frozen=True)
 class MotorRobotParams:
-    physical: PhysicalParams = field(default_factory=PhysicalParams)
+    """The emulated robot: filled from a robot file (`Robot.motor_robot()`); default the default robot."""
+
+    physical: PhysicalParams = field(default_factory=_default_physical)
     encoder: EncoderParams = field(default_factory=EncoderParams)
     a: float = 0.2  # point of interest, for reporting h
     substep: float = 0.002  # integration step [s]
 
 
-def alpha_with_wheel_pd(p: PhysicalParams, pd: WheelPdGains) -> tuple[float, ...]:
-    """Eq. 12's alpha for this motor-level robot with a continuous wheel PD + feed-forward loop.
-
-    Generalises eq. 13 (kff = 0 and kp = r K_PT / V_s give eq. 13 back); docs/emulator.md.
-    """
-    m, r, d, b = p.mass, p.wheel_radius, p.track, p.com_offset
-    mo = p.motor
-    vs, ka, kb, ra, be, ie = (mo.supply_voltage, mo.torque_constant, mo.back_emf_constant, mo.armature_resistance,
-                              mo.viscous_friction, mo.rotor_gear_inertia)
-    gain = 2 * ka * vs * (pd.kff + pd.kp) / (ra * r * r)  # force per (m/s) of u_ref, normalises to 1
-    damping = 2 * ka * vs * pd.kp / (ra * r * r) + 2 * (ka * kb / ra + be) / (r * r)
-    a1 = (m + 2 * ie / r**2 + 2 * ka * vs * pd.kd / (ra * r * r)) / gain
-    a3 = m * b / gain
-    a4 = damping / gain
-    # rotation: the same loop acting on the wheel speed difference, torque arm d/2
-    rot_gain = gain * d * d / 4
-    a2 = (p.inertia + m * b * b + ie * d * d / (2 * r * r) + 2 * ka * vs * pd.kd / (ra * r * r) * d * d / 4) / rot_gain
-    a5 = m * b / rot_gain
-    a6 = damping * d * d / 4 / rot_gain
-    return (a1, a2, a3, a4, a5, a6)
+def alpha_with_wheel_pd(p: PhysicalParams, pd: WheelLoopGains) -> tuple[float, ...]:
+    """Eq. 12's alpha for this motor-level robot with a continuous wheel PD + feed-forward loop
+    (model.alpha_from_physical; derived in docs/emulator.md)."""
+    return tuple(float(v) for v in alpha_from_physical(p, pd))
 
 
 @dataclass

@@ -2,7 +2,7 @@
 
 A situation: a path (one of the paper's four or a random circle, lemniscate or line), a time on
 it, an initial offset of the robot from the reference (position, heading, speed), a true robot
-(table 2 with a payload and a +-10 % spread of alpha) and a disturbance draw (the paper's
+(the robot file's, with a payload and a +-10 % spread of alpha) and a disturbance draw (the paper's
 kinematic and dynamic uncertainty at a random amplitude, or none).
 """
 from __future__ import annotations
@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ..model import robot_by_name, wrap_angle
+from ..model import wrap_angle
+from ..robots import DEFAULT_ROBOT, load_robot
 from ..trajectories import Circle, Lemniscate, Line, Step, Trajectory
 from .torch_plant import Situations
 
@@ -28,6 +29,7 @@ class SituationSpec:
     kinematic_amp_max: float = 1.5
     dynamic_amp_max: float = 1.0
     disturbed_fraction: float = 0.5
+    robot: str = DEFAULT_ROBOT  # robot file (name or path) the situations' true robots spread around
 
     def __post_init__(self) -> None:
         if not self.horizon_s >= self.ts > 0:
@@ -59,6 +61,7 @@ def sample_situations(n: int, rng: np.random.Generator, spec: SituationSpec | No
     alpha = np.empty((n, 6))
     t0 = np.empty(n)
     kin, dyn = np.zeros(n), np.zeros(n)
+    base = load_robot(spec.robot)
     for i in range(n):
         path = _random_path(rng)
         start = float(rng.uniform(0.0, max(path.default_duration - spec.horizon_s, 0.0)))
@@ -68,7 +71,8 @@ def sample_situations(n: int, rng: np.random.Generator, spec: SituationSpec | No
         state0[i, 1] = r.y[0] + rng.normal(0, spec.offset_sigma_m)
         state0[i, 2] = wrap_angle(r.psi[0] + rng.normal(0, spec.heading_sigma_rad))
         state0[i, 3] = r.speed[0] * rng.uniform(0.0, 1.0)
-        robot = robot_by_name("table2", float(rng.uniform(0.0, spec.payload_max_kg)))
+        payload = float(rng.uniform(0.0, spec.payload_max_kg))
+        robot = base.params(payload if base.physical is not None else 0.0)
         alpha[i] = np.asarray(robot.alpha) * rng.uniform(1 - spec.alpha_spread, 1 + spec.alpha_spread, 6)
         t0[i] = start
         if rng.uniform() < spec.disturbed_fraction:

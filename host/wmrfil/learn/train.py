@@ -30,6 +30,7 @@ from .gain_model import INPUT_NAMES, GainMLP, GainRange, network_inputs
 from .gain_search import search_gains
 from .onnx_io import write_onnx
 from .progress import ProgressBar
+from ..robots import load_robot
 from .situations import SituationSpec, sample_situations
 from .torch_plant import LoopConstants, Situations, rollout
 
@@ -64,6 +65,13 @@ class TrainConfig:
             raise ValueError("training needs epochs >= 1, samples >= 5, batch size >= 1, test samples >= 1")
         if not 0 < self.validation_fraction < 1 or not self.learning_rate > 0:
             raise ValueError("validation fraction must be in (0, 1) and the learning rate > 0")
+
+
+def config_for_robot(spec: str, **kwargs: object) -> TrainConfig:
+    """A training configuration for one robot file: its situations and its geometry and limits."""
+    robot = load_robot(spec)
+    loop = LoopConstants(a=robot.a, u_max=robot.limits.u_max, w_max=robot.limits.w_max)
+    return TrainConfig(situations=SituationSpec(robot=spec), loop=loop, **kwargs)  # type: ignore[arg-type]
 
 
 @dataclass
@@ -185,8 +193,9 @@ def train(config: TrainConfig, progress: ProgressBar | None = None) -> TrainResu
     training_time = time.monotonic() - t_start
     model.eval()
     baseline = torch.tensor([[0.1, 0.1]], dtype=torch.float64)
+    robot = load_robot(config.situations.robot)
     metadata: dict[str, object] = {
-        "format": FORMAT, "inputs": list(INPUT_NAMES), "outputs": ["kx", "ky"],
+        "format": FORMAT, "robot": {"name": robot.name, "source": robot.source, "alpha": list(robot.alpha())}, "inputs": list(INPUT_NAMES), "outputs": ["kx", "ky"],
         "input_mean": [float(v) for v in mean], "input_std": [float(v) for v in std],
         "gain_min": list(config.gain_range.low), "gain_max": list(config.gain_range.high),
         "mode": config.mode.value, "seed": config.seed, "epochs": config.epochs, "samples": config.samples,
