@@ -163,12 +163,12 @@ def _progress_line(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
 def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]
     """The emulated robot of a robot file (its motor-level plant, its firmware's wheel-loop rate)."""
     from .fil.emulated_robot import EmulatedRobot
-    plant = robot_file.motor_robot()
+    robot_file.motor_robot()  # not emulatable: says why
     rate = int(robot_file.wheel_loop.rate_hz)
     if rate not in (10, 100):
         raise UsageError(f"robot '{robot_file.name}': wheel_loop.rate_hz = {rate}: the emulated firmware builds "
                          "10 or 100 Hz")
-    return EmulatedRobot(target=args.emulator, plant_params=plant, pd_rate_hz=rate, **kwargs)
+    return EmulatedRobot(target=args.emulator, robot=robot_file, **kwargs)
 
 
 def _warn(message: str | None) -> None:
@@ -180,7 +180,7 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .link import Link
     from .report import metrics_table_rows
     from .robots import load_robot
-    from .robots.check import configure_firmware, mismatch_warning, model_warning
+    from .robots.check import mismatch_warning, model_warning
     from .track import TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
     robot_file = load_robot(args.robot)
@@ -198,10 +198,8 @@ def cmd_track(args: argparse.Namespace) -> int:
             link = Link(robot.link_path)
             session = TrackSession.for_emulated(link, robot, progress)
         with link:
-            if robot is None:
+            if robot is None:  # an emulated robot is configured from the robot file when it starts
                 _warn(mismatch_warning(link, robot_file))
-            else:  # the emulated firmware is the firmware exported for this robot file
-                configure_firmware(link, robot_file)
             result = session.run(plan)
     finally:
         if progress:
@@ -222,6 +220,65 @@ def cmd_track(args: argparse.Namespace) -> int:
         plot_series([Series(args.controller, result.t, h[:, 0], h[:, 1], ref[:, 0], ref[:, 1], cmd[:, 0], cmd[:, 1])],
                     args.plot, f"{plan.name} on {row['target']}")
     print(json.dumps([row], indent=1) if args.json else metrics_table_rows([(args.controller, plan.name, metrics)]))
+    return 0
+
+
+def cmd_identify(args: argparse.Namespace) -> int:
+    from .robots import load_robot
+    if args.action == "fit":
+        from .identify.fit import fit_log, identified_robot_text, read_identify_log
+        if not args.log:
+            raise UsageError("identify fit needs the LOG.csv that identify run wrote")
+        log = read_identify_log(args.log)
+        base_spec = args.base or log.robot or "table2"
+        base = load_robot(base_spec)
+        result = fit_log(log, base)
+        print(result.table(base.derived_alpha() if args.compare else None))
+        if args.out:
+            name = args.name or Path(args.out).stem
+            Path(args.out).write_text(identified_robot_text(base, base_spec, result, name, args.log))
+            print(f"wrote {args.out} (robot '{name}': {base.name} with the identified alpha)")
+        return 0
+    from .identify.excitation import Excitation, run_excitation, with_speed_noise, write_identify_log
+    from .link import Link
+    from .robots.check import mismatch_warning
+    if args.log:
+        raise UsageError("identify run takes no LOG argument (use --out LOG.csv)")
+    robot_file = load_robot(args.robot)
+    excitation = Excitation(duration=args.duration, seed=int(args.seed), radius=args.radius)
+    progress = None if args.quiet else (lambda f: print(f"\r  identify run [{'#' * int(f * 30):<30s}] {f:4.0%}",
+                                                          end="", file=sys.stderr, flush=True))
+    try:
+        if args.port:
+            if args.noise:
+                raise UsageError("--noise is for the emulated robot (a real robot brings its own)")
+            with Link(args.port, args.baud) as link:
+                _warn(mismatch_warning(link, robot_file))
+                log = run_excitation(link, excitation, robot_file.limits, 1.0 / robot_file.wheel_loop.rate_hz
+                                     if robot_file.wheel_loop else 0.1, robot_file.name, progress=progress)
+        else:
+            robot = _emulated_robot(args, robot_file).start()
+            try:
+                lockstep = robot.lockstep
+                assert lockstep is not None
+                ticks = int(round(0.1 / robot.base_period))
+
+                def duty_at(us: int) -> tuple[float, float] | None:
+                    s = lockstep.truth_at(us)
+                    return None if s is None else (s.duty_left, s.duty_right)
+                with Link(robot.link_path) as link:
+                    log = run_excitation(link, excitation, robot_file.limits, robot.base_period, robot_file.name,
+                                         tick=lambda: robot.step(ticks), duty_at=duty_at, progress=progress)
+            finally:
+                robot.close()
+            log = with_speed_noise(log, args.noise, int(args.seed))
+    finally:
+        if progress:
+            print(file=sys.stderr)
+    out = args.out or "identify.csv"
+    write_identify_log(log, out)
+    print(f"wrote {out}: {len(log.telemetry)} samples ({len(log.telemetry) * 0.1:.1f} s) from robot "
+          f"'{robot_file.name}'" + (f"; stopped early: {log.stopped}" if log.stopped else ""))
     return 0
 
 
@@ -305,13 +362,16 @@ def cmd_plot(args: argparse.Namespace) -> int:
 @contextlib.contextmanager
 def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], None] | None]]:
     """The link to --port, or to an emulated robot started here (with its lockstep tick)."""
-    from .fil.emulated_robot import EmulatedRobot
     from .link import Link
+    from .robots import load_robot
+    from .robots.check import mismatch_warning
+    robot_file = load_robot(args.robot)
     if args.port:
         with Link(args.port, args.baud) as link:
+            _warn(mismatch_warning(link, robot_file))
             yield link, None
         return
-    robot = EmulatedRobot(target=args.emulator).start()
+    robot = _emulated_robot(args, robot_file).start()
     try:
         ticks = int(round(0.1 / robot.base_period))
         with Link(robot.link_path) as link:
@@ -376,6 +436,7 @@ def _add_port_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--baud", type=int, default=115200)
     p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native",
                    help="firmware of the emulated robot when there is no --port")
+    _add_robot_arg(p)
 
 
 def _repo_path(*parts: str) -> Path:
@@ -445,6 +506,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
     p.add_argument("--link", metavar="fd:N", help="use this inherited descriptor (e.g. a pty master) as the link")
     p.set_defaults(func=cmd_emulate)
+
+    p = sub.add_parser("identify", help="system identification: run an excitation and log it, fit eq. 12's alpha")
+    p.add_argument("action", choices=["run", "fit"])
+    p.add_argument("log", nargs="?", metavar="LOG.csv", help="for fit: the log identify run wrote")
+    p.add_argument("--port", help="run: serial device or pyserial URL; without it the emulated robot")
+    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native")
+    _add_robot_arg(p)
+    p.add_argument("--duration", type=positive, default=60.0, help="run: seconds of excitation (default 60)")
+    p.add_argument("--radius", type=positive, default=2.0, help="run: stop if the robot leaves this circle [m]")
+    p.add_argument("--seed", type=seed_int, default=0)
+    p.add_argument("--noise", type=non_negative, default=0.0,
+                   help="run, emulated: Gaussian noise sigma on the logged wheel speeds [rad/s]")
+    p.add_argument("--out", help="run: the log to write (default identify.csv); fit: the robot file to write")
+    p.add_argument("--base", metavar="NAME|FILE", help="fit: the robot the identified one is based on (geometry, "
+                   "motors; default: the robot the log names)")
+    p.add_argument("--name", help="fit: name of the identified robot (default: the --out file's stem)")
+    p.add_argument("--compare", action="store_true", help="fit: also show the base robot's derived alpha and the error")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_identify)
 
     p = sub.add_parser("bench", help="measure the performance figures (firmware tick, sizes, FIL, sim, link, training)")
     p.add_argument("--quick", action="store_true", help="short runs and small batches (CI); every row still printed")

@@ -87,7 +87,9 @@ def track_metrics(result: TrackResult) -> TrackingMetrics:
         raise LinkError("the robot sent no telemetry while tracking")
     h = result.truth_h if result.truth_h is not None else result.estimated_h()
     err = np.hypot(*(result.reference() - h).T)
-    m = tracking_metrics(result.t, err[:-1] if len(err) > 1 else err, result.commands(), CONTROL_PERIOD, err[-1])
+    # as the simulator: the integrals over the K control instants t_0 .. t_(K-1) (each telemetry
+    # is one, with the command computed there); final error at the last of them
+    m = tracking_metrics(result.t, err, result.commands(), CONTROL_PERIOD, err[-1])
     traj = result.plan.trajectory
     if isinstance(traj, Step):
         t = result.t - result.t[0]

@@ -19,6 +19,7 @@ from ..disturbances import Disturbance
 from .hil import FdPort, HilError, Lockstep
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from ..errors import WmrError
+from ..robots import Robot, load_robot
 
 TARGETS = ("native", "qemu", "python")
 
@@ -59,16 +60,25 @@ def build_firmware(target: str, pd_rate_hz: int = 10) -> Path:
 
 @dataclass
 class EmulatedRobot:
+    """The emulated robot of a robot file: its motor-level plant, and the firmware built at its
+    wheel-loop rate and configured with its parameters (the firmware exported for that robot)."""
+
     target: str = "native"
     disturbance: Disturbance = field(default_factory=Disturbance)
-    plant_params: MotorRobotParams = field(default_factory=MotorRobotParams)
-    pd_rate_hz: int = 10
+    robot: Robot = field(default_factory=load_robot)
+    plant_params: MotorRobotParams | None = None  # default: the robot file's
+    pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
 
     def __post_init__(self) -> None:
         if self.target not in TARGETS:
             raise EmulatorError(f"unknown emulator target '{self.target}' (known: {', '.join(TARGETS)})")
+        if self.plant_params is None:
+            self.plant_params = self.robot.motor_robot()
+        if self.pd_rate_hz is None:
+            assert self.robot.wheel_loop is not None
+            self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
         self.link_path = ""
@@ -83,12 +93,22 @@ class EmulatedRobot:
 
     @property
     def base_period(self) -> float:
+        assert self.pd_rate_hz is not None
         return 1.0 / self.pd_rate_hz
+
+    def _configure(self) -> None:
+        """Set the firmware's robot parameters from the robot file over the link (the firmware's
+        compiled-in defaults are those of protocol/wmr.toml)."""
+        from ..link import Link
+        from ..robots.check import configure_firmware
+        with Link(self.link_path) as link:
+            configure_firmware(link, self.robot)
 
     # -- life cycle ----------------------------------------------------------------------------
     def start(self) -> "EmulatedRobot":
         # the plant starts with h at the origin, heading +x (the firmware resets its odometry
         # to the same pose on TRACK_START: docs/firmware-app.md)
+        assert self.plant_params is not None and self.pd_rate_hz is not None
         a = self.plant_params.a
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
         if self.target == "qemu":
@@ -119,11 +139,17 @@ class EmulatedRobot:
                     os.close(fd)
                     self._fds.remove(fd)
             else:
-                from .reference_firmware import PythonFirmware
+                from ..protocol import PARAMS
+                from .reference_firmware import PythonFirmware, make_proposed
+                # the first PROPOSED costs ~3 s of imports (onnx, the MRAC design): pay it here, not
+                # while the twin handles a TRACK_START the host waits 3 x 1 s for
+                make_proposed({p.name: p.default for p in PARAMS})
                 twin = PythonFirmware(link_fd=link_master, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)
                 self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
                 self._thread.start()
         self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period)
+        if self.link_fd is None:
+            self._configure()
         return self
 
     def _start_qemu(self) -> int:
