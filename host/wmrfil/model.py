@@ -14,6 +14,7 @@ from enum import Enum
 
 import numpy as np
 
+
 STATE_SIZE = 5
 X, Y, PSI, U, W = range(STATE_SIZE)
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from ..fil.emulated_robot import EmulatedRobot, build_firmware
 from ..link import Link
+from ..robots import load_robot
 from ..track import TrackSession, plan_track
 from .firmware_cost import BenchError
 
@@ -24,9 +25,12 @@ class FilSpeed:
         return self.simulated_s / self.wall_s
 
 
-def measure_fil(target: str, duration: float) -> FilSpeed:
-    build_firmware("native" if target == "native" else "qemu")  # built before the clock starts
-    robot = EmulatedRobot(target=target).start()
+def measure_fil(target: str, duration: float, robot_spec: str = "table2") -> FilSpeed:
+    robot_file = load_robot(robot_spec)
+    robot = EmulatedRobot(target=target, robot=robot_file)
+    assert robot.pd_rate_hz is not None
+    build_firmware("native" if target == "native" else "qemu", robot.pd_rate_hz)  # built before the clock starts
+    robot.start()
     try:
         link = Link(robot.link_path)
         session = TrackSession.for_emulated(link, robot)

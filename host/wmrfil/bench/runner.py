@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from ..fil.emulated_robot import firmware_dir
+from ..resources import firmware_dir
 from .table import BenchTable, Figure, machine_line
 
 TICK_AIM = 20_000          # instructions per 10 Hz tick (issue 8)
@@ -20,6 +20,7 @@ PERIOD_S = 0.1
 @dataclass(frozen=True)
 class BenchConfig:
     quick: bool = False
+    robot: str = "table2"  # the robot file of the emulated robot the FIL rows run
 
     @property
     def sim_batch(self) -> tuple[int, int]:
@@ -82,11 +83,11 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
 
     native_s, qemu_s = cfg.fil_durations
     say(f"3/6 firmware in the loop: the step path, {native_s:g} s native and {qemu_s:g} s under QEMU")
-    nat = measure_fil("native", native_s)
+    nat = measure_fil("native", native_s, config.robot)
     table.add(Figure("3", f"FIL speed-up, native lockstep, step path {nat.simulated_s:g} s, proposed",
                      nat.speedup, "x real time", f">= {FIL_AIM:g}x", nat.speedup >= FIL_AIM,
                      f"{nat.wall_s:.2f} s wall"))
-    qemu = measure_fil("qemu", qemu_s)
+    qemu = measure_fil("qemu", qemu_s, config.robot)
     table.add(Figure("3", f"FIL speed-up, QEMU STM32F405 lockstep, step path {qemu.simulated_s:g} s, proposed",
                      qemu.speedup, "x real time", note=f"{qemu.wall_s:.2f} s wall"))
 

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..errors import WmrError
+from ..errors import InputError
 from ..robots import Robot, _resolve, parse_robot
 from .excitation import CONTROL_PERIOD, LOG_FORMAT
 
@@ -35,7 +35,7 @@ COLUMNS = ("t", "v_cmd", "w_cmd", "wheel_l", "wheel_r")
 Z95 = 1.959964
 
 
-class IdentifyError(WmrError, ValueError):
+class IdentifyError(InputError):
     """A log the fit refuses (too short, gaps, time going backwards, too little excitation)."""
 
 

@@ -12,13 +12,13 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from ..errors import WmrError
+from ..errors import InputError
 from ..model import Limits, MotorParams, PhysicalParams, RobotParams, WheelLoopGains, alpha_from_physical
 
 DEFAULT_ROBOT = "table2"
 
 
-class RobotFileError(WmrError, ValueError):
+class RobotFileError(InputError):
     """A robot file is missing, malformed or out of range; the message names the file and the key."""
 
 
