@@ -141,11 +141,11 @@ class EmulatedRobot:
         return hil_fd
 
     def _start_twin(self) -> int:
-        from ..protocol import PARAMS
-        from .reference_firmware import PythonFirmware, make_proposed
-        # the first PROPOSED costs ~3 s of imports (onnx, the MRAC design): pay it here, not while
-        # the twin handles a TRACK_START the host waits 3 x 1 s for
-        make_proposed({p.name: p.default for p in PARAMS})
+        from ..controllers.mrac import MracDesign, MracGains
+        from .reference_firmware import PythonFirmware
+        # the first MRAC design costs ~1.5 s of imports: pay it here, not while the twin handles
+        # a TRACK_START the host waits 3 x 1 s for
+        MracDesign.from_gains(MracGains())
         link_fd = self._link_pty()
         hil_fd, theirs_fd = self._hil_pair()
         twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)

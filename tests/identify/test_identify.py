@@ -1,0 +1,75 @@
+"""System identification on the emulated robot: `identify run` then `identify fit` recovers the
+robot file's alpha (eq. 13 from its body, motors and wheel loop: an independent truth) and
+predicts held-out wheel speeds; bad logs are refused with one line that says why."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wmrfil.cli import main
+from wmrfil.identify.fit import fit_log, read_identify_log
+from wmrfil.robots import load_robot
+
+NOISE = 0.1  # rad/s of white noise on the logged wheel speeds, on top of encoder quantisation
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory):
+    out = {}
+    for name in ("table2", "mini", "cart"):
+        path = tmp_path_factory.mktemp("id") / f"{name}.csv"
+        assert main(["identify", "run", "--robot", name, "--duration", "60", "--noise", str(NOISE), "--quiet",
+                     "--out", str(path)]) == 0
+        out[name] = path
+    return out
+
+
+@pytest.mark.parametrize("name", ["table2", "mini", "cart"])
+def test_fit_recovers_alpha_within_5_percent_and_predicts_held_out_wheel_speeds(logs, name):
+    robot = load_robot(name)
+    truth = np.array(robot.derived_alpha())
+    result = fit_log(read_identify_log(logs[name]), robot)
+    rel = np.abs(result.alpha - truth) / np.abs(truth)
+    print(f"[{name}] alpha error {np.round(rel * 100, 2)} %, NRMSE {result.nrmse}")
+    assert rel.max() < 0.05, f"{name}: {result.table(tuple(truth))}"
+    assert max(result.nrmse.values()) < 0.05
+    # the confidence intervals are honest enough to contain the truth for the well-excited terms
+    for i in (0, 1, 3, 5):
+        assert abs(result.alpha[i] - truth[i]) < 3 * result.ci95[i] + 1e-3 * truth[i]
+
+
+def test_fit_writes_a_robot_file_that_loads_and_simulates(logs, tmp_path, capsys):
+    out = tmp_path / "mine.toml"
+    assert main(["identify", "fit", str(logs["mini"]), "--out", str(out)]) == 0
+    mine = load_robot(str(out))
+    assert mine.name == "mine" and mine.identified_alpha is not None and mine.emulatable
+    assert main(["sim", "circle", "--robot", str(out), "--controller", "kinematic", "--duration", "2"]) == 0
+
+
+def _rows(path):
+    lines = path.read_text().splitlines()
+    return lines[0], lines[1], lines[2:]
+
+
+@pytest.mark.parametrize("damage, why", [
+    (lambda rows: rows[:150], "too few samples: 150"),
+    (lambda rows: rows[:300] + rows[305:], "gap in the log"),
+    (lambda rows: rows[:200] + [rows[201], rows[200]] + rows[202:], "time is not increasing"),
+    (lambda rows: rows[:100] + ["1,2"] + rows[101:], "missing or non-numeric value"),
+])
+def test_bad_logs_are_refused_with_one_line(logs, tmp_path, capsys, damage, why):
+    head, columns, rows = _rows(logs["table2"])
+    bad = tmp_path / "bad.csv"
+    bad.write_text("\n".join([head, columns, *damage(rows)]) + "\n")
+    assert main(["identify", "fit", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and why in err
+
+
+def test_a_log_without_excitation_is_refused(tmp_path, capsys):
+    path = tmp_path / "still.csv"
+    assert main(["teleop", "--keys", "." * 300, "--log", str(path)]) == 0  # the robot standing still
+    capsys.readouterr()
+    assert main(["identify", "fit", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "too little excitation in v_cmd" in err
