@@ -199,6 +199,16 @@ class AppUnderTest:
         return TickResult((answer.duty_left, answer.duty_right), self.link.drain(0.0))
 
 
+def configure_robot(app: "AppUnderTest", robot_spec: str = "table2") -> None:
+    """PARAM_SET the robot file's firmware parameters (geometry, encoder, limits, wheel loop), as an
+    emulated robot of that file is configured: the plant start_plant() makes is that robot's."""
+    from wmrfil.protocol import PARAMS_BY_NAME, ParamSet
+    from wmrfil.robots import load_robot
+    for name, value in load_robot(robot_spec).firmware_params().items():
+        reply = app.request(ParamSet(id=PARAMS_BY_NAME[name].id, value=value))[0]
+        assert isinstance(reply, ParamValue), (name, value, reply)
+
+
 def start_plant(params: MotorRobotParams | None = None) -> MotorLevelPlant:
     """The motor-level plant with h at the origin, heading +x (as the EmulatedRobot starts it)."""
     p = params or MotorRobotParams()

@@ -21,7 +21,7 @@ import pytest
 from wmrfil.protocol import (PARAMS, Ack, Controller, ErrorCode, FaultFlags, Heartbeat, Mode, Nack, ParamGet, ParamSet, ParamValue,
                              PathKind, RefPoses, RefSample, Telemetry, TrackStart, Version, VersionRequest)
 
-from .harness import AppUnderTest, start_plant
+from .harness import AppUnderTest, configure_robot, start_plant
 from .scenario import CIRCLE_30S, TELEMETRY_FLOATS, host_heartbeat, run_closed_loop
 
 STEP_OVERRUN = int(FaultFlags.STEP_OVERRUN)  # wall-clock dependent, not part of the contract
@@ -117,6 +117,7 @@ def test_closed_loop_circle_paths_match(native_binary, capsys) -> None:
     traces = {}
     for target in ("native", "python"):
         with AppUnderTest(target, binary=native_binary) as app:
+            configure_robot(app)  # the firmware for the default robot the plant is
             assert isinstance(app.request(CIRCLE_30S)[0], Ack)
             traces[target], _ = run_closed_loop(app, 305)
         assert app.returncode == 0
@@ -165,6 +166,7 @@ def test_pd_rate_100_agrees(native_binary_pd100) -> None:
     with AppUnderTest("native", pd_rate_hz=100, binary=native_binary_pd100) as c, \
             AppUnderTest("python", pd_rate_hz=100) as py:
         for app in (c, py):
+            configure_robot(app)
             app.request(CIRCLE_30S)
         plant = start_plant()
         worst = 0.0
