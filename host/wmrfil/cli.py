@@ -194,13 +194,14 @@ def cmd_export(args: argparse.Namespace) -> int:
     from .resources import model_path
     from .robots import load_robot
     from .robots.check import model_warning
-    _warn(model_warning(Path(args.model) if args.model else model_path(), load_robot(args.robot)))
+    robot_file = load_robot(args.robot)
     result = export(Path(args.model) if args.model else None, int(args.bits), Path(args.out) if args.out else None,
                     per_channel=not args.per_tensor)
     scheme = "per-tensor" if args.per_tensor else "per-channel"
     print(f"wrote {result.header} ({result.bits}-bit {scheme} weights, {result.weight_bytes} bytes of weights, "
           f"scales and biases)")
     print(f"quantised C inference vs the float model: {result.error.describe()}")
+    _warn(model_warning(Path(args.model) if args.model else model_path(), robot_file))
     return 0
 
 

@@ -65,10 +65,11 @@ def test_batched_robots_match_single_runs() -> None:
 
 
 def test_mrac_removes_the_speed_shortfall_on_the_line() -> None:
-    """Table 2's robot reaches only u_ref / alpha_4 = 0.87 u_ref: on the 1.41 m/s line the
-    kinematic law (corrections saturated at 0.1 m/s) falls behind; the MRAC's beta2 r term
-    learns the missing feed-forward. Measured IAE: 18.2 without, 1.0 with."""
-    robot = robot_by_name("table2")
+    """The earlier table-2 robot reaches only u_ref / alpha_4 = 0.87 u_ref: on the 1.41 m/s line
+    the kinematic law (corrections saturated at 0.1 m/s) falls behind; the MRAC's beta2 r term
+    learns the missing feed-forward. Measured IAE: 18.2 without, 1.0 with. (The default robot's
+    alpha4 = 1.056 leaves the law little to fall behind by: README, alpha4 sensitivity.)"""
+    robot = robot_by_name("table2-kpt50")
     results = {}
     for use_mrac in (False, True):
         sim = simulate(SimConfig(trajectory=Line(), robot=robot), ProposedController(robot.a, robot.limits,

@@ -83,11 +83,11 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
 
     native_s, qemu_s = cfg.fil_durations
     say(f"3/6 firmware in the loop: the step path, {native_s:g} s native and {qemu_s:g} s under QEMU")
-    nat = measure_fil("native", native_s, config.robot)
+    nat = measure_fil("native", native_s, cfg.robot)
     table.add(Figure("3", f"FIL speed-up, native lockstep, step path {nat.simulated_s:g} s, proposed",
                      nat.speedup, "x real time", f">= {FIL_AIM:g}x", nat.speedup >= FIL_AIM,
                      f"{nat.wall_s:.2f} s wall"))
-    qemu = measure_fil("qemu", qemu_s, config.robot)
+    qemu = measure_fil("qemu", qemu_s, cfg.robot)
     table.add(Figure("3", f"FIL speed-up, QEMU STM32F405 lockstep, step path {qemu.simulated_s:g} s, proposed",
                      qemu.speedup, "x real time", note=f"{qemu.wall_s:.2f} s wall"))
 
