@@ -41,6 +41,8 @@ class BatchPlant:
         """One true robot and one disturbance per row (a payload is already in the robot's alpha)."""
         if len(robots) != len(disturbances) or not robots:
             raise ValueError("a batch needs one disturbance per robot, and at least one robot")
+        if PlantKind(kind) is PlantKind.EMULATED:
+            raise ValueError("the batched kernel runs the kinematic and dynamic plants; the emulated one is sim's")
         params = np.empty((PARAM_ROWS, len(robots)))
         params[A_ROW] = [r.a for r in robots]
         params[TRACK_ROW] = [r.track for r in robots]

@@ -35,7 +35,7 @@ batch_size = 3
 mass = { normal = 0.15 }
 inertia = { uniform = [-0.3, 0.3] }
 torque_constant = { normal = 0.05 }
-kp_linear = { uniform = [-0.2, 0.2] }
+kff = { uniform = [-0.2, 0.2] }
 payload_kg = { uniform = [0.0, 0.5] }
 
 [paths]

@@ -2,12 +2,15 @@
 emulated robot (the firmware itself). Returns one result row (a dict of text) per run."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..batch_sim import BatchPlant, noise_per_run, run_batch
 from ..controllers import make_controller
 from ..disturbances import parse_disturbance
-from ..model import PhysicalParams, robot_by_name
+from ..model import robot_by_name
+from ..robots import load_robot
 from .runs import FIRMWARE, Batch, make_path, path_label, run_key, KEY_FIELDS
 from .spec import SweepSpec
 from .variation import Variation, draw_variation
@@ -72,23 +75,24 @@ def run_firmware(spec: SweepSpec, batch: Batch) -> list[dict[str, str]]:
     whose motor-level plant has this variation's physical parameters; the firmware keeps its own
     nominal constants (wheel radius, track), as a real robot's would."""
     from ..fil.emulated_robot import EmulatedRobot
-    from ..fil.motor_plant import MotorRobotParams
     from ..link import Link
     from ..track import TrackSession, track_metrics
     from .firmware_plan import firmware_plan
 
     var = draw_variation(spec, batch.seed, batch.start)
     dist = parse_disturbance(batch.disturbance)
-    params = MotorRobotParams(physical=var.physical(PhysicalParams()))  # the plant adds dist's payload itself
+    base = load_robot(spec.robot)
+    assert base.physical is not None, "the firmware engine needs a physical robot file"
+    params = replace(base.motor_robot(), physical=var.physical(base.physical))  # the plant adds dist's payload
     plan = firmware_plan(spec, batch.path, batch.controller)
-    robot = EmulatedRobot(target=spec.firmware.target, disturbance=dist, plant_params=params).start()
+    robot = EmulatedRobot(target=spec.firmware.target, disturbance=dist, robot=base, plant_params=params).start()
     try:
         lockstep = robot.lockstep
         assert lockstep is not None
         ticks = int(round(CONTROL_PERIOD / robot.base_period))
         with Link(robot.link_path) as link:
             result = TrackSession(link, a=params.a, step_robot=lambda: robot.step(ticks),
-                                  truth_h=lockstep.plant.point_h).run(plan)
+                                  truth_h_at=lockstep.truth_h_at).run(plan)
     finally:
         robot.close()
     m = track_metrics(result)

@@ -19,15 +19,17 @@ else:  # pragma: no cover
 from ..controllers import CONTROLLER_NAMES
 from ..disturbances import PRESETS
 from ..errors import InputError
-from ..model import ROBOT_NAMES, PlantKind
+from ..model import PlantKind
+from ..robots import load_robot
 from ..trajectories import PAPER_PATHS
 
 # robot parameters a variation may act on: PhysicalParams fields, its MotorParams fields (the motor
-# constants and the eq. 13 wheel speed-loop gains), the payload and the eq. 12 alpha directly
+# constants), the wheel loop's gains, the payload and the eq. 12 alpha directly
 PHYSICAL_KEYS = ("mass", "inertia", "com_offset", "wheel_radius", "tire_radius", "track")
 MOTOR_KEYS = ("armature_resistance", "torque_constant", "back_emf_constant", "viscous_friction",
-              "rotor_gear_inertia", "kp_linear", "kd_linear", "kp_angular", "kd_angular")
-VARIATION_KEYS = (*PHYSICAL_KEYS, *MOTOR_KEYS, "payload_kg", "alpha")
+              "rotor_gear_inertia")
+LOOP_KEYS = ("kff", "kp", "kd")  # the robot file's [wheel_loop] (a factor on 0 stays 0)
+VARIATION_KEYS = (*PHYSICAL_KEYS, *MOTOR_KEYS, *LOOP_KEYS, "payload_kg", "alpha")
 FIRMWARE_CONTROLLERS = ("proposed", "kinematic")  # what the firmware runs
 FIRMWARE_TARGETS = ("native", "qemu")
 
@@ -154,8 +156,10 @@ def parse_spec(text: str, source: str = "spec", base_dir: Path | None = None) ->
         r.known(data[table], f"{table}.", _SCHEMA[table])
     sweep = data.get("sweep", {})
     robot = sweep.get("robot", "table2")
-    if robot not in ROBOT_NAMES:
-        raise r.fail("sweep.robot", f"unknown robot '{robot}' (known: {', '.join(ROBOT_NAMES)})")
+    try:
+        load_robot(str(robot))
+    except InputError as exc:
+        raise r.fail("sweep.robot", str(exc)) from None
     variations = int(r.number(sweep.get("variations", 100), "sweep.variations", 1, integer=True))
     seeds_raw = sweep.get("seeds", [0])
     if not isinstance(seeds_raw, list) or not seeds_raw:

@@ -10,8 +10,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..model import PhysicalParams, RobotParams, robot_by_name
-from .spec import MOTOR_KEYS, PHYSICAL_KEYS, Distribution, SweepSpec
+from ..model import PhysicalParams, RobotParams, WheelLoopGains, alpha_from_physical
+from ..robots import load_robot
+from .spec import LOOP_KEYS, MOTOR_KEYS, PHYSICAL_KEYS, Distribution, SweepSpec
 
 MIN_FACTOR = 0.05  # a relative draw never scales a parameter below 5 % of nominal (nor flips its sign)
 
@@ -32,13 +33,20 @@ class Variation:
         phys = replace(phys, motor=motor)
         return phys.with_payload(self.factors.get("payload_kg", 0.0) + extra_payload_kg)
 
+    def wheel_loop(self, base: WheelLoopGains) -> WheelLoopGains:
+        return replace(base, **{k: getattr(base, k) * self.factors[k] for k in LOOP_KEYS if k in self.factors})
+
     def robot(self, spec: SweepSpec, extra_payload_kg: float = 0.0) -> RobotParams:
-        """The true plant of eq. 12 for this variation."""
-        if spec.robot == "table2":
-            robot = RobotParams.from_physical(self.physical(PhysicalParams(), extra_payload_kg),
-                                              name=f"table2-v{self.index}")
+        """The true plant of eq. 12 for this variation: eq. 13 from the varied body, motors and wheel
+        loop of a physical robot file; an identified set's alpha as it is."""
+        base = load_robot(spec.robot)
+        if base.physical is not None and base.wheel_loop is not None and base.identified_alpha is None:
+            phys = self.physical(base.physical, extra_payload_kg)
+            alpha = tuple(float(v) for v in alpha_from_physical(phys, self.wheel_loop(base.wheel_loop)))
+            robot = replace(base.params(), alpha=alpha, wheel_radius=phys.wheel_radius, track=phys.track,  # type: ignore[arg-type]
+                            name=f"{base.name}-v{self.index}")
         else:
-            robot = robot_by_name(spec.robot, extra_payload_kg)
+            robot = base.params(extra_payload_kg)
         if self.alpha_factors is not None:
             alpha = tuple(a * f for a, f in zip(robot.alpha, self.alpha_factors))
             robot = replace(robot, alpha=alpha)  # type: ignore[arg-type]
