@@ -247,8 +247,10 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .robots import load_robot
     from .resources import model_path
     from .robots.check import mismatch_warning, model_warning
+    from .signing.keyfile import key_for_link
     from .track import TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
+    key_for_link(args.key)
     robot_file = load_robot(args.robot)
     if args.controller == "proposed":
         _warn(model_warning(model_path(), robot_file))
@@ -411,9 +413,8 @@ def cmd_flash(args: argparse.Namespace) -> int:
     default = firmware_dir() / "build" / build / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
     image = Path(args.file) if args.file else default
     if args.via == "serial":
-        plan = plan_flash(image, "serial", args.port, args.baud, resume=True)
-        print("running: " + " ".join(plan.argv), file=sys.stderr)
-        out = flash_serial(image, args.port, args.baud, args.board)
+        out = flash_serial(image, args.port, args.baud, args.board,
+                           on_start=lambda argv: print("running: " + " ".join(argv), file=sys.stderr))
         if args.verbose:
             print(out)
         print(f"flashed and verified {image} via serial on {args.port} (board {args.board})")
@@ -443,7 +444,9 @@ def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], No
     robot file, configured from it); a real robot's parameters are checked against the robot file."""
     from .robots import load_robot
     from .robots.check import mismatch_warning
-    robot_file = load_robot(args.robot)
+    from .signing.keyfile import key_for_link
+    key_for_link(getattr(args, "key", None))  # info and listen command nothing: no --key
+    robot_file = load_robot(getattr(args, "robot", None))
     with _open_robot(args, robot_file) as robot, robot.open_link() as link:
         if not robot.lockstep:
             _warn(mismatch_warning(link, robot_file))
@@ -494,6 +497,17 @@ def cmd_teleop(args: argparse.Namespace) -> int:
         write_telemetry_log(rows, args.log)
     print("teleop: ESTOP sent", file=sys.stderr)
     return 0
+
+
+def cmd_keys(args: argparse.Namespace) -> int:
+    from .signing.keyfile import default_key_path, new_key_file
+    path = new_key_file(Path(args.out) if args.out else default_key_path())
+    print(f"wrote a new link key to {path} (mode 0600, not shown; docs/security.md says how to provision it)")
+    return 0
+
+
+def _add_key_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--key", metavar="FILE", help="sign commands with this link key (host-tool keys new)")
 
 
 def _add_emulator_arg(p: argparse.ArgumentParser) -> None:
@@ -560,6 +574,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png")
     p.add_argument("--json", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    _add_key_arg(p)
     p.set_defaults(func=cmd_track)
 
     p = sub.add_parser("emulate", help="start an emulated robot whose link is a pty any serial client can open")
@@ -632,10 +647,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", nargs="?")
     p.add_argument("value", nargs="?", type=_number(float))
     _add_port_args(p)
+    _add_key_arg(p)
     p.set_defaults(func=cmd_params)
 
     p = sub.add_parser("teleop", help="drive the robot from the keyboard (arrows/WASD, space stops, q quits)")
     _add_port_args(p)
+    _add_key_arg(p)
     p.add_argument("--keys", metavar="SCRIPT", help="scripted keys, one per 0.1 s ('.' = none, <up> etc.)")
     p.add_argument("--log", metavar="FILE.csv", help="telemetry log")
     p.set_defaults(func=cmd_teleop)
@@ -650,6 +667,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop after this many robot seconds (default: until Ctrl-C; 5 s on an emulated robot)")
     p.add_argument("--log", metavar="FILE.csv", help="write the telemetry here instead of printing it")
     p.set_defaults(func=cmd_listen)
+
+    p = sub.add_parser("keys", help="link keys for signed commands (docs/security.md)")
+    p.add_argument("action", choices=["new"])
+    p.add_argument("--out", metavar="FILE", help="where to write it (default ~/.config/wmr-fil/link.key); never overwritten")
+    p.set_defaults(func=cmd_keys)
     return parser
 
 
