@@ -28,20 +28,24 @@ from core_abi import BodyVel, Limiter, MracParams, MracState as CMracState, Prop
 from .c_abi import from_mat2, mat2
 
 RTOL = 1e-5
+# the integer kernel (int16 activations) against the dequantised float net: half an LSB of the
+# int16 gain output is 9.9 / 2^16 = 1.5e-4 1/s, 2.4e-5 of a gain of 6 (measured 2.4e-5 with the
+# model retrained for the default robot, issue 11; the earlier model happened to stay under 1e-5)
+RTOL_INTEGER_KERNEL = 5e-5
 
 
 def f32(a: np.ndarray) -> np.ndarray:
     return np.asarray(a, dtype=np.float32).astype(np.float64)
 
 
-def assert_close(c: np.ndarray, py: np.ndarray, scale: np.ndarray, what: str) -> float:
-    """Checks |c - py| <= RTOL max(|py|, scale); returns the worst error relative to that bound's base."""
+def assert_close(c: np.ndarray, py: np.ndarray, scale: np.ndarray, what: str, rtol: float = RTOL) -> float:
+    """Checks |c - py| <= rtol max(|py|, scale); returns the worst error relative to that bound's base."""
     err = np.abs(c - py)
     base = np.maximum(np.abs(py), scale)
     worst = int(np.argmax(err / base))
-    assert np.all(err <= RTOL * base), (
+    assert np.all(err <= rtol * base), (
         f"{what}: C {c.flat[worst]!r} vs Python {py.flat[worst]!r} (error {err.flat[worst]:.3g} > "
-        f"{RTOL * base.flat[worst]:.3g})")
+        f"{rtol * base.flat[worst]:.3g})")
     return float((err / base).max())
 
 
@@ -177,7 +181,9 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
                 ("kx", cmd.diagnostics["kx"], np.ones(n)), ("ky", cmd.diagnostics["ky"], np.ones(n)),
                 ("beta_norm", cmd.diagnostics["beta_norm"], np.full(n, 1e-3)),
                 ("mrac_error", cmd.diagnostics["mrac_error"], np.abs(xh) + np.abs(yh)))):
-            worst[name] = max(worst.get(name, 0.0), assert_close(c[:, j], py_val, scale, f"{case}: {name} step {k}"))
+            rtol = RTOL_INTEGER_KERNEL if model_kind == "dequantised" else RTOL
+            worst[name] = max(worst.get(name, 0.0), assert_close(c[:, j], py_val, scale, f"{case}: {name} step {k}",
+                                                                 rtol))
     # the case did exercise the adaptation and, with acceleration limits, the hedge
     assert cmd.diagnostics["beta_norm"].min() > 0.05
     assert 0.1 * n * steps < saturated < 0.95 * n * steps
