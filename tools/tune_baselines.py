@@ -9,18 +9,20 @@ far below the 1.5 m/s disturbance, whatever the gain), which helps nowhere else.
 Search: a coarse log grid, then Nelder-Mead (scipy) from the best point, within bounds.
 The PID keeps the paper's gains (they are its definition in section IV.B).
 Prints the gains; docs/baselines.md records the run and the defaults in controllers/ use them.
-Usage: tools/tune_baselines.py [--disturbance paper] [--quick]
+Usage: tools/tune_baselines.py [--disturbance paper] [--robot table2] [--quick]
 """
 from __future__ import annotations
 
 import argparse
 import itertools
+import json
 import time
 
 import numpy as np
 from scipy.optimize import minimize
 
-from wmrfil.controllers import AdaptiveDynamicController, AdaptiveDynamicGains, KinematicController, KinematicGains
+from wmrfil.controllers import BASELINE_FILE, AdaptiveDynamicController, AdaptiveDynamicGains, KinematicController, KinematicGains
+from wmrfil.controllers.proposed import robot_model_dir
 from wmrfil.disturbances import parse_disturbance
 from wmrfil.experiments import Scenario, evaluate
 from wmrfil.sim import SimConfig, simulate
@@ -63,8 +65,12 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--disturbance", default="paper")
     ap.add_argument("--quick", action="store_true", help="smaller grid and polish")
+    ap.add_argument("--robot", default="table2", help="the robot to tune for (issue 18: the same effort per robot)")
+    ap.add_argument("--write", action="store_true", help="write models/ROBOT/baselines.json (not for table2, whose "
+                    "tuning is the documented default)")
     args = ap.parse_args()
-    scenario = [Scenario(disturbance=parse_disturbance(args.disturbance)), Scenario()]
+    scenario = [Scenario(disturbance=parse_disturbance(args.disturbance), robot_name=args.robot),
+                Scenario(robot_name=args.robot)]
     ks = [0.1, 0.5, 2.0] if args.quick else [0.1, 0.3, 1.0, 3.0]
     fev = 15 if args.quick else 40
     kin = tune("kinematic (kx, ky)",
@@ -73,11 +79,20 @@ def main() -> None:
     # The adaptive controller keeps the kinematic law's gains (so the comparison isolates its
     # dynamic compensation) and Martins' k_u = k_w = 4: freed, the search takes them to about 9,
     # where the inner velocity loop (k Ts ~ 0.9 at 10 Hz) chatters visibly. Only gamma's scale is searched.
-    tune("adaptive (gamma_scale; kx, ky as above, k_u = k_w = 4)",
+    adaptive = tune("adaptive (gamma_scale; kx, ky as above, k_u = k_w = 4)",
          lambda nominal, p: AdaptiveDynamicController(
              nominal.a, nominal.alpha, nominal.limits, KinematicGains(kx=kin[0], ky=kin[1]),
              AdaptiveDynamicGains(gamma_scale=p[0])),
          [(0.1,), (0.3,), (1.0,), (3.0,)], np.array([0.001]), np.array([10.0]), scenario, fev)
+    if args.write:  # what make_controller then uses for this robot (controllers.baseline_tuning)
+        out = robot_model_dir(args.robot)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / BASELINE_FILE).write_text(json.dumps(
+            {"kinematic": {"kx": round(float(kin[0]), 3), "ky": round(float(kin[1]), 3)},
+             "adaptive": {"gamma_scale": round(float(adaptive[0]), 3)},
+             "tuned_by": f"tools/tune_baselines.py --robot {args.robot}" + (" --quick" if args.quick else "")},
+            indent=1) + "\n")
+        print(f"wrote {out / BASELINE_FILE}")
 
 if __name__ == "__main__":
     main()

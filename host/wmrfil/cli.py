@@ -122,8 +122,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def cmd_train(args: argparse.Namespace) -> int:
     from .learn.progress import ProgressBar
-    from .learn.train import TrainConfig, save, train
-    config = TrainConfig(mode=args.mode, epochs=int(args.epochs), samples=int(args.samples), seed=int(args.seed))
+    from .learn.train import robot_config, save, train
+    from .model import ROBOT_NAMES
+    if args.robot not in ROBOT_NAMES:
+        raise UsageError(f"unknown robot '{args.robot}' (known: {', '.join(ROBOT_NAMES)})")
+    config = robot_config(args.robot, args.saturation, mode=args.mode, epochs=int(args.epochs),
+                          samples=int(args.samples), seed=int(args.seed))
     result = train(config, ProgressBar())
     paths = save(result, args.out)
     m = result.metadata
@@ -375,6 +379,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=["search", "rollout"], default="search",
                    help="search: targets by gain search; rollout: backpropagate through the closed loop")
     p.add_argument("--seed", type=seed_int, default=0)
+    p.add_argument("--robot", default="table2", help="train for this robot's parameters and limits")
+    p.add_argument("--saturation", choices=["paper", "limits"], default="paper",
+                   help="eq. 41's lx: paper 0.1 m/s (proposed-paper) or from the robot's limits (proposed)")
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("export", help="quantise the gain network into the firmware's C header; prints the C error")

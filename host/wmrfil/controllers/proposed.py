@@ -55,7 +55,7 @@ class ProposedOptions:
     """
 
     saturation: Saturation = Saturation.LIMITS
-    saturation_scale: float = 1.0
+    saturation_scale: float = 3.0  # chosen on the baselines' tuning objective (docs/controller.md)
     law_hedge: bool = True
     dead_zone_m: float = 0.02
 
@@ -81,6 +81,18 @@ class FixedGains:
 
 class GainModel(Protocol):
     def forward(self, x: np.ndarray) -> np.ndarray: ...
+
+
+def robot_model_path(robot_name: str) -> Path:
+    """The network trained for one robot (`host-tool train --robot R --saturation limits --out models/R`);
+    a robot without one (a custom robot) gets the committed table2 network, models/gain_mlp.onnx."""
+    path = robot_model_dir(robot_name) / DEFAULT_MODEL.name
+    return path if path.exists() else DEFAULT_MODEL
+
+
+def robot_model_dir(robot_name: str) -> Path:
+    """models/<robot>/: that robot's trained network and its baselines' tuning (baselines.json)."""
+    return DEFAULT_MODEL.parent / robot_name
 
 
 def load_gain_model(path: str | Path | None = None) -> GainMlpWeights:

@@ -2,7 +2,7 @@
 
 A situation: a path (one of the paper's four or a random circle, lemniscate or line), a time on
 it, an initial offset of the robot from the reference (position, heading, speed), a true robot
-(table 2 with a payload and a +-10 % spread of alpha) and a disturbance draw (the paper's
+(the spec's robot, table 2 with a payload, and a +-10 % spread of alpha) and a disturbance draw (the paper's
 kinematic and dynamic uncertainty at a random amplitude, or none).
 """
 from __future__ import annotations
@@ -28,6 +28,7 @@ class SituationSpec:
     kinematic_amp_max: float = 1.5
     dynamic_amp_max: float = 1.0
     disturbed_fraction: float = 0.5
+    robot: str = "table2"  # the nominal robot (wmrfil.model.robot_by_name); payloads only for table2
 
     def __post_init__(self) -> None:
         if not self.horizon_s >= self.ts > 0:
@@ -68,7 +69,8 @@ def sample_situations(n: int, rng: np.random.Generator, spec: SituationSpec | No
         state0[i, 1] = r.y[0] + rng.normal(0, spec.offset_sigma_m)
         state0[i, 2] = wrap_angle(r.psi[0] + rng.normal(0, spec.heading_sigma_rad))
         state0[i, 3] = r.speed[0] * rng.uniform(0.0, 1.0)
-        robot = robot_by_name("table2", float(rng.uniform(0.0, spec.payload_max_kg)))
+        payload = float(rng.uniform(0.0, spec.payload_max_kg))  # drawn for every robot: one sequence per seed
+        robot = robot_by_name(spec.robot, payload if spec.robot == "table2" else 0.0)
         alpha[i] = np.asarray(robot.alpha) * rng.uniform(1 - spec.alpha_spread, 1 + spec.alpha_spread, 6)
         t0[i] = start
         if rng.uniform() < spec.disturbed_fraction:

@@ -12,6 +12,8 @@ from typing import Callable
 
 import torch
 
+from ..model import RobotParams
+
 GainFn = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]  # (ref pose (B,3), pose (B,3)) -> (B,2)
 
 
@@ -25,6 +27,12 @@ class LoopConstants:
     ts: float = 0.1
     substeps: int = 5
     smoothness_weight: float = 0.05  # rho: penalty on the change of (u, a w) between periods
+
+    @staticmethod
+    def for_robot(robot: RobotParams, saturation: float) -> "LoopConstants":
+        """The loop of one robot: its a and speed limits, eq. 41's lx = ly = saturation."""
+        return LoopConstants(a=robot.a, lx=saturation, ly=saturation, u_max=robot.limits.u_max,
+                             w_max=robot.limits.w_max)
 
 
 @dataclass

@@ -66,6 +66,22 @@ class TrainConfig:
             raise ValueError("validation fraction must be in (0, 1) and the learning rate > 0")
 
 
+def robot_config(robot_name: str = "table2", saturation: str = "paper", scale: float | None = None,
+                 **overrides: object) -> TrainConfig:
+    """The training of one robot's network (issue 18): situations around that robot's parameters,
+    the loop with its a and limits, and eq. 41's saturation as the controller will use it
+    ("paper": lx = 0.1 m/s; "limits": scale x min(u_max, a w_max), by default the scale of
+    controllers/proposed.py's ProposedOptions)."""
+    from ..controllers.proposed import SATURATION, ProposedOptions, Saturation, saturation_from_limits
+    from ..model import robot_by_name
+    robot = robot_by_name(robot_name)
+    scale = ProposedOptions().saturation_scale if scale is None else scale
+    lx = SATURATION if Saturation(saturation) is Saturation.PAPER \
+        else saturation_from_limits(robot.a, robot.limits, scale)
+    return TrainConfig(situations=SituationSpec(robot=robot_name), loop=LoopConstants.for_robot(robot, lx),
+                       **overrides)  # type: ignore[arg-type]
+
+
 @dataclass
 class TrainResult:
     model: GainMLP
