@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 
+from ..errors import InputError
 from ..model import RobotParams
 from .adaptive_dynamic import AdaptiveDynamicController, AdaptiveDynamicGains
 from .base import Command, Controller, Observation
@@ -39,7 +40,7 @@ def make_controller(name: str, nominal: RobotParams) -> Controller:
                                   options=ProposedOptions())
     if name == "proposed-paper":  # the paper's configuration: the committed table2 network, lx = 0.1
         return ProposedController(nominal.a, nominal.limits, options=ProposedOptions.paper())
-    raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLER_NAMES)}, or all)")
+    raise InputError(f"unknown controller '{name}' (known: {', '.join(CONTROLLER_NAMES)}, or all)")
 
 
 __all__ = ["AdaptiveDynamicController", "AdaptiveDynamicGains", "BASELINES", "CONTROLLER_NAMES", "Command",
