@@ -2,19 +2,18 @@
 """Issue 18's measurement: every controller on >= 1,000 runs over the shipped robots' variations.
 
     .venv/bin/python tools/controller_sweep.py [--variations 8] [--random 40] [--out sweep.json]
-    .venv/bin/python tools/controller_sweep.py --table sweep.json      (the README tables again)
+    .venv/bin/python tools/controller_sweep.py --table sweep.json...   (the README tables again)
 
 Conditions: each shipped robot x {none, the paper's disturbance, slip (+ a payload on table2)}.
 Runs per condition: the paper's four paths x `variations` robot variations (every alpha times
 U(0.9, 1.1), as the training's spread; table2 with a U(0, 0.6) kg payload too), plus `random`
 runs on randomly generated paths, each its own path and variation: half drawn from the training's
 family (circles, lemniscates, lines of random size), half sums of random sinusoids, a family the
-network never saw; these start at rest 0-0.5 m off the path's start with a random heading.
+network never saw; the robot starts at rest 0-0.5 m from the path's start, at a random angle to it.
 All controllers see the nominal robot and run on the same runs (same true robot, path, start).
 
-This is a stop-gap for `host-tool sweep` (issue 16), not yet on main when this was written: the
-plant here is wmrfil.model.dynamic_derivative with per-run alpha (RK4 at 0.02 s, as wmrfil.sim),
-the controller and limiter exactly as wmrfil.sim runs them.
+Runs on wmrfil.batch_sim (the compiled batched plant, equal to wmrfil.sim within 1e-9), one batch
+per (condition, path family); `host-tool sweep` (issue 16) was not on main when this was written.
 
 Statistics per condition: the median IAE of each controller; a controller "wins" the condition
 when its median IAE is at most every baseline's; the share of conditions won, with a 95 %
@@ -27,18 +26,16 @@ import argparse
 import json
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
-from wmrfil.control_law import limit_command  # noqa: E402
+from wmrfil.batch_sim import BatchPlant, run_batch  # noqa: E402
 from wmrfil.controllers import BASELINES, make_controller  # noqa: E402
-from wmrfil.controllers.base import Observation  # noqa: E402
 from wmrfil.disturbances import Disturbance, parse_disturbance  # noqa: E402
-from wmrfil.model import PSI, ROBOT_NAMES, U, W, RobotParams, dynamic_derivative, robot_by_name, wrap_angle  # noqa: E402
+from wmrfil.model import ROBOT_NAMES, PlantKind, RobotParams, robot_by_name  # noqa: E402
 from wmrfil.trajectories import PAPER_PATHS, Circle, Lemniscate, Line, Reference, trajectory_by_name  # noqa: E402
 
 PROPOSED = ("proposed", "proposed-paper")
@@ -92,50 +89,27 @@ def random_path(rng: np.random.Generator, i: int):  # type: ignore[no-untyped-de
 
 @dataclass
 class Batch:
-    """Runs that share a nominal robot, a disturbance and a duration; each row its own true alpha,
-    path and start."""
+    """Runs that share a nominal robot, a disturbance and a duration; each row its own true alpha
+    and path. Every run starts at rest at the origin heading along x (batch_sim's one initial
+    state); a random path is moved so that its start lies 0-0.5 m from the origin."""
 
     nominal: RobotParams
     disturbance: Disturbance
     alpha: np.ndarray  # (n, 6)
     refs: list[Reference]  # one per row, sampled at k Ts
-    state0: np.ndarray  # (n, 5)
     labels: list[str]
 
 
-def run_batch(batch: Batch, controller_name: str) -> np.ndarray:
+def run(batch: Batch, controller_name: str) -> np.ndarray:
     """IAE per row (as metrics.integral_errors: samples k = 0..K-1) of one controller."""
     n, steps = len(batch.refs), len(batch.refs[0].t) - 1
     stack = lambda f: np.stack([getattr(r, f) for r in batch.refs], axis=-1)  # noqa: E731  (K+1, n)
-    rx, ry, rxd, ryd, rxdd, rydd = (stack(f) for f in ("x", "y", "x_dot", "y_dot", "x_ddot", "y_ddot"))
-    alpha_rows = batch.alpha.T  # (6, n): dynamic_derivative unpacks it into per-row parameters
-    plant_robot = SimpleNamespace(alpha=alpha_rows, track=batch.nominal.track)
-    dist, limits, a = batch.disturbance, batch.nominal.limits, batch.nominal.a
-    controller = make_controller(controller_name, batch.nominal)
-    controller.reset(n)
-    state, prev = batch.state0.copy(), np.zeros((n, 2))
-    substeps = int(round(TS / PLANT_STEP))
-    h = TS / substeps
-    iae = np.zeros(n)
-    for k in range(steps):
-        iae += np.hypot(rx[k] - state[:, 0], ry[k] - state[:, 1]) * TS
-        ref = Reference(np.full(n, k * TS), rx[k], ry[k], rxd[k], ryd[k], rxdd[k], rydd[k])
-        obs = Observation(state[:, 0].copy(), state[:, 1].copy(), state[:, PSI].copy(), state[:, U].copy(),
-                          state[:, W].copy())
-        cmd = controller.step(k * TS, obs, ref, TS)
-        u, w = limit_command(cmd.u, cmd.w, prev[:, 0], prev[:, 1], limits, TS)
-        prev = np.stack([u, w], axis=-1)
-        for i in range(substeps):
-            ti = k * TS + i * h
-
-            def deriv(dt: float, s: np.ndarray) -> np.ndarray:
-                delta = dist.delta(ti + dt, s, plant_robot) if dist.acts_on_plant else None  # type: ignore[arg-type]
-                return dynamic_derivative(s, prev, alpha_rows, a, delta)  # type: ignore[arg-type]
-            k1 = deriv(0.0, state)
-            k2 = deriv(h / 2, state + h / 2 * k1)
-            k3 = deriv(h / 2, state + h / 2 * k2)
-            k4 = deriv(h, state + h * k3)
-            state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    reference = Reference(batch.refs[0].t, *(stack(f) for f in ("x", "y", "x_dot", "y_dot", "x_ddot", "y_ddot")))
+    robots = [replace(batch.nominal, alpha=tuple(float(v) for v in row)) for row in batch.alpha]
+    plant = BatchPlant.of(PlantKind.DYNAMIC, robots, [batch.disturbance] * n)
+    result = run_batch(make_controller(controller_name, batch.nominal), reference, plant, batch.nominal.limits,
+                       steps, TS, PLANT_STEP)
+    iae = result.iae()
     return np.where(np.isfinite(iae), iae, 1e6)
 
 
@@ -155,30 +129,29 @@ def condition_batches(robot: str, dist_name: str, variations: int, n_random: int
         t = np.arange(int(round(path.default_duration / TS)) + 1) * TS
         ref = path.sample(t)
         alpha = np.stack([variation(robot, dist, rng) for _ in range(variations)])
-        batches.append(Batch(nominal, plant_dist, alpha, [ref] * variations, np.zeros((variations, 5)),
-                             [p] * variations))
+        batches.append(Batch(nominal, plant_dist, alpha, [ref] * variations, [p] * variations))
     t = np.arange(int(round(RANDOM_DURATION / TS)) + 1) * TS
-    refs, starts, labels = [], [], []
+    refs, labels = [], []
     for i in range(n_random):
         path = random_path(rng, i)
         ref = path.sample(t)
         offset, angle = rng.uniform(0.0, 0.5), rng.uniform(-np.pi, np.pi)
-        refs.append(ref)
-        starts.append([ref.x[0] + offset * np.cos(angle), ref.y[0] + offset * np.sin(angle),
-                       float(wrap_angle(ref.psi[0] + rng.uniform(-1.0, 1.0))), 0.0, 0.0])
+        dx, dy = offset * np.cos(angle) - ref.x[0], offset * np.sin(angle) - ref.y[0]
+        refs.append(Reference(ref.t, ref.x + dx, ref.y + dy, ref.x_dot, ref.y_dot, ref.x_ddot, ref.y_ddot))
         labels.append("random-" + path.name)
     alpha = np.stack([variation(robot, dist, rng) for _ in range(n_random)])
-    batches.append(Batch(nominal, plant_dist, alpha, refs, np.asarray(starts), labels))
+    batches.append(Batch(nominal, plant_dist, alpha, refs, labels))
     return batches
 
 
 def sweep(robots: list[str], disturbances: list[str], variations: int, n_random: int) -> list[dict[str, object]]:
     runs: list[dict[str, object]] = []
     t0 = time.monotonic()
-    for ri, robot in enumerate(robots):
+    for robot in robots:
         for di, dist_name in enumerate(disturbances):
-            batches = condition_batches(robot, dist_name, variations, n_random, seed=1000 * ri + di)
-            iae = {c: np.concatenate([run_batch(b, c) for b in batches]) for c in CONTROLLERS}
+            seed = 1000 * ROBOT_NAMES.index(robot) + di  # a condition's runs do not depend on what else runs
+            batches = condition_batches(robot, dist_name, variations, n_random, seed)
+            iae = {c: np.concatenate([run(b, c) for b in batches]) for c in CONTROLLERS}
             labels = [lab for b in batches for lab in b.labels]
             for j, lab in enumerate(labels):
                 runs.append({"robot": robot, "disturbance": dist_name, "path": lab,
@@ -241,10 +214,10 @@ def main() -> None:
     ap.add_argument("--robots", default=",".join(ROBOT_NAMES))
     ap.add_argument("--disturbances", default="none,paper,slip")
     ap.add_argument("--out", help="write the runs as JSON")
-    ap.add_argument("--table", help="print the tables of a JSON written by --out (no runs)")
+    ap.add_argument("--table", nargs="+", help="print the tables of JSON files written by --out (no runs)")
     args = ap.parse_args()
     if args.table:
-        runs = json.loads(Path(args.table).read_text())["runs"]
+        runs = [r for f in args.table for r in json.loads(Path(f).read_text())["runs"]]
     else:
         runs = sweep(args.robots.split(","), args.disturbances.split(","), args.variations, args.random)
         if args.out:

@@ -29,7 +29,8 @@ PAPER4 = {("circle", "kinematic"): (4.73, 7.51, 0.42, 15.674), ("circle", "adapt
           ("line", "proposed"): (1.5, 3.2, 0.18, 12.342)}
 PAPER3 = {"kinematic": [(11.4, 22.5, "yes"), (11.1, 15.53, "yes")], "adaptive": [(9.1, 21.4, "yes"), (10.2, 15.12, "yes")],
           "proposed": [(6.3, 9.5, "no"), (5.4, 7.93, "no")]}
-NAMES = {"pid": "PID", "kinematic": "kinematic", "adaptive": "adaptive", "proposed": "proposed"}
+NAMES = {"pid": "PID", "kinematic": "kinematic", "adaptive": "adaptive", "proposed": "proposed",
+         "proposed-paper": "proposed-paper"}
 
 def f(v: float, d: int) -> str:
     return "never" if not np.isfinite(v) else f"{v:.{d}f}"
@@ -50,7 +51,7 @@ for i, lab in enumerate(("(a)", "(b)")):
     rows = {"overshoot": [], "settling": [], "osc": []}
     for c in CONTROLLER_NAMES:
         st = paper[("step", c)].metrics.steps[i]
-        pp = PAPER3.get(c)
+        pp = PAPER3.get("proposed" if c.startswith("proposed") else c)
         rows["overshoot"].append(f"{st.overshoot_pct:.1f}" + (f" [{pp[i][0]}]" if pp else ""))
         rows["settling"].append(f(st.settling_time_s, 1) + (f" [{pp[i][1]}]" if pp else ""))
         rows["osc"].append(("yes" if st.oscillates else "no") + (f" [{pp[i][2]}]" if pp else ""))
@@ -62,7 +63,7 @@ out.append("| path | controller | IAE | ISE | MAE | effort |\n| --- | --- | --- 
 for p in PAPER_PATHS:
     for j, c in enumerate(CONTROLLER_NAMES):
         m = paper[(p, c)].metrics
-        pp = PAPER4.get((p, c))
+        pp = PAPER4.get((p, "proposed" if c.startswith("proposed") else c))
         cells = [g(m.iae), g(m.ise), f"{m.mae:.3f}", f"{m.control_effort:.1f}"]
         if pp:
             cells = [f"{a} [{b}]" for a, b in zip(cells, pp)]

@@ -7,9 +7,10 @@ import pytest
 from wmrfil.cli import main
 from wmrfil.controllers import make_controller
 from wmrfil.controllers.mrac import MracDesign, MracState
-from wmrfil.controllers.proposed import (DEFAULT_MODEL, FixedGains, ProposedController, ProposedOptions,
+from wmrfil.controllers.proposed import (FixedGains, ProposedController, ProposedOptions,
                                          robot_model_path, saturation_from_limits)
 from wmrfil.model import Limits, PlantKind, robot_by_name
+from wmrfil.resources import model_path
 from wmrfil.sim import SimConfig, simulate
 from wmrfil.trajectories import Circle, Line
 
@@ -70,8 +71,8 @@ def test_dead_zone_stops_the_gradient_but_not_the_leak() -> None:
 def test_each_robot_gets_its_own_network_and_a_custom_robot_the_committed_one() -> None:
     for name in ("table2", "pioneer3dx", "khepera3"):
         path = robot_model_path(name)
-        assert path == DEFAULT_MODEL.parent / name / "gain_mlp.onnx" and path.exists()
-    assert robot_model_path("no-such-robot") == DEFAULT_MODEL
+        assert path == model_path().parent / name / "gain_mlp.onnx" and path.exists()
+    assert robot_model_path("no-such-robot") == model_path()
 
 
 def test_train_rejects_an_unknown_robot(capsys: pytest.CaptureFixture[str]) -> None:

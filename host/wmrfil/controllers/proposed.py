@@ -86,13 +86,14 @@ class GainModel(Protocol):
 def robot_model_path(robot_name: str) -> Path:
     """The network trained for one robot (`host-tool train --robot R --saturation limits --out models/R`);
     a robot without one (a custom robot) gets the committed table2 network, models/gain_mlp.onnx."""
-    path = robot_model_dir(robot_name) / DEFAULT_MODEL.name
-    return path if path.exists() else DEFAULT_MODEL
+    default = model_path()
+    path = robot_model_dir(robot_name) / default.name
+    return path if path.exists() else default
 
 
 def robot_model_dir(robot_name: str) -> Path:
     """models/<robot>/: that robot's trained network and its baselines' tuning (baselines.json)."""
-    return DEFAULT_MODEL.parent / robot_name
+    return model_path().parent / robot_name
 
 
 def load_gain_model(path: str | Path | None = None) -> GainMlpWeights:
