@@ -199,6 +199,11 @@ def tables(runs: list[dict[str, object]]) -> str:
             lo, hi = _bootstrap(lambda gs: float(np.mean(gs[0][:, j] <= gs[0][:, b])), [allruns], rng)
             cells.append(f"{rate:.0%} ({lo:.0%}-{hi:.0%})")
         out.append(f"| {p} | " + " | ".join(cells) + " |")
+    allruns = np.concatenate([group[c] for c in conds])
+    a, b = col[PROPOSED[0]], col[PROPOSED[1]]
+    lo, hi = _bootstrap(lambda gs: float(np.mean(gs[0][:, a] <= gs[0][:, b])), [allruns], rng)
+    out.append(f"\n{PROPOSED[0]}'s IAE <= {PROPOSED[1]}'s in {np.mean(allruns[:, a] <= allruns[:, b]):.0%} "
+               f"({lo:.0%}-{hi:.0%}) of the runs; median ratio {np.median(allruns[:, a] / allruns[:, b]):.2f}.")
     for p in PROPOSED:
         j = col[p]
         lost = [f"{c[0]}/{c[1]} (to {CONTROLLERS[base[int(np.argmin(np.median(group[c][:, base], axis=0)))]]})"

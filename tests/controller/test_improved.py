@@ -22,7 +22,8 @@ def test_saturation_from_limits_is_the_smaller_of_u_max_and_a_w_max() -> None:
     robot = robot_by_name("pioneer3dx")
     improved = ProposedController(robot.a, robot.limits, FixedGains(2, 2), options=ProposedOptions())
     paper = ProposedController(robot.a, robot.limits, FixedGains(2, 2))
-    assert (improved.lx, paper.lx) == (pytest.approx(robot.a * robot.limits.w_max), 0.1)
+    assert (improved.lx, improved.ly, paper.lx) == (pytest.approx(3 * robot.a * robot.limits.w_max),
+                                                  pytest.approx(3 * robot.a * robot.limits.w_max), 0.1)
 
 
 def test_proposed_paper_is_todays_controller_command_for_command() -> None:
