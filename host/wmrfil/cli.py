@@ -219,8 +219,10 @@ def _open_robot(args: argparse.Namespace, disturbance: str = "none"):  # type: i
 def cmd_track(args: argparse.Namespace) -> int:
     from .progress import ProgressDisplay
     from .report import metrics_table_rows
+    from .signing.keyfile import key_for_link
     from .track import TrackSession, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
+    key_for_link(args.key)
     display = ProgressDisplay(enabled=not args.quiet)
     with _open_robot(args, args.disturbance) as robot, robot.open_link() as link:
         session = TrackSession(link, step_robot=robot.step if robot.lockstep else None,
@@ -250,6 +252,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from .bench import BenchConfig, run_bench
     table = run_bench(BenchConfig(quick=args.quick), progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(json.dumps(table.as_dict(), indent=1) if args.json else table.markdown())
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .progress import ProgressDisplay
+    from .sweep import load_spec, run_sweep
+    spec = load_spec(args.spec)
+    out = Path(args.out) if args.out else Path(f"{Path(args.spec).stem}-results.csv")
+    display = ProgressDisplay(enabled=not args.quiet)
+    try:
+        report = run_sweep(spec, out, args.scheduler, int(args.workers) if args.workers else None,
+                           lambda done, total, note: display("sweep", done, total, f"runs  {note}"))
+    finally:
+        display.close()
+    if args.plot:
+        from .sweep.plot import plot_distributions
+        plot_distributions(list(report.summary_rows), spec.controllers, args.plot, spec.name)
+    if args.json:
+        print(json.dumps({"spec": str(args.spec), "results": str(out), "runs": report.runs_total,
+                          "computed": report.runs_computed, "resumed": report.runs_resumed,
+                          "wall_s": report.wall_s, "workers": report.workers, **report.summary.as_dict()}, indent=1))
+    else:
+        print(f"sweep '{spec.name}': {report.runs_total} runs ({report.runs_computed} computed on "
+              f"{report.workers} workers, {report.runs_resumed} already in {out}) in {report.wall_s:.1f} s")
+        print(report.summary.text())
     return 0
 
 
@@ -300,9 +327,8 @@ def cmd_flash(args: argparse.Namespace) -> int:
     default = firmware_dir() / "build" / build / ("wmr.elf" if args.via == "openocd" else "wmr.bin")
     image = Path(args.file) if args.file else default
     if args.via == "serial":
-        plan = plan_flash(image, "serial", args.port, args.baud, resume=True)
-        print("running: " + " ".join(plan.argv), file=sys.stderr)
-        out = flash_serial(image, args.port, args.baud, args.board)
+        out = flash_serial(image, args.port, args.baud, args.board,
+                           on_start=lambda argv: print("running: " + " ".join(argv), file=sys.stderr))
         if args.verbose:
             print(out)
         print(f"flashed and verified {image} via serial on {args.port} (board {args.board})")
@@ -329,6 +355,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
 @contextlib.contextmanager
 def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], None] | None]]:
     """The link to the robot, and its step when the host owns its time (an emulated robot)."""
+    from .signing.keyfile import key_for_link
+    key_for_link(getattr(args, "key", None))  # info and listen command nothing: no --key
     with _open_robot(args) as robot, robot.open_link() as link:
         yield link, (robot.step if robot.lockstep else None)
 
@@ -377,6 +405,17 @@ def cmd_teleop(args: argparse.Namespace) -> int:
         write_telemetry_log(rows, args.log)
     print("teleop: ESTOP sent", file=sys.stderr)
     return 0
+
+
+def cmd_keys(args: argparse.Namespace) -> int:
+    from .signing.keyfile import default_key_path, new_key_file
+    path = new_key_file(Path(args.out) if args.out else default_key_path())
+    print(f"wrote a new link key to {path} (mode 0600, not shown; docs/security.md says how to provision it)")
+    return 0
+
+
+def _add_key_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--key", metavar="FILE", help="sign commands with this link key (host-tool keys new)")
 
 
 def _add_emulator_arg(p: argparse.ArgumentParser) -> None:
@@ -443,6 +482,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png")
     p.add_argument("--json", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    _add_key_arg(p)
     p.set_defaults(func=cmd_track)
 
     p = sub.add_parser("emulate", help="start an emulated robot whose link is a pty any serial client can open")
@@ -461,6 +501,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="short runs and small batches (CI); every row still printed")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("sweep", help="Monte Carlo study from a TOML spec on Dask (docs/sweep.md); resumable")
+    p.add_argument("spec", help="the sweep spec (TOML; examples/sweep/*.toml)")
+    p.add_argument("--out", help="results CSV, appended as runs finish and resumed from (default SPEC-results.csv)")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--workers", type=count, help="local cluster: worker processes (default: one per core)")
+    p.add_argument("--plot", help="draw the IAE distributions to this PNG")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("flash", help="write the STM32 image and verify it (ROM bootloader, ST-Link or OpenOCD)")
     p.add_argument("file", nargs="?", help="image (.bin, .hex or .elf; default firmware/build/stm32f4/wmr.bin)")
@@ -482,10 +532,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", nargs="?")
     p.add_argument("value", nargs="?", type=_number(float))
     _add_port_args(p)
+    _add_key_arg(p)
     p.set_defaults(func=cmd_params)
 
     p = sub.add_parser("teleop", help="drive the robot from the keyboard (arrows/WASD, space stops, q quits)")
     _add_port_args(p)
+    _add_key_arg(p)
     p.add_argument("--keys", metavar="SCRIPT", help="scripted keys, one per 0.1 s ('.' = none, <up> etc.)")
     p.add_argument("--log", metavar="FILE.csv", help="telemetry log")
     p.set_defaults(func=cmd_teleop)
@@ -500,6 +552,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop after this many robot seconds (default: until Ctrl-C; 5 s on an emulated robot)")
     p.add_argument("--log", metavar="FILE.csv", help="write the telemetry here instead of printing it")
     p.set_defaults(func=cmd_listen)
+
+    p = sub.add_parser("keys", help="link keys for signed commands (docs/security.md)")
+    p.add_argument("action", choices=["new"])
+    p.add_argument("--out", metavar="FILE", help="where to write it (default ~/.config/wmr-fil/link.key); never overwritten")
+    p.set_defaults(func=cmd_keys)
     return parser
 
 
