@@ -165,6 +165,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     from .learn.train import robot_config, save, train
     from .model import ROBOT_NAMES
     from .progress import ProgressDisplay
+    from .cluster import dask_client
     if args.robot not in ROBOT_NAMES:
         raise UsageError(f"unknown robot '{args.robot}' (known: {', '.join(ROBOT_NAMES)})")
     config = robot_config(args.robot, args.saturation, mode=args.mode, epochs=int(args.epochs),
@@ -172,7 +173,11 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else _new_run_dir("train")
     display = ProgressDisplay()
     try:
-        result = train(config, display)
+        if config.mode.value == "search":  # the gain search runs on Dask (local cluster by default)
+            with dask_client(args.scheduler, int(args.workers) if args.workers else None) as client:
+                result = train(config, display, client)
+        else:
+            result = train(config, display)
     finally:
         display.close()
     paths = save(result, out)
@@ -463,6 +468,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", default="table2", help="train for this robot's parameters and limits")
     p.add_argument("--saturation", choices=["paper", "limits"], default="paper",
                    help="eq. 41's lx: paper 0.1 m/s (proposed-paper) or from the robot's limits (proposed)")
+    p.add_argument("--scheduler", help="search mode: run the gain search on this Dask scheduler (default: a local "
+                                       "cluster); the same seed gives the same model either way")
+    p.add_argument("--workers", type=count, help="local cluster: worker processes (default: one per core)")
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("export", help="quantise the gain network into the firmware's C header; prints the C error")

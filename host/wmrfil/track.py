@@ -7,6 +7,7 @@ and collects telemetry, `track_metrics` scores it with the simulator's metrics.
 from __future__ import annotations
 
 import csv
+from collections import deque
 import math
 import time
 from dataclasses import dataclass, field
@@ -25,6 +26,7 @@ from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
 CONTROL_PERIOD = 0.1
 REF_BATCH = 11  # samples per REF_POSES frame (protocol/wmr.toml)
 REF_AHEAD = 40  # samples streamed ahead of the robot's path time
+LOCKSTEP_HEARTBEAT_EVERY = 2  # telemetries (0.2 s of firmware time) between host heartbeats in lockstep
 
 
 @dataclass(frozen=True)
@@ -105,6 +107,7 @@ class TrackSession:
                  truth_h: Callable[[], tuple[float, float]] | None = None,
                  progress: Callable[[Telemetry, float], None] | None = None) -> None:
         self.link, self.a, self.step_robot, self.truth_h, self.progress = link, a, step_robot, truth_h, progress
+        self._telemetry_backlog: deque[Telemetry] = deque()
 
     def run(self, plan: TrackPlan) -> TrackResult:
         link = self.link
@@ -128,10 +131,12 @@ class TrackSession:
                 truth.append(self.truth_h())
             if plan.stream and ref_sent < len(plan.trajectory.t_knots):  # type: ignore[attr-defined]
                 ref_sent = self._stream(plan, ref_sent, len(telemetry) + REF_AHEAD)
-            # a heartbeat per telemetry: the keep-alive runs in firmware time, so the link-loss
-            # timeout keeps its meaning whatever the speed of an emulated robot
-            link.send(HostHeartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF,
-                                    mode=int(Mode.TRACK)))
+            # heartbeats counted in telemetries, i.e. in firmware time, so the link-loss timeout keeps
+            # its meaning whatever the speed of an emulated robot: in lockstep every second one
+            # (0.2 s, within the protocol's "at least every 0.25 s"), in real time every one
+            if len(telemetry) % (LOCKSTEP_HEARTBEAT_EVERY if self.step_robot else 1) == 0:
+                link.send(HostHeartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF,
+                                        mode=int(Mode.TRACK)))
             if self.progress:
                 self.progress(tm, len(telemetry) / steps)
         try:
@@ -143,11 +148,16 @@ class TrackSession:
                            {k: getattr(stats, k) for k in ("frames_ok", "crc_errors", "malformed", "bytes_dropped")})
 
     def _next_telemetry(self, timeout: float) -> Telemetry:
+        """The oldest telemetry not yet consumed: one read can bring several (a slow or loaded host),
+        and each is a control step of its own."""
         deadline = time.monotonic() + timeout
         while True:
-            for msg in self.link.messages(min(0.05, max(0.0, deadline - time.monotonic()))):
-                if isinstance(msg, Telemetry):
-                    return msg
+            if self._telemetry_backlog:
+                return self._telemetry_backlog.popleft()
+            wait = min(0.05, max(0.0, deadline - time.monotonic()))
+            self._telemetry_backlog.extend(m for m in self.link.messages(wait) if isinstance(m, Telemetry))
+            if self._telemetry_backlog:
+                continue
             if time.monotonic() >= deadline:
                 raise LinkError(f"the robot on {self.link.port_name} stopped sending telemetry "
                                 f"(nothing for {timeout:g} s)")

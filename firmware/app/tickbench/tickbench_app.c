@@ -30,9 +30,16 @@
 #include "wmr_frame.h"
 #include "wmr_messages.h"
 
+#ifndef TICKBENCH_PROFILE
 #define BENCH_TICKS 900u /* the 90 s of the paper's runs at 10 Hz */
 #define BENCH_RUNS 5u    /* whole runs, each from boot state, for a steadier native mean */
-#define LATE_TICKS 300u
+#else
+/* the profile build (host/wmrfil/bench/tick_profile.py traces it under QEMU): one 30 s run,
+ * each control tick between the two marker calls; the tracer stops after the 300th */
+#define BENCH_TICKS 300u
+#define BENCH_RUNS 1u
+#endif
+#define LATE_TICKS 300u /* the last 30 s (the profile build: all of its run) */
 #define TWO_PI 6.2831853f
 
 typedef struct {
@@ -89,6 +96,18 @@ typedef struct {
     uint32_t wire_bytes;
 } bench_totals_t;
 
+/* Markers for the profile's trace: a control tick runs between them (empty, never inlined). */
+void tickbench_tick_begin(void);
+void tickbench_tick_end(void);
+__attribute__((noinline)) void tickbench_tick_begin(void)
+{
+    __asm__ volatile("");
+}
+__attribute__((noinline)) void tickbench_tick_end(void)
+{
+    __asm__ volatile("");
+}
+
 static void bench_run(wmr_app_t *app, bench_totals_t *tot)
 {
     wmr_params_t params;
@@ -124,9 +143,19 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
             host_frame(app, &beat, (uint8_t)b, &sink); /* the host's 5 Hz heartbeat */
         }
         const uint64_t time_us = (uint64_t)b * (1000000u / (uint32_t)WMR_PD_RATE_HZ);
+#ifdef TICKBENCH_PROFILE
+        if (control) {
+            tickbench_tick_begin();
+        }
+#endif
         const uint32_t begin = hal_cycles();
         const wmr_duties_t d = wmr_app_base_tick(app, time_us, counts_left, counts_right, &sink);
         const uint32_t cost = hal_cycles() - begin;
+#ifdef TICKBENCH_PROFILE
+        if (control) {
+            tickbench_tick_end();
+        }
+#endif
         hal_watchdog_kick();
         tot->checksum += d.left + d.right;
         turn_wheel(&counts_left, &fraction_left, app->wheel_targets.left, dt, cpr);
@@ -141,7 +170,7 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
             tot->track_ticks++;
         }
         const uint32_t k = b / (uint32_t)WMR_BASE_TICKS_PER_CONTROL;
-        if (k >= BENCH_TICKS - LATE_TICKS) {
+        if (k + LATE_TICKS >= BENCH_TICKS) {
             float xh, yh;
             wmr_odometry_point_h(&app->odometry, app->params.a, &xh, &yh);
             const float err = hypotf(app->x_ref - xh, app->y_ref - yh);
@@ -169,6 +198,36 @@ static uint32_t nn_cost_mean(float *checksum)
         hal_watchdog_kick();
     }
     return (uint32_t)(sum / BENCH_TICKS);
+}
+
+/* The gain MLP on NN_HASH_INPUTS inputs made from integers only (an LCG; values k / 1024 in
+ * [-32, 32) m and k / 8192 rad: no float arithmetic, so every build starts from the same floats),
+ * hashed (FNV-1a over the gains' bits). The native build, the STM32 image and the Python twin
+ * (tests/firmware/test_tick_gate.py) must print the same hash: the kernel is one computation. */
+#define NN_HASH_INPUTS 2000u
+static uint32_t nn_hash(void)
+{
+    uint32_t lcg = 12345u;
+    uint32_t hash = 2166136261u;
+    for (uint32_t k = 0u; k < NN_HASH_INPUTS; k++) {
+        float in[WMR_NN_GAINS_N_INPUTS];
+        for (size_t j = 0; j < WMR_NN_GAINS_N_INPUTS; j++) {
+            lcg = lcg * 1664525u + 1013904223u;
+            const int32_t v = (int32_t)(lcg >> 16) - 32768;
+            in[j] = (float)v * ((j == 2u || j == 5u) ? (1.0f / 8192.0f) : (1.0f / 1024.0f));
+        }
+        float gains[WMR_NN_GAINS_N_OUTPUTS];
+        (void)wmr_nn_gains_infer(in, gains);
+        for (size_t i = 0; i < WMR_NN_GAINS_N_OUTPUTS; i++) {
+            uint32_t bits;
+            memcpy(&bits, &gains[i], sizeof bits);
+            for (unsigned b = 0u; b < 4u; b++) {
+                hash = (hash ^ ((bits >> (8u * b)) & 0xffu)) * 16777619u;
+            }
+        }
+        hal_watchdog_kick();
+    }
+    return hash;
 }
 
 /* Mean cost of packing one TELEMETRY (encode, CRC-32C, COBS) as the sink does each tick. */
@@ -223,6 +282,7 @@ int app_main(void)
     len = field_uint(line, len, sizeof line, " wire_bytes=", tot.wire_bytes);
     len = field_uint(line, len, sizeof line, " nn_cycles_mean=", nn_mean);
     len = field_uint(line, len, sizeof line, " pack_cycles_mean=", pack_mean);
+    len = field_uint(line, len, sizeof line, " nn_hash=", nn_hash());
     len = text_append(line, len, sizeof line, " checksum=");
     len = text_append_int(line, len, sizeof line, (int32_t)lroundf(tot.checksum));
     len = text_append(line, len, sizeof line, "\r\n");
