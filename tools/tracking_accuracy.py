@@ -47,7 +47,8 @@ def main() -> None:
                              Scenario(plant=PlantKind.EMULATED, robot_name=variant(Path(tmp), rate, kp))))
         print("| plant | proposed [mm] | kinematic law [mm] |\n| --- | --- | --- |")
         for label, scenario in rows:
-            cells = [f"{rms_last(run_case(c, circle, scenario)) * 1e3:.1f}" for c in ("proposed", "kinematic")]
+            # proposed-paper: the configuration the firmware's PROPOSED runs
+            cells = [f"{rms_last(run_case(c, circle, scenario)) * 1e3:.1f}" for c in ("proposed-paper", "kinematic")]
             print(f"| {label} | " + " | ".join(cells) + " |", flush=True)
 
 
