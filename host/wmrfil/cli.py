@@ -104,20 +104,27 @@ def _controllers(spec: str) -> list[str]:
 def _scenario(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     from .disturbances import parse_disturbance
     from .experiments import Scenario
-    from .model import ROBOT_NAMES, PlantKind
-    if args.robot not in ROBOT_NAMES:
-        raise UsageError(f"unknown robot '{args.robot}' (known: {', '.join(ROBOT_NAMES)})")
+    from .model import PlantKind
+    from .robots import load_robot
+    load_robot(args.robot)  # a bad name or file: one line naming the key, exit 2
     return Scenario(plant=PlantKind(args.plant), disturbance=parse_disturbance(args.disturbance, args.noise),
                     robot_name=args.robot, duration=args.duration, seed=int(args.seed))
 
 
+def _add_robot_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--robot", default="table2", metavar="NAME|FILE",
+                   help="a built-in robot (table2, table2-kpt50, mini, pioneer3dx, pioneer3dx-nolaser, "
+                        "pioneer3dx-laut2011, khepera3) or a robot file ROBOT.toml (default %(default)s)")
+
+
 def _add_scenario_args(p: argparse.ArgumentParser, disturbance: str) -> None:
-    p.add_argument("--plant", choices=["dynamic", "kinematic"], default="dynamic",
-                   help="dynamic: eq. 12; kinematic: the robot follows commanded velocities exactly")
+    p.add_argument("--plant", choices=["dynamic", "kinematic", "emulated"], default="dynamic",
+                   help="dynamic: eq. 12; kinematic: the robot follows commanded velocities exactly; emulated: the "
+                        "emulator's motor-level robot with the firmware's odometry and wheel loop")
     p.add_argument("--disturbance", default=disturbance,
                    help="none, paper, kinematic, dynamic, slip, payload, sand; join with '+' (default %(default)s)")
     p.add_argument("--noise", type=noise_m, default=None, help="sigma of Gaussian noise on measured x, y [m]")
-    p.add_argument("--robot", default="table2", help="table2 (eq. 13 from table 2) or a literature set")
+    _add_robot_arg(p)
     p.add_argument("--duration", type=duration_s, default=None, help="seconds (default: the path's own)")
     p.add_argument("--seed", type=seed_int, default=0)
 
@@ -183,10 +190,11 @@ def _new_run_dir(prefix: str) -> Path:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from .learn.train import TrainConfig, save, train
+    from .learn.train import robot_config, save, train
     from .progress import ProgressDisplay
     from .cluster import dask_client
-    config = TrainConfig(mode=args.mode, epochs=int(args.epochs), samples=int(args.samples), seed=int(args.seed))
+    config = robot_config(args.robot, args.saturation, mode=args.mode, epochs=int(args.epochs),
+                          samples=int(args.samples), seed=int(args.seed))
     out = Path(args.out) if args.out else _new_run_dir("train")
     display = ProgressDisplay()
     try:
@@ -209,12 +217,17 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_export(args: argparse.Namespace) -> int:
     from .learn.export import export
+    from .resources import model_path
+    from .robots import load_robot
+    from .robots.check import model_warning
+    robot_file = load_robot(args.robot)
     result = export(Path(args.model) if args.model else None, int(args.bits), Path(args.out) if args.out else None,
                     per_channel=not args.per_tensor)
     scheme = "per-tensor" if args.per_tensor else "per-channel"
     print(f"wrote {result.header} ({result.bits}-bit {scheme} weights, {result.weight_bytes} bytes of weights, "
           f"scales and biases)")
     print(f"quantised C inference vs the float model: {result.error.describe()}")
+    _warn(model_warning(Path(args.model) if args.model else model_path(), robot_file))
     return 0
 
 
@@ -229,27 +242,51 @@ def _track_progress(display: Any, a: float) -> Callable[[Any, float], None]:
     return show
 
 
-def _open_robot(args: argparse.Namespace, disturbance: str = "none"):  # type: ignore[no-untyped-def]
-    """The robot on --port, or the emulated robot --emulator names (not started)."""
+def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none"):  # type: ignore[no-untyped-def]
+    """The robot on --port, or the emulated robot of the robot file that --emulator names (not started)."""
     from .connect import open_robot
     from .disturbances import parse_disturbance
     if args.port:
         return open_robot("serial", port=args.port, baud=args.baud)
-    return open_robot(args.emulator, disturbance=parse_disturbance(disturbance))
+    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance))
+
+
+def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]
+    """The emulated robot of a robot file (its motor-level plant, its firmware's wheel-loop rate), not started."""
+    from .connect import open_robot
+    robot_file.motor_robot()  # not emulatable: says why
+    rate = int(robot_file.wheel_loop.rate_hz)
+    if rate not in (10, 100):
+        raise UsageError(f"robot '{robot_file.name}': wheel_loop.rate_hz = {rate}: the emulated firmware builds "
+                         "10 or 100 Hz")
+    return open_robot(args.emulator, robot_file=robot_file, **kwargs)
+
+
+def _warn(message: str | None) -> None:
+    if message:
+        print(f"host-tool: {message}", file=sys.stderr)
 
 
 def cmd_track(args: argparse.Namespace) -> int:
     from .progress import ProgressDisplay
     from .report import metrics_table_rows
+    from .robots import load_robot
+    from .resources import model_path
+    from .robots.check import mismatch_warning, model_warning
     from .signing.keyfile import key_for_link
-    from .track import TrackAborted, TrackSession, plan_track, track_metrics, write_track_log
+    from .track import TrackAborted, TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
     key_for_link(args.key)
+    robot_file = load_robot(args.robot)
+    if args.controller == "proposed":
+        _warn(model_warning(model_path(), robot_file))
     display = ProgressDisplay(enabled=not args.quiet)
-    with _open_robot(args, args.disturbance) as robot, robot.open_link() as link:
-        session = TrackSession(link, step_robot=robot.step if robot.lockstep else None,
-                               truth_h=robot.truth_h if robot.lockstep else None,
-                               progress=_track_progress(display, 0.2))
+    with _open_robot(args, robot_file, args.disturbance) as robot, robot.open_link() as link:
+        if not robot.lockstep:  # an emulated robot is configured from the robot file when it starts
+            _warn(mismatch_warning(link, robot_file))
+        session = TrackSession(link, robot_file.a, step_robot=robot.step if robot.lockstep else None,
+                               truth_h_at=robot.truth_h_at if robot.lockstep else None,
+                               progress=_track_progress(display, robot_file.a))
         try:
             result = session.run(plan)
         except TrackAborted as exc:
@@ -260,6 +297,7 @@ def cmd_track(args: argparse.Namespace) -> int:
             display.close()
     metrics = track_metrics(result)
     row = {"controller": args.controller, "trajectory": plan.name, **metrics.as_dict(),
+           "rms_last10_m": last_window_rms(result, 10.0), "robot": robot_file.name,
            "target": args.port or f"emulated-{args.emulator}", "steps": len(result.telemetry),
            "link": result.link_stats}
     if args.log:
@@ -274,9 +312,58 @@ def cmd_track(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_identify(args: argparse.Namespace) -> int:
+    from .robots import load_robot
+    if args.action == "fit":
+        from .identify.fit import fit_log, identified_robot_text, read_identify_log
+        if not args.log:
+            raise UsageError("identify fit needs the LOG.csv that identify run wrote")
+        log = read_identify_log(args.log)
+        base_spec = args.base or log.robot or "table2"
+        base = load_robot(base_spec)
+        result = fit_log(log, base)
+        print(result.table(base.derived_alpha() if args.compare else None))
+        if args.out:
+            name = args.name or Path(args.out).stem
+            Path(args.out).write_text(identified_robot_text(base, base_spec, result, name, args.log))
+            print(f"wrote {args.out} (robot '{name}': {base.name} with the identified alpha)")
+        return 0
+    from .identify.excitation import Excitation, run_excitation, with_speed_noise, write_identify_log
+    from .robots.check import mismatch_warning
+    if args.log:
+        raise UsageError("identify run takes no LOG argument (use --out LOG.csv)")
+    robot_file = load_robot(args.robot)
+    excitation = Excitation(duration=args.duration, seed=int(args.seed), radius=args.radius)
+    progress = None if args.quiet else (lambda f: print(f"\r  identify run [{'#' * int(f * 30):<30s}] {f:4.0%}",
+                                                          end="", file=sys.stderr, flush=True))
+    if args.port and args.noise:
+        raise UsageError("--noise is for the emulated robot (a real robot brings its own)")
+    with _open_robot(args, robot_file) as robot, robot.open_link() as link:
+        if not robot.lockstep:
+            _warn(mismatch_warning(link, robot_file))
+        lockstep = bool(robot.lockstep)
+        base_period = robot.base_period if lockstep else 1.0 / (robot_file.wheel_loop.rate_hz if robot_file.wheel_loop
+                                                                else 10.0)
+        try:
+            log = run_excitation(link, excitation, robot_file.limits, base_period, robot_file.name,
+                                 tick=robot.step if lockstep else None, duty_at=robot.duty_at if lockstep else None,
+                                 progress=progress)
+        finally:
+            if progress:
+                print(file=sys.stderr)
+    log = with_speed_noise(log, args.noise, int(args.seed))
+    out = args.out or "identify.csv"
+    write_identify_log(log, out)
+    print(f"wrote {out}: {len(log.telemetry)} samples ({len(log.telemetry) * 0.1:.1f} s) from robot "
+          f"'{robot_file.name}'" + (f"; stopped early: {log.stopped}" if log.stopped else ""))
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     from .bench import BenchConfig, run_bench
-    table = run_bench(BenchConfig(quick=args.quick), progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    from .robots import load_robot
+    load_robot(args.robot)
+    table = run_bench(BenchConfig(quick=args.quick, robot=args.robot), progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(json.dumps(table.as_dict(), indent=1) if args.json else table.markdown())
     return 0
 
@@ -318,11 +405,14 @@ def cmd_emulate(args: argparse.Namespace) -> int:
             os.fstat(link_fd)
         except OSError:
             raise UsageError(f"--link {args.link}: no such open file descriptor") from None
-    robot = open_robot(args.emulator, disturbance=parse_disturbance(args.disturbance), pd_rate_hz=int(args.pd_rate),
-                       link_fd=link_fd).start()
+    from .robots import load_robot
+    robot_file = load_robot(args.robot)
+    rate = {"pd_rate_hz": int(args.pd_rate)} if args.pd_rate is not None else {}
+    robot = _emulated_robot(args, robot_file, disturbance=parse_disturbance(args.disturbance), link_fd=link_fd,
+                            **rate).start()
     try:
-        print(f"emulated robot ({args.emulator} firmware) on {robot.link_path}  (speed x{args.speed:g}; Ctrl-C stops)",
-              flush=True)
+        print(f"emulated robot '{robot_file.name}' ({args.emulator} firmware) on {robot.link_path}  "
+              f"(speed x{args.speed:g}; Ctrl-C stops)", flush=True)
         robot.pace(args.speed)
         t_end = time.monotonic() + args.for_seconds if args.for_seconds else None
         while robot.error is None and (t_end is None or time.monotonic() < t_end):
@@ -380,10 +470,16 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 @contextlib.contextmanager
 def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], None] | None]]:
-    """The link to the robot, and its step when the host owns its time (an emulated robot)."""
+    """The link to the robot, and its step when the host owns its time (an emulated robot of the
+    robot file, configured from it); a real robot's parameters are checked against the robot file."""
+    from .robots import load_robot
+    from .robots.check import mismatch_warning
     from .signing.keyfile import key_for_link
     key_for_link(getattr(args, "key", None))  # info and listen command nothing: no --key
-    with _open_robot(args) as robot, robot.open_link() as link:
+    robot_file = load_robot(getattr(args, "robot", None))
+    with _open_robot(args, robot_file) as robot, robot.open_link() as link:
+        if not robot.lockstep:
+            _warn(mismatch_warning(link, robot_file))
         yield link, (robot.step if robot.lockstep else None)
 
 
@@ -454,6 +550,7 @@ def _add_port_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--port", type=_port, help="serial device or pyserial URL; without it an emulated robot is started")
     p.add_argument("--baud", type=int, choices=limits.BAUD_RATES, default=115200, metavar="BAUD")
     _add_emulator_arg(p)
+    _add_robot_arg(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -486,9 +583,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=["search", "rollout"], default="search",
                    help="search: targets by gain search; rollout: backpropagate through the closed loop")
     p.add_argument("--seed", type=seed_int, default=0)
+    p.add_argument("--saturation", choices=["paper", "limits"], default="paper",
+                   help="eq. 41's lx: paper 0.1 m/s (proposed-paper) or from the robot's limits (proposed)")
     p.add_argument("--scheduler", help="search mode: run the gain search on this Dask scheduler (default: a local "
                                        "cluster); the same seed gives the same model either way")
     p.add_argument("--workers", type=count, help="local cluster: worker processes (default: one per core)")
+    _add_robot_arg(p)
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("export", help="quantise the gain network into the firmware's C header; prints the C error")
@@ -496,6 +596,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--bits", type=int, choices=[8, 16], default=8, help="weight bits (default %(default)s)")
     p.add_argument("--out", help="header to write (default: the firmware's generated/gain_mlp.h)")
     p.add_argument("--per-tensor", action="store_true", help="one scale per weight tensor (default: per row)")
+    _add_robot_arg(p)
     p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
@@ -516,17 +617,39 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target", dest="emulator", action=_DeprecatedAlias, use_instead="--emulator",
                    choices=["native", "qemu", "python"])
     p.add_argument("--speed", type=speed_x, default=1.0, help="times real time (default 1)")
-    p.add_argument("--pd-rate", type=int, choices=limits.PD_RATES_HZ, default=10,
-                   help="wheel PD rate of the firmware build: 10 or 100 Hz")
+    p.add_argument("--pd-rate", type=int, choices=limits.PD_RATES_HZ, default=None,
+                   help="wheel PD rate of the firmware build: 10 or 100 Hz (default: the robot file's)")
+    _add_robot_arg(p)
     p.add_argument("--disturbance", default="none")
     p.add_argument("--for", dest="for_seconds", type=duration_s, default=None, help="stop after this many seconds")
     p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
     p.add_argument("--link", metavar="fd:N", help="use this inherited descriptor (e.g. a pty master) as the link")
     p.set_defaults(func=cmd_emulate)
 
+    p = sub.add_parser("identify", help="system identification: run an excitation and log it, fit eq. 12's alpha")
+    p.add_argument("action", choices=["run", "fit"])
+    p.add_argument("log", nargs="?", metavar="LOG.csv", help="for fit: the log identify run wrote")
+    p.add_argument("--port", help="run: serial device or pyserial URL; without it the emulated robot")
+    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native")
+    _add_robot_arg(p)
+    p.add_argument("--duration", type=positive, default=60.0, help="run: seconds of excitation (default 60)")
+    p.add_argument("--radius", type=positive, default=2.0, help="run: stop if the robot leaves this circle [m]")
+    p.add_argument("--seed", type=seed_int, default=0)
+    p.add_argument("--noise", type=non_negative, default=0.0,
+                   help="run, emulated: Gaussian noise sigma on the logged wheel speeds [rad/s]")
+    p.add_argument("--out", help="run: the log to write (default identify.csv); fit: the robot file to write")
+    p.add_argument("--base", metavar="NAME|FILE", help="fit: the robot the identified one is based on (geometry, "
+                   "motors; default: the robot the log names)")
+    p.add_argument("--name", help="fit: name of the identified robot (default: the --out file's stem)")
+    p.add_argument("--compare", action="store_true", help="fit: also show the base robot's derived alpha and the error")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_identify)
+
     p = sub.add_parser("bench", help="measure the performance figures (firmware tick, sizes, FIL, sim, link, training)")
     p.add_argument("--quick", action="store_true", help="short runs and small batches (CI); every row still printed")
     p.add_argument("--json", action="store_true")
+    _add_robot_arg(p)
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("sweep", help="Monte Carlo study from a TOML spec on Dask (docs/sweep.md); resumable")

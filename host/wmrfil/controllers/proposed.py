@@ -55,7 +55,7 @@ class ProposedOptions:
     """
 
     saturation: Saturation = Saturation.LIMITS
-    saturation_scale: float = 1.0
+    saturation_scale: float = 3.0  # chosen on the baselines' tuning objective (docs/controller.md)
     law_hedge: bool = True
     dead_zone_m: float = 0.02
 
@@ -81,6 +81,19 @@ class FixedGains:
 
 class GainModel(Protocol):
     def forward(self, x: np.ndarray) -> np.ndarray: ...
+
+
+def robot_model_path(robot_name: str) -> Path:
+    """The network trained for one robot (`host-tool train --robot R --saturation limits --out models/R`);
+    a robot without one (a custom robot) gets the committed table2 network, models/gain_mlp.onnx."""
+    default = model_path()
+    path = robot_model_dir(robot_name) / default.name
+    return path if path.exists() else default
+
+
+def robot_model_dir(robot_name: str) -> Path:
+    """models/<robot>/: that robot's trained network and its baselines' tuning (baselines.json)."""
+    return model_path().parent / robot_name
 
 
 def load_gain_model(path: str | Path | None = None) -> GainMlpWeights:
