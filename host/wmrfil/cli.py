@@ -206,6 +206,10 @@ def cmd_export(args: argparse.Namespace) -> int:
     print(f"wrote {result.header} ({result.bits}-bit {scheme} weights, {result.weight_bytes} bytes of weights, "
           f"scales and biases)")
     print(f"quantised C inference vs the float model: {result.error.describe()}")
+    from .robots.header import HEADER_NAME, render_robot_header
+    robot_header = result.header.parent / HEADER_NAME
+    robot_header.write_text(render_robot_header(robot_file))
+    print(f"wrote {robot_header} (the firmware's compiled-in parameters of robot '{robot_file.name}')")
     _warn(model_warning(Path(args.model) if args.model else model_path(), robot_file))
     return 0
 

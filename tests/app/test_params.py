@@ -8,6 +8,7 @@ import time
 
 import pytest
 
+from wmrfil.fil.reference_firmware import compiled_robot_params
 from wmrfil.protocol import (PARAMS, Ack, Controller, ErrorCode, Nack, ParamGet, ParamSet, ParamType,
                              ParamValue, PathKind, TrackStart, VelocityCmd)
 
@@ -47,7 +48,8 @@ def test_out_of_range_values_are_refused_with_bad_range(target, native_binary) -
                 nack = nack_of(app.request(ParamSet(id=spec.id, value=spec.max)))
                 assert (nack.error, nack.detail) == (ErrorCode.BAD_STATE, spec.id)
                 continue
-            assert isinstance(now, ParamValue) and now.value == pytest.approx(spec.default, rel=1e-7), spec.name
+            compiled = compiled_robot_params().get(spec.name, spec.default)  # a robot parameter: the robot file's
+            assert isinstance(now, ParamValue) and now.value == pytest.approx(compiled, rel=1e-7), spec.name
             for value in (spec.min, spec.max, spec.default):
                 ok = app.request(ParamSet(id=spec.id, value=value))[0]
                 assert isinstance(ok, ParamValue) and ok.value == pytest.approx(value, rel=1e-7), spec.name
@@ -63,8 +65,9 @@ def test_unknown_parameters_and_the_full_listing(target, native_binary) -> None:
         assert [(m.id, m.name, m.index, m.count) for m in listing] == [(p.id, p.name, p.index, len(PARAMS))
                                                                          for p in PARAMS]
         by_name = {m.name: m.value for m in listing}
-        assert (by_name["kx"], by_name["ky"], by_name["pd_kp"], by_name["pd_kd"]) == (4.0, 5.0, pytest.approx(0.05),
-                                                                                     0.0)
+        # kx, ky: protocol/wmr.toml's defaults; the wheel loop: the default robot file's, compiled in
+        # from generated/robot_params.h (feed-forward only: kp 0, kff = K_b / V_s = 0.025)
+        assert (by_name["kx"], by_name["ky"], by_name["pd_kp"], by_name["pd_kd"]) == (4.0, 5.0, 0.0, 0.0)
         assert by_name["pd_kff"] == pytest.approx(0.025) and by_name["cmd_timeout_ms"] == 500
 
 

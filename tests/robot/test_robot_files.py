@@ -97,3 +97,21 @@ def test_track_warns_when_the_gain_model_was_trained_for_another_robot(capsys):
     assert f"trained for robot '{trained_for}', not '{other}'" in err
     assert main(["track", "circle", "--robot", trained_for, "--duration", "1", "--quiet"]) == 0
     assert "trained for" not in capsys.readouterr().err
+
+
+def test_the_committed_robot_header_is_the_default_robot_files():
+    """firmware/generated/robot_params.h is generated (export --robot), never hand-edited: drift check,
+    and what the twin reads from it is the robot file's firmware parameters (float32)."""
+    from wmrfil.resources import generated_header
+    from wmrfil.robots.header import HEADER_NAME, read_robot_header, render_robot_header
+    path = generated_header(HEADER_NAME)
+    assert path.read_text() == render_robot_header(TABLE2), "run host-tool export --robot table2"
+    compiled = read_robot_header(path)
+    for name, value in TABLE2.firmware_params().items():
+        assert compiled[name] == pytest.approx(value, rel=1e-7), name
+
+
+def test_a_robot_the_firmware_cannot_take_is_refused_at_export():
+    from wmrfil.robots.header import render_robot_header
+    with pytest.raises(RobotFileError, match="pd_kp = 0.208333 is outside what the firmware accepts"):
+        render_robot_header(load_robot("table2-kpt50"))

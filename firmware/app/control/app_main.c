@@ -7,6 +7,7 @@
 #include "app.h"
 #include "hal.h"
 #include "param_store.h"
+#include "robot_params.h"
 #include "wmr_app.h"
 #include "wmr_build_config.h"
 #include "wmr_frame.h"
@@ -160,6 +161,7 @@ static void write_record(const wmr_params_t *params, const wmr_key_block_t *key)
 static void load_params(wmr_params_t *params, wmr_key_block_t *key)
 {
     wmr_params_defaults(params);
+    wmr_robot_params_defaults(params); /* the robot file's, exported (generated/robot_params.h) */
     uint8_t image[RECORD_SIZE];
     unsigned rejected = 0u;
     const bool storage = hal_param_capacity() >= sizeof image;

@@ -42,6 +42,13 @@ NO_END_STEP = 0xFFFFFFFF
 MOTION_CLEARS = FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
 
 
+def compiled_robot_params() -> dict[str, float]:
+    """The robot parameters the firmware has compiled in (firmware/generated/robot_params.h)."""
+    from ..resources import generated_header
+    from ..robots.header import HEADER_NAME, read_robot_header
+    return read_robot_header(generated_header(HEADER_NAME))
+
+
 def timeout_ticks(cmd_timeout_ms: int, pd_rate_hz: int) -> int:
     """ceil(ms * rate / 1000) + 1: stale on the first tick at least cmd_timeout_ms after the first tick that saw
     the frame (never early, at most one base period late)."""
@@ -178,6 +185,7 @@ class FirmwareApp:
         self.ticks_per_control = pd_rate_hz // CONTROL_RATE_HZ
         self.base_period = 1.0 / pd_rate_hz
         self.params: dict[str, float] = {p.name: p.default for p in PARAMS}
+        self.params.update(compiled_robot_params())  # generated/robot_params.h, as the C applies it at boot
         for name, value in (params or {}).items():
             spec = next((p for p in PARAMS if p.name == name), None)
             if spec is None or param_check_code(spec.id, value) != ErrorCode.OK:
