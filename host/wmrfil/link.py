@@ -31,7 +31,6 @@ class LinkTiming:
 
     reply_timeout: float = 1.0  # s to wait for an answer to a request
     retries: int = 2  # resends of a request that got no answer
-    heartbeat_period: float = 0.1  # s between host heartbeats while a command must stay alive
 
 
 class Link:
@@ -156,10 +155,16 @@ class Link:
                         f"{self.timing.reply_timeout:g} s ({self.timing.retries + 1} tries): is it powered and "
                         f"running wmr firmware, and is the baud rate right?")
 
+    def ask(self, msg: Message, reply: type[M], what: str = "") -> M:
+        """`request` for a message whose answer is a `reply` (an ACK in its place is an error)."""
+        got = self.request(msg, (reply,), what)
+        if not isinstance(got, reply):
+            raise LinkError(f"the robot answered {what or msg.NAME} with {got.NAME}, not {reply.NAME}")
+        return got
+
     def handshake(self) -> Version:
         """Ask for VERSION and refuse a firmware that speaks another protocol."""
-        reply = self.request(VersionRequest(), (Version,), "VERSION_REQUEST")
-        assert isinstance(reply, Version)
+        reply = self.ask(VersionRequest(), Version, "VERSION_REQUEST")
         try:
             check_version(reply)
         except ProtocolError as exc:

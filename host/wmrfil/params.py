@@ -45,8 +45,7 @@ def list_params(link: Link, pump: Callable[[], None] | None = None) -> list[Para
     """The whole table. The firmware may spread the replies over its ticks (its transmit buffer
     is small): `pump` advances an in-process emulated robot while waiting."""
     link.handshake()
-    first = link.request(ParamGet(id=PARAM_ID_ALL), (ParamValue,), "PARAM_GET all")
-    assert isinstance(first, ParamValue)
+    first = link.ask(ParamGet(id=PARAM_ID_ALL), ParamValue, "PARAM_GET all")
     found = {first.index: first}
     idle_rounds = 0
     while len(found) < first.count:
@@ -56,9 +55,8 @@ def list_params(link: Link, pump: Callable[[], None] | None = None) -> list[Para
         if msg is None and pump and idle_rounds < 20:  # 2 s of firmware time without a reply
             idle_rounds += 1
             continue
-        if msg is None:
+        if not isinstance(msg, ParamValue):
             raise LinkError(f"the robot sent {len(found)} of {first.count} parameters, then stopped")
-        assert isinstance(msg, ParamValue)
         idle_rounds = 0
         found[msg.index] = msg
     return [_entry(found[i]) for i in sorted(found)]
@@ -67,8 +65,7 @@ def list_params(link: Link, pump: Callable[[], None] | None = None) -> list[Para
 def get_param(link: Link, name: str) -> ParamEntry:
     pid = param_id(name)
     link.handshake()
-    reply = link.request(ParamGet(id=pid), (ParamValue,), f"PARAM_GET {name}")
-    assert isinstance(reply, ParamValue)
+    reply = link.ask(ParamGet(id=pid), ParamValue, f"PARAM_GET {name}")
     return _entry(reply)
 
 
@@ -87,9 +84,8 @@ def set_param(link: Link, name: str, value: float) -> ParamEntry:
     pid = param_id(name)
     link.handshake()
     try:
-        reply = link.request(ParamSet(id=pid, value=value), (ParamValue,), f"PARAM_SET {name}={value:g}")
+        reply = link.ask(ParamSet(id=pid, value=value), ParamValue, f"PARAM_SET {name}={value:g}")
     except LinkError as exc:
         spec = PARAMS_BY_NAME[name]
         raise LinkError(f"{exc}; {name} accepts [{spec.min:g}, {spec.max:g}] {spec.unit}".rstrip()) from None
-    assert isinstance(reply, ParamValue)
     return _entry(reply)

@@ -1,13 +1,13 @@
 """Firmware-in-the-loop speed-up over real time: the step path tracked with the PROPOSED
-controller by `host-tool track`'s machinery (EmulatedRobot + TrackSession in lockstep), on the
+controller by `host-tool track`'s machinery (an emulated robot + TrackSession in lockstep), on the
 native build and on the STM32 image under QEMU; simulated seconds / wall seconds."""
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
 
-from ..fil.emulated_robot import EmulatedRobot, build_firmware
-from ..link import Link
+from ..connect import CONTROL_PERIOD, open_robot
+from ..fil.emulated_robot import build_firmware
 from ..track import TrackSession, plan_track
 from .firmware_cost import BenchError
 
@@ -26,21 +26,13 @@ class FilSpeed:
 
 def measure_fil(target: str, duration: float) -> FilSpeed:
     build_firmware("native" if target == "native" else "qemu")  # built before the clock starts
-    robot = EmulatedRobot(target=target).start()
-    try:
-        link = Link(robot.link_path)
-        lockstep = robot.lockstep
-        assert lockstep is not None
-        ticks = int(round(0.1 / robot.base_period))
-        session = TrackSession(link, step_robot=lambda: robot.step(ticks), truth_h=lockstep.plant.point_h)
+    with open_robot(target) as robot, robot.open_link() as link:
+        session = TrackSession(link, step_robot=robot.step, truth_h=robot.truth_h)
         plan = plan_track("step", "proposed", duration)
-        with link:
-            start = time.perf_counter()
-            result = session.run(plan)
-            wall = time.perf_counter() - start
-    finally:
-        robot.close()
+        start = time.perf_counter()
+        result = session.run(plan)
+        wall = time.perf_counter() - start
     steps = len(result.telemetry)
-    if steps < round(duration / 0.1) - 1:
+    if steps < round(duration / CONTROL_PERIOD) - 1:
         raise BenchError(f"the {target} lockstep run stopped after {steps} control steps of {duration:g} s")
-    return FilSpeed(target, steps * 0.1, wall, steps)
+    return FilSpeed(target, steps * CONTROL_PERIOD, wall, steps)

@@ -80,7 +80,8 @@ def run_qemu(elf: Path, timeout: float = 60.0) -> dict[str, int]:
                              "-icount", "shift=0", "-serial", "stdio", "-serial", "null", "-kernel", str(elf)],
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     try:
-        assert proc.stdout is not None
+        if proc.stdout is None:
+            raise BenchError("QEMU started without an output pipe")
         ready, _, _ = select.select([proc.stdout], [], [], timeout)
         line = proc.stdout.readline() if ready else b""
     finally:

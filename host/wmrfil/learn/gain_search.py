@@ -56,8 +56,10 @@ def search_gains(sit: Situations, gain_range: GainRange, loop: LoopConstants, gr
         log_k = torch.tensor(flat.reshape(n, 2), dtype=torch.float64, requires_grad=True)
         cost = rollout(sit, _constant(torch.exp(log_k)), loop).sum()
         cost.backward()
-        assert log_k.grad is not None
-        return float(cost.detach()), log_k.grad.numpy().ravel().copy()
+        grad = log_k.grad
+        if grad is None:  # backward() always fills it for a leaf that requires grad
+            raise RuntimeError("gain search: no gradient after backward()")
+        return float(cost.detach()), grad.numpy().ravel().copy()
 
     iterations = 0
 
