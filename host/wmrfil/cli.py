@@ -220,8 +220,8 @@ def cmd_track(args: argparse.Namespace) -> int:
     display = ProgressDisplay(enabled=not args.quiet)
     with _open_robot(args, args.disturbance) as robot, robot.open_link() as link:
         session = TrackSession(link, step_robot=robot.step if robot.lockstep else None,
-                               truth_h=robot.truth_h if robot.lockstep else None,
-                               progress=_track_progress(display, 0.2))
+                               truth_h=robot.truth_h if robot.lockstep else None)
+        session.progress = _track_progress(display, session.a)
         try:
             result = session.run(plan)
         finally:
@@ -302,12 +302,12 @@ def cmd_flash(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from .logs import read_log
+    from .logs import plot_series as log_series, read_log
     from .plots import plot_series
-    runs = [read_log(f) for f in args.logs]
+    runs = [log_series(read_log(f), Path(f).stem, f) for f in args.logs]
     out = args.out or str(Path(args.logs[0]).with_suffix(".png"))
-    plot_series([s for _, s in runs], out, f"{', '.join(s.label for _, s in runs)}: path vs reference")
-    print(f"wrote {out} ({', '.join(k for k, _ in runs)} log{'s' if len(runs) > 1 else ''})")
+    plot_series(runs, out, f"{', '.join(s.label for s in runs)}: path vs reference")
+    print(f"wrote {out} ({len(runs)} log{'s' if len(runs) > 1 else ''})")
     return 0
 
 
@@ -342,7 +342,7 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     from .teleop import HELP, TeleopState, run_teleop, scripted_keys, terminal_keys
     rows: list[Any] = []
     with _robot_link(args) as (link, tick):
-        limits = {n: get_param(link, n).value for n in ("u_max", "w_max")}
+        limits = {n: get_param(link, n).value for n in ("u_max", "w_max", "a")}
         state = TeleopState(u_max=limits["u_max"], w_max=limits["w_max"])
         if args.keys is not None:
             keys = scripted_keys(args.keys)
@@ -358,8 +358,8 @@ def cmd_teleop(args: argparse.Namespace) -> int:
         if interactive:
             print(file=sys.stderr)
     if args.log:
-        from .logs import write_telemetry_log
-        write_telemetry_log(rows, args.log)
+        from .logs import telemetry_log, write_log
+        write_log(telemetry_log(rows, limits["a"]), args.log)
     print("teleop: ESTOP sent", file=sys.stderr)
     return 0
 
@@ -388,7 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p, "none")
     p.add_argument("--json", action="store_true", help="print a JSON list, one object per run")
     p.add_argument("--plot", metavar="FILE.png")
-    p.add_argument("--log", metavar="FILE.csv", help="per-step log (one file per controller if several)")
+    p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="per-step run log (one file per controller if several)")
     p.set_defaults(func=cmd_sim)
 
     p = sub.add_parser("compare", help="every controller on the paper's four paths: tables 3 and 4, figures")
@@ -421,7 +421,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--controller", choices=["proposed", "kinematic"], default="proposed")
     p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
     p.add_argument("--duration", type=positive, default=None)
-    p.add_argument("--log", metavar="FILE.csv")
+    p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run log: telemetry, the point h (and the true h when emulated)")
     p.add_argument("--plot", metavar="FILE.png")
     p.add_argument("--json", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
@@ -467,7 +467,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("teleop", help="drive the robot from the keyboard (arrows/WASD, space stops, q quits)")
     _add_port_args(p)
     p.add_argument("--keys", metavar="SCRIPT", help="scripted keys, one per 0.1 s ('.' = none, <up> etc.)")
-    p.add_argument("--log", metavar="FILE.csv", help="telemetry log")
+    p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run log of the telemetry")
     p.set_defaults(func=cmd_teleop)
 
     p = sub.add_parser("info", help="what is on the other end: firmware build, protocol, robot file, key")
@@ -478,7 +478,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_port_args(p)
     p.add_argument("--for", dest="for_seconds", type=positive, default=None,
                    help="stop after this many robot seconds (default: until Ctrl-C; 5 s on an emulated robot)")
-    p.add_argument("--log", metavar="FILE.csv", help="write the telemetry here instead of printing it")
+    p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="write the telemetry here (run log) instead of printing it")
     p.set_defaults(func=cmd_listen)
     return parser
 
@@ -493,9 +493,11 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 def cmd_listen(args: argparse.Namespace) -> int:
     from .info import listen
+    from .params import get_param
     seconds = args.for_seconds if args.for_seconds is not None else (None if args.port else 5.0)
     with _robot_link(args) as (link, tick):
-        count = listen(link, tick, seconds, args.log, lambda line: print(line, flush=True))
+        a = get_param(link, "a").value if args.log else 0.0  # the point h of the log
+        count = listen(link, tick, seconds, args.log, lambda line: print(line, flush=True), a)
     if args.log:
         print(f"wrote {args.log} ({count} telemetry messages)")
     return 0

@@ -1,7 +1,6 @@
 """Runs of controllers on paths with their metrics: the library API under `host-tool sim|compare`."""
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -9,6 +8,7 @@ import numpy as np
 
 from .controllers import make_controller
 from .disturbances import Disturbance
+from .logs import Column, RunLog, write_log as write_run_log
 from .metrics import TrackingMetrics, step_response, tracking_metrics
 from .model import PSI, U, W, X, Y, PlantKind, RobotParams, robot_by_name
 from .sim import SimConfig, SimResult, simulate
@@ -64,20 +64,27 @@ def run_case(controller: str, trajectory: Trajectory, scenario: Scenario) -> Cas
     return CaseResult(controller, trajectory.name, evaluate(sim, trajectory), sim)
 
 
-def write_log(result: CaseResult, path: str | Path) -> None:
-    """One row per control instant: time, reference, true state, measurement, command, diagnostics."""
+DIAGNOSTIC_UNITS = {"kx": "1/s", "ky": "1/s", "beta_norm": "1", "mrac_error": "m"}
+
+
+def sim_log(result: CaseResult) -> RunLog:
+    """One row per control instant k (docs/timing.md R1): the reference, the true state (the point
+    h, heading, speeds) and its measurement at t_k, the command computed from them, diagnostics."""
     sim = result.sim
-    keys = sorted(sim.diagnostics)
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t", "x_ref", "y_ref", "x", "y", "psi", "u", "w", "x_meas", "y_meas", "u_cmd", "w_cmd",
-                    "distance_error", *keys])
-        err = sim.distance_error()[:, 0]
-        for k in range(len(sim.t) - 1):
-            s = sim.states[k, 0]
-            w.writerow([f"{sim.t[k]:.3f}", sim.reference.x[k], sim.reference.y[k], s[X], s[Y], s[PSI], s[U], s[W],
-                        sim.measured[k, 0, 0], sim.measured[k, 0, 1], sim.commands[k, 0, 0], sim.commands[k, 0, 1],
-                        err[k], *(sim.diagnostics[key][k, 0] for key in keys)])
+    k = slice(0, len(sim.t) - 1)
+    s = sim.states[k, 0]
+    cols = [Column("t", "s", sim.t[k]), Column("x_ref", "m", sim.reference.x[k]), Column("y_ref", "m", sim.reference.y[k]),
+            Column("x_h", "m", s[:, X]), Column("y_h", "m", s[:, Y]), Column("psi", "rad", s[:, PSI]),
+            Column("u", "m/s", s[:, U]), Column("w", "rad/s", s[:, W]),
+            Column("x_h_meas", "m", sim.measured[k, 0, 0]), Column("y_h_meas", "m", sim.measured[k, 0, 1]),
+            Column("u_cmd", "m/s", sim.commands[k, 0, 0]), Column("w_cmd", "rad/s", sim.commands[k, 0, 1]),
+            Column("distance_error", "m", sim.distance_error()[k, 0])]
+    cols += [Column(key, DIAGNOSTIC_UNITS.get(key, "1"), sim.diagnostics[key][k, 0]) for key in sorted(sim.diagnostics)]
+    return RunLog(tuple(cols))
+
+
+def write_log(result: CaseResult, path: str | Path) -> None:
+    write_run_log(sim_log(result), path)
 
 
 def finite(value: object) -> bool:

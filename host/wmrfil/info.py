@@ -9,7 +9,7 @@ from typing import Callable
 
 from . import __version__
 from .link import Link
-from .logs import write_telemetry_log
+from .logs import telemetry_log, write_log
 from .protocol import FaultFlags, Heartbeat, Mode, Telemetry
 from .protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION
 
@@ -39,9 +39,7 @@ def robot_info(link: Link, tick: Tick = None) -> RobotInfo:
     from .protocol import Version, VersionRequest
     if tick is not None:
         tick()
-    reply = link.request(VersionRequest(), (Version,), "VERSION_REQUEST")
-    if not isinstance(reply, Version):  # request returns only the reply types asked for
-        raise TypeError(f"VERSION_REQUEST answered with {type(reply).__name__}")
+    reply = link.ask(VersionRequest(), Version, "VERSION_REQUEST")
     # the firmware carries no robot file and no signing key yet: it runs its built-in parameter table
     return RobotInfo(reply.build_id, reply.protocol_version, reply.definition_hash,
                      robot_file="none (the firmware's built-in parameters)", key_status="none")
@@ -55,7 +53,7 @@ def telemetry_line(tm: Telemetry) -> str:
 
 
 def listen(link: Link, tick: Tick, seconds: float | None, log: str | Path | None,
-           show: Callable[[str], None]) -> int:
+           show: Callable[[str], None], a: float = 0.2) -> int:
     """Print each TELEMETRY (or write them to `log` as CSV) for `seconds` of robot time (None: until
     interrupted); returns how many came. With `tick` (an emulated robot) the host steps it one
     control period at a time, and sends the heartbeat a listening host owes the firmware."""
@@ -79,4 +77,4 @@ def listen(link: Link, tick: Tick, seconds: float | None, log: str | Path | None
                 return len(received)
     finally:
         if log is not None:
-            write_telemetry_log(received, log)
+            write_log(telemetry_log(received, a), log)

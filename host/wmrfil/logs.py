@@ -1,10 +1,24 @@
-"""Reading the CSV logs that `host-tool sim --log` and `host-tool track|teleop --log` write."""
+"""One log schema for every run (`host-tool sim|track|teleop|listen --log`), docs/conventions.md:
+
+* one time column `t[s]`, then one column per signal, named from the signal vocabulary with its
+  unit in brackets (`x_h[m]`, `u_cmd[m/s]`, `kx[1/s]`; `[1]` for a plain number);
+* values printed with the precision they have: float32 signals (everything the firmware sends) as
+  the shortest text that reads back to the same float32, float64 (the simulator) likewise for
+  float64, integers as integers, the time with the firmware's millisecond resolution;
+* `FILE.csv` writes CSV, `FILE.mcap` the same channels as MCAP (JSON messages on one topic, log
+  time = t), which Foxglove and PlotJuggler open directly.
+
+Every log has the columns `host-tool plot` draws: t, x_h, y_h (the point h), x_ref, y_ref (its
+reference), u_cmd, w_cmd (the limited command).
+"""
 from __future__ import annotations
 
 import csv
+import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Iterable, Sequence
 
 import numpy as np
 
@@ -14,21 +28,108 @@ from .plots import Series
 if TYPE_CHECKING:
     from .protocol import Telemetry
 
-# (path of h, reference, commands) column names, per log kind; the first kind that fits wins
-LAYOUTS = {
-    "track (true pose)": (("x_h_true", "y_h_true"), ("x_ref", "y_ref"), ("v_cmd", "w_cmd")),
-    "track": (("x_h", "y_h"), ("x_ref", "y_ref"), ("v_cmd", "w_cmd")),
-    "sim": (("x", "y"), ("x_ref", "y_ref"), ("u_cmd", "w_cmd")),
-    "teleop": (("x", "y"), ("x_ref", "y_ref"), ("v_cmd", "w_cmd")),  # axle centre; no reference (zeros)
-}
+MCAP_TOPIC = "/wmr/run"
+TIME = "t"
+# The signals `host-tool plot` needs from every log.
+PLOT_SIGNALS = ("x_h", "y_h", "x_ref", "y_ref", "u_cmd", "w_cmd")
+# TELEMETRY fields whose wire name is not yet the vocabulary's (docs/conventions.md).
+TELEMETRY_SIGNAL = {"x": "x_c", "y": "y_c", "v_cmd": "u_cmd", "adapt_param_norm": "beta_norm",
+                    "adapt_error_norm": "mrac_error"}
 
 
 class LogError(WmrError):
     pass
 
 
-def read_log(path: str | Path) -> tuple[str, Series]:
-    """The kind of log and its series (h, reference, commands)."""
+@dataclass(frozen=True)
+class Column:
+    name: str
+    unit: str  # "1" for a plain number
+    values: np.ndarray  # its dtype says how precisely it prints
+
+    @property
+    def header(self) -> str:
+        return f"{self.name}[{self.unit}]"
+
+    def text(self) -> list[str]:
+        v = self.values
+        if self.name == TIME:
+            return [f"{x:.3f}" for x in v]
+        if v.dtype.kind in "iub":
+            return [str(int(x)) for x in v]
+        if v.dtype == np.float32:
+            return [str(x) for x in v]  # numpy prints the shortest text that reads back to this float32
+        return [repr(float(x)) for x in v]
+
+
+@dataclass(frozen=True)
+class RunLog:
+    """The columns of one run, time first."""
+
+    columns: tuple[Column, ...]
+
+    def __post_init__(self) -> None:
+        if not self.columns or self.columns[0].name != TIME:
+            raise ValueError("a run log starts with its time column")
+        n = len(self.columns[0].values)
+        bad = [c.name for c in self.columns if len(c.values) != n]
+        if bad:
+            raise ValueError(f"log columns of another length than t: {', '.join(bad)}")
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        for c in self.columns:
+            if c.name == name:
+                return c.values
+        raise KeyError(name)
+
+    @property
+    def names(self) -> list[str]:
+        return [c.name for c in self.columns]
+
+
+def write_log(log: RunLog, path: str | Path) -> None:
+    """CSV, or MCAP when the file name ends in .mcap."""
+    path = Path(path)
+    if path.suffix.lower() == ".mcap":
+        _write_mcap(log, path)
+        return
+    texts = [c.text() for c in log.columns]
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow([c.header for c in log.columns])
+        w.writerows(zip(*texts))
+
+
+def _write_mcap(log: RunLog, path: Path) -> None:
+    from mcap.writer import Writer
+    schema = {"type": "object", "title": "wmr run sample",
+              "properties": {c.name: {"type": "number", "description": f"[{c.unit}]"} for c in log.columns}}
+    with open(path, "wb") as f:
+        writer = Writer(f)
+        writer.start(profile="", library="wmrfil")
+        schema_id = writer.register_schema(name="wmr.RunSample", encoding="jsonschema",
+                                           data=json.dumps(schema).encode())
+        channel = writer.register_channel(topic=MCAP_TOPIC, message_encoding="json", schema_id=schema_id,
+                                          metadata={c.name: c.unit for c in log.columns})
+        values = [c.values.tolist() for c in log.columns]
+        names = log.names
+        for row in zip(*values):
+            stamp = int(round(row[0] * 1e9))
+            writer.add_message(channel_id=channel, log_time=stamp, publish_time=stamp,
+                               data=json.dumps(dict(zip(names, row))).encode())
+        writer.finish()
+
+
+def _split_header(cell: str) -> tuple[str, str]:
+    cell = cell.strip()
+    if cell.endswith("]") and "[" in cell:
+        name, unit = cell[:-1].split("[", 1)
+        return name, unit
+    return cell, ""
+
+
+def read_log(path: str | Path) -> RunLog:
+    """A CSV log (float64 values); LogError names the file and line of any problem."""
     path = Path(path)
     try:
         with open(path, newline="") as f:
@@ -39,36 +140,52 @@ def read_log(path: str | Path) -> tuple[str, Series]:
         raise LogError(f"{path}: cannot read: {exc}") from None
     if len(rows) < 2:
         raise LogError(f"{path}: no data (a header and at least one row expected)")
-    header = rows[0]
-    for kind, (h, ref, cmd) in LAYOUTS.items():
-        names = ("t", *h, *ref, *cmd)
-        if all(n in header for n in names):
-            break
-    else:
-        raise LogError(f"{path}:1: not a wmr log: needs the columns t, x_ref, y_ref and x, y, u_cmd, w_cmd (sim) or "
-                       "x_h, y_h, v_cmd, w_cmd (track)")
-    cols = [header.index(n) for n in names]
+    header = [_split_header(c) for c in rows[0]]
+    names = [n for n, _ in header]
+    if not names or names[0] != TIME:
+        raise LogError(f"{path}:1: not a wmr log: the first column must be t[s]")
     data = []
     for lineno, row in enumerate(rows[1:], start=2):
         if not row:
             continue
         try:
-            values = [float(row[c]) for c in cols]
-        except (ValueError, IndexError):
+            values = [float(x) for x in row]
+        except ValueError:
             raise LogError(f"{path}:{lineno}: missing or non-numeric value") from None
+        if len(values) != len(names):
+            raise LogError(f"{path}:{lineno}: missing or non-numeric value ({len(values)} of {len(names)} columns)")
         if not all(math.isfinite(v) for v in values):
             raise LogError(f"{path}:{lineno}: non-finite value")
         data.append(values)
-    a = np.array(data)
-    return kind, Series(path.stem, a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 4], a[:, 5], a[:, 6])
+    a = np.array(data, dtype=np.float64)
+    return RunLog(tuple(Column(n, u, a[:, i]) for i, (n, u) in enumerate(header)))
 
 
-def write_telemetry_log(messages: list[Telemetry], path: str | Path) -> None:
-    """TELEMETRY messages as CSV: the robot time in s, then every field (teleop and listen logs)."""
+def plot_series(log: RunLog, label: str, path: str | Path = "") -> Series:
+    """The columns `host-tool plot` draws, from any run log."""
+    missing = [n for n in PLOT_SIGNALS if n not in log.names]
+    if missing:
+        raise LogError(f"{path}:1: not a wmr log: no column {', '.join(missing)} "
+                       f"(needs t, {', '.join(PLOT_SIGNALS)})")
+    return Series(label, log[TIME], *(log[n] for n in PLOT_SIGNALS))
+
+
+# ---- the runs' logs --------------------------------------------------------------------------
+
+def telemetry_log(messages: Sequence[Telemetry], a: float,
+                  extra: Iterable[Column] = ()) -> RunLog:
+    """TELEMETRY messages: t from the firmware time, every field under its signal name and unit
+    (protocol/wmr.toml), and the point h from the odometry (x_c + a cos psi, ...)."""
     from .protocol import Telemetry
-
-    names = [f.name for f in Telemetry.FIELDS]
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t", *names])
-        w.writerows([[f"{m.time_ms / 1000:.3f}", *(getattr(m, n) for n in names)] for m in messages])
+    fields = [f for f in Telemetry.FIELDS if f.name != "time_ms"]
+    t = np.array([m.time_ms for m in messages], dtype=np.float64) / 1000.0
+    cols = [Column(TIME, "s", t)]
+    for f in fields:
+        dtype = np.float32 if f.type == "f32" else np.int64
+        cols.append(Column(TELEMETRY_SIGNAL.get(f.name, f.name), f.unit or "1",
+                           np.array([getattr(m, f.name) for m in messages], dtype=dtype)))
+    log = RunLog(tuple(cols))
+    x_c, y_c, psi = (log[n].astype(np.float64) for n in ("x_c", "y_c", "psi"))
+    h = [Column("x_h", "m", (x_c + a * np.cos(psi)).astype(np.float32)),
+         Column("y_h", "m", (y_c + a * np.sin(psi)).astype(np.float32))]
+    return RunLog((*cols, *h, *extra))

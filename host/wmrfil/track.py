@@ -6,7 +6,6 @@ and collects telemetry, `track_metrics` scores it with the simulator's metrics.
 """
 from __future__ import annotations
 
-import csv
 import math
 import time
 from dataclasses import dataclass, field
@@ -17,6 +16,7 @@ import numpy as np
 
 from .errors import InputError
 from .link import Link, LinkError
+from .logs import Column, telemetry_log, write_log
 from .metrics import TrackingMetrics, step_response, tracking_metrics
 from .protocol import Heartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
 from .protocol.messages import Controller
@@ -171,14 +171,7 @@ class TrackSession:
 
 
 def write_track_log(result: TrackResult, path: str | Path) -> None:
-    """Every telemetry field per control step, plus the true h when the robot was emulated."""
-    fields = [f.name for f in Telemetry.FIELDS]
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t", *fields, "x_h", "y_h", *(["x_h_true", "y_h_true"] if result.truth_h is not None else [])])
-        h = result.estimated_h()
-        for k, m in enumerate(result.telemetry):
-            row = [f"{m.time_ms / 1000:.3f}", *(getattr(m, name) for name in fields), h[k, 0], h[k, 1]]
-            if result.truth_h is not None:
-                row += list(result.truth_h[k])
-            w.writerow(row)
+    """The run log (logs.py) of the telemetry, plus the emulator's true h (docs/timing.md R3)."""
+    truth = result.truth_h
+    extra = [] if truth is None else [Column("x_h_true", "m", truth[:, 0]), Column("y_h_true", "m", truth[:, 1])]
+    write_log(telemetry_log(result.telemetry, result.a, extra), path)

@@ -24,21 +24,21 @@ def test_teleop_scripted_keys_on_the_emulated_robot(tmp_path, capsys):
     out = capsys.readouterr()
     assert "ESTOP sent" in out.err and "pose (" in out.out
     rows = list(csv.DictReader(open(log)))
-    v = [float(r["v_cmd"]) for r in rows]
-    w = [float(r["w_cmd"]) for r in rows]
-    modes = [int(r["mode"]) for r in rows]
+    v = [float(r["u_cmd[m/s]"]) for r in rows]
+    w = [float(r["w_cmd[rad/s]"]) for r in rows]
+    modes = [int(r["mode[1]"]) for r in rows]
     assert max(v) == pytest.approx(0.2, abs=1e-6)  # 4 x 0.05 m/s
     assert max(w) == pytest.approx(0.5, abs=1e-6)  # 2 x 0.25 rad/s
     assert Mode.TELEOP in modes and modes[-1] == Mode.ESTOP
     assert v[-1] == 0.0 and w[-1] == 0.0
-    x_end = float(rows[-1]["x"]) - float(rows[0]["x"])
+    x_end = float(rows[-1]["x_c[m]"]) - float(rows[0]["x_c[m]"])
     assert x_end > 0.1  # it drove forward
 
 
 def test_teleop_respects_the_robot_speed_limit(capsys, tmp_path):
     log = tmp_path / "t.csv"
     assert main(["teleop", "--keys", "w" * 60 + "." * 5, "--log", str(log)]) == 0
-    v = [float(r["v_cmd"]) for r in csv.DictReader(open(log))]
+    v = [float(r["u_cmd[m/s]"]) for r in csv.DictReader(open(log))]
     assert max(v) == pytest.approx(1.75, abs=1e-6)  # u_max of the firmware's parameter table
 
 
@@ -171,9 +171,9 @@ def test_teleop_in_a_plain_terminal(tmp_path):
         os.close(master)
     assert proc.returncode == 0, proc.stderr.read().decode()
     rows = list(csv.DictReader(open(log)))
-    assert max(float(r["v_cmd"]) for r in rows) == pytest.approx(0.15, abs=1e-6)
-    assert max(float(r["w_cmd"]) for r in rows) == pytest.approx(0.25, abs=1e-6)
-    assert int(rows[-1]["mode"]) == Mode.ESTOP
+    assert max(float(r["u_cmd[m/s]"]) for r in rows) == pytest.approx(0.15, abs=1e-6)
+    assert max(float(r["w_cmd[rad/s]"]) for r in rows) == pytest.approx(0.25, abs=1e-6)
+    assert int(rows[-1]["mode[1]"]) == Mode.ESTOP
 
 
 def test_info_reports_the_firmware_build_and_protocol(capsys):
@@ -191,6 +191,6 @@ def test_listen_prints_and_logs_telemetry_in_robot_time(capsys, tmp_path):
     log = tmp_path / "listen.csv"
     assert main(["listen", "--emulator", "python", "--for", "2", "--log", str(log)]) == 0
     rows = log.read_text().splitlines()
-    assert rows[0].startswith("t,time_ms,x,y,psi") and 20 <= len(rows) - 1 <= 22
+    assert rows[0].startswith("t[s],x_c[m],y_c[m],psi[rad],x_ref[m]") and 20 <= len(rows) - 1 <= 22
     t = [float(r.split(",")[0]) for r in rows[1:]]
     assert all(abs(b - a - 0.1) < 1e-9 for a, b in zip(t, t[1:]))  # one row per control period

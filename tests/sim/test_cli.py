@@ -70,7 +70,7 @@ def test_sim_writes_log_and_plot(capsys, tmp_path):
                        "--log", str(log), "--plot", str(png))
     assert code == 0 and "kinematic" in out
     lines = log.read_text().splitlines()
-    assert lines[0].startswith("t,x_ref,y_ref,x,y,psi") and len(lines) == 51
+    assert lines[0].startswith("t[s],x_ref[m],y_ref[m],x_h[m],y_h[m],psi[rad],u[m/s]") and len(lines) == 51
     assert png.stat().st_size > 10_000
 
 
