@@ -186,10 +186,11 @@ class FirmwareApp:
                 raise ValueError(f"parameter {name} = {value} is unknown or out of range")
             self.params[name] = float(struct.unpack("<f", struct.pack("<f", value))[0])
         self.build_id = build_id[:32]
-        # the network the firmware has compiled in, read once (reading it takes ~1 s under load,
-        # longer than a host waits for the ACK of a TRACK_START)
+        # the network the firmware has compiled in, read once (reading it and importing the
+        # controller take seconds on a loaded machine, longer than a host waits for an ACK)
         from ..learn.export import firmware_gain_model
         self.network = firmware_gain_model()
+        make_proposed(self.params, self.network)  # its imports and MRAC design once at boot, not in a TRACK_START
         self.mode = Mode.IDLE
         self.sticky_faults = FaultFlags(0)
         self.report_faults = FaultFlags(0)
