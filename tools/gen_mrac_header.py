@@ -14,9 +14,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
 
 from wmrfil.controllers.mrac import MracDesign  # noqa: E402
 from wmrfil.learn.export import MRAC_HEADER, mrac_header  # noqa: E402
+from wmrfil.protocol.messages import CONTROL_PERIOD_S  # noqa: E402
 from wmrfil.resources import generated_header  # noqa: E402
 
-CONTROL_PERIOD_S = 0.1  # docs/conventions.md
 
 
 def render() -> str:

@@ -3,7 +3,11 @@
 
 Writes, relative to the output root (the repository root by default):
 
-  firmware/proto/wmr_messages.h, .c   message structs, encode / decode / validate, message table
+  firmware/proto/wmr_defs.h           the definition's constants (a leaf: no includes), which the
+                                      fixed runtime (wmr_frame, wmr_cobs, wmr_crc32c) may use
+  firmware/proto/wmr_messages.h, .c   message structs, encode / decode / validate, message table,
+                                      and the firmware side's dispatch (wmr_fw_*: only the
+                                      messages the firmware sends are packed, receives decoded)
   firmware/proto/wmr_params.h, .c     parameter table, a parameter struct, range-checked get / set
   firmware/proto/wmr_reflect.h, .c    field descriptors (used by the C test driver only)
   host/wmrfil/protocol/messages.py    dataclass per message, enums, message table
@@ -28,6 +32,7 @@ import sys
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from string import Template
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DEFINITION = ROOT / "protocol" / "wmr.toml"
@@ -129,11 +134,28 @@ class Param:
     read_only: bool            # PARAM_SET always refused (BAD_STATE)
 
 
+@dataclass(frozen=True)
+class Timing:
+    """The protocol's clock facts (docs/timing.md)."""
+    control_period_ms: int      # Ts: the firmware's control step; one TELEMETRY per step
+    heartbeat_period_ms: int    # the firmware's HEARTBEAT
+    heartbeat_max_ms: int       # each side's heartbeat comes at least this often
+
+    @property
+    def control_rate_hz(self) -> int:
+        return 1000 // self.control_period_ms
+
+    @property
+    def heartbeat_every_control_steps(self) -> int:
+        return self.heartbeat_period_ms // self.control_period_ms
+
+
 @dataclass
 class Definition:
     name: str
     version: int
     max_payload: int
+    timing: Timing = Timing(100, 200, 250)
     enums: list[Enum] = field(default_factory=list)
     structs: dict[str, Struct] = field(default_factory=dict)
     messages: list[Message] = field(default_factory=list)
@@ -242,6 +264,17 @@ def load_definition(path: Path) -> Definition:
     if not isinstance(d.max_payload, int) or not 1 <= d.max_payload <= 245:
         raise DefinitionError("protocol.max_payload must be 1..245 (the whole frame must fit one "
                               "COBS block of 253 bytes)")
+    timing = Timing(*(_need(proto, k, "protocol") for k in ("control_period_ms", "heartbeat_period_ms",
+                                                             "heartbeat_max_ms")))
+    if not all(isinstance(v, int) and v > 0 for v in (timing.control_period_ms, timing.heartbeat_period_ms,
+                                                      timing.heartbeat_max_ms)):
+        raise DefinitionError("protocol: control_period_ms, heartbeat_period_ms, heartbeat_max_ms must be "
+                              "positive integers")
+    if 1000 % timing.control_period_ms or timing.heartbeat_period_ms % timing.control_period_ms \
+            or timing.heartbeat_period_ms > timing.heartbeat_max_ms:
+        raise DefinitionError("protocol: the control period must divide 1 s, the heartbeat period be a "
+                              "multiple of it and at most heartbeat_max_ms")
+    d.timing = timing
 
     enums: dict[str, Enum] = {}
     for i, re_ in enumerate(raw.get("enum", [])):
@@ -347,7 +380,8 @@ def load_definition(path: Path) -> Definition:
 def _semantic(d: Definition) -> dict:
     """Everything that changes meaning on the wire; descriptions and units are left out."""
     return {
-        "protocol": [d.name, d.version, d.max_payload],
+        "protocol": [d.name, d.version, d.max_payload, d.timing.control_period_ms, d.timing.heartbeat_period_ms,
+                     d.timing.heartbeat_max_ms],
         "enums": [[e.name, e.bitmask, [[v.name, v.value] for v in e.values]] for e in d.enums],
         "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields],
                       m.direction, m.port] for m in d.messages],
@@ -467,19 +501,52 @@ def _c_leaves(fields: tuple[Field, ...], structs: dict[str, Struct], offset: int
     return out
 
 
+C_DEFS_H = Template("""/* $note */
+/* The protocol definition's constants. A leaf: it includes nothing, so the fixed runtime below the
+ * generated codec (wmr_frame, wmr_cobs, wmr_crc32c) may use it without depending on the codec. */
+#ifndef WMR_DEFS_H
+#define WMR_DEFS_H
+
+#define WMR_PROTOCOL_VERSION ${version}u
+#define WMR_DEFINITION_HASH 0x${hash}u
+#define WMR_MAX_PAYLOAD ${max_payload}u
+
+/* Clock (docs/timing.md): the control step, one TELEMETRY per step; the firmware's HEARTBEAT;
+ * each side sends its heartbeat at least every WMR_HEARTBEAT_MAX_MS. */
+#define WMR_CONTROL_PERIOD_MS ${control_period_ms}u
+#define WMR_CONTROL_RATE_HZ ${control_rate_hz}u
+#define WMR_CONTROL_PERIOD_S ${control_period_s}
+#define WMR_HEARTBEAT_PERIOD_MS ${heartbeat_period_ms}u
+#define WMR_HEARTBEAT_EVERY_CONTROL_STEPS ${heartbeat_every}u
+#define WMR_HEARTBEAT_MAX_MS ${heartbeat_max_ms}u
+
+/* Array lengths (a batch of REF_POSES carries at most WMR_REF_POSES_SAMPLES_LEN samples) */
+$array_lengths
+
+#endif /* WMR_DEFS_H */
+""")
+
+
+def _array_fields(d: Definition) -> list[tuple[Message, Field]]:
+    return [(m, f) for m in d.messages for f in m.fields if f.is_array and f.type != "char"]
+
+
+def gen_c_defs_h(d: Definition) -> str:
+    t = d.timing
+    return C_DEFS_H.substitute(
+        note=HEADER_NOTE, version=d.version, hash=f"{d.definition_hash:08X}", max_payload=d.max_payload,
+        control_period_ms=t.control_period_ms, control_rate_hz=t.control_rate_hz,
+        control_period_s=c_float(t.control_period_ms / 1000), heartbeat_period_ms=t.heartbeat_period_ms,
+        heartbeat_every=t.heartbeat_every_control_steps, heartbeat_max_ms=t.heartbeat_max_ms,
+        array_lengths="\n".join(f"#define WMR_{m.name}_{f.name.upper()}_LEN {f.count}u" for m, f in _array_fields(d)))
+
+
 def gen_c_messages_h(d: Definition) -> str:
     L = [f"/* {HEADER_NOTE} */", "#ifndef WMR_MESSAGES_H", "#define WMR_MESSAGES_H", "",
-         "#include <stddef.h>", "#include <stdint.h>", "", "#ifdef __cplusplus", 'extern "C" {',
-         "#endif", ""]
-    L += [f"#define WMR_PROTOCOL_VERSION {d.version}u",
-          f"#define WMR_DEFINITION_HASH 0x{d.definition_hash:08X}u",
-          f"#define WMR_MAX_PAYLOAD {d.max_payload}u", f"#define WMR_MSG_COUNT {len(d.messages)}u",
-          ""]
-    L.append("/* Error returns of the codec functions (negative; lengths are >= 0). */")
-    L += ["#define WMR_E_ARG (-1)        /* NULL pointer */",
-          "#define WMR_E_BUFFER (-2)     /* caller buffer too small */",
-          "#define WMR_E_LENGTH (-3)     /* payload longer than the message */",
-          "#define WMR_E_UNKNOWN (-4)    /* unknown message id */", ""]
+         "#include <stddef.h>", "#include <stdint.h>", "", '#include "wmr_defs.h"',
+         '#include "wmr_frame.h" /* the fixed runtime below: framing, COBS, CRC, WMR_E_* */', "",
+         "#ifdef __cplusplus", 'extern "C" {', "#endif", ""]
+    L += [f"#define WMR_MSG_COUNT {len(d.messages)}u", ""]
     for e in d.enums:
         L += c_comment(e.description)
         L.append("typedef enum {")
@@ -548,7 +615,14 @@ def gen_c_messages_h(d: Definition) -> str:
           "    uint32_t crc_extra;   /* CRC seed: hash of the message layout */",
           "    const char *name;", "} wmr_msg_info_t;", "",
           "/* The message's description, or NULL for an unknown id. */",
-          "const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id);", ""]
+          "const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id);", "",
+          "/* This protocol as the framing runtime needs it (wmr_decoder_init). */",
+          "extern const wmr_frame_protocol_t wmr_protocol;", "",
+          "/* A wire frame (0x00, COBS, 0x00) for a payload of msg_id with this protocol's version and",
+          " * the message's CRC seed; returns the number of bytes or WMR_E_UNKNOWN (msg_id),",
+          " * WMR_E_LENGTH (len larger than the message), WMR_E_BUFFER, WMR_E_ARG. */",
+          "int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,",
+          "                     uint8_t *out, size_t cap);", ""]
     L += ["/*",
           " * Per message:",
           " *   wmr_encode_<msg>(msg, payload, cap) writes the payload, trailing zero bytes trimmed;",
@@ -572,6 +646,12 @@ def gen_c_messages_h(d: Definition) -> str:
           "int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg);",
           "wmr_error_code_t wmr_msg_validate(const wmr_msg_t *msg, uint8_t *bad_field);",
           "int wmr_msg_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap);", "",
+          "/* The firmware's side: packs only what the firmware sends (direction fw_to_host), decodes",
+          " * and validates only what it receives (host_to_fw); anything else is WMR_E_UNKNOWN /",
+          " * BAD_MESSAGE. A firmware that calls these links no encoder it never uses. */",
+          "int wmr_fw_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap);",
+          "int wmr_fw_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg);",
+          "wmr_error_code_t wmr_fw_validate(const wmr_msg_t *msg, uint8_t *bad_field);", "",
           "#ifdef __cplusplus", "}", "#endif", "#endif /* WMR_MESSAGES_H */", ""]
     return "\n".join(L)
 
@@ -617,9 +697,40 @@ def _c_validate_lines(m: Message, d: Definition) -> list[str]:
     return L
 
 
+C_PROTOCOL_GLUE = """/* What the framing runtime needs of a message (it knows no generated code). */
+static int wmr_frame_layout_(uint8_t msg_id, wmr_frame_layout_t *out)
+{
+    const wmr_msg_info_t *info = wmr_msg_info(msg_id);
+    if (info == NULL) {
+        return 0;
+    }
+    out->size = info->size;
+    out->frozen = info->frozen;
+    out->crc_extra = info->crc_extra;
+    return 1;
+}
+
+const wmr_frame_protocol_t wmr_protocol = {WMR_PROTOCOL_VERSION, wmr_frame_layout_};
+
+int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,
+                     uint8_t *out, size_t cap)
+{
+    wmr_frame_layout_t layout;
+    if (!wmr_frame_layout_(msg_id, &layout)) {
+        return WMR_E_UNKNOWN;
+    }
+    if (len > layout.size) {
+        return WMR_E_LENGTH;
+    }
+    return wmr_frame_encode_raw(WMR_PROTOCOL_VERSION, msg_id, seq, payload, len, layout.crc_extra,
+                                out, cap);
+}
+"""
+
+
 def gen_c_messages_c(d: Definition) -> str:
     L = [f"/* {HEADER_NOTE} */", '#include "wmr_messages.h"', "", "#include <string.h>", "",
-         '#include "wmr_bytes.h"', '#include "wmr_frame.h"', ""]
+         '#include "wmr_bytes.h"', ""]
     L += ["static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {"]
     for m in d.messages:
         direction = "WMR_DIRECTION_" + m.direction.upper()
@@ -630,6 +741,7 @@ def gen_c_messages_c(d: Definition) -> str:
           "    size_t i;", "    for (i = 0; i < WMR_MSG_COUNT; ++i) {",
           "        if (wmr_msg_table_[i].id == msg_id) {", "            return &wmr_msg_table_[i];",
           "        }", "    }", "    return NULL;", "}", "",
+          C_PROTOCOL_GLUE,
           "static wmr_error_code_t wmr_fail_(uint8_t *bad_field, uint8_t index, wmr_error_code_t code)",
           "{", "    if (bad_field != NULL) {", "        *bad_field = index;", "    }", "    return code;",
           "}", "",
@@ -686,31 +798,37 @@ def gen_c_messages_c(d: Definition) -> str:
               "        return len;", "    }",
               f"    return wmr_frame_encode(WMR_MSG_{m.name}, seq, payload, (size_t)len, out, cap);",
               "}", ""]
-    for op, sig, call, ret_err in (
-        ("encode", "int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap)",
-         "wmr_encode_{s}(&msg->u.{s}, payload, cap)", "WMR_E_UNKNOWN"),
-        ("validate", "wmr_error_code_t wmr_msg_validate(const wmr_msg_t *msg, uint8_t *bad_field)",
-         "wmr_validate_{s}(&msg->u.{s}, bad_field)", "WMR_ERROR_CODE_BAD_MESSAGE"),
-        ("pack", "int wmr_msg_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)",
-         "wmr_pack_{s}(&msg->u.{s}, seq, out, cap)", "WMR_E_UNKNOWN"),
-    ):
-        null_ret = "WMR_ERROR_CODE_BAD_MESSAGE" if op == "validate" else "WMR_E_ARG"
-        L += [sig, "{", "    if (msg == NULL) {", f"        return {null_ret};", "    }",
-              "    switch (msg->msg_id) {"]
-        for m in d.messages:
+    sent_by_fw = [m for m in d.messages if m.direction == "fw_to_host"]
+    received_by_fw = [m for m in d.messages if m.direction == "host_to_fw"]
+    for prefix, which in (("msg", d.messages), ("fw", None)):
+        for op, sig, call, ret_err in (
+            ("encode", "int wmr_{p}_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap)",
+             "wmr_encode_{s}(&msg->u.{s}, payload, cap)", "WMR_E_UNKNOWN"),
+            ("validate", "wmr_error_code_t wmr_{p}_validate(const wmr_msg_t *msg, uint8_t *bad_field)",
+             "wmr_validate_{s}(&msg->u.{s}, bad_field)", "WMR_ERROR_CODE_BAD_MESSAGE"),
+            ("pack", "int wmr_{p}_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)",
+             "wmr_pack_{s}(&msg->u.{s}, seq, out, cap)", "WMR_E_UNKNOWN"),
+        ):
+            if prefix == "fw" and op == "encode":
+                continue  # the firmware packs whole frames
+            messages = which if which is not None else (received_by_fw if op == "validate" else sent_by_fw)
+            null_ret = "WMR_ERROR_CODE_BAD_MESSAGE" if op == "validate" else "WMR_E_ARG"
+            L += [sig.format(p=prefix), "{", "    if (msg == NULL) {", f"        return {null_ret};", "    }",
+                  "    switch (msg->msg_id) {"]
+            for m in messages:
+                s = snake(m.name)
+                L += [f"    case WMR_MSG_{m.name}:", f"        return {call.format(s=s)};"]
+            L += ["    default:", "        break;", "    }"]
+            if op == "validate":
+                L.append("    (void)wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);")
+            L += [f"    return {ret_err};", "}", ""]
+        L += [f"int wmr_{prefix}_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg)",
+              "{", "    if (msg == NULL) {", "        return WMR_E_ARG;", "    }",
+              "    memset(msg, 0, sizeof *msg);", "    msg->msg_id = msg_id;", "    switch (msg_id) {"]
+        for m in (which if which is not None else received_by_fw):
             s = snake(m.name)
-            L += [f"    case WMR_MSG_{m.name}:", f"        return {call.format(s=s)};"]
-        L += ["    default:", "        break;", "    }"]
-        if op == "validate":
-            L.append("    (void)wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);")
-        L += [f"    return {ret_err};", "}", ""]
-    L += ["int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg)",
-          "{", "    if (msg == NULL) {", "        return WMR_E_ARG;", "    }",
-          "    memset(msg, 0, sizeof *msg);", "    msg->msg_id = msg_id;", "    switch (msg_id) {"]
-    for m in d.messages:
-        s = snake(m.name)
-        L += [f"    case WMR_MSG_{m.name}:", f"        return wmr_decode_{s}(payload, len, &msg->u.{s});"]
-    L += ["    default:", "        break;", "    }", "    return WMR_E_UNKNOWN;", "}", ""]
+            L += [f"    case WMR_MSG_{m.name}:", f"        return wmr_decode_{s}(payload, len, &msg->u.{s});"]
+        L += ["    default:", "        break;", "    }", "    return WMR_E_UNKNOWN;", "}", ""]
     return "\n".join(L)
 
 
@@ -1057,13 +1175,36 @@ def _py_class(name: str, doc: str, fields: tuple[Field, ...], d: Definition,
     return L
 
 
+PY_CONSTANTS = Template("""
+# Clock (docs/timing.md): the firmware's control step (one TELEMETRY per step), its HEARTBEAT
+# period, and how often each side's heartbeat comes at the least.
+CONTROL_PERIOD_S = $control_period_s
+CONTROL_RATE_HZ = $control_rate_hz
+HEARTBEAT_PERIOD_S = $heartbeat_period_s
+HEARTBEAT_EVERY_CONTROL_STEPS = $heartbeat_every
+HEARTBEAT_MAX_S = $heartbeat_max_s
+
+# Array lengths (a REF_POSES batch carries at most REF_POSES_SAMPLES_LEN samples)
+$array_lengths
+""")
+
+
+def py_constants(d: Definition) -> str:
+    t = d.timing
+    return PY_CONSTANTS.substitute(
+        control_period_s=repr(t.control_period_ms / 1000), control_rate_hz=t.control_rate_hz,
+        heartbeat_period_s=repr(t.heartbeat_period_ms / 1000), heartbeat_every=t.heartbeat_every_control_steps,
+        heartbeat_max_s=repr(t.heartbeat_max_ms / 1000),
+        array_lengths="\n".join(f"{m.name}_{f.name.upper()}_LEN = {f.count}" for m, f in _array_fields(d)))
+
+
 def gen_py_messages(d: Definition) -> str:
     L = [f'"""Wire messages of the wmr protocol. {HEADER_NOTE}"""', "", "from __future__ import annotations",
          "", "import struct", "from dataclasses import dataclass, field", "from enum import IntEnum, IntFlag",
          "from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar", "",
          "from .errors import ProtocolError", "",
          f"PROTOCOL_VERSION = {d.version}", f"DEFINITION_HASH = 0x{d.definition_hash:08X}",
-         f"MAX_PAYLOAD = {d.max_payload}", "", ""]
+         f"MAX_PAYLOAD = {d.max_payload}", py_constants(d), ""]
     for e in d.enums:
         base = "IntFlag" if e.bitmask else "IntEnum"
         L.append(f"class {e.name}({base}):")
@@ -1270,6 +1411,7 @@ def gen_markdown(d: Definition) -> str:
 
 def generate(d: Definition) -> dict[str, str]:
     return {
+        "firmware/proto/wmr_defs.h": gen_c_defs_h(d),
         "firmware/proto/wmr_messages.h": gen_c_messages_h(d),
         "firmware/proto/wmr_messages.c": gen_c_messages_c(d),
         "firmware/proto/wmr_params.h": gen_c_params_h(d),

@@ -2,8 +2,9 @@
 #ifndef WMR_BUILD_CONFIG_H
 #define WMR_BUILD_CONFIG_H
 
-/* The application's control tick (paper: Ts = 0.1 s). */
-#define WMR_CONTROL_RATE_HZ 10
+/* The application's control tick: WMR_CONTROL_RATE_HZ of the protocol definition (paper:
+ * Ts = 0.1 s). */
+#include "wmr_defs.h"
 
 /* Wheel PD loop rate: 10 (default) or 100 Hz; any multiple of the control rate up to 1 kHz. */
 #ifndef WMR_PD_RATE_HZ
@@ -11,7 +12,7 @@
 #endif
 #if (WMR_PD_RATE_HZ % WMR_CONTROL_RATE_HZ) != 0 || WMR_PD_RATE_HZ < WMR_CONTROL_RATE_HZ || \
     WMR_PD_RATE_HZ > 1000
-#error "WMR_PD_RATE_HZ must be a multiple of the 10 Hz control rate, at most 1000"
+#error "WMR_PD_RATE_HZ must be a multiple of the control rate, at most 1000"
 #endif
 #define WMR_PD_STEPS_PER_TICK (WMR_PD_RATE_HZ / WMR_CONTROL_RATE_HZ)
 

@@ -50,20 +50,6 @@ int wmr_frame_encode_raw(uint8_t version, uint8_t msg_id, uint8_t seq, const uin
     return n + 2;
 }
 
-int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,
-                     uint8_t *out, size_t cap)
-{
-    const wmr_msg_info_t *info = wmr_msg_info(msg_id);
-    if (info == NULL) {
-        return WMR_E_UNKNOWN;
-    }
-    if (len > info->size) {
-        return WMR_E_LENGTH;
-    }
-    return wmr_frame_encode_raw(WMR_PROTOCOL_VERSION, msg_id, seq, payload, len, info->crc_extra,
-                                out, cap);
-}
-
 static void wmr_chunk_reset_(wmr_decoder_t *dec)
 {
     dec->raw_len = 0;
@@ -74,12 +60,13 @@ static void wmr_chunk_reset_(wmr_decoder_t *dec)
     dec->chunk_len = 0;
 }
 
-void wmr_decoder_init(wmr_decoder_t *dec)
+void wmr_decoder_init(wmr_decoder_t *dec, const wmr_frame_protocol_t *protocol)
 {
     if (dec == NULL) {
         return;
     }
     memset(dec, 0, sizeof *dec);
+    dec->protocol = protocol;
     wmr_chunk_reset_(dec);
 }
 
@@ -95,7 +82,7 @@ static void wmr_append_(wmr_decoder_t *dec, uint8_t byte)
 /* Checks a complete COBS-decoded chunk; returns the frame or NULL after counting the error. */
 static const wmr_frame_t *wmr_check_chunk_(wmr_decoder_t *dec)
 {
-    const wmr_msg_info_t *info;
+    wmr_frame_layout_t layout;
     size_t n = dec->raw_len;
     size_t body_len;
     uint8_t version;
@@ -110,22 +97,21 @@ static const wmr_frame_t *wmr_check_chunk_(wmr_decoder_t *dec)
         dec->stats.malformed++;
         return NULL;
     }
-    info = wmr_msg_info(dec->raw[2]);
-    if (info == NULL) {
+    if (dec->protocol == NULL || !dec->protocol->layout(dec->raw[2], &layout)) {
         dec->stats.unknown_msg++;
         return NULL;
     }
     body_len = WMR_HEADER_SIZE + (size_t)payload_len;
-    if (wmr_frame_crc(dec->raw, body_len, info->crc_extra) != wmr_get_u32(&dec->raw[body_len])) {
+    if (wmr_frame_crc(dec->raw, body_len, layout.crc_extra) != wmr_get_u32(&dec->raw[body_len])) {
         dec->stats.crc_errors++;
         return NULL;
     }
     version = dec->raw[0];
-    if (version != WMR_PROTOCOL_VERSION && !info->frozen) {
+    if (version != dec->protocol->version && !layout.frozen) {
         dec->stats.version_errors++;
         return NULL;
     }
-    if (payload_len > info->size) {
+    if (payload_len > layout.size) {
         dec->stats.malformed++;
         return NULL;
     }

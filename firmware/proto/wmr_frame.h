@@ -1,4 +1,7 @@
 /* wmr framing: header + payload + CRC-32C, COBS-encoded, 0x00-delimited (protocol/README.md).
+ * Part of the fixed, hand-written runtime (with wmr_cobs and wmr_crc32c) below the generated
+ * codec: it includes only the definition's constants (wmr_defs.h, a leaf) and learns each
+ * message's layout from the wmr_frame_protocol_t the generated code provides (wmr_protocol).
  *
  *   raw frame  = version u8 | seq u8 | msg_id u8 | len u8 | payload[len] | crc u32 (LE)
  *   crc        = CRC-32C(version .. payload, then crc_extra of msg_id as 4 LE bytes)
@@ -13,11 +16,17 @@
 #include <stdint.h>
 
 #include "wmr_cobs.h"
-#include "wmr_messages.h"
+#include "wmr_defs.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* Error returns of the codec functions (negative; lengths are >= 0). */
+#define WMR_E_ARG (-1)     /* NULL pointer */
+#define WMR_E_BUFFER (-2)  /* caller buffer too small */
+#define WMR_E_LENGTH (-3)  /* payload longer than the message */
+#define WMR_E_UNKNOWN (-4) /* unknown message id */
 
 #define WMR_HEADER_SIZE 4u
 #define WMR_CRC_SIZE 4u
@@ -25,6 +34,20 @@ extern "C" {
 #define WMR_FRAME_RAW_MAX (WMR_HEADER_SIZE + WMR_MAX_PAYLOAD + WMR_CRC_SIZE)
 /* Whole frame on the wire, both delimiters included: a buffer of this size always suffices. */
 #define WMR_FRAME_WIRE_MAX (WMR_COBS_MAX_ENCODED(WMR_FRAME_RAW_MAX) + 2u)
+
+/* What the framing needs to know of a message. */
+typedef struct {
+    uint8_t size;       /* payload bytes before trimming */
+    uint8_t frozen;     /* delivered whatever the frame's protocol version */
+    uint32_t crc_extra; /* CRC seed */
+} wmr_frame_layout_t;
+
+/* A protocol as the framing sees it: its version byte and the layout of each message id (returns
+ * 0 for an unknown id). The generated codec defines one: wmr_protocol. */
+typedef struct {
+    uint8_t version;
+    int (*layout)(uint8_t msg_id, wmr_frame_layout_t *out);
+} wmr_frame_protocol_t;
 
 /* A decoded, checked frame. payload points into the decoder and stays valid until the next
  * wmr_decoder_feed_byte on the same decoder. */
@@ -58,21 +81,19 @@ typedef struct {
     uint32_t chunk_len;  /* encoded bytes since the last delimiter (saturating) */
     wmr_frame_t frame;
     wmr_decoder_stats_t stats;
+    const wmr_frame_protocol_t *protocol;
 } wmr_decoder_t;
 
-void wmr_decoder_init(wmr_decoder_t *dec);
+/* A decoder of protocol's frames (the generated codec's: &wmr_protocol). */
+void wmr_decoder_init(wmr_decoder_t *dec, const wmr_frame_protocol_t *protocol);
 
 /* Feed one received byte. Returns the completed frame when byte is the delimiter that ends a
  * valid frame, else NULL. Never reads or writes outside dec. */
 const wmr_frame_t *wmr_decoder_feed_byte(wmr_decoder_t *dec, uint8_t byte);
 
-/* Write a wire frame (delimiter, COBS, delimiter) for payload into out (cap bytes) with this protocol's
- * version; returns the number of bytes or WMR_E_UNKNOWN (msg_id), WMR_E_LENGTH (len larger than
- * the message), WMR_E_BUFFER, WMR_E_ARG. */
-int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,
-                     uint8_t *out, size_t cap);
-
-/* The same with every header field and the CRC seed given (tests and tools). */
+/* Write a wire frame (delimiter, COBS, delimiter) with every header field and the CRC seed
+ * given; wmr_frame_encode of the generated codec fills them in for a message id. Returns the
+ * number of bytes or WMR_E_LENGTH, WMR_E_BUFFER, WMR_E_ARG. */
 int wmr_frame_encode_raw(uint8_t version, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
                          size_t len, uint32_t crc_extra, uint8_t *out, size_t cap);
 

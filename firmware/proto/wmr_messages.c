@@ -4,7 +4,6 @@
 #include <string.h>
 
 #include "wmr_bytes.h"
-#include "wmr_frame.h"
 
 static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
     {0x01u, 9u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x84DB8B56u, "HEARTBEAT"},
@@ -35,6 +34,35 @@ const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id)
         }
     }
     return NULL;
+}
+
+/* What the framing runtime needs of a message (it knows no generated code). */
+static int wmr_frame_layout_(uint8_t msg_id, wmr_frame_layout_t *out)
+{
+    const wmr_msg_info_t *info = wmr_msg_info(msg_id);
+    if (info == NULL) {
+        return 0;
+    }
+    out->size = info->size;
+    out->frozen = info->frozen;
+    out->crc_extra = info->crc_extra;
+    return 1;
+}
+
+const wmr_frame_protocol_t wmr_protocol = {WMR_PROTOCOL_VERSION, wmr_frame_layout_};
+
+int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,
+                     uint8_t *out, size_t cap)
+{
+    wmr_frame_layout_t layout;
+    if (!wmr_frame_layout_(msg_id, &layout)) {
+        return WMR_E_UNKNOWN;
+    }
+    if (len > layout.size) {
+        return WMR_E_LENGTH;
+    }
+    return wmr_frame_encode_raw(WMR_PROTOCOL_VERSION, msg_id, seq, payload, len, layout.crc_extra,
+                                out, cap);
 }
 
 static wmr_error_code_t wmr_fail_(uint8_t *bad_field, uint8_t index, wmr_error_code_t code)
@@ -1326,6 +1354,99 @@ int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t
         return wmr_decode_hil_sensor(payload, len, &msg->u.hil_sensor);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_decode_hil_actuator(payload, len, &msg->u.hil_actuator);
+    default:
+        break;
+    }
+    return WMR_E_UNKNOWN;
+}
+
+wmr_error_code_t wmr_fw_validate(const wmr_msg_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return WMR_ERROR_CODE_BAD_MESSAGE;
+    }
+    switch (msg->msg_id) {
+    case WMR_MSG_VERSION_REQUEST:
+        return wmr_validate_version_request(&msg->u.version_request, bad_field);
+    case WMR_MSG_HOST_HEARTBEAT:
+        return wmr_validate_host_heartbeat(&msg->u.host_heartbeat, bad_field);
+    case WMR_MSG_ESTOP:
+        return wmr_validate_estop(&msg->u.estop, bad_field);
+    case WMR_MSG_VELOCITY_CMD:
+        return wmr_validate_velocity_cmd(&msg->u.velocity_cmd, bad_field);
+    case WMR_MSG_TRACK_START:
+        return wmr_validate_track_start(&msg->u.track_start, bad_field);
+    case WMR_MSG_TRACK_STOP:
+        return wmr_validate_track_stop(&msg->u.track_stop, bad_field);
+    case WMR_MSG_REF_POSES:
+        return wmr_validate_ref_poses(&msg->u.ref_poses, bad_field);
+    case WMR_MSG_PARAM_GET:
+        return wmr_validate_param_get(&msg->u.param_get, bad_field);
+    case WMR_MSG_PARAM_SET:
+        return wmr_validate_param_set(&msg->u.param_set, bad_field);
+    case WMR_MSG_HIL_SENSOR:
+        return wmr_validate_hil_sensor(&msg->u.hil_sensor, bad_field);
+    default:
+        break;
+    }
+    (void)wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    return WMR_ERROR_CODE_BAD_MESSAGE;
+}
+
+int wmr_fw_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    if (msg == NULL) {
+        return WMR_E_ARG;
+    }
+    switch (msg->msg_id) {
+    case WMR_MSG_HEARTBEAT:
+        return wmr_pack_heartbeat(&msg->u.heartbeat, seq, out, cap);
+    case WMR_MSG_VERSION:
+        return wmr_pack_version(&msg->u.version, seq, out, cap);
+    case WMR_MSG_ACK:
+        return wmr_pack_ack(&msg->u.ack, seq, out, cap);
+    case WMR_MSG_NACK:
+        return wmr_pack_nack(&msg->u.nack, seq, out, cap);
+    case WMR_MSG_PARAM_VALUE:
+        return wmr_pack_param_value(&msg->u.param_value, seq, out, cap);
+    case WMR_MSG_TELEMETRY:
+        return wmr_pack_telemetry(&msg->u.telemetry, seq, out, cap);
+    case WMR_MSG_HIL_ACTUATOR:
+        return wmr_pack_hil_actuator(&msg->u.hil_actuator, seq, out, cap);
+    default:
+        break;
+    }
+    return WMR_E_UNKNOWN;
+}
+
+int wmr_fw_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg)
+{
+    if (msg == NULL) {
+        return WMR_E_ARG;
+    }
+    memset(msg, 0, sizeof *msg);
+    msg->msg_id = msg_id;
+    switch (msg_id) {
+    case WMR_MSG_VERSION_REQUEST:
+        return wmr_decode_version_request(payload, len, &msg->u.version_request);
+    case WMR_MSG_HOST_HEARTBEAT:
+        return wmr_decode_host_heartbeat(payload, len, &msg->u.host_heartbeat);
+    case WMR_MSG_ESTOP:
+        return wmr_decode_estop(payload, len, &msg->u.estop);
+    case WMR_MSG_VELOCITY_CMD:
+        return wmr_decode_velocity_cmd(payload, len, &msg->u.velocity_cmd);
+    case WMR_MSG_TRACK_START:
+        return wmr_decode_track_start(payload, len, &msg->u.track_start);
+    case WMR_MSG_TRACK_STOP:
+        return wmr_decode_track_stop(payload, len, &msg->u.track_stop);
+    case WMR_MSG_REF_POSES:
+        return wmr_decode_ref_poses(payload, len, &msg->u.ref_poses);
+    case WMR_MSG_PARAM_GET:
+        return wmr_decode_param_get(payload, len, &msg->u.param_get);
+    case WMR_MSG_PARAM_SET:
+        return wmr_decode_param_set(payload, len, &msg->u.param_set);
+    case WMR_MSG_HIL_SENSOR:
+        return wmr_decode_hil_sensor(payload, len, &msg->u.hil_sensor);
     default:
         break;
     }

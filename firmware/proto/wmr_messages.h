@@ -5,20 +5,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "wmr_defs.h"
+#include "wmr_frame.h" /* the fixed runtime below: framing, COBS, CRC, WMR_E_* */
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define WMR_PROTOCOL_VERSION 1u
-#define WMR_DEFINITION_HASH 0x53713AB3u
-#define WMR_MAX_PAYLOAD 240u
 #define WMR_MSG_COUNT 17u
-
-/* Error returns of the codec functions (negative; lengths are >= 0). */
-#define WMR_E_ARG (-1)        /* NULL pointer */
-#define WMR_E_BUFFER (-2)     /* caller buffer too small */
-#define WMR_E_LENGTH (-3)     /* payload longer than the message */
-#define WMR_E_UNKNOWN (-4)    /* unknown message id */
 
 /* Operating mode of the firmware.
  */
@@ -395,6 +389,15 @@ typedef struct {
 /* The message's description, or NULL for an unknown id. */
 const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id);
 
+/* This protocol as the framing runtime needs it (wmr_decoder_init). */
+extern const wmr_frame_protocol_t wmr_protocol;
+
+/* A wire frame (0x00, COBS, 0x00) for a payload of msg_id with this protocol's version and
+ * the message's CRC seed; returns the number of bytes or WMR_E_UNKNOWN (msg_id),
+ * WMR_E_LENGTH (len larger than the message), WMR_E_BUFFER, WMR_E_ARG. */
+int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,
+                     uint8_t *out, size_t cap);
+
 /*
  * Per message:
  *   wmr_encode_<msg>(msg, payload, cap) writes the payload, trailing zero bytes trimmed;
@@ -481,6 +484,13 @@ int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap);
 int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg);
 wmr_error_code_t wmr_msg_validate(const wmr_msg_t *msg, uint8_t *bad_field);
 int wmr_msg_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+
+/* The firmware's side: packs only what the firmware sends (direction fw_to_host), decodes
+ * and validates only what it receives (host_to_fw); anything else is WMR_E_UNKNOWN /
+ * BAD_MESSAGE. A firmware that calls these links no encoder it never uses. */
+int wmr_fw_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_fw_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg);
+wmr_error_code_t wmr_fw_validate(const wmr_msg_t *msg, uint8_t *bad_field);
 
 #ifdef __cplusplus
 }

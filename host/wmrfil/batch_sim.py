@@ -19,6 +19,7 @@ from .disturbances import Disturbance
 from .kernels import (A_ROW, DYNAMIC_AMP_ROW, KINEMATIC_AMP_ROW, LATERAL_SLIP_GAIN_ROW, PARAM_ROWS, SLIP_RATIO_ROW,
                       TRACK_ROW, advance_dynamic, advance_kinematic)
 from .model import STATE_SIZE, Limits, PlantKind, RobotParams
+from .protocol.messages import CONTROL_PERIOD_S
 from .sim import SimConfig
 from .trajectories import Reference
 
@@ -95,7 +96,7 @@ def noise_per_run(seeds: Sequence[int], sigmas: Sequence[float], steps: int) -> 
 
 
 def run_batch(controller: Controller, reference: Reference, plant: BatchPlant, limits: Limits, steps: int,
-              control_period: float = 0.1, plant_step: float = 0.02, noise: np.ndarray | None = None,
+              control_period: float = CONTROL_PERIOD_S, plant_step: float = 0.02, noise: np.ndarray | None = None,
               initial_state: Sequence[float] = (0.0, 0.0, 0.0, 0.0, 0.0), keep_states: bool = False) -> BatchResult:
     """`simulate`'s loop with the compiled plant; reference arrays are (K+1,) or (K+1, n)."""
     n, ts = plant.n, control_period

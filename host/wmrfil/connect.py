@@ -19,8 +19,8 @@ from typing import Protocol
 from .disturbances import Disturbance
 from .errors import InputError
 from .link import Link
+from .protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
 
-CONTROL_PERIOD = 0.1  # s; the firmware's control period (docs/timing.md)
 EMULATORS = ("native", "qemu", "python")
 SERIAL = "serial"
 

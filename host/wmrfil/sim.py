@@ -12,6 +12,7 @@ from .control_law import limit_command
 from .controllers.base import Controller, Observation
 from .disturbances import Disturbance
 from .model import PSI, STATE_SIZE, U, W, X, Y, PlantKind, RobotParams, dynamic_derivative, kinematic_derivative
+from .protocol.messages import CONTROL_PERIOD_S
 from .trajectories import Reference, Trajectory
 
 
@@ -23,7 +24,7 @@ class SimConfig:
     plant: PlantKind = PlantKind.DYNAMIC
     disturbance: Disturbance = field(default_factory=Disturbance)
     duration: float | None = None  # default: the path's own
-    control_period: float = 0.1
+    control_period: float = CONTROL_PERIOD_S  # the firmware's (protocol/wmr.toml)
     plant_step: float = 0.02
     seed: int = 0
     n_robots: int = 1

@@ -16,6 +16,7 @@ from typing import Callable, Iterator
 
 from .link import Link
 from .protocol import Estop, EstopAction, FaultFlags, Mode, Telemetry, VelocityCmd
+from .protocol.messages import CONTROL_PERIOD_S
 
 ARROWS = {"\x1b[A": "up", "\x1b[B": "down", "\x1b[C": "right", "\x1b[D": "left"}
 KEYMAP = {"w": "up", "s": "down", "a": "left", "d": "right", " ": "stop", "q": "quit", "\x1b": "quit",
@@ -95,7 +96,7 @@ def scripted_keys(script: str) -> Iterator[str | None]:
 
 def run_teleop(link: Link, keys: Iterator[str | None], state: TeleopState,
                show: Callable[[str], None], on_telemetry: Callable[[Telemetry], None] | None = None,
-               tick: Callable[[], None] | None = None, realtime: bool = True, period: float = 0.1) -> TeleopState:
+               tick: Callable[[], None] | None = None, realtime: bool = True, period: float = CONTROL_PERIOD_S) -> TeleopState:
     """Drive until quit: send the target every period (keeps the command alive), show telemetry.
 
     `tick` advances an in-process emulated robot by one control period (lockstep); `realtime`

@@ -19,11 +19,9 @@ from .link import Link, LinkError
 from .logs import Column, telemetry_log, write_log
 from .metrics import TrackingMetrics, step_response, tracking_metrics
 from .protocol import HostHeartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
-from .protocol.messages import Controller
+from .protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD, REF_POSES_SAMPLES_LEN as REF_BATCH, Controller
 from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
 
-CONTROL_PERIOD = 0.1
-REF_BATCH = 11  # samples per REF_POSES frame (protocol/wmr.toml)
 REF_AHEAD = 40  # samples streamed ahead of the robot's path time
 
 

@@ -29,13 +29,13 @@ class Trace:
 
 
 def run_closed_loop(app: AppUnderTest, ticks: int, plant: MotorLevelPlant | None = None,
-                    heartbeat_every: int = 2) -> tuple[Trace, MotorLevelPlant]:
-    """Tick `app` against its own plant, a host heartbeat every `heartbeat_every` ticks."""
+                    host_beat_ticks: int = 2) -> tuple[Trace, MotorLevelPlant]:
+    """Tick `app` against its own plant, a host heartbeat every `host_beat_ticks` ticks."""
     plant = plant or start_plant()
     trace = Trace()
     period = 1.0 / app.pd_rate_hz
     for k in range(ticks):
-        if heartbeat_every and k % heartbeat_every == 0:
+        if host_beat_ticks and k % host_beat_ticks == 0:
             app.send(host_heartbeat())
         res = app.tick(*plant.encoder_counts())
         plant.advance(res.duties[0], res.duties[1], period)

@@ -45,7 +45,7 @@ static void port_send(void *ctx, const wmr_msg_t *msg)
 {
     out_port_t *out = (out_port_t *)ctx;
     uint8_t wire[WMR_FRAME_WIRE_MAX];
-    const int n = wmr_msg_pack(msg, out->seq, wire, sizeof wire);
+    const int n = wmr_fw_pack(msg, out->seq, wire, sizeof wire);
     if (n <= 0 || hal_port_write_space(out->port) < (size_t)n) {
         out->dropped++;
         return;
@@ -189,8 +189,8 @@ int app_main(void)
     wmr_params_t params;
     load_params(&params);
     wmr_app_init(&loop.app, &params, WMR_BUILD_ID);
-    wmr_decoder_init(&loop.link_decoder);
-    wmr_decoder_init(&loop.hil_decoder);
+    wmr_decoder_init(&loop.link_decoder, &wmr_protocol);
+    wmr_decoder_init(&loop.hil_decoder, &wmr_protocol);
     loop.link_out.port = HAL_PORT_LINK;
     loop.hil_out.port = HAL_PORT_HIL;
     loop.link_sink.send = port_send;

@@ -32,7 +32,7 @@ wmr_error_code_t wmr_refbuf_push(wmr_refbuf_t *buf, const wmr_ref_poses_t *batch
     if (!restart && (batch->first_index != buf->next_index || buf->final)) {
         return WMR_ERROR_CODE_REF_SEQUENCE;
     }
-    if (batch->count > 11u) {
+    if (batch->count > WMR_REF_POSES_SAMPLES_LEN) {
         return WMR_ERROR_CODE_BAD_RANGE;
     }
     /* check everything before storing anything: a batch is taken whole or not at all */

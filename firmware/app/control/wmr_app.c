@@ -208,12 +208,12 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
         return;
     }
     wmr_msg_t msg;
-    if (wmr_msg_decode(msg_id, payload, payload_len, &msg) != 0) {
+    if (wmr_fw_decode(msg_id, payload, payload_len, &msg) != 0) {
         send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
         return;
     }
     uint8_t bad_field = 0u;
-    const wmr_error_code_t valid = wmr_msg_validate(&msg, &bad_field);
+    const wmr_error_code_t valid = wmr_fw_validate(&msg, &bad_field);
     if (valid != WMR_ERROR_CODE_OK) {
         send_nack(sink, msg_id, seq, valid, bad_field);
         return;

@@ -18,9 +18,9 @@
 #include "wmr_messages.h"
 #include "wmr_params.h"
 
-#define WMR_CONTROL_PERIOD_S 0.1f
+/* WMR_CONTROL_PERIOD_S, WMR_CONTROL_RATE_HZ, WMR_HEARTBEAT_EVERY_CONTROL_STEPS: the protocol
+ * definition's (wmr_defs.h) */
 #define WMR_BASE_TICKS_PER_CONTROL (WMR_PD_RATE_HZ / WMR_CONTROL_RATE_HZ)
-#define WMR_HEARTBEAT_EVERY_CONTROL_STEPS 2u
 #define WMR_BUILD_ID_LEN 32u
 
 /* Where the app's messages to the host go (the target packs them into frames). */

@@ -46,7 +46,7 @@ static void pack_send(void *ctx, const wmr_msg_t *msg)
 {
     bench_sink_t *s = (bench_sink_t *)ctx;
     uint8_t wire[WMR_FRAME_WIRE_MAX];
-    const int n = wmr_msg_pack(msg, s->seq, wire, sizeof wire);
+    const int n = wmr_fw_pack(msg, s->seq, wire, sizeof wire);
     if (n > 0) {
         s->wire_bytes += (uint32_t)n;
         s->frames++;
@@ -59,9 +59,9 @@ static void host_frame(wmr_app_t *app, const wmr_msg_t *msg, uint8_t seq,
                        const wmr_app_sink_t *sink)
 {
     uint8_t wire[WMR_FRAME_WIRE_MAX];
-    const int n = wmr_msg_pack(msg, seq, wire, sizeof wire);
+    const int n = wmr_fw_pack(msg, seq, wire, sizeof wire);
     wmr_decoder_t dec;
-    wmr_decoder_init(&dec);
+    wmr_decoder_init(&dec, &wmr_protocol);
     for (int i = 0; i < n; i++) {
         const wmr_frame_t *f = wmr_decoder_feed_byte(&dec, wire[i]);
         if (f != NULL) {

@@ -108,7 +108,7 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    wmr_decoder_init(&dec);
+    wmr_decoder_init(&dec, &wmr_protocol);
     for (i = 0; i < total; ++i) {
         const wmr_frame_t *f = wmr_decoder_feed_byte(&dec, stream[i]);
         while (next < frames && sent[next].end < i) next++;

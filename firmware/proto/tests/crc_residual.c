@@ -148,7 +148,7 @@ int main(int argc, char **argv)
             }
             /* CRC-32C through the real decoder */
             if (changed) {
-                wmr_decoder_init(&dec);
+                wmr_decoder_init(&dec, &wmr_protocol);
                 for (i = 0; i < (size_t)n; ++i) {
                     const wmr_frame_t *f = wmr_decoder_feed_byte(&dec, i + 1u == (size_t)n ? 0u : wire[i]);
                     if (f != NULL && (f->seq != seq || f->msg_id != info->id || f->payload_len != len ||

@@ -14,7 +14,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     wmr_decoder_t dec;
     size_t i;
-    wmr_decoder_init(&dec);
+    wmr_decoder_init(&dec, &wmr_protocol);
     for (i = 0; i < size; ++i) {
         const wmr_frame_t *f = wmr_decoder_feed_byte(&dec, data[i]);
         wmr_msg_t msg;

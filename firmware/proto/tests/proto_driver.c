@@ -131,7 +131,7 @@ static void cmd_decode(const char *hex)
         printf("ERR hex\n");
         return;
     }
-    wmr_decoder_init(&dec);
+    wmr_decoder_init(&dec, &wmr_protocol);
     for (i = 0; i < n; ++i) {
         const wmr_frame_t *f = wmr_decoder_feed_byte(&dec, bytes[i]);
         wmr_msg_t msg;

@@ -99,7 +99,7 @@ static void test_frames(void)
     CHECK(n > 2 && wire[0] == 0u && wire[n - 1] == 0u && memchr(&wire[1], 0, (size_t)n - 2u) == NULL);
     CHECK(wmr_pack_telemetry(&t, 42, wire, (size_t)n - 1u) == WMR_E_BUFFER);
 
-    wmr_decoder_init(&dec);
+    wmr_decoder_init(&dec, &wmr_protocol);
     for (i = 0; i < sizeof garbage; ++i) garbage[i] = (uint8_t)((i * 37u + 11u) & 0xFFu);
     (void)feed(&dec, garbage, sizeof garbage, &count);
     CHECK(count == 0);
@@ -115,7 +115,7 @@ static void test_frames(void)
     CHECK(dec.stats.frames_ok == 1 && dec.stats.bytes_dropped > 0);
 
     /* a flipped bit is caught */
-    wmr_decoder_init(&dec);
+    wmr_decoder_init(&dec, &wmr_protocol);
     count = 0;
     wire[5] ^= 0x10u;
     (void)feed(&dec, wire, (size_t)n, &count);
@@ -133,7 +133,7 @@ static void test_frames(void)
         len = wmr_encode_version(&v, payload, sizeof payload);
         CHECK(len >= 0 && info != NULL);
         if (info != NULL && len >= 0) {
-            wmr_decoder_init(&dec);
+            wmr_decoder_init(&dec, &wmr_protocol);
             count = 0;
             n = wmr_frame_encode_raw(9, WMR_MSG_VERSION, 1, payload, (size_t)len, info->crc_extra,
                                      wire, sizeof wire);
@@ -148,7 +148,7 @@ static void test_frames(void)
     }
 
     /* an endless run without delimiter never overruns, then resynchronises */
-    wmr_decoder_init(&dec);
+    wmr_decoder_init(&dec, &wmr_protocol);
     count = 0;
     memset(garbage, 0xFF, sizeof garbage);
     (void)feed(&dec, garbage, sizeof garbage, &count);
@@ -167,7 +167,7 @@ static void test_frames(void)
         memset(&e, 0, sizeof e);
         n = wmr_pack_estop(&e, 0, wire, sizeof wire);
         CHECK(n == 11); /* delimiter + 8 raw bytes + 1 COBS + delimiter */
-        wmr_decoder_init(&dec);
+        wmr_decoder_init(&dec, &wmr_protocol);
         count = 0;
         f = feed(&dec, wire, (size_t)n, &count);
         CHECK(count == 1 && f != NULL && f->payload_len == 0u);

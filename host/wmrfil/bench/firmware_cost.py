@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import WmrError
+from ..protocol.messages import CONTROL_PERIOD_S
 
 TICK_LINE = re.compile(
     rb"tickbench ticks=(\d+) runs=(\d+) pd_steps=(\d+) weight_bits=(\d+) cycles_min=(\d+) "
@@ -23,7 +24,6 @@ KEYS = ("ticks", "runs", "pd_steps", "weight_bits", "min", "mean", "max", "hz", 
         "late_error_mm", "wire_bytes", "nn_mean", "pack_mean", "checksum")
 ICOUNT_NS_PER_INSN = 1.0  # -icount shift=0: 2^0 ns of virtual time per instruction
 STM32_HZ = 168_000_000
-CONTROL_PERIOD_S = 0.1
 
 
 class BenchError(WmrError):

@@ -13,6 +13,7 @@ from ..batch_sim import run_like_simulate
 from ..controllers import make_controller
 from ..disturbances import parse_disturbance
 from ..model import PlantKind, robot_by_name
+from ..protocol.messages import CONTROL_PERIOD_S
 from ..sim import SimConfig, simulate
 from ..trajectories import Circle
 
@@ -34,7 +35,7 @@ def _config(case: str, n_robots: int, steps: int) -> SimConfig:
     plant, dist = CASES[case]
     robot = robot_by_name("table2")
     return SimConfig(Circle(), robot, plant=PlantKind(plant), disturbance=parse_disturbance(dist),
-                     n_robots=n_robots, duration=steps * 0.1)
+                     n_robots=n_robots, duration=steps * CONTROL_PERIOD_S)
 
 
 def batched_rates(case: str, n_robots: int, steps: int) -> tuple[float, float]:

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from ..protocol.messages import CONTROL_PERIOD_S
 from ..resources import firmware_dir
 from .table import BenchTable, Figure, machine_line
 
@@ -14,7 +15,6 @@ TICK_AIM = 20_000          # instructions per 10 Hz tick (issue 8)
 FIL_AIM = 100.0            # native lockstep speed-up over real time (issue 6)
 SIM_AIMS = {"kinematic": 1e7, "dynamic": 3e6}  # robot-steps/s on two cores (issue 16)
 FLASH_LIMIT, RAM_LIMIT = 65536, 20480  # firmware/config.mk
-PERIOD_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -52,7 +52,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
         export8_s = export_header(8, Path(tmp) / "gain_mlp_8.h")
     for r in ticks:
         ms = r.instructions / 168e6 * 1e3
-        note = (f"{ms:.3f} ms at 168 MHz = {100 * ms / (PERIOD_S * 1e3):.2f} % of the 100 ms period; "
+        note = (f"{ms:.3f} ms at 168 MHz = {100 * ms / (CONTROL_PERIOD_S * 1e3):.2f} % of the 100 ms period; "
                 f"max {r.instructions_max:,.0f}")
         if not r.tracked:
             note += "; WARNING: left TRACK during the run"

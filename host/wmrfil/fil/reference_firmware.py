@@ -30,12 +30,11 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Esto
                         FrameDecoder, Heartbeat, HilActuator, HostHeartbeat, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
                         ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
                         Version, VersionRequest, encode_frame, param_check_code)
-from ..protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION, Controller, first_invalid_field
+from ..protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, CONTROL_RATE_HZ, DEFINITION_HASH,
+                                 HEARTBEAT_EVERY_CONTROL_STEPS, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
+                                 first_invalid_field)
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
-CONTROL_RATE_HZ = 10
-CONTROL_PERIOD = 0.1  # s, Ts
-HEARTBEAT_EVERY_CONTROL_STEPS = 2  # 0.2 s: the protocol asks for at least every 0.25 s
 REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
 BUILD_ID = "python-twin"
 NO_END_STEP = 0xFFFFFFFF
@@ -80,7 +79,7 @@ class RefBuffer:
         restart = batch.first_index == 0
         if not restart and (batch.first_index != self.next_index or self.final):
             return ErrorCode.REF_SEQUENCE, 0
-        if batch.count > 11:
+        if batch.count > REF_POSES_SAMPLES_LEN:
             return ErrorCode.BAD_RANGE, 0
         have_prev = False if restart else self.any
         prev_t = self.last.t

@@ -10,8 +10,19 @@ from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar
 from .errors import ProtocolError
 
 PROTOCOL_VERSION = 1
-DEFINITION_HASH = 0x53713AB3
+DEFINITION_HASH = 0xDA6BBEDB
 MAX_PAYLOAD = 240
+
+# Clock (docs/timing.md): the firmware's control step (one TELEMETRY per step), its HEARTBEAT
+# period, and how often each side's heartbeat comes at the least.
+CONTROL_PERIOD_S = 0.1
+CONTROL_RATE_HZ = 10
+HEARTBEAT_PERIOD_S = 0.2
+HEARTBEAT_EVERY_CONTROL_STEPS = 2
+HEARTBEAT_MAX_S = 0.25
+
+# Array lengths (a REF_POSES batch carries at most REF_POSES_SAMPLES_LEN samples)
+REF_POSES_SAMPLES_LEN = 11
 
 
 class Mode(IntEnum):

@@ -8,11 +8,11 @@ from ..batch_sim import BatchPlant, noise_per_run, run_batch
 from ..controllers import make_controller
 from ..disturbances import parse_disturbance
 from ..model import PhysicalParams, robot_by_name
+from ..protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
 from .runs import FIRMWARE, Batch, make_path, path_label, run_key, KEY_FIELDS
 from .spec import SweepSpec
 from .variation import Variation, draw_variation
 
-CONTROL_PERIOD = 0.1
 METRIC_FIELDS = ("iae", "ise", "mae", "final_error_m", "max_error_m", "control_effort")
 ALPHA_FIELDS = tuple(f"alpha_{i}" for i in range(1, 7))
 

@@ -19,7 +19,7 @@ static wmr_ref_poses_t batch(uint32_t first, uint8_t count, uint8_t final, float
     b.first_index = first;
     b.count = count;
     b.final = final;
-    for (uint8_t i = 0u; i < count && i < 11u; i++) {
+    for (uint8_t i = 0u; i < count && i < WMR_REF_POSES_SAMPLES_LEN; i++) {
         const float t = t0 + dt * (float)i;
         b.samples[i].t = t;
         b.samples[i].x = 2.0f * t;
@@ -38,16 +38,16 @@ static void test_refbuf(void)
     wmr_refbuf_reset(&buf);
     CHECK(wmr_refbuf_sample(&buf, 0.0f, &s) == WMR_REF_EMPTY);
 
-    wmr_ref_poses_t b = batch(0u, 11u, 0u, 0.0f, 0.5f); /* t = 0 .. 5 */
+    wmr_ref_poses_t b = batch(0u, WMR_REF_POSES_SAMPLES_LEN, 0u, 0.0f, 0.5f); /* t = 0 .. 5 */
     CHECK(wmr_refbuf_push(&buf, &b, &bad) == WMR_ERROR_CODE_OK);
     b = batch(5u, 3u, 0u, 5.5f, 0.5f);
     CHECK(wmr_refbuf_push(&buf, &b, &bad) == WMR_ERROR_CODE_REF_SEQUENCE);
-    b = batch(11u, 3u, 0u, 5.0f, 0.5f); /* t = 5.0 repeats the last time */
+    b = batch(WMR_REF_POSES_SAMPLES_LEN, 3u, 0u, 5.0f, 0.5f); /* t = 5.0 repeats the last time */
     CHECK(wmr_refbuf_push(&buf, &b, &bad) == WMR_ERROR_CODE_BAD_RANGE && bad == 0u);
-    b = batch(11u, 3u, 0u, 5.5f, 0.5f);
+    b = batch(WMR_REF_POSES_SAMPLES_LEN, 3u, 0u, 5.5f, 0.5f);
     b.samples[2].y = NAN;
     CHECK(wmr_refbuf_push(&buf, &b, &bad) == WMR_ERROR_CODE_BAD_RANGE && bad == 2u);
-    CHECK(buf.count == 11u && buf.next_index == 11u); /* refused batches left no trace */
+    CHECK(buf.count == WMR_REF_POSES_SAMPLES_LEN && buf.next_index == WMR_REF_POSES_SAMPLES_LEN); /* refused batches left no trace */
 
     /* interpolation, and the hold before the first sample */
     CHECK(wmr_refbuf_sample(&buf, -1.0f, &s) == WMR_REF_OK);
@@ -59,19 +59,19 @@ static void test_refbuf(void)
     CHECK(buf.count == 9u); /* samples at 0 and 0.5 s dropped: tau never goes back */
 
     /* fill to capacity: 9 stored + 11 per batch until it would overflow */
-    uint32_t next = 11u;
+    uint32_t next = WMR_REF_POSES_SAMPLES_LEN;
     float t = 5.5f;
     wmr_error_code_t e = WMR_ERROR_CODE_OK;
     while (e == WMR_ERROR_CODE_OK) {
-        b = batch(next, 11u, 0u, t, 0.5f);
+        b = batch(next, WMR_REF_POSES_SAMPLES_LEN, 0u, t, 0.5f);
         e = wmr_refbuf_push(&buf, &b, &bad);
         if (e == WMR_ERROR_CODE_OK) {
-            next += 11u;
+            next += WMR_REF_POSES_SAMPLES_LEN;
             t += 5.5f;
         }
     }
     CHECK(e == WMR_ERROR_CODE_REF_OVERFLOW);
-    CHECK(buf.count <= WMR_REFBUF_CAPACITY && buf.count + 11u > WMR_REFBUF_CAPACITY);
+    CHECK(buf.count <= WMR_REFBUF_CAPACITY && buf.count + WMR_REF_POSES_SAMPLES_LEN > WMR_REFBUF_CAPACITY);
 
     /* underrun past the newest sample (held, zero velocity), then the end of a final stream */
     const float newest = buf.last.t;
