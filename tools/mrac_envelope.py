@@ -49,7 +49,7 @@ def run(path: str, param: str, value: float, duration: float) -> dict[str, float
         hx, hy = plant.point_h()
         errors.append(math.hypot(tm.x_ref - hx, tm.y_ref - hy))
         saturated += bool(tm.fault_flags & FaultFlags.SPEED_LIMITED)
-        beta = max(beta, tm.adapt_param_norm) if math.isfinite(tm.adapt_param_norm) else math.inf
+        beta = max(beta, tm.beta_norm) if math.isfinite(tm.beta_norm) else math.inf
     n = max(1, len(errors))
     return {"mean_error": sum(errors) / n, "last_10s": sum(errors[-100:]) / max(1, len(errors[-100:])),
             "saturated": saturated / n, "beta_max": beta, "aborted_at": aborted_at}

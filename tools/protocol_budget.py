@@ -38,10 +38,10 @@ MAVLINK2_OVERHEAD = 12          # 10 bytes of header (with the magic byte) + 2 b
 
 def typical_telemetry(i: int) -> Telemetry:
     t = 0.1 * i
-    return Telemetry(time_ms=100 * i, x=math.cos(t), y=math.sin(t), psi=t % 3.1, x_ref=math.cos(t) + 0.01,
-                     y_ref=math.sin(t) - 0.02, psi_ref=(t + 0.05) % 3.1, v_cmd=0.3, w_cmd=0.31,
-                     wheel_l=5.4, wheel_r=6.6, kx=0.12, ky=0.11, adapt_param_norm=1.3,
-                     adapt_error_norm=0.02, step_time_us=180 + i % 7, fault_flags=0, mode=Mode.TRACK)
+    return Telemetry(time_ms=100 * i, x_c=math.cos(t), y_c=math.sin(t), psi=t % 3.1, x_ref=math.cos(t) + 0.01,
+                     y_ref=math.sin(t) - 0.02, psi_ref=(t + 0.05) % 3.1, u_cmd=0.3, w_cmd=0.31,
+                     wheel_l=5.4, wheel_r=6.6, kx=0.12, ky=0.11, beta_norm=1.3,
+                     mrac_error=0.02, step_time_us=180 + i % 7, fault_flags=0, mode=Mode.TRACK)
 
 
 def link_budget(telemetry_hz: float, heartbeat_hz: float, teleop_hz: float) -> list[str]:
@@ -49,7 +49,7 @@ def link_budget(telemetry_hz: float, heartbeat_hz: float, teleop_hz: float) -> l
     hb = [encode_frame(Heartbeat(uptime_ms=250 * i + 1, fault_flags=0, mode=Mode.TRACK), i & 0xFF)
           for i in range(100)]
     host_hb = [encode_frame(HostHeartbeat(uptime_ms=250 * i + 1, mode=Mode.TRACK), i & 0xFF) for i in range(100)]
-    cmd = [encode_frame(VelocityCmd(v=0.2 + 0.001 * i, w=-0.1), i & 0xFF) for i in range(100)]
+    cmd = [encode_frame(VelocityCmd(u=0.2 + 0.001 * i, w=-0.1), i & 0xFF) for i in range(100)]
     mean = lambda frames: sum(map(len, frames)) / len(frames)  # noqa: E731
     tel_b, hb_b, host_hb_b, cmd_b = mean(tel), mean(hb), mean(host_hb), mean(cmd)
     up = telemetry_hz * tel_b + heartbeat_hz * hb_b

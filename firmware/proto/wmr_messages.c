@@ -13,14 +13,14 @@ static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
     {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x9438D887u, "NACK"},
     {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x99EE5F93u, "HOST_HEARTBEAT"},
     {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x3FD9576Bu, "ESTOP"},
-    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x8EA260A5u, "VELOCITY_CMD"},
+    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x7750548Bu, "VELOCITY_CMD"},
     {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xE0608B65u, "TRACK_START"},
     {0x13u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xE190653Au, "TRACK_STOP"},
     {0x14u, 226u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xB7CF715Fu, "REF_POSES"},
     {0x20u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x2CC2E5C8u, "PARAM_GET"},
     {0x21u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xFE028464u, "PARAM_SET"},
     {0x22u, 32u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x56E9A20Au, "PARAM_VALUE"},
-    {0x30u, 69u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x009C950Fu, "TELEMETRY"},
+    {0x30u, 69u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x0BC0B5CEu, "TELEMETRY"},
     {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0x05D56A98u, "HIL_SENSOR"},
     {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0xEAD377E5u, "HIL_ACTUATOR"},
 };
@@ -454,7 +454,7 @@ int wmr_encode_velocity_cmd(const wmr_velocity_cmd_t *msg, uint8_t *payload, siz
     if (cap < WMR_SIZE_VELOCITY_CMD) {
         return WMR_E_BUFFER;
     }
-    wmr_put_f32(&payload[0], msg->v);
+    wmr_put_f32(&payload[0], msg->u);
     wmr_put_f32(&payload[4], msg->w);
     return wmr_trimmed_(payload, WMR_SIZE_VELOCITY_CMD);
 }
@@ -473,7 +473,7 @@ int wmr_decode_velocity_cmd(const uint8_t *payload, size_t len, wmr_velocity_cmd
         memcpy(full, payload, len);
     }
     memset(msg, 0, sizeof *msg);
-    msg->v = wmr_get_f32(&full[0]);
+    msg->u = wmr_get_f32(&full[0]);
     msg->w = wmr_get_f32(&full[4]);
     return 0;
 }
@@ -483,7 +483,7 @@ wmr_error_code_t wmr_validate_velocity_cmd(const wmr_velocity_cmd_t *msg, uint8_
     if (msg == NULL) {
         return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
     }
-    if (!(msg->v >= -20.0f && msg->v <= 20.0f)) {
+    if (!(msg->u >= -20.0f && msg->u <= 20.0f)) {
         return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_RANGE);
     }
     if (!(msg->w >= -50.0f && msg->w <= 50.0f)) {
@@ -981,20 +981,20 @@ int wmr_encode_telemetry(const wmr_telemetry_t *msg, uint8_t *payload, size_t ca
         return WMR_E_BUFFER;
     }
     wmr_put_u32(&payload[0], msg->time_ms);
-    wmr_put_f32(&payload[4], msg->x);
-    wmr_put_f32(&payload[8], msg->y);
+    wmr_put_f32(&payload[4], msg->x_c);
+    wmr_put_f32(&payload[8], msg->y_c);
     wmr_put_f32(&payload[12], msg->psi);
     wmr_put_f32(&payload[16], msg->x_ref);
     wmr_put_f32(&payload[20], msg->y_ref);
     wmr_put_f32(&payload[24], msg->psi_ref);
-    wmr_put_f32(&payload[28], msg->v_cmd);
+    wmr_put_f32(&payload[28], msg->u_cmd);
     wmr_put_f32(&payload[32], msg->w_cmd);
     wmr_put_f32(&payload[36], msg->wheel_l);
     wmr_put_f32(&payload[40], msg->wheel_r);
     wmr_put_f32(&payload[44], msg->kx);
     wmr_put_f32(&payload[48], msg->ky);
-    wmr_put_f32(&payload[52], msg->adapt_param_norm);
-    wmr_put_f32(&payload[56], msg->adapt_error_norm);
+    wmr_put_f32(&payload[52], msg->beta_norm);
+    wmr_put_f32(&payload[56], msg->mrac_error);
     wmr_put_u32(&payload[60], msg->step_time_us);
     wmr_put_u32(&payload[64], msg->fault_flags);
     wmr_put_u8(&payload[68], msg->mode);
@@ -1016,20 +1016,20 @@ int wmr_decode_telemetry(const uint8_t *payload, size_t len, wmr_telemetry_t *ms
     }
     memset(msg, 0, sizeof *msg);
     msg->time_ms = wmr_get_u32(&full[0]);
-    msg->x = wmr_get_f32(&full[4]);
-    msg->y = wmr_get_f32(&full[8]);
+    msg->x_c = wmr_get_f32(&full[4]);
+    msg->y_c = wmr_get_f32(&full[8]);
     msg->psi = wmr_get_f32(&full[12]);
     msg->x_ref = wmr_get_f32(&full[16]);
     msg->y_ref = wmr_get_f32(&full[20]);
     msg->psi_ref = wmr_get_f32(&full[24]);
-    msg->v_cmd = wmr_get_f32(&full[28]);
+    msg->u_cmd = wmr_get_f32(&full[28]);
     msg->w_cmd = wmr_get_f32(&full[32]);
     msg->wheel_l = wmr_get_f32(&full[36]);
     msg->wheel_r = wmr_get_f32(&full[40]);
     msg->kx = wmr_get_f32(&full[44]);
     msg->ky = wmr_get_f32(&full[48]);
-    msg->adapt_param_norm = wmr_get_f32(&full[52]);
-    msg->adapt_error_norm = wmr_get_f32(&full[56]);
+    msg->beta_norm = wmr_get_f32(&full[52]);
+    msg->mrac_error = wmr_get_f32(&full[56]);
     msg->step_time_us = wmr_get_u32(&full[60]);
     msg->fault_flags = wmr_get_u32(&full[64]);
     msg->mode = wmr_get_u8(&full[68]);

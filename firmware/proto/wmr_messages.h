@@ -130,8 +130,8 @@ typedef enum {
 #define WMR_SIZE_HIL_ACTUATOR 12u
 
 /* Field ranges the receiver checks (validate), for code that needs the same bounds */
-#define WMR_RANGE_VELOCITY_CMD_V_MIN (-20.0f)
-#define WMR_RANGE_VELOCITY_CMD_V_MAX (20.0f)
+#define WMR_RANGE_VELOCITY_CMD_U_MIN (-20.0f)
+#define WMR_RANGE_VELOCITY_CMD_U_MAX (20.0f)
 #define WMR_RANGE_VELOCITY_CMD_W_MIN (-50.0f)
 #define WMR_RANGE_VELOCITY_CMD_W_MAX (50.0f)
 #define WMR_RANGE_TRACK_START_SCALE_MIN (0.0f)
@@ -231,7 +231,7 @@ typedef struct {
  * TELEOP; expires after cmd_timeout_ms).
  */
 typedef struct {
-    float v; /* m/s: Forward velocity (then clamped to u_max). */
+    float u; /* m/s: Forward speed (then clamped to u_max). */
     float w; /* rad/s: Angular velocity, counter-clockwise positive (then clamped to w_max). */
 } wmr_velocity_cmd_t;
 
@@ -302,20 +302,20 @@ typedef struct {
  */
 typedef struct {
     uint32_t time_ms; /* ms: Firmware time of this control step. */
-    float x; /* m: Estimated x of the axle centre. */
-    float y; /* m: Estimated y of the axle centre. */
+    float x_c; /* m: Estimated x of the axle centre. */
+    float y_c; /* m: Estimated y of the axle centre. */
     float psi; /* rad: Estimated heading. */
     float x_ref; /* m: Reference x of h. */
     float y_ref; /* m: Reference y of h. */
     float psi_ref; /* rad: Reference heading (direction of the reference velocity). */
-    float v_cmd; /* m/s: Commanded forward velocity (after limiting). */
+    float u_cmd; /* m/s: Commanded forward velocity (after limiting). */
     float w_cmd; /* rad/s: Commanded angular velocity (after limiting). */
     float wheel_l; /* rad/s: Measured left wheel speed. */
     float wheel_r; /* rad/s: Measured right wheel speed. */
     float kx; /* 1/s: Kinematic gain kx in use. */
     float ky; /* 1/s: Kinematic gain ky in use. */
-    float adapt_param_norm; /* Euclidean norm of the MRAC adaptive parameter estimate. */
-    float adapt_error_norm; /* Euclidean norm of the error to the MRAC reference model. */
+    float beta_norm; /* 1: Euclidean norm of the MRAC adaptive parameter estimate. */
+    float mrac_error; /* m: Euclidean norm of the error to the MRAC reference model. */
     uint32_t step_time_us; /* us: Time the last control step took. */
     uint32_t fault_flags; /* FaultFlags bits. */
     uint8_t mode; /* Current mode. */

@@ -37,7 +37,7 @@ static const wmr_leaf_t leaves_estop_[1] = {
 };
 
 static const wmr_leaf_t leaves_velocity_cmd_[2] = {
-    {"v", WMR_KIND_F32, (uint16_t)(offsetof(wmr_velocity_cmd_t, v)), 0u},
+    {"u", WMR_KIND_F32, (uint16_t)(offsetof(wmr_velocity_cmd_t, u)), 0u},
     {"w", WMR_KIND_F32, (uint16_t)(offsetof(wmr_velocity_cmd_t, w)), 0u},
 };
 
@@ -137,20 +137,20 @@ static const wmr_leaf_t leaves_param_value_[8] = {
 
 static const wmr_leaf_t leaves_telemetry_[18] = {
     {"time_ms", WMR_KIND_U32, (uint16_t)(offsetof(wmr_telemetry_t, time_ms)), 0u},
-    {"x", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, x)), 0u},
-    {"y", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, y)), 0u},
+    {"x_c", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, x_c)), 0u},
+    {"y_c", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, y_c)), 0u},
     {"psi", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, psi)), 0u},
     {"x_ref", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, x_ref)), 0u},
     {"y_ref", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, y_ref)), 0u},
     {"psi_ref", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, psi_ref)), 0u},
-    {"v_cmd", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, v_cmd)), 0u},
+    {"u_cmd", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, u_cmd)), 0u},
     {"w_cmd", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, w_cmd)), 0u},
     {"wheel_l", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, wheel_l)), 0u},
     {"wheel_r", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, wheel_r)), 0u},
     {"kx", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, kx)), 0u},
     {"ky", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, ky)), 0u},
-    {"adapt_param_norm", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, adapt_param_norm)), 0u},
-    {"adapt_error_norm", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, adapt_error_norm)), 0u},
+    {"beta_norm", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, beta_norm)), 0u},
+    {"mrac_error", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, mrac_error)), 0u},
     {"step_time_us", WMR_KIND_U32, (uint16_t)(offsetof(wmr_telemetry_t, step_time_us)), 0u},
     {"fault_flags", WMR_KIND_U32, (uint16_t)(offsetof(wmr_telemetry_t, fault_flags)), 0u},
     {"mode", WMR_KIND_U8, (uint16_t)(offsetof(wmr_telemetry_t, mode)), 0u},

@@ -197,9 +197,9 @@ def _track_progress(display: Any, a: float) -> Callable[[Any, float], None]:
     def show(tm, fraction: float) -> None:  # type: ignore[no-untyped-def]
         if (tm.time_ms // 100) % 5 and fraction < 1.0:  # twice a robot second is enough to watch
             return
-        x_h, y_h = tm.x + a * math.cos(tm.psi), tm.y + a * math.sin(tm.psi)
+        x_h, y_h = tm.x_c + a * math.cos(tm.psi), tm.y_c + a * math.sin(tm.psi)
         display.show("track", fraction, f"t {tm.time_ms / 1000:6.1f} s  h ({x_h:6.2f}, {y_h:6.2f})  "
-                                        f"ref ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})  v {tm.v_cmd:5.2f}  w {tm.w_cmd:5.2f}")
+                                        f"ref ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})  u {tm.u_cmd:5.2f}  w {tm.w_cmd:5.2f}")
     return show
 
 

@@ -32,9 +32,6 @@ MCAP_TOPIC = "/wmr/run"
 TIME = "t"
 # The signals `host-tool plot` needs from every log.
 PLOT_SIGNALS = ("x_h", "y_h", "x_ref", "y_ref", "u_cmd", "w_cmd")
-# TELEMETRY fields whose wire name is not yet the vocabulary's (docs/conventions.md).
-TELEMETRY_SIGNAL = {"x": "x_c", "y": "y_c", "v_cmd": "u_cmd", "adapt_param_norm": "beta_norm",
-                    "adapt_error_norm": "mrac_error"}
 
 
 class LogError(WmrError):
@@ -182,7 +179,7 @@ def telemetry_log(messages: Sequence[Telemetry], a: float,
     cols = [Column(TIME, "s", t)]
     for f in fields:
         dtype = np.float32 if f.type == "f32" else np.int64
-        cols.append(Column(TELEMETRY_SIGNAL.get(f.name, f.name), f.unit or "1",
+        cols.append(Column(f.name, f.unit or "1",
                            np.array([getattr(m, f.name) for m in messages], dtype=dtype)))
     log = RunLog(tuple(cols))
     x_c, y_c, psi = (log[n].astype(np.float64) for n in ("x_c", "y_c", "psi"))

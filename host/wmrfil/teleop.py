@@ -54,8 +54,8 @@ class TeleopState:
 
 def telemetry_line(tm: Telemetry, state: TeleopState) -> str:
     faults = [f.name for f in FaultFlags if tm.fault_flags & f] or ["none"]
-    return (f"pose ({tm.x:6.2f}, {tm.y:6.2f}, {tm.psi:5.2f})  target v {state.v:5.2f} w {state.w:5.2f}  "
-            f"cmd v {tm.v_cmd:5.2f} w {tm.w_cmd:5.2f}  wheels {tm.wheel_l:5.1f} {tm.wheel_r:5.1f} rad/s  "
+    return (f"pose ({tm.x_c:6.2f}, {tm.y_c:6.2f}, {tm.psi:5.2f})  target v {state.v:5.2f} w {state.w:5.2f}  "
+            f"cmd u {tm.u_cmd:5.2f} w {tm.w_cmd:5.2f}  wheels {tm.wheel_l:5.1f} {tm.wheel_r:5.1f} rad/s  "
             f"{Mode(tm.mode).name}  faults {','.join(faults)}")
 
 
@@ -112,7 +112,7 @@ def run_teleop(link: Link, keys: Iterator[str | None], state: TeleopState,
         if realtime:
             time.sleep(max(0.0, next_send - time.monotonic()))
         next_send += period
-        link.send(VelocityCmd(v=state.v, w=state.w))  # also the keep-alive: it restarts the firmware's timeout
+        link.send(VelocityCmd(u=state.v, w=state.w))  # also the keep-alive: it restarts the firmware's timeout
         if tick is not None:
             tick()
         for msg in link.messages(0.02 if tick is None else 0.2):

@@ -68,13 +68,13 @@ class TrackResult:
 
     def estimated_h(self) -> np.ndarray:
         tm = self.telemetry
-        return np.array([(m.x + self.a * math.cos(m.psi), m.y + self.a * math.sin(m.psi)) for m in tm])
+        return np.array([(m.x_c + self.a * math.cos(m.psi), m.y_c + self.a * math.sin(m.psi)) for m in tm])
 
     def reference(self) -> np.ndarray:
         return np.array([(m.x_ref, m.y_ref) for m in self.telemetry])
 
     def commands(self) -> np.ndarray:
-        return np.array([(m.v_cmd, m.w_cmd) for m in self.telemetry])
+        return np.array([(m.u_cmd, m.w_cmd) for m in self.telemetry])
 
 
 def track_metrics(result: TrackResult) -> TrackingMetrics:

@@ -10,8 +10,8 @@ from wmrfil.protocol import Controller, HostHeartbeat, Mode, PathKind, Telemetry
 from .harness import AppUnderTest, TickResult, start_plant
 
 CIRCLE_30S = TrackStart(path=PathKind.CIRCLE, controller=Controller.KINEMATIC, scale=1.0, rate=1.0, duration=30.0)
-TELEMETRY_FLOATS = ("x", "y", "psi", "x_ref", "y_ref", "psi_ref", "v_cmd", "w_cmd", "wheel_l", "wheel_r", "kx", "ky",
-                    "adapt_param_norm", "adapt_error_norm")
+TELEMETRY_FLOATS = ("x_c", "y_c", "psi", "x_ref", "y_ref", "psi_ref", "u_cmd", "w_cmd", "wheel_l", "wheel_r", "kx", "ky",
+                    "beta_norm", "mrac_error")
 
 
 def host_heartbeat() -> HostHeartbeat:

@@ -103,12 +103,12 @@ def test_scripted_session_agrees(native_binary, capsys, controller) -> None:
             print("[app equivalence] telemetry first 5 s: " + ", ".join(f"{f} {e:.1e}" for f, e in early_tel.items()))
             print("[app equivalence] telemetry 31 s:      " + ", ".join(f"{f} {e:.1e}" for f, e in late_tel.items()))
         assert early_duty <= 1e-5
-        commands = ("v_cmd", "w_cmd")
+        commands = ("u_cmd", "w_cmd")
         assert all(e <= 1e-5 for f, e in early_tel.items() if f not in commands), early_tel
         assert all(early_tel[f] <= 1e-4 for f in commands), early_tel
         assert late_duty <= 2e-4
-        assert all(late_tel[f] <= 5e-5 for f in ("x", "y", "psi", "x_ref", "y_ref", "wheel_l", "wheel_r")), late_tel
-        assert late_tel["v_cmd"] <= 5e-4 and late_tel["w_cmd"] <= 5e-4, late_tel
+        assert all(late_tel[f] <= 5e-5 for f in ("x_c", "y_c", "psi", "x_ref", "y_ref", "wheel_l", "wheel_r")), late_tel
+        assert late_tel["u_cmd"] <= 5e-4 and late_tel["w_cmd"] <= 5e-4, late_tel
         assert n_tel == 310
     assert c.returncode == 0
 

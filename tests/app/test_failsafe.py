@@ -65,14 +65,14 @@ def test_track_stops_when_the_host_goes_silent(target, timeout_ms, native_binary
 def test_teleop_command_expires(target, native_binary) -> None:
     with app_for(target, native_binary) as app:
         plant = start_plant()
-        assert isinstance(app.request(VelocityCmd(v=0.3, w=0.2))[0], Ack)
+        assert isinstance(app.request(VelocityCmd(u=0.3, w=0.2))[0], Ack)
         res = app.tick(*plant.encoder_counts())
         assert res.telemetry.mode == Mode.TELEOP and res.duties[0] > 0 and res.duties[1] > res.duties[0]
         plant.advance(res.duties[0], res.duties[1], 0.1)
         stopped = ticks_until_stop(app, plant, 0, 1, 20)
         assert stopped == 5, "the first tick 500 ms after the command's first tick"
         # a new command resumes and clears the fault
-        assert isinstance(app.request(VelocityCmd(v=0.3, w=0.0))[0], Ack)
+        assert isinstance(app.request(VelocityCmd(u=0.3, w=0.0))[0], Ack)
         res = app.tick(*plant.encoder_counts())
         assert res.telemetry.mode == Mode.TELEOP and not res.telemetry.fault_flags & FaultFlags.CMD_TIMEOUT
 
@@ -83,7 +83,7 @@ def test_timeout_counts_firmware_ticks_not_wall_time(target, native_binary) -> N
     import time
     with app_for(target, native_binary) as app:
         plant = start_plant()
-        app.request(VelocityCmd(v=0.2, w=0.0))
+        app.request(VelocityCmd(u=0.2, w=0.0))
         for k in range(3):
             res = app.tick(*plant.encoder_counts())
             assert res.telemetry.mode == Mode.TELEOP, k
@@ -104,8 +104,8 @@ def test_estop_zeroes_duties_in_the_same_tick(target, native_binary) -> None:
         res = app.tick(*plant.encoder_counts())
         assert res.duties == (0.0, 0.0)
         assert res.telemetry.mode == Mode.ESTOP and res.telemetry.fault_flags & FaultFlags.ESTOP_ACTIVE
-        assert res.telemetry.v_cmd == 0.0 and res.telemetry.w_cmd == 0.0
-        for msg in (VelocityCmd(v=0.1, w=0.0), CIRCLE_30S):
+        assert res.telemetry.u_cmd == 0.0 and res.telemetry.w_cmd == 0.0
+        for msg in (VelocityCmd(u=0.1, w=0.0), CIRCLE_30S):
             nack = app.request(msg)[0]
             assert isinstance(nack, Nack) and nack.error == ErrorCode.BAD_STATE
         assert isinstance(app.request(Estop(action=EstopAction.RELEASE))[0], Ack)

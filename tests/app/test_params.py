@@ -91,8 +91,8 @@ def test_unsafe_parameters_are_locked_while_moving_and_gains_are_not(target, nat
 def test_command_fields_are_range_checked(target, native_binary) -> None:
     with app_for(target, native_binary) as app:
         cases = [
-            (VelocityCmd(v=30.0, w=0.0), ErrorCode.BAD_RANGE, 0),
-            (VelocityCmd(v=0.0, w=math.nan), ErrorCode.BAD_RANGE, 1),
+            (VelocityCmd(u=30.0, w=0.0), ErrorCode.BAD_RANGE, 0),
+            (VelocityCmd(u=0.0, w=math.nan), ErrorCode.BAD_RANGE, 1),
             (TrackStart(path=PathKind.CIRCLE, controller=Controller.KINEMATIC, scale=1.0, rate=20.0),
              ErrorCode.BAD_RANGE, 3),
             (TrackStart(path=9, controller=Controller.KINEMATIC), ErrorCode.BAD_MESSAGE, 0),

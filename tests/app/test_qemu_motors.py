@@ -53,7 +53,7 @@ def test_motors_mode_ticks_at_10_hz_under_qemu() -> None:
     assert len(tel) >= 10
     times = [t.time_ms for t in tel]
     assert all(b - a == 100 for a, b in zip(times, times[1:])), times
-    assert all(t.mode == 0 and (t.v_cmd, t.w_cmd) == (0.0, 0.0) for t in tel)
+    assert all(t.mode == 0 and (t.u_cmd, t.w_cmd) == (0.0, 0.0) for t in tel)
     assert sum(isinstance(m, Heartbeat) for m in msgs) >= len(tel) // 10
     assert any(isinstance(m, Version) for m in msgs), "VERSION_REQUEST answered"
     assert decoder.stats.crc_errors == decoder.stats.malformed == 0

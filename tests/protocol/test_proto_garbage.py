@@ -25,7 +25,7 @@ from wmrfil.protocol import (
     encode_frame,
 )
 
-TEL = encode_frame(Telemetry(time_ms=77, x=1.0, y=-2.0, psi=0.5, v_cmd=0.2, mode=2), 9)
+TEL = encode_frame(Telemetry(time_ms=77, x_c=1.0, y_c=-2.0, psi=0.5, u_cmd=0.2, mode=2), 9)
 HB = encode_frame(Heartbeat(uptime_ms=1000, mode=1), 10)
 
 
@@ -109,8 +109,8 @@ def test_python_raises_only_protocol_error(data: bytes) -> None:
 
 
 @pytest.mark.parametrize("make", [
-    lambda: VelocityCmd(v=1e39),
-    lambda: VelocityCmd(v="fast"),  # type: ignore[arg-type]
+    lambda: VelocityCmd(u=1e39),
+    lambda: VelocityCmd(u="fast"),  # type: ignore[arg-type]
     lambda: Heartbeat(uptime_ms=-1),
     lambda: Heartbeat(mode=256),
     lambda: Version(build_id="x" * 33),

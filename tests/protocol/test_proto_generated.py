@@ -53,7 +53,7 @@ def _definition_with(tmp_path: Path, old: str, new: str) -> Path:
 
 @pytest.mark.parametrize("old,new,complaint", [
     ("id = 0x11\n", "id = 0x10\n", "duplicate id"),
-    ('{ name = "v", type = "f32"', '{ name = "v", type = "f31"', "unknown type"),
+    ('{ name = "u", type = "f32"', '{ name = "u", type = "f31"', "unknown type"),
     ('name = "build_id", type = "char", count = 32', 'name = "build_id", type = "char", count = 33',
      "frozen"),
     ("count = 11, description", "count = 12, description", "exceeds 240"),

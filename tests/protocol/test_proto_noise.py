@@ -14,7 +14,7 @@ from wmrfil.protocol import FrameDecoder, HostHeartbeat, Mode, VelocityCmd, deco
 def _frames(n: int) -> list[bytes]:
     out = []
     for i in range(n):
-        msg = VelocityCmd(v=0.01 * (i % 50), w=-0.2) if i % 2 else HostHeartbeat(uptime_ms=100 * i, mode=Mode.TRACK)
+        msg = VelocityCmd(u=0.01 * (i % 50), w=-0.2) if i % 2 else HostHeartbeat(uptime_ms=100 * i, mode=Mode.TRACK)
         out.append(encode_frame(msg, i & 0xFF))
     return out
 
@@ -57,10 +57,10 @@ def test_signalling_nan_is_reencoded_bit_for_bit(c_driver: CDriver) -> None:
         payload = struct.pack("<I", bits) + struct.pack("<f", 0.5)
         wire = encode_frame(VelocityCmd.decode(payload), 7)
         msg = decode_frame(wire).message
-        assert msg.v != msg.v, "a NaN"
+        assert msg.u != msg.u, "a NaN"
         assert msg.encode() == payload, hex(bits)
         assert encode_frame(msg, 7) == wire
         _, reencoded, stats = c_driver.decode(wire)
         assert stats["frames_ok"] == 1 and reencoded == [wire], hex(bits)
     # a NaN made in Python (quiet, 0x7FF8...) packs as the canonical quiet float32 NaN
-    assert VelocityCmd(v=float("nan")).encode()[:4] == struct.pack("<I", 0x7FC00000)
+    assert VelocityCmd(u=float("nan")).encode()[:4] == struct.pack("<I", 0x7FC00000)

@@ -80,5 +80,5 @@ def test_random_messages_agree_byte_for_byte(c_driver: CDriver, cls: type) -> No
 @settings(max_examples=50, deadline=None)
 def test_values_that_are_not_float32_are_rounded_consistently(x: float) -> None:
     from wmrfil.protocol import VelocityCmd
-    msg = decode_frame(encode_frame(VelocityCmd(v=x + 1e-9, w=x), 0)).message
+    msg = decode_frame(encode_frame(VelocityCmd(u=x + 1e-9, w=x), 0)).message
     assert msg.w == x

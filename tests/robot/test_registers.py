@@ -60,13 +60,13 @@ def run_board(elf: Path, b: dict, workdir: Path, drive: bool) -> Run:
                 time.sleep(0.9)  # the firmware stores the table once settled (0.5 s) and at rest
                 telemetry: list[Telemetry] = []
                 for _ in range(12):
-                    link.send(VelocityCmd(v=V_CMD, w=W_CMD))
+                    link.send(VelocityCmd(u=V_CMD, w=W_CMD))
                     end = time.monotonic() + 0.1
                     while time.monotonic() < end:
                         telemetry += [m for m in link.messages(0.01) if isinstance(m, Telemetry)]
                 last = telemetry[-1]
-                assert last.mode == 1 and abs(last.v_cmd - V_CMD) < 1e-6 and abs(last.w_cmd - W_CMD) < 1e-6
-                duty = (kff * (last.v_cmd - last.w_cmd * d / 2) / r, kff * (last.v_cmd + last.w_cmd * d / 2) / r)
+                assert last.mode == 1 and abs(last.u_cmd - V_CMD) < 1e-6 and abs(last.w_cmd - W_CMD) < 1e-6
+                duty = (kff * (last.u_cmd - last.w_cmd * d / 2) / r, kff * (last.u_cmd + last.w_cmd * d / 2) / r)
             else:
                 time.sleep(0.6)
         qemu.monitor("stop")

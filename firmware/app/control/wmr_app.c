@@ -242,7 +242,7 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
             send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, 0u);
             break;
         }
-        app->teleop.u = msg.u.velocity_cmd.v;
+        app->teleop.u = msg.u.velocity_cmd.u;
         app->teleop.w = msg.u.velocity_cmd.w;
         app->sticky_faults &= ~MOTION_CLEARS;
         app->mode = WMR_MODE_TELEOP;
@@ -421,21 +421,21 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     m.msg_id = WMR_MSG_TELEMETRY;
     wmr_telemetry_t *t = &m.u.telemetry;
     t->time_ms = time_ms;
-    t->x = app->odometry.x;
-    t->y = app->odometry.y;
+    t->x_c = app->odometry.x;
+    t->y_c = app->odometry.y;
     t->psi = app->odometry.psi;
     const bool tracking = app->mode == WMR_MODE_TRACK;
     t->x_ref = tracking ? app->x_ref : 0.0f;
     t->y_ref = tracking ? app->y_ref : 0.0f;
     t->psi_ref = tracking ? app->psi_ref : 0.0f;
-    t->v_cmd = app->limited.u;
+    t->u_cmd = app->limited.u;
     t->w_cmd = app->limited.w;
     t->wheel_l = app->measured_wheels.left;
     t->wheel_r = app->measured_wheels.right;
     t->kx = app->kx_used;
     t->ky = app->ky_used;
-    t->adapt_param_norm = app->beta_norm;
-    t->adapt_error_norm = app->mrac_error;
+    t->beta_norm = app->beta_norm;
+    t->mrac_error = app->mrac_error;
     t->step_time_us = app->step_time_us;
     t->fault_flags = faults;
     t->mode = (uint8_t)app->mode;

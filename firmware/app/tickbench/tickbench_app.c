@@ -59,7 +59,7 @@ static void host_frame(wmr_app_t *app, const wmr_msg_t *msg, uint8_t seq,
                        const wmr_app_sink_t *sink)
 {
     uint8_t wire[WMR_FRAME_WIRE_MAX];
-    const int n = wmr_fw_pack(msg, seq, wire, sizeof wire);
+    const int n = wmr_msg_pack(msg, seq, wire, sizeof wire); /* as the host packs it */
     wmr_decoder_t dec;
     wmr_decoder_init(&dec, &wmr_protocol);
     for (int i = 0; i < n; i++) {
@@ -181,7 +181,7 @@ static uint32_t pack_cost_mean(void)
     uint64_t sum = 0u;
     for (uint32_t k = 0u; k < BENCH_TICKS; k++) {
         m.u.telemetry.time_ms = 100u * k;
-        m.u.telemetry.x = 0.001f * (float)k;
+        m.u.telemetry.x_c = 0.001f * (float)k;
         m.u.telemetry.kx = 0.1f + 0.0001f * (float)k;
         const uint32_t begin = hal_cycles();
         pack_send(&out, &m);

@@ -90,7 +90,7 @@ static void test_frames(void)
 
     memset(&t, 0, sizeof t);
     t.time_ms = 123456u;
-    t.x = 1.5f;
+    t.x_c = 1.5f;
     t.psi = -3.0f;
     t.mode = WMR_MODE_TRACK;
     t.fault_flags = WMR_FAULT_FLAGS_SPEED_LIMITED;
@@ -109,7 +109,7 @@ static void test_frames(void)
     if (f != NULL) {
         CHECK(f->seq == 42 && f->msg_id == WMR_MSG_TELEMETRY && f->version == WMR_PROTOCOL_VERSION);
         CHECK(wmr_msg_decode(f->msg_id, f->payload, f->payload_len, &back) == 0);
-        CHECK(back.u.telemetry.time_ms == 123456u && back.u.telemetry.x == 1.5f &&
+        CHECK(back.u.telemetry.time_ms == 123456u && back.u.telemetry.x_c == 1.5f &&
               back.u.telemetry.psi == -3.0f && back.u.telemetry.mode == WMR_MODE_TRACK);
     }
     CHECK(dec.stats.frames_ok == 1 && dec.stats.bytes_dropped > 0);

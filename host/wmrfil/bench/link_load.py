@@ -41,5 +41,5 @@ def measure_link() -> LinkLoad:
                for i in range(100)])
     host_hb = mean([encode_frame(HostHeartbeat(uptime_ms=250 * i + 1, mode=Mode.TRACK), i & 0xFF)
                     for i in range(100)])
-    cmd = mean([encode_frame(VelocityCmd(v=0.2 + 0.001 * i, w=-0.1), i & 0xFF) for i in range(100)])
+    cmd = mean([encode_frame(VelocityCmd(u=0.2 + 0.001 * i, w=-0.1), i & 0xFF) for i in range(100)])
     return LinkLoad(tel, hb, cmd, float(budget.UART_BYTES_PER_S), host_hb)

@@ -212,7 +212,7 @@ class FirmwareApp:
         self.track_end_step = NO_END_STEP
         self.x_ref = self.y_ref = self.psi_ref = 0.0
         self.kx_used, self.ky_used = self.params["kx"], self.params["ky"]
-        self.adapt_param_norm = self.adapt_error_norm = 0.0
+        self.beta_norm = self.mrac_error = 0.0
         self.refbuf = RefBuffer()
         self.proposed = None  # the PROPOSED controller of the current track (make_proposed)
         self._stop_wheels_now()
@@ -277,7 +277,7 @@ class FirmwareApp:
             if self.mode == Mode.ESTOP:
                 self._nack(sink, frame, ErrorCode.BAD_STATE)
                 return
-            self.teleop = (msg.v, msg.w)
+            self.teleop = (msg.u, msg.w)
             self.sticky_faults &= ~MOTION_CLEARS
             self.mode = Mode.TELEOP
             self._ack(sink, frame)
@@ -364,7 +364,7 @@ class FirmwareApp:
                                                one(0.0)), CONTROL_PERIOD)
             d = cmd.diagnostics
             self.kx_used, self.ky_used = float(d["kx"][0]), float(d["ky"][0])
-            self.adapt_param_norm, self.adapt_error_norm = float(d["beta_norm"][0]), float(d["mrac_error"][0])
+            self.beta_norm, self.mrac_error = float(d["beta_norm"][0]), float(d["mrac_error"][0])
             return float(cmd.u[0]), float(cmd.w[0])
         u, w = kinematic_law(xd - float(x_h), yd - float(y_h), psi, xd_dot, yd_dot, p["kx"], p["ky"], p["lx"], p["ly"],
                              p["a"])
@@ -378,12 +378,12 @@ class FirmwareApp:
         time_ms = (self.time_us // 1000) & 0xFFFFFFFF
         tracking = self.mode == Mode.TRACK
         o = self.odometry
-        sink(Telemetry(time_ms=time_ms, x=float(o.x), y=float(o.y), psi=float(o.psi),
+        sink(Telemetry(time_ms=time_ms, x_c=float(o.x), y_c=float(o.y), psi=float(o.psi),
                        x_ref=self.x_ref if tracking else 0.0, y_ref=self.y_ref if tracking else 0.0,
-                       psi_ref=self.psi_ref if tracking else 0.0, v_cmd=self.limited[0], w_cmd=self.limited[1],
+                       psi_ref=self.psi_ref if tracking else 0.0, u_cmd=self.limited[0], w_cmd=self.limited[1],
                        wheel_l=self.measured_wheels[0], wheel_r=self.measured_wheels[1], kx=self.kx_used,
-                       ky=self.ky_used, adapt_param_norm=self.adapt_param_norm,
-                       adapt_error_norm=self.adapt_error_norm, step_time_us=min(self.step_time_us, 0xFFFFFFFF),
+                       ky=self.ky_used, beta_norm=self.beta_norm,
+                       mrac_error=self.mrac_error, step_time_us=min(self.step_time_us, 0xFFFFFFFF),
                        fault_flags=int(faults), mode=int(self.mode)))
         if self.control_count % HEARTBEAT_EVERY_CONTROL_STEPS == 0:
             sink(Heartbeat(uptime_ms=time_ms, fault_flags=int(faults), mode=int(self.mode)))

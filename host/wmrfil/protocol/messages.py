@@ -10,7 +10,7 @@ from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar
 from .errors import ProtocolError
 
 PROTOCOL_VERSION = 1
-DEFINITION_HASH = 0xDA6BBEDB
+DEFINITION_HASH = 0x793C87A5
 MAX_PAYLOAD = 240
 
 # Clock (docs/timing.md): the firmware's control step (one TELEMETRY per step), its HEARTBEAT
@@ -688,30 +688,30 @@ class VelocityCmd:
     MSG_ID: ClassVar[int] = 0x11
     NAME: ClassVar[str] = "VELOCITY_CMD"
     SIZE: ClassVar[int] = 8
-    CRC_EXTRA: ClassVar[int] = 0x8EA260A5
+    CRC_EXTRA: ClassVar[int] = 0x7750548B
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('v', 'f32', 0, 'm/s', None, -20.0, 20.0),
+        FieldSpec('u', 'f32', 0, 'm/s', None, -20.0, 20.0),
         FieldSpec('w', 'f32', 0, 'rad/s', None, -50.0, 50.0),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<ff")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((0, 0), (1, 4))  # (leaf, byte offset)
 
-    v: float = 0.0
+    u: float = 0.0
     w: float = 0.0
 
     def _flat(self) -> list[Any]:
         out: list[Any] = []
-        out.append(self.v)
+        out.append(self.u)
         out.append(self.w)
         return out
 
     @classmethod
     def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "VelocityCmd":
         return cls(
-            v=v[k + 0],
+            u=v[k + 0],
             w=v[k + 1],
         )
 
@@ -1159,26 +1159,26 @@ class Telemetry:
     MSG_ID: ClassVar[int] = 0x30
     NAME: ClassVar[str] = "TELEMETRY"
     SIZE: ClassVar[int] = 69
-    CRC_EXTRA: ClassVar[int] = 0x009C950F
+    CRC_EXTRA: ClassVar[int] = 0x0BC0B5CE
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('time_ms', 'u32', 0, 'ms', None, None, None),
-        FieldSpec('x', 'f32', 0, 'm', None, None, None),
-        FieldSpec('y', 'f32', 0, 'm', None, None, None),
+        FieldSpec('x_c', 'f32', 0, 'm', None, None, None),
+        FieldSpec('y_c', 'f32', 0, 'm', None, None, None),
         FieldSpec('psi', 'f32', 0, 'rad', None, None, None),
         FieldSpec('x_ref', 'f32', 0, 'm', None, None, None),
         FieldSpec('y_ref', 'f32', 0, 'm', None, None, None),
         FieldSpec('psi_ref', 'f32', 0, 'rad', None, None, None),
-        FieldSpec('v_cmd', 'f32', 0, 'm/s', None, None, None),
+        FieldSpec('u_cmd', 'f32', 0, 'm/s', None, None, None),
         FieldSpec('w_cmd', 'f32', 0, 'rad/s', None, None, None),
         FieldSpec('wheel_l', 'f32', 0, 'rad/s', None, None, None),
         FieldSpec('wheel_r', 'f32', 0, 'rad/s', None, None, None),
         FieldSpec('kx', 'f32', 0, '1/s', None, None, None),
         FieldSpec('ky', 'f32', 0, '1/s', None, None, None),
-        FieldSpec('adapt_param_norm', 'f32', 0, '', None, None, None),
-        FieldSpec('adapt_error_norm', 'f32', 0, '', None, None, None),
+        FieldSpec('beta_norm', 'f32', 0, '1', None, None, None),
+        FieldSpec('mrac_error', 'f32', 0, 'm', None, None, None),
         FieldSpec('step_time_us', 'u32', 0, 'us', None, None, None),
         FieldSpec('fault_flags', 'u32', 0, '', 'FaultFlags', None, None),
         FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
@@ -1187,20 +1187,20 @@ class Telemetry:
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((1, 4), (2, 8), (3, 12), (4, 16), (5, 20), (6, 24), (7, 28), (8, 32), (9, 36), (10, 40), (11, 44), (12, 48), (13, 52), (14, 56))  # (leaf, byte offset)
 
     time_ms: int = 0
-    x: float = 0.0
-    y: float = 0.0
+    x_c: float = 0.0
+    y_c: float = 0.0
     psi: float = 0.0
     x_ref: float = 0.0
     y_ref: float = 0.0
     psi_ref: float = 0.0
-    v_cmd: float = 0.0
+    u_cmd: float = 0.0
     w_cmd: float = 0.0
     wheel_l: float = 0.0
     wheel_r: float = 0.0
     kx: float = 0.0
     ky: float = 0.0
-    adapt_param_norm: float = 0.0
-    adapt_error_norm: float = 0.0
+    beta_norm: float = 0.0
+    mrac_error: float = 0.0
     step_time_us: int = 0
     fault_flags: int = 0
     mode: int = 0
@@ -1208,20 +1208,20 @@ class Telemetry:
     def _flat(self) -> list[Any]:
         out: list[Any] = []
         out.append(self.time_ms)
-        out.append(self.x)
-        out.append(self.y)
+        out.append(self.x_c)
+        out.append(self.y_c)
         out.append(self.psi)
         out.append(self.x_ref)
         out.append(self.y_ref)
         out.append(self.psi_ref)
-        out.append(self.v_cmd)
+        out.append(self.u_cmd)
         out.append(self.w_cmd)
         out.append(self.wheel_l)
         out.append(self.wheel_r)
         out.append(self.kx)
         out.append(self.ky)
-        out.append(self.adapt_param_norm)
-        out.append(self.adapt_error_norm)
+        out.append(self.beta_norm)
+        out.append(self.mrac_error)
         out.append(self.step_time_us)
         out.append(self.fault_flags)
         out.append(self.mode)
@@ -1231,20 +1231,20 @@ class Telemetry:
     def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "Telemetry":
         return cls(
             time_ms=v[k + 0],
-            x=v[k + 1],
-            y=v[k + 2],
+            x_c=v[k + 1],
+            y_c=v[k + 2],
             psi=v[k + 3],
             x_ref=v[k + 4],
             y_ref=v[k + 5],
             psi_ref=v[k + 6],
-            v_cmd=v[k + 7],
+            u_cmd=v[k + 7],
             w_cmd=v[k + 8],
             wheel_l=v[k + 9],
             wheel_r=v[k + 10],
             kx=v[k + 11],
             ky=v[k + 12],
-            adapt_param_norm=v[k + 13],
-            adapt_error_norm=v[k + 14],
+            beta_norm=v[k + 13],
+            mrac_error=v[k + 14],
             step_time_us=v[k + 15],
             fault_flags=v[k + 16],
             mode=v[k + 17],
