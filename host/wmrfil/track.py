@@ -19,11 +19,13 @@ from .link import Link, LinkError
 from .logs import Column, telemetry_log, write_log
 from .metrics import TrackingMetrics, step_response, tracking_metrics
 from .protocol import HostHeartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
-from .protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD, REF_POSES_SAMPLES_LEN as REF_BATCH, Controller
+from .protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, HEARTBEAT_EVERY_CONTROL_STEPS,
+                                REF_POSES_SAMPLES_LEN as REF_BATCH, Controller)
 from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
 
 REF_AHEAD = 40  # samples streamed ahead of the robot's path time
-LOCKSTEP_HEARTBEAT_EVERY = 2  # telemetries (0.2 s of firmware time) between host heartbeats in lockstep
+# telemetries between host heartbeats in lockstep: the definition's heartbeat period in firmware time
+LOCKSTEP_HEARTBEAT_EVERY = HEARTBEAT_EVERY_CONTROL_STEPS
 
 
 @dataclass(frozen=True)
