@@ -162,10 +162,14 @@ def _new_run_dir(prefix: str) -> Path:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from .learn.train import TrainConfig, save, train
+    from .learn.train import robot_config, save, train
+    from .model import ROBOT_NAMES
     from .progress import ProgressDisplay
     from .cluster import dask_client
-    config = TrainConfig(mode=args.mode, epochs=int(args.epochs), samples=int(args.samples), seed=int(args.seed))
+    if args.robot not in ROBOT_NAMES:
+        raise UsageError(f"unknown robot '{args.robot}' (known: {', '.join(ROBOT_NAMES)})")
+    config = robot_config(args.robot, args.saturation, mode=args.mode, epochs=int(args.epochs),
+                          samples=int(args.samples), seed=int(args.seed))
     out = Path(args.out) if args.out else _new_run_dir("train")
     display = ProgressDisplay()
     try:
@@ -461,6 +465,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=["search", "rollout"], default="search",
                    help="search: targets by gain search; rollout: backpropagate through the closed loop")
     p.add_argument("--seed", type=seed_int, default=0)
+    p.add_argument("--robot", default="table2", help="train for this robot's parameters and limits")
+    p.add_argument("--saturation", choices=["paper", "limits"], default="paper",
+                   help="eq. 41's lx: paper 0.1 m/s (proposed-paper) or from the robot's limits (proposed)")
     p.add_argument("--scheduler", help="search mode: run the gain search on this Dask scheduler (default: a local "
                                        "cluster); the same seed gives the same model either way")
     p.add_argument("--workers", type=count, help="local cluster: worker processes (default: one per core)")
