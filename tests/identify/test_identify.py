@@ -72,4 +72,4 @@ def test_a_log_without_excitation_is_refused(tmp_path, capsys):
     capsys.readouterr()
     assert main(["identify", "fit", str(path)]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "too little excitation in v_cmd" in err
+    assert err.count("\n") == 1 and "too little excitation in u_cmd" in err

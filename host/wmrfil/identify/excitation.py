@@ -21,8 +21,8 @@ import numpy as np
 from ..link import Link, LinkError
 from ..model import Limits
 from ..protocol import Estop, EstopAction, Mode, Telemetry, VelocityCmd
+from ..protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
 
-CONTROL_PERIOD = 0.1
 LOG_FORMAT = "wmrfil-identify/1"
 
 
@@ -89,16 +89,16 @@ def run_excitation(link: Link, excitation: Excitation, limits: Limits, base_peri
             if tick is None:
                 time.sleep(max(0.0, next_send - time.monotonic()))
                 next_send += CONTROL_PERIOD
-            link.send(VelocityCmd(v=float(u), w=float(w)))
+            link.send(VelocityCmd(u=float(u), w=float(w)))
             if tick is not None:
                 tick()
             for msg in link.messages(0.02 if tick is None else 0.2):
                 if isinstance(msg, Telemetry) and msg.mode == Mode.TELEOP:
                     log.telemetry.append(msg)
-                    pose = (msg.x, msg.y, msg.psi)
+                    pose = (msg.x_c, msg.y_c, msg.psi)
                     if log.duties is not None and duty_at is not None:
                         log.duties.append(duty_at(msg.time_ms * 1000) or (math.nan, math.nan))
-                    if math.hypot(msg.x, msg.y) > excitation.radius:
+                    if math.hypot(msg.x_c, msg.y_c) > excitation.radius:
                         log.stopped = f"left the {excitation.radius:g} m area at t = {msg.time_ms / 1000:.1f} s"
                         raise StopIteration
             if progress:

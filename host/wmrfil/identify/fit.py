@@ -31,7 +31,7 @@ from .excitation import CONTROL_PERIOD, LOG_FORMAT
 MIN_SAMPLES = 200  # 20 s at 10 Hz
 MIN_LEVEL_CHANGES = 10
 SUBSTEPS = 10  # RK4 steps per control period in the output-error model
-COLUMNS = ("t", "v_cmd", "w_cmd", "wheel_l", "wheel_r")
+COLUMNS = ("t", "u_cmd", "w_cmd", "wheel_l", "wheel_r")
 Z95 = 1.959964
 
 
@@ -71,7 +71,7 @@ def read_identify_log(path: str | Path, min_samples: int = MIN_SAMPLES) -> IdLog
     rows = list(csv.reader(lines))
     if not rows:
         raise IdentifyError(f"{path}: empty log")
-    header = rows[0]
+    header = [c.split("[", 1)[0].strip() for c in rows[0]]  # run logs carry name[unit]
     missing = [c for c in COLUMNS if c not in header]
     if missing:
         raise IdentifyError(f"{path}: not an identification log: no column {missing[0]} "
@@ -105,7 +105,7 @@ def read_identify_log(path: str | Path, min_samples: int = MIN_SAMPLES) -> IdLog
 
 
 def check_excitation(log: IdLog) -> None:
-    for j, (name, unit) in enumerate((("v_cmd", "m/s"), ("w_cmd", "rad/s"))):
+    for j, (name, unit) in enumerate((("u_cmd", "m/s"), ("w_cmd", "rad/s"))):
         c = log.command[:, j]
         spread = float(np.std(c))
         changes = int(np.count_nonzero(np.abs(np.diff(c)) > 1e-6))
