@@ -19,11 +19,11 @@ from typing import TYPE_CHECKING, Protocol
 from .disturbances import Disturbance
 from .errors import InputError
 from .link import Link
+from .protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
 
 if TYPE_CHECKING:
     from .robots import Robot as RobotFile
 
-CONTROL_PERIOD = 0.1  # s; the firmware's control period (docs/timing.md)
 EMULATORS = ("native", "qemu", "python")
 SERIAL = "serial"
 

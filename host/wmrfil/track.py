@@ -6,7 +6,6 @@ and collects telemetry, `track_metrics` scores it with the simulator's metrics.
 """
 from __future__ import annotations
 
-import csv
 from collections import deque
 import math
 import time
@@ -18,18 +17,19 @@ import numpy as np
 
 from .errors import InputError
 from .link import Link, LinkError
+from .logs import Column, telemetry_log, write_log
 from .metrics import TrackingMetrics, step_response, tracking_metrics
 from .protocol import HostHeartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
-from .protocol.messages import Controller
+from .protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, HEARTBEAT_EVERY_CONTROL_STEPS,
+                                REF_POSES_SAMPLES_LEN as REF_BATCH, Controller)
 from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
 
 if TYPE_CHECKING:
     from .fil.emulated_robot import EmulatedRobot
 
-CONTROL_PERIOD = 0.1
-REF_BATCH = 11  # samples per REF_POSES frame (protocol/wmr.toml)
 REF_AHEAD = 40  # samples streamed ahead of the robot's path time
-LOCKSTEP_HEARTBEAT_EVERY = 2  # telemetries (0.2 s of firmware time) between host heartbeats in lockstep
+# telemetries between host heartbeats in lockstep: the definition's heartbeat period in firmware time
+LOCKSTEP_HEARTBEAT_EVERY = HEARTBEAT_EVERY_CONTROL_STEPS
 
 
 @dataclass(frozen=True)
@@ -75,13 +75,13 @@ class TrackResult:
 
     def estimated_h(self) -> np.ndarray:
         tm = self.telemetry
-        return np.array([(m.x + self.a * math.cos(m.psi), m.y + self.a * math.sin(m.psi)) for m in tm])
+        return np.array([(m.x_c + self.a * math.cos(m.psi), m.y_c + self.a * math.sin(m.psi)) for m in tm])
 
     def reference(self) -> np.ndarray:
         return np.array([(m.x_ref, m.y_ref) for m in self.telemetry])
 
     def commands(self) -> np.ndarray:
-        return np.array([(m.v_cmd, m.w_cmd) for m in self.telemetry])
+        return np.array([(m.u_cmd, m.w_cmd) for m in self.telemetry])
 
 
 def track_metrics(result: TrackResult) -> TrackingMetrics:
@@ -208,18 +208,11 @@ class TrackSession:
 
 
 def write_track_log(result: TrackResult, path: str | Path) -> None:
-    """Every telemetry field per control step, plus the true h when the robot was emulated; one time
-    stamp per row (the firmware's time of that control step, which the truth was looked up by)."""
-    fields = [f.name for f in Telemetry.FIELDS]
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t", *fields, "x_h", "y_h", *(["x_h_true", "y_h_true"] if result.truth_h is not None else [])])
-        h = result.estimated_h()
-        for k, m in enumerate(result.telemetry):
-            row = [f"{m.time_ms / 1000:.3f}", *(getattr(m, name) for name in fields), h[k, 0], h[k, 1]]
-            if result.truth_h is not None:
-                row += list(result.truth_h[k])
-            w.writerow(row)
+    """The run log (logs.py) of the telemetry, plus the emulator's true h (docs/timing.md R3), one
+    row per control step at the firmware's time of that step."""
+    truth = result.truth_h
+    extra = [] if truth is None else [Column("x_h_true", "m", truth[:, 0]), Column("y_h_true", "m", truth[:, 1])]
+    write_log(telemetry_log(result.telemetry, result.a, extra), path)
 
 
 def last_window_rms(result: TrackResult, window_s: float) -> float:
