@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import select
 import subprocess
 import sys
 import threading
@@ -68,6 +69,9 @@ def test_track_over_a_pty_pair_the_test_opened(tmp_path):
                                  "--for", "60"], pass_fds=(master,), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     os.close(master)
     try:
+        # the emulator says it is up once its firmware runs (building and importing take seconds)
+        assert emulator.stdout is not None and select.select([emulator.stdout], [], [], 60)[0], "emulator did not start"
+        assert b"emulated robot" in emulator.stdout.readline()
         proc = subprocess.run([sys.executable, "-m", "wmrfil", "track", "circle", "--port", port, "--controller",
                                "kinematic", "--duration", "4", "--json", "--quiet"], capture_output=True, text=True,
                               timeout=120)

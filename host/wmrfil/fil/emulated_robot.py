@@ -47,6 +47,36 @@ def build_firmware(target: str, pd_rate_hz: int = 10) -> Path:
     return path
 
 
+# How far a paced emulated robot may fall behind (speed x wall time) before it slips its clock: one
+# control period of firmware time, well inside the firmware's link-loss timeout.
+PACE_MAX_LAG_FIRMWARE_S = 0.1
+
+
+class Pacer:
+    """Ticks of `period` s of firmware time at `speed` x wall time. A stalled emulator (a loaded
+    machine) slips its clock instead of catching up in a burst: a burst runs firmware time in which
+    the host cannot answer, which a real robot never sees (it trips the link-loss timeout)."""
+
+    def __init__(self, period: float, speed: float) -> None:
+        self.period, self.speed = period, speed
+        self.max_lag = PACE_MAX_LAG_FIRMWARE_S / speed  # wall seconds
+        self.t0: float | None = None
+        self.ticks = 0
+        self.slipped_s = 0.0  # firmware time let slip
+
+    def after_tick(self, now: float) -> float:
+        """Wall seconds to wait before the next tick (0: run it now)."""
+        if self.t0 is None:
+            self.t0 = now - self.period / self.speed  # the first tick took no time
+        self.ticks += 1
+        ahead = self.ticks * self.period / self.speed - (now - self.t0)
+        if ahead < -self.max_lag:
+            self.t0 += -ahead - self.max_lag
+            self.slipped_s += (-ahead - self.max_lag) * self.speed
+            ahead = -self.max_lag
+        return max(0.0, ahead)
+
+
 @dataclass
 class EmulatedRobot:
     """The emulated robot of a robot file: its motor-level plant, and the firmware built at its
@@ -78,6 +108,7 @@ class EmulatedRobot:
         self._fds: list[int] = []
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
         self.lockstep: Lockstep | None = None
+        self.slipped_s = 0.0  # firmware time a paced robot let slip because its host stalled
         self.error: BaseException | None = None
 
     @property
@@ -244,15 +275,16 @@ class EmulatedRobot:
         if speed <= 0:
             raise EmulatorError(f"speed must be > 0, got {speed}")
 
+        pacer = Pacer(self.base_period, speed)
+
         def loop() -> None:
-            t0, n = time.monotonic(), 0
             try:
                 while not self._stop.is_set():
                     self.step(1)
-                    n += 1
-                    ahead = n * self.base_period / speed - (time.monotonic() - t0)
-                    if ahead > 0:
-                        self._stop.wait(ahead)
+                    wait = pacer.after_tick(time.monotonic())
+                    if wait > 0:
+                        self._stop.wait(wait)
+                    self.slipped_s = pacer.slipped_s
             except BaseException as exc:  # reported to whoever waits on the robot
                 self.error = exc
 
