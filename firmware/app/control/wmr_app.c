@@ -374,8 +374,9 @@ static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
         app->kx_used = gains.kx;
         app->ky_used = gains.ky;
     } else {
+        /* psi_ref is atan2f(yd_dot, xd_dot), computed above: one atan2 a tick (issue 14) */
         const wmr_proposed_ctl_inputs_t in = {x_h, y_h, app->odometry.psi, xd, yd,
-                                              atan2f(yd_dot, xd_dot), xd_dot, yd_dot};
+                                              app->psi_ref, xd_dot, yd_dot};
         wmr_proposed_ctl_output_t *out = &app->proposed_out;
         app->proposed_in = in;
         proposed_params_of(&app->params, &app->proposed_params);
@@ -416,8 +417,8 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
         faults |= (uint32_t)WMR_FAULT_FLAGS_LINK_ERRORS;
     }
     const uint32_t time_ms = (uint32_t)(app->time_us / 1000u);
-    wmr_msg_t m;
-    memset(&m, 0, sizeof m);
+    wmr_msg_t m; /* only the member sent is cleared: the union is REF_POSES-sized (issue 14) */
+    memset(&m.u.telemetry, 0, sizeof m.u.telemetry);
     m.msg_id = WMR_MSG_TELEMETRY;
     wmr_telemetry_t *t = &m.u.telemetry;
     t->time_ms = time_ms;
@@ -441,7 +442,7 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     t->mode = (uint8_t)app->mode;
     send(sink, &m);
     if (app->control_count % WMR_HEARTBEAT_EVERY_CONTROL_STEPS == 0u) {
-        memset(&m, 0, sizeof m);
+        memset(&m.u.heartbeat, 0, sizeof m.u.heartbeat);
         m.msg_id = WMR_MSG_HEARTBEAT;
         m.u.heartbeat.uptime_ms = time_ms;
         m.u.heartbeat.fault_flags = faults;
