@@ -53,9 +53,9 @@ void test_nn_gains(void)
     const int bits = wmr_nn_gains_weight_bits();
     CHECK(bits == 8 || bits == 16 || bits == 32);
 
-    /* the issue's bounds: 2 % of the range at 8 bits, 0.1 % at 16 (tests/export measures the
-     * figures against torch; this holds the C side to them on its own) */
-    const double bound = (bits == 8 ? 0.02 : 0.001) * (double)(high[0] - low[0]);
+    /* the bounds of issue 14: 0.5 % of the range at 8 bits, 0.1 % at 16 (tests/export measures
+     * the figures against torch; this holds the C side to them on its own) */
+    const double bound = (bits == 8 ? 0.005 : 0.001) * (double)(high[0] - low[0]);
     double worst = 0.0;
     int in_range = 1;
     for (int i = 0; i < 500; i++) {

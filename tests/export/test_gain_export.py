@@ -19,7 +19,7 @@ from wmrfil.learn.gain_model import GainMLP
 from wmrfil.learn.onnx_io import read_onnx
 
 REPO = Path(__file__).resolve().parents[2]
-BOUND = {8: 0.02, 16: 0.001}  # of the gain range (issue 5)
+BOUND = {8: 0.005, 16: 0.001}  # of the gain range (issue 14; issue 5 allowed 2 % at 8 bits)
 TORCH_VS_NUMPY = 1e-5  # float32 torch vs the float64 numpy forward the export compares with
 
 
