@@ -14,11 +14,14 @@ real time and whose `step()` does nothing.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from .disturbances import Disturbance
 from .errors import InputError
 from .link import Link
+
+if TYPE_CHECKING:
+    from .robots import Robot as RobotFile
 
 CONTROL_PERIOD = 0.1  # s; the firmware's control period (docs/timing.md)
 EMULATORS = ("native", "qemu", "python")
@@ -33,6 +36,7 @@ class Robot(Protocol):
     def open_link(self) -> Link: ...
     def step(self) -> None: ...
     def truth_h(self) -> tuple[float, float] | None: ...
+    def truth_h_at(self, time_us: int) -> tuple[float, float] | None: ...
     def stop(self) -> None: ...
     def __enter__(self) -> "Robot": ...
     def __exit__(self, *exc: object) -> None: ...
@@ -59,6 +63,9 @@ class SerialRobot:
     def truth_h(self) -> tuple[float, float] | None:
         return None  # a real robot's true pose is not known
 
+    def truth_h_at(self, time_us: int) -> tuple[float, float] | None:
+        return None
+
     def stop(self) -> None:
         return None
 
@@ -76,14 +83,16 @@ class EmulatedTarget:
 
     name: str = "native"
     disturbance: Disturbance = field(default_factory=Disturbance)
-    pd_rate_hz: int = 10
+    pd_rate_hz: int | None = None  # default: the robot file's wheel-loop rate
     link_fd: int | None = None
     lockstep: bool = True
+    robot_file: RobotFile | None = None  # default: the default robot
 
     def __post_init__(self) -> None:
         from .fil.emulated_robot import EmulatedRobot
+        from .robots import load_robot
         self.robot = EmulatedRobot(target=self.name, disturbance=self.disturbance, pd_rate_hz=self.pd_rate_hz,
-                                   link_fd=self.link_fd)
+                                   link_fd=self.link_fd, robot=self.robot_file or load_robot())
 
     @property
     def link_path(self) -> str:
@@ -106,8 +115,24 @@ class EmulatedTarget:
         self.robot.run_paced(speed)
 
     def truth_h(self) -> tuple[float, float] | None:
+        """The plant's h now (after the last step: one control period past the last telemetry)."""
         lockstep = self.robot.lockstep
         return lockstep.plant.point_h() if lockstep is not None else None
+
+    def truth_h_at(self, time_us: int) -> tuple[float, float] | None:
+        """The true h at exactly this emulator time (a telemetry's stamp): how recorders align."""
+        lockstep = self.robot.lockstep
+        return lockstep.truth_h_at(time_us) if lockstep is not None else None
+
+    def duty_at(self, time_us: int) -> tuple[float, float] | None:
+        """The duties the firmware answered at exactly this emulator time."""
+        lockstep = self.robot.lockstep
+        s = lockstep.truth_at(time_us) if lockstep is not None else None
+        return None if s is None else (s.duty_left, s.duty_right)
+
+    @property
+    def base_period(self) -> float:
+        return self.robot.base_period
 
     @property
     def error(self) -> BaseException | None:
@@ -125,13 +150,14 @@ class EmulatedTarget:
 
 
 def open_robot(name: str, port: str | None = None, baud: int = 115200,
-               disturbance: Disturbance | None = None, pd_rate_hz: int = 10,
-               link_fd: int | None = None) -> SerialRobot | EmulatedTarget:
-    """The robot called `name` (not started): `serial` (needs `port`) or one of EMULATORS."""
+               disturbance: Disturbance | None = None, pd_rate_hz: int | None = None,
+               link_fd: int | None = None, robot_file: RobotFile | None = None) -> SerialRobot | EmulatedTarget:
+    """The robot called `name` (not started): `serial` (needs `port`) or one of EMULATORS, the
+    emulated robot of `robot_file` (default: the default robot)."""
     if name == SERIAL:
         if not port:
             raise InputError("the serial robot needs a port (--port DEVICE or a pyserial URL)")
         return SerialRobot(port, baud)
     if name not in EMULATORS:
         raise InputError(f"unknown robot '{name}' (known: {', '.join((*EMULATORS, SERIAL))})")
-    return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd)
+    return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd, robot_file=robot_file)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from ..fil.emulated_robot import EmulatedRobot, build_firmware
 from ..fil.motor_plant import MotorLevelPlant
 from ..link import Link
+from ..robots import Robot, load_robot
 from ..track import TrackSession, plan_track
 from .firmware_cost import BenchError
 
@@ -33,14 +34,11 @@ class FilSpeed:
         return self.simulated_s / self.wall_s
 
 
-def _lockstep_once(target: str, duration: float) -> tuple[float, int]:
-    robot = EmulatedRobot(target=target).start()
+def _lockstep_once(target: str, duration: float, robot_file: Robot) -> tuple[float, int]:
+    robot = EmulatedRobot(target=target, robot=robot_file).start()
     try:
         link = Link(robot.link_path)
-        lockstep = robot.lockstep
-        assert lockstep is not None
-        ticks = int(round(0.1 / robot.base_period))
-        session = TrackSession(link, step_robot=lambda: robot.step(ticks), truth_h=lockstep.plant.point_h)
+        session = TrackSession.for_emulated(link, robot)
         plan = plan_track(PATH, "proposed", duration)
         with link:
             start = time.perf_counter()
@@ -51,22 +49,24 @@ def _lockstep_once(target: str, duration: float) -> tuple[float, int]:
     return wall, len(result.telemetry)
 
 
-def _command_time(target: str, duration: float) -> float:
+def _command_time(target: str, duration: float, robot_spec: str) -> float:
     env = dict(os.environ)
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "wmrfil", "track", PATH, "--emulator", target, "--duration",
-                           f"{duration:g}", "--quiet"], capture_output=True, text=True, env=env)
+                           f"{duration:g}", "--robot", robot_spec, "--quiet"], capture_output=True, text=True, env=env)
     elapsed = time.perf_counter() - start
     if proc.returncode != 0:
         raise BenchError(f"`host-tool track {PATH} --emulator {target}` failed: {proc.stderr.strip()[-300:]}")
     return elapsed
 
 
-def measure_fil(target: str, duration: float, repeats: int = 3) -> FilSpeed:
-    build_firmware("native" if target == "native" else "qemu")  # built before the clock starts
+def measure_fil(target: str, duration: float, robot_spec: str = "table2", repeats: int = 3) -> FilSpeed:
+    robot_file = load_robot(robot_spec)
+    rate = int(robot_file.wheel_loop.rate_hz) if robot_file.wheel_loop else 10
+    build_firmware("native" if target == "native" else "qemu", rate)  # built before the clock starts
     MotorLevelPlant().advance(0.0, 0.0, 0.1)  # the compiled plant loaded before the clock starts
-    runs = [_lockstep_once(target, duration) for _ in range(repeats)]
+    runs = [_lockstep_once(target, duration, robot_file) for _ in range(repeats)]
     wall, steps = min(runs)
     if steps < round(duration / 0.1) - 1:
         raise BenchError(f"the {target} lockstep run stopped after {steps} control steps of {duration:g} s")
-    return FilSpeed(target, steps * 0.1, wall, steps, _command_time(target, duration))
+    return FilSpeed(target, steps * 0.1, wall, steps, _command_time(target, duration, robot_spec))

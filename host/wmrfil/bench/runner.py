@@ -23,6 +23,7 @@ PERIOD_S = 0.1
 @dataclass(frozen=True)
 class BenchConfig:
     quick: bool = False
+    robot: str = "table2"  # the robot file of the emulated robot the FIL rows run
 
     @property
     def sim_batch(self) -> tuple[int, int]:
@@ -120,7 +121,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     native_s, qemu_s = cfg.fil_durations
     say(f"3/7 firmware in the loop: the circle, {native_s:g} s native and {qemu_s:g} s under QEMU")
     for target, what, aim in (("native", "native", FIL_AIM), ("qemu", "QEMU STM32F405", FIL_QEMU_AIM)):
-        fil = measure_fil(target, native_s if target == "native" else qemu_s)
+        fil = measure_fil(target, native_s if target == "native" else qemu_s, cfg.robot)
         table.add(Figure("3", f"FIL speed-up, {what} lockstep loop, circle {fil.simulated_s:g} s, proposed",
                          fil.speedup, "x real time", f">= {aim:g}x", fil.speedup >= aim,
                          f"{fil.wall_s:.3f} s wall, best of 3; whole `host-tool track circle` command "

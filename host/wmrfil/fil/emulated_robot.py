@@ -21,6 +21,7 @@ from .hil import FdPort, HilError, Lockstep
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from ..errors import WmrError
 from ..resources import firmware_dir
+from ..robots import Robot, load_robot
 
 
 
@@ -48,16 +49,25 @@ def build_firmware(target: str, pd_rate_hz: int = 10) -> Path:
 
 @dataclass
 class EmulatedRobot:
+    """The emulated robot of a robot file: its motor-level plant, and the firmware built at its
+    wheel-loop rate and configured with its parameters (the firmware exported for that robot)."""
+
     target: str = "native"
     disturbance: Disturbance = field(default_factory=Disturbance)
-    plant_params: MotorRobotParams = field(default_factory=MotorRobotParams)
-    pd_rate_hz: int = 10
+    robot: Robot = field(default_factory=load_robot)
+    plant_params: MotorRobotParams | None = None  # default: the robot file's
+    pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
             raise EmulatorError(f"unknown emulator target '{self.target}' (known: {', '.join(FIRMWARES)})")
+        if self.plant_params is None:
+            self.plant_params = self.robot.motor_robot()
+        if self.pd_rate_hz is None:
+            assert self.robot.wheel_loop is not None
+            self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
         self.link_path = ""
@@ -72,16 +82,28 @@ class EmulatedRobot:
 
     @property
     def base_period(self) -> float:
+        assert self.pd_rate_hz is not None
         return 1.0 / self.pd_rate_hz
+
+    def _configure(self) -> None:
+        """Set the firmware's robot parameters from the robot file over the link (the firmware's
+        compiled-in defaults are those of protocol/wmr.toml)."""
+        from ..link import Link
+        from ..robots.check import configure_firmware
+        with Link(self.link_path) as link:
+            configure_firmware(link, self.robot)
 
     # -- life cycle ----------------------------------------------------------------------------
     def start(self) -> "EmulatedRobot":
         # the plant starts with h at the origin, heading +x (the firmware resets its odometry
         # to the same pose on TRACK_START: docs/firmware-app.md)
+        assert self.plant_params is not None and self.pd_rate_hz is not None
         a = self.plant_params.a
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
         hil_fd = FIRMWARES[self.target](self)
         self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period)
+        if self.link_fd is None:
+            self._configure()
         return self
 
     def _link_pty(self) -> int:
@@ -119,7 +141,11 @@ class EmulatedRobot:
         return hil_fd
 
     def _start_twin(self) -> int:
+        from ..controllers.mrac import MracDesign, MracGains
         from .reference_firmware import PythonFirmware
+        # the first MRAC design costs ~1.5 s of imports: pay it here, not while the twin handles
+        # a TRACK_START the host waits 3 x 1 s for
+        MracDesign.from_gains(MracGains())
         link_fd = self._link_pty()
         hil_fd, theirs_fd = self._hil_pair()
         twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)

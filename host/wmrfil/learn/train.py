@@ -31,6 +31,7 @@ from .gain_model import INPUT_NAMES, GainMLP, GainRange, network_inputs
 from .search_on_dask import search_gains_chunked
 from .onnx_io import write_onnx
 from ..progress import ProgressDisplay
+from ..robots import load_robot
 from .situations import SituationSpec, sample_situations
 from .torch_plant import LoopConstants, Situations, rollout
 
@@ -65,6 +66,21 @@ class TrainConfig:
             raise ValueError("training needs epochs >= 1, samples >= 5, batch size >= 1, test samples >= 1")
         if not 0 < self.validation_fraction < 1 or not self.learning_rate > 0:
             raise ValueError("validation fraction must be in (0, 1) and the learning rate > 0")
+
+
+def robot_config(robot_name: str = "table2", saturation: str = "paper", scale: float | None = None,
+                 **overrides: object) -> TrainConfig:
+    """The training of one robot's network (issues 11, 18): situations around that robot file's
+    parameters, the loop with its a and limits, and eq. 41's saturation as the controller will use it
+    ("paper": lx = 0.1 m/s; "limits": scale x min(u_max, a w_max), by default the scale of
+    controllers/proposed.py's ProposedOptions)."""
+    from ..controllers.proposed import SATURATION, ProposedOptions, Saturation, saturation_from_limits
+    robot = load_robot(robot_name).params()
+    scale = ProposedOptions().saturation_scale if scale is None else scale
+    lx = SATURATION if Saturation(saturation) is Saturation.PAPER \
+        else saturation_from_limits(robot.a, robot.limits, scale)
+    return TrainConfig(situations=SituationSpec(robot=robot_name), loop=LoopConstants.for_robot(robot, lx),
+                       **overrides)  # type: ignore[arg-type]
 
 
 @dataclass
@@ -188,8 +204,9 @@ def train(config: TrainConfig, progress: ProgressDisplay | None = None, client: 
     training_time = time.monotonic() - t_start
     model.eval()
     baseline = torch.tensor([[0.1, 0.1]], dtype=torch.float64)
+    robot = load_robot(config.situations.robot)
     metadata: dict[str, object] = {
-        "format": FORMAT, "inputs": list(INPUT_NAMES), "outputs": ["kx", "ky"],
+        "format": FORMAT, "robot": {"name": robot.name, "source": robot.source, "alpha": list(robot.alpha())}, "inputs": list(INPUT_NAMES), "outputs": ["kx", "ky"],
         "input_mean": [float(v) for v in mean], "input_std": [float(v) for v in std],
         "gain_min": list(config.gain_range.low), "gain_max": list(config.gain_range.high),
         "mode": config.mode.value, "seed": config.seed, "epochs": config.epochs, "samples": config.samples,
