@@ -4,7 +4,6 @@
 #include <string.h>
 
 #include "wmr_bytes.h"
-#include "wmr_frame.h"
 
 static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
     {0x01u, 9u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x84DB8B56u, "HEARTBEAT"},
@@ -14,14 +13,14 @@ static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
     {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x9438D887u, "NACK"},
     {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x99EE5F93u, "HOST_HEARTBEAT"},
     {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x3FD9576Bu, "ESTOP"},
-    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x8EA260A5u, "VELOCITY_CMD"},
+    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x7750548Bu, "VELOCITY_CMD"},
     {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xE0608B65u, "TRACK_START"},
     {0x13u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xE190653Au, "TRACK_STOP"},
     {0x14u, 226u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xB7CF715Fu, "REF_POSES"},
     {0x20u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x2CC2E5C8u, "PARAM_GET"},
     {0x21u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xFE028464u, "PARAM_SET"},
     {0x22u, 32u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x56E9A20Au, "PARAM_VALUE"},
-    {0x30u, 69u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x009C950Fu, "TELEMETRY"},
+    {0x30u, 69u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x0BC0B5CEu, "TELEMETRY"},
     {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0x05D56A98u, "HIL_SENSOR"},
     {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0xEAD377E5u, "HIL_ACTUATOR"},
 };
@@ -35,6 +34,35 @@ const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id)
         }
     }
     return NULL;
+}
+
+/* What the framing runtime needs of a message (it knows no generated code). */
+static int wmr_frame_layout_(uint8_t msg_id, wmr_frame_layout_t *out)
+{
+    const wmr_msg_info_t *info = wmr_msg_info(msg_id);
+    if (info == NULL) {
+        return 0;
+    }
+    out->size = info->size;
+    out->frozen = info->frozen;
+    out->crc_extra = info->crc_extra;
+    return 1;
+}
+
+const wmr_frame_protocol_t wmr_protocol = {WMR_PROTOCOL_VERSION, wmr_frame_layout_};
+
+int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,
+                     uint8_t *out, size_t cap)
+{
+    wmr_frame_layout_t layout;
+    if (!wmr_frame_layout_(msg_id, &layout)) {
+        return WMR_E_UNKNOWN;
+    }
+    if (len > layout.size) {
+        return WMR_E_LENGTH;
+    }
+    return wmr_frame_encode_raw(WMR_PROTOCOL_VERSION, msg_id, seq, payload, len, layout.crc_extra,
+                                out, cap);
 }
 
 static wmr_error_code_t wmr_fail_(uint8_t *bad_field, uint8_t index, wmr_error_code_t code)
@@ -426,7 +454,7 @@ int wmr_encode_velocity_cmd(const wmr_velocity_cmd_t *msg, uint8_t *payload, siz
     if (cap < WMR_SIZE_VELOCITY_CMD) {
         return WMR_E_BUFFER;
     }
-    wmr_put_f32(&payload[0], msg->v);
+    wmr_put_f32(&payload[0], msg->u);
     wmr_put_f32(&payload[4], msg->w);
     return wmr_trimmed_(payload, WMR_SIZE_VELOCITY_CMD);
 }
@@ -445,7 +473,7 @@ int wmr_decode_velocity_cmd(const uint8_t *payload, size_t len, wmr_velocity_cmd
         memcpy(full, payload, len);
     }
     memset(msg, 0, sizeof *msg);
-    msg->v = wmr_get_f32(&full[0]);
+    msg->u = wmr_get_f32(&full[0]);
     msg->w = wmr_get_f32(&full[4]);
     return 0;
 }
@@ -455,7 +483,7 @@ wmr_error_code_t wmr_validate_velocity_cmd(const wmr_velocity_cmd_t *msg, uint8_
     if (msg == NULL) {
         return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
     }
-    if (!(msg->v >= -20.0f && msg->v <= 20.0f)) {
+    if (!(msg->u >= -20.0f && msg->u <= 20.0f)) {
         return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_RANGE);
     }
     if (!(msg->w >= -50.0f && msg->w <= 50.0f)) {
@@ -953,20 +981,20 @@ int wmr_encode_telemetry(const wmr_telemetry_t *msg, uint8_t *payload, size_t ca
         return WMR_E_BUFFER;
     }
     wmr_put_u32(&payload[0], msg->time_ms);
-    wmr_put_f32(&payload[4], msg->x);
-    wmr_put_f32(&payload[8], msg->y);
+    wmr_put_f32(&payload[4], msg->x_c);
+    wmr_put_f32(&payload[8], msg->y_c);
     wmr_put_f32(&payload[12], msg->psi);
     wmr_put_f32(&payload[16], msg->x_ref);
     wmr_put_f32(&payload[20], msg->y_ref);
     wmr_put_f32(&payload[24], msg->psi_ref);
-    wmr_put_f32(&payload[28], msg->v_cmd);
+    wmr_put_f32(&payload[28], msg->u_cmd);
     wmr_put_f32(&payload[32], msg->w_cmd);
     wmr_put_f32(&payload[36], msg->wheel_l);
     wmr_put_f32(&payload[40], msg->wheel_r);
     wmr_put_f32(&payload[44], msg->kx);
     wmr_put_f32(&payload[48], msg->ky);
-    wmr_put_f32(&payload[52], msg->adapt_param_norm);
-    wmr_put_f32(&payload[56], msg->adapt_error_norm);
+    wmr_put_f32(&payload[52], msg->beta_norm);
+    wmr_put_f32(&payload[56], msg->mrac_error);
     wmr_put_u32(&payload[60], msg->step_time_us);
     wmr_put_u32(&payload[64], msg->fault_flags);
     wmr_put_u8(&payload[68], msg->mode);
@@ -988,20 +1016,20 @@ int wmr_decode_telemetry(const uint8_t *payload, size_t len, wmr_telemetry_t *ms
     }
     memset(msg, 0, sizeof *msg);
     msg->time_ms = wmr_get_u32(&full[0]);
-    msg->x = wmr_get_f32(&full[4]);
-    msg->y = wmr_get_f32(&full[8]);
+    msg->x_c = wmr_get_f32(&full[4]);
+    msg->y_c = wmr_get_f32(&full[8]);
     msg->psi = wmr_get_f32(&full[12]);
     msg->x_ref = wmr_get_f32(&full[16]);
     msg->y_ref = wmr_get_f32(&full[20]);
     msg->psi_ref = wmr_get_f32(&full[24]);
-    msg->v_cmd = wmr_get_f32(&full[28]);
+    msg->u_cmd = wmr_get_f32(&full[28]);
     msg->w_cmd = wmr_get_f32(&full[32]);
     msg->wheel_l = wmr_get_f32(&full[36]);
     msg->wheel_r = wmr_get_f32(&full[40]);
     msg->kx = wmr_get_f32(&full[44]);
     msg->ky = wmr_get_f32(&full[48]);
-    msg->adapt_param_norm = wmr_get_f32(&full[52]);
-    msg->adapt_error_norm = wmr_get_f32(&full[56]);
+    msg->beta_norm = wmr_get_f32(&full[52]);
+    msg->mrac_error = wmr_get_f32(&full[56]);
     msg->step_time_us = wmr_get_u32(&full[60]);
     msg->fault_flags = wmr_get_u32(&full[64]);
     msg->mode = wmr_get_u8(&full[68]);
@@ -1326,6 +1354,99 @@ int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t
         return wmr_decode_hil_sensor(payload, len, &msg->u.hil_sensor);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_decode_hil_actuator(payload, len, &msg->u.hil_actuator);
+    default:
+        break;
+    }
+    return WMR_E_UNKNOWN;
+}
+
+wmr_error_code_t wmr_fw_validate(const wmr_msg_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return WMR_ERROR_CODE_BAD_MESSAGE;
+    }
+    switch (msg->msg_id) {
+    case WMR_MSG_VERSION_REQUEST:
+        return wmr_validate_version_request(&msg->u.version_request, bad_field);
+    case WMR_MSG_HOST_HEARTBEAT:
+        return wmr_validate_host_heartbeat(&msg->u.host_heartbeat, bad_field);
+    case WMR_MSG_ESTOP:
+        return wmr_validate_estop(&msg->u.estop, bad_field);
+    case WMR_MSG_VELOCITY_CMD:
+        return wmr_validate_velocity_cmd(&msg->u.velocity_cmd, bad_field);
+    case WMR_MSG_TRACK_START:
+        return wmr_validate_track_start(&msg->u.track_start, bad_field);
+    case WMR_MSG_TRACK_STOP:
+        return wmr_validate_track_stop(&msg->u.track_stop, bad_field);
+    case WMR_MSG_REF_POSES:
+        return wmr_validate_ref_poses(&msg->u.ref_poses, bad_field);
+    case WMR_MSG_PARAM_GET:
+        return wmr_validate_param_get(&msg->u.param_get, bad_field);
+    case WMR_MSG_PARAM_SET:
+        return wmr_validate_param_set(&msg->u.param_set, bad_field);
+    case WMR_MSG_HIL_SENSOR:
+        return wmr_validate_hil_sensor(&msg->u.hil_sensor, bad_field);
+    default:
+        break;
+    }
+    (void)wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    return WMR_ERROR_CODE_BAD_MESSAGE;
+}
+
+int wmr_fw_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    if (msg == NULL) {
+        return WMR_E_ARG;
+    }
+    switch (msg->msg_id) {
+    case WMR_MSG_HEARTBEAT:
+        return wmr_pack_heartbeat(&msg->u.heartbeat, seq, out, cap);
+    case WMR_MSG_VERSION:
+        return wmr_pack_version(&msg->u.version, seq, out, cap);
+    case WMR_MSG_ACK:
+        return wmr_pack_ack(&msg->u.ack, seq, out, cap);
+    case WMR_MSG_NACK:
+        return wmr_pack_nack(&msg->u.nack, seq, out, cap);
+    case WMR_MSG_PARAM_VALUE:
+        return wmr_pack_param_value(&msg->u.param_value, seq, out, cap);
+    case WMR_MSG_TELEMETRY:
+        return wmr_pack_telemetry(&msg->u.telemetry, seq, out, cap);
+    case WMR_MSG_HIL_ACTUATOR:
+        return wmr_pack_hil_actuator(&msg->u.hil_actuator, seq, out, cap);
+    default:
+        break;
+    }
+    return WMR_E_UNKNOWN;
+}
+
+int wmr_fw_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg)
+{
+    if (msg == NULL) {
+        return WMR_E_ARG;
+    }
+    memset(msg, 0, sizeof *msg);
+    msg->msg_id = msg_id;
+    switch (msg_id) {
+    case WMR_MSG_VERSION_REQUEST:
+        return wmr_decode_version_request(payload, len, &msg->u.version_request);
+    case WMR_MSG_HOST_HEARTBEAT:
+        return wmr_decode_host_heartbeat(payload, len, &msg->u.host_heartbeat);
+    case WMR_MSG_ESTOP:
+        return wmr_decode_estop(payload, len, &msg->u.estop);
+    case WMR_MSG_VELOCITY_CMD:
+        return wmr_decode_velocity_cmd(payload, len, &msg->u.velocity_cmd);
+    case WMR_MSG_TRACK_START:
+        return wmr_decode_track_start(payload, len, &msg->u.track_start);
+    case WMR_MSG_TRACK_STOP:
+        return wmr_decode_track_stop(payload, len, &msg->u.track_stop);
+    case WMR_MSG_REF_POSES:
+        return wmr_decode_ref_poses(payload, len, &msg->u.ref_poses);
+    case WMR_MSG_PARAM_GET:
+        return wmr_decode_param_get(payload, len, &msg->u.param_get);
+    case WMR_MSG_PARAM_SET:
+        return wmr_decode_param_set(payload, len, &msg->u.param_set);
+    case WMR_MSG_HIL_SENSOR:
+        return wmr_decode_hil_sensor(payload, len, &msg->u.hil_sensor);
     default:
         break;
     }

@@ -14,6 +14,7 @@ from .controllers.base import Controller, Observation
 from .disturbances import Disturbance
 from .emulated_plant import EmulatedPlant
 from .model import PSI, STATE_SIZE, U, W, X, Y, PlantKind, RobotParams, dynamic_derivative, kinematic_derivative
+from .protocol.messages import CONTROL_PERIOD_S
 from .trajectories import Reference, Trajectory
 
 if TYPE_CHECKING:
@@ -28,7 +29,7 @@ class SimConfig:
     plant: PlantKind = PlantKind.DYNAMIC
     disturbance: Disturbance = field(default_factory=Disturbance)
     duration: float | None = None  # default: the path's own
-    control_period: float = 0.1
+    control_period: float = CONTROL_PERIOD_S  # the firmware's (protocol/wmr.toml)
     plant_step: float = 0.02
     seed: int = 0
     n_robots: int = 1

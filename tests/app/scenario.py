@@ -10,8 +10,8 @@ from wmrfil.protocol import Controller, HostHeartbeat, Mode, PathKind, Telemetry
 from .harness import AppUnderTest, TickResult, start_plant
 
 CIRCLE_30S = TrackStart(path=PathKind.CIRCLE, controller=Controller.KINEMATIC, scale=1.0, rate=1.0, duration=30.0)
-TELEMETRY_FLOATS = ("x", "y", "psi", "x_ref", "y_ref", "psi_ref", "v_cmd", "w_cmd", "wheel_l", "wheel_r", "kx", "ky",
-                    "adapt_param_norm", "adapt_error_norm")
+TELEMETRY_FLOATS = ("x_c", "y_c", "psi", "x_ref", "y_ref", "psi_ref", "u_cmd", "w_cmd", "wheel_l", "wheel_r", "kx", "ky",
+                    "beta_norm", "mrac_error")
 
 
 def host_heartbeat() -> HostHeartbeat:
@@ -29,13 +29,13 @@ class Trace:
 
 
 def run_closed_loop(app: AppUnderTest, ticks: int, plant: MotorLevelPlant | None = None,
-                    heartbeat_every: int = 2) -> tuple[Trace, MotorLevelPlant]:
-    """Tick `app` against its own plant, a host heartbeat every `heartbeat_every` ticks."""
+                    host_beat_ticks: int = 2) -> tuple[Trace, MotorLevelPlant]:
+    """Tick `app` against its own plant, a host heartbeat every `host_beat_ticks` ticks."""
     plant = plant or start_plant()
     trace = Trace()
     period = 1.0 / app.pd_rate_hz
     for k in range(ticks):
-        if heartbeat_every and k % heartbeat_every == 0:
+        if host_beat_ticks and k % host_beat_ticks == 0:
             app.send(host_heartbeat())
         res = app.tick(*plant.encoder_counts())
         plant.advance(res.duties[0], res.duties[1], period)

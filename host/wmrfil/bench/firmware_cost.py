@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import WmrError
+from ..protocol.messages import CONTROL_PERIOD_S
 
 TICK_LINE = re.compile(
     rb"tickbench ticks=(\d+) runs=(\d+) pd_steps=(\d+) weight_bits=(\d+) cycles_min=(\d+) "
@@ -24,7 +25,6 @@ KEYS = ("ticks", "runs", "pd_steps", "weight_bits", "min", "mean", "max", "hz", 
         "late_error_mm", "wire_bytes", "nn_mean", "pack_mean", "nn_hash", "checksum")
 ICOUNT_NS_PER_INSN = 1.0  # -icount shift=0: 2^0 ns of virtual time per instruction
 STM32_HZ = 168_000_000
-CONTROL_PERIOD_S = 0.1
 
 
 class BenchError(WmrError):
@@ -83,7 +83,8 @@ def run_qemu(elf: Path, timeout: float = 60.0,
                              "-icount", "shift=0", "-serial", "stdio", "-serial", "null", "-kernel", str(elf)],
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     try:
-        assert proc.stdout is not None
+        if proc.stdout is None:
+            raise BenchError("QEMU started without an output pipe")
         ready, _, _ = select.select([proc.stdout], [], [], timeout)
         line = proc.stdout.readline() if ready else b""
     finally:
