@@ -5,20 +5,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "wmr_defs.h"
+#include "wmr_frame.h" /* the fixed runtime below: framing, COBS, CRC, WMR_E_* */
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define WMR_PROTOCOL_VERSION 1u
-#define WMR_DEFINITION_HASH 0x53713AB3u
-#define WMR_MAX_PAYLOAD 240u
 #define WMR_MSG_COUNT 17u
-
-/* Error returns of the codec functions (negative; lengths are >= 0). */
-#define WMR_E_ARG (-1)        /* NULL pointer */
-#define WMR_E_BUFFER (-2)     /* caller buffer too small */
-#define WMR_E_LENGTH (-3)     /* payload longer than the message */
-#define WMR_E_UNKNOWN (-4)    /* unknown message id */
 
 /* Operating mode of the firmware.
  */
@@ -136,8 +130,8 @@ typedef enum {
 #define WMR_SIZE_HIL_ACTUATOR 12u
 
 /* Field ranges the receiver checks (validate), for code that needs the same bounds */
-#define WMR_RANGE_VELOCITY_CMD_V_MIN (-20.0f)
-#define WMR_RANGE_VELOCITY_CMD_V_MAX (20.0f)
+#define WMR_RANGE_VELOCITY_CMD_U_MIN (-20.0f)
+#define WMR_RANGE_VELOCITY_CMD_U_MAX (20.0f)
 #define WMR_RANGE_VELOCITY_CMD_W_MIN (-50.0f)
 #define WMR_RANGE_VELOCITY_CMD_W_MAX (50.0f)
 #define WMR_RANGE_TRACK_START_SCALE_MIN (0.0f)
@@ -237,7 +231,7 @@ typedef struct {
  * TELEOP; expires after cmd_timeout_ms).
  */
 typedef struct {
-    float v; /* m/s: Forward velocity (then clamped to u_max). */
+    float u; /* m/s: Forward speed (then clamped to u_max). */
     float w; /* rad/s: Angular velocity, counter-clockwise positive (then clamped to w_max). */
 } wmr_velocity_cmd_t;
 
@@ -308,20 +302,20 @@ typedef struct {
  */
 typedef struct {
     uint32_t time_ms; /* ms: Firmware time of this control step. */
-    float x; /* m: Estimated x of the axle centre. */
-    float y; /* m: Estimated y of the axle centre. */
+    float x_c; /* m: Estimated x of the axle centre. */
+    float y_c; /* m: Estimated y of the axle centre. */
     float psi; /* rad: Estimated heading. */
     float x_ref; /* m: Reference x of h. */
     float y_ref; /* m: Reference y of h. */
     float psi_ref; /* rad: Reference heading (direction of the reference velocity). */
-    float v_cmd; /* m/s: Commanded forward velocity (after limiting). */
+    float u_cmd; /* m/s: Commanded forward velocity (after limiting). */
     float w_cmd; /* rad/s: Commanded angular velocity (after limiting). */
     float wheel_l; /* rad/s: Measured left wheel speed. */
     float wheel_r; /* rad/s: Measured right wheel speed. */
     float kx; /* 1/s: Kinematic gain kx in use. */
     float ky; /* 1/s: Kinematic gain ky in use. */
-    float adapt_param_norm; /* Euclidean norm of the MRAC adaptive parameter estimate. */
-    float adapt_error_norm; /* Euclidean norm of the error to the MRAC reference model. */
+    float beta_norm; /* 1: Euclidean norm of the MRAC adaptive parameter estimate. */
+    float mrac_error; /* m: Euclidean norm of the error to the MRAC reference model. */
     uint32_t step_time_us; /* us: Time the last control step took. */
     uint32_t fault_flags; /* FaultFlags bits. */
     uint8_t mode; /* Current mode. */
@@ -394,6 +388,15 @@ typedef struct {
 
 /* The message's description, or NULL for an unknown id. */
 const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id);
+
+/* This protocol as the framing runtime needs it (wmr_decoder_init). */
+extern const wmr_frame_protocol_t wmr_protocol;
+
+/* A wire frame (0x00, COBS, 0x00) for a payload of msg_id with this protocol's version and
+ * the message's CRC seed; returns the number of bytes or WMR_E_UNKNOWN (msg_id),
+ * WMR_E_LENGTH (len larger than the message), WMR_E_BUFFER, WMR_E_ARG. */
+int wmr_frame_encode(uint8_t msg_id, uint8_t seq, const uint8_t *payload, size_t len,
+                     uint8_t *out, size_t cap);
 
 /*
  * Per message:
@@ -481,6 +484,13 @@ int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap);
 int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg);
 wmr_error_code_t wmr_msg_validate(const wmr_msg_t *msg, uint8_t *bad_field);
 int wmr_msg_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+
+/* The firmware's side: packs only what the firmware sends (direction fw_to_host), decodes
+ * and validates only what it receives (host_to_fw); anything else is WMR_E_UNKNOWN /
+ * BAD_MESSAGE. A firmware that calls these links no encoder it never uses. */
+int wmr_fw_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_fw_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t *msg);
+wmr_error_code_t wmr_fw_validate(const wmr_msg_t *msg, uint8_t *bad_field);
 
 #ifdef __cplusplus
 }

@@ -17,6 +17,7 @@ from typing import Callable, Iterator
 from .link import Link
 from .errors import InputError
 from .protocol import Estop, EstopAction, FaultFlags, Mode, Telemetry, VelocityCmd
+from .protocol.messages import CONTROL_PERIOD_S
 
 ARROWS = {"\x1b[A": "up", "\x1b[B": "down", "\x1b[C": "right", "\x1b[D": "left"}
 KEYMAP = {"w": "up", "s": "down", "a": "left", "d": "right", " ": "stop", "q": "quit", "\x1b": "quit",
@@ -54,8 +55,8 @@ class TeleopState:
 
 def telemetry_line(tm: Telemetry, state: TeleopState) -> str:
     faults = [f.name for f in FaultFlags if tm.fault_flags & f] or ["none"]
-    return (f"pose ({tm.x:6.2f}, {tm.y:6.2f}, {tm.psi:5.2f})  target v {state.v:5.2f} w {state.w:5.2f}  "
-            f"cmd v {tm.v_cmd:5.2f} w {tm.w_cmd:5.2f}  wheels {tm.wheel_l:5.1f} {tm.wheel_r:5.1f} rad/s  "
+    return (f"pose ({tm.x_c:6.2f}, {tm.y_c:6.2f}, {tm.psi:5.2f})  target v {state.v:5.2f} w {state.w:5.2f}  "
+            f"cmd u {tm.u_cmd:5.2f} w {tm.w_cmd:5.2f}  wheels {tm.wheel_l:5.1f} {tm.wheel_r:5.1f} rad/s  "
             f"{Mode(tm.mode).name}  faults {','.join(faults)}")
 
 
@@ -103,7 +104,7 @@ def scripted_keys(script: str) -> Iterator[str | None]:
 
 def run_teleop(link: Link, keys: Iterator[str | None], state: TeleopState,
                show: Callable[[str], None], on_telemetry: Callable[[Telemetry], None] | None = None,
-               tick: Callable[[], None] | None = None, realtime: bool = True, period: float = 0.1) -> TeleopState:
+               tick: Callable[[], None] | None = None, realtime: bool = True, period: float = CONTROL_PERIOD_S) -> TeleopState:
     """Drive until quit: send the target every period (keeps the command alive), show telemetry.
 
     `tick` advances an in-process emulated robot by one control period (lockstep); `realtime`
@@ -119,7 +120,7 @@ def run_teleop(link: Link, keys: Iterator[str | None], state: TeleopState,
         if realtime:
             time.sleep(max(0.0, next_send - time.monotonic()))
         next_send += period
-        link.send(VelocityCmd(v=state.v, w=state.w))  # also the keep-alive: it restarts the firmware's timeout
+        link.send(VelocityCmd(u=state.v, w=state.w))  # also the keep-alive: it restarts the firmware's timeout
         if tick is not None:
             tick()
         for msg in link.messages(0.02 if tick is None else 0.2):

@@ -78,7 +78,7 @@ def test_a_slow_ramp_down_ends_within_the_link_timeout(target, native_binary) ->
         assert isinstance(app.request(VelocityCmd(v=0.3, w=0.0))[0], Ack)
         plant = start_plant()
         moving = drive(app, plant, 40)  # 0.01 m/s^2: 0.1 m/s after 10 s of ramping up
-        assert moving[-1].telemetry.v_cmd > 0.03
+        assert moving[-1].telemetry.u_cmd > 0.03
         assert isinstance(app.request(TrackStop())[0], Ack)  # the last host frame, after tick 39
         after = drive(app, plant, 20, heartbeat=False)
         assert first_stop(after) == TIMEOUT_TICKS - 1, "stopped on the tick 0.5 s after the frame"
@@ -115,7 +115,7 @@ def test_absurd_references_stop_the_wheels_in_the_same_tick(target, native_binar
     """Defects 7 and 8: streamed samples x = 3e38, y = +-3e38 (finite, so accepted) drove the gain
     network into undefined behaviour (the sanitizer build now checks float-to-int conversions),
     and NONFINITE_STATE was raised while the wheels still got 0.1 m/s. Now the first faulty step
-    has v_cmd 0 and duties 0, mode IDLE, and the fault stays until a host command."""
+    has u_cmd 0 and duties 0, mode IDLE, and the fault stays until a host command."""
     with app_for(target, native_binary) as app:
         assert isinstance(app.request(absurd_stream())[0], Ack)
         start = TrackStart(path=int(PathKind.STREAMED), controller=int(Controller.PROPOSED), duration=5.0)
@@ -127,7 +127,7 @@ def test_absurd_references_stop_the_wheels_in_the_same_tick(target, native_binar
         first = faulty[0]
         assert faulty == list(range(first, len(results))), "latched"
         tel = results[first].telemetry
-        assert tel.mode == Mode.IDLE and tel.v_cmd == 0.0 and tel.w_cmd == 0.0
+        assert tel.mode == Mode.IDLE and tel.u_cmd == 0.0 and tel.w_cmd == 0.0
         assert first_stop(results) <= first
         # a host command clears it
         assert isinstance(app.request(VelocityCmd(v=0.0, w=0.0))[0], Ack)

@@ -7,6 +7,7 @@
 #include "app.h"
 #include "hal.h"
 #include "param_store.h"
+#include "robot_params.h"
 #include "wmr_app.h"
 #include "wmr_build_config.h"
 #include "wmr_frame.h"
@@ -47,7 +48,7 @@ static void port_send(void *ctx, const wmr_msg_t *msg)
 {
     out_port_t *out = (out_port_t *)ctx;
     uint8_t wire[WMR_FRAME_WIRE_MAX];
-    const int n = wmr_msg_pack(msg, out->seq, wire, sizeof wire);
+    const int n = wmr_fw_pack(msg, out->seq, wire, sizeof wire);
     if (n <= 0 || hal_port_write_space(out->port) < (size_t)n) {
         out->dropped++;
         return;
@@ -160,6 +161,7 @@ static void write_record(const wmr_params_t *params, const wmr_key_block_t *key)
 static void load_params(wmr_params_t *params, wmr_key_block_t *key)
 {
     wmr_params_defaults(params);
+    wmr_robot_params_defaults(params); /* the robot file's, exported (generated/robot_params.h) */
     uint8_t image[RECORD_SIZE];
     unsigned rejected = 0u;
     const bool storage = hal_param_capacity() >= sizeof image;
@@ -211,8 +213,8 @@ int app_main(void)
     wmr_params_t params;
     load_params(&params, &loop.link_key);
     wmr_app_init(&loop.app, &params, WMR_BUILD_ID, hal_reset_was_watchdog());
-    wmr_decoder_init(&loop.link_decoder);
-    wmr_decoder_init(&loop.hil_decoder);
+    wmr_decoder_init(&loop.link_decoder, &wmr_protocol);
+    wmr_decoder_init(&loop.hil_decoder, &wmr_protocol);
     loop.link_out.port = HAL_PORT_LINK;
     loop.hil_out.port = HAL_PORT_HIL;
     loop.link_sink.send = port_send;

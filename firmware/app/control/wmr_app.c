@@ -205,12 +205,12 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
         return;
     }
     wmr_msg_t msg;
-    if (wmr_msg_decode(msg_id, payload, payload_len, &msg) != 0) {
+    if (wmr_fw_decode(msg_id, payload, payload_len, &msg) != 0) {
         send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
         return;
     }
     uint8_t bad_field = 0u;
-    const wmr_error_code_t valid = wmr_msg_validate(&msg, &bad_field);
+    const wmr_error_code_t valid = wmr_fw_validate(&msg, &bad_field);
     if (valid != WMR_ERROR_CODE_OK) {
         send_nack(sink, msg_id, seq, valid, bad_field);
         return;
@@ -239,7 +239,7 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
             send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, 0u);
             break;
         }
-        app->teleop.u = msg.u.velocity_cmd.v;
+        app->teleop.u = msg.u.velocity_cmd.u;
         app->teleop.w = msg.u.velocity_cmd.w;
         app->sticky_faults &= ~MOTION_CLEARS;
         app->mode = WMR_MODE_TELEOP;
@@ -372,8 +372,9 @@ static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
         app->kx_used = gains.kx;
         app->ky_used = gains.ky;
     } else {
+        /* psi_ref is atan2f(yd_dot, xd_dot), computed above: one atan2 a tick (issue 14) */
         const wmr_proposed_ctl_inputs_t in = {x_h, y_h, app->odometry.psi, xd, yd,
-                                              atan2f(yd_dot, xd_dot), xd_dot, yd_dot};
+                                              app->psi_ref, xd_dot, yd_dot};
         wmr_proposed_ctl_output_t *out = &app->proposed_out;
         app->proposed_in = in;
         proposed_params_of(&app->params, &app->proposed_params);
@@ -421,32 +422,32 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
         faults |= (uint32_t)WMR_FAULT_FLAGS_LINK_ERRORS;
     }
     const uint32_t time_ms = (uint32_t)(app->time_us / 1000u);
-    wmr_msg_t m;
-    memset(&m, 0, sizeof m);
+    wmr_msg_t m; /* only the member sent is cleared: the union is REF_POSES-sized (issue 14) */
+    memset(&m.u.telemetry, 0, sizeof m.u.telemetry);
     m.msg_id = WMR_MSG_TELEMETRY;
     wmr_telemetry_t *t = &m.u.telemetry;
     t->time_ms = time_ms;
-    t->x = app->odometry.x;
-    t->y = app->odometry.y;
+    t->x_c = app->odometry.x;
+    t->y_c = app->odometry.y;
     t->psi = app->odometry.psi;
     const bool tracking = app->mode == WMR_MODE_TRACK;
     t->x_ref = tracking ? app->x_ref : 0.0f;
     t->y_ref = tracking ? app->y_ref : 0.0f;
     t->psi_ref = tracking ? app->psi_ref : 0.0f;
-    t->v_cmd = app->limited.u;
+    t->u_cmd = app->limited.u;
     t->w_cmd = app->limited.w;
     t->wheel_l = app->measured_wheels.left;
     t->wheel_r = app->measured_wheels.right;
     t->kx = app->kx_used;
     t->ky = app->ky_used;
-    t->adapt_param_norm = app->beta_norm;
-    t->adapt_error_norm = app->mrac_error;
+    t->beta_norm = app->beta_norm;
+    t->mrac_error = app->mrac_error;
     t->step_time_us = app->step_time_us;
     t->fault_flags = faults;
     t->mode = (uint8_t)app->mode;
     send(sink, &m);
     if (app->control_count % WMR_HEARTBEAT_EVERY_CONTROL_STEPS == 0u) {
-        memset(&m, 0, sizeof m);
+        memset(&m.u.heartbeat, 0, sizeof m.u.heartbeat);
         m.msg_id = WMR_MSG_HEARTBEAT;
         m.u.heartbeat.uptime_ms = time_ms;
         m.u.heartbeat.fault_flags = faults;

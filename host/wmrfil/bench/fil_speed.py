@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from ..fil.emulated_robot import EmulatedRobot, build_firmware
 from ..fil.motor_plant import MotorLevelPlant
 from ..link import Link
+from ..protocol.messages import CONTROL_PERIOD_S
 from ..robots import Robot, load_robot
 from ..track import TrackSession, plan_track
 from .firmware_cost import BenchError
@@ -67,6 +68,6 @@ def measure_fil(target: str, duration: float, robot_spec: str = "table2", repeat
     MotorLevelPlant().advance(0.0, 0.0, 0.1)  # the compiled plant loaded before the clock starts
     runs = [_lockstep_once(target, duration, robot_file) for _ in range(repeats)]
     wall, steps = min(runs)
-    if steps < round(duration / 0.1) - 1:
+    if steps < round(duration / CONTROL_PERIOD_S) - 1:
         raise BenchError(f"the {target} lockstep run stopped after {steps} control steps of {duration:g} s")
-    return FilSpeed(target, steps * 0.1, wall, steps, _command_time(target, duration, robot_spec))
+    return FilSpeed(target, steps * CONTROL_PERIOD_S, wall, steps, _command_time(target, duration, robot_spec))

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from ..protocol.messages import CONTROL_PERIOD_S
 from ..resources import firmware_dir
 from .sign_cost import SignCost
 from .table import BenchTable, Figure, machine_line
@@ -17,7 +18,6 @@ FIL_QEMU_AIM = 50.0        # QEMU lockstep speed-up (issue 16)
 SIM_AIMS = {"kinematic": 1e7, "dynamic": 3e6}  # robot-steps/s on two cores (issue 16)
 FLASH_LIMIT, RAM_LIMIT = 65536, 20480  # firmware/config.mk
 FLASH_AIM, RAM_AIM = 28_672, 8_192     # APP=control HIL=0 (issue 14)
-PERIOD_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -83,7 +83,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     for r in ticks:
         ms = r.instructions_max / 168e6 * 1e3
         note = (f"max over {r.ticks:,} ticks (mean {r.instructions:,.0f}); {ms:.3f} ms at 168 MHz = "
-                f"{100 * ms / (PERIOD_S * 1e3):.2f} % of the 100 ms period")
+                f"{100 * ms / (CONTROL_PERIOD_S * 1e3):.2f} % of the 100 ms period")
         if not r.tracked:
             note += "; WARNING: left TRACK during the run"
         if not r.checksums_agree:

@@ -30,18 +30,24 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Esto
                         FrameDecoder, Heartbeat, HilActuator, HostHeartbeat, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
                         ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
                         Version, VersionRequest, encode_frame, param_check_code)
-from ..protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION, Controller, first_invalid_field
+from ..protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, CONTROL_RATE_HZ, DEFINITION_HASH,
+                                 HEARTBEAT_EVERY_CONTROL_STEPS, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
+                                 first_invalid_field)
 from .supervisor import Supervisor, Verdict, check_adaptation, check_command
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
-CONTROL_RATE_HZ = 10
-CONTROL_PERIOD = 0.1  # s, Ts
-HEARTBEAT_EVERY_CONTROL_STEPS = 2  # 0.2 s: the protocol asks for at least every 0.25 s
 REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
 BUILD_ID = "python-twin"
 NO_END_STEP = 0xFFFFFFFF
 MOTION_CLEARS = (FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
                  | FaultFlags.CONTROL_ENVELOPE | FaultFlags.WATCHDOG_RESET)
+
+
+def compiled_robot_params() -> dict[str, float]:
+    """The robot parameters the firmware has compiled in (firmware/generated/robot_params.h)."""
+    from ..resources import generated_header
+    from ..robots.header import HEADER_NAME, read_robot_header
+    return read_robot_header(generated_header(HEADER_NAME))
 
 
 def validate_code(msg: Message) -> tuple[ErrorCode, int]:
@@ -76,7 +82,7 @@ class RefBuffer:
         restart = batch.first_index == 0
         if not restart and (batch.first_index != self.next_index or self.final):
             return ErrorCode.REF_SEQUENCE, 0
-        if batch.count > 11:
+        if batch.count > REF_POSES_SAMPLES_LEN:
             return ErrorCode.BAD_RANGE, 0
         have_prev = False if restart else self.any
         prev_t = self.last.t
@@ -175,14 +181,15 @@ class FirmwareApp:
         self.ticks_per_control = pd_rate_hz // CONTROL_RATE_HZ
         self.base_period = 1.0 / pd_rate_hz
         self.params: dict[str, float] = {p.name: p.default for p in PARAMS}
+        self.params.update(compiled_robot_params())  # generated/robot_params.h, as the C applies it at boot
         for name, value in (params or {}).items():
             spec = next((p for p in PARAMS if p.name == name), None)
             if spec is None or param_check_code(spec.id, value) != ErrorCode.OK:
                 raise ValueError(f"parameter {name} = {value} is unknown or out of range")
             self.params[name] = float(struct.unpack("<f", struct.pack("<f", value))[0])
         self.build_id = build_id[:32]
-        # the network the firmware has compiled in, read once (reading it takes ~1 s under load,
-        # longer than a host waits for the ACK of a TRACK_START)
+        # the network the firmware has compiled in, read once (reading it and importing the
+        # controller take seconds on a loaded machine, longer than a host waits for an ACK)
         from ..learn.export import firmware_gain_model
         self.network = firmware_gain_model()
         # and the first PROPOSED controller built now: its reference-model design imports
@@ -211,7 +218,7 @@ class FirmwareApp:
         self.track_end_step = NO_END_STEP
         self.x_ref = self.y_ref = self.psi_ref = 0.0
         self.kx_used, self.ky_used = self.params["kx"], self.params["ky"]
-        self.adapt_param_norm = self.adapt_error_norm = 0.0
+        self.beta_norm = self.mrac_error = 0.0
         self.refbuf = RefBuffer()
         self.proposed = None  # the PROPOSED controller of the current track (make_proposed)
         self._stop_wheels_now()
@@ -277,7 +284,7 @@ class FirmwareApp:
             if self.mode == Mode.ESTOP:
                 self._nack(sink, frame, ErrorCode.BAD_STATE)
                 return
-            self.teleop = (msg.v, msg.w)
+            self.teleop = (msg.u, msg.w)
             self.sticky_faults &= ~MOTION_CLEARS
             self.mode = Mode.TELEOP
             self._ack(sink, frame)
@@ -365,7 +372,7 @@ class FirmwareApp:
                                                one(0.0)), CONTROL_PERIOD)
             d = cmd.diagnostics
             self.kx_used, self.ky_used = float(d["kx"][0]), float(d["ky"][0])
-            self.adapt_param_norm, self.adapt_error_norm = float(d["beta_norm"][0]), float(d["mrac_error"][0])
+            self.beta_norm, self.mrac_error = float(d["beta_norm"][0]), float(d["mrac_error"][0])
             self.proposed_pending = True
             return float(cmd.u[0]), float(cmd.w[0])
         u, w = kinematic_law(xd - float(x_h), yd - float(y_h), psi, xd_dot, yd_dot, p["kx"], p["ky"], p["lx"], p["ly"],
@@ -380,12 +387,12 @@ class FirmwareApp:
         time_ms = (self.time_us // 1000) & 0xFFFFFFFF
         tracking = self.mode == Mode.TRACK
         o = self.odometry
-        sink(Telemetry(time_ms=time_ms, x=float(o.x), y=float(o.y), psi=float(o.psi),
+        sink(Telemetry(time_ms=time_ms, x_c=float(o.x), y_c=float(o.y), psi=float(o.psi),
                        x_ref=self.x_ref if tracking else 0.0, y_ref=self.y_ref if tracking else 0.0,
-                       psi_ref=self.psi_ref if tracking else 0.0, v_cmd=self.limited[0], w_cmd=self.limited[1],
+                       psi_ref=self.psi_ref if tracking else 0.0, u_cmd=self.limited[0], w_cmd=self.limited[1],
                        wheel_l=self.measured_wheels[0], wheel_r=self.measured_wheels[1], kx=self.kx_used,
-                       ky=self.ky_used, adapt_param_norm=self.adapt_param_norm,
-                       adapt_error_norm=self.adapt_error_norm, step_time_us=min(self.step_time_us, 0xFFFFFFFF),
+                       ky=self.ky_used, beta_norm=self.beta_norm,
+                       mrac_error=self.mrac_error, step_time_us=min(self.step_time_us, 0xFFFFFFFF),
                        fault_flags=int(faults), mode=int(self.mode)))
         if self.control_count % HEARTBEAT_EVERY_CONTROL_STEPS == 0:
             sink(Heartbeat(uptime_ms=time_ms, fault_flags=int(faults), mode=int(self.mode)))
@@ -424,7 +431,7 @@ class FirmwareApp:
             if self.limited[0] != u_speed or self.limited[1] != w_speed:
                 self.report_faults |= FaultFlags.ACCEL_LIMITED
             if self.proposed_pending:
-                fault = check_adaptation(self.adapt_param_norm, self.proposed.design.gains.beta_max)
+                fault = check_adaptation(self.beta_norm, self.proposed.design.gains.beta_max)
                 if fault:
                     self._stop_on_fault(fault)  # this tick's duties are 0
                     self._emit_reports(sink)
