@@ -75,7 +75,7 @@ def test_a_slow_ramp_down_ends_within_the_link_timeout(target, native_binary) ->
         set_param(app, "du_max", 0.01)
         set_param(app, "dw_max", 0.01)
         set_param(app, "u_max", 0.3)
-        assert isinstance(app.request(VelocityCmd(v=0.3, w=0.0))[0], Ack)
+        assert isinstance(app.request(VelocityCmd(u=0.3, w=0.0))[0], Ack)
         plant = start_plant()
         moving = drive(app, plant, 40)  # 0.01 m/s^2: 0.1 m/s after 10 s of ramping up
         assert moving[-1].telemetry.u_cmd > 0.03
@@ -83,7 +83,7 @@ def test_a_slow_ramp_down_ends_within_the_link_timeout(target, native_binary) ->
         after = drive(app, plant, 20, heartbeat=False)
         assert first_stop(after) == TIMEOUT_TICKS - 1, "stopped on the tick 0.5 s after the frame"
         # with the host still there the ramp is cut at cmd_timeout_ms too (no fault then)
-        assert isinstance(app.request(VelocityCmd(v=0.3, w=0.0))[0], Ack)
+        assert isinstance(app.request(VelocityCmd(u=0.3, w=0.0))[0], Ack)
         drive(app, plant, 40)
         assert isinstance(app.request(TrackStop())[0], Ack)
         after = drive(app, plant, 20, heartbeat=True)
@@ -130,7 +130,7 @@ def test_absurd_references_stop_the_wheels_in_the_same_tick(target, native_binar
         assert tel.mode == Mode.IDLE and tel.u_cmd == 0.0 and tel.w_cmd == 0.0
         assert first_stop(results) <= first
         # a host command clears it
-        assert isinstance(app.request(VelocityCmd(v=0.0, w=0.0))[0], Ack)
+        assert isinstance(app.request(VelocityCmd(u=0.0, w=0.0))[0], Ack)
         tel = app.tick(0, 0).telemetry
         assert not tel.fault_flags & (FaultFlags.NONFINITE_STATE | FaultFlags.CONTROL_ENVELOPE)
 
@@ -141,7 +141,7 @@ def test_a_watchdog_reset_is_reported(native_binary) -> None:
     with app_for("native", native_binary, ("--watchdog-reset",)) as app:
         tel = app.tick(0, 0).telemetry
         assert tel.fault_flags & FaultFlags.WATCHDOG_RESET and tel.mode == Mode.IDLE
-        assert isinstance(app.request(VelocityCmd(v=0.0, w=0.0))[0], Ack)
+        assert isinstance(app.request(VelocityCmd(u=0.0, w=0.0))[0], Ack)
         assert not app.tick(0, 0).telemetry.fault_flags & FaultFlags.WATCHDOG_RESET
     with app_for("native", native_binary) as app:
         assert not app.tick(0, 0).telemetry.fault_flags & FaultFlags.WATCHDOG_RESET

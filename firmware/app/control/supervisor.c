@@ -57,7 +57,7 @@ uint32_t wmr_supervisor_check_command(wmr_body_vel_t cmd, float x, float y, floa
     if (!(isfinite(cmd.u) && isfinite(cmd.w) && isfinite(x) && isfinite(y) && isfinite(psi))) {
         return (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
     }
-    if (fabsf(cmd.u) > WMR_RANGE_VELOCITY_CMD_V_MAX || fabsf(cmd.w) > WMR_RANGE_VELOCITY_CMD_W_MAX) {
+    if (fabsf(cmd.u) > WMR_RANGE_VELOCITY_CMD_U_MAX || fabsf(cmd.w) > WMR_RANGE_VELOCITY_CMD_W_MAX) {
         return (uint32_t)WMR_FAULT_FLAGS_CONTROL_ENVELOPE;
     }
     return 0u;

@@ -9,7 +9,7 @@ from enum import Enum
 from ..protocol import FaultFlags
 from ..protocol.messages import VelocityCmd
 
-_V = next(f for f in VelocityCmd.FIELDS if f.name == "v")
+_V = next(f for f in VelocityCmd.FIELDS if f.name == "u")
 _W = next(f for f in VelocityCmd.FIELDS if f.name == "w")
 BOX_NORM_PER_BETA_MAX = math.sqrt(8.0)  # beta1, beta2: 8 entries within [-beta_max, beta_max]
 
