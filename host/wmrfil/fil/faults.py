@@ -27,9 +27,10 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from ..protocol import FrameDecoder
+from ..protocol.messages import CONTROL_PERIOD_S
 
 FAULT_KINDS = ("none", "echo", "noise", "drop", "duplicate", "delay", "reorder", "partial", "silence")
-BASE_PERIOD_S = 0.1
+BASE_PERIOD_S = CONTROL_PERIOD_S  # the campaign's robot runs its base tick at the control rate (PD 10 Hz)
 LINE_BYTES_PER_TICK = 1152  # 115200 baud 8N1 for 0.1 s: the byte slots noise can land in
 BACKGROUND_AFTER_S = 0.1  # the background thread forwards only when no step came for this long
 
