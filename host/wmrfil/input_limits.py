@@ -36,3 +36,16 @@ def regular_file(path: str | Path, what: str = "file") -> Path:
     if p.stat().st_size > MAX_CSV_BYTES:
         raise InputError(f"{p}: {p.stat().st_size} bytes, more than the {MAX_CSV_BYTES // 2**20} MiB a {what} may have")
     return p
+
+
+def read_text_file(path: str | Path, what: str = "file",
+                   error: type[InputError] = InputError) -> tuple[Path, str]:
+    """A user's text file, whole: refused with one line (`error`) if it is missing, not a regular
+    file, too large or unreadable."""
+    try:
+        p = regular_file(path, what)
+        return p, p.read_text()
+    except InputError as exc:
+        raise error(str(exc)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"{path}: cannot read: {exc}") from None

@@ -149,16 +149,7 @@ class CsvPath:
     @staticmethod
     def load(path: str | Path) -> "CsvPath":
         from . import input_limits as limits
-        try:
-            path = limits.regular_file(path, "CSV path file")
-        except InputError as exc:
-            raise PathFileError(str(exc)) from None
-        try:
-            text = path.read_text()
-        except FileNotFoundError:
-            raise PathFileError(f"{path}: no such file") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise PathFileError(f"{path}: cannot read: {exc}") from None
+        path, text = limits.read_text_file(path, "CSV path file", PathFileError)
         rows = list(csv.reader(text.splitlines()))
         if not rows:
             raise PathFileError(f"{path}: empty file (expected a header t,x,y and rows)")

@@ -25,6 +25,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import InputError
+from ..input_limits import read_text_file
 from ..robots import Robot, _resolve, parse_robot
 from .excitation import CONTROL_PERIOD, LOG_FORMAT
 
@@ -50,13 +51,7 @@ class IdLog:
 
 
 def read_identify_log(path: str | Path, min_samples: int = MIN_SAMPLES) -> IdLog:
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise IdentifyError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise IdentifyError(f"{path}: cannot read: {exc}") from None
+    path, text = read_text_file(path, "identification log", IdentifyError)
     lines = text.splitlines()
     base_period = CONTROL_PERIOD
     robot = None

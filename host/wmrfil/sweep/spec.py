@@ -19,6 +19,7 @@ else:  # pragma: no cover
 from ..controllers import CONTROLLER_NAMES
 from ..disturbances import PRESETS
 from ..errors import InputError
+from ..input_limits import read_text_file
 from ..model import PlantKind
 from ..robots import load_robot
 from ..trajectories import PAPER_PATHS
@@ -250,11 +251,5 @@ def parse_spec(text: str, source: str = "spec", base_dir: Path | None = None) ->
 
 
 def load_spec(path: str | Path) -> SweepSpec:
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise SpecError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(f"{path}: cannot read: {exc}") from None
+    path, text = read_text_file(path, "sweep spec", SpecError)
     return parse_spec(text, str(path), path.parent)
