@@ -82,7 +82,7 @@ class MracParams(Structure):
     C_TYPE = "wmr_mrac_params_t"
     _fields_ = [("a_m", Mat2), ("p", Mat2), ("gamma_w", c_float), ("gamma_r", c_float),
                 ("sigma", c_float), ("beta_max", c_float), ("mode", c_int), ("normalise", c_bool),
-                ("hedge", c_bool)]
+                ("hedge", c_bool), ("dead_zone_m", c_float)]
 
 
 class MracState(Structure):
@@ -94,7 +94,7 @@ class ProposedParams(Structure):
     C_TYPE = "wmr_proposed_ctl_params_t"
     _fields_ = [("a", c_float), ("lx", c_float), ("ly", c_float), ("kx_fixed", c_float),
                 ("ky_fixed", c_float), ("nn_enable", c_bool), ("mrac_enable", c_bool),
-                ("limits", Limits), ("mrac", MracParams)]
+                ("limits", Limits), ("mrac", MracParams), ("law_hedge", c_bool)]
 
 
 class ProposedInputs(Structure):

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Write firmware/generated/mrac_constants.h from MracDesign.constants() with the default MracGains
-(the compile-time defaults of firmware/core/mrac.c). `--check`: exit 1 if the committed file is stale.
+(the compile-time defaults of firmware/core/mrac.c), and proposed_options.h with the paper's
+options (ProposedOptions.paper()). `--check`: exit 1 if a committed file is stale.
 
     PYTHONPATH=host python3 tools/gen_mrac_header.py [--out PATH] [--check]
 """
@@ -13,7 +14,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
 
 from wmrfil.controllers.mrac import MracDesign  # noqa: E402
-from wmrfil.learn.export import MRAC_HEADER, mrac_header  # noqa: E402
+from wmrfil.controllers.proposed import ProposedOptions  # noqa: E402
+from wmrfil.learn.export import MRAC_HEADER, OPTIONS_HEADER, mrac_header, proposed_options_header  # noqa: E402
 from wmrfil.protocol.messages import CONTROL_PERIOD_S  # noqa: E402
 from wmrfil.resources import generated_header  # noqa: E402
 
@@ -25,22 +27,30 @@ def render() -> str:
     return mrac_header(design.constants(CONTROL_PERIOD_S))
 
 
+def render_options() -> str:
+    paper = ProposedOptions.paper()
+    return proposed_options_header(paper.law_hedge, paper.dead_zone_m, "tools/gen_mrac_header.py "
+                                   "(ProposedOptions.paper())")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=generated_header(MRAC_HEADER))
     parser.add_argument("--check", action="store_true", help="compare instead of writing")
     args = parser.parse_args()
-    text = render()
-    if args.check:
-        current = args.out.read_text() if args.out.is_file() else ""
-        if current != text:
-            print(f"{args.out} is stale: run tools/gen_mrac_header.py", file=sys.stderr)
-            return 1
-        print(f"{args.out} is up to date")
-        return 0
-    args.out.write_text(text)
-    print(f"wrote {args.out}")
-    return 0
+    stale = 0
+    for out, text in ((args.out, render()), (args.out.parent / OPTIONS_HEADER, render_options())):
+        if args.check:
+            current = out.read_text() if out.is_file() else ""
+            if current != text:
+                print(f"{out} is stale: run tools/gen_mrac_header.py", file=sys.stderr)
+                stale = 1
+            else:
+                print(f"{out} is up to date")
+            continue
+        out.write_text(text)
+        print(f"wrote {out}")
+    return stale
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "mrac_constants.h"
+#include "proposed_options.h"
 
 void wmr_mrac_reset(wmr_mrac_state_t *state)
 {
@@ -17,7 +18,7 @@ void wmr_mrac_default_params(wmr_mrac_params_t *params)
         WMR_MRAC_DEFAULT_A_M, WMR_MRAC_DEFAULT_P, WMR_MRAC_DEFAULT_GAMMA_W,
         WMR_MRAC_DEFAULT_GAMMA_R, WMR_MRAC_DEFAULT_SIGMA, WMR_MRAC_DEFAULT_BETA_MAX,
         (wmr_mrac_mode_t)WMR_MRAC_DEFAULT_MODE, WMR_MRAC_DEFAULT_NORMALISE != 0,
-        WMR_MRAC_DEFAULT_HEDGE != 0,
+        WMR_MRAC_DEFAULT_HEDGE != 0, WMR_PROPOSED_DEFAULT_DEAD_ZONE_M,
     };
     *params = defaults;
 }
@@ -35,7 +36,8 @@ bool wmr_mrac_params_valid(const wmr_mrac_params_t *params)
                             params->mode == WMR_MRAC_PROJECTION;
     return mode_known && isfinite(params->gamma_w) && params->gamma_w >= 0.0f &&
            isfinite(params->gamma_r) && params->gamma_r >= 0.0f && isfinite(params->sigma) &&
-           params->sigma >= 0.0f && isfinite(params->beta_max) && params->beta_max > 0.0f;
+           params->sigma >= 0.0f && isfinite(params->beta_max) && params->beta_max > 0.0f &&
+           isfinite(params->dead_zone_m) && params->dead_zone_m >= 0.0f;
 }
 
 static wmr_vec2_t mat_vec(const float m[2][2], wmr_vec2_t v)
@@ -81,6 +83,11 @@ wmr_vec2_t wmr_mrac_step(wmr_mrac_state_t *state, const wmr_mrac_params_t *param
     const wmr_vec2_t z = {h.x - h_d.x, h.y - h_d.y};
     const wmr_vec2_t e = {h.x - state->h_m.x, h.y - state->h_m.y};
     wmr_vec2_t g = mat_vec(params->p, e);
+    const float dz = params->dead_zone_m;
+    if (e.x * e.x + e.y * e.y < dz * dz) { /* |e| < dead zone, without a square root */
+        g.x = 0.0f;
+        g.y = 0.0f;
+    }
     if (params->normalise) {
         const float m2 = 1.0f + z.x * z.x + z.y * z.y + r.x * r.x + r.y * r.y;
         g.x /= m2;

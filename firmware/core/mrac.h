@@ -4,7 +4,7 @@
  *
  *   z = h - h_d;  u_a = beta1 z + beta2 r                     (adaptive term, old betas)
  *   first step: h_m = h
- *   e = h - h_m;  g = P e;  normalise: g /= 1 + z.z + r.r
+ *   e = h - h_m;  g = P e;  dead zone: g = 0 while |e| < dead_zone_m;  normalise: g /= 1 + z.z + r.r
  *   beta1 += Ts (-gamma_w g z^T - s beta1);  beta2 += Ts (-gamma_r g r^T - s beta2)
  *                                                (s = sigma under sigma-modification, else 0)
  *   projection: every entry of beta1, beta2 clipped to [-beta_max, beta_max]
@@ -38,6 +38,8 @@ typedef struct {
     wmr_mrac_mode_t mode;
     bool normalise;   /* divide the update by 1 + |z|^2 + |r|^2 */
     bool hedge;       /* move the reference model by the limiter's shortfall */
+    float dead_zone_m; /* m, >= 0: no gradient term while |e| < it (the leakage still runs); 0 = the
+                        * paper's update (improved controller: ProposedOptions.dead_zone_m) */
 } wmr_mrac_params_t;
 
 typedef struct {
@@ -50,10 +52,12 @@ typedef struct {
 /* betas 0, not started. */
 void wmr_mrac_reset(wmr_mrac_state_t *state);
 
-/* The defaults of the Python reference (MracGains()), from generated/mrac_constants.h. */
+/* The defaults of the Python reference (MracGains()), from generated/mrac_constants.h; the dead
+ * zone from generated/proposed_options.h (the paper's 0, or the improved controller's). */
 void wmr_mrac_default_params(wmr_mrac_params_t *params);
 
-/* True when every constant is finite, the rates and sigma >= 0, beta_max > 0, the mode known. */
+/* True when every constant is finite, the rates, sigma and the dead zone >= 0, beta_max > 0, the
+ * mode known. */
 bool wmr_mrac_params_valid(const wmr_mrac_params_t *params);
 
 /* u_a = beta1 z + beta2 r (eq. 25), a world-frame velocity of h. */

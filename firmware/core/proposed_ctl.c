@@ -5,6 +5,7 @@
 
 #include "kinematic.h"
 #include "nn_gains.h"
+#include "proposed_options.h"
 #include "wmr_math.h"
 
 void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params)
@@ -17,6 +18,7 @@ void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params)
     params->ky_fixed = 0.1f;
     params->nn_enable = true;
     params->mrac_enable = true;
+    params->law_hedge = WMR_PROPOSED_DEFAULT_LAW_HEDGE != 0;
     params->limits.u_max = 1.75f;
     params->limits.w_max = 1.75f;
     params->limits.du_max = 0.0f; /* 0: no acceleration limit */
@@ -93,7 +95,18 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
     const float a = params->a;
     const float du = limited.u - out->command.u;
     const float dw = limited.w - out->command.w;
-    const wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
+    wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
+    if (params->law_hedge) {
+        /* c = J(psi) (u, w) - u_a - r: the law's correction, recovered from the command without a
+         * second tanh; K_lqr (h_d - h) = -A_m (h_d - h) = A_m z */
+        const wmr_vec2_t z = {in->x_h - in->x_d, in->y_h - in->y_d};
+        const wmr_vec2_t u_a = wmr_mrac_adaptive_term(&state->mrac, z, r); /* old betas */
+        const float cu = out->command.u;
+        const float cw = out->command.w;
+        const float (*a_m)[2] = params->mrac.a_m;
+        hedge.x += c * cu - a * s * cw - u_a.x - r.x - (a_m[0][0] * z.x + a_m[0][1] * z.y);
+        hedge.y += s * cu + a * c * cw - u_a.y - r.y - (a_m[1][0] * z.x + a_m[1][1] * z.y);
+    }
     const wmr_vec2_t e = wmr_mrac_step(&state->mrac, &params->mrac, h, h_d, r, hedge, dt);
     if (!wmr_mrac_state_finite(&state->mrac)) {
         out->faults.nonfinite = true;

@@ -7,7 +7,8 @@
  *   u_a        = beta1 (h - h_d) + beta2 h_d'                   (core/mrac.h, old betas)
  *   (u, w)     = (u_k, w_k) + J(psi)^-1 u_a                     the output, NOT limited
  *   hedge      = J(psi) (limit(u, w) - (u, w))                  the controller's own limiter copy
- *   MRAC update (wmr_mrac_step) with that hedge
+ *   law_hedge: hedge += c - K_lqr (h_d - h), c = eq. 41's saturated correction of h (m/s)
+ *   MRAC update (wmr_mrac_step) with that hedge (and mrac.dead_zone_m)
  *
  * J(psi) = [[cos, -a sin], [sin, a cos]], J^-1 = [[cos, sin], [-sin / a, cos / a]]. The caller
  * still limits (u, w) before the wheels (docs/conventions.md); with the same limits and dt the
@@ -29,6 +30,9 @@ typedef struct {
     bool mrac_enable;         /* false: the NN-gain kinematic law alone (no MRAC term, no update) */
     wmr_limits_t limits;      /* the limits the caller applies after this controller */
     wmr_mrac_params_t mrac;
+    bool law_hedge;           /* also hedge the reference model by the law's own tanh cut, so e
+                               * measures only what the robot fails to do of what the law asked
+                               * (ProposedOptions.law_hedge; false = the paper's) */
 } wmr_proposed_ctl_params_t;
 
 typedef struct {
@@ -60,7 +64,8 @@ typedef struct {
 } wmr_proposed_ctl_state_t;
 
 /* The defaults of ProposedController(a = 0.2, Limits()) with MracGains(): table 2's limits
- * (no acceleration limit), lx = ly = 0.1, kx_fixed = ky_fixed = 0.1, network and MRAC on. */
+ * (no acceleration limit), lx = ly = 0.1, kx_fixed = ky_fixed = 0.1, network and MRAC on; the
+ * law hedge and the dead zone from generated/proposed_options.h (the build's controller). */
 void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params);
 
 /* True when the step is defined for these parameters. */

@@ -14,7 +14,7 @@ import pytest
 
 from wmrfil.controllers.base import Observation
 from wmrfil.controllers.mrac import MracDesign, MracGains, MracState, Modification
-from wmrfil.controllers.proposed import ProposedController
+from wmrfil.controllers.proposed import ProposedController, ProposedOptions
 from wmrfil.learn import export as ex
 from wmrfil.resources import model_path
 from wmrfil.learn.onnx_io import read_onnx
@@ -60,20 +60,23 @@ def random_design(rng: np.random.Generator, mode: str) -> MracDesign:
     return MracDesign(-a_m, a_m, p, gains)
 
 
-def c_mrac_params(d: MracDesign) -> MracParams:
+def c_mrac_params(d: MracDesign, dead_zone_m: float = 0.0) -> MracParams:
     g = d.gains
     return MracParams(mat2(d.a_m), mat2(d.p), g.gamma_w, g.gamma_r, g.sigma, g.beta_max,
-                      c_abi.MODES[g.modification.value], g.normalise, g.hedge)
+                      c_abi.MODES[g.modification.value], g.normalise, g.hedge, dead_zone_m)
 
 
 @pytest.mark.parametrize("mode", ["sigma", "projection", "off"])
 def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str) -> None:
     rng = np.random.default_rng({"sigma": 1, "projection": 2, "off": 3}[mode])
     n_designs, n, steps = 8, 50, 10  # 4000 steps per mode, states chained over 10 steps
-    worst = 0.0
-    for _ in range(n_designs):
+    worst, in_dead_zone, outside = 0.0, 0, 0
+    for design in range(n_designs):
         d = random_design(rng, mode)
-        params = c_mrac_params(d)
+        # the improved controller's dead zone on half the designs, wide enough that |e| (up to
+        # about 8 m here) falls inside it for some steps and outside for others
+        dead_zone = float(f32(rng.uniform(1.0, 4.0))) if design % 2 else 0.0
+        params = c_mrac_params(d, dead_zone)
         ts = float(f32(rng.uniform(0.01, 0.2)))
         py = MracState(f32(rng.uniform(-2, 2, (n, 2, 2))), f32(rng.uniform(-2, 2, (n, 2, 2))),
                        f32(rng.uniform(-3, 3, (n, 2))), rng.integers(0, 2, n).astype(bool))
@@ -86,7 +89,10 @@ def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str) -> None:
             ua_py = py.adaptive_term(h - h_d, r)
             ua_c = np.array([[v.x, v.y] for v in (lib_float.wmr_mrac_adaptive_term(
                 ctypes.byref(cs[i]), Vec2(*(h[i] - h_d[i])), Vec2(*r[i])) for i in range(n))])
-            e_py = py.step(h, h_d, r, hedge, d, ts)
+            e_py = py.step(h, h_d, r, hedge, d, ts, dead_zone=dead_zone)
+            if dead_zone:
+                inside = np.hypot(e_py[:, 0], e_py[:, 1]) < dead_zone
+                in_dead_zone, outside = in_dead_zone + int(inside.sum()), outside + int((~inside).sum())
             e_c = np.array([[v.x, v.y] for v in (lib_float.wmr_mrac_step(
                 ctypes.byref(cs[i]), ctypes.byref(params), Vec2(*h[i]), Vec2(*h_d[i]), Vec2(*r[i]),
                 Vec2(*hedge[i]), ts) for i in range(n))])
@@ -107,7 +113,9 @@ def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str) -> None:
             py.beta1 = np.array([from_mat2(c.beta1) for c in cs])
             py.beta2 = np.array([from_mat2(c.beta2) for c in cs])
             py.h_m = hm_c
-    print(f"MRAC {mode}: worst error {worst:.2e} of the terms' size (bound {RTOL:g})")
+    assert in_dead_zone > 200 and outside > 200  # both branches of the dead zone ran
+    print(f"MRAC {mode}: worst error {worst:.2e} of the terms' size (bound {RTOL:g}); dead zone "
+          f"{in_dead_zone} steps inside, {outside} outside")
 
 
 class ConstantGains:
@@ -119,17 +127,20 @@ class ConstantGains:
 
 
 CASES = {
-    # name: (library fixture, Python gain model, nn_enable, mrac mode, acceleration limits)
-    "float C net vs committed ONNX, sigma": ("lib_float", "onnx", True, "sigma", False),
-    "float C net, projection, accel limits": ("lib_float", "onnx", True, "projection", True),
-    "quantised C net vs dequantised net, sigma": ("lib_quantised", "dequantised", True, "sigma", True),
-    "fixed gains, off": ("lib_float", "fixed", False, "off", True),
+    # name: (library fixture, Python gain model, nn_enable, mrac mode, acceleration limits, options)
+    "float C net vs committed ONNX, sigma": ("lib_float", "onnx", True, "sigma", False, "paper"),
+    "float C net, projection, accel limits": ("lib_float", "onnx", True, "projection", True, "paper"),
+    "quantised C net vs dequantised net, sigma": ("lib_quantised", "dequantised", True, "sigma", True, "paper"),
+    "fixed gains, off": ("lib_float", "fixed", False, "off", True, "paper"),
+    # the improved controller: lx from the limits, the law hedge, the 2 cm dead zone
+    "improved: float C net, sigma, accel limits": ("lib_float", "onnx", True, "sigma", True, "improved"),
+    "improved: quantised C net, projection": ("lib_quantised", "dequantised", True, "projection", False, "improved"),
 }
 
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest) -> None:
-    lib_name, model_kind, nn_enable, mode, accel = CASES[case]
+    lib_name, model_kind, nn_enable, mode, accel, option_set = CASES[case]
     lib = request.getfixturevalue(lib_name)
     rng = np.random.default_rng(10 + list(CASES).index(case))
     n, steps, a, dt = 40, 100, 0.2, 0.1  # 4000 steps, each robot's state chained over 100
@@ -140,19 +151,26 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
         w = read_onnx(model_path())
         gain_model = w if model_kind == "onnx" else ex.firmware_gain_model()
     mrac = MracGains(modification=Modification(mode))
-    py = ProposedController(a, limits, gain_model=gain_model, mrac=mrac)
+    options = ProposedOptions() if option_set == "improved" else ProposedOptions.paper()
+    py = ProposedController(a, limits, gain_model=gain_model, mrac=mrac, options=options)
     py.reset(n)
     params = ProposedParams()
     lib.wmr_proposed_ctl_default_params(ctypes.byref(params))
     params.nn_enable, params.kx_fixed, params.ky_fixed = nn_enable, 0.7, 1.3
     params.limits.du_max, params.limits.dw_max = limits.du_max, limits.dw_max
-    params.mrac = c_mrac_params(py.design)
+    params.mrac = c_mrac_params(py.design, options.dead_zone_m)
+    params.law_hedge, params.lx, params.ly = options.law_hedge, py.lx, py.ly
+    assert option_set == "paper" or (params.lx > 1.0 and params.law_hedge and params.mrac.dead_zone_m > 0.01)
     states = [ProposedState() for _ in range(n)]
     for s in states:
         lib.wmr_proposed_ctl_reset(ctypes.byref(s))
     # a reference moving on random smooth paths, the robot near it (not a closed loop, so every
     # part of the state space is reached, and saturation happens)
     phase = rng.uniform(0, 2 * np.pi, n)
+    # the robot's scatter about the reference: with lx = 1.05 (improved) a 0.3 m scatter would
+    # saturate nearly every step, and the unsaturated branch would go untested
+    drift = np.zeros((2, n))
+    dead_zone_steps = [0, 0]  # improved: steps with |e| inside and outside the dead zone
     worst: dict[str, float] = {}
     out = ProposedOutput()
     saturated = 0
@@ -161,7 +179,11 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
         xd, yd = f32(np.cos(0.3 * t + phase) * 3), f32(np.sin(0.5 * t + phase) * 2)
         xdd = f32(0.8 * np.sin(0.4 * t + 2 * phase) + rng.normal(0, 0.05, n))
         ydd = f32(0.8 * np.cos(0.3 * t + 3 * phase) + rng.normal(0, 0.05, n))
-        xh, yh = f32(xd + rng.normal(0, 0.3, n)), f32(yd + rng.normal(0, 0.3, n))
+        if option_set == "paper":
+            xh, yh = f32(xd + rng.normal(0, 0.3, n)), f32(yd + rng.normal(0, 0.3, n))
+        else:  # a scatter that drifts (AR(1)) within a few cm
+            drift = 0.9 * drift + rng.normal(0, 0.01, (2, n))
+            xh, yh = f32(xd + drift[0]), f32(yd + drift[1])
         ref = Reference(np.full(n, t), xd, yd, xdd, ydd, np.zeros(n), np.zeros(n))
         psi_d = f32(ref.psi)
         psi = f32(psi_d + rng.normal(0, 0.1, n))  # unwrapped near +-pi: the C wraps it for the network
@@ -174,6 +196,7 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
                                       ctypes.byref(out))
             assert not (out.faults.nn_invalid or out.faults.nonfinite or out.faults.bad_params)
             c[i] = (out.command.u, out.command.w, out.kx, out.ky, out.beta_norm, out.mrac_error)
+            dead_zone_steps[out.mrac_error >= options.dead_zone_m] += 1
         speed = np.abs(xdd) + np.abs(ydd) + params.lx + params.ly
         ua = np.abs(c[:, 4]) * (np.abs(xh - xd) + np.abs(yh - yd) + np.abs(xdd) + np.abs(ydd))
         for j, (name, py_val, scale) in enumerate((
@@ -185,9 +208,12 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
             worst[name] = max(worst.get(name, 0.0), assert_close(c[:, j], py_val, scale, f"{case}: {name} step {k}",
                                                                  rtol))
     # the case did exercise the adaptation and, with acceleration limits, the hedge
-    assert cmd.diagnostics["beta_norm"].min() > 0.05
+    assert cmd.diagnostics["beta_norm"].min() > (0.05 if option_set == "paper" else 0.01)
     assert 0.1 * n * steps < saturated < 0.95 * n * steps
-    print(f"{case}: saturated {saturated} of {n * steps} steps; worst error / terms' size: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
+    # the open-loop robot here does not move as the law asks, so |e| leaves the dead zone after the
+    # first steps (test_mrac_step_matches_python holds both sides of it over hundreds of steps)
+    assert option_set == "paper" or min(dead_zone_steps) >= n, dead_zone_steps
+    print(f"{case}: saturated {saturated} of {n * steps} steps; |e| in / out of the dead zone {dead_zone_steps}; worst error / terms' size: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
 
 
 def test_two_phase_route_with_the_callers_limiter_matches_the_twin_recipe(lib_quantised: ctypes.CDLL) -> None:

@@ -46,7 +46,7 @@ def _parameter_values(spec: SweepSpec, var: Variation, alpha: tuple[float, ...] 
 
 def _row(spec: SweepSpec, batch: Batch, var: Variation, alpha: tuple[float, ...] | None,
          metrics: tuple[float, ...]) -> dict[str, str]:
-    key = run_key(batch.engine, batch.seed, path_label(batch.path), batch.disturbance, batch.noise_sigma,
+    key = run_key(batch.engine, batch.robot, batch.seed, path_label(batch.path), batch.disturbance, batch.noise_sigma,
                   batch.controller, var.index)
     values = [*key, *_parameter_values(spec, var, alpha), *(repr(float(m)) for m in metrics)]
     return dict(zip(result_fields(spec), (str(v) for v in values)))
@@ -55,9 +55,9 @@ def _row(spec: SweepSpec, batch: Batch, var: Variation, alpha: tuple[float, ...]
 def run_sim_batch(spec: SweepSpec, batch: Batch) -> list[dict[str, str]]:
     variations = [draw_variation(spec, batch.seed, v) for v in range(batch.start, batch.stop)]
     dist = parse_disturbance(batch.disturbance, batch.noise_sigma)
-    robots = [var.robot(spec, dist.payload_kg) for var in variations]
-    nominal = robot_by_name(spec.robot)
-    path = make_path(spec, batch.path)
+    robots = [var.robot(spec, dist.payload_kg, batch.robot) for var in variations]
+    nominal = robot_by_name(batch.robot)  # the controllers' model: its network, its baselines' tuning
+    path = make_path(spec, batch.path, batch.robot)
     steps = int(round((spec.duration or path.default_duration) / CONTROL_PERIOD))
     noise = noise_per_run([v.noise_seed for v in variations], [batch.noise_sigma] * len(variations), steps)
     result = run_batch(make_controller(batch.controller, nominal), path.sample(np.arange(steps + 1) * CONTROL_PERIOD),
@@ -82,7 +82,7 @@ def run_firmware(spec: SweepSpec, batch: Batch, firmware_path: str | None = None
 
     var = draw_variation(spec, batch.seed, batch.start)
     dist = parse_disturbance(batch.disturbance)
-    base = load_robot(spec.robot)
+    base = load_robot(batch.robot)
     assert base.physical is not None, "the firmware engine needs a physical robot file"
     params = replace(base.motor_robot(), physical=var.physical(base.physical))  # the plant adds dist's payload
     plan = firmware_plan(spec, batch.path, batch.controller)

@@ -14,7 +14,8 @@ def plot_distributions(rows: list[dict[str, str]], controllers: tuple[str, ...],
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     several_noise = len({r["noise_sigma"] for r in rows}) > 1
-    conditions = sorted({(r["engine"], condition_of(r, several_noise)) for r in rows})
+    several_robots = len({r["robot"] for r in rows}) > 1
+    conditions = sorted({(r["engine"], condition_of(r, several_noise, several_robots)) for r in rows})
     cols = min(4, len(conditions))
     nrows = (len(conditions) + cols - 1) // cols
     fig, axes = plt.subplots(nrows, cols, figsize=(4 * cols, 3.2 * nrows), squeeze=False)
@@ -22,7 +23,7 @@ def plot_distributions(rows: list[dict[str, str]], controllers: tuple[str, ...],
         data, labels = [], []
         for c in controllers:
             v = [float(r["iae"]) for r in rows if r["engine"] == engine and r["controller"] == c
-                 and condition_of(r, several_noise) == cond]
+                 and condition_of(r, several_noise, several_robots) == cond]
             if v:
                 data.append(np.array(v))
                 labels.append(c)

@@ -67,7 +67,7 @@ class FirmwareSubset:
 @dataclass(frozen=True)
 class SweepSpec:
     name: str
-    robot: str
+    robots: tuple[str, ...]  # the nominal robots; each condition runs on each (the `robot` key column)
     variations: int
     seeds: tuple[int, ...]
     plant: PlantKind
@@ -80,12 +80,21 @@ class SweepSpec:
     disturbances: tuple[str, ...]
     noise_sigmas: tuple[float, ...]
     controllers: tuple[str, ...]
-    proposed: str
+    proposed: tuple[str, ...]  # the controllers whose win rates against the others are reported
     firmware: FirmwareSubset = field(default_factory=FirmwareSubset)
+
+    @property
+    def robot(self) -> str:
+        """The first (with one robot: the) nominal robot."""
+        return self.robots[0]
+
+    @property
+    def baselines(self) -> tuple[str, ...]:
+        return tuple(c for c in self.controllers if c not in self.proposed)
 
 
 _SCHEMA: dict[str, tuple[str, ...]] = {
-    "sweep": ("name", "robot", "variations", "seeds", "plant", "duration", "batch_size"),
+    "sweep": ("name", "robot", "robots", "variations", "seeds", "plant", "duration", "batch_size"),
     "variation": VARIATION_KEYS,
     "paths": ("names", "files", "random"),
     "disturbances": ("names", "noise_sigma"),
@@ -156,11 +165,22 @@ def parse_spec(text: str, source: str = "spec", base_dir: Path | None = None) ->
             raise r.fail(table, "expected a table ([" + table + "])")
         r.known(data[table], f"{table}.", _SCHEMA[table])
     sweep = data.get("sweep", {})
-    robot = sweep.get("robot", "table2")
-    try:
-        load_robot(str(robot))
-    except InputError as exc:
-        raise r.fail("sweep.robot", str(exc)) from None
+    if "robot" in sweep and "robots" in sweep:
+        raise r.fail("sweep.robots", "give robot or robots, not both")
+    robots_key = "sweep.robots" if "robots" in sweep else "sweep.robot"
+    robots = r.names(sweep["robots"], robots_key, None, "robot") if "robots" in sweep else \
+        (sweep.get("robot", "table2"),)
+    if not robots:
+        raise r.fail(robots_key, "empty list")
+    physical_robots = []
+    for name in robots:
+        try:
+            robot_file = load_robot(str(name))
+        except InputError as exc:
+            raise r.fail(robots_key, str(exc)) from None
+        if robot_file.physical is not None:
+            physical_robots.append(name)
+    robot = robots[0]
     variations = int(r.number(sweep.get("variations", 100), "sweep.variations", 1, integer=True))
     seeds_raw = sweep.get("seeds", [0])
     if not isinstance(seeds_raw, list) or not seeds_raw:
@@ -178,7 +198,7 @@ def parse_spec(text: str, source: str = "spec", base_dir: Path | None = None) ->
     batch_size = int(r.number(sweep.get("batch_size", 200), "sweep.batch_size", 1, integer=True))
 
     variation = {k: r.distribution(v, f"variation.{k}") for k, v in sorted(data.get("variation", {}).items())}
-    if robot != "table2":
+    if robot != "table2" and len(robots) == 1 or len(robots) > 1 and not physical_robots:
         physical = [k for k in variation if k in (*PHYSICAL_KEYS, *MOTOR_KEYS, "payload_kg")]
         if physical:
             raise r.fail(f"variation.{physical[0]}", f"robot '{robot}' has only identified alpha values: vary "
@@ -227,9 +247,14 @@ def parse_spec(text: str, source: str = "spec", base_dir: Path | None = None) ->
                           "controller")
     if not controllers:
         raise r.fail("controllers.names", "empty list")
-    proposed = ctrl.get("proposed", "proposed")
-    if proposed not in controllers:
-        raise r.fail("controllers.proposed", f"'{proposed}' is not among controllers.names")
+    proposed_raw = ctrl.get("proposed", "proposed")
+    proposed = (proposed_raw,) if isinstance(proposed_raw, str) else \
+        r.names(proposed_raw, "controllers.proposed", None, "controller")
+    for name in proposed:
+        if name not in controllers:
+            raise r.fail("controllers.proposed", f"'{name}' is not among controllers.names")
+    if not proposed or len(proposed) == len(controllers) > 1:
+        raise r.fail("controllers.proposed", "name one controller or more, and leave at least one baseline")
 
     fw = data.get("firmware", {})
     fw_controllers = r.names(fw.get("controllers", [c for c in FIRMWARE_CONTROLLERS if c in controllers]),
@@ -240,10 +265,10 @@ def parse_spec(text: str, source: str = "spec", base_dir: Path | None = None) ->
     fw_variations = int(r.number(fw.get("variations", 0), "firmware.variations", 0, integer=True))
     if fw_variations > variations:
         raise r.fail("firmware.variations", f"{fw_variations} is more than sweep.variations ({variations})")
-    if fw_variations and robot != "table2":
+    if fw_variations and robots != ("table2",):
         raise r.fail("firmware.variations", "the emulated robot is the physical table-2 robot: use robot 'table2'")
 
-    return SweepSpec(name=str(sweep.get("name", Path(source).stem)), robot=robot, variations=variations,
+    return SweepSpec(name=str(sweep.get("name", Path(source).stem)), robots=robots, variations=variations,
                      seeds=seeds, plant=plant, duration=duration, batch_size=batch_size, variation=variation,
                      paths=names, path_files=tuple(files), random_paths=random_paths, disturbances=disturbances,
                      noise_sigmas=noise, controllers=controllers, proposed=proposed,

@@ -36,10 +36,11 @@ class Variation:
     def wheel_loop(self, base: WheelLoopGains) -> WheelLoopGains:
         return replace(base, **{k: getattr(base, k) * self.factors[k] for k in LOOP_KEYS if k in self.factors})
 
-    def robot(self, spec: SweepSpec, extra_payload_kg: float = 0.0) -> RobotParams:
-        """The true plant of eq. 12 for this variation: eq. 13 from the varied body, motors and wheel
-        loop of a physical robot file; an identified set's alpha as it is."""
-        base = load_robot(spec.robot)
+    def robot(self, spec: SweepSpec, extra_payload_kg: float = 0.0, robot_name: str | None = None) -> RobotParams:
+        """The true plant of eq. 12 for this variation of `robot_name` (default the spec's first robot):
+        eq. 13 from the varied body, motors and wheel loop of a physical robot file; an identified
+        set's alpha as it is (the physical keys and payload_kg do not act on it)."""
+        base = load_robot(robot_name or spec.robot)
         if base.physical is not None and base.wheel_loop is not None and base.identified_alpha is None:
             phys = self.physical(base.physical, extra_payload_kg)
             alpha = tuple(float(v) for v in alpha_from_physical(phys, self.wheel_loop(base.wheel_loop)))
