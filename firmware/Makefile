@@ -10,8 +10,10 @@
 #             (app-unit-tests), the signed link's (crypto/Makefile) and the protocol codec's
 #             (proto/Makefile)
 #   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests and the
-#             export's error measurement: CORELIB_SRC= a subset, GAIN_HEADER_DIR= a gain_mlp.h to
-#             use instead of generated/'s, GAIN_MLP_FLOAT=1 its float weights
+#             export's error measurement: CORELIB_SRC= a subset, GAIN_MLP_FLOAT=1 the float weights
+# GAIN_HEADER_DIR= (every build): a folder whose gain_mlp.h (and proposed_options.h, if it has
+#             one) replace generated/'s: the export's error measurement, and the firmware built
+#             for one robot's improved controller (host/wmrfil/fil/controller_build.py)
 #   cppcheck  static analysis of everything here (CPPCHECK_DIRS= fewer folders); fails on any finding
 #   fuzz      the signed-link verifier's fuzzer (crypto/) and the protocol fuzzers (proto/)
 #   clean
@@ -50,7 +52,7 @@ NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
             -Wstrict-prototypes -Wmissing-prototypes
-INCLUDES := -I. -Icore -Icrypto -Ihal -Iapp -Iconfig -Igenerated
+INCLUDES := $(if $(GAIN_HEADER_DIR),-I$(GAIN_HEADER_DIR)) -I. -Icore -Icrypto -Ihal -Iapp -Iconfig -Igenerated
 
 # The wire-protocol codec (it defines WMR_PROTO_SRCS).
 WMR_PROTO_DIR := proto/
@@ -220,7 +222,7 @@ $(APP_TEST_DIR)/.flags: FORCE
 # ---- core as a shared library for ctypes -----------------------------------------------
 LIB_DIR := $(BUILD)/lib
 CORELIB_SRC ?= $(CORE_SRC)
-LIB_CFLAGS := $(if $(GAIN_HEADER_DIR),-I$(GAIN_HEADER_DIR)) $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC \
+LIB_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC \
               $(if $(GAIN_MLP_FLOAT),-DWMR_GAIN_MLP_FLOAT)
 
 corelib: $(LIB_DIR)/libwmrcore.so

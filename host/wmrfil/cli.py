@@ -246,13 +246,14 @@ def _track_progress(display: Any, a: float) -> Callable[[Any, float], None]:
     return show
 
 
-def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none"):  # type: ignore[no-untyped-def]
-    """The robot on --port, or the emulated robot of the robot file that --emulator names (not started)."""
+def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none", build=None):  # type: ignore[no-untyped-def]
+    """The robot on --port, or the emulated robot of the robot file that --emulator names (not started),
+    running `build` (fil/controller_build.py; None: the committed firmware)."""
     from .connect import open_robot
     from .disturbances import parse_disturbance
     if args.port:
         return open_robot("serial", port=args.port, baud=args.baud)
-    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance))
+    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), build=build)
 
 
 def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]
@@ -279,13 +280,16 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .robots.check import mismatch_warning, model_warning
     from .signing.keyfile import key_for_link
     from .track import TrackAborted, TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
+    from .fil.controller_build import firmware_build
     plan = plan_track(args.trajectory, args.controller, args.duration)
     key_for_link(args.key)
     robot_file = load_robot(args.robot)
-    if args.controller == "proposed":
-        _warn(model_warning(model_path(), robot_file))
+    # an emulated robot runs the controller's own firmware build; a real one the firmware flashed on it
+    build = None if args.port else firmware_build(args.controller, robot_file)
+    if args.controller != "kinematic":
+        _warn(model_warning(build.model if build and build.model else model_path(), robot_file))
     display = ProgressDisplay(enabled=not args.quiet)
-    with _open_robot(args, robot_file, args.disturbance) as robot, robot.open_link() as link:
+    with _open_robot(args, robot_file, args.disturbance, build) as robot, robot.open_link() as link:
         if not robot.lockstep:  # an emulated robot is configured from the robot file when it starts
             _warn(mismatch_warning(link, robot_file))
         session = TrackSession(link, robot_file.a, step_robot=robot.step if robot.lockstep else None,
@@ -606,7 +610,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
     p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")
     _add_port_args(p)
-    p.add_argument("--controller", choices=["proposed", "kinematic"], default="proposed")
+    p.add_argument("--controller", choices=["proposed", "proposed-paper", "kinematic"], default="proposed",
+                   help="proposed: the improved controller, on an emulated robot built with the robot's own "
+                        "network (models/ROBOT/); proposed-paper: the paper's, the committed firmware")
     p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
     p.add_argument("--duration", type=duration_s, default=None)
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run log: telemetry, the point h (and the true h when emulated)")

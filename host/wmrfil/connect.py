@@ -22,6 +22,7 @@ from .link import Link
 from .protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
 
 if TYPE_CHECKING:
+    from .fil.controller_build import FirmwareBuild
     from .robots import Robot as RobotFile
 
 EMULATORS = ("native", "qemu", "python")
@@ -87,12 +88,13 @@ class EmulatedTarget:
     link_fd: int | None = None
     lockstep: bool = True
     robot_file: RobotFile | None = None  # default: the default robot
+    build: FirmwareBuild | None = None  # the controller's firmware (fil/controller_build.py); None: as committed
 
     def __post_init__(self) -> None:
         from .fil.emulated_robot import EmulatedRobot
         from .robots import load_robot
         self.robot = EmulatedRobot(target=self.name, disturbance=self.disturbance, pd_rate_hz=self.pd_rate_hz,
-                                   link_fd=self.link_fd, robot=self.robot_file or load_robot())
+                                   link_fd=self.link_fd, robot=self.robot_file or load_robot(), build=self.build)
 
     @property
     def link_path(self) -> str:
@@ -151,7 +153,8 @@ class EmulatedTarget:
 
 def open_robot(name: str, port: str | None = None, baud: int = 115200,
                disturbance: Disturbance | None = None, pd_rate_hz: int | None = None,
-               link_fd: int | None = None, robot_file: RobotFile | None = None) -> SerialRobot | EmulatedTarget:
+               link_fd: int | None = None, robot_file: RobotFile | None = None,
+               build: FirmwareBuild | None = None) -> SerialRobot | EmulatedTarget:
     """The robot called `name` (not started): `serial` (needs `port`) or one of EMULATORS, the
     emulated robot of `robot_file` (default: the default robot)."""
     if name == SERIAL:
@@ -160,4 +163,4 @@ def open_robot(name: str, port: str | None = None, baud: int = 115200,
         return SerialRobot(port, baud)
     if name not in EMULATORS:
         raise InputError(f"unknown robot '{name}' (known: {', '.join((*EMULATORS, SERIAL))})")
-    return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd, robot_file=robot_file)
+    return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd, robot_file=robot_file, build=build)

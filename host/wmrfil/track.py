@@ -43,10 +43,10 @@ class TrackPlan:
 
 def plan_track(path: str, controller: str = "proposed", duration: float | None = None) -> TrackPlan:
     """The TRACK_START for one of the paper's paths (eq. 44-47, paper parameters) or a CSV file."""
-    try:
-        ctrl = Controller[controller.upper()]
-    except KeyError:
-        raise InputError(f"unknown controller '{controller}' (the firmware runs: proposed, kinematic)") from None
+    from .fil.controller_build import FIRMWARE_CONTROLLERS, wire_controller
+    if controller not in FIRMWARE_CONTROLLERS:
+        raise InputError(f"unknown controller '{controller}' (the firmware runs: {', '.join(FIRMWARE_CONTROLLERS)})")
+    ctrl = Controller[wire_controller(controller)]
     traj = trajectory_by_name(path)
     dur = float(duration if duration is not None else traj.default_duration)
     if not dur > 0:

@@ -22,6 +22,7 @@ from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from ..errors import WmrError
 from ..resources import firmware_dir
 from ..robots import Robot, load_robot
+from .controller_build import FirmwareBuild
 
 
 
@@ -29,19 +30,23 @@ class EmulatorError(WmrError):
     """The emulated robot could not start or died; the message says what to install or check."""
 
 
-def build_firmware(target: str, pd_rate_hz: int = 10) -> Path:
-    """Build (if needed) and return the native binary or the STM32 HIL image."""
+def build_firmware(target: str, pd_rate_hz: int = 10, header_dir: Path | None = None) -> Path:
+    """Build (if needed) and return the native binary or the STM32 HIL image; `header_dir`: the
+    folder whose gain_mlp.h and proposed_options.h replace generated/'s (fil/controller_build.py)."""
     fw = firmware_dir()
     make_target, artefact = {"native": ("native", "build/native/wmr-native"),
                              "qemu": ("stm32f4-hil", "build/stm32f4-hil/wmr.elf")}[target]
     if shutil.which("make") is None:
         raise EmulatorError("make is not installed (run tools/bootstrap)")
-    proc = subprocess.run(["make", "-s", "-C", str(fw), make_target, f"PD_RATE_HZ={pd_rate_hz}"],
+    # a controller's own build goes to its folder (BUILD=), beside the committed firmware's
+    build = Path(header_dir).resolve() / "build" if header_dir else None
+    proc = subprocess.run(["make", "-s", "-C", str(fw), make_target, f"PD_RATE_HZ={pd_rate_hz}",
+                           *([f"GAIN_HEADER_DIR={Path(header_dir).resolve()}", f"BUILD={build}"] if build else [])],
                           capture_output=True, text=True)
     if proc.returncode != 0:
         tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
         raise EmulatorError(f"building the {target} firmware failed: {' | '.join(tail)}")
-    path = fw / artefact
+    path = (build / artefact.removeprefix("build/")) if build else fw / artefact
     if not path.exists():
         raise EmulatorError(f"the firmware build did not produce {path}")
     return path
@@ -89,6 +94,7 @@ class EmulatedRobot:
     pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
+    build: FirmwareBuild | None = None  # the controller's firmware and link parameters (None: as committed)
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
@@ -100,6 +106,9 @@ class EmulatedRobot:
             self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
+        if self.build is not None and self.build.header_dir is not None and self.target == "python":
+            raise EmulatorError(f"the Python twin runs the committed firmware's controllers only, not "
+                                f"'{self.build.controller}' (use --emulator native or qemu)")
         self.link_path = ""
         self._proc: subprocess.Popen[bytes] | None = None
         self._thread: threading.Thread | None = None
@@ -116,13 +125,20 @@ class EmulatedRobot:
         assert self.pd_rate_hz is not None
         return 1.0 / self.pd_rate_hz
 
+    @property
+    def _header_dir(self) -> Path | None:
+        return self.build.header_dir if self.build is not None else None
+
     def _configure(self) -> None:
         """Set the firmware's robot parameters from the robot file over the link (the firmware's
         compiled-in defaults are those of protocol/wmr.toml)."""
         from ..link import Link
+        from ..params import set_param
         from ..robots.check import configure_firmware
         with Link(self.link_path) as link:
             configure_firmware(link, self.robot)
+            for name, value in (self.build.params if self.build else {}).items():
+                set_param(link, name, value)
 
     # -- life cycle ----------------------------------------------------------------------------
     def start(self) -> "EmulatedRobot":
@@ -161,7 +177,7 @@ class EmulatedRobot:
     def _start_native(self) -> int:
         link_fd = self._link_pty()
         hil_fd, theirs_fd = self._hil_pair()
-        binary = self.firmware_path or build_firmware("native", self.pd_rate_hz)
+        binary = self.firmware_path or build_firmware("native", self.pd_rate_hz, self._header_dir)
         self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}"],
                                       pass_fds=(link_fd, theirs_fd), stdout=subprocess.DEVNULL,
                                       stderr=subprocess.PIPE)
@@ -190,7 +206,7 @@ class EmulatedRobot:
         qemu = shutil.which("qemu-system-arm")
         if qemu is None:
             raise EmulatorError("qemu-system-arm is not installed (run tools/bootstrap, or apt-get install qemu-system-arm)")
-        image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz)
+        image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz, self._header_dir)
         self._tmp = tempfile.TemporaryDirectory(prefix="wmr-qemu-")
         sock_path = os.path.join(self._tmp.name, "hil.sock")
         self._proc = subprocess.Popen(

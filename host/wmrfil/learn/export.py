@@ -22,7 +22,7 @@ import re
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -119,10 +119,34 @@ def quantise(w: GainMlpWeights, bits: int = 8, per_channel: bool = True) -> Quan
     if bits not in SUPPORTED_BITS:
         raise ExportError(f"weight bits must be one of {SUPPORTED_BITS}, got {bits}")
     q_max = 2 ** (bits - 1) - 1
-    layers = [_layer(np.asarray(getattr(w, w_name), dtype=np.float64), np.asarray(getattr(w, b_name), dtype=np.float64),
-                     q_max, per_channel, ACC_UNIT[n], n > 0, w_name)
-              for n, (w_name, b_name) in enumerate(LAYERS)]
-    return QuantisedGainMlp(w, bits, per_channel, (layers[0], layers[1], layers[2]))
+    for fold in range(MAX_INPUT_FOLD + 1):
+        folded = fold_input_scale(w, fold)
+        try:
+            layers = [_layer(np.asarray(getattr(folded, w_name), dtype=np.float64),
+                             np.asarray(getattr(folded, b_name), dtype=np.float64),
+                             q_max, per_channel, ACC_UNIT[n], n > 0, w_name)
+                      for n, (w_name, b_name) in enumerate(LAYERS)]
+        except ExportError as exc:
+            if fold < MAX_INPUT_FOLD and str(exc).startswith(f"{LAYERS[0][0]}: a weight scale is too large"):
+                continue
+            raise
+        return QuantisedGainMlp(folded, bits, per_channel, (layers[0], layers[1], layers[2]))
+    raise AssertionError("unreachable")
+
+
+MAX_INPUT_FOLD = 3  # layer 1's weights may be up to 2^3 times what the kernel's fixed point holds
+
+
+def fold_input_scale(w: GainMlpWeights, fold: int) -> GainMlpWeights:
+    """The same network with layer 1's weights divided by 2^fold and the normalised input multiplied
+    by it (input_std / 2^fold): exact in binary floating point, so the function is unchanged. The
+    kernel's layer-1 fixed point holds weights up to about 2 (the committed model: 1.9, fold 0); the
+    per-robot networks at lx from the robot's limits (issue 18) reach 3-5. The price: the kernel's
+    input clip (GAIN_MLP_INPUT_LIMIT normalised units) then acts at 1/2^fold of the distance."""
+    if fold == 0:
+        return w
+    k = np.float32(2.0 ** fold)
+    return replace(w, input_std=(w.input_std / k).astype(np.float32), w1=(w.w1 / k).astype(np.float32))
 
 
 # ---- header text --------------------------------------------------------------------------------

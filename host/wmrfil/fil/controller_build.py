@@ -1,0 +1,70 @@
+"""Which firmware a host controller name runs, on a robot file (issue 18).
+
+The firmware has two controllers on the wire (Controller.PROPOSED, Controller.KINEMATIC); the
+host has three names, as `host-tool sim` has them:
+
+* `proposed-paper`: the paper's configuration, the firmware as committed (generated/gain_mlp.h:
+  the committed table2 network; generated/proposed_options.h: no law hedge, no dead zone) with
+  lx = ly = 0.1 m/s;
+* `proposed`: the improved controller (ProposedOptions()): the firmware built with
+  GAIN_HEADER_DIR = a folder holding the robot's own network (models/ROBOT/gain_mlp.onnx, exported
+  as `host-tool export` does), its robot_params.h and proposed_options.h with the law hedge and the
+  dead zone; lx = ly from the robot's limits, set over the link (protocol lx, ly);
+* `kinematic`: the committed firmware's fixed-gain law.
+
+The folder lives under firmware/build/controllers/ROBOT/ (build output, not committed); a header
+is rewritten only when its text changes, so make rebuilds only then.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..controllers.proposed import SATURATION, ProposedOptions, robot_model_path, saturation_from_limits
+from ..errors import InputError
+from ..resources import firmware_dir, model_path
+from ..robots import Robot
+
+FIRMWARE_CONTROLLERS = ("proposed", "proposed-paper", "kinematic")
+
+
+def wire_controller(controller: str) -> str:
+    """The firmware's Controller (protocol) name a host controller name runs as."""
+    return "KINEMATIC" if controller == "kinematic" else "PROPOSED"
+
+
+@dataclass(frozen=True)
+class FirmwareBuild:
+    controller: str  # the host's name
+    wire: str  # the firmware's Controller (protocol) name
+    header_dir: Path | None = None  # GAIN_HEADER_DIR of the build; None: firmware/generated/ as committed
+    params: dict[str, float] = field(default_factory=dict)  # set over the link before the track
+    model: Path | None = None  # the network the build carries
+
+
+def _write_if_changed(path: Path, text: str) -> None:
+    if not path.is_file() or path.read_text() != text:
+        path.write_text(text)
+
+
+def firmware_build(controller: str, robot: Robot) -> FirmwareBuild:
+    """The firmware and the link parameters of `controller` on `robot`; writes the improved
+    controller's headers (seconds: the export quantises the network)."""
+    if controller == "kinematic":
+        return FirmwareBuild(controller, wire_controller(controller))
+    if controller == "proposed-paper":
+        return FirmwareBuild(controller, "PROPOSED", params={"lx": SATURATION, "ly": SATURATION}, model=model_path())
+    if controller != "proposed":
+        raise InputError(f"unknown controller '{controller}' (the firmware runs: {', '.join(FIRMWARE_CONTROLLERS)})")
+    from ..learn.export import GAIN_HEADER, OPTIONS_HEADER, proposed_options_header, render_gain_header
+    from ..robots.header import HEADER_NAME, render_robot_header
+    options = ProposedOptions()
+    model = robot_model_path(robot.name)
+    out = firmware_dir() / "build" / "controllers" / robot.name
+    out.mkdir(parents=True, exist_ok=True)
+    _write_if_changed(out / GAIN_HEADER, render_gain_header(model, 8, per_channel=True)[0])
+    _write_if_changed(out / OPTIONS_HEADER, proposed_options_header(
+        options.law_hedge, options.dead_zone_m, f"host-tool (fil/controller_build.py, robot '{robot.name}')"))
+    _write_if_changed(out / HEADER_NAME, render_robot_header(robot))
+    lx = saturation_from_limits(robot.a, robot.limits, options.saturation_scale)
+    return FirmwareBuild(controller, "PROPOSED", out, {"lx": lx, "ly": lx}, model)
