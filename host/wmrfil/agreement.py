@@ -32,8 +32,6 @@ class Agreement:
                 f"{self.sim_final_m * 1e3:.1f} | {self.track_final_m * 1e3:.1f} | {self.final_gap_m * 1e3:.2f} |")
 
 
-SIM_NAME = {"proposed": "proposed-paper"}  # firmware controller -> the Python reference it runs
-
 HEADER = ("| path | controller | IAE sim | IAE track | gap | final sim [mm] | final track [mm] | gap [mm] |\n"
           "| --- | --- | --- | --- | --- | --- | --- | --- |")
 
@@ -42,11 +40,12 @@ def measure(path: str, controller: str, robot: str = "table2", target: str = "na
     from .fil.emulated_robot import EmulatedRobot
     from .link import Link
     from .track import TrackSession, plan_track, track_metrics
+    from .fil.controller_build import firmware_build
     robot_file = load_robot(robot)
-    # the firmware's PROPOSED is the paper's configuration: the simulator's `proposed-paper`
-    sim_controller = SIM_NAME.get(controller, controller)
-    case = run_case(sim_controller, trajectory_by_name(path), Scenario(plant=PlantKind.EMULATED, robot_name=robot))
-    with EmulatedRobot(target=target, robot=robot_file) as emulated:
+    # the same name on both sides: `proposed` is the improved controller with the robot's network
+    # (its own firmware build), `proposed-paper` the committed firmware (fil/controller_build.py)
+    case = run_case(controller, trajectory_by_name(path), Scenario(plant=PlantKind.EMULATED, robot_name=robot))
+    with EmulatedRobot(target=target, robot=robot_file, build=firmware_build(controller, robot_file)) as emulated:
         with Link(emulated.link_path) as link:
             result = TrackSession.for_emulated(link, emulated).run(plan_track(path, controller))
     fil = track_metrics(result)

@@ -148,6 +148,10 @@ def test_killed_sweep_resumes_to_the_same_table(uninterrupted: tuple[Path, dict]
     (('names = ["none", "paper"]', 'names = ["none", "gale"]'), "disturbances.names: unknown disturbance 'gale'"),
     (('mass = { normal = 0.15 }', 'mass = { normal = -0.1 }'), "variation.mass.normal: sigma must be > 0"),
     (('names = ["circle"]', 'names = ["spiral"]'), "paths.names: unknown path 'spiral'"),
+    (("[sweep]", '[sweep]\nrobot = "table2"\nrobots = ["khepera3"]'), "sweep.robots: give robot or robots, not both"),
+    (("[sweep]", '[sweep]\nrobots = ["table2", "rover"]'), "sweep.robots: unknown robot 'rover'"),
+    (('names = ["kinematic", "proposed"]', 'names = ["kinematic", "proposed"]\nproposed = ["proposed", "pid"]'),
+     "controllers.proposed: 'pid' is not among controllers.names"),
 ])
 def test_bad_spec_exits_2_naming_the_key(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                          edit: tuple[str, str], key: str) -> None:
@@ -196,3 +200,62 @@ def test_scheduler_address_runs_on_an_existing_cluster(tmp_path: Path) -> None:
     expected = [row for b in batches(spec) for row in run_sim_batch(spec, b)]
     key = lambda r: (r["path"], r["disturbance"], int(r["variation"]))  # noqa: E731
     assert sorted(_rows(tmp_path / "r.csv"), key=key) == sorted(expected, key=key)
+
+
+SEVERAL = """
+[sweep]
+robots = ["table2", "khepera3"]
+variations = 3
+duration = 3.0
+
+[variation]
+alpha = { uniform = [-0.1, 0.1] }
+payload_kg = { uniform = [0.1, 0.5] }
+
+[paths]
+names = ["circle", "line"]
+
+[disturbances]
+names = ["none", "paper"]
+
+[controllers]
+names = ["pid", "proposed", "proposed-paper"]
+proposed = ["proposed", "proposed-paper"]
+"""
+
+
+def test_several_robots_and_proposed_controllers() -> None:
+    """Each robot's runs are its nominal robot's controllers on its own variations (checked against
+    the reference simulator), and the summary's per-(robot, disturbance) medians and conditions won
+    are those of the rows (recomputed here)."""
+    from wmrfil.sweep.engine import run_sim_batch
+    from wmrfil.sweep.runs import batches
+    from wmrfil.sweep.stats import summarise
+    spec = parse_spec(SEVERAL)
+    rows = [row for b in batches(spec) for row in run_sim_batch(spec, b)]
+    assert len(rows) == 2 * 2 * 2 * 3 * 3 and {r["robot"] for r in rows} == {"table2", "khepera3"}
+    for r in (x for x in rows if x["variation"] == "1" and x["path"] == "line" and x["disturbance"] == "paper"):
+        var = draw_variation(spec, 0, 1)
+        true = var.robot(spec, 0.0, r["robot"])
+        nominal = robot_by_name(r["robot"])
+        if r["robot"] == "khepera3":  # identified alpha: the payload does not act, alpha's factors do
+            assert true.alpha == tuple(a * f for a, f in zip(nominal.alpha, var.alpha_factors or ()))
+        ref = simulate(SimConfig(make_path(spec, "line", r["robot"]), true, nominal=nominal,
+                                 disturbance=parse_disturbance("paper"), duration=3.0, seed=var.noise_seed),
+                       make_controller(r["controller"], nominal))
+        iae, _, _ = integral_errors(ref.distance_error()[:-1, 0], 0.1)
+        assert abs(float(r["iae"]) - iae) < 1e-9
+    # table2's payload draw is in its true alpha: its runs differ from khepera3's nominal-only ones
+    assert len({r["alpha_1"] for r in rows if r["robot"] == "table2"}) == 3
+    summary = summarise(rows, spec.proposed, spec.controllers)
+    assert len(summary.conditions) == 4 and {w.proposed for w in summary.wins} == {"proposed", "proposed-paper"}
+    for c in summary.conditions:
+        robot, dist = c.condition.split(", ")
+        for ctrl in spec.controllers:
+            mine = [float(r["iae"]) for r in rows if (r["robot"], r["disturbance"], r["controller"]) == (robot, dist, ctrl)]
+            assert len(mine) == c.runs == 6 and c.medians[ctrl] == float(np.median(mine))
+        assert c.won["proposed"] == (c.medians["proposed"] <= c.medians["pid"])
+    for w in summary.conditions_won:
+        won = [c for c in summary.conditions if c.won[w.proposed]]
+        assert w.won == len(won) and w.conditions == 4 and w.low <= w.won / 4 <= w.high
+        assert len(w.lost) == 4 - w.won

@@ -10,6 +10,7 @@ import numpy as np
 from ..batch_sim import BatchPlant, noise_per_run, run_batch
 from ..controllers import make_controller
 from ..disturbances import parse_disturbance
+from ..fil.controller_build import FirmwareBuild
 from ..model import robot_by_name
 from ..protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
 from ..robots import load_robot
@@ -71,10 +72,11 @@ def run_sim_batch(spec: SweepSpec, batch: Batch) -> list[dict[str, str]]:
             for j, (var, robot) in enumerate(zip(variations, robots))]
 
 
-def run_firmware(spec: SweepSpec, batch: Batch, firmware_path: str | None = None) -> list[dict[str, str]]:
+def run_firmware(spec: SweepSpec, batch: Batch, firmware: tuple[str, FirmwareBuild] | None = None) -> list[dict[str, str]]:
     """One run of the C firmware (native build or the STM32 image under QEMU) on the emulated robot
     whose motor-level plant has this variation's physical parameters; the firmware keeps its own
-    nominal constants (wheel radius, track), as a real robot's would."""
+    nominal constants (wheel radius, track), as a real robot's would. `firmware`: the controller's
+    build (fil/controller_build.py) and its binary, made by the client; None: built here."""
     from ..fil.emulated_robot import EmulatedRobot
     from ..link import Link
     from ..track import TrackSession, track_metrics
@@ -86,8 +88,13 @@ def run_firmware(spec: SweepSpec, batch: Batch, firmware_path: str | None = None
     assert base.physical is not None, "the firmware engine needs a physical robot file"
     params = replace(base.motor_robot(), physical=var.physical(base.physical))  # the plant adds dist's payload
     plan = firmware_plan(spec, batch.path, batch.controller)
+    if firmware is None:
+        from ..fil.controller_build import firmware_build
+        build, binary = firmware_build(batch.controller, base), None
+    else:
+        binary, build = Path(firmware[0]), firmware[1]
     robot = EmulatedRobot(target=spec.firmware.target, disturbance=dist, robot=base, plant_params=params,
-                          firmware_path=Path(firmware_path) if firmware_path else None).start()
+                          firmware_path=binary, build=build).start()
     try:
         lockstep = robot.lockstep
         assert lockstep is not None
@@ -101,6 +108,6 @@ def run_firmware(spec: SweepSpec, batch: Batch, firmware_path: str | None = None
     return [_row(spec, batch, var, None, (m.iae, m.ise, m.mae, m.final_error_m, m.max_error_m, m.control_effort))]
 
 
-def execute(spec: SweepSpec, batch: Batch, firmware_path: str | None = None) -> list[dict[str, str]]:
+def execute(spec: SweepSpec, batch: Batch, firmware: tuple[str, FirmwareBuild] | None = None) -> list[dict[str, str]]:
     """The task a Dask worker runs; firmware runs use the image the client built (workers never run make)."""
-    return run_firmware(spec, batch, firmware_path) if batch.engine == FIRMWARE else run_sim_batch(spec, batch)
+    return run_firmware(spec, batch, firmware) if batch.engine == FIRMWARE else run_sim_batch(spec, batch)

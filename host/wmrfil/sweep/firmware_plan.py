@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..protocol import PathKind, TrackStart
+from ..fil.controller_build import wire_controller
 from ..protocol.messages import Controller
 from ..track import CONTROL_PERIOD, TrackPlan, plan_track
 from ..trajectories import CsvPath
@@ -20,6 +21,7 @@ def firmware_plan(spec: SweepSpec, path: str, controller: str) -> TrackPlan:
     t = np.arange(int(round(duration / CONTROL_PERIOD)) + 1) * CONTROL_PERIOD
     ref = traj.sample(t)
     streamed = CsvPath(t, ref.x, ref.y, name=path)
-    start = TrackStart(path=int(PathKind.STREAMED), controller=int(Controller[controller.upper()]), duration=duration,
+    start = TrackStart(path=int(PathKind.STREAMED), controller=int(Controller[wire_controller(controller)]),
+                       duration=duration,
                        t_offset=0.0)
     return TrackPlan(path, streamed, start, duration, stream=True)

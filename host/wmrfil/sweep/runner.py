@@ -11,6 +11,7 @@ from typing import Callable
 
 from ..cluster import dask_client, worker_count
 from ..errors import WmrError
+from ..fil.controller_build import FirmwareBuild
 from .engine import execute, result_fields
 from .runs import FIRMWARE, Batch, batches
 from .spec import SweepSpec
@@ -48,15 +49,19 @@ def run_sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None, wo
     computed, n_workers = 0, 0
     say: Progress = progress or (lambda done, all_, note: None)
     if todo:
-        firmware_path = None
+        firmware: dict[str, tuple[str, FirmwareBuild]] = {}
         if any(b.engine == FIRMWARE for b in todo):
+            from ..fil.controller_build import firmware_build
             from ..fil.emulated_robot import build_firmware
-            firmware_path = str(build_firmware(spec.firmware.target))  # once, here: workers never run make
+            from ..robots import load_robot
+            for ctrl in spec.firmware.controllers:  # each controller's firmware, once, here: workers never run make
+                build = firmware_build(ctrl, load_robot(spec.robot))
+                firmware[ctrl] = (str(build_firmware(spec.firmware.target, header_dir=build.header_dir)), build)
         from distributed import as_completed
         with dask_client(scheduler, workers) as client:
             n_workers = worker_count(client)
             say(resumed, total, f"{n_workers} workers, {len(todo)} batches")
-            futures = {client.submit(execute, spec, b, firmware_path, pure=False): b for b in todo}  # type: ignore[attr-defined]
+            futures = {client.submit(execute, spec, b, firmware.get(b.controller), pure=False): b for b in todo}  # type: ignore[attr-defined]
             for fut in as_completed(futures):
                 batch: Batch = futures[fut]
                 try:

@@ -31,7 +31,7 @@ MOTOR_KEYS = ("armature_resistance", "torque_constant", "back_emf_constant", "vi
               "rotor_gear_inertia")
 LOOP_KEYS = ("kff", "kp", "kd")  # the robot file's [wheel_loop] (a factor on 0 stays 0)
 VARIATION_KEYS = (*PHYSICAL_KEYS, *MOTOR_KEYS, *LOOP_KEYS, "payload_kg", "alpha")
-FIRMWARE_CONTROLLERS = ("proposed", "kinematic")  # what the firmware runs
+FIRMWARE_CONTROLLERS = ("proposed", "proposed-paper", "kinematic")  # fil/controller_build.py (the firmware's)
 FIRMWARE_TARGETS = ("native", "qemu")
 
 
