@@ -15,7 +15,7 @@ RAM_LIMIT ?= 20480
 
 # Most instructions one 10 Hz control tick of the PROPOSED controller may take on the STM32
 # (`make tick-check`: tickbench under QEMU -icount; the issue's aim is 8000, docs/firmware.md).
-TICK_LIMIT ?= 11500
+TICK_LIMIT ?= 9000
 
 CC_NATIVE ?= gcc
 CROSS ?= arm-none-eabi-

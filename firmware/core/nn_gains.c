@@ -86,10 +86,19 @@ static WMR_ALWAYS_INLINE int32_t smlaw_pair(int32_t x_lo, int32_t x_hi, const in
  * the table's [-16, 16), then the sigmoid table linearly interpolated (16 steps per unit of z). */
 static WMR_ALWAYS_INLINE int16_t activation(int32_t acc, int32_t mult, int shift)
 {
-    int32_t t = (int32_t)(((int64_t)acc * mult) >> shift);
+    int32_t t;
 #if WMR_NN_DSP
-    __asm__("ssat %0, #21, %1" : "=r"(t) : "r"(t)); /* [-2^20, 2^20 - 1] in one instruction */
+    if (shift >= 32) {
+        /* SMMUL's high word is floor(acc mult / 2^32); SSAT's shift takes the rest, and its
+         * saturation to [-2^20, 2^20 - 1] the clamp: two instructions (shift is a constant) */
+        const int32_t high = (int32_t)(((int64_t)acc * mult) >> 32);
+        __asm__("ssat %0, #21, %1, asr %2" : "=r"(t) : "r"(high), "i"(shift - 32));
+    } else {
+        t = (int32_t)(((int64_t)acc * mult) >> shift);
+        __asm__("ssat %0, #21, %1" : "=r"(t) : "r"(t)); /* [-2^20, 2^20 - 1] in one instruction */
+    }
 #else
+    t = (int32_t)(((int64_t)acc * mult) >> shift);
     t = (t < -GAIN_MLP_T_LIMIT) ? -GAIN_MLP_T_LIMIT : ((t >= GAIN_MLP_T_LIMIT) ? GAIN_MLP_T_LIMIT - 1 : t);
 #endif
     /* k = floor(t / 2^12) indexes from the table's middle (z = 0): the same entries as
@@ -101,15 +110,22 @@ static WMR_ALWAYS_INLINE int16_t activation(int32_t acc, int32_t mult, int shift
     const int32_t k = t >> GAIN_MLP_SIG_FRAC_BITS;
     const int32_t f = (int32_t)((uint32_t)t & ((1u << GAIN_MLP_SIG_FRAC_BITS) - 1u));
 #if WMR_NN_DSP
-    uint32_t pair; /* both entries in one (unaligned) word load; the M4 is little-endian */
+    /* Both entries in one (unaligned) word load (the M4 is little-endian): pair = hi:lo. The
+     * rotated word minus pair has hi - lo in its low half (one RSB), SMULBB multiplies the low
+     * halves, and pair + the product / 2^12 has lo + floor((hi - lo) f / 2^12) in its low half,
+     * the only half the int16 result keeps: three instructions for the interpolation. */
+    uint32_t pair;
     memcpy(&pair, &mid[k], sizeof pair);
-    const int32_t lo = (int16_t)(pair & 0xffffu);
-    const int32_t step = ((int32_t)pair >> 16) - lo;
+    const uint32_t step = ((pair >> 16) | (pair << 16)) - pair;
+    int32_t product;
+    __asm__("smulbb %0, %1, %2" : "=r"(product) : "r"(step), "r"(f));
+    const int32_t scaled = product >> GAIN_MLP_SIG_FRAC_BITS;
+    return (int16_t)(uint16_t)((pair + (uint32_t)scaled) & 0xffffu);
 #else
     const int32_t lo = mid[k];
     const int32_t step = mid[k + 1] - lo;
-#endif
     return (int16_t)(lo + ((step * f) >> GAIN_MLP_SIG_FRAC_BITS));
+#endif
 }
 #if (2 << 20) != 2 * GAIN_MLP_T_LIMIT || (GAIN_MLP_SIG_ENTRIES - 1) << GAIN_MLP_SIG_FRAC_BITS != 2 * GAIN_MLP_T_LIMIT
 #error "the sigmoid table's range does not match the kernel's clamp"

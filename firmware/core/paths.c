@@ -71,6 +71,6 @@ wmr_path_point_t wmr_path_eval(const wmr_path_t *path, float t)
     default:
         return p;
     }
-    p.psi = atan2f(p.y_dot, p.x_dot);
+    p.psi = wmr_atan2f(p.y_dot, p.x_dot);
     return p;
 }

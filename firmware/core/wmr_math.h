@@ -54,6 +54,19 @@ static inline float wmr_expf(float x)
     return p * scale;
 }
 
+/* The low 32 bits of t / d for d in [1, 65536], with 32-bit divisions only (the M4's UDIV):
+ * a uint64_t division calls libgcc's __udivmoddi4 (700 B, about 40 instructions). The high word's
+ * quotient only adds multiples of 2^32; its remainder r < d and the low word then go through two
+ * 16-bit long-division digits, each (r 2^16 + digit) < 2^32. Exact: tests/test_math.c. */
+static inline uint32_t wmr_div_u64_low(uint64_t t, uint32_t d)
+{
+    const uint32_t hi = (uint32_t)(t >> 32);
+    const uint32_t lo = (uint32_t)t;
+    const uint32_t x1 = ((hi % d) << 16) | (lo >> 16);
+    const uint32_t x0 = ((x1 % d) << 16) | (lo & 0xFFFFu);
+    return ((x1 / d) << 16) + x0 / d;
+}
+
 /* Bounded-range trigonometry for the control tick (core/wmr_trig.c; docs/firmware.md): sin and
  * cos of one angle together, about 1 ulp for |x| < WMR_TRIG_RANGE (beyond, x is first reduced by
  * the float 2 pi: see wmr_trig.c); tanh within 2 ulp. libm's versions carry a 3 KB large-argument reduction and cost
@@ -61,5 +74,8 @@ static inline float wmr_expf(float x)
 #define WMR_TRIG_RANGE 12800.0f
 void wmr_sincosf(float x, float *s, float *c);
 float wmr_tanhf(float x);
+/* atan2 with IEEE atan2's quadrants, signed zeros and infinities, within 3e-7 rad (libm's atan2f
+ * and atanf take 756 B of flash and about 200 instructions a call). */
+float wmr_atan2f(float y, float x);
 
 #endif

@@ -65,3 +65,37 @@ float wmr_tanhf(float x)
     const float t = 1.0f - 2.0f / (wmr_expf(2.0f * a) + 1.0f);
     return copysignf(t, x);
 }
+
+/* atan(t) for t in [0, 1]: Cephes atanf (above tan(pi/8), pi/4 + atan((t - 1) / (t + 1))), its
+ * degree-4 polynomial in t^2 on [-tan(pi/8), tan(pi/8)] (about 2 ulp). */
+static float atan_unit(float t)
+{
+    float base = 0.0f;
+    if (t > 0.414213562f) {
+        base = 0.785398163f;
+        t = (t - 1.0f) / (t + 1.0f);
+    }
+    const float z = t * t;
+    return base + t + t * z * (((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
+                               3.33329491539e-1f);
+}
+
+float wmr_atan2f(float y, float x)
+{
+    if (isnan(x) || isnan(y)) {
+        return x + y;
+    }
+    const float ax = fabsf(x);
+    const float ay = fabsf(y);
+    float a; /* the angle of (|x|, |y|), in [0, pi/2] */
+    if (ax >= ay) {
+        /* both zero: 0; both infinite: pi/4 */
+        a = atan_unit((ax == ay) ? ((ax > 0.0f) ? 1.0f : 0.0f) : ay / ax);
+    } else {
+        a = 1.57079633f - atan_unit(ax / ay);
+    }
+    if (signbit(x)) { /* x < 0, or -0: the left half-plane, as IEEE atan2 */
+        a = WMR_PI_F - a;
+    }
+    return signbit(y) ? -a : a;
+}

@@ -1,5 +1,7 @@
-/* Little-endian field access for the wmr codec: byte-wise, so it is free of alignment and
- * aliasing concerns on every target. */
+/* Little-endian field access for the wmr codec, free of alignment and aliasing concerns on
+ * every target: byte-wise, or on a little-endian target 16- and 32-bit values through memcpy (one
+ * unaligned load or store on the Cortex-M4, whatever the optimisation level: the codec is built
+ * with -Os, which kept four byte stores and a call per field). */
 #ifndef WMR_BYTES_H
 #define WMR_BYTES_H
 
@@ -9,18 +11,32 @@
 static inline void wmr_put_u8(uint8_t *p, uint8_t v) { p[0] = v; }
 static inline void wmr_put_i8(uint8_t *p, int8_t v) { p[0] = (uint8_t)v; }
 
+#if defined(__BYTE_ORDER__) && defined(__ORDER_LITTLE_ENDIAN__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define WMR_BYTES_LITTLE_ENDIAN 1
+#else
+#define WMR_BYTES_LITTLE_ENDIAN 0
+#endif
+
 static inline void wmr_put_u16(uint8_t *p, uint16_t v)
 {
+#if WMR_BYTES_LITTLE_ENDIAN
+    memcpy(p, &v, sizeof v);
+#else
     p[0] = (uint8_t)(v & 0xFFu);
     p[1] = (uint8_t)(v >> 8);
+#endif
 }
 
 static inline void wmr_put_u32(uint8_t *p, uint32_t v)
 {
+#if WMR_BYTES_LITTLE_ENDIAN
+    memcpy(p, &v, sizeof v);
+#else
     p[0] = (uint8_t)(v & 0xFFu);
     p[1] = (uint8_t)((v >> 8) & 0xFFu);
     p[2] = (uint8_t)((v >> 16) & 0xFFu);
     p[3] = (uint8_t)(v >> 24);
+#endif
 }
 
 static inline void wmr_put_u64(uint8_t *p, uint64_t v)
@@ -45,12 +61,24 @@ static inline uint8_t wmr_get_u8(const uint8_t *p) { return p[0]; }
 
 static inline uint16_t wmr_get_u16(const uint8_t *p)
 {
+#if WMR_BYTES_LITTLE_ENDIAN
+    uint16_t v;
+    memcpy(&v, p, sizeof v);
+    return v;
+#else
     return (uint16_t)((uint16_t)p[0] | (uint16_t)((uint16_t)p[1] << 8));
+#endif
 }
 
 static inline uint32_t wmr_get_u32(const uint8_t *p)
 {
+#if WMR_BYTES_LITTLE_ENDIAN
+    uint32_t v;
+    memcpy(&v, p, sizeof v);
+    return v;
+#else
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+#endif
 }
 
 static inline uint64_t wmr_get_u64(const uint8_t *p)

@@ -1,6 +1,63 @@
 #include "wmr_cobs.h"
 
-int wmr_cobs_encode(const uint8_t *in, size_t len, uint8_t *out, size_t cap)
+#include <string.h>
+
+#include "wmr_bytes.h"
+
+/* Bit 7 of each byte of the result is set where that byte of w is 0x00, nowhere else: exact for
+ * every byte, unlike (w - 0x01010101) & ~w, whose borrow can mark a 0x01 above a zero. */
+static inline uint32_t wmr_zero_bytes_(uint32_t w)
+{
+    const uint32_t t = ((w & 0x7F7F7F7Fu) + 0x7F7F7F7Fu) | w;
+    return ~(t | 0x7F7F7F7Fu);
+}
+
+/* Position (0-3, from the lowest address) of the lowest zero byte a wmr_zero_bytes_ mask marks. */
+static inline unsigned wmr_first_marked_(uint32_t mask)
+{
+#if defined(__GNUC__)
+    return (unsigned)__builtin_ctz(mask) >> 3;
+#else
+    unsigned k = 0;
+    while ((mask & 0x80u) == 0u) {
+        mask >>= 8;
+        ++k;
+    }
+    return k;
+#endif
+}
+
+int wmr_cobs_encode_in_place(uint8_t *buf, size_t len)
+{
+    size_t last = 0; /* the open block's code byte */
+    size_t i = 1;
+
+    if (buf == NULL || len > WMR_COBS_IN_PLACE_MAX) {
+        return WMR_COBS_E_BUFFER;
+    }
+    /* Every block is shorter than 255 bytes here, so COBS only replaces each zero by the
+     * distance to the next one (or to the end): a word at a time, 4 bytes per zero test. */
+    for (; i + 3u <= len; i += 4u) {
+        uint32_t zeros = wmr_zero_bytes_(wmr_get_u32(&buf[i]));
+        while (zeros != 0u) {
+            const size_t at = i + wmr_first_marked_(zeros);
+            buf[last] = (uint8_t)(at - last);
+            last = at;
+            zeros &= zeros - 1u;
+        }
+    }
+    for (; i <= len; ++i) {
+        if (buf[i] == 0u) {
+            buf[last] = (uint8_t)(i - last);
+            last = i;
+        }
+    }
+    buf[last] = (uint8_t)(len + 1u - last);
+    return (int)(len + 1u);
+}
+
+/* The general form (any length, blocks of 254 bytes without an implied zero), byte by byte. */
+static int wmr_cobs_encode_blocks_(const uint8_t *in, size_t len, uint8_t *out, size_t cap)
 {
     size_t code_at = 0; /* where the code byte of the open block goes */
     size_t o = 1;       /* next output position */
@@ -8,9 +65,6 @@ int wmr_cobs_encode(const uint8_t *in, size_t len, uint8_t *out, size_t cap)
     uint8_t code = 1;   /* 1 + data bytes in the open block */
     int open = 1;
 
-    if ((in == NULL && len > 0u) || out == NULL || cap < 1u || len > WMR_COBS_MAX_INPUT) {
-        return WMR_COBS_E_BUFFER;
-    }
     for (i = 0; i < len; ++i) {
         if (in[i] == 0u) {
             out[code_at] = code;
@@ -43,6 +97,24 @@ int wmr_cobs_encode(const uint8_t *in, size_t len, uint8_t *out, size_t cap)
         out[code_at] = code;
     }
     return (int)o;
+}
+
+int wmr_cobs_encode(const uint8_t *in, size_t len, uint8_t *out, size_t cap)
+{
+    if ((in == NULL && len > 0u) || out == NULL || cap < 1u || len > WMR_COBS_MAX_INPUT) {
+        return WMR_COBS_E_BUFFER;
+    }
+    if (len <= WMR_COBS_IN_PLACE_MAX) {
+        /* encodes to exactly len + 1 bytes */
+        if (cap < len + 1u) {
+            return WMR_COBS_E_BUFFER;
+        }
+        if (len > 0u) {
+            memcpy(&out[1], in, len);
+        }
+        return wmr_cobs_encode_in_place(out, len);
+    }
+    return wmr_cobs_encode_blocks_(in, len, out, cap);
 }
 
 int wmr_cobs_decode(const uint8_t *in, size_t len, uint8_t *out, size_t cap)

@@ -19,6 +19,16 @@
  * WMR_COBS_E_BUFFER. No delimiter is written. in and out must not overlap. */
 int wmr_cobs_encode(const uint8_t *in, size_t len, uint8_t *out, size_t cap);
 
+/* Up to this many bytes no block reaches 255 bytes (254 non-zero bytes with nothing after them
+ * end the data, as in the general form), so the encoding is the data itself, one place on,
+ * with each zero replaced by a code: it can be done in place. */
+#define WMR_COBS_IN_PLACE_MAX 254u
+
+/* Encode in place the len bytes at buf[1..len] (len <= WMR_COBS_IN_PLACE_MAX); buf[0] receives
+ * the first code byte. Returns len + 1, the same bytes wmr_cobs_encode would write, or
+ * WMR_COBS_E_BUFFER (buf NULL, len too long). Word-wise: the frame encoder's fast path. */
+int wmr_cobs_encode_in_place(uint8_t *buf, size_t len);
+
 /* Decode len encoded bytes (no delimiter) into out (cap bytes); returns the decoded length or
  * WMR_COBS_E_MALFORMED / WMR_COBS_E_BUFFER. Empty input decodes to nothing (length 0). */
 int wmr_cobs_decode(const uint8_t *in, size_t len, uint8_t *out, size_t cap);

@@ -17,9 +17,8 @@ uint32_t wmr_frame_crc(const uint8_t *body, size_t body_len, uint32_t crc_extra)
 int wmr_frame_encode_raw(uint8_t version, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
                          size_t len, uint32_t crc_extra, uint8_t *out, size_t cap)
 {
-    uint8_t raw[WMR_FRAME_RAW_MAX];
+    uint8_t *raw; /* the raw frame is built where COBS leaves it: one place past its code byte */
     size_t body_len;
-    int n;
 
     if ((payload == NULL && len > 0u) || out == NULL) {
         return WMR_E_ARG;
@@ -27,28 +26,30 @@ int wmr_frame_encode_raw(uint8_t version, uint8_t msg_id, uint8_t seq, const uin
     if (len > WMR_MAX_PAYLOAD) {
         return WMR_E_LENGTH;
     }
+    body_len = WMR_HEADER_SIZE + len;
+    /* delimiter, code byte, raw frame, delimiter */
+    if (cap < body_len + WMR_CRC_SIZE + 3u) {
+        return WMR_E_BUFFER;
+    }
+    raw = &out[2];
+    if (len > 0u) {
+        memcpy(&raw[WMR_HEADER_SIZE], payload, len);
+    }
     raw[0] = version;
     raw[1] = seq;
     raw[2] = msg_id;
     raw[3] = (uint8_t)len;
-    if (len > 0u) {
-        memcpy(&raw[WMR_HEADER_SIZE], payload, len);
-    }
-    body_len = WMR_HEADER_SIZE + len;
     wmr_put_u32(&raw[body_len], wmr_frame_crc(raw, body_len, crc_extra));
-    if (cap < 2u) {
-        return WMR_E_BUFFER;
-    }
     /* A delimiter before the frame too: whatever stray bytes came before it on the line end
      * there, as a chunk of their own, instead of gluing onto this frame and killing it. */
     out[0] = 0u;
-    n = wmr_cobs_encode(raw, body_len + WMR_CRC_SIZE, &out[1], cap - 2u);
-    if (n < 0) {
-        return WMR_E_BUFFER;
-    }
-    out[n + 1] = 0u;
-    return n + 2;
+    (void)wmr_cobs_encode_in_place(&out[1], body_len + WMR_CRC_SIZE);
+    out[body_len + WMR_CRC_SIZE + 2u] = 0u;
+    return (int)(body_len + WMR_CRC_SIZE + 3u);
 }
+#if WMR_FRAME_RAW_MAX > WMR_COBS_IN_PLACE_MAX
+#error "a raw frame longer than WMR_COBS_IN_PLACE_MAX needs the general COBS encoder"
+#endif
 
 static void wmr_chunk_reset_(wmr_decoder_t *dec)
 {

@@ -93,7 +93,8 @@ const wmr_frame_t *wmr_decoder_feed_byte(wmr_decoder_t *dec, uint8_t byte);
 
 /* Write a wire frame (delimiter, COBS, delimiter) with every header field and the CRC seed
  * given; wmr_frame_encode of the generated codec fills them in for a message id. Returns the
- * number of bytes or WMR_E_LENGTH, WMR_E_BUFFER, WMR_E_ARG. */
+ * number of bytes or WMR_E_LENGTH, WMR_E_BUFFER, WMR_E_ARG. The frame is built in out itself
+ * (COBS in place), so payload must not lie in out. */
 int wmr_frame_encode_raw(uint8_t version, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
                          size_t len, uint32_t crc_extra, uint8_t *out, size_t cap);
 

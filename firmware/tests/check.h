@@ -31,5 +31,7 @@ void test_nn_gains(void);
 void test_mrac(void);
 void test_proposed_ctl(void);
 void test_proposed_ctl_phases(void);
+void test_math(void);
+void test_atan2(void);
 
 #endif

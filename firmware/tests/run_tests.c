@@ -16,7 +16,8 @@ int main(void)
         {"ring", test_ring},           {"text", test_text},
         {"params", test_param_record},
         {"nn_gains", test_nn_gains},   {"mrac", test_mrac},       {"proposed", test_proposed_ctl},
-        {"phases", test_proposed_ctl_phases},
+        {"phases", test_proposed_ctl_phases}, {"math", test_math},
+        {"atan2", test_atan2},
     };
     for (size_t i = 0; i < sizeof suites / sizeof suites[0]; i++) {
         const int before = check_failures();

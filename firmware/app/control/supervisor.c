@@ -3,6 +3,7 @@
 #include <math.h>
 
 #include "wmr_build_config.h"
+#include "wmr_math.h"
 #include "wmr_messages.h"
 
 /* sqrt(8): beta1 and beta2 hold 8 entries, each within [-beta_max, beta_max] under projection */
@@ -13,7 +14,7 @@ uint32_t wmr_supervisor_timeout_ticks(uint32_t cmd_timeout_ms)
     /* The frame came after the last tick that ran, at firmware time t0; the wheels stop on the
      * tick t0 + k / rate with k = floor(ms * rate / 1000): at most cmd_timeout_ms after the
      * frame (never late), at most two base periods early. */
-    const uint32_t k = (uint32_t)(((uint64_t)cmd_timeout_ms * (uint64_t)WMR_PD_RATE_HZ) / 1000u);
+    const uint32_t k = wmr_div_u64_low((uint64_t)cmd_timeout_ms * (uint64_t)WMR_PD_RATE_HZ, 1000u);
     return k > 0u ? k : 1u;
 }
 

@@ -3,6 +3,7 @@
 #include <math.h>
 
 #include "paths.h"
+#include "wmr_math.h"
 
 static wmr_track_ref_t scaled(const wmr_path_point_t *p, float pos_scale, float vel_scale)
 {
@@ -11,7 +12,7 @@ static wmr_track_ref_t scaled(const wmr_path_point_t *p, float pos_scale, float 
     r.y = pos_scale * p->y;
     r.x_dot = vel_scale * p->x_dot;
     r.y_dot = vel_scale * p->y_dot;
-    r.psi = atan2f(r.y_dot, r.x_dot);
+    r.psi = wmr_atan2f(r.y_dot, r.x_dot);
     return r;
 }
 
@@ -47,7 +48,7 @@ wmr_track_ref_t wmr_track_ref_eval(const wmr_track_path_t *cfg, float tau)
         r.y = level;
         r.x_dot = cfg->speed;
         r.y_dot = 0.0f;
-        r.psi = atan2f(r.y_dot, r.x_dot);
+        r.psi = wmr_atan2f(r.y_dot, r.x_dot);
         break;
     }
     default:

@@ -43,8 +43,9 @@ static wmr_limits_t limits_of(const wmr_params_t *p)
     return l;
 }
 
-/* The PROPOSED controller's parameters from the table (read every step: a PARAM_SET acts at the
- * next one); A_m, P, beta_max, normalise and hedge are compile-time (mrac_constants.h). */
+/* The PROPOSED controller's parameters from the table, built once per change (at boot and on
+ * each accepted PARAM_SET, so a PARAM_SET acts at the next step, as when they were rebuilt every
+ * step: issue 14); A_m, P, beta_max, normalise and hedge are compile-time (mrac_constants.h). */
 static void proposed_params_of(const wmr_params_t *p, wmr_proposed_ctl_params_t *c)
 {
     wmr_proposed_ctl_default_params(c);
@@ -132,6 +133,7 @@ void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_
     app->track_end_step = NO_END_STEP;
     app->kx_used = params->kx;
     app->ky_used = params->ky;
+    proposed_params_of(&app->params, &app->proposed_params);
     wmr_refbuf_reset(&app->refbuf);
     wmr_proposed_ctl_reset(&app->proposed);
     app->param_dump_next = -1;
@@ -288,6 +290,7 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
             send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, id);
         } else {
             (void)wmr_params_set(&app->params, id, msg.u.param_set.value);
+            proposed_params_of(&app->params, &app->proposed_params);
             wmr_supervisor_set_timeout(&app->supervisor, app->params.cmd_timeout_ms);
             app->params_dirty = true;
             app->param_set_count++;
@@ -345,7 +348,7 @@ static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
         yd = s.y;
         xd_dot = s.xd_dot;
         yd_dot = s.yd_dot;
-        app->psi_ref = atan2f(yd_dot, xd_dot);
+        app->psi_ref = wmr_atan2f(yd_dot, xd_dot);
     } else {
         const wmr_track_path_t path = {app->track.path,  app->track.scale,   app->track.rate,
                                        app->track.speed, app->track.slope,   app->track.step_t1,
@@ -372,12 +375,11 @@ static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
         app->kx_used = gains.kx;
         app->ky_used = gains.ky;
     } else {
-        /* psi_ref is atan2f(yd_dot, xd_dot), computed above: one atan2 a tick (issue 14) */
+        /* psi_ref is atan2(yd_dot, xd_dot), computed above: one atan2 a tick (issue 14) */
         const wmr_proposed_ctl_inputs_t in = {x_h, y_h, app->odometry.psi, xd, yd,
                                               app->psi_ref, xd_dot, yd_dot};
         wmr_proposed_ctl_output_t *out = &app->proposed_out;
         app->proposed_in = in;
-        proposed_params_of(&app->params, &app->proposed_params);
         wmr_proposed_ctl_command(&app->proposed, &app->proposed_params, &app->proposed_in, out);
         *cmd = out->command;
         app->kx_used = out->kx;
@@ -421,7 +423,7 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     if (app->link_errors_total != app->link_errors_reported) {
         faults |= (uint32_t)WMR_FAULT_FLAGS_LINK_ERRORS;
     }
-    const uint32_t time_ms = (uint32_t)(app->time_us / 1000u);
+    const uint32_t time_ms = wmr_div_u64_low(app->time_us, 1000u); /* no libgcc 64-bit division */
     wmr_msg_t m; /* only the member sent is cleared: the union is REF_POSES-sized (issue 14) */
     memset(&m.u.telemetry, 0, sizeof m.u.telemetry);
     m.msg_id = WMR_MSG_TELEMETRY;

@@ -76,7 +76,7 @@ typedef struct {
     float beta_norm, mrac_error; /* the PROPOSED controller's (core/proposed_ctl.h); 0 otherwise */
     wmr_refbuf_t refbuf;
     wmr_proposed_ctl_state_t proposed;
-    wmr_proposed_ctl_params_t proposed_params; /* this step's, from the parameter table */
+    wmr_proposed_ctl_params_t proposed_params; /* from params, rebuilt on each change */
     wmr_proposed_ctl_inputs_t proposed_in;     /* this step's, for the update after the limiter */
     wmr_proposed_ctl_output_t proposed_out;
     bool proposed_pending; /* phase 2 (wmr_proposed_ctl_update) is due after the limiter */

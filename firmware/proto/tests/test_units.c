@@ -13,11 +13,92 @@ static int failures = 0;
         }                                                                           \
     } while (0)
 
+/* The definition, one bit at a time: the word-wise, table-driven code must agree with it. */
+static uint32_t crc32c_bitwise(uint32_t reg, const uint8_t *p, size_t n)
+{
+    size_t i;
+    int b;
+    for (i = 0; i < n; ++i) {
+        reg ^= p[i];
+        for (b = 0; b < 8; ++b) reg = (reg >> 1) ^ ((reg & 1u) ? 0x82F63B78u : 0u);
+    }
+    return reg;
+}
+
+static uint32_t lcg_next(uint32_t *s)
+{
+    *s = *s * 1664525u + 1013904223u;
+    return *s >> 8;
+}
+
 static void test_crc(void)
 {
     const uint8_t check[] = "123456789";
+    uint8_t buf[300];
+    uint32_t seed = 7u;
+    size_t n, off;
     CHECK(wmr_crc32c(check, 9) == 0xE3069283u);
     CHECK(wmr_crc32c(NULL, 0) == 0x00000000u);
+    for (n = 0; n < sizeof buf; ++n) buf[n] = (uint8_t)lcg_next(&seed);
+    /* every length and start offset (alignment) across the word loop and its tail */
+    for (off = 0; off < 4; ++off) {
+        for (n = 0; n + off <= sizeof buf; ++n) {
+            CHECK(wmr_crc32c_update(0x12345678u, &buf[off], n) == crc32c_bitwise(0x12345678u, &buf[off], n));
+        }
+    }
+}
+
+/* COBS from its definition (blocks of up to 254 non-zero bytes, code = 1 + their count, an
+ * implied zero after each block but a full one or the last), independent of wmr_cobs.c. */
+static size_t cobs_reference(const uint8_t *in, size_t n, uint8_t *out)
+{
+    size_t i = 0, o = 0;
+    for (;;) {
+        size_t run = 0;
+        while (i + run < n && in[i + run] != 0u && run < 254u) ++run;
+        out[o++] = (uint8_t)(run + 1u);
+        memcpy(&out[o], &in[i], run);
+        o += run;
+        i += run;
+        if (run == 254u) {
+            if (i == n) return o;
+            continue; /* no implied zero */
+        }
+        if (i == n) return o;
+        ++i; /* the zero */
+    }
+}
+
+/* The in-place encoder (the frame encoder's) and wmr_cobs_encode against the definition on
+ * inputs dense in zeros, sparse in zeros and without any, at every length and alignment. */
+static void test_cobs_in_place(void)
+{
+    uint8_t in[260], expect[270], buf[270], enc_check[270];
+    uint32_t seed = 99u;
+    size_t n, off, i;
+    unsigned density;
+    for (density = 0; density < 4; ++density) {
+        for (off = 0; off < 4; ++off) {
+            for (n = 0; n <= WMR_COBS_IN_PLACE_MAX; ++n) {
+                int e, g;
+                for (i = 0; i < n; ++i) {
+                    const uint32_t r = lcg_next(&seed);
+                    const int zero = density == 0 ? 0 : (density == 3 ? (r & 1u) : (r % (density == 1 ? 40u : 5u)) == 0u);
+                    in[i] = zero ? 0u : (uint8_t)(1u + (r >> 4) % 255u);
+                }
+                e = (int)cobs_reference(in, n, expect);
+                CHECK(wmr_cobs_encode(in, n, enc_check, sizeof enc_check) == e &&
+                      memcmp(enc_check, expect, (size_t)e) == 0);
+                memset(buf, 0xAA, sizeof buf);
+                if (n > 0) memcpy(&buf[off + 1u], in, n);
+                g = wmr_cobs_encode_in_place(&buf[off], n);
+                CHECK(g == (int)n + 1 && e == g && memcmp(&buf[off], expect, n + 1u) == 0);
+                CHECK(buf[off + n + 1u] == 0xAAu); /* nothing written past the end */
+            }
+        }
+    }
+    CHECK(wmr_cobs_encode_in_place(buf, WMR_COBS_IN_PLACE_MAX + 1u) == WMR_COBS_E_BUFFER);
+    CHECK(wmr_cobs_encode_in_place(NULL, 0) == WMR_COBS_E_BUFFER);
 }
 
 static void test_cobs(void)
@@ -222,6 +303,7 @@ int main(void)
 {
     test_crc();
     test_cobs();
+    test_cobs_in_place();
     test_frames();
     test_params();
     test_validate();

@@ -1,0 +1,62 @@
+#include <math.h>
+#include <stdint.h>
+
+#include "check.h"
+#include "wmr_math.h"
+
+/* wmr_div_u64_low against the compiler's 64-bit division (natively a single instruction): the
+ * edges of each word and digit, the app's 1000 and the largest divisor, and a pseudo-random
+ * sweep over the whole uint64_t range. */
+void test_math(void)
+{
+    static const uint64_t edges[] = {0u, 1u, 999u, 1000u, 65535u, 65536u, 0xFFFFFFFFu,
+                                     0x100000000u, 0x1000003E7u, 0xFFFFFFFFFFFFFFFFu,
+                                     0x8000000000000000u, 3600000000000u};
+    static const uint32_t divisors[] = {1u, 3u, 10u, 1000u, 65535u, 65536u};
+    for (size_t i = 0; i < sizeof edges / sizeof edges[0]; i++) {
+        for (size_t j = 0; j < sizeof divisors / sizeof divisors[0]; j++) {
+            CHECK(wmr_div_u64_low(edges[i], divisors[j]) == (uint32_t)(edges[i] / divisors[j]));
+        }
+    }
+    uint64_t x = 88172645463325252u;
+    int wrong = 0;
+    for (int k = 0; k < 100000; k++) {
+        x ^= x << 13; /* xorshift64 */
+        x ^= x >> 7;
+        x ^= x << 17;
+        const uint32_t d = 1u + (uint32_t)(x >> 48);
+        const uint64_t t = (k % 2 == 0) ? x : (x >> (k % 64));
+        wrong += wmr_div_u64_low(t, d) != (uint32_t)(t / d);
+        wrong += wmr_div_u64_low(t, 1000u) != (uint32_t)(t / 1000u);
+    }
+    CHECK(wrong == 0);
+}
+
+/* wmr_atan2f against double atan2: a sweep of directions and magnitudes within 3e-7 rad, and the
+ * IEEE special cases exactly (signed zeros, infinities, NaN). */
+void test_atan2(void)
+{
+    double worst = 0.0;
+    for (int i = 0; i < 20000; i++) {
+        const double angle = -3.14159265 + 6.2831853 * (double)i / 20000.0;
+        const double r = pow(10.0, (double)(i % 13) - 6.0);
+        const float x = (float)(r * cos(angle));
+        const float y = (float)(r * sin(angle));
+        const double err = fabs((double)wmr_atan2f(y, x) - atan2((double)y, (double)x));
+        worst = err > worst ? err : worst;
+    }
+    CHECK(worst < 3e-7);
+    const float inf = INFINITY;
+    CHECK(wmr_atan2f(0.0f, 0.0f) == 0.0f && !signbit(wmr_atan2f(0.0f, 0.0f)));
+    CHECK(wmr_atan2f(-0.0f, 0.0f) == 0.0f && signbit(wmr_atan2f(-0.0f, 0.0f)));
+    CHECK(wmr_atan2f(0.0f, -0.0f) == WMR_PI_F);
+    CHECK(wmr_atan2f(-0.0f, -0.0f) == -WMR_PI_F);
+    CHECK(wmr_atan2f(0.0f, -1.0f) == WMR_PI_F && wmr_atan2f(-0.0f, -1.0f) == -WMR_PI_F);
+    CHECK(fabsf(wmr_atan2f(1.0f, 0.0f) - 1.57079633f) == 0.0f);
+    CHECK(fabsf(wmr_atan2f(-1.0f, -0.0f) + 1.57079633f) == 0.0f);
+    CHECK(fabsf(wmr_atan2f(inf, inf) - 0.785398163f) < 1e-7f);
+    CHECK(fabsf(wmr_atan2f(-inf, -inf) + 2.35619449f) < 3e-7f);
+    CHECK(wmr_atan2f(1.0f, inf) == 0.0f && wmr_atan2f(1.0f, -inf) == WMR_PI_F);
+    CHECK(fabsf(wmr_atan2f(inf, 1.0f) - 1.57079633f) == 0.0f);
+    CHECK(isnan(wmr_atan2f(NAN, 1.0f)) && isnan(wmr_atan2f(1.0f, NAN)));
+}
