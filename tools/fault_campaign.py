@@ -59,12 +59,14 @@ def main() -> int:
               f"{outcome(r)} |", flush=True)
 
     print(f"\nPer fault ({target}): the whole track, then the host vanishing at 4 s on top of the fault:\n")
-    print("| fault | track | at rest after the last valid host frame | host gone at 4 s: at rest after |")
-    print("| --- | --- | --- | --- |")
+    print("| fault | track | at rest after the last valid host frame | host gone at 4 s: at rest after it "
+          "| ... after the host wrote it |")
+    print("| --- | --- | --- | --- | --- |")
     for f in FAULTS:
         r = run_faulty_track(f, target)
         g = run_faulty_track(f, target, host_leaves_at=40)
-        print(f"| {name(f)} | {outcome(r)} | {r.stop_after_s:.1f} s | {g.stop_after_s:.1f} s |", flush=True)
+        print(f"| {name(f)} | {outcome(r)} | {r.stop_after_s:.1f} s | {g.stop_after_s:.1f} s | "
+              f"{g.stop_after_write_s:.1f} s |", flush=True)
 
     print("\nPARAM_SET the firmware refuses (its answers over the emulated robot's link):\n")
     print("| parameter | value | answer |")

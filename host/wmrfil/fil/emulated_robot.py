@@ -18,6 +18,7 @@ from typing import Callable
 
 from ..disturbances import Disturbance
 from .hil import FdPort, HilError, Lockstep
+from .link_bridge import LinkBridge
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from ..errors import WmrError
 from ..resources import firmware_dir
@@ -108,6 +109,7 @@ class EmulatedRobot:
         self._fds: list[int] = []
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
         self.lockstep: Lockstep | None = None
+        self.link_bridge: LinkBridge | None = None  # QEMU's link (fil/link_bridge.py)
         self.slipped_s = 0.0  # firmware time a paced robot let slip because its host stalled
         self.error: BaseException | None = None
 
@@ -132,7 +134,9 @@ class EmulatedRobot:
         a = self.plant_params.a
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
         hil_fd = FIRMWARES[self.target](self)
-        self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period)
+        bridge = self.link_bridge
+        self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period,
+                                 before_sample=bridge.flush if bridge is not None else None)
         if self.link_fd is None:
             self._configure()
         return self
@@ -185,46 +189,39 @@ class EmulatedRobot:
         return hil_fd
 
     def _start_qemu(self) -> int:
-        if self.link_fd is not None:
-            raise EmulatorError("--link fd:N is not supported with the QEMU target (QEMU makes its own pty)")
         qemu = shutil.which("qemu-system-arm")
         if qemu is None:
             raise EmulatorError("qemu-system-arm is not installed (run tools/bootstrap, or apt-get install qemu-system-arm)")
         image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz)
         self._tmp = tempfile.TemporaryDirectory(prefix="wmr-qemu-")
-        sock_path = os.path.join(self._tmp.name, "hil.sock")
+        link_sock, hil_sock = (os.path.join(self._tmp.name, name) for name in ("link.sock", "hil.sock"))
+        # USART1 (link) and USART2 (HIL) are sockets; the link reaches the host's clients through
+        # a LinkBridge (fil/link_bridge.py: how lockstep stays deterministic under QEMU)
         self._proc = subprocess.Popen(
             [qemu, "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-kernel", str(image),
-             "-serial", "pty", "-chardev", f"socket,id=hil,path={sock_path},server=on,wait=off",
-             "-serial", "chardev:hil"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-        out = self._proc.stdout
-        if out is None:
-            raise EmulatorError("QEMU started without an output pipe")
+             "-chardev", f"socket,id=link,path={link_sock},server=on,wait=off", "-serial", "chardev:link",
+             "-chardev", f"socket,id=hil,path={hil_sock},server=on,wait=off", "-serial", "chardev:hil"],
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        link_fd = self._connect_qemu_socket(link_sock, "USART1 (link)")
+        self._fds.append(link_fd)
+        self.link_bridge = LinkBridge(self._link_pty(), link_fd)
+        return self._connect_qemu_socket(hil_sock, "USART2 (HIL)")
+
+    def _connect_qemu_socket(self, path: str, what: str) -> int:
         deadline = time.monotonic() + 10
-        line = b""
         while time.monotonic() < deadline:
-            line = out.readline()
-            m = re.search(rb"char device redirected to (/dev/pts/\d+)", line)
-            if m:
-                self.link_path = m.group(1).decode()
-                break
-            if not line and self._proc.poll() is not None:
-                break
-        if not self.link_path:
-            raise EmulatorError(f"QEMU did not start: {line.decode(errors='replace').strip() or 'no output'}")
-        # keep one end of the pty open so the guest's USART1 never sees a hang-up
-        self._fds.append(os.open(self.link_path, os.O_RDWR | os.O_NOCTTY))
-        tty.setraw(self._fds[-1])
-        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        for _ in range(100):
+            assert self._proc is not None
+            if self._proc.poll() is not None:
+                out = self._proc.stdout.read().decode(errors="replace").strip() if self._proc.stdout else ""
+                raise EmulatorError(f"QEMU did not start: {out.splitlines()[-1] if out else 'no output'}")
+            sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
             try:
-                sock.connect(sock_path)
-                break
+                sock.connect(path)
+                return sock.detach()
             except OSError:
+                sock.close()
                 time.sleep(0.05)
-        else:
-            raise EmulatorError("could not connect to QEMU's USART2 (HIL) socket")
-        return sock.detach()
+        raise EmulatorError(f"could not connect to QEMU's {what} socket")
 
     def close(self) -> None:
         self._stop.set()
@@ -238,6 +235,8 @@ class EmulatedRobot:
                 self._proc.kill()
         if self._thread:
             self._thread.join(timeout=5)
+        if self.link_bridge:
+            self.link_bridge.close()
         for fd in self._fds:
             try:
                 os.close(fd)

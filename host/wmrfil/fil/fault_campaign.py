@@ -23,13 +23,15 @@ class FaultRun:
     failure: str                     # the host's message, "" when it completed the track
     steps: int                       # TRACK telemetry steps the host received
     stop_after_s: float              # firmware time from the last valid host frame to rest
+    stop_after_write_s: float        # ... from the instant the host wrote that frame (a delay adds to it)
     counts: FaultCounts
     link_errors: int                 # chunks the host's decoder dropped
 
 
 def stop_latency(duties: np.ndarray, last_intact_tick: int) -> float:
-    """Seconds of firmware time from the last valid host frame (it arrived after tick
-    last_intact_tick - 1) to the first tick from which both duties stay 0."""
+    """Seconds of firmware time from the last valid host frame (the firmware took it in after tick
+    last_intact_tick - 1: docs/firmware-app.md, rule 2) to the first tick from which both duties
+    stay 0. With the tick the host wrote it before instead, the time from the host's write."""
     moving = np.flatnonzero(np.any(duties != 0.0, axis=1))
     rest_from = int(moving[-1]) + 1 if moving.size else 0
     return (rest_from - (last_intact_tick - 1)) * BASE_PERIOD_S
@@ -43,7 +45,7 @@ def run_faulty_track(fault: Fault, target: str = "native", path: str = "circle",
     with EmulatedRobot(target=target) as robot:
         lockstep = robot.lockstep
         assert lockstep is not None
-        with FaultyLink(robot.link_path, fault, lambda: lockstep.tick_count, line_paced=target == "qemu") as proxy, \
+        with FaultyLink(robot.link_path, fault, lambda: lockstep.tick_count) as proxy, \
                 Link(proxy.host_path) as link:
             def step() -> None:
                 if host_leaves_at is not None and lockstep.tick_count >= host_leaves_at:
@@ -67,5 +69,6 @@ def run_faulty_track(fault: Fault, target: str = "native", path: str = "circle",
             duties = np.array([(s.duty_left, s.duty_right) for s in lockstep.truth])
             d = link.decoder_stats
             errors = d.crc_errors + d.malformed + d.unknown_msg + d.version_errors
-            return FaultRun(fault, metrics, failure, steps, stop_latency(duties, proxy.counts.last_intact_tick),
-                            proxy.counts, errors)
+            counts = proxy.counts
+            return FaultRun(fault, metrics, failure, steps, stop_latency(duties, counts.last_intact_tick),
+                            stop_latency(duties, counts.last_intact_written), counts, errors)

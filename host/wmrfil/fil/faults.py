@@ -64,6 +64,7 @@ class FaultCounts:
     noise_bytes: int = 0
     echoed_bytes: int = 0
     last_intact_tick: int = -1  # firmware tick that drained the last intact host frame
+    last_intact_written: int = -1  # the tick before which the host wrote that frame (earlier if held)
 
 
 def split_frames(data: bytes) -> tuple[list[bytes], bytes]:
@@ -88,10 +89,6 @@ class FaultyLink:
     fault: Fault
     tick: Callable[[], int]  # the firmware tick about to run (lockstep.tick_count)
     counts: FaultCounts = field(default_factory=FaultCounts)
-    # Write to the firmware no faster than a 115200-baud line carries bytes, in wall time. QEMU's
-    # USART takes bytes only as fast as the guest reads them; unpaced, a lockstep far faster than
-    # real time piles the echo's or the noise's bytes up in front of the host's frames.
-    line_paced: bool = False
 
     def __post_init__(self) -> None:
         self._rng = random.Random(self.fault.seed)  # per-frame decisions
@@ -105,7 +102,7 @@ class FaultyLink:
         self.host_path = os.ttyname(host_slave)
         self._host_slave = host_slave
         self._pending = b""          # host bytes of an incomplete frame
-        self._held: list[tuple[int, bytes]] = []  # (release tick, frame): delay, reorder
+        self._held: list[tuple[int, bytes, int]] = []  # (release tick, frame, written): delay, reorder
         self._stop = threading.Event()
         self._lock = threading.Lock()       # writes
         self._step_lock = threading.Lock()  # no forwarding while a tick runs
@@ -159,6 +156,7 @@ class FaultyLink:
         self.counts.host_frames += len(frames)
         kind, active, rng = self.fault.kind, self._active(tick), self._rng
         out: list[bytes] = []
+        written: dict[bytes, int] = {f: tick for f in frames}  # frames carry a sequence number: unique
         for f in frames:
             hit = active and rng.random() < self.fault.rate
             if not active or kind in ("none", "echo", "noise"):
@@ -177,11 +175,12 @@ class FaultyLink:
                     out.append(f)
             elif kind in ("delay", "reorder"):
                 if hit:
-                    self._held.append((tick + (self.fault.delay_ticks if kind == "delay" else 1), f))
+                    self._held.append((tick + (self.fault.delay_ticks if kind == "delay" else 1), f, tick))
                 else:
                     out.append(f)
-        due = [f for t, f in self._held if t <= tick]
-        self._held = [(t, f) for t, f in self._held if t > tick]
+        due = [f for t, f, _ in self._held if t <= tick]
+        written.update((f, w) for t, f, w in self._held if t <= tick)
+        self._held = [h for h in self._held if h[0] > tick]
         out += due  # after this tick's frames: a held frame arrives late, out of order
         stream = b"".join(out)
         if active and kind == "noise" and noise:
@@ -193,6 +192,9 @@ class FaultyLink:
         if intact:
             self.counts.forwarded_intact += intact
             self.counts.last_intact_tick = tick
+            whole = [f for f in out if f in written and f in stream]  # not cut short, no noise inside
+            if whole:
+                self.counts.last_intact_written = written[whole[-1]]
         if stream:
             self._write(self._fw, stream)
 
@@ -247,8 +249,6 @@ class FaultyLink:
 
     def _write(self, fd: int, data: bytes) -> None:
         import select
-        if self.line_paced and fd == self._fw:
-            time.sleep(len(data) / (LINE_BYTES_PER_TICK / BASE_PERIOD_S))
         with self._lock:
             view = memoryview(data)
             while view:

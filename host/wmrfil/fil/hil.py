@@ -11,6 +11,7 @@ import os
 import select
 import time
 from dataclasses import dataclass, field
+from typing import Callable
 
 from ..protocol import FrameDecoder, HilActuator, HilSensor, encode_frame
 from .motor_plant import MotorLevelPlant
@@ -89,12 +90,17 @@ class Lockstep:
     tick_count: int = 0
     truth: list[TruthSample] = field(default_factory=list)
     record: bool = True
+    # called before each sample is sent: a firmware whose link is not drained in order with its HIL
+    # port (QEMU) gets there everything the host wrote so far (fil/link_bridge.py)
+    before_sample: Callable[[], None] | None = None
     _index_by_time: dict[int, int] = field(default_factory=dict, repr=False)
 
     def tick(self) -> HilActuator:
         left, right = self.plant.encoder_counts()
         time_us = int(round(self.tick_count * self.base_period * 1e6))
         sample = HilSensor(tick=self.tick_count, time_us=time_us, enc_left=left, enc_right=right)
+        if self.before_sample is not None:
+            self.before_sample()
         self.port.send(sample)
         sent = time.monotonic()
         deadline = sent + self.answer_timeout
