@@ -1,11 +1,14 @@
 /* Signed frames: authentication and freshness of the commands on the link (docs/security.md).
  *
- * A signed frame is the raw frame (version .. crc32, protocol/README.md) followed by a 13-byte
- * trailer, as MAVLink 2 signs its frames:
+ * A signed frame carries a 13-byte trailer between its payload and its CRC (firmware/proto/
+ * wmr_frame.h; the CRC covers the trailer, so noise is a CRC error, never a bad signature), as
+ * MAVLink 2 signs its frames:
  *
  *   link_id u8 | timestamp u48 LE | tag[6]
  *   tag = BLAKE2s(key = the 32-byte link key, digest 6 bytes, personal "wmr-sig1",
- *                 raw frame || link_id || timestamp)
+ *                 header and payload || link_id || timestamp)
+ *
+ * Below, "frame" is what the tag covers: the header and payload (version .. payload).
  *
  * timestamp = epoch << 32 | counter: epoch is the robot's boot counter (16 bits, persisted in the
  * key block and stepped at every boot with a key), counter the host's frame counter on that link,

@@ -1,5 +1,6 @@
 #include "wmr_frame.h"
 
+#include <stdbool.h>
 #include <string.h>
 
 #include "wmr_bytes.h"
@@ -93,7 +94,9 @@ static const wmr_frame_t *wmr_check_chunk_(wmr_decoder_t *dec)
         return NULL;
     }
     payload_len = dec->raw[3];
-    if ((size_t)payload_len + WMR_FRAME_RAW_MIN != n) {
+    body_len = WMR_HEADER_SIZE + (size_t)payload_len;
+    const bool has_trailer = body_len + WMR_FRAME_TRAILER_SIZE + WMR_CRC_SIZE == n;
+    if (body_len + WMR_CRC_SIZE != n && !has_trailer) {
         dec->stats.malformed++;
         return NULL;
     }
@@ -101,8 +104,8 @@ static const wmr_frame_t *wmr_check_chunk_(wmr_decoder_t *dec)
         dec->stats.unknown_msg++;
         return NULL;
     }
-    body_len = WMR_HEADER_SIZE + (size_t)payload_len;
-    if (wmr_frame_crc(dec->raw, body_len, layout.crc_extra) != wmr_get_u32(&dec->raw[body_len])) {
+    if (wmr_frame_crc(dec->raw, n - WMR_CRC_SIZE, layout.crc_extra) !=
+        wmr_get_u32(&dec->raw[n - WMR_CRC_SIZE])) {
         dec->stats.crc_errors++;
         return NULL;
     }
@@ -120,6 +123,9 @@ static const wmr_frame_t *wmr_check_chunk_(wmr_decoder_t *dec)
     dec->frame.msg_id = dec->raw[2];
     dec->frame.payload_len = payload_len;
     dec->frame.payload = &dec->raw[WMR_HEADER_SIZE];
+    dec->frame.body = dec->raw;
+    dec->frame.body_len = (uint16_t)body_len;
+    dec->frame.trailer = has_trailer ? &dec->raw[body_len] : NULL;
     dec->stats.frames_ok++;
     return &dec->frame;
 }

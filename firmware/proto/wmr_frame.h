@@ -7,6 +7,17 @@
  *   crc        = CRC-32C(version .. payload, then crc_extra of msg_id as 4 LE bytes)
  *   wire frame = 0x00 | COBS(raw frame) | 0x00
  *
+ * A signed frame (docs/security.md) carries a WMR_FRAME_TRAILER_SIZE-byte signature trailer
+ * between payload and CRC, and the CRC covers it too:
+ *
+ *   signed raw = version | seq | msg_id | len | payload[len] | trailer[13] | crc u32
+ *
+ * The decoder recognises it by its length (len + 8 + 13) and hands the trailer over beside the
+ * bytes the signature covers (header and payload) without judging it: the link gate
+ * (firmware/crypto/wmr_link_auth.h) does. With the CRC over the trailer, line noise in a signed
+ * frame is a CRC error, never a bad signature, and two frames glued by a lost delimiter do not
+ * pass for a signed one.
+ *
  * The leading delimiter ends any stray bytes before the frame (noise, a partial frame), so they
  * cannot glue onto it; receivers ignore the empty chunk two delimiters make. No heap, no globals beyond const tables: all state lives in the caller's wmr_decoder_t. */
 #ifndef WMR_FRAME_H
@@ -32,6 +43,9 @@ extern "C" {
 #define WMR_CRC_SIZE 4u
 #define WMR_FRAME_RAW_MIN (WMR_HEADER_SIZE + WMR_CRC_SIZE)
 #define WMR_FRAME_RAW_MAX (WMR_HEADER_SIZE + WMR_MAX_PAYLOAD + WMR_CRC_SIZE)
+/* link_id u8 | timestamp u48 | tag[6] (firmware/crypto/wmr_sign.h); a signed message fits the
+ * decoder's buffer when its payload is at most WMR_MAX_PAYLOAD - WMR_FRAME_TRAILER_SIZE. */
+#define WMR_FRAME_TRAILER_SIZE 13u
 /* Whole frame on the wire, both delimiters included: a buffer of this size always suffices. */
 #define WMR_FRAME_WIRE_MAX (WMR_COBS_MAX_ENCODED(WMR_FRAME_RAW_MAX) + 2u)
 
@@ -57,12 +71,15 @@ typedef struct {
     uint8_t msg_id;
     uint8_t payload_len;
     const uint8_t *payload;
+    const uint8_t *body;    /* header and payload: the bytes a signature covers */
+    uint16_t body_len;
+    const uint8_t *trailer; /* WMR_FRAME_TRAILER_SIZE bytes after the payload, or NULL */
 } wmr_frame_t;
 
 /* Counters; they wrap at 2^32. bytes_dropped counts the non-delimiter bytes of every rejected
  * chunk (a chunk is what lies between two 0x00). */
 typedef struct {
-    uint32_t frames_ok;
+    uint32_t frames_ok;      /* signed ones included */
     uint32_t crc_errors;     /* CRC mismatch */
     uint32_t malformed;      /* bad COBS, too long, too short, length byte inconsistent, payload
                                 longer than the message */

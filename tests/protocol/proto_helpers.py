@@ -62,8 +62,15 @@ class CDriver:
 
     # -- helpers ---------------------------------------------------------------------------
     def decode(self, data: bytes) -> tuple[list[tuple[int, int, str, dict[str, str]]], list[bytes], dict[str, int]]:
-        """Frames (version, seq, name, fields), their re-encodings, and the decoder counters."""
-        frames, reencoded, stats = [], [], {}
+        """Frames (version, seq, name, fields), their re-encodings, and the decoder counters
+        (signature trailers: `decode_signed`)."""
+        frames, reencoded, stats, _ = self.decode_signed(data)
+        return frames, reencoded, stats
+
+    def decode_signed(self, data: bytes) -> tuple[list[tuple[int, int, str, dict[str, str]]], list[bytes],
+                                                  dict[str, int], dict[int, bytes]]:
+        """As `decode`, plus the trailer of each signed frame by its index."""
+        frames, reencoded, stats, trailers = [], [], {}, {}
         for line in self.call("D " + data.hex()):
             kind, _, rest = line.partition(" ")
             if kind == "F":
@@ -72,13 +79,15 @@ class CDriver:
                 frames.append((int(parts[0]), int(parts[1]), parts[2], fields))
             elif kind == "R":
                 reencoded.append(bytes.fromhex(rest))
+            elif kind == "G":
+                trailers[len(frames) - 1] = bytes.fromhex(rest)
             elif kind == "S":
                 keys = ("frames_ok", "crc_errors", "malformed", "unknown_msg", "version_errors",
                         "bytes_dropped")
                 stats = dict(zip(keys, map(int, rest.split())))
             else:
                 raise AssertionError(f"C driver: {line}")
-        return frames, reencoded, stats
+        return frames, reencoded, stats, trailers
 
     def encode(self, name: str, seq: int, fields: dict[str, str]) -> tuple[bytes, int, int]:
         tokens = " ".join(f"{k}={v}" for k, v in fields.items())

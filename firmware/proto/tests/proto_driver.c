@@ -4,6 +4,7 @@
  *   D <hex>                 feed the bytes to a fresh decoder; per frame print
  *                             F <version> <seq> <MSG_NAME> <name=value ...>
  *                             R <hex of the frame re-encoded from the decoded fields>
+ *                             G <hex of the signature trailer>   (signed frames only)
  *                           then S <frames_ok> <crc> <malformed> <unknown> <version> <dropped>
  *   E <MSG_NAME> <seq> <name=value ...>
  *                           build the message from the fields (missing ones are 0) and print
@@ -153,6 +154,11 @@ static void cmd_decode(const char *hex)
         } else {
             printf("R ");
             print_hex(wire, (size_t)w);
+            printf("\n");
+        }
+        if (f->trailer != NULL) {
+            printf("G ");
+            print_hex(f->trailer, WMR_FRAME_TRAILER_SIZE);
             printf("\n");
         }
     }

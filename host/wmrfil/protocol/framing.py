@@ -4,8 +4,11 @@
     crc        = CRC-32C(version .. payload, then the message's crc_extra as 4 LE bytes)
     wire frame = 0x00 | COBS(raw frame) | 0x00
 
-The leading delimiter ends whatever stray bytes came before the frame (noise, a partial frame)
-as a chunk of their own, so they cannot glue onto it.
+A signed frame (docs/security.md) carries a TRAILER_SIZE-byte signature trailer between payload
+and CRC, and the CRC covers it: ``version | seq | msg_id | len | payload | trailer | crc``. The
+framing recognises it by its length and hands it over unjudged (`Frame.trailer`, beside
+`Frame.body`, the header and payload it signs); the signer is the caller's (encode_frame's `sign`),
+so the framing knows no key. Noise in a signed frame is a CRC error, not a bad signature.
 
 The C twin is firmware/proto/wmr_frame.c; both classify rejected chunks the same way, so their
 counters agree on any byte stream (protocol/README.md gives the rules).
@@ -15,6 +18,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass, field
+from typing import Callable
 
 from .cobs import cobs_decode, cobs_encode
 from .crc import crc32c_update
@@ -25,6 +29,7 @@ HEADER_SIZE = 4
 CRC_SIZE = 4
 FRAME_RAW_MIN = HEADER_SIZE + CRC_SIZE
 FRAME_RAW_MAX = HEADER_SIZE + MAX_PAYLOAD + CRC_SIZE
+TRAILER_SIZE = 13  # link_id u8 | timestamp u48 | tag[6] (signing/mac.py)
 # a chunk longer than this always decodes to more than FRAME_RAW_MAX bytes
 CHUNK_MAX = FRAME_RAW_MAX + FRAME_RAW_MAX // 254 + 1
 FRAME_WIRE_MAX = CHUNK_MAX + 2  # both delimiters
@@ -36,24 +41,32 @@ def frame_crc(body: bytes, crc_extra: int) -> int:
     return reg ^ 0xFFFFFFFF
 
 
-def encode_raw_frame(version: int, seq: int, msg_id: int, payload: bytes, crc_extra: int) -> bytes:
-    """A wire frame with every header field and the CRC seed chosen by the caller (tests, tools)."""
+Sign = Callable[[bytes], bytes]  # header + payload -> header + payload + trailer
+
+
+def encode_raw_frame(version: int, seq: int, msg_id: int, payload: bytes, crc_extra: int,
+                     sign: Sign | None = None) -> bytes:
+    """A wire frame with every header field and the CRC seed chosen by the caller (tests, tools),
+    signed by `sign` when given."""
     if not (0 <= version <= 255 and 0 <= seq <= 255 and 0 <= msg_id <= 255):
         raise ProtocolError(f"header fields must be bytes (version {version}, seq {seq}, id {msg_id})")
     if len(payload) > MAX_PAYLOAD:
         raise ProtocolError(f"payload of {len(payload)} bytes, at most {MAX_PAYLOAD}")
     body = bytes((version, seq, msg_id, len(payload))) + bytes(payload)
+    if sign is not None:
+        body = sign(body)
     raw = body + struct.pack("<I", frame_crc(body, crc_extra & 0xFFFFFFFF))
     return b"\x00" + cobs_encode(raw) + b"\x00"
 
 
-def encode_frame(msg: Message, seq: int) -> bytes:
-    """The wire bytes of msg with sequence number seq (0..255), both delimiters included."""
+def encode_frame(msg: Message, seq: int, sign: Sign | None = None) -> bytes:
+    """The wire bytes of msg with sequence number seq (0..255), both delimiters included; with
+    `sign`, a signed frame."""
     if type(msg) not in MESSAGES.values():
         raise ProtocolError(f"not a protocol message: {type(msg).__name__}")
     if not isinstance(seq, int) or not 0 <= seq <= 255:
         raise ProtocolError(f"sequence number {seq!r} is not in 0..255")
-    return encode_raw_frame(PROTOCOL_VERSION, seq, msg.MSG_ID, msg.encode(), msg.CRC_EXTRA)
+    return encode_raw_frame(PROTOCOL_VERSION, seq, msg.MSG_ID, msg.encode(), msg.CRC_EXTRA, sign)
 
 
 @dataclass
@@ -77,6 +90,8 @@ class Frame:
     msg_id: int
     payload: bytes
     message: Message
+    body: bytes = b""  # header and payload: what a signature covers
+    trailer: bytes | None = None  # TRAILER_SIZE bytes, or None: unsigned
 
 
 @dataclass
@@ -136,15 +151,16 @@ class FrameDecoder:
             self.stats.malformed += 1
             return None
         n = len(raw)
-        if n < FRAME_RAW_MIN or n > FRAME_RAW_MAX or raw[3] + FRAME_RAW_MIN != n:
+        body_len = HEADER_SIZE + raw[3] if n >= FRAME_RAW_MIN else 0
+        signed = body_len + TRAILER_SIZE + CRC_SIZE == n
+        if n < FRAME_RAW_MIN or n > FRAME_RAW_MAX or (body_len + CRC_SIZE != n and not signed):
             self.stats.malformed += 1
             return None
         cls = MESSAGES.get(raw[2])
         if cls is None:
             self.stats.unknown_msg += 1
             return None
-        body_len = HEADER_SIZE + raw[3]
-        if frame_crc(raw[:body_len], cls.CRC_EXTRA) != int.from_bytes(raw[body_len:], "little"):
+        if frame_crc(raw[:-CRC_SIZE], cls.CRC_EXTRA) != int.from_bytes(raw[-CRC_SIZE:], "little"):
             self.stats.crc_errors += 1
             return None
         if raw[0] != PROTOCOL_VERSION and not cls.FROZEN:
@@ -155,7 +171,8 @@ class FrameDecoder:
             self.stats.malformed += 1
             return None
         self.stats.frames_ok += 1
-        return Frame(raw[0], raw[1], raw[2], payload, cls.decode(payload))
+        return Frame(raw[0], raw[1], raw[2], payload, cls.decode(payload), raw[:body_len],
+                     raw[body_len:body_len + TRAILER_SIZE] if signed else None)
 
 
 def decode_frame(wire: bytes) -> Frame:

@@ -1,8 +1,9 @@
 """Signed frames, the Python side of firmware/crypto/wmr_sign.h (same bytes, same verdicts).
 
-A signed frame is the raw frame (version .. crc32) followed by the 13-byte trailer
-``link_id u8 | timestamp u48 LE | tag[6]`` with
-``tag = BLAKE2s(key, digest_size=6, person=b"wmr-sig1", raw || link_id || timestamp)``.
+A signed frame carries the 13-byte trailer ``link_id u8 | timestamp u48 LE | tag[6]`` between its
+payload and its CRC (protocol/framing.py), with
+``tag = BLAKE2s(key, digest_size=6, person=b"wmr-sig1", header+payload || link_id || timestamp)``;
+"frame" below is that header and payload.
 timestamp = epoch << 32 | counter: epoch is the robot's boot counter, counter the sender's frame
 counter on that link id (from 1). The verifier wants the right tag, this boot's epoch and a
 counter above the last accepted on the link; only verified frames take one of LINK_SLOTS slots.
