@@ -82,12 +82,12 @@ class MracParams(Structure):
     C_TYPE = "wmr_mrac_params_t"
     _fields_ = [("a_m", Mat2), ("p", Mat2), ("gamma_w", c_float), ("gamma_r", c_float),
                 ("sigma", c_float), ("beta_max", c_float), ("mode", c_int), ("normalise", c_bool),
-                ("hedge", c_bool)]
+                ("hedge", c_bool), ("exact_feedforward", c_bool)]
 
 
 class MracState(Structure):
     C_TYPE = "wmr_mrac_state_t"
-    _fields_ = [("beta1", Mat2), ("beta2", Mat2), ("h_m", Vec2), ("started", c_bool)]
+    _fields_ = [("beta1", Mat2), ("beta2", Mat2), ("h_m", Vec2), ("started", c_bool), ("offset", Vec2)]
 
 
 class ProposedParams(Structure):

@@ -13,6 +13,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
 
 from wmrfil.controllers.mrac import MracDesign  # noqa: E402
+from wmrfil.controllers.proposed import ProposedOptions  # noqa: E402
 from wmrfil.learn.export import MRAC_HEADER, mrac_header  # noqa: E402
 from wmrfil.protocol.messages import CONTROL_PERIOD_S  # noqa: E402
 from wmrfil.resources import generated_header  # noqa: E402
@@ -22,7 +23,9 @@ from wmrfil.resources import generated_header  # noqa: E402
 def render() -> str:
     design = MracDesign.from_gains()
     design.check_discrete_stability(CONTROL_PERIOD_S)
-    return mrac_header(design.constants(CONTROL_PERIOD_S))
+    # the firmware's PROPOSED runs the paper's configuration (agreement.SIM_NAME)
+    exact = ProposedOptions.paper().exact_feedforward
+    return mrac_header({**design.constants(CONTROL_PERIOD_S), "exact_feedforward": exact})
 
 
 def main() -> int:

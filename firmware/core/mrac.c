@@ -17,7 +17,7 @@ void wmr_mrac_default_params(wmr_mrac_params_t *params)
         WMR_MRAC_DEFAULT_A_M, WMR_MRAC_DEFAULT_P, WMR_MRAC_DEFAULT_GAMMA_W,
         WMR_MRAC_DEFAULT_GAMMA_R, WMR_MRAC_DEFAULT_SIGMA, WMR_MRAC_DEFAULT_BETA_MAX,
         (wmr_mrac_mode_t)WMR_MRAC_DEFAULT_MODE, WMR_MRAC_DEFAULT_NORMALISE != 0,
-        WMR_MRAC_DEFAULT_HEDGE != 0,
+        WMR_MRAC_DEFAULT_HEDGE != 0, WMR_MRAC_DEFAULT_EXACT_FEEDFORWARD != 0,
     };
     *params = defaults;
 }
@@ -74,6 +74,14 @@ static void update_beta(float beta[2][2], float gamma, wmr_vec2_t g, wmr_vec2_t 
 wmr_vec2_t wmr_mrac_step(wmr_mrac_state_t *state, const wmr_mrac_params_t *params, wmr_vec2_t h,
                          wmr_vec2_t h_d, wmr_vec2_t r, wmr_vec2_t hedge, float ts)
 {
+    if (params->exact_feedforward) {
+        if (!state->started) {
+            state->offset.x = h.x - h_d.x;
+            state->offset.y = h.y - h_d.y;
+        }
+        state->h_m.x = h_d.x + state->offset.x;
+        state->h_m.y = h_d.y + state->offset.y;
+    }
     if (!state->started) {
         state->h_m = h;
         state->started = true;
@@ -91,14 +99,18 @@ wmr_vec2_t wmr_mrac_step(wmr_mrac_state_t *state, const wmr_mrac_params_t *param
     update_beta(state->beta1, params->gamma_w, g, z, leak, ts, project, params->beta_max);
     update_beta(state->beta2, params->gamma_r, g, r, leak, ts, project, params->beta_max);
     const wmr_vec2_t model_error = {state->h_m.x - h_d.x, state->h_m.y - h_d.y};
-    const wmr_vec2_t pull = mat_vec(params->a_m, model_error);
-    wmr_vec2_t velocity = {r.x + pull.x, r.y + pull.y};
+    wmr_vec2_t pull = mat_vec(params->a_m, model_error);
     if (params->hedge) {
-        velocity.x += hedge.x;
-        velocity.y += hedge.y;
+        pull.x += hedge.x;
+        pull.y += hedge.y;
     }
-    state->h_m.x += ts * velocity.x;
-    state->h_m.y += ts * velocity.y;
+    if (params->exact_feedforward) { /* h_m is rebuilt on the next step's path point */
+        state->offset.x = model_error.x + ts * pull.x;
+        state->offset.y = model_error.y + ts * pull.y;
+    } else {
+        state->h_m.x += ts * (r.x + pull.x);
+        state->h_m.y += ts * (r.y + pull.y);
+    }
     return e;
 }
 
@@ -130,7 +142,8 @@ bool wmr_mrac_at_bound(const wmr_mrac_state_t *state, const wmr_mrac_params_t *p
 
 bool wmr_mrac_state_finite(const wmr_mrac_state_t *state)
 {
-    bool ok = isfinite(state->h_m.x) && isfinite(state->h_m.y);
+    bool ok = isfinite(state->h_m.x) && isfinite(state->h_m.y) && isfinite(state->offset.x) &&
+              isfinite(state->offset.y);
     for (int i = 0; i < 2; i++) {
         for (int j = 0; j < 2; j++) {
             ok = ok && isfinite(state->beta1[i][j]) && isfinite(state->beta2[i][j]);

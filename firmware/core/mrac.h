@@ -38,6 +38,8 @@ typedef struct {
     wmr_mrac_mode_t mode;
     bool normalise;   /* divide the update by 1 + |z|^2 + |r|^2 */
     bool hedge;       /* move the reference model by the limiter's shortfall */
+    bool exact_feedforward; /* model kept as its offset from the path: its feed-forward is the
+                               path's displacement over the period, not ts r (docs/model.md) */
 } wmr_mrac_params_t;
 
 typedef struct {
@@ -45,6 +47,7 @@ typedef struct {
     float beta2[2][2];
     wmr_vec2_t h_m;   /* reference model point */
     bool started;     /* false until the first step sets h_m = h */
+    wmr_vec2_t offset; /* h_m - h_d, the model's state under exact_feedforward */
 } wmr_mrac_state_t;
 
 /* betas 0, not started. */

@@ -16,5 +16,11 @@
 #define WMR_MRAC_DEFAULT_MODE 1  /* 0 off, 1 sigma, 2 projection */
 #define WMR_MRAC_DEFAULT_NORMALISE 1
 #define WMR_MRAC_DEFAULT_HEDGE 1
+/* 1: the reference model's feed-forward is the path's displacement (ProposedOptions.exact_feedforward);
+ * 0: the paper's Euler step, Ts r (the firmware runs ProposedOptions.paper()). A build may override it
+ * (-DWMR_MRAC_DEFAULT_EXACT_FEEDFORWARD=1: tools/tracking_accuracy.py --fil). */
+#ifndef WMR_MRAC_DEFAULT_EXACT_FEEDFORWARD
+#define WMR_MRAC_DEFAULT_EXACT_FEEDFORWARD 0
+#endif
 
 #endif

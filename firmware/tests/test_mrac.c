@@ -31,6 +31,7 @@ void test_mrac(void)
     CHECK_NEAR(p.gamma_w, 5.0, 1e-7);
     CHECK_NEAR(p.sigma, 0.02, 1e-8);
     CHECK(p.mode == WMR_MRAC_SIGMA && p.normalise && p.hedge);
+    CHECK(!p.exact_feedforward); /* the firmware runs the paper's Euler step (ProposedOptions.paper()) */
     CHECK(wmr_mrac_params_valid(&p));
 
     /* first step: h_m starts at the robot, e = 0, betas only leak (and are 0) */
@@ -68,6 +69,24 @@ void test_mrac(void)
     const wmr_vec2_t ua = wmr_mrac_adaptive_term(&s, v2(0.5f, 0.5f), v2(1.0f, 0.0f));
     CHECK_NEAR(ua.x, (s.beta1[0][0] + s.beta1[0][1]) * 0.5f + s.beta2[0][0], 1e-7);
     CHECK_NEAR(ua.y, (s.beta1[1][0] + s.beta1[1][1]) * 0.5f + s.beta2[1][0], 1e-7);
+
+    /* exact_feedforward: the model is h_d + offset; the first step sets offset = h - h_d, each
+     * step advances offset += Ts (A_m offset + hedge) without r, and the next step rebuilds h_m on
+     * its own path point, so h_m moves by the path's displacement, not by Ts r */
+    wmr_mrac_params_t exact = params_of(WMR_MRAC_OFF, false, true);
+    exact.exact_feedforward = true;
+    wmr_mrac_reset(&s);
+    e = wmr_mrac_step(&s, &exact, v2(1.0f, 2.0f), v2(0.5f, 1.5f), v2(0.3f, -0.4f), v2(0.1f, 0.0f),
+                      0.1f);
+    CHECK(e.x == 0.0f && e.y == 0.0f);
+    CHECK_NEAR(s.offset.x, 0.5 + 0.1 * (-2.0 * 0.5 + 0.1), 1e-6);
+    CHECK_NEAR(s.offset.y, 0.5 + 0.1 * (-2.0 * 0.5), 1e-6);
+    e = wmr_mrac_step(&s, &exact, v2(1.0f, 1.0f), v2(0.7f, 1.2f), v2(0.3f, -0.4f), v2(0.0f, 0.0f),
+                      0.1f);
+    CHECK_NEAR(s.h_m.x, 0.7 + 0.41, 1e-6);
+    CHECK_NEAR(s.h_m.y, 1.2 + 0.4, 1e-6);
+    CHECK_NEAR(e.x, 1.0 - 1.11, 1e-6);
+    CHECK_NEAR(e.y, 1.0 - 1.6, 1e-6);
 
     /* normalisation divides the update by 1 + |z|^2 + |r|^2 = 1.5 + 1 = 2.5 */
     wmr_mrac_params_t norm = params_of(WMR_MRAC_OFF, true, false);

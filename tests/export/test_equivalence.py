@@ -60,33 +60,36 @@ def random_design(rng: np.random.Generator, mode: str) -> MracDesign:
     return MracDesign(-a_m, a_m, p, gains)
 
 
-def c_mrac_params(d: MracDesign) -> MracParams:
+def c_mrac_params(d: MracDesign, exact_feedforward: bool = False) -> MracParams:
     g = d.gains
     return MracParams(mat2(d.a_m), mat2(d.p), g.gamma_w, g.gamma_r, g.sigma, g.beta_max,
-                      c_abi.MODES[g.modification.value], g.normalise, g.hedge)
+                      c_abi.MODES[g.modification.value], g.normalise, g.hedge, exact_feedforward)
 
 
-@pytest.mark.parametrize("mode", ["sigma", "projection", "off"])
-def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str) -> None:
-    rng = np.random.default_rng({"sigma": 1, "projection": 2, "off": 3}[mode])
+@pytest.mark.parametrize("mode, exact", [("sigma", False), ("projection", False), ("off", False), ("sigma", True)])
+def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str, exact: bool) -> None:
+    """exact: ProposedOptions.exact_feedforward, the model carried as its offset from the path."""
+    rng = np.random.default_rng({"sigma": 1, "projection": 2, "off": 3}[mode] + 10 * exact)
     n_designs, n, steps = 8, 50, 10  # 4000 steps per mode, states chained over 10 steps
     worst = 0.0
     for _ in range(n_designs):
         d = random_design(rng, mode)
-        params = c_mrac_params(d)
+        params = c_mrac_params(d, exact)
         ts = float(f32(rng.uniform(0.01, 0.2)))
         py = MracState(f32(rng.uniform(-2, 2, (n, 2, 2))), f32(rng.uniform(-2, 2, (n, 2, 2))),
-                       f32(rng.uniform(-3, 3, (n, 2))), rng.integers(0, 2, n).astype(bool))
-        cs = [CMracState(mat2(py.beta1[i]), mat2(py.beta2[i]), Vec2(*py.h_m[i]), bool(py.started[i]))
-              for i in range(n)]
+                       f32(rng.uniform(-3, 3, (n, 2))), rng.integers(0, 2, n).astype(bool),
+                       f32(rng.uniform(-0.5, 0.5, (n, 2))))
+        cs = [CMracState(mat2(py.beta1[i]), mat2(py.beta2[i]), Vec2(*py.h_m[i]), bool(py.started[i]),
+                         Vec2(*py.offset[i])) for i in range(n)]
         for _ in range(steps):
             h, h_d = f32(rng.uniform(-3, 3, (n, 2))), f32(rng.uniform(-3, 3, (n, 2)))
             r, hedge = f32(rng.uniform(-1.5, 1.5, (n, 2))), f32(rng.uniform(-0.5, 0.5, (n, 2)))
-            b1_old, b2_old, hm_old = py.beta1.copy(), py.beta2.copy(), np.where(py.started[:, None], py.h_m, h)
+            b1_old, b2_old = py.beta1.copy(), py.beta2.copy()
+            hm_old = np.where(py.started[:, None], h_d + py.offset if exact else py.h_m, h)
             ua_py = py.adaptive_term(h - h_d, r)
             ua_c = np.array([[v.x, v.y] for v in (lib_float.wmr_mrac_adaptive_term(
                 ctypes.byref(cs[i]), Vec2(*(h[i] - h_d[i])), Vec2(*r[i])) for i in range(n))])
-            e_py = py.step(h, h_d, r, hedge, d, ts)
+            e_py = py.step(h, h_d, r, hedge, d, ts, exact_feedforward=exact)
             e_c = np.array([[v.x, v.y] for v in (lib_float.wmr_mrac_step(
                 ctypes.byref(cs[i]), ctypes.byref(params), Vec2(*h[i]), Vec2(*h_d[i]), Vec2(*r[i]),
                 Vec2(*hedge[i]), ts) for i in range(n))])
@@ -101,12 +104,15 @@ def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str) -> None:
                 scale = np.abs(old) + ts * (rate * g_scale[:, :, None] * v[:, None, :] + d.gains.sigma * np.abs(old))
                 worst = max(worst, assert_close(c_val, getattr(py, name), scale + 1e-6, name))
             hm_c = np.array([[cs[i].h_m.x, cs[i].h_m.y] for i in range(n)])
+            off_c = np.array([[cs[i].offset.x, cs[i].offset.y] for i in range(n)])
             hm_scale = np.abs(hm_old) + ts * (ar + np.abs(hm_old - h_d) @ np.abs(d.a_m).T + np.abs(hedge))
             worst = max(worst, assert_close(hm_c, py.h_m, hm_scale, "h_m"))
+            if exact:  # the model's state is the offset; h_m is this step's h_d + offset
+                worst = max(worst, assert_close(off_c, py.offset, hm_scale + np.abs(h_d), "offset"))
             # the C result becomes the next step's state on both sides (float32 for both)
             py.beta1 = np.array([from_mat2(c.beta1) for c in cs])
             py.beta2 = np.array([from_mat2(c.beta2) for c in cs])
-            py.h_m = hm_c
+            py.h_m, py.offset = hm_c, off_c
     print(f"MRAC {mode}: worst error {worst:.2e} of the terms' size (bound {RTOL:g})")
 
 

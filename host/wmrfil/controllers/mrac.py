@@ -22,7 +22,12 @@ Reading of the paper (docs/controller.md gives the reasons):
   the actuators cannot give and the adaptation does not wind up on it.
 
 The discrete update (Euler at the control period Ts), which firmware/core reproduces, is
-`MracState.step`; every array is batched over robots (leading axis n).
+`MracState.step`; every array is batched over robots (leading axis n). Its `exact_feedforward`
+option carries the reference model as its offset o = h_m - h_d from the path, so that the model's
+feed-forward is the path's own displacement over the period rather than Ts r(t_k): the Euler step
+takes the reference velocity at the tick, and on a curved path (centripetal acceleration a_c) that
+leaves h_m a steady Ts a_c / (2 K_lqr) off the path (25 mm on the paper's circle), which the
+adaptation then teaches the robot to follow (docs/model.md, "Tracking accuracy").
 """
 from __future__ import annotations
 
@@ -114,10 +119,12 @@ class MracState:
     beta2: np.ndarray
     h_m: np.ndarray
     started: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    offset: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # h_m - h_d (exact_feedforward)
 
     @staticmethod
     def zeros(n: int) -> "MracState":
-        return MracState(np.zeros((n, 2, 2)), np.zeros((n, 2, 2)), np.zeros((n, 2)), np.zeros(n, dtype=bool))
+        return MracState(np.zeros((n, 2, 2)), np.zeros((n, 2, 2)), np.zeros((n, 2)), np.zeros(n, dtype=bool),
+                         np.zeros((n, 2)))
 
     def adaptive_term(self, z: np.ndarray, r: np.ndarray) -> np.ndarray:
         """u_a = beta1 z + beta2 r (eq. 25), world-frame velocity of h, (n, 2)."""
@@ -137,7 +144,7 @@ class MracState:
 
     def step(self, h: np.ndarray, h_d: np.ndarray, r: np.ndarray, hedge: np.ndarray, design: MracDesign,
              ts: float, a_m: np.ndarray | None = None, p: np.ndarray | None = None,
-             dead_zone: float = 0.0) -> np.ndarray:
+             dead_zone: float = 0.0, exact_feedforward: bool = False) -> np.ndarray:
         """Advance one control period; returns e = h - h_m used by the update (n, 2).
 
         Exact order (the C code does the same):
@@ -152,11 +159,20 @@ class MracState:
         Options of the improved controller (docs/controller.md), all off by default (the paper's
         update, the firmware's): a_m, p (n, 2, 2) per robot instead of the design's (a reference
         model that follows the law's own gains); dead_zone [m]: no gradient term while |e| is
-        below it (the leakage still runs, so a right model lets beta decay to 0).
+        below it (the leakage still runs, so a right model lets beta decay to 0);
+        exact_feedforward: the model is kept as its offset o = h_m - h_d from the path, h_m = h_d + o
+        at every step (o = h - h_d on the first), and advanced without r,
+            o += Ts * (A_m o + hedge)
+        i.e. h_m moves by the path's exact displacement h_d[k+1] - h_d[k] instead of Ts r[k].
         """
         g = design.gains
         if self.started.shape != (h.shape[0],):
             self.started = np.zeros(h.shape[0], dtype=bool)
+        if self.offset.shape != h.shape:
+            self.offset = np.zeros_like(h)
+        if exact_feedforward:
+            self.offset = np.where(self.started[:, None], self.offset, h - h_d)
+            self.h_m = h_d + self.offset
         self.h_m = np.where(self.started[:, None], self.h_m, h)
         self.started = np.ones(h.shape[0], dtype=bool)
         z = h - h_d
@@ -173,10 +189,13 @@ class MracState:
             self.beta1 = np.clip(self.beta1, -g.beta_max, g.beta_max)
             self.beta2 = np.clip(self.beta2, -g.beta_max, g.beta_max)
         offset = self.h_m - h_d
-        model_velocity = r + (offset @ design.a_m.T if a_m is None else np.einsum("nij,nj->ni", a_m, offset))
+        pull = offset @ design.a_m.T if a_m is None else np.einsum("nij,nj->ni", a_m, offset)
         if g.hedge:
-            model_velocity = model_velocity + hedge
-        self.h_m = self.h_m + ts * model_velocity
+            pull = pull + hedge
+        if exact_feedforward:  # h_m is rebuilt on the next step's path point
+            self.offset = offset + ts * pull
+        else:
+            self.h_m = self.h_m + ts * (r + pull)
         return e
 
 

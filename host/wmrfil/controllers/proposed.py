@@ -52,12 +52,17 @@ class ProposedOptions:
         e = h - h_m measures only what the robot fails to do of what the law asked: with a right
         model and no disturbance it stays near 0 and the MRAC has nothing to learn.
     dead_zone_m: no adaptation gradient while |e| is below it [m] (sigma leakage still runs).
+    exact_feedforward: the reference model's feed-forward is the path's displacement over the
+        coming period, not Ts times the reference velocity at the tick (MracState.step): the Euler
+        step leaves h_m Ts a_c / (2 K_lqr) off a curved path (25 mm on the circle) and the MRAC
+        teaches the robot to follow it there (docs/model.md, "Tracking accuracy").
     """
 
     saturation: Saturation = Saturation.LIMITS
     saturation_scale: float = 3.0  # chosen on the baselines' tuning objective (docs/controller.md)
     law_hedge: bool = True
     dead_zone_m: float = 0.02
+    exact_feedforward: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "saturation", Saturation(self.saturation))
@@ -66,7 +71,7 @@ class ProposedOptions:
 
     @staticmethod
     def paper() -> "ProposedOptions":
-        return ProposedOptions(saturation=Saturation.PAPER, law_hedge=False, dead_zone_m=0.0)
+        return ProposedOptions(saturation=Saturation.PAPER, law_hedge=False, dead_zone_m=0.0, exact_feedforward=False)
 
 
 class FixedGains:
@@ -152,7 +157,8 @@ class ProposedController:
                 cut = np.stack(law_correction(h_d[:, 0] - h[:, 0], h_d[:, 1] - h[:, 1], k[:, 0], k[:, 1], self.lx,
                                               self.ly), axis=-1)
                 hedge = hedge + cut - (h_d - h) @ self.design.k_lqr.T
-            e = self.mrac.step(h, h_d, r, hedge, self.design, dt, dead_zone=self.options.dead_zone_m)
+            e = self.mrac.step(h, h_d, r, hedge, self.design, dt, dead_zone=self.options.dead_zone_m,
+                               exact_feedforward=self.options.exact_feedforward)
             self._prev = np.stack([u_lim, w_lim], axis=-1)
             diagnostics.update({"mrac_error": np.linalg.norm(e, axis=-1),
                                 "beta_norm": np.sqrt((self.mrac.beta1 ** 2).sum((1, 2))

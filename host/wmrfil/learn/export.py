@@ -235,6 +235,12 @@ def mrac_header(constants: dict[str, object]) -> str:
         f"#define WMR_MRAC_DEFAULT_MODE {int(c['modification'])}  /* 0 off, 1 sigma, 2 projection */",  # type: ignore[call-overload]
         f"#define WMR_MRAC_DEFAULT_NORMALISE {int(c['normalise'])}",  # type: ignore[call-overload]
         f"#define WMR_MRAC_DEFAULT_HEDGE {int(c['hedge'])}",  # type: ignore[call-overload]
+        "/* 1: the reference model's feed-forward is the path's displacement (ProposedOptions.exact_feedforward);",
+        " * 0: the paper's Euler step, Ts r (the firmware runs ProposedOptions.paper()). A build may override it",
+        " * (-DWMR_MRAC_DEFAULT_EXACT_FEEDFORWARD=1: tools/tracking_accuracy.py --fil). */",
+        "#ifndef WMR_MRAC_DEFAULT_EXACT_FEEDFORWARD",
+        f"#define WMR_MRAC_DEFAULT_EXACT_FEEDFORWARD {int(c['exact_feedforward'])}",  # type: ignore[call-overload]
+        "#endif",
         "",
         "#endif",
         "",
