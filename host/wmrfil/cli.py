@@ -221,6 +221,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     from .robots import load_robot
     from .robots.check import model_warning
     robot_file = load_robot(args.robot)
+    robot_file.check_firmware_safe()  # before anything is written
     result = export(Path(args.model) if args.model else None, int(args.bits), Path(args.out) if args.out else None,
                     per_channel=not args.per_tensor)
     scheme = "per-tensor" if args.per_tensor else "per-channel"

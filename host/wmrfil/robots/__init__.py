@@ -126,8 +126,26 @@ class Robot:
         if not self.emulatable:
             raise RobotFileError(f"robot '{self.name}' ({self.source}) has no [body], [motor] and [wheel_loop]: "
                                  "it can be simulated (eq. 12) but not emulated")
+        self.check_firmware_safe()
         assert self.physical is not None
         return MotorRobotParams(physical=self.physical, encoder=EncoderParams(self.counts_per_rev), a=self.a)
+
+    def firmware_problems(self) -> list[str]:
+        """Why the firmware must not run this robot: parameters outside protocol/wmr.toml's ranges,
+        a wheel loop unstable when sampled at its rate on this robot's motors (robots/wheel_loop.py)."""
+        from .wheel_loop import firmware_envelope_problems, wheel_loop_problems
+        problems = firmware_envelope_problems(self.firmware_params())
+        if self.physical is not None and self.wheel_loop is not None:
+            problems += wheel_loop_problems(self.physical, self.wheel_loop)
+        return problems
+
+    def check_firmware_safe(self) -> None:
+        """RobotFileError naming every problem when the firmware must not run this robot."""
+        problems = self.firmware_problems()
+        if problems:
+            raise RobotFileError(f"robot '{self.name}' ({self.source}) cannot run on the firmware (emulated or "
+                                 f"flashed): {'; '.join(problems)} (docs/emulator.md); it can be simulated "
+                                 "(--plant dynamic)")
 
     def firmware_params(self) -> dict[str, float]:
         """The firmware parameters (protocol/wmr.toml names) this robot fixes."""

@@ -24,6 +24,7 @@ def _c_float(value: float) -> str:
 
 
 def render_robot_header(robot: Robot) -> str:
+    robot.check_firmware_safe()
     params = robot.firmware_params()
     lines = [f"/* Generated from robot file {robot.name} ({robot.source}) by host-tool export --robot;",
              " * do not edit, regenerate. The firmware's compiled-in robot parameters (protocol names),",
@@ -33,9 +34,6 @@ def render_robot_header(robot: Robot) -> str:
              "static inline void wmr_robot_params_defaults(wmr_params_t *params)", "{"]
     for name, value in params.items():
         spec = PARAMS_BY_NAME[name]
-        if not spec.min <= value <= spec.max:
-            raise RobotFileError(f"robot '{robot.name}': {name} = {value:g} is outside what the firmware accepts "
-                                 f"[{spec.min:g}, {spec.max:g}] (protocol/wmr.toml)")
         literal = f"{int(round(value))}u" if spec.type != ParamType.F32 else _c_float(value)
         lines.append(f"    params->{name} = {literal};")
     lines += ["}", "", "#endif", ""]
