@@ -9,6 +9,8 @@
 #   test      every C unit test under ASan + UBSan: core/ (unit-tests), the control app's pieces
 #             (app-unit-tests), the signed link's (crypto/Makefile) and the protocol codec's
 #             (proto/Makefile)
+#   hostcodec the frame codec's COBS and CRC-32C (proto/) as a shared library: the host's compiled
+#             framing (host/wmrfil/protocol/ccodec.py loads it with ctypes)
 #   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests and the
 #             export's error measurement: CORELIB_SRC= a subset, GAIN_HEADER_DIR= a gain_mlp.h to
 #             use instead of generated/'s, GAIN_MLP_FLOAT=1 its float weights
@@ -32,7 +34,8 @@
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib cppcheck \
+.PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib hostcodec \
+        cppcheck \
         fuzz clean boards FORCE
 
 Q := $(if $(V),,@)
@@ -237,6 +240,29 @@ $(LIB_DIR)/%.o: %.c $(LIB_DIR)/.flags
 $(LIB_DIR)/.flags: FORCE
 	@mkdir -p $(@D)
 	@echo '$(CC_NATIVE) $(LIB_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(LIB_CFLAGS)' > $@
+
+# ---- the frame codec's COBS and CRC-32C for the host (ctypes) --------------------------
+# The same C the firmware frames with; host processes may build it at once (a sweep's workers), so
+# every file is written under a temporary name and renamed into place.
+HOSTCODEC_DIR := $(BUILD)/hostcodec
+HOSTCODEC_SRC := $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
+HOSTCODEC_CFLAGS := $(COMMON_CFLAGS) $(PROTO_INCLUDES) $(OPT_NATIVE) -fPIC
+
+hostcodec: $(HOSTCODEC_DIR)/libwmrcodec.so
+
+$(HOSTCODEC_DIR)/libwmrcodec.so: $(patsubst %.c,$(HOSTCODEC_DIR)/%.o,$(HOSTCODEC_SRC)) $(HOSTCODEC_DIR)/.flags
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) -shared -o $@.$$$$.tmp $(filter %.o,$^) && mv -f $@.$$$$.tmp $@
+
+$(HOSTCODEC_DIR)/%.o: %.c $(HOSTCODEC_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_NATIVE) $(HOSTCODEC_CFLAGS) -c -o $@.$$$$.tmp $< -MF $@.$$$$.d.tmp -MT $@ && \
+	  mv -f $@.$$$$.d.tmp $(@:.o=.d) && mv -f $@.$$$$.tmp $@
+
+$(HOSTCODEC_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_NATIVE) $(HOSTCODEC_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(HOSTCODEC_CFLAGS)' > $@
 
 # ---- static analysis -------------------------------------------------------------------
 CPPCHECK_DIRS ?= core crypto hal app config targets tests $(wildcard generated/*.h)

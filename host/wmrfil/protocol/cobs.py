@@ -1,12 +1,16 @@
 """Consistent Overhead Byte Stuffing, the variant of firmware/proto/wmr_cobs.c: a 254-byte block
-(code 0xFF) carries no implied zero, and none follows it when the data ends there."""
+(code 0xFF) carries no implied zero, and none follows it when the data ends there.
+
+`cobs_encode` / `cobs_decode` run the firmware's C (ccodec.py) when it loads, else the pure-Python
+reference below (`cobs_encode_py` / `cobs_decode_py`); the two give the same bytes and the same errors."""
 
 from __future__ import annotations
 
+from .ccodec import load as _load_compiled
 from .errors import ProtocolError
 
 
-def cobs_encode(data: bytes) -> bytes:
+def cobs_encode_py(data: bytes) -> bytes:
     """Encode data; the result holds no 0x00 (no delimiter is added)."""
     out = bytearray()
     blocks = bytes(data).split(b"\x00")
@@ -23,7 +27,7 @@ def cobs_encode(data: bytes) -> bytes:
     return bytes(out)
 
 
-def cobs_decode(data: bytes) -> bytes:
+def cobs_decode_py(data: bytes) -> bytes:
     """Decode one COBS chunk (without its delimiter); ProtocolError if it is malformed."""
     out = bytearray()
     i, n = 0, len(data)
@@ -42,3 +46,23 @@ def cobs_decode(data: bytes) -> bytes:
         if code != 0xFF and i < n:
             out.append(0)
     return bytes(out)
+
+
+_compiled = _load_compiled()[0]
+
+if _compiled is None:
+    cobs_encode = cobs_encode_py
+    cobs_decode = cobs_decode_py
+else:
+    _c_encode, _c_decode = _compiled.cobs_encode, _compiled.cobs_decode
+
+    def cobs_encode(data: bytes) -> bytes:
+        """Encode data; the result holds no 0x00 (no delimiter is added)."""
+        out = _c_encode(data)
+        return cobs_encode_py(data) if out is None else out
+
+    def cobs_decode(data: bytes) -> bytes:
+        """Decode one COBS chunk (without its delimiter); ProtocolError if it is malformed."""
+        out = _c_decode(data)
+        # the C says only "malformed": the reference names the fault (and raises it)
+        return cobs_decode_py(data) if out is None else out
