@@ -252,7 +252,8 @@ def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none")
     from .disturbances import parse_disturbance
     if args.port:
         return open_robot("serial", port=args.port, baud=args.baud)
-    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance))
+    # only this process talks to it (robot.open_link()): a socket link, not a pty
+    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind="socket")
 
 
 def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]

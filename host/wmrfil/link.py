@@ -1,7 +1,8 @@
 """A framed session with a robot over any serial port pyserial opens (device path or URL).
 
 Device paths (/dev/ttyUSB0, /dev/rfcomm0 for an HC-05 after `rfcomm bind`, /dev/pts/N of an
-emulated robot, COM3) and pyserial URLs (socket://host:port, rfc2217://host:port, loop://).
+emulated robot, COM3), pyserial URLs (socket://host:port, rfc2217://host:port, loop://) and `fd:N`, an
+open descriptor of this process (an in-process emulated robot's socketpair: fd_stream.py).
 `LinkError` is the one exception: its message says what failed and what to check.
 """
 from __future__ import annotations
@@ -14,6 +15,7 @@ from typing import Callable, Iterable, TypeVar
 
 import serial
 
+from .fd_stream import FdStream, is_fd_port
 from .protocol import (Ack, FrameDecoder, Message, Nack, ProtocolError, Version, VersionRequest, check_version,
                        encode_frame)
 from .protocol.messages import ErrorCode
@@ -38,8 +40,12 @@ class Link:
     def __init__(self, port: str, baudrate: int = 115200, timing: LinkTiming | None = None) -> None:
         self.port_name = port
         self.timing = timing or LinkTiming()
+        self._serial: serial.Serial | FdStream
         try:
-            self._serial = serial.serial_for_url(port, baudrate=baudrate, timeout=0, write_timeout=2.0)
+            if is_fd_port(port):
+                self._serial = FdStream(port)
+            else:
+                self._serial = serial.serial_for_url(port, baudrate=baudrate, timeout=0, write_timeout=2.0)
         except (serial.SerialException, ValueError, OSError) as exc:
             raise LinkError(f"cannot open port {port}: {exc}") from None
         self._decoder = FrameDecoder()
@@ -102,14 +108,21 @@ class Link:
         except (serial.SerialException, OSError) as exc:
             raise LinkError(f"port {self.port_name}: write failed: {exc}") from None
 
+    def _read_available(self) -> tuple[bytes, bool]:
+        """What the port holds now, and whether more may be waiting behind it."""
+        port = self._serial
+        if isinstance(port, FdStream):
+            return port.read_available()  # one read: a socket hands over all it holds
+        data = port.read(max(1, port.in_waiting))
+        return data, bool(data)
+
     def poll(self, timeout: float = 0.0) -> list[Message]:
         """Messages that arrived, waiting up to `timeout` seconds for the first byte."""
         deadline = time.monotonic() + timeout
         out: list[Message] = []
         while True:
             try:
-                waiting = self._serial.in_waiting
-                data = self._serial.read(max(1, waiting))
+                data, more = self._read_available()
             except (serial.SerialException, OSError) as exc:
                 raise LinkError(f"port {self.port_name}: read failed (robot gone?): {exc}") from None
             if data:
@@ -120,7 +133,8 @@ class Link:
                     out.append(frame.message)
                     if self.on_message:
                         self.on_message(frame.message)
-                continue
+                if more:
+                    continue
             remaining = deadline - time.monotonic()
             if out or remaining <= 0:
                 return out

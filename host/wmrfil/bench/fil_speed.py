@@ -2,10 +2,12 @@
 by `host-tool track`'s machinery (EmulatedRobot + TrackSession in lockstep), on the native build
 and on the STM32 image under QEMU. Two clocks: the lockstep loop alone (handshake to last
 telemetry; the build, the robot's start and the first-call costs outside), and the whole
-`host-tool track circle` command as a user types it."""
+`host-tool track circle` command as a user types it. The machine's load average is recorded with
+them: on a shared machine wall-clock figures move with it."""
 from __future__ import annotations
 
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 from ..fil.emulated_robot import EmulatedRobot, build_firmware
 from ..fil.motor_plant import MotorLevelPlant
 from ..link import Link
+from ..protocol.ccodec import backend as codec_backend
 from ..protocol.messages import CONTROL_PERIOD_S
 from ..robots import Robot, load_robot
 from ..track import TrackSession, plan_track
@@ -29,14 +32,29 @@ class FilSpeed:
     wall_s: float  # the lockstep loop, best of the repeats
     steps: int
     command_s: float  # the whole `host-tool track circle --emulator TARGET`
+    median_wall_s: float = 0.0  # the lockstep loop, median of the repeats
+    repeats: int = 1
+    load: float = 0.0  # 1-minute load average when the loops ran
+    codec: str = ""  # which frame codec the host ran (protocol/ccodec.py)
 
     @property
     def speedup(self) -> float:
         return self.simulated_s / self.wall_s
 
+    @property
+    def median_speedup(self) -> float:
+        return self.simulated_s / self.median_wall_s if self.median_wall_s else self.speedup
+
+    def note(self) -> str:
+        codec = "compiled C codec" if self.codec.startswith("compiled") else self.codec
+        return (f"lockstep loop {self.wall_s:.3f} s wall for {self.steps} steps, best of {self.repeats} "
+                f"(median {self.median_speedup:.0f}x); whole `host-tool track {PATH} --emulator {self.target}` "
+                f"{self.command_s:.2f} s = {self.simulated_s / self.command_s:.0f}x; link on a socket, {codec}; "
+                f"load average {self.load:.2f}")
+
 
 def _lockstep_once(target: str, duration: float, robot_file: Robot) -> tuple[float, int]:
-    robot = EmulatedRobot(target=target, robot=robot_file).start()
+    robot = EmulatedRobot(target=target, robot=robot_file, link_kind="socket").start()
     try:
         link = Link(robot.link_path)
         session = TrackSession.for_emulated(link, robot)
@@ -66,8 +84,11 @@ def measure_fil(target: str, duration: float, robot_spec: str = "table2", repeat
     rate = int(robot_file.wheel_loop.rate_hz) if robot_file.wheel_loop else 10
     build_firmware("native" if target == "native" else "qemu", rate)  # built before the clock starts
     MotorLevelPlant().advance(0.0, 0.0, 0.1)  # the compiled plant loaded before the clock starts
+    load = os.getloadavg()[0]
     runs = [_lockstep_once(target, duration, robot_file) for _ in range(repeats)]
+    load = max(load, os.getloadavg()[0])
     wall, steps = min(runs)
     if steps < round(duration / CONTROL_PERIOD_S) - 1:
         raise BenchError(f"the {target} lockstep run stopped after {steps} control steps of {duration:g} s")
-    return FilSpeed(target, steps * CONTROL_PERIOD_S, wall, steps, _command_time(target, duration, robot_spec))
+    return FilSpeed(target, steps * CONTROL_PERIOD_S, wall, steps, _command_time(target, duration, robot_spec),
+                    statistics.median(w for w, _ in runs), repeats, load, codec_backend())

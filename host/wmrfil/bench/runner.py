@@ -123,9 +123,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     for target, what, aim in (("native", "native", FIL_AIM), ("qemu", "QEMU STM32F405", FIL_QEMU_AIM)):
         fil = measure_fil(target, native_s if target == "native" else qemu_s, cfg.robot)
         table.add(Figure("3", f"FIL speed-up, {what} lockstep loop, circle {fil.simulated_s:g} s, proposed",
-                         fil.speedup, "x real time", f">= {aim:g}x", fil.speedup >= aim,
-                         f"{fil.wall_s:.3f} s wall, best of 3; whole `host-tool track circle` command "
-                         f"{fil.command_s:.2f} s = {fil.simulated_s / fil.command_s:.0f}x"))
+                         fil.speedup, "x real time", f">= {aim:g}x", fil.speedup >= aim, fil.note()))
 
     n, steps = cfg.sim_batch
     say(f"4/7 host simulation: {n} robots x {steps} steps, one and two cores, kinematic and dynamic plants")

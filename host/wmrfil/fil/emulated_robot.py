@@ -1,5 +1,6 @@
 """The emulated robot: the firmware (native build, the STM32 image under QEMU, or its Python twin)
-with its HIL port wired to the motor-level plant and its link port on a pty any serial client opens.
+with its HIL port wired to the motor-level plant and its link port on a pty any serial client opens,
+or, for a Link in this process, on a socket (`link_kind="socket"`: faster, docs/emulator.md).
 """
 from __future__ import annotations
 
@@ -89,6 +90,9 @@ class EmulatedRobot:
     pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
+    # "pty": a pty any serial client opens (link_path is its device); "socket": a socket whose other
+    # end is this process's (link_path "fd:N", for Link), without the tty layer's hand-overs
+    link_kind: str = "pty"
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
@@ -100,6 +104,8 @@ class EmulatedRobot:
             self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
+        if self.link_kind not in LINK_KINDS:
+            raise EmulatorError(f"unknown link kind '{self.link_kind}' (known: {', '.join(LINK_KINDS)})")
         self.link_path = ""
         self._proc: subprocess.Popen[bytes] | None = None
         self._thread: threading.Thread | None = None
@@ -138,21 +144,25 @@ class EmulatedRobot:
         return self
 
     def _link_pty(self) -> int:
-        """The firmware's end of the link (the caller's --link fd, or a new raw pty whose other end
-        is `link_path`)."""
+        """The firmware's end of the link (the caller's --link fd, a socket whose other end is ours
+        (`link_path` fd:N), or a new raw pty whose other end is `link_path`)."""
         if self.link_fd is not None:
             link_master = os.dup(self.link_fd)
             self._fds.append(link_master)
             self.link_path = f"fd:{self.link_fd}"
             return link_master
+        if self.link_kind == "socket":
+            ours, theirs = self._socket_pair()
+            self.link_path = f"fd:{ours}"
+            return theirs
         link_master, link_slave = os.openpty()
         tty.setraw(link_slave)
         self._fds += [link_master, link_slave]
         self.link_path = os.ttyname(link_slave)
         return link_master
 
-    def _hil_pair(self) -> tuple[int, int]:
-        """(our end, the firmware's end) of the HIL byte stream."""
+    def _socket_pair(self) -> tuple[int, int]:
+        """(our end, the firmware's end) of a byte stream (the HIL port, a socket link)."""
         ours, theirs = socket.socketpair()
         pair = (ours.detach(), theirs.detach())
         self._fds += list(pair)
@@ -160,7 +170,7 @@ class EmulatedRobot:
 
     def _start_native(self) -> int:
         link_fd = self._link_pty()
-        hil_fd, theirs_fd = self._hil_pair()
+        hil_fd, theirs_fd = self._socket_pair()
         binary = self.firmware_path or build_firmware("native", self.pd_rate_hz)
         self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}"],
                                       pass_fds=(link_fd, theirs_fd), stdout=subprocess.DEVNULL,
@@ -178,7 +188,7 @@ class EmulatedRobot:
         # a TRACK_START the host waits 3 x 1 s for
         MracDesign.from_gains(MracGains())
         link_fd = self._link_pty()
-        hil_fd, theirs_fd = self._hil_pair()
+        hil_fd, theirs_fd = self._socket_pair()
         twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)
         self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
         self._thread.start()
@@ -193,10 +203,25 @@ class EmulatedRobot:
         image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz)
         self._tmp = tempfile.TemporaryDirectory(prefix="wmr-qemu-")
         sock_path = os.path.join(self._tmp.name, "hil.sock")
+        link_sock = os.path.join(self._tmp.name, "link.sock")
+        # USART1 (the link) on a pty, or on a socket QEMU listens on; USART2 (HIL) on a socket
+        link_serial = (["-chardev", f"socket,id=link,path={link_sock},server=on,wait=off", "-serial", "chardev:link"]
+                       if self.link_kind == "socket" else ["-serial", "pty"])
         self._proc = subprocess.Popen(
             [qemu, "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-kernel", str(image),
-             "-serial", "pty", "-chardev", f"socket,id=hil,path={sock_path},server=on,wait=off",
+             *link_serial, "-chardev", f"socket,id=hil,path={sock_path},server=on,wait=off",
              "-serial", "chardev:hil"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        if self.link_kind == "socket":
+            link = self._connect_qemu_socket(link_sock, "USART1 (link)")
+            self._fds.append(link)
+            self.link_path = f"fd:{link}"
+        else:
+            self._qemu_link_pty()
+        return self._connect_qemu_socket(sock_path, "USART2 (HIL)")
+
+    def _qemu_link_pty(self) -> None:
+        """The pty QEMU made for USART1, from its start-up line; one end kept open by us."""
+        assert self._proc is not None
         out = self._proc.stdout
         if out is None:
             raise EmulatorError("QEMU started without an output pipe")
@@ -215,16 +240,25 @@ class EmulatedRobot:
         # keep one end of the pty open so the guest's USART1 never sees a hang-up
         self._fds.append(os.open(self.link_path, os.O_RDWR | os.O_NOCTTY))
         tty.setraw(self._fds[-1])
+
+    def _connect_qemu_socket(self, path: str, what: str) -> int:
+        """Our end of a socket QEMU listens on (it may still be starting)."""
+        assert self._proc is not None
         sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         for _ in range(100):
             try:
-                sock.connect(sock_path)
-                break
+                sock.connect(path)
+                return sock.detach()
             except OSError:
+                if self._proc.poll() is not None:
+                    break
                 time.sleep(0.05)
-        else:
-            raise EmulatorError("could not connect to QEMU's USART2 (HIL) socket")
-        return sock.detach()
+        sock.close()
+        tail = b""
+        if self._proc.poll() is not None and self._proc.stdout is not None:
+            tail = self._proc.stdout.read()[-300:]
+        raise EmulatorError(f"could not connect to QEMU's {what} socket"
+                            + (f": {tail.decode(errors='replace').strip()}" if tail.strip() else ""))
 
     def close(self) -> None:
         self._stop.set()
@@ -291,6 +325,8 @@ class EmulatedRobot:
         self._pacer = threading.Thread(target=loop, daemon=True)
         self._pacer.start()
 
+
+LINK_KINDS = ("pty", "socket")
 
 # The firmware an emulated robot runs, by name: each starts it with its link on `link_path` and
 # returns our end of its HIL port.

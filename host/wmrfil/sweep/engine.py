@@ -87,7 +87,7 @@ def run_firmware(spec: SweepSpec, batch: Batch, firmware_path: str | None = None
     params = replace(base.motor_robot(), physical=var.physical(base.physical))  # the plant adds dist's payload
     plan = firmware_plan(spec, batch.path, batch.controller)
     robot = EmulatedRobot(target=spec.firmware.target, disturbance=dist, robot=base, plant_params=params,
-                          firmware_path=Path(firmware_path) if firmware_path else None).start()
+                          firmware_path=Path(firmware_path) if firmware_path else None, link_kind="socket").start()
     try:
         lockstep = robot.lockstep
         assert lockstep is not None
