@@ -19,6 +19,7 @@ from typing import Callable
 
 from ..disturbances import Disturbance
 from .hil import FdPort, HilError, Lockstep
+from .link_bridge import LinkBridge, wait_taken
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from ..errors import WmrError
 from ..resources import firmware_dir
@@ -91,7 +92,8 @@ class EmulatedRobot:
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
     # "pty": a pty any serial client opens (link_path is its device); "socket": a socket whose other
-    # end is this process's (link_path "fd:N", for Link), without the tty layer's hand-overs
+    # end is this process's (link_path "fd:N", for Link), without the tty layer's hand-overs and,
+    # under QEMU, without the bridge's thread
     link_kind: str = "pty"
 
     def __post_init__(self) -> None:
@@ -114,6 +116,8 @@ class EmulatedRobot:
         self._fds: list[int] = []
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
         self.lockstep: Lockstep | None = None
+        self.link_bridge: LinkBridge | None = None  # QEMU's link on a pty (fil/link_bridge.py)
+        self._before_sample: Callable[[], None] | None = None  # QEMU's link on a socket: wait_taken
         self.slipped_s = 0.0  # firmware time a paced robot let slip because its host stalled
         self.error: BaseException | None = None
 
@@ -138,7 +142,9 @@ class EmulatedRobot:
         a = self.plant_params.a
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
         hil_fd = FIRMWARES[self.target](self)
-        self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period)
+        bridge = self.link_bridge
+        self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period,
+                                 before_sample=bridge.flush if bridge is not None else self._before_sample)
         if self.link_fd is None:
             self._configure()
         return self
@@ -195,70 +201,43 @@ class EmulatedRobot:
         return hil_fd
 
     def _start_qemu(self) -> int:
-        if self.link_fd is not None:
-            raise EmulatorError("--link fd:N is not supported with the QEMU target (QEMU makes its own pty)")
         qemu = shutil.which("qemu-system-arm")
         if qemu is None:
             raise EmulatorError("qemu-system-arm is not installed (run tools/bootstrap, or apt-get install qemu-system-arm)")
         image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz)
         self._tmp = tempfile.TemporaryDirectory(prefix="wmr-qemu-")
-        sock_path = os.path.join(self._tmp.name, "hil.sock")
-        link_sock = os.path.join(self._tmp.name, "link.sock")
-        # USART1 (the link) on a pty, or on a socket QEMU listens on; USART2 (HIL) on a socket
-        link_serial = (["-chardev", f"socket,id=link,path={link_sock},server=on,wait=off", "-serial", "chardev:link"]
-                       if self.link_kind == "socket" else ["-serial", "pty"])
+        link_sock, hil_sock = (os.path.join(self._tmp.name, name) for name in ("link.sock", "hil.sock"))
+        # USART1 (link) and USART2 (HIL) are sockets; the link reaches the host's clients through
+        # a LinkBridge (fil/link_bridge.py: how lockstep stays deterministic under QEMU)
         self._proc = subprocess.Popen(
             [qemu, "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-kernel", str(image),
-             *link_serial, "-chardev", f"socket,id=hil,path={sock_path},server=on,wait=off",
-             "-serial", "chardev:hil"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-        if self.link_kind == "socket":
-            link = self._connect_qemu_socket(link_sock, "USART1 (link)")
-            self._fds.append(link)
-            self.link_path = f"fd:{link}"
+             "-chardev", f"socket,id=link,path={link_sock},server=on,wait=off", "-serial", "chardev:link",
+             "-chardev", f"socket,id=hil,path={hil_sock},server=on,wait=off", "-serial", "chardev:hil"],
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        link_fd = self._connect_qemu_socket(link_sock, "USART1 (link)")
+        self._fds.append(link_fd)
+        if self.link_kind == "socket":  # this process's Link writes to QEMU's socket itself
+            self.link_path = f"fd:{link_fd}"
+            self._before_sample = lambda: wait_taken(link_fd)
         else:
-            self._qemu_link_pty()
-        return self._connect_qemu_socket(sock_path, "USART2 (HIL)")
-
-    def _qemu_link_pty(self) -> None:
-        """The pty QEMU made for USART1, from its start-up line; one end kept open by us."""
-        assert self._proc is not None
-        out = self._proc.stdout
-        if out is None:
-            raise EmulatorError("QEMU started without an output pipe")
-        deadline = time.monotonic() + 10
-        line = b""
-        while time.monotonic() < deadline:
-            line = out.readline()
-            m = re.search(rb"char device redirected to (/dev/pts/\d+)", line)
-            if m:
-                self.link_path = m.group(1).decode()
-                break
-            if not line and self._proc.poll() is not None:
-                break
-        if not self.link_path:
-            raise EmulatorError(f"QEMU did not start: {line.decode(errors='replace').strip() or 'no output'}")
-        # keep one end of the pty open so the guest's USART1 never sees a hang-up
-        self._fds.append(os.open(self.link_path, os.O_RDWR | os.O_NOCTTY))
-        tty.setraw(self._fds[-1])
+            self.link_bridge = LinkBridge(self._link_pty(), link_fd)
+        return self._connect_qemu_socket(hil_sock, "USART2 (HIL)")
 
     def _connect_qemu_socket(self, path: str, what: str) -> int:
-        """Our end of a socket QEMU listens on (it may still be starting)."""
-        assert self._proc is not None
-        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        for _ in range(100):
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:
+            assert self._proc is not None
+            if self._proc.poll() is not None:
+                out = self._proc.stdout.read().decode(errors="replace").strip() if self._proc.stdout else ""
+                raise EmulatorError(f"QEMU did not start: {out.splitlines()[-1] if out else 'no output'}")
+            sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
             try:
                 sock.connect(path)
                 return sock.detach()
             except OSError:
-                if self._proc.poll() is not None:
-                    break
+                sock.close()
                 time.sleep(0.05)
-        sock.close()
-        tail = b""
-        if self._proc.poll() is not None and self._proc.stdout is not None:
-            tail = self._proc.stdout.read()[-300:]
-        raise EmulatorError(f"could not connect to QEMU's {what} socket"
-                            + (f": {tail.decode(errors='replace').strip()}" if tail.strip() else ""))
+        raise EmulatorError(f"could not connect to QEMU's {what} socket")
 
     def close(self) -> None:
         self._stop.set()
@@ -272,6 +251,8 @@ class EmulatedRobot:
                 self._proc.kill()
         if self._thread:
             self._thread.join(timeout=5)
+        if self.link_bridge:
+            self.link_bridge.close()
         for fd in self._fds:
             try:
                 os.close(fd)
