@@ -24,13 +24,15 @@ from wmrfil.resources import generated_header  # noqa: E402
 def render() -> str:
     design = MracDesign.from_gains()
     design.check_discrete_stability(CONTROL_PERIOD_S)
-    return mrac_header(design.constants(CONTROL_PERIOD_S))
+    # the firmware's PROPOSED runs the paper's configuration (agreement.SIM_NAME)
+    exact = ProposedOptions.paper().exact_feedforward
+    return mrac_header({**design.constants(CONTROL_PERIOD_S), "exact_feedforward": exact})
 
 
 def render_options() -> str:
     paper = ProposedOptions.paper()
-    return proposed_options_header(paper.law_hedge, paper.dead_zone_m, "tools/gen_mrac_header.py "
-                                   "(ProposedOptions.paper())")
+    return proposed_options_header(paper.law_hedge, paper.dead_zone_m, paper.exact_feedforward,
+                                   "tools/gen_mrac_header.py (ProposedOptions.paper())")
 
 
 def main() -> int:

@@ -63,8 +63,11 @@ void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
     out->kx = k[0];
     out->ky = k[1];
     const wmr_kin_gains_t gains = {k[0], k[1], params->lx, params->ly};
-    wmr_body_vel_t cmd = wmr_kinematic_law(in->x_d - in->x_h, in->y_d - in->y_h, in->psi,
-                                           in->xd_dot, in->yd_dot, &gains, params->a);
+    float correction[2];
+    wmr_body_vel_t cmd = wmr_kinematic_law_correction(in->x_d - in->x_h, in->y_d - in->y_h, in->psi,
+                                                      in->xd_dot, in->yd_dot, &gains, params->a, correction);
+    out->law_correction.x = correction[0];
+    out->law_correction.y = correction[1];
     if (params->mrac_enable) {
         const wmr_vec2_t z = {in->x_h - in->x_d, in->y_h - in->y_d};
         const wmr_vec2_t r = {in->xd_dot, in->yd_dot};
@@ -96,16 +99,12 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
     const float du = limited.u - out->command.u;
     const float dw = limited.w - out->command.w;
     wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
-    if (params->law_hedge) {
-        /* c = J(psi) (u, w) - u_a - r: the law's correction, recovered from the command without a
-         * second tanh; K_lqr (h_d - h) = -A_m (h_d - h) = A_m z */
-        const wmr_vec2_t z = {in->x_h - in->x_d, in->y_h - in->y_d};
-        const wmr_vec2_t u_a = wmr_mrac_adaptive_term(&state->mrac, z, r); /* old betas */
-        const float cu = out->command.u;
-        const float cw = out->command.w;
+    if (params->law_hedge) { /* + c - K_lqr (h_d - h) = c - A_m z  (A_m = -K_lqr, z = h - h_d) */
+        const float zx = in->x_h - in->x_d;
+        const float zy = in->y_h - in->y_d;
         const float (*a_m)[2] = params->mrac.a_m;
-        hedge.x += c * cu - a * s * cw - u_a.x - r.x - (a_m[0][0] * z.x + a_m[0][1] * z.y);
-        hedge.y += s * cu + a * c * cw - u_a.y - r.y - (a_m[1][0] * z.x + a_m[1][1] * z.y);
+        hedge.x += out->law_correction.x - (a_m[0][0] * zx + a_m[0][1] * zy);
+        hedge.y += out->law_correction.y - (a_m[1][0] * zx + a_m[1][1] * zy);
     }
     const wmr_vec2_t e = wmr_mrac_step(&state->mrac, &params->mrac, h, h_d, r, hedge, dt);
     if (!wmr_mrac_state_finite(&state->mrac)) {

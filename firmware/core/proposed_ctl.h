@@ -56,6 +56,7 @@ typedef struct {
     float beta_norm;        /* (|beta1|_F^2 + |beta2|_F^2)^(1/2) after the update (0 without MRAC) */
     float mrac_error;       /* |e| = |h - h_m| the update used (0 without MRAC) */
     wmr_proposed_ctl_faults_t faults;
+    wmr_vec2_t law_correction; /* m/s, eq. 41's saturated correction c (phase 1; the law hedge's) */
 } wmr_proposed_ctl_output_t;
 
 typedef struct {

@@ -45,7 +45,8 @@ def measure(path: str, controller: str, robot: str = "table2", target: str = "na
     # the same name on both sides: `proposed` is the improved controller with the robot's network
     # (its own firmware build), `proposed-paper` the committed firmware (fil/controller_build.py)
     case = run_case(controller, trajectory_by_name(path), Scenario(plant=PlantKind.EMULATED, robot_name=robot))
-    with EmulatedRobot(target=target, robot=robot_file, build=firmware_build(controller, robot_file)) as emulated:
+    with EmulatedRobot(target=target, robot=robot_file, build=firmware_build(controller, robot_file),
+                       link_kind="socket") as emulated:
         with Link(emulated.link_path) as link:
             result = TrackSession.for_emulated(link, emulated).run(plan_track(path, controller))
     fil = track_metrics(result)

@@ -60,15 +60,16 @@ def random_design(rng: np.random.Generator, mode: str) -> MracDesign:
     return MracDesign(-a_m, a_m, p, gains)
 
 
-def c_mrac_params(d: MracDesign, dead_zone_m: float = 0.0) -> MracParams:
+def c_mrac_params(d: MracDesign, exact_feedforward: bool = False, dead_zone_m: float = 0.0) -> MracParams:
     g = d.gains
     return MracParams(mat2(d.a_m), mat2(d.p), g.gamma_w, g.gamma_r, g.sigma, g.beta_max,
-                      c_abi.MODES[g.modification.value], g.normalise, g.hedge, dead_zone_m)
+                      c_abi.MODES[g.modification.value], g.normalise, g.hedge, exact_feedforward, dead_zone_m)
 
 
-@pytest.mark.parametrize("mode", ["sigma", "projection", "off"])
-def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str) -> None:
-    rng = np.random.default_rng({"sigma": 1, "projection": 2, "off": 3}[mode])
+@pytest.mark.parametrize("mode, exact", [("sigma", False), ("projection", False), ("off", False), ("sigma", True)])
+def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str, exact: bool) -> None:
+    """exact: ProposedOptions.exact_feedforward, the model carried as its offset from the path."""
+    rng = np.random.default_rng({"sigma": 1, "projection": 2, "off": 3}[mode] + 10 * exact)
     n_designs, n, steps = 8, 50, 10  # 4000 steps per mode, states chained over 10 steps
     worst, in_dead_zone, outside = 0.0, 0, 0
     for design in range(n_designs):
@@ -76,20 +77,22 @@ def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str) -> None:
         # the improved controller's dead zone on half the designs, wide enough that |e| (up to
         # about 8 m here) falls inside it for some steps and outside for others
         dead_zone = float(f32(rng.uniform(1.0, 4.0))) if design % 2 else 0.0
-        params = c_mrac_params(d, dead_zone)
+        params = c_mrac_params(d, exact, dead_zone)
         ts = float(f32(rng.uniform(0.01, 0.2)))
         py = MracState(f32(rng.uniform(-2, 2, (n, 2, 2))), f32(rng.uniform(-2, 2, (n, 2, 2))),
-                       f32(rng.uniform(-3, 3, (n, 2))), rng.integers(0, 2, n).astype(bool))
-        cs = [CMracState(mat2(py.beta1[i]), mat2(py.beta2[i]), Vec2(*py.h_m[i]), bool(py.started[i]))
-              for i in range(n)]
+                       f32(rng.uniform(-3, 3, (n, 2))), rng.integers(0, 2, n).astype(bool),
+                       f32(rng.uniform(-0.5, 0.5, (n, 2))))
+        cs = [CMracState(mat2(py.beta1[i]), mat2(py.beta2[i]), Vec2(*py.h_m[i]), bool(py.started[i]),
+                         Vec2(*py.offset[i])) for i in range(n)]
         for _ in range(steps):
             h, h_d = f32(rng.uniform(-3, 3, (n, 2))), f32(rng.uniform(-3, 3, (n, 2)))
             r, hedge = f32(rng.uniform(-1.5, 1.5, (n, 2))), f32(rng.uniform(-0.5, 0.5, (n, 2)))
-            b1_old, b2_old, hm_old = py.beta1.copy(), py.beta2.copy(), np.where(py.started[:, None], py.h_m, h)
+            b1_old, b2_old = py.beta1.copy(), py.beta2.copy()
+            hm_old = np.where(py.started[:, None], h_d + py.offset if exact else py.h_m, h)
             ua_py = py.adaptive_term(h - h_d, r)
             ua_c = np.array([[v.x, v.y] for v in (lib_float.wmr_mrac_adaptive_term(
                 ctypes.byref(cs[i]), Vec2(*(h[i] - h_d[i])), Vec2(*r[i])) for i in range(n))])
-            e_py = py.step(h, h_d, r, hedge, d, ts, dead_zone=dead_zone)
+            e_py = py.step(h, h_d, r, hedge, d, ts, exact_feedforward=exact, dead_zone=dead_zone)
             if dead_zone:
                 inside = np.hypot(e_py[:, 0], e_py[:, 1]) < dead_zone
                 in_dead_zone, outside = in_dead_zone + int(inside.sum()), outside + int((~inside).sum())
@@ -107,12 +110,15 @@ def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str) -> None:
                 scale = np.abs(old) + ts * (rate * g_scale[:, :, None] * v[:, None, :] + d.gains.sigma * np.abs(old))
                 worst = max(worst, assert_close(c_val, getattr(py, name), scale + 1e-6, name))
             hm_c = np.array([[cs[i].h_m.x, cs[i].h_m.y] for i in range(n)])
+            off_c = np.array([[cs[i].offset.x, cs[i].offset.y] for i in range(n)])
             hm_scale = np.abs(hm_old) + ts * (ar + np.abs(hm_old - h_d) @ np.abs(d.a_m).T + np.abs(hedge))
             worst = max(worst, assert_close(hm_c, py.h_m, hm_scale, "h_m"))
+            if exact:  # the model's state is the offset; h_m is this step's h_d + offset
+                worst = max(worst, assert_close(off_c, py.offset, hm_scale + np.abs(h_d), "offset"))
             # the C result becomes the next step's state on both sides (float32 for both)
             py.beta1 = np.array([from_mat2(c.beta1) for c in cs])
             py.beta2 = np.array([from_mat2(c.beta2) for c in cs])
-            py.h_m = hm_c
+            py.h_m, py.offset = hm_c, off_c
     assert in_dead_zone > 200 and outside > 200  # both branches of the dead zone ran
     print(f"MRAC {mode}: worst error {worst:.2e} of the terms' size (bound {RTOL:g}); dead zone "
           f"{in_dead_zone} steps inside, {outside} outside")
@@ -134,7 +140,8 @@ CASES = {
     "fixed gains, off": ("lib_float", "fixed", False, "off", True, "paper"),
     # the improved controller: lx from the limits, the law hedge, the 2 cm dead zone
     "improved: float C net, sigma, accel limits": ("lib_float", "onnx", True, "sigma", True, "improved"),
-    "improved: quantised C net, projection": ("lib_quantised", "dequantised", True, "projection", False, "improved"),
+    "improved: quantised C net, projection, accel limits": ("lib_quantised", "dequantised", True, "projection", True,
+                                                            "improved"),
 }
 
 
@@ -158,7 +165,7 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
     lib.wmr_proposed_ctl_default_params(ctypes.byref(params))
     params.nn_enable, params.kx_fixed, params.ky_fixed = nn_enable, 0.7, 1.3
     params.limits.du_max, params.limits.dw_max = limits.du_max, limits.dw_max
-    params.mrac = c_mrac_params(py.design, options.dead_zone_m)
+    params.mrac = c_mrac_params(py.design, options.exact_feedforward, options.dead_zone_m)
     params.law_hedge, params.lx, params.ly = options.law_hedge, py.lx, py.ly
     assert option_set == "paper" or (params.lx > 1.0 and params.law_hedge and params.mrac.dead_zone_m > 0.01)
     states = [ProposedState() for _ in range(n)]
@@ -170,6 +177,9 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
     # the robot's scatter about the reference: with lx = 1.05 (improved) a 0.3 m scatter would
     # saturate nearly every step, and the unsaturated branch would go untested
     drift = np.zeros((2, n))
+    # the improved options' exact feed-forward rebuilds h_m = h_d + offset every step: float32
+    # rounding of |h_d| ~ 3 m (2e-7 m) enters e and the betas, which stay near 2e-3 here
+    beta_floor = 1e-3 if option_set == "paper" else 1e-2
     dead_zone_steps = [0, 0]  # improved: steps with |e| inside and outside the dead zone
     worst: dict[str, float] = {}
     out = ProposedOutput()
@@ -202,7 +212,7 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
         for j, (name, py_val, scale) in enumerate((
                 ("u", cmd.u, speed + ua), ("w", cmd.w, (speed + ua) / a),
                 ("kx", cmd.diagnostics["kx"], np.ones(n)), ("ky", cmd.diagnostics["ky"], np.ones(n)),
-                ("beta_norm", cmd.diagnostics["beta_norm"], np.full(n, 1e-3)),
+                ("beta_norm", cmd.diagnostics["beta_norm"], np.full(n, beta_floor)),
                 ("mrac_error", cmd.diagnostics["mrac_error"], np.abs(xh) + np.abs(yh)))):
             rtol = RTOL_INTEGER_KERNEL if model_kind == "dequantised" else RTOL
             worst[name] = max(worst.get(name, 0.0), assert_close(c[:, j], py_val, scale, f"{case}: {name} step {k}",

@@ -8,8 +8,9 @@ host has three names, as `host-tool sim` has them:
   lx = ly = 0.1 m/s;
 * `proposed`: the improved controller (ProposedOptions()): the firmware built with
   GAIN_HEADER_DIR = a folder holding the robot's own network (models/ROBOT/gain_mlp.onnx, exported
-  as `host-tool export` does), its robot_params.h and proposed_options.h with the law hedge and the
-  dead zone; lx = ly from the robot's limits, set over the link (protocol lx, ly);
+  as `host-tool export` does), its robot_params.h and proposed_options.h with the law hedge, the
+  dead zone and the exact feed-forward; lx = ly from the robot's limits, set over the link
+  (protocol lx, ly);
 * `kinematic`: the committed firmware's fixed-gain law.
 
 The folder lives under firmware/build/controllers/ROBOT/ (build output, not committed); a header
@@ -64,7 +65,8 @@ def firmware_build(controller: str, robot: Robot) -> FirmwareBuild:
     out.mkdir(parents=True, exist_ok=True)
     _write_if_changed(out / GAIN_HEADER, render_gain_header(model, 8, per_channel=True)[0])
     _write_if_changed(out / OPTIONS_HEADER, proposed_options_header(
-        options.law_hedge, options.dead_zone_m, f"host-tool (fil/controller_build.py, robot '{robot.name}')"))
+        options.law_hedge, options.dead_zone_m, options.exact_feedforward,
+        f"host-tool (fil/controller_build.py, robot '{robot.name}')"))
     _write_if_changed(out / HEADER_NAME, render_robot_header(robot))
     lx = saturation_from_limits(robot.a, robot.limits, options.saturation_scale)
     return FirmwareBuild(controller, "PROPOSED", out, {"lx": lx, "ly": lx}, model)

@@ -36,6 +36,17 @@ def _unsent(sock_fd: int) -> int:
     return int(struct.unpack("i", fcntl.ioctl(sock_fd, termios.TIOCOUTQ, b"\0\0\0\0"))[0])
 
 
+def wait_taken(sock_fd: int) -> None:
+    """Until QEMU has read every byte written to its link socket (its USART1 then has them, or the
+    last one's receive interrupt pending). Also what an in-process Link on that socket needs before
+    each sample (EmulatedRobot link_kind="socket"), with no bridge in between."""
+    deadline = time.monotonic() + TAKE_TIMEOUT_S
+    while _unsent(sock_fd) > 0:
+        if time.monotonic() > deadline:
+            raise HilError(f"QEMU did not take the link bytes into the guest within {TAKE_TIMEOUT_S:g} s")
+        time.sleep(20e-6)
+
+
 class LinkBridge:
     """pty master (the host's side) <-> the stream socket of QEMU's link chardev."""
 
@@ -74,11 +85,7 @@ class LinkBridge:
         """Everything the host wrote before this call is in the guest when it returns."""
         with self._to_guest:
             self._forward_host_bytes()
-            deadline = time.monotonic() + TAKE_TIMEOUT_S
-            while _unsent(self.sock_fd) > 0:
-                if time.monotonic() > deadline:
-                    raise HilError(f"QEMU did not take the link bytes into the guest within {TAKE_TIMEOUT_S:g} s")
-                time.sleep(20e-6)
+            wait_taken(self.sock_fd)
 
     def _loop(self) -> None:
         while not self._stop.is_set():

@@ -94,7 +94,7 @@ def run_firmware(spec: SweepSpec, batch: Batch, firmware: tuple[str, FirmwareBui
     else:
         binary, build = Path(firmware[0]), firmware[1]
     robot = EmulatedRobot(target=spec.firmware.target, disturbance=dist, robot=base, plant_params=params,
-                          firmware_path=binary, build=build).start()
+                          firmware_path=binary, build=build, link_kind="socket").start()
     try:
         lockstep = robot.lockstep
         assert lockstep is not None
