@@ -15,15 +15,9 @@ bool wmr_kinematic_params_valid(const wmr_kin_gains_t *gains, float a)
            positive_finite(gains->lx) && positive_finite(gains->ly) && positive_finite(a);
 }
 
-wmr_body_vel_t wmr_kinematic_law(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
-                                 const wmr_kin_gains_t *gains, float a)
-{
-    float correction[2];
-    return wmr_kinematic_law_correction(x_e, y_e, psi, xd_dot, yd_dot, gains, a, correction);
-}
-
-wmr_body_vel_t wmr_kinematic_law_correction(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
-                                            const wmr_kin_gains_t *gains, float a, float correction[2])
+/* One body for both entry points, inlined into each (no call on the tick's path). */
+static inline wmr_body_vel_t law(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
+                                 const wmr_kin_gains_t *gains, float a, float correction[2])
 {
     wmr_body_vel_t cmd = {0.0f, 0.0f};
     correction[0] = 0.0f;
@@ -41,4 +35,17 @@ wmr_body_vel_t wmr_kinematic_law_correction(float x_e, float y_e, float psi, flo
     cmd.u = c * px + s * py;
     cmd.w = (-s * px + c * py) / a;
     return cmd;
+}
+
+wmr_body_vel_t wmr_kinematic_law(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
+                                 const wmr_kin_gains_t *gains, float a)
+{
+    float correction[2];
+    return law(x_e, y_e, psi, xd_dot, yd_dot, gains, a, correction);
+}
+
+wmr_body_vel_t wmr_kinematic_law_correction(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
+                                            const wmr_kin_gains_t *gains, float a, float correction[2])
+{
+    return law(x_e, y_e, psi, xd_dot, yd_dot, gains, a, correction);
 }

@@ -93,7 +93,7 @@ wmr_vec2_t wmr_mrac_step(wmr_mrac_state_t *state, const wmr_mrac_params_t *param
     const wmr_vec2_t e = {h.x - state->h_m.x, h.y - state->h_m.y};
     wmr_vec2_t g = mat_vec(params->p, e);
     const float dz = params->dead_zone_m;
-    if (e.x * e.x + e.y * e.y < dz * dz) { /* |e| < dead zone, without a square root */
+    if (dz > 0.0f && e.x * e.x + e.y * e.y < dz * dz) { /* |e| < dead zone, without a square root */
         g.x = 0.0f;
         g.y = 0.0f;
     }
