@@ -89,7 +89,7 @@ noise_m = _number(float, 0.0, high=limits.MAX_NOISE_M, why=" m")
 samples = _number(int, 1, high=limits.MAX_SAMPLES)  # type: ignore[arg-type]
 epochs = _number(int, 1, high=limits.MAX_EPOCHS)  # type: ignore[arg-type]
 workers = _number(int, 1, high=limits.MAX_WORKERS)  # type: ignore[arg-type]
-speed_x = _number(float, 0.0, strict=True, high=limits.MAX_SPEED, why=" times real time")
+speed_x = _number(float, limits.MIN_SPEED, high=limits.MAX_SPEED, why=" times real time")
 
 
 def _controllers(spec: str) -> list[str]:

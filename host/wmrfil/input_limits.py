@@ -6,6 +6,8 @@ import stat
 from pathlib import Path
 
 from .errors import InputError
+from .fil.hil import HIL_SAMPLE_TIMEOUT_S
+from .protocol.messages import CONTROL_PERIOD_S
 
 MIN_DURATION_S = 0.1      # one control period: the shortest run that produces a sample
 MAX_DURATION_S = 3600.0   # one hour of robot time (sim, track, emulate --for, a CSV path's end)
@@ -16,6 +18,9 @@ MAX_CSV_BYTES = 64 * 1024 * 1024  # a CSV read whole: 64 MiB is about 2 million 
 MAX_SAMPLES = 1_000_000   # train --samples
 MAX_EPOCHS = 100_000      # train --epochs
 MAX_SPEED = 1000.0        # emulate --speed, times real time
+# ... and at least this: slower, a tick (one control period at the 10 Hz wheel loop) would come less
+# often than every half of the firmware's HIL sample timeout, which stops the wheels
+MIN_SPEED = CONTROL_PERIOD_S / (HIL_SAMPLE_TIMEOUT_S / 2)
 MAX_WORKERS = 256         # sweep --workers
 BAUD_RATES = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)
 PD_RATES_HZ = (10, 100)   # the firmware's supported wheel PD rates (firmware/config.mk)

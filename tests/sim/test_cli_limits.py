@@ -30,6 +30,7 @@ def _csv(tmp_path, name: str, text: str) -> str:
     (["emulate", "--pd-rate", "10.5"], "argument --pd-rate: invalid int value: '10.5'"),
     (["emulate", "--pd-rate", "50"], "argument --pd-rate: invalid choice: 50"),
     (["emulate", "--speed", "1e9"], "must be at most 1000 times real time"),
+    (["emulate", "--speed", "0.05"], "must be >= 0.1"),  # a tick per second at least: the HIL sample timeout
     (["train", "--samples", "1e9"], "not an integer: '1e9'"),
     (["train", "--samples", "10000000"], "must be at most 1e+06"),
     (["train", "--epochs", "10000000000"], "must be at most 100000"),

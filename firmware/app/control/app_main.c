@@ -25,6 +25,9 @@
 #define BASE_PERIOD_US (1000000u / (uint32_t)WMR_PD_RATE_HZ)
 #define CONTROL_PERIOD_US (1000000u / (uint32_t)WMR_CONTROL_RATE_HZ)
 #define PARAM_SETTLE_MS 500u
+/* HIL builds: a HIL_SENSOR must come within this much of the board's own clock while the wheels
+ * may turn (the one timeout not in firmware time: HIL_SENSOR is what advances that). */
+#define HIL_SAMPLE_TIMEOUT_MS 2000u
 
 /* An output port: frames are written whole or dropped (a partial frame would corrupt the
  * stream), with their own sequence numbers. */
@@ -111,9 +114,11 @@ static wmr_duties_t timed_tick(loop_t *loop, uint64_t time_us, uint32_t left, ui
     return d;
 }
 
-/* HIL io mode: each HIL_SENSOR is one base tick; the answer carries its tick number. */
-static void poll_hil(loop_t *loop)
+/* HIL io mode: each HIL_SENSOR is one base tick; the answer carries its tick number. Returns
+ * whether a sample came. */
+static bool poll_hil(loop_t *loop)
 {
+    bool sampled = false;
     for (unsigned c = 0u; c < MAX_CHUNKS_PER_POLL; c++) {
         uint8_t chunk[READ_CHUNK];
         const size_t n = hal_port_read(HAL_PORT_HIL, chunk, sizeof chunk);
@@ -124,6 +129,7 @@ static void poll_hil(loop_t *loop)
                 wmr_decode_hil_sensor(f->payload, f->payload_len, &sensor) != 0) {
                 continue;
             }
+            sampled = true;
             /* link frames that arrived before this sensor sample act before its tick */
             poll_link(loop);
             const wmr_duties_t d =
@@ -140,6 +146,7 @@ static void poll_hil(loop_t *loop)
             break;
         }
     }
+    return sampled;
 }
 
 /* The persistent record: the parameter image, then the link key block (docs/security.md). */
@@ -229,13 +236,19 @@ int app_main(void)
     uint32_t next_tick_us = hal_time_us();
     uint64_t firmware_time_us = 0u;
     param_saver_t saver = {0u, hal_time_ms()};
+    uint32_t hil_alive_ms = hal_time_ms(); /* the last sample, or the last moment at rest */
     for (;;) {
         hal_watchdog_kick();
         poll_link(&loop);
         store_params_if_changed(&loop.app, &loop.link_key, &saver, false);
         uint32_t wait_us = IDLE_WAIT_US;
         if (hil) {
-            poll_hil(&loop);
+            const uint32_t now_ms = hal_time_ms();
+            if (poll_hil(&loop) || !wmr_app_may_move(&loop.app)) {
+                hil_alive_ms = now_ms;
+            } else if ((uint32_t)(now_ms - hil_alive_ms) >= HIL_SAMPLE_TIMEOUT_MS) {
+                (void)wmr_app_hil_timeout(&loop.app, &loop.link_sink);
+            }
             if ((hil_was_open && hal_port_closed(HAL_PORT_HIL)) ||
                 (hal_port_closed(HAL_PORT_HIL) && hal_port_closed(HAL_PORT_LINK))) {
                 store_params_if_changed(&loop.app, &loop.link_key, &saver, true);

@@ -13,7 +13,7 @@
 #define MOTION_CLEARS                                                                     \
     ((uint32_t)WMR_FAULT_FLAGS_CMD_TIMEOUT | (uint32_t)WMR_FAULT_FLAGS_REF_UNDERRUN |     \
      (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE | (uint32_t)WMR_FAULT_FLAGS_CONTROL_ENVELOPE | \
-     (uint32_t)WMR_FAULT_FLAGS_WATCHDOG_RESET)
+     (uint32_t)WMR_FAULT_FLAGS_WATCHDOG_RESET | (uint32_t)WMR_FAULT_FLAGS_HIL_TIMEOUT)
 
 /* ---- small helpers ------------------------------------------------------------------ */
 
@@ -317,6 +317,32 @@ bool wmr_app_next_param_dump(wmr_app_t *app, wmr_msg_t *out)
 bool wmr_app_motors_stopped(const wmr_app_t *app)
 {
     return app->mode == WMR_MODE_ESTOP;
+}
+
+bool wmr_app_may_move(const wmr_app_t *app)
+{
+    return moving_mode(app->mode) || app->wheels_active;
+}
+
+bool wmr_app_hil_timeout(wmr_app_t *app, const wmr_app_sink_t *sink)
+{
+    if (!wmr_app_may_move(app)) {
+        return false;
+    }
+    app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_HIL_TIMEOUT;
+    if (app->mode != WMR_MODE_ESTOP) {
+        app->mode = WMR_MODE_IDLE;
+    }
+    stop_wheels_now(app);
+    /* TELEMETRY waits for a tick that is not coming: the host hears of it now */
+    wmr_msg_t m;
+    memset(&m.u.heartbeat, 0, sizeof m.u.heartbeat);
+    m.msg_id = WMR_MSG_HEARTBEAT;
+    m.u.heartbeat.uptime_ms = (uint32_t)(app->time_us / 1000u);
+    m.u.heartbeat.fault_flags = app->sticky_faults | app->report_faults;
+    m.u.heartbeat.mode = (uint8_t)app->mode;
+    send(sink, &m);
+    return true;
 }
 
 /* ---- the control step ------------------------------------------------------------- */

@@ -117,4 +117,13 @@ bool wmr_app_next_param_dump(wmr_app_t *app, wmr_msg_t *out);
 /* True while the motors must be off whatever the tick says (ESTOP). */
 bool wmr_app_motors_stopped(const wmr_app_t *app);
 
+/* True while the wheels may turn: TELEOP, TRACK, or a ramp-down under way. */
+bool wmr_app_may_move(const wmr_app_t *app);
+
+/* HIL builds: the emulator sent no HIL_SENSOR for the target loop's bound while the wheels may
+ * turn (nothing else advances the firmware clock, so the link timer cannot run out). Mode IDLE,
+ * wheels off, HIL_TIMEOUT latched until the next motion command, and a HEARTBEAT sent at once
+ * (TELEMETRY waits for a tick). Returns false, doing nothing, when the wheels are at rest. */
+bool wmr_app_hil_timeout(wmr_app_t *app, const wmr_app_sink_t *sink);
+
 #endif

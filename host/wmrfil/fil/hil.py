@@ -60,6 +60,10 @@ class FdPort:
         return [f.message for f in self.decoder.feed(data)]
 
 
+# The firmware's bound on the wall time between HIL samples while the wheels may turn: past it, it
+# stops them and raises HIL_TIMEOUT (app_main.c HIL_SAMPLE_TIMEOUT_MS; tests/fil/test_hil_timeout.py
+# holds the two equal until the protocol definition carries it).
+HIL_SAMPLE_TIMEOUT_S = 2.0
 BOOT_RESEND_S = 0.2  # the first HIL sample is resent this often until the firmware answers
 
 

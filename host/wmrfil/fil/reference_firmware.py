@@ -33,6 +33,7 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Esto
 from ..protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, CONTROL_RATE_HZ, DEFINITION_HASH,
                                  HEARTBEAT_EVERY_CONTROL_STEPS, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
                                  first_invalid_field)
+from .hil import HIL_SAMPLE_TIMEOUT_S
 from .supervisor import Supervisor, Verdict, check_adaptation, check_command
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
@@ -40,7 +41,7 @@ REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
 BUILD_ID = "python-twin"
 NO_END_STEP = 0xFFFFFFFF
 MOTION_CLEARS = (FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
-                 | FaultFlags.CONTROL_ENVELOPE | FaultFlags.WATCHDOG_RESET)
+                 | FaultFlags.CONTROL_ENVELOPE | FaultFlags.WATCHDOG_RESET | FaultFlags.HIL_TIMEOUT)
 
 
 def compiled_robot_params() -> dict[str, float]:
@@ -234,6 +235,20 @@ class FirmwareApp:
         self.wheels_active = False
         self.pd = PDState.reset((2,))
         self.duties = (0.0, 0.0)
+
+    def may_move(self) -> bool:
+        """TELEOP, TRACK, or a ramp-down under way (wmr_app_may_move)."""
+        return self.mode in (Mode.TELEOP, Mode.TRACK) or self.wheels_active
+
+    def hil_timeout(self, sink: Sink) -> bool:
+        """No HIL_SENSOR for HIL_SAMPLE_TIMEOUT_S while the wheels may turn (wmr_app_hil_timeout):
+        mode IDLE, wheels off, HIL_TIMEOUT latched, a HEARTBEAT at once. False when at rest."""
+        if not self.may_move():
+            return False
+        self._stop_on_fault(FaultFlags.HIL_TIMEOUT)
+        sink(Heartbeat(uptime_ms=(self.time_us // 1000) & 0xFFFFFFFF,
+                       fault_flags=int(self.sticky_faults | self.report_faults), mode=int(self.mode)))
+        return True
 
     def _stop_on_fault(self, fault: FaultFlags) -> None:
         """The supervisor's verdict on a control step's output: latch the fault, wheels off now."""
@@ -535,6 +550,7 @@ class PythonFirmware:
         self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)
         self.link_open = True
+        self.sampled = False  # a HIL_SENSOR came since the serve loop last looked
         for fd in (link_fd, hil_fd):
             os.set_blocking(fd, False)
 
@@ -573,6 +589,7 @@ class PythonFirmware:
             msg = frame.message
             if not isinstance(msg, HilSensor):
                 continue
+            self.sampled = True
             self.poll_link()  # link frames that arrived before this sample act before its tick
             steps_before = self.app.control_count
             start = time.perf_counter_ns()
@@ -586,7 +603,14 @@ class PythonFirmware:
         return True
 
     def serve(self, stop_event: threading.Event) -> None:
+        hil_alive = time.monotonic()  # the last sample, or the last moment at rest (app_main.c)
         while not stop_event.is_set():
+            now = time.monotonic()
+            if self.sampled or not self.app.may_move():
+                hil_alive = now
+            elif now - hil_alive >= HIL_SAMPLE_TIMEOUT_S:
+                self.app.hil_timeout(self.link_out.send)
+            self.sampled = False
             fds = [self.hil_fd] + ([self.link_fd] if self.link_open else [])
             outs = [o.fd for o in (self.link_out, self.hil_out) if o.pending]
             try:
