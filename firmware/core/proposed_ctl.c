@@ -10,7 +10,8 @@
 
 void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params)
 {
-    memset(params, 0, sizeof *params);
+    const wmr_proposed_ctl_params_t cleared = {.a = 0.0f}; /* word stores, not nano's byte memset */
+    *params = cleared;
     params->a = 0.2f;
     params->lx = 0.1f;
     params->ly = 0.1f;
@@ -43,7 +44,8 @@ void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
                               const wmr_proposed_ctl_params_t *params,
                               const wmr_proposed_ctl_inputs_t *in, wmr_proposed_ctl_output_t *out)
 {
-    memset(out, 0, sizeof *out);
+    const wmr_proposed_ctl_output_t cleared = {.kx = 0.0f}; /* word stores, not nano's byte memset */
+    *out = cleared;
     if (!wmr_proposed_ctl_params_valid(params)) {
         out->faults.bad_params = true;
         return;
