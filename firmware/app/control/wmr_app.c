@@ -69,6 +69,17 @@ static void send(const wmr_app_sink_t *sink, const wmr_msg_t *msg)
     }
 }
 
+static void send_heartbeat(const wmr_app_t *app, uint32_t faults, const wmr_app_sink_t *sink)
+{
+    wmr_msg_t m;
+    memset(&m.u.heartbeat, 0, sizeof m.u.heartbeat);
+    m.msg_id = WMR_MSG_HEARTBEAT;
+    m.u.heartbeat.uptime_ms = wmr_div_u64_low(app->time_us, 1000u);
+    m.u.heartbeat.fault_flags = faults;
+    m.u.heartbeat.mode = (uint8_t)app->mode;
+    send(sink, &m);
+}
+
 static void send_ack(const wmr_app_sink_t *sink, uint8_t msg_id, uint8_t seq)
 {
     wmr_msg_t m;
@@ -338,13 +349,7 @@ bool wmr_app_hil_timeout(wmr_app_t *app, const wmr_app_sink_t *sink)
     }
     stop_wheels_now(app);
     /* TELEMETRY waits for a tick that is not coming: the host hears of it now */
-    wmr_msg_t m;
-    memset(&m.u.heartbeat, 0, sizeof m.u.heartbeat);
-    m.msg_id = WMR_MSG_HEARTBEAT;
-    m.u.heartbeat.uptime_ms = (uint32_t)(app->time_us / 1000u);
-    m.u.heartbeat.fault_flags = app->sticky_faults | app->report_faults;
-    m.u.heartbeat.mode = (uint8_t)app->mode;
-    send(sink, &m);
+    send_heartbeat(app, app->sticky_faults | app->report_faults, sink);
     return true;
 }
 
@@ -475,12 +480,7 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     t->mode = (uint8_t)app->mode;
     send(sink, &m);
     if (app->control_count % WMR_HEARTBEAT_EVERY_CONTROL_STEPS == 0u) {
-        memset(&m.u.heartbeat, 0, sizeof m.u.heartbeat);
-        m.msg_id = WMR_MSG_HEARTBEAT;
-        m.u.heartbeat.uptime_ms = time_ms;
-        m.u.heartbeat.fault_flags = faults;
-        m.u.heartbeat.mode = (uint8_t)app->mode;
-        send(sink, &m);
+        send_heartbeat(app, faults, sink);
     }
     app->report_faults = 0u;
     app->link_errors_reported = app->link_errors_total;
