@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+from .fil.hil import HIL_SAMPLE_TIMEOUT_S
 from .errors import InputError
 from .link import Link, LinkError
 from .logs import Column, telemetry_log, write_log
@@ -109,11 +110,13 @@ ABORT_REASONS = (
     (FaultFlags.CONTROL_ENVELOPE, "the controller left its safe envelope (CONTROL_ENVELOPE)"),
     (FaultFlags.CMD_TIMEOUT, "its link timeout: no valid frame from the host for cmd_timeout_ms "
                              "(a lossy, echoing or stalled link)"),
+    (FaultFlags.HIL_TIMEOUT, f"its HIL sample timeout: the emulator sent no sensor sample for "
+                             f"{HIL_SAMPLE_TIMEOUT_S:g} s (HIL_TIMEOUT)"),
 )
 
 
 STOPPING_FAULTS = FaultFlags.ESTOP_ACTIVE | FaultFlags.NONFINITE_STATE | FaultFlags.CONTROL_ENVELOPE | \
-    FaultFlags.CMD_TIMEOUT
+    FaultFlags.CMD_TIMEOUT | FaultFlags.HIL_TIMEOUT
 
 
 def stopped_early(left: Telemetry, tracked: list[Telemetry], plan: TrackPlan) -> bool:

@@ -16,6 +16,7 @@ from wmrfil.fil.hil import HIL_SAMPLE_TIMEOUT_S
 from wmrfil.link import Link
 from wmrfil.protocol import Ack, FaultFlags, Heartbeat, Mode, Telemetry, VelocityCmd
 from wmrfil.resources import firmware_dir
+from wmrfil.track import TrackAborted, TrackSession, plan_track
 
 # How late the HEARTBEAT may come: the loop looks every 10 ms, but under QEMU on a loaded machine
 # the guest's SysTick clock falls behind the host's (measured 2.03 s and 3.37 s for the 2 s bound)
@@ -70,3 +71,22 @@ def test_no_sample_while_moving_stops_the_wheels_and_raises_hil_timeout(target: 
         link.request(VelocityCmd(u=0.1, w=0.0), (Ack,), "VELOCITY_CMD")
         robot.step(1)
         assert not last_telemetry(link).fault_flags & FaultFlags.HIL_TIMEOUT
+
+
+def test_a_track_whose_emulator_stalls_ends_with_the_reason() -> None:
+    """The emulator stalls for longer than the bound 2 s into a track and then carries on: the
+    host's track ends there (TrackAborted, exit 1) and says it was the HIL sample timeout."""
+    with EmulatedRobot(target="native") as robot, Link(robot.link_path) as link:
+        lockstep = robot.lockstep
+        assert lockstep is not None
+
+        def step() -> None:
+            if lockstep.tick_count == 20:
+                time.sleep(HIL_SAMPLE_TIMEOUT_S + 0.3)
+            robot.step(1)
+
+        session = TrackSession(link, step_robot=step, truth_h_at=lockstep.truth_h_at)
+        with pytest.raises(TrackAborted) as aborted:
+            session.run(plan_track("circle", "kinematic", 8.0))
+    assert re.match(r"the robot stopped tracking after (19|20) of 80 steps .*: its HIL sample timeout", str(aborted.value)), \
+        str(aborted.value)
