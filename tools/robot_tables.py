@@ -13,12 +13,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
 from wmrfil.controllers import CONTROLLER_NAMES  # noqa: E402
 from wmrfil.disturbances import parse_disturbance  # noqa: E402
 from wmrfil.experiments import Scenario, run_case  # noqa: E402
-from wmrfil.model import ROBOT_NAMES  # noqa: E402
+from wmrfil.robots import builtin_names  # noqa: E402
 from wmrfil.trajectories import PAPER_PATHS, trajectory_by_name  # noqa: E402
 
 
 def main() -> None:
-    robots = sys.argv[1].split(",") if len(sys.argv) > 1 else list(ROBOT_NAMES)
+    robots = sys.argv[1].split(",") if len(sys.argv) > 1 else builtin_names()
     names = " / ".join(CONTROLLER_NAMES)
     print(f"| robot | disturbance | " + " | ".join(f"{p} ({names})" for p in PAPER_PATHS) + " |")
     print("| --- " * (2 + len(PAPER_PATHS)) + "|")
