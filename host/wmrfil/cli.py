@@ -246,14 +246,17 @@ def _track_progress(display: Any, a: float) -> Callable[[Any, float], None]:
     return show
 
 
-def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none"):  # type: ignore[no-untyped-def]
-    """The robot on --port, or the emulated robot of the robot file that --emulator names (not started)."""
+def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none",  # type: ignore[no-untyped-def]
+                reads_every_step: bool = False):
+    """The robot on --port, or the emulated robot of the robot file that --emulator names (not started).
+    Its link is a socket (only this process talks to it) unless QEMU runs it and the command may
+    leave the link unread for a while (`reads_every_step`: TrackSession reads it every step)."""
     from .connect import open_robot
     from .disturbances import parse_disturbance
     if args.port:
         return open_robot("serial", port=args.port, baud=args.baud)
-    # only this process talks to it (robot.open_link()): a socket link, not a pty
-    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind="socket")
+    link_kind = "socket" if reads_every_step or args.emulator != "qemu" else "pty"
+    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind=link_kind)
 
 
 def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]
@@ -286,7 +289,7 @@ def cmd_track(args: argparse.Namespace) -> int:
     if args.controller == "proposed":
         _warn(model_warning(model_path(), robot_file))
     display = ProgressDisplay(enabled=not args.quiet)
-    with _open_robot(args, robot_file, args.disturbance) as robot, robot.open_link() as link:
+    with _open_robot(args, robot_file, args.disturbance, reads_every_step=True) as robot, robot.open_link() as link:
         if not robot.lockstep:  # an emulated robot is configured from the robot file when it starts
             _warn(mismatch_warning(link, robot_file))
         session = TrackSession(link, robot_file.a, step_robot=robot.step if robot.lockstep else None,

@@ -93,7 +93,9 @@ class EmulatedRobot:
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
     # "pty": a pty any serial client opens (link_path is its device); "socket": a socket whose other
     # end is this process's (link_path "fd:N", for Link), without the tty layer's hand-overs and,
-    # under QEMU, without the bridge's thread
+    # under QEMU, without the bridge's thread. Under QEMU the Link must then be read at least every
+    # control period (TrackSession does): QEMU sends a byte per write, each a socket buffer of its
+    # own, and blocks the guest once a few hundred unread bytes fill the socket
     link_kind: str = "pty"
 
     def __post_init__(self) -> None:
@@ -283,7 +285,9 @@ class EmulatedRobot:
             self.lockstep.run(ticks)
         except HilError as exc:
             self._check_alive()
-            raise EmulatorError(str(exc)) from None
+            hint = (" (QEMU blocks when its link socket fills: the link was not read for a while?)"
+                    if self.target == "qemu" and self.link_kind == "socket" else "")
+            raise EmulatorError(f"{exc}{hint}") from None
 
     def run_paced(self, speed: float = 1.0) -> None:
         """Tick in a background thread at `speed` times real time until close()."""
