@@ -46,7 +46,7 @@ def measure(path: str, controller: str, robot: str = "table2", target: str = "na
     # the firmware's PROPOSED is the paper's configuration: the simulator's `proposed-paper`
     sim_controller = SIM_NAME.get(controller, controller)
     case = run_case(sim_controller, trajectory_by_name(path), Scenario(plant=PlantKind.EMULATED, robot_name=robot))
-    with EmulatedRobot(target=target, robot=robot_file, link_kind="socket") as emulated:
+    with EmulatedRobot(target=target, robot=robot_file, link_kind="socket", share_cpu=True) as emulated:
         with Link(emulated.link_path) as link:
             result = TrackSession.for_emulated(link, emulated).run(plan_track(path, controller))
     fil = track_metrics(result)

@@ -257,7 +257,8 @@ def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none",
     if args.port:
         return open_robot("serial", port=args.port, baud=args.baud)
     link_kind = "socket" if reads_every_step or args.emulator != "qemu" else "pty"
-    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind=link_kind)
+    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind=link_kind,
+                           share_cpu=True)  # this thread steps it (fil/cpu_share.py)
 
 
 def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]

@@ -88,13 +88,14 @@ class EmulatedTarget:
     lockstep: bool = True
     robot_file: RobotFile | None = None  # default: the default robot
     link_kind: str = "pty"  # "socket" when only this process's Link talks to it (EmulatedRobot)
+    share_cpu: bool = False  # the firmware on the CPU of the thread that steps it (EmulatedRobot)
 
     def __post_init__(self) -> None:
         from .fil.emulated_robot import EmulatedRobot
         from .robots import load_robot
         self.robot = EmulatedRobot(target=self.name, disturbance=self.disturbance, pd_rate_hz=self.pd_rate_hz,
                                    link_fd=self.link_fd, robot=self.robot_file or load_robot(),
-                                   link_kind=self.link_kind)
+                                   link_kind=self.link_kind, share_cpu=self.share_cpu)
 
     @property
     def link_path(self) -> str:
@@ -154,10 +155,10 @@ class EmulatedTarget:
 def open_robot(name: str, port: str | None = None, baud: int = 115200,
                disturbance: Disturbance | None = None, pd_rate_hz: int | None = None,
                link_fd: int | None = None, robot_file: RobotFile | None = None,
-               link_kind: str = "pty") -> SerialRobot | EmulatedTarget:
+               link_kind: str = "pty", share_cpu: bool = False) -> SerialRobot | EmulatedTarget:
     """The robot called `name` (not started): `serial` (needs `port`) or one of EMULATORS, the
     emulated robot of `robot_file` (default: the default robot; `link_kind` "socket" when its link
-    is opened only by `open_link()` in this process)."""
+    is opened only by `open_link()` in this process; `share_cpu` when this thread steps it)."""
     if name == SERIAL:
         if not port:
             raise InputError("the serial robot needs a port (--port DEVICE or a pyserial URL)")
@@ -165,4 +166,4 @@ def open_robot(name: str, port: str | None = None, baud: int = 115200,
     if name not in EMULATORS:
         raise InputError(f"unknown robot '{name}' (known: {', '.join((*EMULATORS, SERIAL))})")
     return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd, robot_file=robot_file,
-                          link_kind=link_kind)
+                          link_kind=link_kind, share_cpu=share_cpu)

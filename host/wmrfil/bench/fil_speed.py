@@ -49,12 +49,13 @@ class FilSpeed:
         codec = "compiled C codec" if self.codec.startswith("compiled") else self.codec
         return (f"lockstep loop {self.wall_s:.3f} s wall for {self.steps} steps, best of {self.repeats} "
                 f"(median {self.median_speedup:.0f}x); whole `host-tool track {PATH} --emulator {self.target}` "
-                f"{self.command_s:.2f} s = {self.simulated_s / self.command_s:.0f}x; link on a socket, {codec}; "
+                f"{self.command_s:.2f} s = {self.simulated_s / self.command_s:.0f}x; link on a socket, host and "
+                f"firmware on one CPU, {codec}; "
                 f"load average {self.load:.2f}")
 
 
 def _lockstep_once(target: str, duration: float, robot_file: Robot) -> tuple[float, int]:
-    robot = EmulatedRobot(target=target, robot=robot_file, link_kind="socket").start()
+    robot = EmulatedRobot(target=target, robot=robot_file, link_kind="socket", share_cpu=True).start()
     try:
         link = Link(robot.link_path)
         session = TrackSession.for_emulated(link, robot)

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..disturbances import Disturbance
+from .cpu_share import CpuShare
 from .hil import FdPort, HilError, Lockstep
 from .link_bridge import LinkBridge, wait_taken
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
@@ -97,6 +98,9 @@ class EmulatedRobot:
     # control period (TrackSession does): QEMU sends a byte per write, each a socket buffer of its
     # own, and blocks the guest once a few hundred unread bytes fill the socket
     link_kind: str = "pty"
+    # the firmware process and the thread that starts the robot (and ticks it) on one CPU
+    # (fil/cpu_share.py); for a lockstep ticked by that thread, not for one of several robots in parallel
+    share_cpu: bool = False
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
@@ -120,6 +124,7 @@ class EmulatedRobot:
         self.lockstep: Lockstep | None = None
         self.link_bridge: LinkBridge | None = None  # QEMU's link on a pty (fil/link_bridge.py)
         self._before_sample: Callable[[], None] | None = None  # QEMU's link on a socket: wait_taken
+        self._cpu_share: CpuShare | None = None
         self.slipped_s = 0.0  # firmware time a paced robot let slip because its host stalled
         self.error: BaseException | None = None
 
@@ -144,6 +149,8 @@ class EmulatedRobot:
         a = self.plant_params.a
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
         hil_fd = FIRMWARES[self.target](self)
+        if self.share_cpu and self._proc is not None:
+            self._cpu_share = CpuShare(self._proc.pid)
         bridge = self.link_bridge
         self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period,
                                  before_sample=bridge.flush if bridge is not None else self._before_sample)
@@ -242,6 +249,8 @@ class EmulatedRobot:
         raise EmulatorError(f"could not connect to QEMU's {what} socket")
 
     def close(self) -> None:
+        if self._cpu_share is not None:
+            self._cpu_share.release()
         self._stop.set()
         if self._pacer:
             self._pacer.join(timeout=5)
@@ -295,6 +304,8 @@ class EmulatedRobot:
             raise EmulatorError(f"speed must be > 0, got {speed}")
 
         pacer = Pacer(self.base_period, speed)
+        if self._cpu_share is not None:  # the pacer thread ticks from now on, not the one pinned
+            self._cpu_share.release()
 
         def loop() -> None:
             try:

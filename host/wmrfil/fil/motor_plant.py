@@ -174,7 +174,7 @@ class MotorLevelPlant:
         st = self.state
         s = np.array([st.x, st.y, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right])
         t = _advance_rk4(s, st.t, dl, dr, seconds / n, n, self._constants)
-        self.state = MotorPlantState(t, *(float(v) for v in s))
+        self.state = MotorPlantState(t, *s.tolist())
 
     def advance_reference(self, duty_left: float, duty_right: float, seconds: float) -> None:
         """`advance` in plain Python through `derivative` (what the compiled one is tested against)."""

@@ -53,9 +53,9 @@ class CompiledCodec:
         if n > COBS_MAX_INPUT:
             return None
         cap = n + n // 254 + 1
-        out = ctypes.create_string_buffer(cap)
+        out = (ctypes.c_char * cap)()
         got = self.lib.wmr_cobs_encode(raw, n, out, cap)
-        return ctypes.string_at(out, got) if got > 0 else None
+        return out[:got] if got > 0 else None
 
     def cobs_decode(self, data: bytes) -> bytes | None:
         """The decoding, or None for input the C rejects (the caller says why: cobs.py)."""
@@ -65,9 +65,9 @@ class CompiledCodec:
             return b""
         if n > COBS_MAX_INPUT:
             return None
-        out = ctypes.create_string_buffer(n)  # decoding never lengthens
+        out = (ctypes.c_char * n)()  # decoding never lengthens
         got = self.lib.wmr_cobs_decode(raw, n, out, n)
-        return ctypes.string_at(out, got) if got >= 0 else None
+        return out[:got] if got >= 0 else None
 
 
 def _stale(firmware: Path, library: Path) -> bool:

@@ -56,13 +56,19 @@ if _compiled is None:
 else:
     _c_encode, _c_decode = _compiled.cobs_encode, _compiled.cobs_decode
 
+    # The reference costs about a quarter of a microsecond per zero-separated block and the C call
+    # a microsecond and a half whatever the size (measured): short frames with few zeros (HIL_SENSOR,
+    # HIL_ACTUATOR) are quicker in Python, TELEMETRY (about 40 zeros in 80 bytes) in C.
+    C_ENCODE_FROM_ZEROS = 8
+    C_DECODE_FROM_BYTES = 24
+
     def cobs_encode(data: bytes) -> bytes:
         """Encode data; the result holds no 0x00 (no delimiter is added)."""
-        out = _c_encode(data)
+        out = _c_encode(data) if data.count(0) >= C_ENCODE_FROM_ZEROS else None
         return cobs_encode_py(data) if out is None else out
 
     def cobs_decode(data: bytes) -> bytes:
         """Decode one COBS chunk (without its delimiter); ProtocolError if it is malformed."""
-        out = _c_decode(data)
+        out = _c_decode(data) if len(data) >= C_DECODE_FROM_BYTES else None
         # the C says only "malformed": the reference names the fault (and raises it)
         return cobs_decode_py(data) if out is None else out

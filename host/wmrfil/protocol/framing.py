@@ -36,9 +36,8 @@ FRAME_WIRE_MAX = CHUNK_MAX + 2  # both delimiters
 
 
 def frame_crc(body: bytes, crc_extra: int) -> int:
-    reg = crc32c_update(0xFFFFFFFF, body)
-    reg = crc32c_update(reg, struct.pack("<I", crc_extra))
-    return reg ^ 0xFFFFFFFF
+    # one pass (one call of the compiled CRC, protocol/ccodec.py) over body and seed
+    return crc32c_update(0xFFFFFFFF, bytes(body) + struct.pack("<I", crc_extra)) ^ 0xFFFFFFFF
 
 
 Sign = Callable[[bytes], bytes]  # header + payload -> header + payload + trailer
