@@ -9,13 +9,15 @@ DEFAULT_BOARD := wmr_f405
 BOARD ?= $(DEFAULT_BOARD)
 # Application folder under app/: control (the 10 Hz control application), echo (bring-up).
 APP ?= control
-# Size limits of the STM32 image (a port to an STM32F103C8-class part must also fit).
+# Size limits of the STM32 image (a port to an STM32F103C8-class part must also fit). The control
+# application keeps to issue 14's 8 KB of RAM (docs/firmware.md, "RAM"); the bring-up and bench
+# apps may use up to 20 KB (the bench apps hold extra messages and a decoder of their own).
 FLASH_LIMIT ?= 65536
-RAM_LIMIT ?= 20480
+RAM_LIMIT ?= $(if $(filter control,$(APP)),8192,20480)
 
 # Most instructions one 10 Hz control tick of the PROPOSED controller may take on the STM32
 # (`make tick-check`: tickbench under QEMU -icount; the issue's aim is 8000, docs/firmware.md).
-TICK_LIMIT ?= 9000
+TICK_LIMIT ?= 8100
 
 CC_NATIVE ?= gcc
 CROSS ?= arm-none-eabi-

@@ -36,11 +36,21 @@ typedef union {
 #error "dot50 assumes 50 hidden units (25 words, 5 LDM blocks of 5)"
 #endif
 
-/* acc + sum_j w_j a_j over 50 int16 pairs; *w moves on to the next row */
-static WMR_ALWAYS_INLINE int32_t dot50(const int16_t **w, const int16_t *a, int32_t acc)
+/* The low and high int16 of a weight pair word (generated/gain_mlp.h: low half first). */
+static inline int32_t pair_lo(int32_t w)
+{
+    return (int16_t)(uint16_t)((uint32_t)w & 0xffffu);
+}
+static inline int32_t pair_hi(int32_t w)
+{
+    return (int16_t)(uint16_t)((uint32_t)w >> 16);
+}
+
+/* acc + sum_j w_j a_j over 50 int16 pairs (25 words at *w); *w moves on past them */
+static WMR_ALWAYS_INLINE int32_t dot50(const int32_t **w, const int16_t *a, int32_t acc)
 {
 #if WMR_NN_DSP
-    const int16_t *wp = *w;
+    const int32_t *wp = *w;
     const int16_t *ap = a;
     /* 5 blocks: 5 weight words and 5 activation words in one LDM each, 5 SMLADs (10 MACs) */
 #define WMR_DOT_BLOCK                                                                            \
@@ -60,25 +70,23 @@ static WMR_ALWAYS_INLINE int32_t dot50(const int16_t **w, const int16_t *a, int3
     *w = wp;
     return acc;
 #else
-    const int16_t *row = *w;
-    for (size_t j = 0; j < GAIN_MLP_N_HIDDEN; j++) {
-        acc += (int32_t)row[j] * (int32_t)a[j];
+    const int32_t *row = *w;
+    for (size_t j = 0; j < GAIN_MLP_N_HIDDEN / 2u; j++) {
+        acc += pair_lo(row[j]) * (int32_t)a[2u * j] + pair_hi(row[j]) * (int32_t)a[2u * j + 1u];
     }
-    *w = row + GAIN_MLP_N_HIDDEN;
+    *w = row + GAIN_MLP_N_HIDDEN / 2u;
     return acc;
 #endif
 }
 
-/* acc + floor(x (w & 0xffff) / 2^16) + floor(x' (w >> 16) / 2^16): SMLAWB, SMLAWT */
-static WMR_ALWAYS_INLINE int32_t smlaw_pair(int32_t x_lo, int32_t x_hi, const int16_t *w, int32_t acc)
+/* acc + floor(x_lo lo(w) / 2^16) + floor(x_hi hi(w) / 2^16): SMLAWB, SMLAWT */
+static WMR_ALWAYS_INLINE int32_t smlaw_pair(int32_t x_lo, int32_t x_hi, int32_t w, int32_t acc)
 {
 #if WMR_NN_DSP
-    uint32_t pair;
-    memcpy(&pair, w, sizeof pair);
-    return __smlawt(x_hi, (int32_t)pair, __smlawb(x_lo, (int32_t)pair, acc));
+    return __smlawt(x_hi, w, __smlawb(x_lo, w, acc));
 #else
-    acc += (int32_t)(((int64_t)x_lo * w[0]) >> 16);
-    return acc + (int32_t)(((int64_t)x_hi * w[1]) >> 16);
+    acc += (int32_t)(((int64_t)x_lo * pair_lo(w)) >> 16);
+    return acc + (int32_t)(((int64_t)x_hi * pair_hi(w)) >> 16);
 #endif
 }
 
@@ -131,7 +139,100 @@ static WMR_ALWAYS_INLINE int16_t activation(int32_t acc, int32_t mult, int shift
 #error "the sigmoid table's range does not match the kernel's clamp"
 #endif
 
-/* h1 = sigmoid(L1 x_n): x_q = x_n 2^26 (int32), three weight pairs per row */
+#if WMR_NN_DSP
+/* The layers' row loops in assembly on the M4: GCC keeps the output pointer on the stack and
+ * reloads constants around the LDM blocks, which cost 5-7 instructions a row (docs/firmware.md).
+ * The same arithmetic as dot50 / smlaw_pair + activation() (the C of the portable build), so the
+ * gains are the same bits (tests/firmware/test_tick_gate.py: nn_hash). The table's and the
+ * stream's end addresses come from the literal pool (LDR =): every register is in use. */
+#define WMR_NN_ASM_LAYERS (GAIN_MLP_SHIFT2 > 32 && GAIN_MLP_SHIFT3 > 32 && GAIN_MLP_SIG_FRAC_BITS == 12)
+/* t from the 64-bit product in r5 (low) : r14 (high) into r5, saturated to 21 bits */
+#if GAIN_MLP_SHIFT1 > 32
+#define WMR_NN_REQUANT1 "ssat r5, #21, r14, asr %[s1]\n\t"
+#define WMR_NN_S1 (GAIN_MLP_SHIFT1 - 32)
+#elif GAIN_MLP_SHIFT1 == 32
+#define WMR_NN_REQUANT1 "ssat r5, #21, r14\n\t"
+#define WMR_NN_S1 1
+#else
+#define WMR_NN_REQUANT1 "lsr r5, r5, %[s1]\n\torr r5, r5, r14, lsl %[s1c]\n\tssat r5, #21, r5\n\t"
+#define WMR_NN_S1 GAIN_MLP_SHIFT1
+#endif
+/* the sigmoid of t (t in %0, table middle in %1; scratch %2, %3) stored through out, as activation() */
+#define WMR_NN_SIGMOID(t, tbl, x, y)                                                              \
+    "asr " y ", " t ", #12\n\t"                                                                  \
+    "ldr " y ", [" tbl ", " y ", lsl #1]\n\t"                                                    \
+    "ubfx " t ", " t ", #0, #12\n\t"                                                             \
+    "rsb " x ", " y ", " y ", ror #16\n\t"                                                       \
+    "smulbb " x ", " x ", " t "\n\t"                                                             \
+    "add " y ", " y ", " x ", asr #12\n\t"                                                       \
+    "strh " y ", [%[op]], #2\n\t"
+
+__attribute__((noinline)) static void layer1_rows(const int32_t xq[GAIN_MLP_N_INPUTS], int16_t h1[GAIN_MLP_N_HIDDEN])
+{
+    const int32_t *wp = gain_mlp_layer1;
+    int16_t *op = h1;
+    /* per row: LDM {B, w01, w23, w45, M}, six SMLAWx, requantise, the sigmoid: 23 instructions */
+    __asm__ volatile("1:\n\t"
+                     "ldmia %[wp]!, {r4, r5, r6, r8, r14}\n\t"
+                     "smlawb r4, %[x0], r5, r4\n\t"
+                     "smlawt r4, %[x1], r5, r4\n\t"
+                     "smlawb r4, %[x2], r6, r4\n\t"
+                     "smlawt r4, %[x3], r6, r4\n\t"
+                     "smlawb r4, %[x4], r8, r4\n\t"
+                     "smlawt r4, %[x5], r8, r4\n\t"
+                     "smull r5, r14, r4, r14\n\t" WMR_NN_REQUANT1
+                     "ldr r6, =%c[tbl]\n\t" WMR_NN_SIGMOID("r5", "r6", "r4", "r8")
+                     "ldr r4, =%c[end]\n\t"
+                     "cmp %[wp], r4\n\t"
+                     "bne 1b\n\t"
+                     : [wp] "+r"(wp), [op] "+r"(op)
+                     : [x0] "r"(xq[0]), [x1] "r"(xq[1]), [x2] "r"(xq[2]), [x3] "r"(xq[3]),
+                       [x4] "r"(xq[4]), [x5] "r"(xq[5]),
+                       [tbl] "i"(&gain_mlp_sigmoid[(GAIN_MLP_SIG_ENTRIES - 1) / 2]),
+                       [end] "i"(gain_mlp_layer1 + 5 * GAIN_MLP_N_HIDDEN),
+                       [s1] "i"(WMR_NN_S1), [s1c] "i"(32 - WMR_NN_S1)
+                     : "r4", "r5", "r6", "r8", "r14", "cc", "memory");
+}
+
+/* rows of a 50-input layer: per row B, 25 weight pairs in 5 LDM + SMLAD blocks, M, requantise
+ * (SSAT takes the shift beyond 32), the sigmoid: 52 instructions */
+#define WMR_NN_BLOCK                                                                               \
+    "ldmia %[wp]!, {r4-r8}\n\t"                                                                    \
+    "ldmia %[ap]!, {r9-r12, r14}\n\t"                                                              \
+    "smlad %[acc], r4, r9, %[acc]\n\t"                                                             \
+    "smlad %[acc], r5, r10, %[acc]\n\t"                                                            \
+    "smlad %[acc], r6, r11, %[acc]\n\t"                                                            \
+    "smlad %[acc], r7, r12, %[acc]\n\t"                                                            \
+    "smlad %[acc], r8, r14, %[acc]\n\t"
+#define WMR_NN_DENSE50(stream, in, out, rows, shift)                                                \
+    do {                                                                                           \
+        const int32_t *wp = (stream);                                                              \
+        const int16_t *ap = (in);                                                                  \
+        int16_t *op = (out);                                                                       \
+        int32_t acc;                                                                               \
+        __asm__ volatile("1:\n\t"                                                                  \
+                         "ldr %[acc], [%[wp]], #4\n\t" WMR_NN_BLOCK WMR_NN_BLOCK WMR_NN_BLOCK     \
+                             WMR_NN_BLOCK WMR_NN_BLOCK                                             \
+                         "sub %[ap], %[ap], #100\n\t"                                              \
+                         "ldr r4, [%[wp]], #4\n\t"                                                 \
+                         "smull r5, r6, %[acc], r4\n\t"                                            \
+                         "ssat r6, #21, r6, asr %[s]\n\t"                                          \
+                         "ldr r7, =%c[tbl]\n\t" WMR_NN_SIGMOID("r6", "r7", "r5", "r8")            \
+                         "ldr r4, =%c[end]\n\t"                                                    \
+                         "cmp %[wp], r4\n\t"                                                       \
+                         "bne 1b\n\t"                                                              \
+                         : [acc] "=&r"(acc), [wp] "+r"(wp), [ap] "+r"(ap), [op] "+r"(op)           \
+                         : [tbl] "i"(&gain_mlp_sigmoid[(GAIN_MLP_SIG_ENTRIES - 1) / 2]),          \
+                           [end] "i"((stream) + 27 * (rows)), [s] "i"((shift) - 32)                \
+                         : "r4", "r5", "r6", "r7", "r8", "r9", "r10", "r11", "r12", "r14", "cc",   \
+                           "memory");                                                              \
+    } while (0)
+#else
+#define WMR_NN_ASM_LAYERS 0
+#endif
+
+/* h1 = sigmoid(L1 x_n): x_q = x_n 2^26 (int32); each row of the stream is B, three weight pairs
+ * and M (5 words) */
 static void layer1(const float x_n[GAIN_MLP_N_INPUTS], int16_t h1[GAIN_MLP_N_HIDDEN])
 {
     int32_t xq[GAIN_MLP_N_INPUTS];
@@ -141,32 +242,49 @@ static void layer1(const float x_n[GAIN_MLP_N_INPUTS], int16_t h1[GAIN_MLP_N_HID
                                                    : ((v < -GAIN_MLP_INPUT_LIMIT) ? -GAIN_MLP_INPUT_LIMIT : v);
         xq[j] = (int32_t)(c * (float)(1L << GAIN_MLP_INPUT_FRAC_BITS)); /* exact, truncated */
     }
-    const int16_t *w = gain_mlp_w1;
-    for (size_t i = 0; i < GAIN_MLP_N_HIDDEN; i++, w += GAIN_MLP_N_INPUTS) {
-        int32_t acc = smlaw_pair(xq[0], xq[1], w, gain_mlp_rows1[2u * i]);
-        acc = smlaw_pair(xq[2], xq[3], w + 2, acc);
-        acc = smlaw_pair(xq[4], xq[5], w + 4, acc);
-        h1[i] = activation(acc, gain_mlp_rows1[2u * i + 1u], GAIN_MLP_SHIFT1);
+#if WMR_NN_ASM_LAYERS
+    layer1_rows(xq, h1);
+#else
+    const int32_t *row = gain_mlp_layer1;
+    for (size_t i = 0; i < GAIN_MLP_N_HIDDEN; i++, row += 5) {
+        int32_t acc = smlaw_pair(xq[0], xq[1], row[1], row[0]);
+        acc = smlaw_pair(xq[2], xq[3], row[2], acc);
+        acc = smlaw_pair(xq[4], xq[5], row[3], acc);
+        h1[i] = activation(acc, row[4], GAIN_MLP_SHIFT1);
     }
+#endif
 }
 #if GAIN_MLP_N_INPUTS != 6
 #error "layer1 is written for 6 inputs"
 #endif
 
+/* layers 2 and 3: each row of the stream is B, 25 weight pairs and M (27 words) */
 static void layer2(const int16_t h1[GAIN_MLP_N_HIDDEN], int16_t h2[GAIN_MLP_N_HIDDEN])
 {
-    const int16_t *w = gain_mlp_w2;
+#if WMR_NN_ASM_LAYERS
+    WMR_NN_DENSE50(gain_mlp_layer2, h1, h2, GAIN_MLP_N_HIDDEN, GAIN_MLP_SHIFT2);
+#else
+    const int32_t *w = gain_mlp_layer2;
     for (size_t i = 0; i < GAIN_MLP_N_HIDDEN; i++) {
-        h2[i] = activation(dot50(&w, h1, gain_mlp_rows2[2u * i]), gain_mlp_rows2[2u * i + 1u], GAIN_MLP_SHIFT2);
+        const int32_t bias = *w++;
+        const int32_t acc = dot50(&w, h1, bias);
+        h2[i] = activation(acc, *w++, GAIN_MLP_SHIFT2);
     }
+#endif
 }
 
 static void layer3(const int16_t h2[GAIN_MLP_N_HIDDEN], int16_t out[GAIN_MLP_N_OUTPUTS])
 {
-    const int16_t *w = gain_mlp_w3;
+#if WMR_NN_ASM_LAYERS
+    WMR_NN_DENSE50(gain_mlp_layer3, h2, out, GAIN_MLP_N_OUTPUTS, GAIN_MLP_SHIFT3);
+#else
+    const int32_t *w = gain_mlp_layer3;
     for (size_t i = 0; i < GAIN_MLP_N_OUTPUTS; i++) {
-        out[i] = activation(dot50(&w, h2, gain_mlp_rows3[2u * i]), gain_mlp_rows3[2u * i + 1u], GAIN_MLP_SHIFT3);
+        const int32_t bias = *w++;
+        const int32_t acc = dot50(&w, h2, bias);
+        out[i] = activation(acc, *w++, GAIN_MLP_SHIFT3);
     }
+#endif
 }
 
 /* unit_i = sigmoid(L3 sigmoid(L2 sigmoid(L1 x_n))) */

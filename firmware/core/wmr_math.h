@@ -67,6 +67,20 @@ static inline uint32_t wmr_div_u64_low(uint64_t t, uint32_t d)
     return ((x1 / d) << 16) + x0 / d;
 }
 
+/* ceil(v) as a uint32_t, 0 for v <= 0 or NaN, UINT32_MAX from 2^32 - 256 on (libm's ceilf is
+ * 140 B): below 2^24 the truncation and its float are exact, above every float is whole. */
+static inline uint32_t wmr_ceil_u32(float v)
+{
+    if (!(v > 0.0f)) {
+        return 0u;
+    }
+    if (v >= 4294967040.0f) { /* the largest float below 2^32 */
+        return UINT32_MAX;
+    }
+    const uint32_t n = (uint32_t)v;
+    return ((float)n < v) ? n + 1u : n;
+}
+
 /* Bounded-range trigonometry for the control tick (core/wmr_trig.c; docs/firmware.md): sin and
  * cos of one angle together, about 1 ulp for |x| < WMR_TRIG_RANGE (beyond, x is first reduced by
  * the float 2 pi: see wmr_trig.c); tanh within 2 ulp. libm's versions carry a 3 KB large-argument reduction and cost

@@ -4,6 +4,24 @@
 
 #include "wmr_bytes.h"
 
+#if defined(__ARM_FEATURE_SIMD32) && defined(__GNUC__)
+/* Bit 7 of each byte of the result is set where that byte of w is 0x00, nowhere else (as the
+ * portable form below): UADD8 of 0xFF to every byte sets its GE flag exactly when the byte is
+ * not zero (it carries), SEL takes 0x00 from the first operand for those bytes and 0x80 from the
+ * second for the others: two instructions where the portable form takes five. */
+static inline uint32_t wmr_zero_bytes_(uint32_t w)
+{
+    uint32_t sum;
+    uint32_t mask;
+    __asm__("uadd8 %0, %2, %3\n\t"
+            "sel %1, %4, %5"
+            : "=&r"(sum), "=r"(mask)
+            : "r"(w), "r"(0xFFFFFFFFu), "r"(0u), "r"(0x80808080u)
+            : "cc");
+    (void)sum;
+    return mask;
+}
+#else
 /* Bit 7 of each byte of the result is set where that byte of w is 0x00, nowhere else: exact for
  * every byte, unlike (w - 0x01010101) & ~w, whose borrow can mark a 0x01 above a zero. */
 static inline uint32_t wmr_zero_bytes_(uint32_t w)
@@ -11,6 +29,7 @@ static inline uint32_t wmr_zero_bytes_(uint32_t w)
     const uint32_t t = ((w & 0x7F7F7F7Fu) + 0x7F7F7F7Fu) | w;
     return ~(t | 0x7F7F7F7Fu);
 }
+#endif
 
 /* Position (0-3, from the lowest address) of the lowest zero byte a wmr_zero_bytes_ mask marks. */
 static inline unsigned wmr_first_marked_(uint32_t mask)

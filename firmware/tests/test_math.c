@@ -60,3 +60,20 @@ void test_atan2(void)
     CHECK(fabsf(wmr_atan2f(inf, 1.0f) - 1.57079633f) == 0.0f);
     CHECK(isnan(wmr_atan2f(NAN, 1.0f)) && isnan(wmr_atan2f(1.0f, NAN)));
 }
+
+/* wmr_ceil_u32 against ceilf over whole numbers, halves and their float neighbours. */
+void test_ceil_u32(void)
+{
+    int wrong = 0;
+    for (uint32_t k = 0u; k < 100000u; k++) {
+        const float v = (float)k * 0.37f;
+        const float probes[3] = {v, nextafterf(v, 0.0f), nextafterf(v, 1e30f)};
+        for (int i = 0; i < 3; i++) {
+            wrong += wmr_ceil_u32(probes[i]) != (uint32_t)ceilf(probes[i]);
+        }
+    }
+    CHECK(wrong == 0);
+    CHECK(wmr_ceil_u32(-0.5f) == 0u && wmr_ceil_u32(NAN) == 0u && wmr_ceil_u32(0.0f) == 0u);
+    CHECK(wmr_ceil_u32(16777217.0f) == 16777216u); /* the float is 2^24 */
+    CHECK(wmr_ceil_u32(3.0e9f) == 3000000000u && wmr_ceil_u32(1e12f) == UINT32_MAX);
+}

@@ -16,7 +16,7 @@ def stm32_sizes(output: str) -> tuple[int, int]:
     match = SIZE_LINE.search(output)
     assert match, f"no SIZE line in the make output:\n{output}"
     flash, ram, flash_limit, ram_limit = map(int, match.groups())
-    assert (flash_limit, ram_limit) == (64 * 1024, 20 * 1024)
+    assert flash_limit == 64 * 1024 and ram_limit in (8 * 1024, 20 * 1024)  # 8 KB: the control app
     return flash, ram
 
 
@@ -106,8 +106,9 @@ def test_size_report_by_module_adds_up() -> None:
     }
     assert rows["total"] == (flash, ram)
     assert sum(f for name, (f, _) in rows.items() if name != "total") == flash
-    assert rows["stack (reserved)"] == (0, 4096)
-    assert rows["targets/stm32f4/usart"][1] >= 2048  # the four USART rings
+    stack = re.search(r"^STACK_SIZE = (\d+);", (FIRMWARE / "targets/stm32f4/stm32f405.ld").read_text(), re.M)
+    assert stack and rows["stack (reserved)"] == (0, int(stack.group(1)))
+    assert rows["targets/stm32f4/usart"][1] >= 1536  # the four USART rings
     assert "core/ring" in rows and "app/echo" in rows
 
 

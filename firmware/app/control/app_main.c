@@ -220,7 +220,9 @@ int app_main(void)
     loop.link_sink.send = port_send;
     loop.link_sink.ctx = &loop.link_out;
 
-    const bool hil = hal_io_mode() == HAL_IO_HIL;
+    /* WMR_HIL is the build's io mode (hal_io_mode() says the same at run time): with HIL=0 the
+     * HIL branch is dead code and the linker drops it (issue 14: flash) */
+    const bool hil = WMR_HIL != 0 && hal_io_mode() == HAL_IO_HIL;
     const bool hil_was_open = !hal_port_closed(HAL_PORT_HIL);
     hal_motor_set_duty(0.0f, 0.0f);
     hal_motor_enable(!hil);

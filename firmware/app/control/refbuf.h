@@ -15,7 +15,10 @@
 
 #include "wmr_messages.h"
 
-#define WMR_REFBUF_CAPACITY 128u
+/* Samples stored: the host streams REF_AHEAD (host/wmrfil/track.py, 40) samples ahead of the
+ * path time, so at most REF_AHEAD plus the pair in use are held; 64 leaves a batch (11) and more
+ * to spare (tests/firmware/test_budget.py checks the relation), in 1,280 bytes. */
+#define WMR_REFBUF_CAPACITY 64u
 
 typedef struct {
     wmr_ref_sample_t samples[WMR_REFBUF_CAPACITY];

@@ -189,7 +189,7 @@ static void on_track_start(wmr_app_t *app, const wmr_track_start_t *msg)
     if (msg->duration > 0.0f) {
         /* ceil(duration / Ts) with a little slack, so float32 and float64 agree */
         app->track_end_step =
-            (uint32_t)ceilf(msg->duration * (float)WMR_CONTROL_RATE_HZ - 1.0e-3f);
+            wmr_ceil_u32(msg->duration * (float)WMR_CONTROL_RATE_HZ - 1.0e-3f);
     }
     /* the point h at the path frame's origin, heading +x (docs/firmware-app.md) */
     wmr_odometry_init(&app->odometry, -app->params.a, 0.0f, 0.0f, app->odometry.counts_left,

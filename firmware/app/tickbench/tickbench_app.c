@@ -67,7 +67,7 @@ static void host_frame(wmr_app_t *app, const wmr_msg_t *msg, uint8_t seq,
 {
     uint8_t wire[WMR_FRAME_WIRE_MAX];
     const int n = wmr_msg_pack(msg, seq, wire, sizeof wire); /* as the host packs it */
-    wmr_decoder_t dec;
+    static wmr_decoder_t dec; /* static: as line in app_main */
     wmr_decoder_init(&dec, &wmr_protocol);
     for (int i = 0; i < n; i++) {
         const wmr_frame_t *f = wmr_decoder_feed_byte(&dec, wire[i]);
@@ -116,7 +116,7 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
     bench_sink_t out = {0u, 0u, 0u};
     const wmr_app_sink_t sink = {pack_send, &out};
 
-    wmr_msg_t start;
+    static wmr_msg_t start; /* static, as the host frames below (stack: stm32f405.ld) */
     memset(&start, 0, sizeof start);
     start.msg_id = WMR_MSG_TRACK_START;
     start.u.track_start.path = (uint8_t)WMR_PATH_KIND_CIRCLE;
@@ -126,7 +126,7 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
     start.u.track_start.duration = 0.0f; /* until TRACK_STOP: every tick of the run tracks */
     host_frame(app, &start, 0u, &sink);
 
-    wmr_msg_t beat;
+    static wmr_msg_t beat;
     memset(&beat, 0, sizeof beat);
     beat.msg_id = WMR_MSG_HOST_HEARTBEAT;
     beat.u.host_heartbeat.mode = (uint8_t)WMR_MODE_TRACK;
@@ -267,7 +267,7 @@ int app_main(void)
     const uint32_t pack_mean = pack_cost_mean();
     const float error_mm = 1000.0f * tot.worst_late_error;
 
-    char line[400];
+    static char line[400]; /* static: the stack is sized for the control app (stm32f405.ld) */
     size_t len = field_uint(line, 0u, sizeof line, "tickbench ticks=", ticks);
     len = field_uint(line, len, sizeof line, " runs=", BENCH_RUNS);
     len = field_uint(line, len, sizeof line, " pd_steps=", (uint32_t)WMR_BASE_TICKS_PER_CONTROL);

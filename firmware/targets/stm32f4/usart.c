@@ -16,10 +16,16 @@ typedef struct {
     volatile uint32_t rx_dropped;
 } usart_port_t;
 
-/* Ring sizes (powers of two), bytes. Link RX holds more than one 100 ms tick of 115200 baud
- * (~1150 bytes), so a slow tick never loses streamed input. */
-#define LINK_RX_SIZE 2048u
-#define LINK_TX_SIZE 1024u
+/* Ring sizes (powers of two), bytes; docs/firmware.md ("RAM") has the reasoning. The main loop
+ * empties link RX every pass, and its longest pass without a flash write is a control tick plus
+ * the frames of one poll (under 0.2 ms at 168 MHz; 115200 baud brings 11.5 bytes a ms), so 512
+ * bytes hold 44 ms of input: more than two of the largest frames (REF_POSES, 252 bytes on the
+ * wire) and 200 times the longest pass. (A flash write stalls the CPU, interrupts included: no
+ * ring size helps there, and it only happens at rest.) Link TX holds a TELEMETRY and HEARTBEAT
+ * (about 110 bytes a step) four times over; the PARAM_GET 255 dump only queues while a whole
+ * largest frame fits. */
+#define LINK_RX_SIZE 512u
+#define LINK_TX_SIZE 512u
 #define HIL_RX_SIZE 256u
 #define HIL_TX_SIZE 256u
 

@@ -44,9 +44,29 @@ def _activation_lines(nn_gains: Path) -> range:
     return range(start, end + 1)
 
 
-def _part(source: str, line: int, symbol: str, activation: range) -> str:
+def _sigmoid_addresses(elf: Path) -> set[int]:
+    """Addresses of the sigmoid in the layers' assembly row loops (core/nn_gains.c), whose
+    instructions all carry the line of their asm statement: from each SSAT (the requantised t's
+    clamp) to the STRH that stores the activation."""
+    tool = shutil.which("arm-none-eabi-objdump")
+    if tool is None:
+        raise ProfileError("arm-none-eabi-objdump is not installed (run tools/bootstrap)")
+    text = subprocess.run([tool, "-d", "--no-show-raw-insn", str(elf)], capture_output=True, text=True,
+                          check=True).stdout
+    out: set[int] = set()
+    inside = False
+    for m in re.finditer(r"^\s*([0-9a-f]+):\s+(\S+)", text, re.M):
+        mnemonic = m.group(2)
+        inside = inside or mnemonic.startswith("ssat")
+        if inside:
+            out.add(int(m.group(1), 16))
+            inside = not mnemonic.startswith("strh")
+    return out
+
+
+def _part(source: str, line: int, symbol: str, activation: range, sigmoid: bool = False) -> str:
     if source.endswith("core/nn_gains.c"):
-        return "MLP sigmoid" if line in activation else "MLP dense"
+        return "MLP sigmoid" if line in activation or sigmoid else "MLP dense"
     if source.endswith("arm_acle.h"):  # SMLAWB/SMLAWT, inlined only into the MLP's layer 1
         return "MLP dense"
     if source.endswith("core/mrac.c"):
@@ -134,11 +154,12 @@ def profile(fw: Path, build: Path) -> TickProfile:
     per_tick, by_address = trace_ticks(elf)
     sources = _sources(elf, sorted({a for a, _ in by_address}))
     activation = _activation_lines(fw / "core" / "nn_gains.c")
+    sigmoid = _sigmoid_addresses(elf)
     parts: Counter[str] = Counter()
     functions: Counter[str] = Counter()
     for (address, symbol), n in by_address.items():
         source, line = sources[address]
-        parts[_part(source, line, symbol, activation)] += n
+        parts[_part(source, line, symbol, activation, address in sigmoid)] += n
         functions[symbol] += n
     n = len(per_tick)
     if sum(parts.values()) != sum(per_tick):

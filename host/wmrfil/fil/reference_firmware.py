@@ -36,7 +36,7 @@ from ..protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, CONTROL_RAT
 from .supervisor import Supervisor, Verdict, check_adaptation, check_command
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
-REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
+REFBUF_CAPACITY = 64  # WMR_REFBUF_CAPACITY (tests/firmware/test_budget.py checks they agree)
 BUILD_ID = "python-twin"
 NO_END_STEP = 0xFFFFFFFF
 MOTION_CLEARS = (FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE

@@ -144,6 +144,18 @@ def _array(c_type: str, name: str, values: np.ndarray, fmt, per_line: int) -> st
     return f"static const {c_type} {name}[{len(flat)}] = {{\n{_rows(flat, per_line)}\n}};\n"
 
 
+def layer_stream(layer: QuantisedLayer) -> np.ndarray:
+    """A layer as the kernel reads it, front to back, one int32 word at a time: per row the
+    accumulator's start B_i, the int16 weights two to a word (SMLAD and SMLAWB/SMLAWT take such
+    pairs; little-endian, the first in the low half) and the multiplier M_i. One pointer walks it:
+    LDM blocks take the weights, and the row's constants need no second pointer (docs/firmware.md)."""
+    q = layer.q.astype(np.int64)
+    if q.shape[1] % 2:
+        raise ExportError("the kernel reads weights in pairs: a layer needs an even number of inputs")
+    pairs = q[:, 1::2] * 65536 + (q[:, 0::2] & 0xFFFF)  # the int32 the two int16 halves make
+    return np.column_stack([layer.bias, pairs, layer.mult]).astype(np.int64)
+
+
 def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> str:
     """firmware/generated/gain_mlp.h: dims, normalisation, gain range, the kernel's weights and
     constants (learn/gain_kernel.py), the sigmoid table, and the float weights (build option)."""
@@ -179,12 +191,6 @@ def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> s
         f"#define GAIN_MLP_ACT_ONE {gk.ACT_ONE}",
         *(f"#define GAIN_MLP_SHIFT{n} {layer.shift}" for n, layer in enumerate(qm.layers, start=1)),
         "",
-        "#if defined(__GNUC__)",
-        "#define GAIN_MLP_WORD_ALIGNED __attribute__((aligned(4))) /* read as int16 pairs */",
-        "#else",
-        "#define GAIN_MLP_WORD_ALIGNED",
-        "#endif",
-        "",
         _array("float", "gain_mlp_input_mean", w.input_mean, c_float, 6),
         _array("float", "gain_mlp_input_std", w.input_std, c_float, 6),
         _array("float", "gain_mlp_gain_min", w.gain_min, c_float, 6),
@@ -195,11 +201,9 @@ def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> s
         _array("int16_t", "gain_mlp_sigmoid", gk.sigmoid_table(), str, 16),
     ]
     for n, layer in enumerate(qm.layers, start=1):
-        out.append(_array("int16_t", f"gain_mlp_w{n}", layer.q, str, 12).replace(
-            f"gain_mlp_w{n}[{layer.q.size}]", f"gain_mlp_w{n}[{layer.q.size}] GAIN_MLP_WORD_ALIGNED"))
-        rows = np.column_stack([layer.bias, layer.mult])  # one LDRD per row: {bias_i, mult_i}
-        out.append("/* per row: the accumulator's start (bias) and the multiplier to t */")
-        out.append(_array("int32_t", f"gain_mlp_rows{n}", rows, str, 8))
+        out.append(f"/* layer {n}, row by row: B_i, the weights in pairs (w_i,2j in the low half, w_i,2j+1 in "
+                   "the high one), M_i */")
+        out.append(_array("int32_t", f"gain_mlp_layer{n}", layer_stream(layer), str, 8))
     out.append("#else /* float weights, as in the ONNX file */")
     for n, (w_name, b_name) in enumerate(LAYERS, start=1):
         out.append(_array("float", f"gain_mlp_w{n}_f", getattr(w, w_name), c_float, 6))
