@@ -1,5 +1,6 @@
 """The emulated robot: the firmware (native build, the STM32 image under QEMU, or its Python twin)
-with its HIL port wired to the motor-level plant and its link port on a pty any serial client opens.
+with its HIL port wired to the motor-level plant and its link port on a pty any serial client opens,
+or, for a Link in this process, on a socket (`link_kind="socket"`: faster, docs/emulator.md).
 """
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from typing import Callable
 
 from ..disturbances import Disturbance
 from .hil import FdPort, HilError, Lockstep
-from .link_bridge import LinkBridge
+from .link_bridge import LinkBridge, wait_taken
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from ..errors import WmrError
 from ..resources import firmware_dir
@@ -90,6 +91,10 @@ class EmulatedRobot:
     pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
+    # "pty": a pty any serial client opens (link_path is its device); "socket": a socket whose other
+    # end is this process's (link_path "fd:N", for Link), without the tty layer's hand-overs and,
+    # under QEMU, without the bridge's thread
+    link_kind: str = "pty"
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
@@ -101,6 +106,8 @@ class EmulatedRobot:
             self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
+        if self.link_kind not in LINK_KINDS:
+            raise EmulatorError(f"unknown link kind '{self.link_kind}' (known: {', '.join(LINK_KINDS)})")
         self.link_path = ""
         self._proc: subprocess.Popen[bytes] | None = None
         self._thread: threading.Thread | None = None
@@ -109,7 +116,8 @@ class EmulatedRobot:
         self._fds: list[int] = []
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
         self.lockstep: Lockstep | None = None
-        self.link_bridge: LinkBridge | None = None  # QEMU's link (fil/link_bridge.py)
+        self.link_bridge: LinkBridge | None = None  # QEMU's link on a pty (fil/link_bridge.py)
+        self._before_sample: Callable[[], None] | None = None  # QEMU's link on a socket: wait_taken
         self.slipped_s = 0.0  # firmware time a paced robot let slip because its host stalled
         self.error: BaseException | None = None
 
@@ -136,27 +144,31 @@ class EmulatedRobot:
         hil_fd = FIRMWARES[self.target](self)
         bridge = self.link_bridge
         self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period,
-                                 before_sample=bridge.flush if bridge is not None else None)
+                                 before_sample=bridge.flush if bridge is not None else self._before_sample)
         if self.link_fd is None:
             self._configure()
         return self
 
     def _link_pty(self) -> int:
-        """The firmware's end of the link (the caller's --link fd, or a new raw pty whose other end
-        is `link_path`)."""
+        """The firmware's end of the link (the caller's --link fd, a socket whose other end is ours
+        (`link_path` fd:N), or a new raw pty whose other end is `link_path`)."""
         if self.link_fd is not None:
             link_master = os.dup(self.link_fd)
             self._fds.append(link_master)
             self.link_path = f"fd:{self.link_fd}"
             return link_master
+        if self.link_kind == "socket":
+            ours, theirs = self._socket_pair()
+            self.link_path = f"fd:{ours}"
+            return theirs
         link_master, link_slave = os.openpty()
         tty.setraw(link_slave)
         self._fds += [link_master, link_slave]
         self.link_path = os.ttyname(link_slave)
         return link_master
 
-    def _hil_pair(self) -> tuple[int, int]:
-        """(our end, the firmware's end) of the HIL byte stream."""
+    def _socket_pair(self) -> tuple[int, int]:
+        """(our end, the firmware's end) of a byte stream (the HIL port, a socket link)."""
         ours, theirs = socket.socketpair()
         pair = (ours.detach(), theirs.detach())
         self._fds += list(pair)
@@ -164,7 +176,7 @@ class EmulatedRobot:
 
     def _start_native(self) -> int:
         link_fd = self._link_pty()
-        hil_fd, theirs_fd = self._hil_pair()
+        hil_fd, theirs_fd = self._socket_pair()
         binary = self.firmware_path or build_firmware("native", self.pd_rate_hz)
         self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}"],
                                       pass_fds=(link_fd, theirs_fd), stdout=subprocess.DEVNULL,
@@ -182,7 +194,7 @@ class EmulatedRobot:
         # a TRACK_START the host waits 3 x 1 s for
         MracDesign.from_gains(MracGains())
         link_fd = self._link_pty()
-        hil_fd, theirs_fd = self._hil_pair()
+        hil_fd, theirs_fd = self._socket_pair()
         twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)
         self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
         self._thread.start()
@@ -204,7 +216,11 @@ class EmulatedRobot:
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
         link_fd = self._connect_qemu_socket(link_sock, "USART1 (link)")
         self._fds.append(link_fd)
-        self.link_bridge = LinkBridge(self._link_pty(), link_fd)
+        if self.link_kind == "socket":  # this process's Link writes to QEMU's socket itself
+            self.link_path = f"fd:{link_fd}"
+            self._before_sample = lambda: wait_taken(link_fd)
+        else:
+            self.link_bridge = LinkBridge(self._link_pty(), link_fd)
         return self._connect_qemu_socket(hil_sock, "USART2 (HIL)")
 
     def _connect_qemu_socket(self, path: str, what: str) -> int:
@@ -290,6 +306,8 @@ class EmulatedRobot:
         self._pacer = threading.Thread(target=loop, daemon=True)
         self._pacer.start()
 
+
+LINK_KINDS = ("pty", "socket")
 
 # The firmware an emulated robot runs, by name: each starts it with its link on `link_path` and
 # returns our end of its HIL port.
