@@ -17,6 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "host"))
 from wmrfil.fil.emulated_robot import EmulatedRobot  # noqa: E402
 from wmrfil.fil.fault_campaign import run_faulty_track  # noqa: E402
 from wmrfil.fil.faults import Fault  # noqa: E402
+from wmrfil.fil.reference_firmware import compiled_robot_params  # noqa: E402
 from wmrfil.errors import WmrError  # noqa: E402
 from wmrfil.link import Link  # noqa: E402
 from wmrfil.protocol import Ack, ErrorCode, Nack, ParamSet, TrackStart, lookup_param  # noqa: E402
@@ -75,9 +76,11 @@ def main() -> int:
         start: TrackStart = plan_track("circle", "kinematic", 30.0).start
         link.request(start, (), "TRACK_START")
         robot.step(1)
+        booted = compiled_robot_params()  # a robot parameter's default is the robot file's
         for pname in LOCKED_IN_TRACK:
             spec = lookup_param(pname)
-            print(f"| {pname} (in TRACK) | {spec.default:g} | {answer(link, pname, spec.default)} |")
+            value = spec.default if spec.default is not None else booted[pname]
+            print(f"| {pname} (in TRACK) | {value:g} | {answer(link, pname, value)} |")
     return 0
 
 

@@ -65,6 +65,7 @@ DIRECTIONS = ("host_to_fw", "fw_to_host")
 PORTS = ("host", "hil")
 NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 MAX_MSG_ID = 255
+ROBOT_DEFAULT = "robot file"  # a parameter's default that the robot file gives (generated/robot_params.h)
 
 
 class DefinitionError(Exception):
@@ -132,7 +133,7 @@ class Param:
     unit: str
     min: float
     max: float
-    default: float
+    default: float | None      # None: default = "robot file" (the robot's value, not the protocol's)
     description: str
     locked_while_moving: bool  # PARAM_SET refused (BAD_STATE) in TELEOP and TRACK
     read_only: bool            # PARAM_SET always refused (BAD_STATE)
@@ -357,11 +358,17 @@ def load_definition(path: Path) -> Definition:
         ptype = _need(rp, "type", where)
         if ptype not in PARAM_TYPES:
             raise DefinitionError(f"{where}: type must be one of {PARAM_TYPES}")
-        lo, hi, df = (f32(_need(rp, k, where)) for k in ("min", "max", "default"))
-        if not lo <= df <= hi:
-            raise DefinitionError(f"{where}: default {df} outside [{lo}, {hi}]")
+        lo, hi = (f32(_need(rp, k, where)) for k in ("min", "max"))
+        raw_default = _need(rp, "default", where)
+        df: float | None = None  # None: the robot file's value (firmware/generated/robot_params.h)
+        if raw_default != ROBOT_DEFAULT:
+            if isinstance(raw_default, bool) or not isinstance(raw_default, (int, float)):
+                raise DefinitionError(f"{where}: default must be a number or \"{ROBOT_DEFAULT}\"")
+            df = f32(raw_default)
+            if not lo <= df <= hi:
+                raise DefinitionError(f"{where}: default {df} outside [{lo}, {hi}]")
         if ptype != "F32":
-            if lo < 0 or any(v != int(v) for v in (lo, hi, df)) or hi > 2**24:
+            if lo < 0 or any(v != int(v) for v in (lo, hi, df if df is not None else 0)) or hi > 2**24:
                 raise DefinitionError(f"{where}: integer parameter limits must be integers in "
                                       "[0, 2^24] (exact in float32)")
         if ptype == "BOOL" and (lo, hi) != (0.0, 1.0):

@@ -1,12 +1,14 @@
 /* Generated from robot file table2 (built-in table2.toml) by host-tool export --robot;
  * do not edit, regenerate. The firmware's compiled-in robot parameters (protocol names),
- * applied over protocol/wmr.toml's defaults at boot (app/control/app_main.c). */
+ * the defaults protocol/wmr.toml leaves to the robot file (app/control/app_main.c applies
+ * them at boot; BUILD_INFO reports the name and hash). */
 #ifndef WMR_GENERATED_ROBOT_PARAMS_H
 #define WMR_GENERATED_ROBOT_PARAMS_H
 
 #include "wmr_params.h"
 
 #define WMR_ROBOT_NAME "table2"
+#define WMR_ROBOT_FILE_HASH 0x0B746613u /* SHA-256 of the file's text, first 4 bytes LE */
 
 static inline void wmr_robot_params_defaults(wmr_params_t *params)
 {

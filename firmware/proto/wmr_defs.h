@@ -5,7 +5,7 @@
 #define WMR_DEFS_H
 
 #define WMR_PROTOCOL_VERSION 1u
-#define WMR_DEFINITION_HASH 0x793C87A5u
+#define WMR_DEFINITION_HASH 0x0CD1AE12u
 #define WMR_MAX_PAYLOAD 240u
 
 /* Clock (docs/timing.md): the control step, one TELEMETRY per step; the firmware's HEARTBEAT;

@@ -12,6 +12,8 @@ static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
     {0x04u, 2u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0xFAD71988u, "ACK"},
     {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x9438D887u, "NACK"},
     {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x99EE5F93u, "HOST_HEARTBEAT"},
+    {0x07u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x67615006u, "BUILD_INFO_REQUEST"},
+    {0x08u, 36u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x0B84F228u, "BUILD_INFO"},
     {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x3FD9576Bu, "ESTOP"},
     {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x7750548Bu, "VELOCITY_CMD"},
     {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xE0608B65u, "TRACK_START"},
@@ -393,6 +395,98 @@ int wmr_pack_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t seq, uint8_
         return len;
     }
     return wmr_frame_encode(WMR_MSG_HOST_HEARTBEAT, seq, payload, (size_t)len, out, cap);
+}
+
+int wmr_encode_build_info_request(const wmr_build_info_request_t *msg, uint8_t *payload, size_t cap)
+{
+    if (msg == NULL || payload == NULL) {
+        return WMR_E_ARG;
+    }
+    (void)cap;
+    return wmr_trimmed_(payload, WMR_SIZE_BUILD_INFO_REQUEST);
+}
+
+int wmr_decode_build_info_request(const uint8_t *payload, size_t len, wmr_build_info_request_t *msg)
+{
+    (void)payload;
+    if (msg == NULL) {
+        return WMR_E_ARG;
+    }
+    if (len > 0u) {
+        return WMR_E_LENGTH;
+    }
+    memset(msg, 0, sizeof *msg);
+    return 0;
+}
+
+wmr_error_code_t wmr_validate_build_info_request(const wmr_build_info_request_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    (void)bad_field;
+    return WMR_ERROR_CODE_OK;
+}
+
+int wmr_pack_build_info_request(const wmr_build_info_request_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    uint8_t payload[WMR_SIZE_BUILD_INFO_REQUEST + 1u] = {0};
+    int len = wmr_encode_build_info_request(msg, payload, sizeof payload);
+    if (len < 0) {
+        return len;
+    }
+    return wmr_frame_encode(WMR_MSG_BUILD_INFO_REQUEST, seq, payload, (size_t)len, out, cap);
+}
+
+int wmr_encode_build_info(const wmr_build_info_t *msg, uint8_t *payload, size_t cap)
+{
+    if (msg == NULL || payload == NULL) {
+        return WMR_E_ARG;
+    }
+    if (cap < WMR_SIZE_BUILD_INFO) {
+        return WMR_E_BUFFER;
+    }
+    memcpy(&payload[0], msg->robot_name, 32u);
+    wmr_put_u32(&payload[32], msg->robot_hash);
+    return wmr_trimmed_(payload, WMR_SIZE_BUILD_INFO);
+}
+
+int wmr_decode_build_info(const uint8_t *payload, size_t len, wmr_build_info_t *msg)
+{
+    uint8_t full[WMR_SIZE_BUILD_INFO + 1u]; /* +1: C99 has no zero-length arrays */
+    if (msg == NULL || (payload == NULL && len > 0u)) {
+        return WMR_E_ARG;
+    }
+    if (len > WMR_SIZE_BUILD_INFO) {
+        return WMR_E_LENGTH;
+    }
+    memset(full, 0, sizeof full);
+    if (len > 0u) {
+        memcpy(full, payload, len);
+    }
+    memset(msg, 0, sizeof *msg);
+    memcpy(msg->robot_name, &full[0], 32u);
+    msg->robot_hash = wmr_get_u32(&full[32]);
+    return 0;
+}
+
+wmr_error_code_t wmr_validate_build_info(const wmr_build_info_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    (void)bad_field;
+    return WMR_ERROR_CODE_OK;
+}
+
+int wmr_pack_build_info(const wmr_build_info_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    uint8_t payload[WMR_SIZE_BUILD_INFO + 1u];
+    int len = wmr_encode_build_info(msg, payload, sizeof payload);
+    if (len < 0) {
+        return len;
+    }
+    return wmr_frame_encode(WMR_MSG_BUILD_INFO, seq, payload, (size_t)len, out, cap);
 }
 
 int wmr_encode_estop(const wmr_estop_t *msg, uint8_t *payload, size_t cap)
@@ -1191,6 +1285,10 @@ int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap)
         return wmr_encode_nack(&msg->u.nack, payload, cap);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_encode_host_heartbeat(&msg->u.host_heartbeat, payload, cap);
+    case WMR_MSG_BUILD_INFO_REQUEST:
+        return wmr_encode_build_info_request(&msg->u.build_info_request, payload, cap);
+    case WMR_MSG_BUILD_INFO:
+        return wmr_encode_build_info(&msg->u.build_info, payload, cap);
     case WMR_MSG_ESTOP:
         return wmr_encode_estop(&msg->u.estop, payload, cap);
     case WMR_MSG_VELOCITY_CMD:
@@ -1237,6 +1335,10 @@ wmr_error_code_t wmr_msg_validate(const wmr_msg_t *msg, uint8_t *bad_field)
         return wmr_validate_nack(&msg->u.nack, bad_field);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_validate_host_heartbeat(&msg->u.host_heartbeat, bad_field);
+    case WMR_MSG_BUILD_INFO_REQUEST:
+        return wmr_validate_build_info_request(&msg->u.build_info_request, bad_field);
+    case WMR_MSG_BUILD_INFO:
+        return wmr_validate_build_info(&msg->u.build_info, bad_field);
     case WMR_MSG_ESTOP:
         return wmr_validate_estop(&msg->u.estop, bad_field);
     case WMR_MSG_VELOCITY_CMD:
@@ -1284,6 +1386,10 @@ int wmr_msg_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
         return wmr_pack_nack(&msg->u.nack, seq, out, cap);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_pack_host_heartbeat(&msg->u.host_heartbeat, seq, out, cap);
+    case WMR_MSG_BUILD_INFO_REQUEST:
+        return wmr_pack_build_info_request(&msg->u.build_info_request, seq, out, cap);
+    case WMR_MSG_BUILD_INFO:
+        return wmr_pack_build_info(&msg->u.build_info, seq, out, cap);
     case WMR_MSG_ESTOP:
         return wmr_pack_estop(&msg->u.estop, seq, out, cap);
     case WMR_MSG_VELOCITY_CMD:
@@ -1332,6 +1438,10 @@ int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t
         return wmr_decode_nack(payload, len, &msg->u.nack);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_decode_host_heartbeat(payload, len, &msg->u.host_heartbeat);
+    case WMR_MSG_BUILD_INFO_REQUEST:
+        return wmr_decode_build_info_request(payload, len, &msg->u.build_info_request);
+    case WMR_MSG_BUILD_INFO:
+        return wmr_decode_build_info(payload, len, &msg->u.build_info);
     case WMR_MSG_ESTOP:
         return wmr_decode_estop(payload, len, &msg->u.estop);
     case WMR_MSG_VELOCITY_CMD:
@@ -1370,6 +1480,8 @@ wmr_error_code_t wmr_fw_validate(const wmr_msg_t *msg, uint8_t *bad_field)
         return wmr_validate_version_request(&msg->u.version_request, bad_field);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_validate_host_heartbeat(&msg->u.host_heartbeat, bad_field);
+    case WMR_MSG_BUILD_INFO_REQUEST:
+        return wmr_validate_build_info_request(&msg->u.build_info_request, bad_field);
     case WMR_MSG_ESTOP:
         return wmr_validate_estop(&msg->u.estop, bad_field);
     case WMR_MSG_VELOCITY_CMD:
@@ -1407,6 +1519,8 @@ int wmr_fw_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
         return wmr_pack_ack(&msg->u.ack, seq, out, cap);
     case WMR_MSG_NACK:
         return wmr_pack_nack(&msg->u.nack, seq, out, cap);
+    case WMR_MSG_BUILD_INFO:
+        return wmr_pack_build_info(&msg->u.build_info, seq, out, cap);
     case WMR_MSG_PARAM_VALUE:
         return wmr_pack_param_value(&msg->u.param_value, seq, out, cap);
     case WMR_MSG_TELEMETRY:
@@ -1431,6 +1545,8 @@ int wmr_fw_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t 
         return wmr_decode_version_request(payload, len, &msg->u.version_request);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_decode_host_heartbeat(payload, len, &msg->u.host_heartbeat);
+    case WMR_MSG_BUILD_INFO_REQUEST:
+        return wmr_decode_build_info_request(payload, len, &msg->u.build_info_request);
     case WMR_MSG_ESTOP:
         return wmr_decode_estop(payload, len, &msg->u.estop);
     case WMR_MSG_VELOCITY_CMD:

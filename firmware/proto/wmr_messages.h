@@ -12,7 +12,7 @@
 extern "C" {
 #endif
 
-#define WMR_MSG_COUNT 17u
+#define WMR_MSG_COUNT 19u
 
 /* Operating mode of the firmware.
  */
@@ -98,6 +98,8 @@ typedef enum {
 #define WMR_MSG_ACK 0x04u
 #define WMR_MSG_NACK 0x05u
 #define WMR_MSG_HOST_HEARTBEAT 0x06u
+#define WMR_MSG_BUILD_INFO_REQUEST 0x07u
+#define WMR_MSG_BUILD_INFO 0x08u
 #define WMR_MSG_ESTOP 0x10u
 #define WMR_MSG_VELOCITY_CMD 0x11u
 #define WMR_MSG_TRACK_START 0x12u
@@ -117,6 +119,8 @@ typedef enum {
 #define WMR_SIZE_ACK 2u
 #define WMR_SIZE_NACK 4u
 #define WMR_SIZE_HOST_HEARTBEAT 5u
+#define WMR_SIZE_BUILD_INFO_REQUEST 0u
+#define WMR_SIZE_BUILD_INFO 36u
 #define WMR_SIZE_ESTOP 1u
 #define WMR_SIZE_VELOCITY_CMD 8u
 #define WMR_SIZE_TRACK_START 34u
@@ -219,6 +223,21 @@ typedef struct {
     uint32_t uptime_ms; /* ms: Host time since its session began (wraps). */
     uint8_t mode; /* The mode the host expects the firmware to be in. */
 } wmr_host_heartbeat_t;
+
+/* BUILD_INFO_REQUEST (0x07, 0 bytes): Asks for BUILD_INFO: what the firmware was built with,
+ * beyond VERSION. Answered in any mode.
+ */
+typedef struct {
+    uint8_t unused_; /* no fields: C99 needs a member */
+} wmr_build_info_request_t;
+
+/* BUILD_INFO (0x08, 36 bytes): Reply to BUILD_INFO_REQUEST: the robot file whose parameters the
+ * firmware boots with (firmware/generated/robot_params.h, written by host-tool export --robot).
+ */
+typedef struct {
+    char robot_name[32]; /* The robot file's name (truncated to 32 bytes). */
+    uint32_t robot_hash; /* First 4 bytes (little-endian) of the SHA-256 of the robot file's text. */
+} wmr_build_info_t;
 
 /* ESTOP (0x10, 1 bytes): Emergency stop (ENGAGE, the zero-length frame) or release. Always obeyed,
  * in any mode.
@@ -349,6 +368,8 @@ typedef struct {
         wmr_ack_t ack;
         wmr_nack_t nack;
         wmr_host_heartbeat_t host_heartbeat;
+        wmr_build_info_request_t build_info_request;
+        wmr_build_info_t build_info;
         wmr_estop_t estop;
         wmr_velocity_cmd_t velocity_cmd;
         wmr_track_start_t track_start;
@@ -434,6 +455,14 @@ int wmr_encode_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *payload,
 int wmr_decode_host_heartbeat(const uint8_t *payload, size_t len, wmr_host_heartbeat_t *msg);
 wmr_error_code_t wmr_validate_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *bad_field);
 int wmr_pack_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_build_info_request(const wmr_build_info_request_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_build_info_request(const uint8_t *payload, size_t len, wmr_build_info_request_t *msg);
+wmr_error_code_t wmr_validate_build_info_request(const wmr_build_info_request_t *msg, uint8_t *bad_field);
+int wmr_pack_build_info_request(const wmr_build_info_request_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_build_info(const wmr_build_info_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_build_info(const uint8_t *payload, size_t len, wmr_build_info_t *msg);
+wmr_error_code_t wmr_validate_build_info(const wmr_build_info_t *msg, uint8_t *bad_field);
+int wmr_pack_build_info(const wmr_build_info_t *msg, uint8_t seq, uint8_t *out, size_t cap);
 int wmr_encode_estop(const wmr_estop_t *msg, uint8_t *payload, size_t cap);
 int wmr_decode_estop(const uint8_t *payload, size_t len, wmr_estop_t *msg);
 wmr_error_code_t wmr_validate_estop(const wmr_estop_t *msg, uint8_t *bad_field);

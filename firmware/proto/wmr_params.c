@@ -5,27 +5,27 @@
 #include <string.h>
 
 const wmr_param_info_t wmr_param_table[WMR_PARAM_COUNT] = {
-    {0u, WMR_PARAM_TYPE_F32, "kx", "1/s", 0.0010000000474974513f, 5.0f, 4.0f, 0u, 0u},
-    {1u, WMR_PARAM_TYPE_F32, "ky", "1/s", 0.0010000000474974513f, 5.0f, 5.0f, 0u, 0u},
-    {2u, WMR_PARAM_TYPE_F32, "lx", "m/s", 0.009999999776482582f, 10.0f, 0.10000000149011612f, 0u, 0u},
-    {3u, WMR_PARAM_TYPE_F32, "ly", "m/s", 0.009999999776482582f, 10.0f, 0.10000000149011612f, 0u, 0u},
-    {4u, WMR_PARAM_TYPE_F32, "a", "m", 0.009999999776482582f, 2.0f, 0.20000000298023224f, 1u, 0u},
-    {5u, WMR_PARAM_TYPE_F32, "wheel_radius", "m", 0.004999999888241291f, 0.5f, 0.05000000074505806f, 1u, 0u},
-    {6u, WMR_PARAM_TYPE_F32, "track", "m", 0.05000000074505806f, 2.0f, 0.30000001192092896f, 1u, 0u},
-    {7u, WMR_PARAM_TYPE_U32, "counts_per_rev", "counts", 1.0f, 1000000.0f, 1320.0f, 1u, 0u},
-    {8u, WMR_PARAM_TYPE_F32, "u_max", "m/s", 0.009999999776482582f, 10.0f, 1.75f, 1u, 0u},
-    {9u, WMR_PARAM_TYPE_F32, "w_max", "rad/s", 0.009999999776482582f, 20.0f, 1.75f, 1u, 0u},
-    {10u, WMR_PARAM_TYPE_F32, "du_max", "m/s^2", 0.0f, 100.0f, 0.0f, 1u, 0u},
-    {11u, WMR_PARAM_TYPE_F32, "dw_max", "rad/s^2", 0.0f, 100.0f, 0.0f, 1u, 0u},
-    {12u, WMR_PARAM_TYPE_F32, "pd_kp", "s/rad", 0.0f, 0.10000000149011612f, 0.05000000074505806f, 1u, 0u},
-    {13u, WMR_PARAM_TYPE_F32, "pd_kd", "s^2/rad", 0.0f, 0.0010000000474974513f, 0.0f, 1u, 0u},
-    {14u, WMR_PARAM_TYPE_F32, "pd_kff", "s/rad", 0.0f, 10.0f, 0.02500000037252903f, 1u, 0u},
-    {15u, WMR_PARAM_TYPE_F32, "mrac_gamma", "1", 0.0f, 10.0f, 5.0f, 1u, 0u},
-    {16u, WMR_PARAM_TYPE_F32, "mrac_sigma", "1/s", 0.0f, 10.0f, 0.019999999552965164f, 1u, 0u},
-    {17u, WMR_PARAM_TYPE_ENUM, "mrac_mode", "1", 0.0f, 2.0f, 1.0f, 1u, 0u},
-    {18u, WMR_PARAM_TYPE_U32, "cmd_timeout_ms", "ms", 300.0f, 500.0f, 500.0f, 1u, 0u},
-    {19u, WMR_PARAM_TYPE_BOOL, "nn_enable", "1", 0.0f, 1.0f, 1.0f, 1u, 0u},
-    {20u, WMR_PARAM_TYPE_ENUM, "param_storage", "", 0.0f, 1.0f, 0.0f, 1u, 1u},
+    {0u, WMR_PARAM_TYPE_F32, "kx", "1/s", 0.0010000000474974513f, 5.0f, 4.0f, 0u, 0u, 0u},
+    {1u, WMR_PARAM_TYPE_F32, "ky", "1/s", 0.0010000000474974513f, 5.0f, 5.0f, 0u, 0u, 0u},
+    {2u, WMR_PARAM_TYPE_F32, "lx", "m/s", 0.009999999776482582f, 10.0f, 0.10000000149011612f, 0u, 0u, 0u},
+    {3u, WMR_PARAM_TYPE_F32, "ly", "m/s", 0.009999999776482582f, 10.0f, 0.10000000149011612f, 0u, 0u, 0u},
+    {4u, WMR_PARAM_TYPE_F32, "a", "m", 0.009999999776482582f, 2.0f, 0.0f, 1u, 0u, 1u},
+    {5u, WMR_PARAM_TYPE_F32, "wheel_radius", "m", 0.004999999888241291f, 0.5f, 0.0f, 1u, 0u, 1u},
+    {6u, WMR_PARAM_TYPE_F32, "track", "m", 0.05000000074505806f, 2.0f, 0.0f, 1u, 0u, 1u},
+    {7u, WMR_PARAM_TYPE_U32, "counts_per_rev", "counts", 1.0f, 1000000.0f, 0.0f, 1u, 0u, 1u},
+    {8u, WMR_PARAM_TYPE_F32, "u_max", "m/s", 0.009999999776482582f, 10.0f, 0.0f, 1u, 0u, 1u},
+    {9u, WMR_PARAM_TYPE_F32, "w_max", "rad/s", 0.009999999776482582f, 20.0f, 0.0f, 1u, 0u, 1u},
+    {10u, WMR_PARAM_TYPE_F32, "du_max", "m/s^2", 0.0f, 100.0f, 0.0f, 1u, 0u, 1u},
+    {11u, WMR_PARAM_TYPE_F32, "dw_max", "rad/s^2", 0.0f, 100.0f, 0.0f, 1u, 0u, 1u},
+    {12u, WMR_PARAM_TYPE_F32, "pd_kp", "s/rad", 0.0f, 0.10000000149011612f, 0.0f, 1u, 0u, 1u},
+    {13u, WMR_PARAM_TYPE_F32, "pd_kd", "s^2/rad", 0.0f, 0.0010000000474974513f, 0.0f, 1u, 0u, 1u},
+    {14u, WMR_PARAM_TYPE_F32, "pd_kff", "s/rad", 0.0f, 10.0f, 0.0f, 1u, 0u, 1u},
+    {15u, WMR_PARAM_TYPE_F32, "mrac_gamma", "1", 0.0f, 10.0f, 5.0f, 1u, 0u, 0u},
+    {16u, WMR_PARAM_TYPE_F32, "mrac_sigma", "1/s", 0.0f, 10.0f, 0.019999999552965164f, 1u, 0u, 0u},
+    {17u, WMR_PARAM_TYPE_ENUM, "mrac_mode", "1", 0.0f, 2.0f, 1.0f, 1u, 0u, 0u},
+    {18u, WMR_PARAM_TYPE_U32, "cmd_timeout_ms", "ms", 300.0f, 500.0f, 500.0f, 1u, 0u, 0u},
+    {19u, WMR_PARAM_TYPE_BOOL, "nn_enable", "1", 0.0f, 1.0f, 1.0f, 1u, 0u, 0u},
+    {20u, WMR_PARAM_TYPE_ENUM, "param_storage", "", 0.0f, 1.0f, 0.0f, 1u, 1u, 0u},
 };
 
 int wmr_param_index(uint8_t id)
@@ -66,21 +66,11 @@ void wmr_params_defaults(wmr_params_t *params)
     if (params == NULL) {
         return;
     }
+    memset(params, 0, sizeof *params); /* the robot's parameters: generated/robot_params.h */
     params->kx = 4.0f;
     params->ky = 5.0f;
     params->lx = 0.10000000149011612f;
     params->ly = 0.10000000149011612f;
-    params->a = 0.20000000298023224f;
-    params->wheel_radius = 0.05000000074505806f;
-    params->track = 0.30000001192092896f;
-    params->counts_per_rev = 1320u;
-    params->u_max = 1.75f;
-    params->w_max = 1.75f;
-    params->du_max = 0.0f;
-    params->dw_max = 0.0f;
-    params->pd_kp = 0.05000000074505806f;
-    params->pd_kd = 0.0f;
-    params->pd_kff = 0.02500000037252903f;
     params->mrac_gamma = 5.0f;
     params->mrac_sigma = 0.019999999552965164f;
     params->mrac_mode = 1u;

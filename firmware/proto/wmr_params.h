@@ -43,9 +43,10 @@ typedef struct {
     const char *unit;
     float min;
     float max;
-    float default_value;
+    float default_value;         /* what wmr_params_defaults sets (0 when default_from_robot) */
     uint8_t locked_while_moving; /* PARAM_SET refused (BAD_STATE) in TELEOP and TRACK */
     uint8_t read_only;           /* PARAM_SET always refused (BAD_STATE) */
+    uint8_t default_from_robot;  /* the default is the robot file's (generated/robot_params.h) */
 } wmr_param_info_t;
 
 /* The table, ordered by index (what PARAM_VALUE.index reports). */
@@ -83,6 +84,10 @@ int wmr_param_index(uint8_t id);
 /* WMR_ERROR_CODE_OK, _UNKNOWN_PARAM, or _BAD_RANGE (outside [min, max], not finite, or
    not integral for U32 / BOOL / ENUM). */
 wmr_error_code_t wmr_param_check(uint8_t id, float value);
+/* The protocol's defaults. The robot's parameters (default_from_robot: a, wheel_radius, track,
+ * counts_per_rev, u_max, w_max, du_max, dw_max, pd_kp, pd_kd, pd_kff) are 0 here: the firmware
+ * applies wmr_robot_params_defaults (generated/robot_params.h) next.
+ */
 void wmr_params_defaults(wmr_params_t *params);
 /* Reads parameter id as a float32. */
 wmr_error_code_t wmr_params_get(const wmr_params_t *params, uint8_t id, float *value);

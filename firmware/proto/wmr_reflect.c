@@ -32,6 +32,11 @@ static const wmr_leaf_t leaves_host_heartbeat_[2] = {
     {"mode", WMR_KIND_U8, (uint16_t)(offsetof(wmr_host_heartbeat_t, mode)), 0u},
 };
 
+static const wmr_leaf_t leaves_build_info_[2] = {
+    {"robot_name", WMR_KIND_CHAR, (uint16_t)(offsetof(wmr_build_info_t, robot_name)), 32u},
+    {"robot_hash", WMR_KIND_U32, (uint16_t)(offsetof(wmr_build_info_t, robot_hash)), 0u},
+};
+
 static const wmr_leaf_t leaves_estop_[1] = {
     {"action", WMR_KIND_U8, (uint16_t)(offsetof(wmr_estop_t, action)), 0u},
 };
@@ -176,6 +181,8 @@ static const wmr_msg_reflect_t reflect_table_[WMR_MSG_COUNT] = {
     {WMR_MSG_ACK, "ACK", 2u, leaves_ack_},
     {WMR_MSG_NACK, "NACK", 4u, leaves_nack_},
     {WMR_MSG_HOST_HEARTBEAT, "HOST_HEARTBEAT", 2u, leaves_host_heartbeat_},
+    {WMR_MSG_BUILD_INFO_REQUEST, "BUILD_INFO_REQUEST", 0u, NULL},
+    {WMR_MSG_BUILD_INFO, "BUILD_INFO", 2u, leaves_build_info_},
     {WMR_MSG_ESTOP, "ESTOP", 1u, leaves_estop_},
     {WMR_MSG_VELOCITY_CMD, "VELOCITY_CMD", 2u, leaves_velocity_cmd_},
     {WMR_MSG_TRACK_START, "TRACK_START", 10u, leaves_track_start_},

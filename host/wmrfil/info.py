@@ -34,15 +34,36 @@ class RobotInfo:
                 ("host-tool", __version__)]
 
 
+def robot_file_line(name: str, text_hash: int) -> str:
+    """The robot file a firmware reports (BUILD_INFO), compared with the host's file of that name."""
+    from .robots import RobotFileError, load_robot
+    try:
+        host_hash: int | None = load_robot(name).text_hash if name else None
+    except (RobotFileError, OSError):
+        host_hash = None
+    if host_hash is None:
+        verdict = "no robot file of that name on this host"
+    else:
+        verdict = "same as this host's" if host_hash == text_hash else "DIFFERENT from this host's"
+    return f"{name or '(none reported)'} (hash 0x{text_hash:08X}: {verdict})"
+
+
 def robot_info(link: Link, tick: Tick = None) -> RobotInfo:
-    """Ask the firmware for its VERSION (the handshake refuses another protocol, so ask raw)."""
-    from .protocol import Version, VersionRequest
+    """Ask the firmware for its VERSION (the handshake refuses another protocol, so ask raw), then its
+    BUILD_INFO: the robot file whose parameters it boots with."""
+    from .protocol import BuildInfo, BuildInfoRequest, Version, VersionRequest
     if tick is not None:
         tick()
     reply = link.ask(VersionRequest(), Version, "VERSION_REQUEST")
-    # the firmware carries no robot file and no signing key yet: it runs its built-in parameter table
+    robot_file = "(not asked: the firmware speaks another protocol)"
+    if reply.definition_hash == DEFINITION_HASH:
+        if tick is not None:
+            tick()
+        build = link.ask(BuildInfoRequest(), BuildInfo, "BUILD_INFO_REQUEST")
+        robot_file = robot_file_line(build.robot_name, build.robot_hash)
+    # the firmware carries no signing key yet
     return RobotInfo(reply.build_id, reply.protocol_version, reply.definition_hash,
-                     robot_file="none (the firmware's built-in parameters)", key_status="none")
+                     robot_file=robot_file, key_status="none")
 
 
 def telemetry_line(tm: Telemetry) -> str:

@@ -23,8 +23,8 @@ from typing import Any
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent.parent / "host"))
 
-from wmrfil.protocol import framing  # noqa: E402
-from wmrfil.protocol.cobs import cobs_encode  # noqa: E402
+from wmrfil.protocol import wire as framing  # noqa: E402  (the runtime bound to this protocol)
+from wmrfil.protocol.cobs import cobs_decode, cobs_encode  # noqa: E402
 from wmrfil.protocol.messages import (  # noqa: E402
     MESSAGES,
     PROTOCOL_VERSION,
@@ -142,7 +142,7 @@ def stream_vectors(frames: list[dict[str, Any]]) -> list[dict[str, Any]]:
     too_long = framing.encode_raw_frame(PROTOCOL_VERSION, 0, Heartbeat.MSG_ID, bytes(range(1, 11)),
                                         Heartbeat.CRC_EXTRA)  # 10 bytes > HEARTBEAT's 9
     short = cobs_encode(b"\x01\x02\x03") + b"\x00"
-    bad_len = bytearray(framing.cobs_decode(hb[1:-1]))
+    bad_len = bytearray(cobs_decode(hb[1:-1]))
     bad_len[3] += 1
     bad_len_wire = cobs_encode(bytes(bad_len)) + b"\x00"
     cases: list[tuple[str, bytes, list[str]]] = [

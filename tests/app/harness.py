@@ -19,7 +19,7 @@ from pathlib import Path
 
 from wmrfil.fil.motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from wmrfil.fil.reference_firmware import PythonFirmware
-from wmrfil.protocol import (Ack, FrameDecoder, HilActuator, HilSensor, Message, Nack, ParamValue, Telemetry, Version,
+from wmrfil.protocol import (Ack, BuildInfo, FrameDecoder, HilActuator, HilSensor, Message, Nack, ParamValue, Telemetry, Version,
                              encode_frame)
 
 REPO = Path(__file__).resolve().parents[2]
@@ -163,7 +163,7 @@ class AppUnderTest:
         self.link._send_bytes(data)
 
     def request(self, msg: Message, replies: int = 1, timeout: float = 5.0) -> list[Message]:
-        """Send and wait for `replies` answers (ACK/NACK naming this frame, VERSION, PARAM_VALUE)."""
+        """Send and wait for `replies` answers (ACK/NACK naming this frame, VERSION, BUILD_INFO, PARAM_VALUE)."""
         seq = self.send(msg)
         got: list[Message] = []
         deadline = time.monotonic() + timeout
@@ -174,7 +174,7 @@ class AppUnderTest:
             for m in self.link.drain(min(left, 0.05)):
                 if isinstance(m, (Ack, Nack)) and m.acked_msg_id == msg.MSG_ID and m.acked_seq == seq:
                     got.append(m)
-                elif isinstance(m, (Version, ParamValue)):
+                elif isinstance(m, (Version, BuildInfo, ParamValue)):
                     got.append(m)
                 else:
                     self.inbox.append(m)

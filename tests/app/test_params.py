@@ -48,9 +48,10 @@ def test_out_of_range_values_are_refused_with_bad_range(target, native_binary) -
                 nack = nack_of(app.request(ParamSet(id=spec.id, value=spec.max)))
                 assert (nack.error, nack.detail) == (ErrorCode.BAD_STATE, spec.id)
                 continue
-            compiled = compiled_robot_params().get(spec.name, spec.default)  # a robot parameter: the robot file's
-            assert isinstance(now, ParamValue) and now.value == pytest.approx(compiled, rel=1e-7), spec.name
-            for value in (spec.min, spec.max, spec.default):
+            # a robot parameter (no protocol default): the robot file's, compiled in
+            booted = spec.default if spec.default is not None else compiled_robot_params()[spec.name]
+            assert isinstance(now, ParamValue) and now.value == pytest.approx(booted, rel=1e-7), spec.name
+            for value in (spec.min, spec.max, booted):
                 ok = app.request(ParamSet(id=spec.id, value=value))[0]
                 assert isinstance(ok, ParamValue) and ok.value == pytest.approx(value, rel=1e-7), spec.name
 
@@ -123,3 +124,15 @@ def test_native_build_persists_parameters(native_binary, tmp_path) -> None:
     store.write_bytes(b"\x00" * store.stat().st_size)  # corrupt: back to the defaults
     with app_for("native", native_binary, ("--params", str(store))) as app:
         assert app.request(ParamGet(id=0))[0].value == 4.0
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_build_info_names_the_robot_file_the_firmware_boots_with(target, native_binary) -> None:
+    """BUILD_INFO reports generated/robot_params.h's robot: its name, and the hash of the robot
+    file's text, which the host computes independently from its own copy."""
+    from wmrfil.protocol import BuildInfo, BuildInfoRequest
+    from wmrfil.robots import load_robot
+    with app_for(target, native_binary) as app:
+        replies = app.request(BuildInfoRequest())
+    assert len(replies) == 1 and isinstance(replies[0], BuildInfo), replies
+    assert replies[0].robot_name == "table2" and replies[0].robot_hash == load_robot("table2").text_hash

@@ -57,7 +57,8 @@ def _definition_with(tmp_path: Path, old: str, new: str) -> Path:
     ('name = "build_id", type = "char", count = 32', 'name = "build_id", type = "char", count = 33',
      "frozen"),
     ("count = 11, description", "count = 12, description", "exceeds 240"),
-    ("default = 1320", "default = 0", "outside"),
+    ("default = 500", "default = 200", "outside"),
+    ("default = 500", 'default = "robot"', "a number or"),
     ('enum = "Mode"', 'enum = "Moods"', "unknown enum"),
     ('direction = "fw_to_host"', 'direction = "both"', "one sender per message"),
     ('port = "hil"', 'port = "usb"', "port must be"),
@@ -98,9 +99,10 @@ def test_c_and_python_tables_agree(c_driver: CDriver) -> None:
     assert len(c_params) == len(params.PARAMS)
     import struct
     for row, spec in zip(c_params, params.PARAMS):
-        bits = [struct.pack("<f", v)[::-1].hex() for v in (spec.min, spec.max, spec.default)]
+        # a robot parameter has no protocol default: C's row holds 0 (what wmr_params_defaults sets)
+        bits = [struct.pack("<f", v)[::-1].hex() for v in (spec.min, spec.max, spec.default or 0.0)]
         assert row == [str(spec.id), spec.name, str(int(spec.type)), *bits, str(int(spec.locked_while_moving)),
-                       str(int(spec.read_only))]
+                       str(int(spec.read_only)), str(int(spec.default is None))]
 
 
 def test_parameter_table_is_what_the_team_agreed() -> None:
@@ -112,9 +114,9 @@ def test_parameter_table_is_what_the_team_agreed() -> None:
     assert [p.id for p in params.PARAMS] == list(range(len(expected)))
     f32 = lambda x: __import__("struct").unpack("<f", __import__("struct").pack("<f", x))[0]  # noqa: E731
     assert by_name["kx"].default == 4.0 and by_name["ky"].default == 5.0 and by_name["kx"].max == 5.0 and by_name["kx"].min > 0
-    assert by_name["a"].default == f32(0.2) and by_name["wheel_radius"].default == f32(0.05)
-    assert by_name["track"].default == f32(0.30) and by_name["counts_per_rev"].default == 1320
-    assert by_name["u_max"].default == 1.75 and by_name["w_max"].default == 1.75
+    assert by_name["lx"].default == f32(0.1) and by_name["mrac_gamma"].default == 5.0
+    # the robot's parameters take their default from the robot file (generated/robot_params.h)
+    assert [p.name for p in params.PARAMS if p.default is None] == expected[4:15]
     assert by_name["cmd_timeout_ms"].default == 500 and by_name["mrac_mode"].max == 2
     assert by_name["param_storage"].min == 0 and by_name["param_storage"].max == 1
     for p in params.PARAMS:

@@ -30,9 +30,12 @@ def bits(x: float) -> str:
 
 
 def test_defaults_are_valid_and_checked() -> None:
+    from wmrfil.fil.reference_firmware import compiled_robot_params
+    robot = compiled_robot_params()  # the robot's parameters: the robot file's values
     for p in PARAMS:
-        assert param_check_code(p.id, p.default) == ErrorCode.OK
-        assert check_param(p.name, p.default) == p.default
+        default = robot[p.name] if p.default is None else p.default
+        assert param_check_code(p.id, default) == ErrorCode.OK
+        assert check_param(p.name, default) == default
     assert param_check_code(200, 1.0) == ErrorCode.UNKNOWN_PARAM
     assert param_check_code(0, math.nan) == ErrorCode.BAD_RANGE
     with pytest.raises(ProtocolError, match="kx = 7"):

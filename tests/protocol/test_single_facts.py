@@ -78,3 +78,54 @@ def test_the_definition_carries_them() -> None:
                 'port = "hil"', "read_only = true", "settable_while_moving = true", "name = \"NN_INVALID\", value = 0x"):
         assert key in text, key
     assert re.search(r'name = "samples", type = "RefSample", count = 11', text)
+
+
+# A parameter's default has one source: protocol/wmr.toml's number, or (default = "robot file") the
+# robot file, which host-tool export --robot writes into firmware/generated/robot_params.h.
+ROBOT_HEADER = "firmware/generated/robot_params.h"
+
+
+def _defaults_written_twice(definition_params: list[dict], header_sets: set[str]) -> list[str]:
+    problems = []
+    for p in definition_params:
+        from_robot = p["default"] == "robot file"
+        if from_robot and p["name"] not in header_sets:
+            problems.append(f"{p['name']}: default from the robot file, but {ROBOT_HEADER} does not set it")
+        if not from_robot and p["name"] in header_sets:
+            problems.append(f"{p['name']}: default {p['default']} in {DEFINITION}, and {ROBOT_HEADER} sets it "
+                            "too (the firmware boots with the header's)")
+    return problems
+
+
+def test_the_defaults_check_catches_a_value_written_twice() -> None:
+    """The case the review found: wmr.toml said pd_kp 0.05, the robot header sets it (to 0)."""
+    assert _defaults_written_twice([{"name": "pd_kp", "default": 0.05}], {"pd_kp"})
+    assert _defaults_written_twice([{"name": "a", "default": "robot file"}], set())
+    assert not _defaults_written_twice([{"name": "a", "default": "robot file"}, {"name": "kx", "default": 4.0}],
+                                       {"a"})
+
+
+def test_each_parameter_default_has_one_source() -> None:
+    import tomllib
+
+    from wmrfil.protocol import PARAMS
+    from wmrfil.robots import builtin_names, load_robot
+    from wmrfil.robots.header import read_robot_header, render_robot_header, robot_owned_params
+    definition = tomllib.loads((ROOT / DEFINITION).read_text())["param"]
+    header_sets = set(read_robot_header(ROOT / ROBOT_HEADER))
+    assert not _defaults_written_twice(definition, header_sets)
+    # the generated tables say the same: no default where the robot file gives it
+    assert {p.name for p in PARAMS if p.default is None} == header_sets == set(robot_owned_params())
+    # and every robot file the firmware can be exported for sets exactly those
+    from wmrfil.robots import RobotFileError
+    exported = 0
+    for name in builtin_names():
+        robot = load_robot(name)
+        try:
+            header = render_robot_header(robot)
+        except RobotFileError as exc:  # refused: no [wheel_loop], or a value the firmware refuses
+            assert robot.wheel_loop is None or "outside what the firmware accepts" in str(exc), exc
+            continue
+        assert set(re.findall(r"params->(\w+) =", header)) == header_sets, name
+        exported += 1
+    assert exported >= 3

@@ -186,7 +186,9 @@ def test_info_reports_the_firmware_build_and_protocol(capsys):
     assert main(["info", "--emulator", "python"]) == 0
     out = capsys.readouterr().out
     assert f"0x{DEFINITION_HASH:08X} (host: " in out and ": same)" in out
-    assert "robot file" in out and "key                none" in out
+    from wmrfil.robots import load_robot
+    assert f"robot file         table2 (hash 0x{load_robot('table2').text_hash:08X}: same as this host's)" in out
+    assert "key                none" in out
 
 
 def test_listen_prints_and_logs_telemetry_in_robot_time(capsys, tmp_path):

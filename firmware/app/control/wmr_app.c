@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "kinematic.h"
+#include "robot_params.h" /* WMR_ROBOT_NAME, WMR_ROBOT_FILE_HASH: what BUILD_INFO reports */
 #include "track_ref.h"
 #include "wmr_math.h"
 
@@ -228,6 +229,18 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
         v.u.version.definition_hash = WMR_DEFINITION_HASH;
         memcpy(v.u.version.build_id, app->build_id, WMR_BUILD_ID_LEN);
         send(sink, &v);
+        break;
+    }
+    case WMR_MSG_BUILD_INFO_REQUEST: {
+        static const char robot_name[] = WMR_ROBOT_NAME;
+        wmr_msg_t b;
+        memset(&b, 0, sizeof b);
+        b.msg_id = WMR_MSG_BUILD_INFO;
+        memcpy(b.u.build_info.robot_name, robot_name,
+               sizeof robot_name - 1u < sizeof b.u.build_info.robot_name ? sizeof robot_name - 1u
+                                                                        : sizeof b.u.build_info.robot_name);
+        b.u.build_info.robot_hash = WMR_ROBOT_FILE_HASH;
+        send(sink, &b);
         break;
     }
     case WMR_MSG_ESTOP:

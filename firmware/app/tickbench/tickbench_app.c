@@ -26,6 +26,7 @@
 #include "control/wmr_app.h"
 #include "hal.h"
 #include "nn_gains.h"
+#include "robot_params.h"
 #include "text.h"
 #include "wmr_frame.h"
 #include "wmr_messages.h"
@@ -112,6 +113,7 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
 {
     wmr_params_t params;
     wmr_params_defaults(&params);
+    wmr_robot_params_defaults(&params); /* as app_main boots: the robot file's values */
     wmr_app_init(app, &params, "tickbench", false);
     bench_sink_t out = {0u, 0u, 0u};
     const wmr_app_sink_t sink = {pack_send, &out};

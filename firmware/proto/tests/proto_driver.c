@@ -238,10 +238,10 @@ static void cmd_tables(void)
     }
     for (i = 0; i < WMR_PARAM_COUNT; ++i) {
         const wmr_param_info_t *p = &wmr_param_table[i];
-        printf("Q %u %s %u %08" PRIx32 " %08" PRIx32 " %08" PRIx32 " %u %u\n", (unsigned)p->id,
+        printf("Q %u %s %u %08" PRIx32 " %08" PRIx32 " %08" PRIx32 " %u %u %u\n", (unsigned)p->id,
                p->name, (unsigned)p->type, f32_bits(p->min), f32_bits(p->max),
                f32_bits(p->default_value), (unsigned)p->locked_while_moving,
-               (unsigned)p->read_only);
+               (unsigned)p->read_only, (unsigned)p->default_from_robot);
     }
 }
 

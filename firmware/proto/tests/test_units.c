@@ -180,7 +180,11 @@ static void test_params(void)
     wmr_param_value_t pv;
     float v = 0.0f;
     wmr_params_defaults(&p);
-    CHECK(p.kx == 4.0f && p.counts_per_rev == 1320u && p.cmd_timeout_ms == 500u && p.nn_enable == 1u);
+    CHECK(p.kx == 4.0f && p.cmd_timeout_ms == 500u && p.nn_enable == 1u);
+    /* the robot's parameters have no protocol default: 0 until generated/robot_params.h applies */
+    CHECK(p.counts_per_rev == 0u && p.a == 0.0f &&
+          wmr_param_find(WMR_PARAM_COUNTS_PER_REV)->default_from_robot == 1u &&
+          wmr_param_find(WMR_PARAM_KX)->default_from_robot == 0u);
     CHECK(wmr_params_set(&p, WMR_PARAM_KX, 6.0f) == WMR_ERROR_CODE_BAD_RANGE && p.kx == 4.0f);
     CHECK(wmr_params_set(&p, WMR_PARAM_KX, 0.0f) == WMR_ERROR_CODE_BAD_RANGE);
     CHECK(wmr_params_set(&p, WMR_PARAM_KX, 2.0f) == WMR_ERROR_CODE_OK && p.kx == 2.0f);

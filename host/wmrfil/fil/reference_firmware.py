@@ -20,13 +20,16 @@ import struct
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from ..robots.header import RobotHeader
+
 from ..control_law import kinematic_law, limit_command
 from ..model import Limits
-from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Estop, EstopAction, FaultFlags, Frame,
+from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, BuildInfo, BuildInfoRequest, ErrorCode, Estop, EstopAction, FaultFlags, Frame,
                         FrameDecoder, Heartbeat, HilActuator, HostHeartbeat, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
                         ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
                         Version, VersionRequest, encode_frame, param_check_code)
@@ -43,11 +46,16 @@ MOTION_CLEARS = (FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.N
                  | FaultFlags.CONTROL_ENVELOPE | FaultFlags.WATCHDOG_RESET)
 
 
+def compiled_robot_header() -> "RobotHeader":
+    """The robot file the firmware has compiled in (firmware/generated/robot_params.h)."""
+    from ..resources import generated_header
+    from ..robots.header import HEADER_NAME, read_robot_header_info
+    return read_robot_header_info(generated_header(HEADER_NAME))
+
+
 def compiled_robot_params() -> dict[str, float]:
     """The robot parameters the firmware has compiled in (firmware/generated/robot_params.h)."""
-    from ..resources import generated_header
-    from ..robots.header import HEADER_NAME, read_robot_header
-    return read_robot_header(generated_header(HEADER_NAME))
+    return compiled_robot_header().params
 
 
 def validate_code(msg: Message) -> tuple[ErrorCode, int]:
@@ -180,8 +188,10 @@ class FirmwareApp:
         self.pd_rate_hz = pd_rate_hz
         self.ticks_per_control = pd_rate_hz // CONTROL_RATE_HZ
         self.base_period = 1.0 / pd_rate_hz
-        self.params: dict[str, float] = {p.name: p.default for p in PARAMS}
-        self.params.update(compiled_robot_params())  # generated/robot_params.h, as the C applies it at boot
+        # the protocol's defaults, then the robot file's (generated/robot_params.h) as the C applies them at boot
+        self.robot = compiled_robot_header()
+        self.params: dict[str, float] = {p.name: p.default if p.default is not None else 0.0 for p in PARAMS}
+        self.params.update(self.robot.params)
         for name, value in (params or {}).items():
             spec = next((p for p in PARAMS if p.name == name), None)
             if spec is None or param_check_code(spec.id, value) != ErrorCode.OK:
@@ -271,6 +281,8 @@ class FirmwareApp:
             return
         if isinstance(msg, VersionRequest):
             sink(Version(protocol_version=PROTOCOL_VERSION, definition_hash=DEFINITION_HASH, build_id=self.build_id))
+        elif isinstance(msg, BuildInfoRequest):
+            sink(BuildInfo(robot_name=self.robot.name[:32], robot_hash=self.robot.text_hash))
         elif isinstance(msg, Estop):
             if msg.action == EstopAction.ENGAGE:
                 self.mode = Mode.ESTOP

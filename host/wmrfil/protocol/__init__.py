@@ -1,10 +1,11 @@
 """The wmr wire protocol: generated messages (messages.py, params.py from protocol/wmr.toml)
-and the hand-written framing (COBS + CRC-32C). ProtocolError is the only exception it raises."""
+over the hand-written framing runtime (cobs, crc, framing: they import nothing generated), bound
+together in wire.py. ProtocolError is the only exception it raises."""
 
 from .cobs import cobs_decode, cobs_encode
 from .crc import crc32c
 from .errors import ProtocolError
-from .framing import (
+from .wire import (
     FRAME_WIRE_MAX,
     DecoderStats,
     Frame,
@@ -21,6 +22,8 @@ from .messages import (
     MESSAGES_BY_NAME,
     PROTOCOL_VERSION,
     Ack,
+    BuildInfo,
+    BuildInfoRequest,
     Controller,
     ErrorCode,
     Estop,

@@ -7,6 +7,12 @@
 The leading delimiter ends whatever stray bytes came before the frame (noise, a partial frame)
 as a chunk of their own, so they cannot glue onto it.
 
+A fixed runtime below the generated code, as nanopb's pb_decode.c or MAVLink's protocol.h: it
+imports nothing generated. What it needs of a protocol (version, maximum payload, each message's
+size, CRC seed, frozen flag and decoder) comes in a FrameProtocol, which the generated
+messages.py builds as PROTOCOL; wire.py binds the two for the package's users.
+tests/protocol/test_import_direction.py keeps it so.
+
 The C twin is firmware/proto/wmr_frame.c; both classify rejected chunks the same way, so their
 counters agree on any byte stream (protocol/README.md gives the rules).
 """
@@ -15,19 +21,51 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass, field
+from typing import Any, Mapping, Protocol
 
 from .cobs import cobs_decode, cobs_encode
 from .crc import crc32c_update
 from .errors import ProtocolError
-from .messages import MAX_PAYLOAD, MESSAGES, PROTOCOL_VERSION, Message
 
 HEADER_SIZE = 4
 CRC_SIZE = 4
 FRAME_RAW_MIN = HEADER_SIZE + CRC_SIZE
-FRAME_RAW_MAX = HEADER_SIZE + MAX_PAYLOAD + CRC_SIZE
-# a chunk longer than this always decodes to more than FRAME_RAW_MAX bytes
-CHUNK_MAX = FRAME_RAW_MAX + FRAME_RAW_MAX // 254 + 1
-FRAME_WIRE_MAX = CHUNK_MAX + 2  # both delimiters
+# the largest payload the format allows: a whole raw frame fits one COBS block of 253 bytes
+FORMAT_MAX_PAYLOAD = 245
+
+
+class WireMessage(Protocol):
+    """What the runtime uses of a message (a generated message class provides it)."""
+
+    MSG_ID: int
+    CRC_EXTRA: int
+    FROZEN: bool
+    SIZE: int
+
+    def encode(self) -> bytes: ...
+
+
+@dataclass(frozen=True)
+class FrameProtocol:
+    """One protocol as the framing sees it: its version, maximum payload and message classes by id
+    (each with MSG_ID, CRC_EXTRA, FROZEN, SIZE, encode() and a decode(payload) classmethod)."""
+
+    version: int
+    max_payload: int
+    messages: Mapping[int, Any]
+
+    @property
+    def frame_raw_max(self) -> int:
+        return HEADER_SIZE + self.max_payload + CRC_SIZE
+
+    @property
+    def chunk_max(self) -> int:
+        """A chunk longer than this always decodes to more than frame_raw_max bytes."""
+        return self.frame_raw_max + self.frame_raw_max // 254 + 1
+
+    @property
+    def frame_wire_max(self) -> int:
+        return self.chunk_max + 2  # both delimiters
 
 
 def frame_crc(body: bytes, crc_extra: int) -> int:
@@ -36,34 +74,36 @@ def frame_crc(body: bytes, crc_extra: int) -> int:
     return reg ^ 0xFFFFFFFF
 
 
-def encode_raw_frame(version: int, seq: int, msg_id: int, payload: bytes, crc_extra: int) -> bytes:
+def encode_raw_frame(version: int, seq: int, msg_id: int, payload: bytes, crc_extra: int,
+                     max_payload: int = FORMAT_MAX_PAYLOAD) -> bytes:
     """A wire frame with every header field and the CRC seed chosen by the caller (tests, tools)."""
     if not (0 <= version <= 255 and 0 <= seq <= 255 and 0 <= msg_id <= 255):
         raise ProtocolError(f"header fields must be bytes (version {version}, seq {seq}, id {msg_id})")
-    if len(payload) > MAX_PAYLOAD:
-        raise ProtocolError(f"payload of {len(payload)} bytes, at most {MAX_PAYLOAD}")
+    if len(payload) > max_payload:
+        raise ProtocolError(f"payload of {len(payload)} bytes, at most {max_payload}")
     body = bytes((version, seq, msg_id, len(payload))) + bytes(payload)
     raw = body + struct.pack("<I", frame_crc(body, crc_extra & 0xFFFFFFFF))
     return b"\x00" + cobs_encode(raw) + b"\x00"
 
 
-def encode_frame(msg: Message, seq: int) -> bytes:
+def encode_frame(msg: WireMessage, seq: int, protocol: FrameProtocol) -> bytes:
     """The wire bytes of msg with sequence number seq (0..255), both delimiters included."""
-    if type(msg) not in MESSAGES.values():
+    if protocol.messages.get(getattr(type(msg), "MSG_ID", None)) is not type(msg):
         raise ProtocolError(f"not a protocol message: {type(msg).__name__}")
     if not isinstance(seq, int) or not 0 <= seq <= 255:
         raise ProtocolError(f"sequence number {seq!r} is not in 0..255")
-    return encode_raw_frame(PROTOCOL_VERSION, seq, msg.MSG_ID, msg.encode(), msg.CRC_EXTRA)
+    return encode_raw_frame(protocol.version, seq, msg.MSG_ID, msg.encode(), msg.CRC_EXTRA, protocol.max_payload)
 
 
 @dataclass
 class FrameEncoder:
     """Numbers the frames one sender sends: seq starts at `next_seq` and wraps at 256."""
 
+    protocol: FrameProtocol
     next_seq: int = 0
 
-    def encode(self, msg: Message) -> bytes:
-        wire = encode_frame(msg, self.next_seq)
+    def encode(self, msg: WireMessage) -> bytes:
+        wire = encode_frame(msg, self.next_seq, self.protocol)
         self.next_seq = (self.next_seq + 1) & 0xFF
         return wire
 
@@ -76,7 +116,7 @@ class Frame:
     seq: int
     msg_id: int
     payload: bytes
-    message: Message
+    message: Any  # an instance of one of the protocol's message classes
 
 
 @dataclass
@@ -93,9 +133,10 @@ class DecoderStats:
 class FrameDecoder:
     """Streaming decoder: feed() any bytes, get the valid frames they complete.
 
-    Never raises on input bytes; memory is bounded by CHUNK_MAX bytes of pending input.
+    Never raises on input bytes; memory is bounded by protocol.chunk_max bytes of pending input.
     """
 
+    protocol: FrameProtocol
     stats: DecoderStats = field(default_factory=DecoderStats)
     _pending: bytearray = field(default_factory=bytearray, init=False, repr=False)
     _pending_len: int = field(default=0, init=False, repr=False)  # current chunk so far
@@ -107,7 +148,7 @@ class FrameDecoder:
         for i, part in enumerate(parts):
             self._pending_len += len(part)
             if not self._pending_overflow:
-                if self._pending_len > CHUNK_MAX:
+                if self._pending_len > self.protocol.chunk_max:
                     self._pending_overflow = True
                     self._pending.clear()
                 else:
@@ -136,10 +177,10 @@ class FrameDecoder:
             self.stats.malformed += 1
             return None
         n = len(raw)
-        if n < FRAME_RAW_MIN or n > FRAME_RAW_MAX or raw[3] + FRAME_RAW_MIN != n:
+        if n < FRAME_RAW_MIN or n > self.protocol.frame_raw_max or raw[3] + FRAME_RAW_MIN != n:
             self.stats.malformed += 1
             return None
-        cls = MESSAGES.get(raw[2])
+        cls = self.protocol.messages.get(raw[2])
         if cls is None:
             self.stats.unknown_msg += 1
             return None
@@ -147,7 +188,7 @@ class FrameDecoder:
         if frame_crc(raw[:body_len], cls.CRC_EXTRA) != int.from_bytes(raw[body_len:], "little"):
             self.stats.crc_errors += 1
             return None
-        if raw[0] != PROTOCOL_VERSION and not cls.FROZEN:
+        if raw[0] != self.protocol.version and not cls.FROZEN:
             self.stats.version_errors += 1
             return None
         payload = raw[HEADER_SIZE:body_len]
@@ -158,14 +199,14 @@ class FrameDecoder:
         return Frame(raw[0], raw[1], raw[2], payload, cls.decode(payload))
 
 
-def decode_frame(wire: bytes) -> Frame:
+def decode_frame(wire: bytes, protocol: FrameProtocol) -> Frame:
     """Decode exactly one wire frame (with or without its delimiters); ProtocolError otherwise."""
     data = bytes(wire)
     if data.startswith(b"\x00"):
         data = data[1:]
     if not data.endswith(b"\x00"):
         data += b"\x00"
-    decoder = FrameDecoder()
+    decoder = FrameDecoder(protocol)
     frames = decoder.feed(data)
     if len(frames) != 1 or data.count(0) != 1:
         s = decoder.stats

@@ -8,9 +8,10 @@ from enum import IntEnum, IntFlag
 from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar
 
 from .errors import ProtocolError
+from .framing import FrameProtocol
 
 PROTOCOL_VERSION = 1
-DEFINITION_HASH = 0x793C87A5
+DEFINITION_HASH = 0x0CD1AE12
 MAX_PAYLOAD = 240
 
 # Clock (docs/timing.md): the firmware's control step (one TELEMETRY per step), its HEARTBEAT
@@ -613,6 +614,118 @@ class HostHeartbeat:
         """Read a (possibly trimmed) payload of at most SIZE bytes."""
         if len(payload) > cls.SIZE:
             raise ProtocolError(f"HOST_HEARTBEAT: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+@dataclass(frozen=True)
+class BuildInfoRequest:
+    """
+    BUILD_INFO_REQUEST (0x07): Asks for BUILD_INFO: what the firmware was built with, beyond
+    VERSION. Answered in any mode.
+    """
+
+    MSG_ID: ClassVar[int] = 0x07
+    NAME: ClassVar[str] = "BUILD_INFO_REQUEST"
+    SIZE: ClassVar[int] = 0
+    CRC_EXTRA: ClassVar[int] = 0x67615006
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    # no fields
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "BuildInfoRequest":
+        return cls()
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"BUILD_INFO_REQUEST: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "BuildInfoRequest":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"BUILD_INFO_REQUEST: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+@dataclass(frozen=True)
+class BuildInfo:
+    """
+    BUILD_INFO (0x08): Reply to BUILD_INFO_REQUEST: the robot file whose parameters the firmware
+    boots with (firmware/generated/robot_params.h, written by host-tool export --robot).
+    """
+
+    MSG_ID: ClassVar[int] = 0x08
+    NAME: ClassVar[str] = "BUILD_INFO"
+    SIZE: ClassVar[int] = 36
+    CRC_EXTRA: ClassVar[int] = 0x0B84F228
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'host'
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+        FieldSpec('robot_name', 'char', 32, '', None, None, None),
+        FieldSpec('robot_hash', 'u32', 0, '', None, None, None),
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<32sI")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    robot_name: str = ""
+    robot_hash: int = 0
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        out.append(_str_bytes(self.robot_name, 32, "BUILD_INFO.robot_name"))
+        out.append(self.robot_hash)
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "BuildInfo":
+        return cls(
+            robot_name=_bytes_str(v[k + 0]),
+            robot_hash=v[k + 1],
+        )
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"BUILD_INFO: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "BuildInfo":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"BUILD_INFO: payload of {len(payload)} bytes, at most {cls.SIZE}")
         raw = bytes(payload) + bytes(cls.SIZE - len(payload))
         return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
 
@@ -1402,7 +1515,7 @@ class HilActuator:
 
 
 
-Message = Heartbeat | VersionRequest | Version | Ack | Nack | HostHeartbeat | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator
+Message = Heartbeat | VersionRequest | Version | Ack | Nack | HostHeartbeat | BuildInfoRequest | BuildInfo | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator
 
 MESSAGES: dict[int, type[Message]] = {
     0x01: Heartbeat,
@@ -1411,6 +1524,8 @@ MESSAGES: dict[int, type[Message]] = {
     0x04: Ack,
     0x05: Nack,
     0x06: HostHeartbeat,
+    0x07: BuildInfoRequest,
+    0x08: BuildInfo,
     0x10: Estop,
     0x11: VelocityCmd,
     0x12: TrackStart,
@@ -1424,3 +1539,6 @@ MESSAGES: dict[int, type[Message]] = {
     0x41: HilActuator,
 }
 MESSAGES_BY_NAME: dict[str, type[Message]] = {cls.NAME: cls for cls in MESSAGES.values()}
+
+# This protocol as the framing runtime needs it (framing.FrameDecoder, framing.encode_frame).
+PROTOCOL = FrameProtocol(version=PROTOCOL_VERSION, max_payload=MAX_PAYLOAD, messages=MESSAGES)

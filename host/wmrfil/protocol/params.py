@@ -22,7 +22,7 @@ class ParamSpec:
     unit: str
     min: float
     max: float
-    default: float
+    default: float | None  # None: the robot file's value (firmware/generated/robot_params.h)
     description: str
     index: int
     locked_while_moving: bool  # PARAM_SET refused (BAD_STATE) in TELEOP and TRACK
@@ -38,27 +38,27 @@ PARAMS: tuple[ParamSpec, ...] = (
               'Saturation lx of the tanh kinematic law.', 2, False, False),
     ParamSpec(3, 'ly', ParamType.F32, 'm/s', 0.009999999776482582, 10.0, 0.10000000149011612,
               'Saturation ly of the tanh kinematic law.', 3, False, False),
-    ParamSpec(4, 'a', ParamType.F32, 'm', 0.009999999776482582, 2.0, 0.20000000298023224,
+    ParamSpec(4, 'a', ParamType.F32, 'm', 0.009999999776482582, 2.0, None,
               'Distance of the controlled point h ahead of the axle centre.', 4, True, False),
-    ParamSpec(5, 'wheel_radius', ParamType.F32, 'm', 0.004999999888241291, 0.5, 0.05000000074505806,
+    ParamSpec(5, 'wheel_radius', ParamType.F32, 'm', 0.004999999888241291, 0.5, None,
               'Wheel radius r.', 5, True, False),
-    ParamSpec(6, 'track', ParamType.F32, 'm', 0.05000000074505806, 2.0, 0.30000001192092896,
+    ParamSpec(6, 'track', ParamType.F32, 'm', 0.05000000074505806, 2.0, None,
               'Track d, wheel to wheel.', 6, True, False),
-    ParamSpec(7, 'counts_per_rev', ParamType.U32, 'counts', 1.0, 1000000.0, 1320.0,
+    ParamSpec(7, 'counts_per_rev', ParamType.U32, 'counts', 1.0, 1000000.0, None,
               'Encoder counts per wheel revolution (11 pulses x 4 quadrature x 30:1 gear).', 7, True, False),
-    ParamSpec(8, 'u_max', ParamType.F32, 'm/s', 0.009999999776482582, 10.0, 1.75,
+    ParamSpec(8, 'u_max', ParamType.F32, 'm/s', 0.009999999776482582, 10.0, None,
               'Forward speed limit (paper table 2).', 8, True, False),
-    ParamSpec(9, 'w_max', ParamType.F32, 'rad/s', 0.009999999776482582, 20.0, 1.75,
+    ParamSpec(9, 'w_max', ParamType.F32, 'rad/s', 0.009999999776482582, 20.0, None,
               'Angular speed limit (paper table 2).', 9, True, False),
-    ParamSpec(10, 'du_max', ParamType.F32, 'm/s^2', 0.0, 100.0, 0.0,
+    ParamSpec(10, 'du_max', ParamType.F32, 'm/s^2', 0.0, 100.0, None,
               'Forward acceleration limit; 0 disables. A ramp-down (TRACK_STOP, end of a path) lasts at most cmd_timeout_ms: the firmware cuts what is left (wheels stop), so no limit can make it outlast the link timeout.', 10, True, False),
-    ParamSpec(11, 'dw_max', ParamType.F32, 'rad/s^2', 0.0, 100.0, 0.0,
+    ParamSpec(11, 'dw_max', ParamType.F32, 'rad/s^2', 0.0, 100.0, None,
               'Angular acceleration limit; 0 disables. A ramp-down (TRACK_STOP, end of a path) lasts at most cmd_timeout_ms: the firmware cuts what is left (wheels stop), so no limit can make it outlast the link timeout.', 11, True, False),
-    ParamSpec(12, 'pd_kp', ParamType.F32, 's/rad', 0.0, 0.10000000149011612, 0.05000000074505806,
+    ParamSpec(12, 'pd_kp', ParamType.F32, 's/rad', 0.0, 0.10000000149011612, None,
               'Wheel PD proportional gain (duty per rad/s of speed error). At most 0.1: the sampled wheel loop at 10 Hz is unstable above 0.134 for the table-2 motor (docs/controller.md).', 12, True, False),
-    ParamSpec(13, 'pd_kd', ParamType.F32, 's^2/rad', 0.0, 0.0010000000474974513, 0.0,
+    ParamSpec(13, 'pd_kd', ParamType.F32, 's^2/rad', 0.0, 0.0010000000474974513, None,
               "Wheel PD derivative gain. At most 0.001: with pd_kp 0.1 the sampled loop's spectral radius is then 0.85, 1.05 at 0.002 (docs/controller.md).", 13, True, False),
-    ParamSpec(14, 'pd_kff', ParamType.F32, 's/rad', 0.0, 10.0, 0.02500000037252903,
+    ParamSpec(14, 'pd_kff', ParamType.F32, 's/rad', 0.0, 10.0, None,
               'Wheel feed-forward: 1 / no-load wheel speed at full duty (12 V / K_b 0.30 V s/rad -> 0.025).', 14, True, False),
     ParamSpec(15, 'mrac_gamma', ParamType.F32, '1', 0.0, 10.0, 5.0,
               'MRAC adaptation rate of beta1 and beta2 (gamma_w = gamma_r; 0 freezes adaptation). At most 10: tracking destabilises from about 20 (docs/controller.md).', 15, True, False),
@@ -119,5 +119,6 @@ def check_param(key: int | str, value: float) -> float:
 
 
 def default_params() -> dict[str, float]:
-    """Every parameter's default, by name."""
-    return {p.name: p.default for p in PARAMS}
+    """The protocol's defaults, by name; the robot's parameters (default None) are not among them:
+    the robot file gives those (firmware/generated/robot_params.h)."""
+    return {p.name: p.default for p in PARAMS if p.default is not None}

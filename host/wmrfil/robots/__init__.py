@@ -6,6 +6,7 @@ errors name the file and the key: unknown key, missing value, wrong type, unit o
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import tomllib
 from dataclasses import dataclass
@@ -94,6 +95,7 @@ class Robot:
     physical: PhysicalParams | None
     wheel_loop: WheelLoopGains | None
     identified_alpha: tuple[float, ...] | None
+    text_hash: int = 0  # first 4 bytes (LE) of the SHA-256 of the file's text: BUILD_INFO.robot_hash
 
     @property
     def emulatable(self) -> bool:
@@ -139,6 +141,11 @@ class Robot:
         if self.wheel_loop is not None:
             out.update(pd_kp=self.wheel_loop.kp, pd_kd=self.wheel_loop.kd, pd_kff=self.wheel_loop.kff)
         return out
+
+
+def robot_text_hash(text: str) -> int:
+    """What BUILD_INFO.robot_hash reports for a robot file of this text."""
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little")
 
 
 def builtin_names() -> list[str]:
@@ -239,7 +246,8 @@ def parse_robot(text: str, source: str, fallback_name: str = "custom") -> Robot:
                  a=float(geo["a"]), limits=limits, wheel_radius=wheel_radius, track=track,  # type: ignore[arg-type]
                  counts_per_rev=int(encoder.get("counts_per_rev", 1320)),  # type: ignore[call-overload]
                  physical=physical, wheel_loop=wheel_loop,
-                 identified_alpha=values.get("dynamics", {}).get("alpha"))  # type: ignore[arg-type]
+                 identified_alpha=values.get("dynamics", {}).get("alpha"),  # type: ignore[arg-type]
+                 text_hash=robot_text_hash(text))
 
 
 def load_robot(spec: str | None = None) -> Robot:

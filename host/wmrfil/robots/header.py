@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import re
 import struct
+from dataclasses import dataclass
 from pathlib import Path
 
-from ..protocol import PARAMS_BY_NAME, ParamType
+from ..protocol import PARAMS, PARAMS_BY_NAME, ParamType
 from . import Robot, RobotFileError
 
 HEADER_NAME = "robot_params.h"
@@ -23,16 +24,30 @@ def _c_float(value: float) -> str:
     return f"{f32!r}f" if "e" in repr(f32) or "." in repr(f32) else f"{f32!r}.0f"
 
 
+def robot_owned_params() -> list[str]:
+    """The parameters whose default is the robot file's (default = "robot file" in protocol/wmr.toml)."""
+    return [p.name for p in PARAMS if p.default is None]
+
+
 def render_robot_header(robot: Robot) -> str:
     params = robot.firmware_params()
+    missing = [name for name in robot_owned_params() if name not in params]
+    if missing:
+        raise RobotFileError(f"robot '{robot.name}' ({robot.source}) gives no {', '.join(missing)}: the firmware boots "
+                             "with the robot file's values of these (a robot file for the firmware needs [wheel_loop])")
     lines = [f"/* Generated from robot file {robot.name} ({robot.source}) by host-tool export --robot;",
              " * do not edit, regenerate. The firmware's compiled-in robot parameters (protocol names),",
-             " * applied over protocol/wmr.toml's defaults at boot (app/control/app_main.c). */",
+             " * the defaults protocol/wmr.toml leaves to the robot file (app/control/app_main.c applies",
+             " * them at boot; BUILD_INFO reports the name and hash). */",
              "#ifndef WMR_GENERATED_ROBOT_PARAMS_H", "#define WMR_GENERATED_ROBOT_PARAMS_H", "",
-             '#include "wmr_params.h"', "", f'#define WMR_ROBOT_NAME "{robot.name}"', "",
-             "static inline void wmr_robot_params_defaults(wmr_params_t *params)", "{"]
+             '#include "wmr_params.h"', "", f'#define WMR_ROBOT_NAME "{robot.name}"',
+             f"#define WMR_ROBOT_FILE_HASH 0x{robot.text_hash:08X}u /* SHA-256 of the file's text, first 4 bytes LE */",
+             "", "static inline void wmr_robot_params_defaults(wmr_params_t *params)", "{"]
     for name, value in params.items():
         spec = PARAMS_BY_NAME[name]
+        if spec.default is not None:
+            raise RobotFileError(f"robot '{robot.name}': {name} has a protocol default, not a robot one "
+                                 "(protocol/wmr.toml)")
         if not spec.min <= value <= spec.max:
             raise RobotFileError(f"robot '{robot.name}': {name} = {value:g} is outside what the firmware accepts "
                                  f"[{spec.min:g}, {spec.max:g}] (protocol/wmr.toml)")
@@ -40,6 +55,22 @@ def render_robot_header(robot: Robot) -> str:
         lines.append(f"    params->{name} = {literal};")
     lines += ["}", "", "#endif", ""]
     return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class RobotHeader:
+    """What a robot_params.h says: the robot file's name and hash, and the values it sets."""
+    name: str
+    text_hash: int
+    params: dict[str, float]
+
+
+def read_robot_header_info(path: Path) -> RobotHeader:
+    text = path.read_text()
+    name = re.search(r'#define WMR_ROBOT_NAME "([^"]*)"', text)
+    text_hash = re.search(r"#define WMR_ROBOT_FILE_HASH 0x([0-9A-Fa-f]{8})u", text)
+    return RobotHeader(name.group(1) if name else "", int(text_hash.group(1), 16) if text_hash else 0,
+                       read_robot_header(path))
 
 
 def read_robot_header(path: Path) -> dict[str, float]:

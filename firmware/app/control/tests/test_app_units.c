@@ -8,6 +8,7 @@
 #include "check.h"
 #include "param_store.h"
 #include "refbuf.h"
+#include "robot_params.h"
 #include "track_ref.h"
 #include "wmr_crc32c.h"
 #include "wmr_app.h"
@@ -129,15 +130,18 @@ static void test_param_store(void)
     uint8_t image[WMR_PARAM_STORE_SIZE];
     unsigned rejected = 99u;
     wmr_params_defaults(&p);
+    wmr_robot_params_defaults(&p); /* as the firmware boots */
     CHECK(wmr_params_set(&p, WMR_PARAM_KX, 2.5f) == WMR_ERROR_CODE_OK);
     CHECK(wmr_params_set(&p, WMR_PARAM_COUNTS_PER_REV, 2048.0f) == WMR_ERROR_CODE_OK);
     wmr_param_store_encode(&p, image);
     wmr_params_defaults(&q);
+    wmr_robot_params_defaults(&q); /* as the firmware boots */
     CHECK(wmr_param_store_decode(&q, image, &rejected) && rejected == 0u);
     CHECK(q.kx == 2.5f && q.counts_per_rev == 2048u && q.ky == p.ky);
 
     image[10] ^= 0x40u; /* a flipped bit: the CRC refuses the image, nothing changes */
     wmr_params_defaults(&q);
+    wmr_robot_params_defaults(&q); /* as the firmware boots */
     CHECK(!wmr_param_store_decode(&q, image, &rejected) && q.kx == 4.0f);
     image[10] ^= 0x40u;
 
@@ -155,6 +159,7 @@ static void test_param_store(void)
         image[body + 3u] = (uint8_t)(crc >> 24);
     }
     wmr_params_defaults(&q);
+    wmr_robot_params_defaults(&q); /* as the firmware boots */
     CHECK(wmr_param_store_decode(&q, image, &rejected) && rejected == 1u && q.kx == 4.0f);
     CHECK(q.counts_per_rev == 2048u);
 }
@@ -181,6 +186,7 @@ static void test_state_machine(void)
     memset(&cap, 0, sizeof cap);
     const wmr_app_sink_t sink = {capture, &cap};
     wmr_params_defaults(&p);
+    wmr_robot_params_defaults(&p);
     wmr_app_init(&app, &p, "unit", false);
     /* 25 control steps in IDLE: a TELEMETRY each, a HEARTBEAT every WMR_HEARTBEAT_EVERY_CONTROL_STEPS
      * (from step 0) */
