@@ -1,8 +1,8 @@
 """firmware/generated/robot_params.h: the firmware's compiled-in robot parameters, from a robot file.
 
 `host-tool export --robot NAME|FILE` writes it beside gain_mlp.h; the committed one is the default
-robot's (tests/robot/test_robot_files.py checks it is current). The firmware applies it over the
-protocol's defaults at boot (app/control/app_main.c), the Python twin reads the same header
+robot's (tests/robot/test_robot_files.py checks it is current). It sets every parameter protocol/wmr.toml
+leaves to the robot file (default = "robot file"), the firmware applies it at boot (app/control/app_main.c), the Python twin reads the same header
 (fil/reference_firmware.py), and `track`/`teleop` still compare the firmware's values with the
 robot file at connect.
 """
