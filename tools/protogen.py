@@ -145,6 +145,7 @@ class Timing:
     control_period_ms: int      # Ts: the firmware's control step; one TELEMETRY per step
     heartbeat_period_ms: int    # the firmware's HEARTBEAT
     heartbeat_max_ms: int       # each side's heartbeat comes at least this often
+    hil_sample_timeout_ms: int  # HIL builds: the longest the firmware waits for a HIL_SENSOR
 
     @property
     def control_rate_hz(self) -> int:
@@ -160,7 +161,7 @@ class Definition:
     name: str
     version: int
     max_payload: int
-    timing: Timing = Timing(100, 200, 250)
+    timing: Timing = Timing(100, 200, 250, 2000)
     enums: list[Enum] = field(default_factory=list)
     structs: dict[str, Struct] = field(default_factory=dict)
     messages: list[Message] = field(default_factory=list)
@@ -269,12 +270,10 @@ def load_definition(path: Path) -> Definition:
     if not isinstance(d.max_payload, int) or not 1 <= d.max_payload <= 245:
         raise DefinitionError("protocol.max_payload must be 1..245 (the whole frame must fit one "
                               "COBS block of 253 bytes)")
-    timing = Timing(*(_need(proto, k, "protocol") for k in ("control_period_ms", "heartbeat_period_ms",
-                                                             "heartbeat_max_ms")))
-    if not all(isinstance(v, int) and v > 0 for v in (timing.control_period_ms, timing.heartbeat_period_ms,
-                                                      timing.heartbeat_max_ms)):
-        raise DefinitionError("protocol: control_period_ms, heartbeat_period_ms, heartbeat_max_ms must be "
-                              "positive integers")
+    timing_keys = ("control_period_ms", "heartbeat_period_ms", "heartbeat_max_ms", "hil_sample_timeout_ms")
+    timing = Timing(*(_need(proto, k, "protocol") for k in timing_keys))
+    if not all(isinstance(getattr(timing, k), int) and getattr(timing, k) > 0 for k in timing_keys):
+        raise DefinitionError(f"protocol: {', '.join(timing_keys)} must be positive integers")
     if 1000 % timing.control_period_ms or timing.heartbeat_period_ms % timing.control_period_ms \
             or timing.heartbeat_period_ms > timing.heartbeat_max_ms:
         raise DefinitionError("protocol: the control period must divide 1 s, the heartbeat period be a "
@@ -392,7 +391,7 @@ def _semantic(d: Definition) -> dict:
     """Everything that changes meaning on the wire; descriptions and units are left out."""
     return {
         "protocol": [d.name, d.version, d.max_payload, d.timing.control_period_ms, d.timing.heartbeat_period_ms,
-                     d.timing.heartbeat_max_ms],
+                     d.timing.heartbeat_max_ms, d.timing.hil_sample_timeout_ms],
         "enums": [[e.name, e.bitmask, [[v.name, v.value] for v in e.values]] for e in d.enums],
         "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields],
                       m.direction, m.port] for m in d.messages],

@@ -5,7 +5,7 @@
 #define WMR_DEFS_H
 
 #define WMR_PROTOCOL_VERSION 1u
-#define WMR_DEFINITION_HASH 0x0CD1AE12u
+#define WMR_DEFINITION_HASH 0xBE0857EAu
 #define WMR_MAX_PAYLOAD 240u
 
 /* Clock (docs/timing.md): the control step, one TELEMETRY per step; the firmware's HEARTBEAT;
@@ -16,6 +16,8 @@
 #define WMR_HEARTBEAT_PERIOD_MS 200u
 #define WMR_HEARTBEAT_EVERY_CONTROL_STEPS 2u
 #define WMR_HEARTBEAT_MAX_MS 250u
+/* HIL builds: the longest the firmware waits for a HIL_SENSOR (its own clock) while the wheels may turn */
+#define WMR_HIL_SAMPLE_TIMEOUT_MS 2000u
 
 /* Array lengths (a batch of REF_POSES carries at most WMR_REF_POSES_SAMPLES_LEN samples) */
 #define WMR_REF_POSES_SAMPLES_LEN 11u

@@ -27,15 +27,51 @@ static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
     {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0xEAD377E5u, "HIL_ACTUATOR"},
 };
 
+/* A direct lookup (the framing asks for every frame it packs or checks): no scan of the table. */
 const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id)
 {
-    size_t i;
-    for (i = 0; i < WMR_MSG_COUNT; ++i) {
-        if (wmr_msg_table_[i].id == msg_id) {
-            return &wmr_msg_table_[i];
-        }
+    switch (msg_id) {
+    case 0x01u:
+        return &wmr_msg_table_[0];
+    case 0x02u:
+        return &wmr_msg_table_[1];
+    case 0x03u:
+        return &wmr_msg_table_[2];
+    case 0x04u:
+        return &wmr_msg_table_[3];
+    case 0x05u:
+        return &wmr_msg_table_[4];
+    case 0x06u:
+        return &wmr_msg_table_[5];
+    case 0x07u:
+        return &wmr_msg_table_[6];
+    case 0x08u:
+        return &wmr_msg_table_[7];
+    case 0x10u:
+        return &wmr_msg_table_[8];
+    case 0x11u:
+        return &wmr_msg_table_[9];
+    case 0x12u:
+        return &wmr_msg_table_[10];
+    case 0x13u:
+        return &wmr_msg_table_[11];
+    case 0x14u:
+        return &wmr_msg_table_[12];
+    case 0x20u:
+        return &wmr_msg_table_[13];
+    case 0x21u:
+        return &wmr_msg_table_[14];
+    case 0x22u:
+        return &wmr_msg_table_[15];
+    case 0x30u:
+        return &wmr_msg_table_[16];
+    case 0x40u:
+        return &wmr_msg_table_[17];
+    case 0x41u:
+        return &wmr_msg_table_[18];
+    default:
+        return NULL;
     }
-    return NULL;
 }
 
 /* What the framing runtime needs of a message (it knows no generated code). */

@@ -17,7 +17,7 @@ const wmr_param_info_t wmr_param_table[WMR_PARAM_COUNT] = {
     {9u, WMR_PARAM_TYPE_F32, "w_max", "rad/s", 0.009999999776482582f, 20.0f, 0.0f, 1u, 0u, 1u},
     {10u, WMR_PARAM_TYPE_F32, "du_max", "m/s^2", 0.0f, 100.0f, 0.0f, 1u, 0u, 1u},
     {11u, WMR_PARAM_TYPE_F32, "dw_max", "rad/s^2", 0.0f, 100.0f, 0.0f, 1u, 0u, 1u},
-    {12u, WMR_PARAM_TYPE_F32, "pd_kp", "s/rad", 0.0f, 0.10000000149011612f, 0.0f, 1u, 0u, 1u},
+    {12u, WMR_PARAM_TYPE_F32, "pd_kp", "s/rad", 0.0f, 0.07000000029802322f, 0.0f, 1u, 0u, 1u},
     {13u, WMR_PARAM_TYPE_F32, "pd_kd", "s^2/rad", 0.0f, 0.0010000000474974513f, 0.0f, 1u, 0u, 1u},
     {14u, WMR_PARAM_TYPE_F32, "pd_kff", "s/rad", 0.0f, 10.0f, 0.0f, 1u, 0u, 1u},
     {15u, WMR_PARAM_TYPE_F32, "mrac_gamma", "1", 0.0f, 10.0f, 5.0f, 1u, 0u, 0u},

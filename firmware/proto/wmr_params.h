@@ -25,8 +25,8 @@ extern "C" {
 #define WMR_PARAM_W_MAX 9u /* rad/s: Angular speed limit (paper table 2). */
 #define WMR_PARAM_DU_MAX 10u /* m/s^2: Forward acceleration limit; 0 disables. A ramp-down (TRACK_STOP, end of a path) lasts at most cmd_timeout_ms: the firmware cuts what is left (wheels stop), so no limit can make it outlast the link timeout. */
 #define WMR_PARAM_DW_MAX 11u /* rad/s^2: Angular acceleration limit; 0 disables. A ramp-down (TRACK_STOP, end of a path) lasts at most cmd_timeout_ms: the firmware cuts what is left (wheels stop), so no limit can make it outlast the link timeout. */
-#define WMR_PARAM_PD_KP 12u /* s/rad: Wheel PD proportional gain (duty per rad/s of speed error). At most 0.1: the sampled wheel loop at 10 Hz is unstable above 0.134 for the table-2 motor (docs/controller.md). */
-#define WMR_PARAM_PD_KD 13u /* s^2/rad: Wheel PD derivative gain. At most 0.001: with pd_kp 0.1 the sampled loop's spectral radius is then 0.85, 1.05 at 0.002 (docs/controller.md). */
+#define WMR_PARAM_PD_KP 12u /* s/rad: Wheel PD proportional gain (duty per rad/s of speed error). At most 0.07: sampled at 10 Hz the default robot's rotation mode is unstable from 0.091 (0.082 with pd_kd 0.001); at 0.07 the spectral radius is at most 0.93 over the envelope (docs/emulator.md, robots/wheel_loop.py). Other motors: the robot file check. */
+#define WMR_PARAM_PD_KD 13u /* s^2/rad: Wheel PD derivative gain. At most 0.001: with pd_kp 0.07 the sampled loop's spectral radius is then 0.93 (docs/emulator.md). */
 #define WMR_PARAM_PD_KFF 14u /* s/rad: Wheel feed-forward: 1 / no-load wheel speed at full duty (12 V / K_b 0.30 V s/rad -> 0.025). */
 #define WMR_PARAM_MRAC_GAMMA 15u /* 1: MRAC adaptation rate of beta1 and beta2 (gamma_w = gamma_r; 0 freezes adaptation). At most 10: tracking destabilises from about 20 (docs/controller.md). */
 #define WMR_PARAM_MRAC_SIGMA 16u /* 1/s: MRAC sigma-modification leakage. At most 1 / Ts = 10: the discrete leakage factor 1 - Ts sigma stays in [0, 1). */

@@ -11,7 +11,7 @@ from .errors import ProtocolError
 from .framing import FrameProtocol
 
 PROTOCOL_VERSION = 1
-DEFINITION_HASH = 0x0CD1AE12
+DEFINITION_HASH = 0xBE0857EA
 MAX_PAYLOAD = 240
 
 # Clock (docs/timing.md): the firmware's control step (one TELEMETRY per step), its HEARTBEAT
@@ -21,6 +21,8 @@ CONTROL_RATE_HZ = 10
 HEARTBEAT_PERIOD_S = 0.2
 HEARTBEAT_EVERY_CONTROL_STEPS = 2
 HEARTBEAT_MAX_S = 0.25
+# HIL builds: the longest the firmware waits for a HIL_SENSOR (its own clock) while the wheels may turn
+HIL_SAMPLE_TIMEOUT_MS = 2000
 
 # Array lengths (a REF_POSES batch carries at most REF_POSES_SAMPLES_LEN samples)
 REF_POSES_SAMPLES_LEN = 11
