@@ -89,7 +89,7 @@ noise_m = _number(float, 0.0, high=limits.MAX_NOISE_M, why=" m")
 samples = _number(int, 1, high=limits.MAX_SAMPLES)  # type: ignore[arg-type]
 epochs = _number(int, 1, high=limits.MAX_EPOCHS)  # type: ignore[arg-type]
 workers = _number(int, 1, high=limits.MAX_WORKERS)  # type: ignore[arg-type]
-speed_x = _number(float, 0.0, strict=True, high=limits.MAX_SPEED, why=" times real time")
+speed_x = _number(float, limits.MIN_SPEED, high=limits.MAX_SPEED, why=" times real time")
 
 
 def _controllers(spec: str) -> list[str]:
@@ -221,6 +221,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     from .robots import load_robot
     from .robots.check import model_warning
     robot_file = load_robot(args.robot)
+    robot_file.check_firmware_safe()  # before anything is written
     result = export(Path(args.model) if args.model else None, int(args.bits), Path(args.out) if args.out else None,
                     per_channel=not args.per_tensor)
     scheme = "per-tensor" if args.per_tensor else "per-channel"
@@ -252,7 +253,8 @@ def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none")
     from .disturbances import parse_disturbance
     if args.port:
         return open_robot("serial", port=args.port, baud=args.baud)
-    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance))
+    # only this process talks to it (robot.open_link()): a socket link, not a pty
+    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind="socket")
 
 
 def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]

@@ -30,12 +30,13 @@ def telemetry_flags(link: Link, tick: int) -> int:
     raise AssertionError(f"no TELEMETRY for tick {tick}")
 
 
+@pytest.mark.parametrize("link_kind", ["pty", "socket"])  # the socket: an in-process Link (test_socket_link.py)
 @pytest.mark.parametrize("target", ["native", "qemu"])
-def test_a_link_frame_written_before_a_sample_acts_on_its_tick(target: str) -> None:
+def test_a_link_frame_written_before_a_sample_acts_on_its_tick(target: str, link_kind: str) -> None:
     marker = encode_frame(Heartbeat(uptime_ms=1, fault_flags=0, mode=0), 0)
     heartbeat = encode_frame(HostHeartbeat(uptime_ms=1, mode=0), 1)
     late = []
-    with EmulatedRobot(target=target) as robot, Link(robot.link_path) as link:
+    with EmulatedRobot(target=target, link_kind=link_kind) as robot, Link(robot.link_path) as link:
         lockstep = robot.lockstep
         assert lockstep is not None
         robot.step(2)
@@ -50,4 +51,4 @@ def test_a_link_frame_written_before_a_sample_acts_on_its_tick(target: str) -> N
                 if not on_its_tick:
                     assert telemetry_flags(link, k + 1) & FaultFlags.LINK_ECHO, "the marker never arrived"
                     late.append(n * len(heartbeat) + len(marker))
-    assert not late, f"{target}: frames ending {late} bytes after the last sample acted one tick late"
+    assert not late, f"{target} ({link_kind} link): frames ending {late} bytes after the last sample acted one tick late"

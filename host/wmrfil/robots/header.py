@@ -30,6 +30,7 @@ def robot_owned_params() -> list[str]:
 
 
 def render_robot_header(robot: Robot) -> str:
+    robot.check_firmware_safe()
     params = robot.firmware_params()
     missing = [name for name in robot_owned_params() if name not in params]
     if missing:
@@ -48,9 +49,6 @@ def render_robot_header(robot: Robot) -> str:
         if spec.default is not None:
             raise RobotFileError(f"robot '{robot.name}': {name} has a protocol default, not a robot one "
                                  "(protocol/wmr.toml)")
-        if not spec.min <= value <= spec.max:
-            raise RobotFileError(f"robot '{robot.name}': {name} = {value:g} is outside what the firmware accepts "
-                                 f"[{spec.min:g}, {spec.max:g}] (protocol/wmr.toml)")
         literal = f"{int(round(value))}u" if spec.type != ParamType.F32 else _c_float(value)
         lines.append(f"    params->{name} = {literal};")
     lines += ["}", "", "#endif", ""]
