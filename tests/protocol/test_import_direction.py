@@ -11,6 +11,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "host" / "wmrfil" / "protocol"
 RUNTIME = {"cobs", "crc", "errors", "framing"}  # at least these; every module not named below is runtime
 GENERATED = {"messages", "params"}
 ABOVE = {"wire", "version", "__init__"}
+OUTSIDE_LEAVES = {"resources", "errors"}  # modules of wmrfil (outside this package) the runtime may use
 
 
 def package_imports(source: str) -> set[str]:
@@ -23,6 +24,8 @@ def package_imports(source: str) -> set[str]:
                     out.add(node.module.split(".")[0])
                 else:
                     out.update(alias.name for alias in node.names)  # from . import x
+            elif node.level == 2 and (node.module or "") in OUTSIDE_LEAVES:
+                continue  # wmrfil's project-files locator and error base import nothing of the protocol
             elif node.level > 1 or (node.module or "").startswith("wmrfil"):
                 out.add("<wmrfil>")
         elif isinstance(node, ast.Import):
@@ -44,6 +47,8 @@ def test_the_check_catches_the_old_upward_import() -> None:
     assert layer_violations({"framing": "from .messages import MAX_PAYLOAD, MESSAGES\n"}) == ["framing imports messages"]
     assert layer_violations({"cobs": "from . import wire\n"}) == ["cobs imports wire"]
     assert layer_violations({"crc": "from wmrfil.protocol.params import PARAMS\n"}) == ["crc imports <wmrfil>"]
+    assert layer_violations({"crc": "from ..link import Link\n"}) == ["crc imports <wmrfil>"]
+    assert not layer_violations({"ccodec": "from ..resources import firmware_dir\n"})
     assert layer_violations({"params": "from .wire import encode_frame\n"}) == ["params imports wire"]
     assert not layer_violations({"messages": "from .errors import ProtocolError\nfrom .framing import FrameProtocol\n"})
 

@@ -113,5 +113,5 @@ def test_the_committed_robot_header_is_the_default_robot_files():
 
 def test_a_robot_the_firmware_cannot_take_is_refused_at_export():
     from wmrfil.robots.header import render_robot_header
-    with pytest.raises(RobotFileError, match=r"pd_kp = 0.208333 is outside the firmware's range \[0, 0.1\]"):
+    with pytest.raises(RobotFileError, match=r"pd_kp = 0.208333 is outside the firmware's range \[0, 0.07\]"):
         render_robot_header(load_robot("table2-kpt50"))
