@@ -1,7 +1,7 @@
 """HIL_TIMEOUT (issue 12, listed by issue 13 as defined and never raised): in HIL builds nothing but
 HIL_SENSOR advances the firmware clock, so an emulator that stops sending samples also stops the
 link timer. The target loop therefore bounds the time between samples on the board's own clock
-while the wheels may turn (app_main.c HIL_SAMPLE_TIMEOUT_MS): past it the wheels stop (mode IDLE,
+while the wheels may turn (protocol/wmr.toml hil_sample_timeout_ms): past it the wheels stop (mode IDLE,
 duties 0 on the next sample), HIL_TIMEOUT is latched until the next motion command, and a
 HEARTBEAT tells the host at once. At rest nothing happens, however long no sample comes."""
 from __future__ import annotations
@@ -15,18 +15,11 @@ from wmrfil.fil.emulated_robot import EmulatedRobot
 from wmrfil.fil.hil import HIL_SAMPLE_TIMEOUT_S
 from wmrfil.link import Link
 from wmrfil.protocol import Ack, FaultFlags, Heartbeat, Mode, Telemetry, VelocityCmd
-from wmrfil.resources import firmware_dir
 from wmrfil.track import TrackAborted, TrackSession, plan_track
 
 # How late the HEARTBEAT may come: the loop looks every 10 ms, but under QEMU on a loaded machine
 # the guest's SysTick clock falls behind the host's (measured 2.03 s and 3.37 s for the 2 s bound)
 LATE_S = 3.0
-
-
-def test_the_twin_and_the_c_share_the_bound() -> None:
-    source = (firmware_dir() / "app" / "control" / "app_main.c").read_text()
-    ms = int(re.search(r"#define HIL_SAMPLE_TIMEOUT_MS (\d+)u", source).group(1))  # type: ignore[union-attr]
-    assert ms / 1000 == HIL_SAMPLE_TIMEOUT_S
 
 
 def last_telemetry(link: Link) -> Telemetry:

@@ -25,9 +25,6 @@
 #define BASE_PERIOD_US (1000000u / (uint32_t)WMR_PD_RATE_HZ)
 #define CONTROL_PERIOD_US (1000000u / (uint32_t)WMR_CONTROL_RATE_HZ)
 #define PARAM_SETTLE_MS 500u
-/* HIL builds: a HIL_SENSOR must come within this much of the board's own clock while the wheels
- * may turn (the one timeout not in firmware time: HIL_SENSOR is what advances that). */
-#define HIL_SAMPLE_TIMEOUT_MS 2000u
 
 /* An output port: frames are written whole or dropped (a partial frame would corrupt the
  * stream), with their own sequence numbers. */
@@ -246,7 +243,8 @@ int app_main(void)
             const uint32_t now_ms = hal_time_ms();
             if (poll_hil(&loop) || !wmr_app_may_move(&loop.app)) {
                 hil_alive_ms = now_ms;
-            } else if ((uint32_t)(now_ms - hil_alive_ms) >= HIL_SAMPLE_TIMEOUT_MS) {
+            } else if ((uint32_t)(now_ms - hil_alive_ms) >= WMR_HIL_SAMPLE_TIMEOUT_MS) {
+                /* the board's own clock: HIL_SENSOR is what advances firmware time */
                 (void)wmr_app_hil_timeout(&loop.app, &loop.link_sink);
             }
             if ((hil_was_open && hal_port_closed(HAL_PORT_HIL)) ||

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from ..protocol import FrameDecoder, HilActuator, HilSensor, encode_frame
+from ..protocol.messages import HIL_SAMPLE_TIMEOUT_MS
 from .motor_plant import MotorLevelPlant
 from ..errors import WmrError
 
@@ -61,9 +62,8 @@ class FdPort:
 
 
 # The firmware's bound on the wall time between HIL samples while the wheels may turn: past it, it
-# stops them and raises HIL_TIMEOUT (app_main.c HIL_SAMPLE_TIMEOUT_MS; tests/fil/test_hil_timeout.py
-# holds the two equal until the protocol definition carries it).
-HIL_SAMPLE_TIMEOUT_S = 2.0
+# stops them and raises HIL_TIMEOUT (protocol/wmr.toml hil_sample_timeout_ms).
+HIL_SAMPLE_TIMEOUT_S = HIL_SAMPLE_TIMEOUT_MS / 1000
 BOOT_RESEND_S = 0.2  # the first HIL sample is resent this often until the firmware answers
 
 
