@@ -247,16 +247,19 @@ def _track_progress(display: Any, a: float) -> Callable[[Any, float], None]:
     return show
 
 
-def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none", build=None):  # type: ignore[no-untyped-def]
+def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none", build=None,  # type: ignore[no-untyped-def]
+                reads_every_step: bool = False):
     """The robot on --port, or the emulated robot of the robot file that --emulator names (not started),
-    running `build` (fil/controller_build.py; None: the committed firmware)."""
+    running `build` (fil/controller_build.py; None: the committed firmware). Its link is a socket (only
+    this process talks to it) unless QEMU runs it and the command may leave the link unread for a while
+    (`reads_every_step`: TrackSession reads it every step)."""
     from .connect import open_robot
     from .disturbances import parse_disturbance
     if args.port:
         return open_robot("serial", port=args.port, baud=args.baud)
-    # only this process talks to it (robot.open_link()): a socket link, not a pty
-    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind="socket",
-                           build=build)
+    link_kind = "socket" if reads_every_step or args.emulator != "qemu" else "pty"
+    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind=link_kind,
+                           build=build, share_cpu=True)  # this thread steps it (fil/cpu_share.py)
 
 
 def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]
@@ -292,7 +295,8 @@ def cmd_track(args: argparse.Namespace) -> int:
     if args.controller != "kinematic":
         _warn(model_warning(build.model if build and build.model else model_path(), robot_file))
     display = ProgressDisplay(enabled=not args.quiet)
-    with _open_robot(args, robot_file, args.disturbance, build) as robot, robot.open_link() as link:
+    with _open_robot(args, robot_file, args.disturbance, build, reads_every_step=True) as robot, \
+            robot.open_link() as link:
         if not robot.lockstep:  # an emulated robot is configured from the robot file when it starts
             _warn(mismatch_warning(link, robot_file))
         session = TrackSession(link, robot_file.a, step_robot=robot.step if robot.lockstep else None,

@@ -11,7 +11,7 @@ from proto_helpers import CDriver
 
 from wmrfil.protocol import FrameDecoder, RefPoses, RefSample, VelocityCmd, encode_frame
 from wmrfil.protocol.cobs import cobs_encode
-from wmrfil.protocol.framing import FRAME_RAW_MAX, TRAILER_SIZE
+from wmrfil.protocol.wire import FRAME_RAW_MAX, TRAILER_SIZE
 from wmrfil.signing import Signer, Verdict, Verifier, split_trailer
 
 KEY = bytes(range(1, 33))

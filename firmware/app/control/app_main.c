@@ -25,9 +25,6 @@
 #define BASE_PERIOD_US (1000000u / (uint32_t)WMR_PD_RATE_HZ)
 #define CONTROL_PERIOD_US (1000000u / (uint32_t)WMR_CONTROL_RATE_HZ)
 #define PARAM_SETTLE_MS 500u
-/* HIL builds: a HIL_SENSOR must come within this much of the board's own clock while the wheels
- * may turn (the one timeout not in firmware time: HIL_SENSOR is what advances that). */
-#define HIL_SAMPLE_TIMEOUT_MS 2000u
 
 /* An output port: frames are written whole or dropped (a partial frame would corrupt the
  * stream), with their own sequence numbers. */
@@ -227,7 +224,9 @@ int app_main(void)
     loop.link_sink.send = port_send;
     loop.link_sink.ctx = &loop.link_out;
 
-    const bool hil = hal_io_mode() == HAL_IO_HIL;
+    /* WMR_HIL is the build's io mode (hal_io_mode() says the same at run time): with HIL=0 the
+     * HIL branch is dead code and the linker drops it (issue 14: flash) */
+    const bool hil = WMR_HIL != 0 && hal_io_mode() == HAL_IO_HIL;
     const bool hil_was_open = !hal_port_closed(HAL_PORT_HIL);
     hal_motor_set_duty(0.0f, 0.0f);
     hal_motor_enable(!hil);
@@ -246,7 +245,8 @@ int app_main(void)
             const uint32_t now_ms = hal_time_ms();
             if (poll_hil(&loop) || !wmr_app_may_move(&loop.app)) {
                 hil_alive_ms = now_ms;
-            } else if ((uint32_t)(now_ms - hil_alive_ms) >= HIL_SAMPLE_TIMEOUT_MS) {
+            } else if ((uint32_t)(now_ms - hil_alive_ms) >= WMR_HIL_SAMPLE_TIMEOUT_MS) {
+                /* the board's own clock: HIL_SENSOR is what advances firmware time */
                 (void)wmr_app_hil_timeout(&loop.app, &loop.link_sink);
             }
             if ((hil_was_open && hal_port_closed(HAL_PORT_HIL)) ||
