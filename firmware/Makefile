@@ -199,7 +199,7 @@ $(TEST_DIR)/.flags: FORCE
 APP_TEST_DIR := $(BUILD)/app-tests-pd$(PD_RATE_HZ)
 APP_TEST_CFLAGS := $(TEST_CFLAGS) -Iapp/control $(PROTO_INCLUDES)
 APP_TEST_OBJ := $(patsubst %.c,$(APP_TEST_DIR)/%.o,app/control/tests/test_app_units.c tests/check.c \
-                  $(CORE_SRC) $(CONTROL_SRC) $(WMR_PROTO_SRCS))
+                  $(CORE_SRC) $(CRYPTO_SRC) $(CONTROL_SRC) $(WMR_PROTO_SRCS))
 
 app-unit-tests: $(APP_TEST_DIR)/app_units
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(APP_TEST_DIR)/app_units

@@ -118,6 +118,7 @@ class Message:
     fields: tuple[Field, ...]
     size: int
     crc_extra: int
+    signed: bool = False  # with a link key set, the firmware acts on it only when signed
 
 
 @dataclass(frozen=True)
@@ -156,6 +157,7 @@ class Definition:
     version: int
     max_payload: int
     timing: Timing = Timing(100, 200, 250)
+    signature_trailer: int = 0  # bytes a signed frame carries between payload and CRC
     enums: list[Enum] = field(default_factory=list)
     structs: dict[str, Struct] = field(default_factory=dict)
     messages: list[Message] = field(default_factory=list)
@@ -275,6 +277,9 @@ def load_definition(path: Path) -> Definition:
         raise DefinitionError("protocol: the control period must divide 1 s, the heartbeat period be a "
                               "multiple of it and at most heartbeat_max_ms")
     d.timing = timing
+    d.signature_trailer = proto.get("signature_trailer", 0)
+    if not isinstance(d.signature_trailer, int) or not 0 <= d.signature_trailer < d.max_payload:
+        raise DefinitionError("protocol.signature_trailer must be a byte count below max_payload")
 
     enums: dict[str, Enum] = {}
     for i, re_ in enumerate(raw.get("enum", [])):
@@ -331,9 +336,22 @@ def load_definition(path: Path) -> Definition:
         port = rm.get("port", "host")
         if port not in PORTS:
             raise DefinitionError(f"{where}: port must be one of {PORTS}")
+        signed = rm.get("signed", False)
+        if not isinstance(signed, bool):
+            raise DefinitionError(f"{where}: signed must be true or false")
+        if signed and direction != "host_to_fw":
+            raise DefinitionError(f"{where}: only host_to_fw messages are signed (the firmware signs nothing)")
+        if signed and not d.signature_trailer:
+            raise DefinitionError(f"{where}: signed, but protocol.signature_trailer is not set")
+        if signed and size + d.signature_trailer > d.max_payload:
+            raise DefinitionError(f"{where}: signed, so its payload of {size} bytes must leave room for the "
+                                  f"{d.signature_trailer}-byte trailer in the frame (at most "
+                                  f"{d.max_payload - d.signature_trailer})")
+        if signed and rm.get("frozen", False):
+            raise DefinitionError(f"{where}: a frozen message is never signed (any peer must read it)")
         d.messages.append(Message(name, mid, direction, port,
                                   bool(rm.get("frozen", False)), rm.get("description", ""),
-                                  fields, size, crc_extra))
+                                  fields, size, crc_extra, signed))
     d.messages.sort(key=lambda m: m.id)
 
     pids: set[int] = set()
@@ -381,10 +399,10 @@ def _semantic(d: Definition) -> dict:
     """Everything that changes meaning on the wire; descriptions and units are left out."""
     return {
         "protocol": [d.name, d.version, d.max_payload, d.timing.control_period_ms, d.timing.heartbeat_period_ms,
-                     d.timing.heartbeat_max_ms],
+                     d.timing.heartbeat_max_ms, d.signature_trailer],
         "enums": [[e.name, e.bitmask, [[v.name, v.value] for v in e.values]] for e in d.enums],
         "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields],
-                      m.direction, m.port] for m in d.messages],
+                      m.direction, m.port, m.signed] for m in d.messages],
         "params": [[p.id, p.name, p.type, p.min, p.max, p.default, p.locked_while_moving, p.read_only]
                    for p in d.params],
     }
@@ -510,6 +528,8 @@ C_DEFS_H = Template("""/* $note */
 #define WMR_PROTOCOL_VERSION ${version}u
 #define WMR_DEFINITION_HASH 0x${hash}u
 #define WMR_MAX_PAYLOAD ${max_payload}u
+/* Bytes of the signature trailer a signed frame carries between payload and CRC (docs/security.md) */
+#define WMR_SIGNATURE_TRAILER_SIZE ${signature_trailer}u
 
 /* Clock (docs/timing.md): the control step, one TELEMETRY per step; the firmware's HEARTBEAT;
  * each side sends its heartbeat at least every WMR_HEARTBEAT_MAX_MS. */
@@ -535,6 +555,7 @@ def gen_c_defs_h(d: Definition) -> str:
     t = d.timing
     return C_DEFS_H.substitute(
         note=HEADER_NOTE, version=d.version, hash=f"{d.definition_hash:08X}", max_payload=d.max_payload,
+        signature_trailer=d.signature_trailer,
         control_period_ms=t.control_period_ms, control_rate_hz=t.control_rate_hz,
         control_period_s=c_float(t.control_period_ms / 1000), heartbeat_period_ms=t.heartbeat_period_ms,
         heartbeat_every=t.heartbeat_every_control_steps, heartbeat_max_ms=t.heartbeat_max_ms,
@@ -612,6 +633,7 @@ def gen_c_messages_h(d: Definition) -> str:
           "    uint8_t frozen;       /* delivered whatever the frame's protocol version */",
           "    uint8_t direction;    /* wmr_direction_t */",
           "    uint8_t port;         /* wmr_port_t */",
+          "    uint8_t must_sign;    /* with a link key set, acted on only when signed */",
           "    uint32_t crc_extra;   /* CRC seed: hash of the message layout */",
           "    const char *name;", "} wmr_msg_info_t;", "",
           "/* The message's description, or NULL for an unknown id. */",
@@ -736,7 +758,7 @@ def gen_c_messages_c(d: Definition) -> str:
         direction = "WMR_DIRECTION_" + m.direction.upper()
         port = "WMR_PORT_" + m.port.upper()
         L.append(f"    {{0x{m.id:02X}u, {m.size}u, {int(m.frozen)}u, (uint8_t){direction}, (uint8_t){port}, "
-                 f"0x{m.crc_extra:08X}u, \"{m.name}\"}},")
+                 f"{int(m.signed)}u, 0x{m.crc_extra:08X}u, \"{m.name}\"}},")
     L += ["};", "", "const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id)", "{",
           "    size_t i;", "    for (i = 0; i < WMR_MSG_COUNT; ++i) {",
           "        if (wmr_msg_table_[i].id == msg_id) {", "            return &wmr_msg_table_[i];",
@@ -1083,7 +1105,8 @@ def _py_class(name: str, doc: str, fields: tuple[Field, ...], d: Definition,
         L += [f"    MSG_ID: ClassVar[int] = 0x{msg.id:02X}", f"    NAME: ClassVar[str] = \"{msg.name}\"",
               f"    SIZE: ClassVar[int] = {msg.size}", f"    CRC_EXTRA: ClassVar[int] = 0x{msg.crc_extra:08X}",
               f"    FROZEN: ClassVar[bool] = {msg.frozen}",
-              f"    DIRECTION: ClassVar[str] = {msg.direction!r}", f"    PORT: ClassVar[str] = {msg.port!r}"]
+              f"    DIRECTION: ClassVar[str] = {msg.direction!r}", f"    PORT: ClassVar[str] = {msg.port!r}",
+              f"    SIGNED: ClassVar[bool] = {msg.signed}"]
     L.append(f"    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (")
     for f in fields:
         L.append(f"        FieldSpec({f.name!r}, {f.type!r}, {f.count if f.is_array else 0}, {f.unit!r}, "
@@ -1204,7 +1227,9 @@ def gen_py_messages(d: Definition) -> str:
          "from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar", "",
          "from .errors import ProtocolError", "",
          f"PROTOCOL_VERSION = {d.version}", f"DEFINITION_HASH = 0x{d.definition_hash:08X}",
-         f"MAX_PAYLOAD = {d.max_payload}", py_constants(d), ""]
+         f"MAX_PAYLOAD = {d.max_payload}",
+         f"SIGNATURE_TRAILER_SIZE = {d.signature_trailer}  # a signed frame's trailer (docs/security.md)",
+         py_constants(d), ""]
     for e in d.enums:
         base = "IntFlag" if e.bitmask else "IntEnum"
         L.append(f"class {e.name}({base}):")
@@ -1370,11 +1395,14 @@ def gen_markdown(d: Definition) -> str:
          f"maximum payload {d.max_payload} bytes. Layout rules: protocol/README.md. All fields "
          "little-endian, packed in the order shown (offsets in bytes from the start of the "
          "payload); trailing zero bytes of a payload are not sent.", "",
-         "## Messages", "", "| id | name | size | crc_extra | direction | port | frozen |",
-         "| --- | --- | --- | --- | --- | --- | --- |"]
+         "## Messages", "",
+         f"`signed`: with a link key set on the robot, it acts on the message only in a signed frame "
+         f"(a {d.signature_trailer}-byte trailer between payload and CRC; docs/security.md).", "",
+         "| id | name | size | crc_extra | direction | port | frozen | signed |",
+         "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for m in d.messages:
         L.append(f"| 0x{m.id:02X} | {m.name} | {m.size} | 0x{m.crc_extra:08X} | {m.direction} | {m.port} | "
-                 f"{'yes' if m.frozen else ''} |")
+                 f"{'yes' if m.frozen else ''} | {'yes' if m.signed else ''} |")
     for m in d.messages:
         L += ["", f"### 0x{m.id:02X} {m.name} ({m.size} bytes)", "", m.description, ""]
         if not m.fields:

@@ -4,9 +4,11 @@
 #ifndef WMR_DEFS_H
 #define WMR_DEFS_H
 
-#define WMR_PROTOCOL_VERSION 1u
-#define WMR_DEFINITION_HASH 0x793C87A5u
+#define WMR_PROTOCOL_VERSION 2u
+#define WMR_DEFINITION_HASH 0x47DF1345u
 #define WMR_MAX_PAYLOAD 240u
+/* Bytes of the signature trailer a signed frame carries between payload and CRC (docs/security.md) */
+#define WMR_SIGNATURE_TRAILER_SIZE 13u
 
 /* Clock (docs/timing.md): the control step, one TELEMETRY per step; the firmware's HEARTBEAT;
  * each side sends its heartbeat at least every WMR_HEARTBEAT_MAX_MS. */
@@ -19,5 +21,6 @@
 
 /* Array lengths (a batch of REF_POSES carries at most WMR_REF_POSES_SAMPLES_LEN samples) */
 #define WMR_REF_POSES_SAMPLES_LEN 11u
+#define WMR_KEY_SET_KEY_LEN 32u
 
 #endif /* WMR_DEFS_H */

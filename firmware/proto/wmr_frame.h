@@ -43,9 +43,9 @@ extern "C" {
 #define WMR_CRC_SIZE 4u
 #define WMR_FRAME_RAW_MIN (WMR_HEADER_SIZE + WMR_CRC_SIZE)
 #define WMR_FRAME_RAW_MAX (WMR_HEADER_SIZE + WMR_MAX_PAYLOAD + WMR_CRC_SIZE)
-/* link_id u8 | timestamp u48 | tag[6] (firmware/crypto/wmr_sign.h); a signed message fits the
- * decoder's buffer when its payload is at most WMR_MAX_PAYLOAD - WMR_FRAME_TRAILER_SIZE. */
-#define WMR_FRAME_TRAILER_SIZE 13u
+/* link_id u8 | timestamp u48 | tag[6] (firmware/crypto/wmr_sign.h), the definition's size; a
+ * signed message's payload is at most WMR_MAX_PAYLOAD - WMR_FRAME_TRAILER_SIZE (protogen checks). */
+#define WMR_FRAME_TRAILER_SIZE WMR_SIGNATURE_TRAILER_SIZE
 /* Whole frame on the wire, both delimiters included: a buffer of this size always suffices. */
 #define WMR_FRAME_WIRE_MAX (WMR_COBS_MAX_ENCODED(WMR_FRAME_RAW_MAX) + 2u)
 

@@ -6,23 +6,28 @@
 #include "wmr_bytes.h"
 
 static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
-    {0x01u, 9u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x84DB8B56u, "HEARTBEAT"},
-    {0x02u, 0u, 1u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x8684EE1Eu, "VERSION_REQUEST"},
-    {0x03u, 38u, 1u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x11CA75BFu, "VERSION"},
-    {0x04u, 2u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0xFAD71988u, "ACK"},
-    {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x9438D887u, "NACK"},
-    {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x99EE5F93u, "HOST_HEARTBEAT"},
-    {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x3FD9576Bu, "ESTOP"},
-    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x7750548Bu, "VELOCITY_CMD"},
-    {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xE0608B65u, "TRACK_START"},
-    {0x13u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xE190653Au, "TRACK_STOP"},
-    {0x14u, 226u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xB7CF715Fu, "REF_POSES"},
-    {0x20u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0x2CC2E5C8u, "PARAM_GET"},
-    {0x21u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0xFE028464u, "PARAM_SET"},
-    {0x22u, 32u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x56E9A20Au, "PARAM_VALUE"},
-    {0x30u, 69u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0x0BC0B5CEu, "TELEMETRY"},
-    {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0x05D56A98u, "HIL_SENSOR"},
-    {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0xEAD377E5u, "HIL_ACTUATOR"},
+    {0x01u, 9u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x84DB8B56u, "HEARTBEAT"},
+    {0x02u, 0u, 1u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x8684EE1Eu, "VERSION_REQUEST"},
+    {0x03u, 38u, 1u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x11CA75BFu, "VERSION"},
+    {0x04u, 2u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0xFAD71988u, "ACK"},
+    {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x9438D887u, "NACK"},
+    {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x99EE5F93u, "HOST_HEARTBEAT"},
+    {0x07u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0xC85BA216u, "LINK_STATUS_REQUEST"},
+    {0x08u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x6EAB63A4u, "LINK_STATUS"},
+    {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x3FD9576Bu, "ESTOP"},
+    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x7750548Bu, "VELOCITY_CMD"},
+    {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xE0608B65u, "TRACK_START"},
+    {0x13u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xE190653Au, "TRACK_STOP"},
+    {0x14u, 226u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xB7CF715Fu, "REF_POSES"},
+    {0x20u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x2CC2E5C8u, "PARAM_GET"},
+    {0x21u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xFE028464u, "PARAM_SET"},
+    {0x22u, 32u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x56E9A20Au, "PARAM_VALUE"},
+    {0x30u, 73u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x4E95773Du, "TELEMETRY"},
+    {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0u, 0x05D56A98u, "HIL_SENSOR"},
+    {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0u, 0xEAD377E5u, "HIL_ACTUATOR"},
+    {0x50u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0u, 0x48D17CCAu, "KEY_STATUS_REQUEST"},
+    {0x51u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0u, 0x09968073u, "KEY_STATUS"},
+    {0x52u, 33u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 1u, 0xB4C50A85u, "KEY_SET"},
 };
 
 const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id)
@@ -326,7 +331,7 @@ wmr_error_code_t wmr_validate_nack(const wmr_nack_t *msg, uint8_t *bad_field)
     if (msg == NULL) {
         return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
     }
-    if (msg->error > 8u) {
+    if (msg->error > 10u) {
         return wmr_fail_(bad_field, 2u, WMR_ERROR_CODE_BAD_MESSAGE);
     }
     return WMR_ERROR_CODE_OK;
@@ -393,6 +398,114 @@ int wmr_pack_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t seq, uint8_
         return len;
     }
     return wmr_frame_encode(WMR_MSG_HOST_HEARTBEAT, seq, payload, (size_t)len, out, cap);
+}
+
+int wmr_encode_link_status_request(const wmr_link_status_request_t *msg, uint8_t *payload, size_t cap)
+{
+    if (msg == NULL || payload == NULL) {
+        return WMR_E_ARG;
+    }
+    if (cap < WMR_SIZE_LINK_STATUS_REQUEST) {
+        return WMR_E_BUFFER;
+    }
+    wmr_put_u8(&payload[0], msg->link_id);
+    return wmr_trimmed_(payload, WMR_SIZE_LINK_STATUS_REQUEST);
+}
+
+int wmr_decode_link_status_request(const uint8_t *payload, size_t len, wmr_link_status_request_t *msg)
+{
+    uint8_t full[WMR_SIZE_LINK_STATUS_REQUEST + 1u]; /* +1: C99 has no zero-length arrays */
+    if (msg == NULL || (payload == NULL && len > 0u)) {
+        return WMR_E_ARG;
+    }
+    if (len > WMR_SIZE_LINK_STATUS_REQUEST) {
+        return WMR_E_LENGTH;
+    }
+    memset(full, 0, sizeof full);
+    if (len > 0u) {
+        memcpy(full, payload, len);
+    }
+    memset(msg, 0, sizeof *msg);
+    msg->link_id = wmr_get_u8(&full[0]);
+    return 0;
+}
+
+wmr_error_code_t wmr_validate_link_status_request(const wmr_link_status_request_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    (void)bad_field;
+    return WMR_ERROR_CODE_OK;
+}
+
+int wmr_pack_link_status_request(const wmr_link_status_request_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    uint8_t payload[WMR_SIZE_LINK_STATUS_REQUEST + 1u];
+    int len = wmr_encode_link_status_request(msg, payload, sizeof payload);
+    if (len < 0) {
+        return len;
+    }
+    return wmr_frame_encode(WMR_MSG_LINK_STATUS_REQUEST, seq, payload, (size_t)len, out, cap);
+}
+
+int wmr_encode_link_status(const wmr_link_status_t *msg, uint8_t *payload, size_t cap)
+{
+    if (msg == NULL || payload == NULL) {
+        return WMR_E_ARG;
+    }
+    if (cap < WMR_SIZE_LINK_STATUS) {
+        return WMR_E_BUFFER;
+    }
+    wmr_put_u8(&payload[0], msg->link_id);
+    wmr_put_u8(&payload[1], msg->key_state);
+    wmr_put_u16(&payload[2], msg->epoch);
+    wmr_put_u32(&payload[4], msg->last_counter);
+    wmr_put_u32(&payload[8], msg->rejected);
+    return wmr_trimmed_(payload, WMR_SIZE_LINK_STATUS);
+}
+
+int wmr_decode_link_status(const uint8_t *payload, size_t len, wmr_link_status_t *msg)
+{
+    uint8_t full[WMR_SIZE_LINK_STATUS + 1u]; /* +1: C99 has no zero-length arrays */
+    if (msg == NULL || (payload == NULL && len > 0u)) {
+        return WMR_E_ARG;
+    }
+    if (len > WMR_SIZE_LINK_STATUS) {
+        return WMR_E_LENGTH;
+    }
+    memset(full, 0, sizeof full);
+    if (len > 0u) {
+        memcpy(full, payload, len);
+    }
+    memset(msg, 0, sizeof *msg);
+    msg->link_id = wmr_get_u8(&full[0]);
+    msg->key_state = wmr_get_u8(&full[1]);
+    msg->epoch = wmr_get_u16(&full[2]);
+    msg->last_counter = wmr_get_u32(&full[4]);
+    msg->rejected = wmr_get_u32(&full[8]);
+    return 0;
+}
+
+wmr_error_code_t wmr_validate_link_status(const wmr_link_status_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    if (msg->key_state > 2u) {
+        return wmr_fail_(bad_field, 1u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    return WMR_ERROR_CODE_OK;
+}
+
+int wmr_pack_link_status(const wmr_link_status_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    uint8_t payload[WMR_SIZE_LINK_STATUS + 1u];
+    int len = wmr_encode_link_status(msg, payload, sizeof payload);
+    if (len < 0) {
+        return len;
+    }
+    return wmr_frame_encode(WMR_MSG_LINK_STATUS, seq, payload, (size_t)len, out, cap);
 }
 
 int wmr_encode_estop(const wmr_estop_t *msg, uint8_t *payload, size_t cap)
@@ -998,6 +1111,7 @@ int wmr_encode_telemetry(const wmr_telemetry_t *msg, uint8_t *payload, size_t ca
     wmr_put_u32(&payload[60], msg->step_time_us);
     wmr_put_u32(&payload[64], msg->fault_flags);
     wmr_put_u8(&payload[68], msg->mode);
+    wmr_put_u32(&payload[69], msg->link_rejected);
     return wmr_trimmed_(payload, WMR_SIZE_TELEMETRY);
 }
 
@@ -1033,6 +1147,7 @@ int wmr_decode_telemetry(const uint8_t *payload, size_t len, wmr_telemetry_t *ms
     msg->step_time_us = wmr_get_u32(&full[60]);
     msg->fault_flags = wmr_get_u32(&full[64]);
     msg->mode = wmr_get_u8(&full[68]);
+    msg->link_rejected = wmr_get_u32(&full[69]);
     return 0;
 }
 
@@ -1173,6 +1288,229 @@ int wmr_pack_hil_actuator(const wmr_hil_actuator_t *msg, uint8_t seq, uint8_t *o
     return wmr_frame_encode(WMR_MSG_HIL_ACTUATOR, seq, payload, (size_t)len, out, cap);
 }
 
+int wmr_encode_key_status_request(const wmr_key_status_request_t *msg, uint8_t *payload, size_t cap)
+{
+    if (msg == NULL || payload == NULL) {
+        return WMR_E_ARG;
+    }
+    if (cap < WMR_SIZE_KEY_STATUS_REQUEST) {
+        return WMR_E_BUFFER;
+    }
+    wmr_put_u8(&payload[0], msg->link_id);
+    return wmr_trimmed_(payload, WMR_SIZE_KEY_STATUS_REQUEST);
+}
+
+int wmr_decode_key_status_request(const uint8_t *payload, size_t len, wmr_key_status_request_t *msg)
+{
+    uint8_t full[WMR_SIZE_KEY_STATUS_REQUEST + 1u]; /* +1: C99 has no zero-length arrays */
+    if (msg == NULL || (payload == NULL && len > 0u)) {
+        return WMR_E_ARG;
+    }
+    if (len > WMR_SIZE_KEY_STATUS_REQUEST) {
+        return WMR_E_LENGTH;
+    }
+    memset(full, 0, sizeof full);
+    if (len > 0u) {
+        memcpy(full, payload, len);
+    }
+    memset(msg, 0, sizeof *msg);
+    msg->link_id = wmr_get_u8(&full[0]);
+    return 0;
+}
+
+wmr_error_code_t wmr_validate_key_status_request(const wmr_key_status_request_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    (void)bad_field;
+    return WMR_ERROR_CODE_OK;
+}
+
+int wmr_pack_key_status_request(const wmr_key_status_request_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    uint8_t payload[WMR_SIZE_KEY_STATUS_REQUEST + 1u];
+    int len = wmr_encode_key_status_request(msg, payload, sizeof payload);
+    if (len < 0) {
+        return len;
+    }
+    return wmr_frame_encode(WMR_MSG_KEY_STATUS_REQUEST, seq, payload, (size_t)len, out, cap);
+}
+
+int wmr_encode_key_status(const wmr_key_status_t *msg, uint8_t *payload, size_t cap)
+{
+    if (msg == NULL || payload == NULL) {
+        return WMR_E_ARG;
+    }
+    if (cap < WMR_SIZE_KEY_STATUS) {
+        return WMR_E_BUFFER;
+    }
+    wmr_put_u8(&payload[0], msg->link_id);
+    wmr_put_u8(&payload[1], msg->key_state);
+    wmr_put_u16(&payload[2], msg->epoch);
+    wmr_put_u32(&payload[4], msg->last_counter);
+    wmr_put_u32(&payload[8], msg->rejected);
+    return wmr_trimmed_(payload, WMR_SIZE_KEY_STATUS);
+}
+
+int wmr_decode_key_status(const uint8_t *payload, size_t len, wmr_key_status_t *msg)
+{
+    uint8_t full[WMR_SIZE_KEY_STATUS + 1u]; /* +1: C99 has no zero-length arrays */
+    if (msg == NULL || (payload == NULL && len > 0u)) {
+        return WMR_E_ARG;
+    }
+    if (len > WMR_SIZE_KEY_STATUS) {
+        return WMR_E_LENGTH;
+    }
+    memset(full, 0, sizeof full);
+    if (len > 0u) {
+        memcpy(full, payload, len);
+    }
+    memset(msg, 0, sizeof *msg);
+    msg->link_id = wmr_get_u8(&full[0]);
+    msg->key_state = wmr_get_u8(&full[1]);
+    msg->epoch = wmr_get_u16(&full[2]);
+    msg->last_counter = wmr_get_u32(&full[4]);
+    msg->rejected = wmr_get_u32(&full[8]);
+    return 0;
+}
+
+wmr_error_code_t wmr_validate_key_status(const wmr_key_status_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    if (msg->key_state > 2u) {
+        return wmr_fail_(bad_field, 1u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    return WMR_ERROR_CODE_OK;
+}
+
+int wmr_pack_key_status(const wmr_key_status_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    uint8_t payload[WMR_SIZE_KEY_STATUS + 1u];
+    int len = wmr_encode_key_status(msg, payload, sizeof payload);
+    if (len < 0) {
+        return len;
+    }
+    return wmr_frame_encode(WMR_MSG_KEY_STATUS, seq, payload, (size_t)len, out, cap);
+}
+
+int wmr_encode_key_set(const wmr_key_set_t *msg, uint8_t *payload, size_t cap)
+{
+    if (msg == NULL || payload == NULL) {
+        return WMR_E_ARG;
+    }
+    if (cap < WMR_SIZE_KEY_SET) {
+        return WMR_E_BUFFER;
+    }
+    wmr_put_u8(&payload[0], msg->action);
+    wmr_put_u8(&payload[1], msg->key[0]);
+    wmr_put_u8(&payload[2], msg->key[1]);
+    wmr_put_u8(&payload[3], msg->key[2]);
+    wmr_put_u8(&payload[4], msg->key[3]);
+    wmr_put_u8(&payload[5], msg->key[4]);
+    wmr_put_u8(&payload[6], msg->key[5]);
+    wmr_put_u8(&payload[7], msg->key[6]);
+    wmr_put_u8(&payload[8], msg->key[7]);
+    wmr_put_u8(&payload[9], msg->key[8]);
+    wmr_put_u8(&payload[10], msg->key[9]);
+    wmr_put_u8(&payload[11], msg->key[10]);
+    wmr_put_u8(&payload[12], msg->key[11]);
+    wmr_put_u8(&payload[13], msg->key[12]);
+    wmr_put_u8(&payload[14], msg->key[13]);
+    wmr_put_u8(&payload[15], msg->key[14]);
+    wmr_put_u8(&payload[16], msg->key[15]);
+    wmr_put_u8(&payload[17], msg->key[16]);
+    wmr_put_u8(&payload[18], msg->key[17]);
+    wmr_put_u8(&payload[19], msg->key[18]);
+    wmr_put_u8(&payload[20], msg->key[19]);
+    wmr_put_u8(&payload[21], msg->key[20]);
+    wmr_put_u8(&payload[22], msg->key[21]);
+    wmr_put_u8(&payload[23], msg->key[22]);
+    wmr_put_u8(&payload[24], msg->key[23]);
+    wmr_put_u8(&payload[25], msg->key[24]);
+    wmr_put_u8(&payload[26], msg->key[25]);
+    wmr_put_u8(&payload[27], msg->key[26]);
+    wmr_put_u8(&payload[28], msg->key[27]);
+    wmr_put_u8(&payload[29], msg->key[28]);
+    wmr_put_u8(&payload[30], msg->key[29]);
+    wmr_put_u8(&payload[31], msg->key[30]);
+    wmr_put_u8(&payload[32], msg->key[31]);
+    return wmr_trimmed_(payload, WMR_SIZE_KEY_SET);
+}
+
+int wmr_decode_key_set(const uint8_t *payload, size_t len, wmr_key_set_t *msg)
+{
+    uint8_t full[WMR_SIZE_KEY_SET + 1u]; /* +1: C99 has no zero-length arrays */
+    if (msg == NULL || (payload == NULL && len > 0u)) {
+        return WMR_E_ARG;
+    }
+    if (len > WMR_SIZE_KEY_SET) {
+        return WMR_E_LENGTH;
+    }
+    memset(full, 0, sizeof full);
+    if (len > 0u) {
+        memcpy(full, payload, len);
+    }
+    memset(msg, 0, sizeof *msg);
+    msg->action = wmr_get_u8(&full[0]);
+    msg->key[0] = wmr_get_u8(&full[1]);
+    msg->key[1] = wmr_get_u8(&full[2]);
+    msg->key[2] = wmr_get_u8(&full[3]);
+    msg->key[3] = wmr_get_u8(&full[4]);
+    msg->key[4] = wmr_get_u8(&full[5]);
+    msg->key[5] = wmr_get_u8(&full[6]);
+    msg->key[6] = wmr_get_u8(&full[7]);
+    msg->key[7] = wmr_get_u8(&full[8]);
+    msg->key[8] = wmr_get_u8(&full[9]);
+    msg->key[9] = wmr_get_u8(&full[10]);
+    msg->key[10] = wmr_get_u8(&full[11]);
+    msg->key[11] = wmr_get_u8(&full[12]);
+    msg->key[12] = wmr_get_u8(&full[13]);
+    msg->key[13] = wmr_get_u8(&full[14]);
+    msg->key[14] = wmr_get_u8(&full[15]);
+    msg->key[15] = wmr_get_u8(&full[16]);
+    msg->key[16] = wmr_get_u8(&full[17]);
+    msg->key[17] = wmr_get_u8(&full[18]);
+    msg->key[18] = wmr_get_u8(&full[19]);
+    msg->key[19] = wmr_get_u8(&full[20]);
+    msg->key[20] = wmr_get_u8(&full[21]);
+    msg->key[21] = wmr_get_u8(&full[22]);
+    msg->key[22] = wmr_get_u8(&full[23]);
+    msg->key[23] = wmr_get_u8(&full[24]);
+    msg->key[24] = wmr_get_u8(&full[25]);
+    msg->key[25] = wmr_get_u8(&full[26]);
+    msg->key[26] = wmr_get_u8(&full[27]);
+    msg->key[27] = wmr_get_u8(&full[28]);
+    msg->key[28] = wmr_get_u8(&full[29]);
+    msg->key[29] = wmr_get_u8(&full[30]);
+    msg->key[30] = wmr_get_u8(&full[31]);
+    msg->key[31] = wmr_get_u8(&full[32]);
+    return 0;
+}
+
+wmr_error_code_t wmr_validate_key_set(const wmr_key_set_t *msg, uint8_t *bad_field)
+{
+    if (msg == NULL) {
+        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    if (msg->action < 1u || msg->action > 2u) {
+        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    return WMR_ERROR_CODE_OK;
+}
+
+int wmr_pack_key_set(const wmr_key_set_t *msg, uint8_t seq, uint8_t *out, size_t cap)
+{
+    uint8_t payload[WMR_SIZE_KEY_SET + 1u];
+    int len = wmr_encode_key_set(msg, payload, sizeof payload);
+    if (len < 0) {
+        return len;
+    }
+    return wmr_frame_encode(WMR_MSG_KEY_SET, seq, payload, (size_t)len, out, cap);
+}
+
 int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap)
 {
     if (msg == NULL) {
@@ -1191,6 +1529,10 @@ int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap)
         return wmr_encode_nack(&msg->u.nack, payload, cap);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_encode_host_heartbeat(&msg->u.host_heartbeat, payload, cap);
+    case WMR_MSG_LINK_STATUS_REQUEST:
+        return wmr_encode_link_status_request(&msg->u.link_status_request, payload, cap);
+    case WMR_MSG_LINK_STATUS:
+        return wmr_encode_link_status(&msg->u.link_status, payload, cap);
     case WMR_MSG_ESTOP:
         return wmr_encode_estop(&msg->u.estop, payload, cap);
     case WMR_MSG_VELOCITY_CMD:
@@ -1213,6 +1555,12 @@ int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap)
         return wmr_encode_hil_sensor(&msg->u.hil_sensor, payload, cap);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_encode_hil_actuator(&msg->u.hil_actuator, payload, cap);
+    case WMR_MSG_KEY_STATUS_REQUEST:
+        return wmr_encode_key_status_request(&msg->u.key_status_request, payload, cap);
+    case WMR_MSG_KEY_STATUS:
+        return wmr_encode_key_status(&msg->u.key_status, payload, cap);
+    case WMR_MSG_KEY_SET:
+        return wmr_encode_key_set(&msg->u.key_set, payload, cap);
     default:
         break;
     }
@@ -1237,6 +1585,10 @@ wmr_error_code_t wmr_msg_validate(const wmr_msg_t *msg, uint8_t *bad_field)
         return wmr_validate_nack(&msg->u.nack, bad_field);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_validate_host_heartbeat(&msg->u.host_heartbeat, bad_field);
+    case WMR_MSG_LINK_STATUS_REQUEST:
+        return wmr_validate_link_status_request(&msg->u.link_status_request, bad_field);
+    case WMR_MSG_LINK_STATUS:
+        return wmr_validate_link_status(&msg->u.link_status, bad_field);
     case WMR_MSG_ESTOP:
         return wmr_validate_estop(&msg->u.estop, bad_field);
     case WMR_MSG_VELOCITY_CMD:
@@ -1259,6 +1611,12 @@ wmr_error_code_t wmr_msg_validate(const wmr_msg_t *msg, uint8_t *bad_field)
         return wmr_validate_hil_sensor(&msg->u.hil_sensor, bad_field);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_validate_hil_actuator(&msg->u.hil_actuator, bad_field);
+    case WMR_MSG_KEY_STATUS_REQUEST:
+        return wmr_validate_key_status_request(&msg->u.key_status_request, bad_field);
+    case WMR_MSG_KEY_STATUS:
+        return wmr_validate_key_status(&msg->u.key_status, bad_field);
+    case WMR_MSG_KEY_SET:
+        return wmr_validate_key_set(&msg->u.key_set, bad_field);
     default:
         break;
     }
@@ -1284,6 +1642,10 @@ int wmr_msg_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
         return wmr_pack_nack(&msg->u.nack, seq, out, cap);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_pack_host_heartbeat(&msg->u.host_heartbeat, seq, out, cap);
+    case WMR_MSG_LINK_STATUS_REQUEST:
+        return wmr_pack_link_status_request(&msg->u.link_status_request, seq, out, cap);
+    case WMR_MSG_LINK_STATUS:
+        return wmr_pack_link_status(&msg->u.link_status, seq, out, cap);
     case WMR_MSG_ESTOP:
         return wmr_pack_estop(&msg->u.estop, seq, out, cap);
     case WMR_MSG_VELOCITY_CMD:
@@ -1306,6 +1668,12 @@ int wmr_msg_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
         return wmr_pack_hil_sensor(&msg->u.hil_sensor, seq, out, cap);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_pack_hil_actuator(&msg->u.hil_actuator, seq, out, cap);
+    case WMR_MSG_KEY_STATUS_REQUEST:
+        return wmr_pack_key_status_request(&msg->u.key_status_request, seq, out, cap);
+    case WMR_MSG_KEY_STATUS:
+        return wmr_pack_key_status(&msg->u.key_status, seq, out, cap);
+    case WMR_MSG_KEY_SET:
+        return wmr_pack_key_set(&msg->u.key_set, seq, out, cap);
     default:
         break;
     }
@@ -1332,6 +1700,10 @@ int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t
         return wmr_decode_nack(payload, len, &msg->u.nack);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_decode_host_heartbeat(payload, len, &msg->u.host_heartbeat);
+    case WMR_MSG_LINK_STATUS_REQUEST:
+        return wmr_decode_link_status_request(payload, len, &msg->u.link_status_request);
+    case WMR_MSG_LINK_STATUS:
+        return wmr_decode_link_status(payload, len, &msg->u.link_status);
     case WMR_MSG_ESTOP:
         return wmr_decode_estop(payload, len, &msg->u.estop);
     case WMR_MSG_VELOCITY_CMD:
@@ -1354,6 +1726,12 @@ int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t
         return wmr_decode_hil_sensor(payload, len, &msg->u.hil_sensor);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_decode_hil_actuator(payload, len, &msg->u.hil_actuator);
+    case WMR_MSG_KEY_STATUS_REQUEST:
+        return wmr_decode_key_status_request(payload, len, &msg->u.key_status_request);
+    case WMR_MSG_KEY_STATUS:
+        return wmr_decode_key_status(payload, len, &msg->u.key_status);
+    case WMR_MSG_KEY_SET:
+        return wmr_decode_key_set(payload, len, &msg->u.key_set);
     default:
         break;
     }
@@ -1370,6 +1748,8 @@ wmr_error_code_t wmr_fw_validate(const wmr_msg_t *msg, uint8_t *bad_field)
         return wmr_validate_version_request(&msg->u.version_request, bad_field);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_validate_host_heartbeat(&msg->u.host_heartbeat, bad_field);
+    case WMR_MSG_LINK_STATUS_REQUEST:
+        return wmr_validate_link_status_request(&msg->u.link_status_request, bad_field);
     case WMR_MSG_ESTOP:
         return wmr_validate_estop(&msg->u.estop, bad_field);
     case WMR_MSG_VELOCITY_CMD:
@@ -1386,6 +1766,10 @@ wmr_error_code_t wmr_fw_validate(const wmr_msg_t *msg, uint8_t *bad_field)
         return wmr_validate_param_set(&msg->u.param_set, bad_field);
     case WMR_MSG_HIL_SENSOR:
         return wmr_validate_hil_sensor(&msg->u.hil_sensor, bad_field);
+    case WMR_MSG_KEY_STATUS_REQUEST:
+        return wmr_validate_key_status_request(&msg->u.key_status_request, bad_field);
+    case WMR_MSG_KEY_SET:
+        return wmr_validate_key_set(&msg->u.key_set, bad_field);
     default:
         break;
     }
@@ -1407,12 +1791,16 @@ int wmr_fw_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
         return wmr_pack_ack(&msg->u.ack, seq, out, cap);
     case WMR_MSG_NACK:
         return wmr_pack_nack(&msg->u.nack, seq, out, cap);
+    case WMR_MSG_LINK_STATUS:
+        return wmr_pack_link_status(&msg->u.link_status, seq, out, cap);
     case WMR_MSG_PARAM_VALUE:
         return wmr_pack_param_value(&msg->u.param_value, seq, out, cap);
     case WMR_MSG_TELEMETRY:
         return wmr_pack_telemetry(&msg->u.telemetry, seq, out, cap);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_pack_hil_actuator(&msg->u.hil_actuator, seq, out, cap);
+    case WMR_MSG_KEY_STATUS:
+        return wmr_pack_key_status(&msg->u.key_status, seq, out, cap);
     default:
         break;
     }
@@ -1431,6 +1819,8 @@ int wmr_fw_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t 
         return wmr_decode_version_request(payload, len, &msg->u.version_request);
     case WMR_MSG_HOST_HEARTBEAT:
         return wmr_decode_host_heartbeat(payload, len, &msg->u.host_heartbeat);
+    case WMR_MSG_LINK_STATUS_REQUEST:
+        return wmr_decode_link_status_request(payload, len, &msg->u.link_status_request);
     case WMR_MSG_ESTOP:
         return wmr_decode_estop(payload, len, &msg->u.estop);
     case WMR_MSG_VELOCITY_CMD:
@@ -1447,6 +1837,10 @@ int wmr_fw_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t 
         return wmr_decode_param_set(payload, len, &msg->u.param_set);
     case WMR_MSG_HIL_SENSOR:
         return wmr_decode_hil_sensor(payload, len, &msg->u.hil_sensor);
+    case WMR_MSG_KEY_STATUS_REQUEST:
+        return wmr_decode_key_status_request(payload, len, &msg->u.key_status_request);
+    case WMR_MSG_KEY_SET:
+        return wmr_decode_key_set(payload, len, &msg->u.key_set);
     default:
         break;
     }

@@ -12,7 +12,7 @@
 extern "C" {
 #endif
 
-#define WMR_MSG_COUNT 17u
+#define WMR_MSG_COUNT 22u
 
 /* Operating mode of the firmware.
  */
@@ -40,9 +40,10 @@ typedef enum {
     WMR_FAULT_FLAGS_WATCHDOG_RESET = 2048u, /* The last reset was caused by the independent watchdog (set from boot until the next VELOCITY_CMD or TRACK_START). */
     WMR_FAULT_FLAGS_NONFINITE_STATE = 4096u, /* A non-finite value appeared in the controller's output or state: wheels stopped in that tick, mode IDLE; latched until the next VELOCITY_CMD or TRACK_START. */
     WMR_FAULT_FLAGS_CONTROL_ENVELOPE = 8192u, /* The controller's output or adaptive state left its safe envelope: wheels stopped in that tick, mode IDLE; latched until the next VELOCITY_CMD or TRACK_START. */
+    WMR_FAULT_FLAGS_AUTH_REJECTED = 32768u, /* The signed-link gate dropped host frames since the last report (unsigned while a key is set, bad tag, replayed): never acted on; TELEMETRY.link_rejected counts them. */
     WMR_FAULT_FLAGS_LINK_ECHO = 16384u, /* Frames the firmware itself sends (direction fw_to_host) or HIL frames arrived on its host port since the last report (an echoing link); ignored, never answered. */
 } wmr_fault_flags_t;
-#define WMR_FAULT_FLAGS_ALL 0x00007FFFu
+#define WMR_FAULT_FLAGS_ALL 0x0000FFFFu
 
 /* Reference path of TRACK_START (paper eq. 44-47, scaled).
  */
@@ -80,7 +81,24 @@ typedef enum {
     WMR_ERROR_CODE_REF_OVERFLOW = 6, /* The streamed-reference buffer is full: resend later. */
     WMR_ERROR_CODE_REF_SEQUENCE = 7, /* REF_POSES first_index does not follow the previous batch. */
     WMR_ERROR_CODE_BUSY = 8, /* Temporarily unable to act; retry. */
+    WMR_ERROR_CODE_SIGNATURE_REQUIRED = 9, /* A link key is set on the robot: this message must come signed (host-tool --key FILE). Answered at most once a second. */
+    WMR_ERROR_CODE_BAD_SIGNATURE = 10, /* The frame's signature was refused: detail 2 bad tag (wrong key, altered frame) or a signed frame while no key is set, 3 replayed (old counter or an earlier boot's epoch), 4 the key's epochs are used up. Answered at most once a second. */
 } wmr_error_code_t;
+
+/* The robot's link key (LINK_STATUS, KEY_STATUS).
+ */
+typedef enum {
+    WMR_KEY_STATE_NONE = 0, /* No key: the link is unsigned, every command acted on as before signing. */
+    WMR_KEY_STATE_SET = 1, /* A key is set: signed messages are acted on only when signed. */
+    WMR_KEY_STATE_LOCKED = 2, /* A key is set but its boot counter is used up: nothing signed is accepted until a new key is provisioned. */
+} wmr_key_state_t;
+
+/* What KEY_SET does.
+ */
+typedef enum {
+    WMR_KEY_ACTION_SET = 1, /* Set the key (a new key starts at epoch 0). */
+    WMR_KEY_ACTION_CLEAR = 2, /* Remove the key: the link is unsigned again. */
+} wmr_key_action_t;
 
 /* How a parameter's value (carried as f32) is interpreted.
  */
@@ -98,6 +116,8 @@ typedef enum {
 #define WMR_MSG_ACK 0x04u
 #define WMR_MSG_NACK 0x05u
 #define WMR_MSG_HOST_HEARTBEAT 0x06u
+#define WMR_MSG_LINK_STATUS_REQUEST 0x07u
+#define WMR_MSG_LINK_STATUS 0x08u
 #define WMR_MSG_ESTOP 0x10u
 #define WMR_MSG_VELOCITY_CMD 0x11u
 #define WMR_MSG_TRACK_START 0x12u
@@ -109,6 +129,9 @@ typedef enum {
 #define WMR_MSG_TELEMETRY 0x30u
 #define WMR_MSG_HIL_SENSOR 0x40u
 #define WMR_MSG_HIL_ACTUATOR 0x41u
+#define WMR_MSG_KEY_STATUS_REQUEST 0x50u
+#define WMR_MSG_KEY_STATUS 0x51u
+#define WMR_MSG_KEY_SET 0x52u
 
 /* Payload sizes (untrimmed) */
 #define WMR_SIZE_HEARTBEAT 9u
@@ -117,6 +140,8 @@ typedef enum {
 #define WMR_SIZE_ACK 2u
 #define WMR_SIZE_NACK 4u
 #define WMR_SIZE_HOST_HEARTBEAT 5u
+#define WMR_SIZE_LINK_STATUS_REQUEST 1u
+#define WMR_SIZE_LINK_STATUS 12u
 #define WMR_SIZE_ESTOP 1u
 #define WMR_SIZE_VELOCITY_CMD 8u
 #define WMR_SIZE_TRACK_START 34u
@@ -125,9 +150,12 @@ typedef enum {
 #define WMR_SIZE_PARAM_GET 1u
 #define WMR_SIZE_PARAM_SET 5u
 #define WMR_SIZE_PARAM_VALUE 32u
-#define WMR_SIZE_TELEMETRY 69u
+#define WMR_SIZE_TELEMETRY 73u
 #define WMR_SIZE_HIL_SENSOR 20u
 #define WMR_SIZE_HIL_ACTUATOR 12u
+#define WMR_SIZE_KEY_STATUS_REQUEST 1u
+#define WMR_SIZE_KEY_STATUS 12u
+#define WMR_SIZE_KEY_SET 33u
 
 /* Field ranges the receiver checks (validate), for code that needs the same bounds */
 #define WMR_RANGE_VELOCITY_CMD_U_MIN (-20.0f)
@@ -220,6 +248,25 @@ typedef struct {
     uint8_t mode; /* The mode the host expects the firmware to be in. */
 } wmr_host_heartbeat_t;
 
+/* LINK_STATUS_REQUEST (0x07, 1 bytes): Asks for LINK_STATUS. Never signed: a host must learn
+ * whether and how to sign before it can.
+ */
+typedef struct {
+    uint8_t link_id; /* The asking host's link id (the counter reported is that link's). */
+} wmr_link_status_request_t;
+
+/* LINK_STATUS (0x08, 12 bytes): The signed link's state: whether a key is set, this boot's epoch,
+ * and the last counter accepted on the asking link id, so a host signs its next frame with epoch
+ * << 32 | (last_counter + 1).
+ */
+typedef struct {
+    uint8_t link_id; /* The link id asked about. */
+    uint8_t key_state; /* The robot's link key. */
+    uint16_t epoch; /* This boot's epoch (the key block's boot counter). */
+    uint32_t last_counter; /* Last counter accepted on link_id this boot (0: none). */
+    uint32_t rejected; /* Frames the gate dropped since boot (as TELEMETRY.link_rejected). */
+} wmr_link_status_t;
+
 /* ESTOP (0x10, 1 bytes): Emergency stop (ENGAGE, the zero-length frame) or release. Always obeyed,
  * in any mode.
  */
@@ -298,7 +345,7 @@ typedef struct {
     char name[16]; /* Parameter name. */
 } wmr_param_value_t;
 
-/* TELEMETRY (0x30, 69 bytes): Controller state, sent at the control rate (10 Hz).
+/* TELEMETRY (0x30, 73 bytes): Controller state, sent at the control rate (10 Hz).
  */
 typedef struct {
     uint32_t time_ms; /* ms: Firmware time of this control step. */
@@ -319,10 +366,12 @@ typedef struct {
     uint32_t step_time_us; /* us: Time the last control step took. */
     uint32_t fault_flags; /* FaultFlags bits. */
     uint8_t mode; /* Current mode. */
+    uint32_t link_rejected; /* Host frames the signed-link gate dropped since boot (AUTH_REJECTED; never acted on). */
 } wmr_telemetry_t;
 
 /* HIL_SENSOR (0x40, 20 bytes): Lockstep HIL: the emulator's sensor sample; the firmware runs one
- * tick and answers with HIL_ACTUATOR.
+ * tick and answers with HIL_ACTUATOR. Never signed: the HIL port is out of the signed link's scope
+ * (docs/security.md).
  */
 typedef struct {
     uint32_t tick; /* Tick counter, incremented by one per sample. */
@@ -339,6 +388,34 @@ typedef struct {
     float duty_right; /* Right PWM duty, positive forward. */
 } wmr_hil_actuator_t;
 
+/* KEY_STATUS_REQUEST (0x50, 1 bytes): Provisioning, on the debug port only (USART2: a cable; the
+ * emulator's port on an emulated robot), never the link: asks for KEY_STATUS.
+ */
+typedef struct {
+    uint8_t link_id; /* The asking host's link id. */
+} wmr_key_status_request_t;
+
+/* KEY_STATUS (0x51, 12 bytes): Reply to KEY_STATUS_REQUEST on the debug port: LINK_STATUS's
+ * fields, for a provisioning tool that signs a key rotation.
+ */
+typedef struct {
+    uint8_t link_id; /* The link id asked about. */
+    uint8_t key_state; /* The robot's link key. */
+    uint16_t epoch; /* This boot's epoch. */
+    uint32_t last_counter; /* Last counter accepted on link_id this boot (0: none). */
+    uint32_t rejected; /* Frames the gate dropped since boot. */
+} wmr_key_status_t;
+
+/* KEY_SET (0x52, 33 bytes): Provisioning, on the debug port only: set or clear the link key,
+ * stored with the parameters. Refused (NACK BAD_STATE) unless the robot is at rest (IDLE or ESTOP,
+ * wheels stopped); with a key set it must be signed with that key (rotation), the first key may
+ * come unsigned; an all-zero key is BAD_RANGE. ACK when stored.
+ */
+typedef struct {
+    uint8_t action; /* Set or clear. */
+    uint8_t key[32]; /* The new key (SET; ignored for CLEAR). It travels in clear: a cable only. */
+} wmr_key_set_t;
+
 /* Any message, tagged by its id. */
 typedef struct {
     uint8_t msg_id;
@@ -349,6 +426,8 @@ typedef struct {
         wmr_ack_t ack;
         wmr_nack_t nack;
         wmr_host_heartbeat_t host_heartbeat;
+        wmr_link_status_request_t link_status_request;
+        wmr_link_status_t link_status;
         wmr_estop_t estop;
         wmr_velocity_cmd_t velocity_cmd;
         wmr_track_start_t track_start;
@@ -360,6 +439,9 @@ typedef struct {
         wmr_telemetry_t telemetry;
         wmr_hil_sensor_t hil_sensor;
         wmr_hil_actuator_t hil_actuator;
+        wmr_key_status_request_t key_status_request;
+        wmr_key_status_t key_status;
+        wmr_key_set_t key_set;
     } u;
 } wmr_msg_t;
 
@@ -382,6 +464,7 @@ typedef struct {
     uint8_t frozen;       /* delivered whatever the frame's protocol version */
     uint8_t direction;    /* wmr_direction_t */
     uint8_t port;         /* wmr_port_t */
+    uint8_t must_sign;    /* with a link key set, acted on only when signed */
     uint32_t crc_extra;   /* CRC seed: hash of the message layout */
     const char *name;
 } wmr_msg_info_t;
@@ -434,6 +517,14 @@ int wmr_encode_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *payload,
 int wmr_decode_host_heartbeat(const uint8_t *payload, size_t len, wmr_host_heartbeat_t *msg);
 wmr_error_code_t wmr_validate_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *bad_field);
 int wmr_pack_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_link_status_request(const wmr_link_status_request_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_link_status_request(const uint8_t *payload, size_t len, wmr_link_status_request_t *msg);
+wmr_error_code_t wmr_validate_link_status_request(const wmr_link_status_request_t *msg, uint8_t *bad_field);
+int wmr_pack_link_status_request(const wmr_link_status_request_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_link_status(const wmr_link_status_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_link_status(const uint8_t *payload, size_t len, wmr_link_status_t *msg);
+wmr_error_code_t wmr_validate_link_status(const wmr_link_status_t *msg, uint8_t *bad_field);
+int wmr_pack_link_status(const wmr_link_status_t *msg, uint8_t seq, uint8_t *out, size_t cap);
 int wmr_encode_estop(const wmr_estop_t *msg, uint8_t *payload, size_t cap);
 int wmr_decode_estop(const uint8_t *payload, size_t len, wmr_estop_t *msg);
 wmr_error_code_t wmr_validate_estop(const wmr_estop_t *msg, uint8_t *bad_field);
@@ -478,6 +569,18 @@ int wmr_encode_hil_actuator(const wmr_hil_actuator_t *msg, uint8_t *payload, siz
 int wmr_decode_hil_actuator(const uint8_t *payload, size_t len, wmr_hil_actuator_t *msg);
 wmr_error_code_t wmr_validate_hil_actuator(const wmr_hil_actuator_t *msg, uint8_t *bad_field);
 int wmr_pack_hil_actuator(const wmr_hil_actuator_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_key_status_request(const wmr_key_status_request_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_key_status_request(const uint8_t *payload, size_t len, wmr_key_status_request_t *msg);
+wmr_error_code_t wmr_validate_key_status_request(const wmr_key_status_request_t *msg, uint8_t *bad_field);
+int wmr_pack_key_status_request(const wmr_key_status_request_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_key_status(const wmr_key_status_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_key_status(const uint8_t *payload, size_t len, wmr_key_status_t *msg);
+wmr_error_code_t wmr_validate_key_status(const wmr_key_status_t *msg, uint8_t *bad_field);
+int wmr_pack_key_status(const wmr_key_status_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_key_set(const wmr_key_set_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_key_set(const uint8_t *payload, size_t len, wmr_key_set_t *msg);
+wmr_error_code_t wmr_validate_key_set(const wmr_key_set_t *msg, uint8_t *bad_field);
+int wmr_pack_key_set(const wmr_key_set_t *msg, uint8_t seq, uint8_t *out, size_t cap);
 
 /* The same on a tagged message (msg->msg_id selects). */
 int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap);

@@ -32,6 +32,18 @@ static const wmr_leaf_t leaves_host_heartbeat_[2] = {
     {"mode", WMR_KIND_U8, (uint16_t)(offsetof(wmr_host_heartbeat_t, mode)), 0u},
 };
 
+static const wmr_leaf_t leaves_link_status_request_[1] = {
+    {"link_id", WMR_KIND_U8, (uint16_t)(offsetof(wmr_link_status_request_t, link_id)), 0u},
+};
+
+static const wmr_leaf_t leaves_link_status_[5] = {
+    {"link_id", WMR_KIND_U8, (uint16_t)(offsetof(wmr_link_status_t, link_id)), 0u},
+    {"key_state", WMR_KIND_U8, (uint16_t)(offsetof(wmr_link_status_t, key_state)), 0u},
+    {"epoch", WMR_KIND_U16, (uint16_t)(offsetof(wmr_link_status_t, epoch)), 0u},
+    {"last_counter", WMR_KIND_U32, (uint16_t)(offsetof(wmr_link_status_t, last_counter)), 0u},
+    {"rejected", WMR_KIND_U32, (uint16_t)(offsetof(wmr_link_status_t, rejected)), 0u},
+};
+
 static const wmr_leaf_t leaves_estop_[1] = {
     {"action", WMR_KIND_U8, (uint16_t)(offsetof(wmr_estop_t, action)), 0u},
 };
@@ -135,7 +147,7 @@ static const wmr_leaf_t leaves_param_value_[8] = {
     {"name", WMR_KIND_CHAR, (uint16_t)(offsetof(wmr_param_value_t, name)), 16u},
 };
 
-static const wmr_leaf_t leaves_telemetry_[18] = {
+static const wmr_leaf_t leaves_telemetry_[19] = {
     {"time_ms", WMR_KIND_U32, (uint16_t)(offsetof(wmr_telemetry_t, time_ms)), 0u},
     {"x_c", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, x_c)), 0u},
     {"y_c", WMR_KIND_F32, (uint16_t)(offsetof(wmr_telemetry_t, y_c)), 0u},
@@ -154,6 +166,7 @@ static const wmr_leaf_t leaves_telemetry_[18] = {
     {"step_time_us", WMR_KIND_U32, (uint16_t)(offsetof(wmr_telemetry_t, step_time_us)), 0u},
     {"fault_flags", WMR_KIND_U32, (uint16_t)(offsetof(wmr_telemetry_t, fault_flags)), 0u},
     {"mode", WMR_KIND_U8, (uint16_t)(offsetof(wmr_telemetry_t, mode)), 0u},
+    {"link_rejected", WMR_KIND_U32, (uint16_t)(offsetof(wmr_telemetry_t, link_rejected)), 0u},
 };
 
 static const wmr_leaf_t leaves_hil_sensor_[4] = {
@@ -169,6 +182,54 @@ static const wmr_leaf_t leaves_hil_actuator_[3] = {
     {"duty_right", WMR_KIND_F32, (uint16_t)(offsetof(wmr_hil_actuator_t, duty_right)), 0u},
 };
 
+static const wmr_leaf_t leaves_key_status_request_[1] = {
+    {"link_id", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_status_request_t, link_id)), 0u},
+};
+
+static const wmr_leaf_t leaves_key_status_[5] = {
+    {"link_id", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_status_t, link_id)), 0u},
+    {"key_state", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_status_t, key_state)), 0u},
+    {"epoch", WMR_KIND_U16, (uint16_t)(offsetof(wmr_key_status_t, epoch)), 0u},
+    {"last_counter", WMR_KIND_U32, (uint16_t)(offsetof(wmr_key_status_t, last_counter)), 0u},
+    {"rejected", WMR_KIND_U32, (uint16_t)(offsetof(wmr_key_status_t, rejected)), 0u},
+};
+
+static const wmr_leaf_t leaves_key_set_[33] = {
+    {"action", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, action)), 0u},
+    {"key[0]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 0u * sizeof(uint8_t)), 0u},
+    {"key[1]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 1u * sizeof(uint8_t)), 0u},
+    {"key[2]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 2u * sizeof(uint8_t)), 0u},
+    {"key[3]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 3u * sizeof(uint8_t)), 0u},
+    {"key[4]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 4u * sizeof(uint8_t)), 0u},
+    {"key[5]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 5u * sizeof(uint8_t)), 0u},
+    {"key[6]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 6u * sizeof(uint8_t)), 0u},
+    {"key[7]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 7u * sizeof(uint8_t)), 0u},
+    {"key[8]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 8u * sizeof(uint8_t)), 0u},
+    {"key[9]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 9u * sizeof(uint8_t)), 0u},
+    {"key[10]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 10u * sizeof(uint8_t)), 0u},
+    {"key[11]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 11u * sizeof(uint8_t)), 0u},
+    {"key[12]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 12u * sizeof(uint8_t)), 0u},
+    {"key[13]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 13u * sizeof(uint8_t)), 0u},
+    {"key[14]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 14u * sizeof(uint8_t)), 0u},
+    {"key[15]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 15u * sizeof(uint8_t)), 0u},
+    {"key[16]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 16u * sizeof(uint8_t)), 0u},
+    {"key[17]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 17u * sizeof(uint8_t)), 0u},
+    {"key[18]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 18u * sizeof(uint8_t)), 0u},
+    {"key[19]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 19u * sizeof(uint8_t)), 0u},
+    {"key[20]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 20u * sizeof(uint8_t)), 0u},
+    {"key[21]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 21u * sizeof(uint8_t)), 0u},
+    {"key[22]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 22u * sizeof(uint8_t)), 0u},
+    {"key[23]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 23u * sizeof(uint8_t)), 0u},
+    {"key[24]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 24u * sizeof(uint8_t)), 0u},
+    {"key[25]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 25u * sizeof(uint8_t)), 0u},
+    {"key[26]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 26u * sizeof(uint8_t)), 0u},
+    {"key[27]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 27u * sizeof(uint8_t)), 0u},
+    {"key[28]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 28u * sizeof(uint8_t)), 0u},
+    {"key[29]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 29u * sizeof(uint8_t)), 0u},
+    {"key[30]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 30u * sizeof(uint8_t)), 0u},
+    {"key[31]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 31u * sizeof(uint8_t)), 0u},
+};
+
 static const wmr_msg_reflect_t reflect_table_[WMR_MSG_COUNT] = {
     {WMR_MSG_HEARTBEAT, "HEARTBEAT", 3u, leaves_heartbeat_},
     {WMR_MSG_VERSION_REQUEST, "VERSION_REQUEST", 0u, NULL},
@@ -176,6 +237,8 @@ static const wmr_msg_reflect_t reflect_table_[WMR_MSG_COUNT] = {
     {WMR_MSG_ACK, "ACK", 2u, leaves_ack_},
     {WMR_MSG_NACK, "NACK", 4u, leaves_nack_},
     {WMR_MSG_HOST_HEARTBEAT, "HOST_HEARTBEAT", 2u, leaves_host_heartbeat_},
+    {WMR_MSG_LINK_STATUS_REQUEST, "LINK_STATUS_REQUEST", 1u, leaves_link_status_request_},
+    {WMR_MSG_LINK_STATUS, "LINK_STATUS", 5u, leaves_link_status_},
     {WMR_MSG_ESTOP, "ESTOP", 1u, leaves_estop_},
     {WMR_MSG_VELOCITY_CMD, "VELOCITY_CMD", 2u, leaves_velocity_cmd_},
     {WMR_MSG_TRACK_START, "TRACK_START", 10u, leaves_track_start_},
@@ -184,9 +247,12 @@ static const wmr_msg_reflect_t reflect_table_[WMR_MSG_COUNT] = {
     {WMR_MSG_PARAM_GET, "PARAM_GET", 1u, leaves_param_get_},
     {WMR_MSG_PARAM_SET, "PARAM_SET", 2u, leaves_param_set_},
     {WMR_MSG_PARAM_VALUE, "PARAM_VALUE", 8u, leaves_param_value_},
-    {WMR_MSG_TELEMETRY, "TELEMETRY", 18u, leaves_telemetry_},
+    {WMR_MSG_TELEMETRY, "TELEMETRY", 19u, leaves_telemetry_},
     {WMR_MSG_HIL_SENSOR, "HIL_SENSOR", 4u, leaves_hil_sensor_},
     {WMR_MSG_HIL_ACTUATOR, "HIL_ACTUATOR", 3u, leaves_hil_actuator_},
+    {WMR_MSG_KEY_STATUS_REQUEST, "KEY_STATUS_REQUEST", 1u, leaves_key_status_request_},
+    {WMR_MSG_KEY_STATUS, "KEY_STATUS", 5u, leaves_key_status_},
+    {WMR_MSG_KEY_SET, "KEY_SET", 33u, leaves_key_set_},
 };
 
 const wmr_msg_reflect_t *wmr_reflect_by_id(uint8_t msg_id)

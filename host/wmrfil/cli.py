@@ -246,13 +246,23 @@ def _track_progress(display: Any, a: float) -> Callable[[Any, float], None]:
     return show
 
 
-def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none"):  # type: ignore[no-untyped-def]
-    """The robot on --port, or the emulated robot of the robot file that --emulator names (not started)."""
+def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none",  # type: ignore[no-untyped-def]
+                key: bytes | None = None):
+    """The robot on --port, or the emulated robot of the robot file that --emulator names (not started;
+    an emulated one gets the link key, if any, when it starts)."""
     from .connect import open_robot
     from .disturbances import parse_disturbance
     if args.port:
         return open_robot("serial", port=args.port, baud=args.baud)
-    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance))
+    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_key=key)
+
+
+def _sign_link(link: Any, key: bytes | None, say_unsigned: bool) -> None:
+    """Sign the link's commands with key as the robot's LINK_STATUS says (signing/session.py)."""
+    from .protocol.messages import KeyState
+    from .signing.session import UNSIGNED_NOTE, attach_key
+    if attach_key(link, key) == KeyState.NONE and say_unsigned:
+        _warn(UNSIGNED_NOTE)
 
 
 def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]
@@ -280,12 +290,13 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .signing.keyfile import key_for_link
     from .track import TrackAborted, TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
     plan = plan_track(args.trajectory, args.controller, args.duration)
-    key_for_link(args.key)
+    key = key_for_link(args.key)
     robot_file = load_robot(args.robot)
     if args.controller == "proposed":
         _warn(model_warning(model_path(), robot_file))
     display = ProgressDisplay(enabled=not args.quiet)
-    with _open_robot(args, robot_file, args.disturbance) as robot, robot.open_link() as link:
+    with _open_robot(args, robot_file, args.disturbance, key) as robot, robot.open_link() as link:
+        _sign_link(link, key, say_unsigned=True)
         if not robot.lockstep:  # an emulated robot is configured from the robot file when it starts
             _warn(mismatch_warning(link, robot_file))
         session = TrackSession(link, robot_file.a, step_robot=robot.step if robot.lockstep else None,
@@ -410,13 +421,16 @@ def cmd_emulate(args: argparse.Namespace) -> int:
         except OSError:
             raise UsageError(f"--link {args.link}: no such open file descriptor") from None
     from .robots import load_robot
+    from .signing.keyfile import key_for_link
+    key = key_for_link(args.key)
     robot_file = load_robot(args.robot)
     rate = {"pd_rate_hz": int(args.pd_rate)} if args.pd_rate is not None else {}
     robot = _emulated_robot(args, robot_file, disturbance=parse_disturbance(args.disturbance), link_fd=link_fd,
-                            **rate).start()
+                            link_key=key, **rate).start()
     try:
+        signed = "signed link, key provisioned" if key is not None else "unsigned link"
         print(f"emulated robot '{robot_file.name}' ({args.emulator} firmware) on {robot.link_path}  "
-              f"(speed x{args.speed:g}; Ctrl-C stops)", flush=True)
+              f"({signed}; speed x{args.speed:g}; Ctrl-C stops)", flush=True)
         robot.pace(args.speed)
         t_end = time.monotonic() + args.for_seconds if args.for_seconds else None
         while robot.error is None and (t_end is None or time.monotonic() < t_end):
@@ -473,15 +487,19 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 @contextlib.contextmanager
-def _robot_link(args: argparse.Namespace) -> Iterator[tuple[Any, Callable[[], None] | None]]:
+def _robot_link(args: argparse.Namespace, commands: bool = False,
+                say_unsigned: bool = False) -> Iterator[tuple[Any, Callable[[], None] | None]]:
     """The link to the robot, and its step when the host owns its time (an emulated robot of the
-    robot file, configured from it); a real robot's parameters are checked against the robot file."""
+    robot file, configured from it); a real robot's parameters are checked against the robot file.
+    commands (or --key): the link signs as the robot's key requires, or refuses (signing/session.py)."""
     from .robots import load_robot
     from .robots.check import mismatch_warning
     from .signing.keyfile import key_for_link
-    key_for_link(getattr(args, "key", None))  # info and listen command nothing: no --key
+    key = key_for_link(getattr(args, "key", None))  # info and listen command nothing: no --key
     robot_file = load_robot(getattr(args, "robot", None))
-    with _open_robot(args, robot_file) as robot, robot.open_link() as link:
+    with _open_robot(args, robot_file, key=key) as robot, robot.open_link() as link:
+        if commands or key is not None:
+            _sign_link(link, key, say_unsigned)
         if not robot.lockstep:
             _warn(mismatch_warning(link, robot_file))
         yield link, (robot.step if robot.lockstep else None)
@@ -493,7 +511,7 @@ def cmd_params(args: argparse.Namespace) -> int:
         raise UsageError(f"params {args.action} needs a parameter NAME")
     if args.action == "set" and args.value is None:
         raise UsageError("params set needs a VALUE")
-    with _robot_link(args) as (link, tick):
+    with _robot_link(args, commands=args.action == "set") as (link, tick):
         if args.action == "list":
             for entry in list_params(link, tick):
                 print(entry.formatted())
@@ -515,7 +533,7 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     scripted = scripted_keys(args.keys) if args.keys is not None else None  # the keys, the terminal
     if scripted is None and not sys.stdin.isatty():
         raise UsageError("teleop needs a terminal (or --keys SCRIPT)")
-    with _robot_link(args) as (link, tick):
+    with _robot_link(args, commands=True, say_unsigned=True) as (link, tick):
         limits_now = {n: get_param(link, n).value for n in ("u_max", "w_max", "a")}
         state = TeleopState(u_max=limits_now["u_max"], w_max=limits_now["w_max"])
         keys = scripted if scripted is not None else terminal_keys(lambda: False)
@@ -534,9 +552,26 @@ def cmd_teleop(args: argparse.Namespace) -> int:
 
 
 def cmd_keys(args: argparse.Namespace) -> int:
-    from .signing.keyfile import default_key_path, new_key_file
-    path = new_key_file(Path(args.out) if args.out else default_key_path())
-    print(f"wrote a new link key to {path} (mode 0600, not shown; docs/security.md says how to provision it)")
+    from .signing.keyfile import default_key_path, load_key, new_key_file
+    if args.action == "new":
+        path = new_key_file(Path(args.out) if args.out else default_key_path())
+        print(f"wrote a new link key to {path} (mode 0600, not shown; docs/security.md says how to provision it)")
+        return 0
+    from .link import Link
+    from .signing.provision import provision
+    if not args.port:
+        raise UsageError("keys provision needs --port: the robot's debug port (USART2, a cable), never its "
+                         "Bluetooth link")
+    if args.clear and args.key:
+        raise UsageError("keys provision: --clear removes the key; give no --key with it")
+    path = None if args.clear else Path(args.key) if args.key else default_key_path()
+    new_key = load_key(path) if path is not None else None
+    old_key = load_key(Path(args.old_key)) if args.old_key else None
+    with Link(args.port, args.baud) as link:
+        before = provision(link, new_key, old_key)
+    done = "cleared the link key" if new_key is None else f"provisioned the link key {path}"
+    print(f"{done} on the robot at {args.port} ({'rotation' if before.value else 'it had none'}); "
+          f"{'its link is unsigned now' if new_key is None else 'it now acts only on signed commands'}")
     return 0
 
 
@@ -628,6 +663,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--for", dest="for_seconds", type=duration_s, default=None, help="stop after this many seconds")
     p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
     p.add_argument("--link", metavar="fd:N", help="use this inherited descriptor (e.g. a pty master) as the link")
+    p.add_argument("--key", metavar="FILE", help="provision this link key at start: the robot then acts only on "
+                                                 "commands signed with it")
     p.set_defaults(func=cmd_emulate)
 
     p = sub.add_parser("identify", help="system identification: run an excitation and log it, fit eq. 12's alpha")
@@ -707,9 +744,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="write the telemetry here (run log) instead of printing it")
     p.set_defaults(func=cmd_listen)
 
-    p = sub.add_parser("keys", help="link keys for signed commands (docs/security.md)")
-    p.add_argument("action", choices=["new"])
-    p.add_argument("--out", metavar="FILE", help="where to write it (default ~/.config/wmr-fil/link.key); never overwritten")
+    p = sub.add_parser("keys", help="link keys for signed commands: new makes one, provision writes it to the "
+                                    "robot over its debug port (docs/security.md)")
+    p.add_argument("action", choices=["new", "provision"])
+    p.add_argument("--out", metavar="FILE", help="new: where to write it (default ~/.config/wmr-fil/link.key); "
+                                                 "never overwritten")
+    p.add_argument("--port", type=_port, help="provision: the robot's debug port (USART2 over a cable)")
+    p.add_argument("--baud", type=int, choices=limits.BAUD_RATES, default=115200, metavar="BAUD")
+    p.add_argument("--key", metavar="FILE", help="provision: the new key (default ~/.config/wmr-fil/link.key)")
+    p.add_argument("--old-key", metavar="FILE", help="provision: the robot's current key, to sign a rotation")
+    p.add_argument("--clear", action="store_true", help="provision: remove the robot's key (signed with --old-key)")
     p.set_defaults(func=cmd_keys)
     return parser
 

@@ -87,12 +87,14 @@ class EmulatedTarget:
     link_fd: int | None = None
     lockstep: bool = True
     robot_file: RobotFile | None = None  # default: the default robot
+    link_key: bytes | None = None  # provisioned at start: the emulated robot's link is signed
 
     def __post_init__(self) -> None:
         from .fil.emulated_robot import EmulatedRobot
         from .robots import load_robot
         self.robot = EmulatedRobot(target=self.name, disturbance=self.disturbance, pd_rate_hz=self.pd_rate_hz,
-                                   link_fd=self.link_fd, robot=self.robot_file or load_robot())
+                                   link_fd=self.link_fd, robot=self.robot_file or load_robot(),
+                                   link_key=self.link_key)
 
     @property
     def link_path(self) -> str:
@@ -151,13 +153,15 @@ class EmulatedTarget:
 
 def open_robot(name: str, port: str | None = None, baud: int = 115200,
                disturbance: Disturbance | None = None, pd_rate_hz: int | None = None,
-               link_fd: int | None = None, robot_file: RobotFile | None = None) -> SerialRobot | EmulatedTarget:
+               link_fd: int | None = None, robot_file: RobotFile | None = None,
+               link_key: bytes | None = None) -> SerialRobot | EmulatedTarget:
     """The robot called `name` (not started): `serial` (needs `port`) or one of EMULATORS, the
-    emulated robot of `robot_file` (default: the default robot)."""
+    emulated robot of `robot_file` (default: the default robot; with `link_key` provisioned)."""
     if name == SERIAL:
         if not port:
             raise InputError("the serial robot needs a port (--port DEVICE or a pyserial URL)")
         return SerialRobot(port, baud)
     if name not in EMULATORS:
         raise InputError(f"unknown robot '{name}' (known: {', '.join((*EMULATORS, SERIAL))})")
-    return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd, robot_file=robot_file)
+    return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd, robot_file=robot_file,
+                          link_key=link_key)

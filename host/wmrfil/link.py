@@ -16,6 +16,7 @@ import serial
 
 from .protocol import (Ack, FrameDecoder, Message, Nack, ProtocolError, Version, VersionRequest, check_version,
                        encode_frame)
+from .protocol.framing import Sign
 from .protocol.messages import ErrorCode
 from .errors import WmrError
 
@@ -23,7 +24,19 @@ M = TypeVar("M", bound=Message)
 
 
 class LinkError(WmrError):
-    """The port, the robot or the protocol failed; the message names which and what to check."""
+    """The port, the robot or the protocol failed; the message names which and what to check.
+    `nack_error`: the ErrorCode when the robot refused a request with a NACK."""
+
+    def __init__(self, message: str, nack_error: int | None = None) -> None:
+        super().__init__(message)
+        self.nack_error = nack_error
+
+
+NACK_HINTS = {
+    ErrorCode.SIGNATURE_REQUIRED: ": the robot has a link key, so this command must be signed (--key FILE)",
+    ErrorCode.BAD_SIGNATURE: ": the signature was refused (detail 2: not the robot's key, or an altered frame; "
+                             "3: replayed; 4: the key's boot counter is used up: provision a new key)",
+}
 
 
 @dataclass(frozen=True)
@@ -47,6 +60,8 @@ class Link:
         self._inbox: deque[Message] = deque()
         self.on_message: Callable[[Message], None] | None = None
         self.echoed = 0  # our own (host-to-firmware) frames that came back: ignored
+        # signs the messages the definition marks signed (signing/session.py sets it up)
+        self.signer: Sign | None = None
         self._fd = self._descriptor()
 
     def _descriptor(self) -> int | None:
@@ -85,12 +100,15 @@ class Link:
     def decoder_stats(self):  # type: ignore[no-untyped-def]
         return self._decoder.stats
 
-    def send(self, msg: Message) -> int:
-        """Send one message; returns its sequence number."""
+    def send(self, msg: Message, sign: Sign | None = None) -> int:
+        """Send one message, signed by `sign` or, for a message the definition marks signed, by
+        the link's signer if it has one; returns its sequence number."""
+        if sign is None and msg.SIGNED:
+            sign = self.signer
         seq = self._seq
         self._seq = (self._seq + 1) & 0xFF
         try:
-            self._serial.write(encode_frame(msg, seq))
+            self._serial.write(encode_frame(msg, seq, sign))
         except (serial.SerialException, OSError) as exc:
             raise LinkError(f"port {self.port_name}: write failed: {exc}") from None
         return seq
@@ -151,7 +169,8 @@ class Link:
             if time.monotonic() >= deadline:
                 return None
 
-    def request(self, msg: Message, reply: Iterable[type[Message]] = (), what: str = "") -> Message:
+    def request(self, msg: Message, reply: Iterable[type[Message]] = (), what: str = "",
+                sign: Sign | None = None) -> Message:
         """Send and wait for the reply of a given type, or the ACK/NACK naming this frame.
 
         A NACK raises LinkError with its error code; no answer after the retries raises too. A late
@@ -160,7 +179,7 @@ class Link:
         reply_types = tuple(reply)
         sent: set[int] = set()
         for _ in range(self.timing.retries + 1):
-            sent.add(self.send(msg))
+            sent.add(self.send(msg, sign))
 
             def matches(m: Message) -> bool:
                 if isinstance(m, (Ack, Nack)):
@@ -175,7 +194,8 @@ class Link:
                     code = ErrorCode(got.error).name
                 except ValueError:
                     code = f"error {got.error}"
-                raise LinkError(f"robot refused {what or msg.NAME}: {code} (detail {got.detail})")
+                raise LinkError(f"robot refused {what or msg.NAME}: {code} (detail {got.detail})"
+                                f"{NACK_HINTS.get(got.error, '')}", got.error)
             return got
         raise LinkError(f"no answer from the robot on {self.port_name} to {what or msg.NAME} within "
                         f"{self.timing.reply_timeout:g} s ({self.timing.retries + 1} tries): is it powered and "

@@ -6,6 +6,7 @@
 
 #include "app.h"
 #include "hal.h"
+#include "link_gate.h"
 #include "param_store.h"
 #include "robot_params.h"
 #include "wmr_app.h"
@@ -41,7 +42,8 @@ typedef struct {
     out_port_t link_out;
     out_port_t hil_out;
     wmr_app_sink_t link_sink;
-    wmr_key_block_t link_key; /* stored after the parameters; its epoch is this boot's */
+    wmr_app_sink_t hil_sink;
+    wmr_link_gate_t gate; /* the signed link: its key, stored after the parameters */
 } loop_t;
 
 static void port_send(void *ctx, const wmr_msg_t *msg)
@@ -79,8 +81,8 @@ static void poll_link(loop_t *loop)
         for (size_t i = 0u; i < n; i++) {
             const wmr_frame_t *f = wmr_decoder_feed_byte(&loop->link_decoder, chunk[i]);
             if (f != NULL) {
-                wmr_app_handle_frame(&loop->app, f->msg_id, f->seq, f->payload, f->payload_len,
-                                     &loop->link_sink);
+                wmr_link_gate_link_frame(&loop->gate, &loop->app, f, hal_time_ms(),
+                                         &loop->link_sink);
                 stop_motors_if_needed(loop);
             }
         }
@@ -111,17 +113,29 @@ static wmr_duties_t timed_tick(loop_t *loop, uint64_t time_us, uint32_t left, ui
     return d;
 }
 
-/* HIL io mode: each HIL_SENSOR is one base tick; the answer carries its tick number. */
+static void write_record(const wmr_params_t *params, const wmr_key_block_t *key);
+
+/* The HIL/debug port (USART2): in HIL io mode each HIL_SENSOR is one base tick, answered with its
+ * tick number; in every mode the key frames (link_gate.h), the only way to provision a key. */
 static void poll_hil(loop_t *loop)
 {
+    const bool hil = hal_io_mode() == HAL_IO_HIL;
     for (unsigned c = 0u; c < MAX_CHUNKS_PER_POLL; c++) {
         uint8_t chunk[READ_CHUNK];
         const size_t n = hal_port_read(HAL_PORT_HIL, chunk, sizeof chunk);
         for (size_t i = 0u; i < n; i++) {
             const wmr_frame_t *f = wmr_decoder_feed_byte(&loop->hil_decoder, chunk[i]);
             wmr_hil_sensor_t sensor;
-            if (f == NULL || f->msg_id != WMR_MSG_HIL_SENSOR ||
-                wmr_decode_hil_sensor(f->payload, f->payload_len, &sensor) != 0) {
+            if (f == NULL) {
+                continue;
+            }
+            if (f->msg_id != WMR_MSG_HIL_SENSOR) {
+                if (wmr_link_gate_debug_frame(&loop->gate, &loop->app, f, &loop->hil_sink)) {
+                    write_record(&loop->app.params, &loop->gate.key); /* at rest: may stall */
+                }
+                continue;
+            }
+            if (!hil || wmr_decode_hil_sensor(f->payload, f->payload_len, &sensor) != 0) {
                 continue;
             }
             /* link frames that arrived before this sensor sample act before its tick */
@@ -158,7 +172,7 @@ static void write_record(const wmr_params_t *params, const wmr_key_block_t *key)
 /* Parameters and link key from the record (one written before the key block existed has the
  * parameters only). A boot that finds a key steps its epoch and writes it back before any frame
  * is read, so no two boots share an epoch. */
-static void load_params(wmr_params_t *params, wmr_key_block_t *key)
+static bool load_params(wmr_params_t *params, wmr_key_block_t *key)
 {
     wmr_params_defaults(params);
     wmr_robot_params_defaults(params); /* the robot file's, exported (generated/robot_params.h) */
@@ -173,9 +187,11 @@ static void load_params(wmr_params_t *params, wmr_key_block_t *key)
         (void)wmr_param_store_decode(params, image, &rejected);
     }
     params->param_storage = storage ? 1u : 0u; /* what this board can do, whatever was stored */
-    if (wmr_key_block_next_boot(key)) {
+    const bool fresh_epoch = wmr_key_block_next_boot(key);
+    if (fresh_epoch) {
         write_record(params, key);
     }
+    return fresh_epoch;
 }
 
 /* Store the table once it has settled (no PARAM_SET for PARAM_SETTLE_MS) and the wheels are at
@@ -211,7 +227,9 @@ int app_main(void)
 {
     static loop_t loop; /* one instance, static storage: too big for a small stack */
     wmr_params_t params;
-    load_params(&params, &loop.link_key);
+    wmr_key_block_t stored_key;
+    const bool fresh_epoch = load_params(&params, &stored_key);
+    wmr_link_gate_init(&loop.gate, &stored_key, fresh_epoch);
     wmr_app_init(&loop.app, &params, WMR_BUILD_ID, hal_reset_was_watchdog());
     wmr_decoder_init(&loop.link_decoder, &wmr_protocol);
     wmr_decoder_init(&loop.hil_decoder, &wmr_protocol);
@@ -219,6 +237,8 @@ int app_main(void)
     loop.hil_out.port = HAL_PORT_HIL;
     loop.link_sink.send = port_send;
     loop.link_sink.ctx = &loop.link_out;
+    loop.hil_sink.send = port_send;
+    loop.hil_sink.ctx = &loop.hil_out;
 
     const bool hil = hal_io_mode() == HAL_IO_HIL;
     const bool hil_was_open = !hal_port_closed(HAL_PORT_HIL);
@@ -232,13 +252,13 @@ int app_main(void)
     for (;;) {
         hal_watchdog_kick();
         poll_link(&loop);
-        store_params_if_changed(&loop.app, &loop.link_key, &saver, false);
+        store_params_if_changed(&loop.app, &loop.gate.key, &saver, false);
         uint32_t wait_us = IDLE_WAIT_US;
+        poll_hil(&loop);
         if (hil) {
-            poll_hil(&loop);
             if ((hil_was_open && hal_port_closed(HAL_PORT_HIL)) ||
                 (hal_port_closed(HAL_PORT_HIL) && hal_port_closed(HAL_PORT_LINK))) {
-                store_params_if_changed(&loop.app, &loop.link_key, &saver, true);
+                store_params_if_changed(&loop.app, &loop.gate.key, &saver, true);
                 return 0; /* the emulator (or everyone) went away */
             }
         } else {

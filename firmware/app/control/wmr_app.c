@@ -200,6 +200,12 @@ static void on_track_start(wmr_app_t *app, const wmr_track_start_t *msg)
 void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
                           uint8_t payload_len, const wmr_app_sink_t *sink)
 {
+    wmr_app_handle_host_frame(app, msg_id, seq, payload, payload_len, true, sink);
+}
+
+void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
+                               uint8_t payload_len, bool proves_host, const wmr_app_sink_t *sink)
+{
     if (!from_host(msg_id)) {
         app->report_faults |= (uint32_t)WMR_FAULT_FLAGS_LINK_ECHO;
         return;
@@ -216,7 +222,9 @@ void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uin
         return;
     }
     /* a valid host frame shows the host is there: it restarts the link timer */
-    wmr_supervisor_host_frame(&app->supervisor);
+    if (proves_host) {
+        wmr_supervisor_host_frame(&app->supervisor);
+    }
     switch (msg_id) {
     case WMR_MSG_HOST_HEARTBEAT:
         break;
@@ -421,6 +429,9 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     if (app->link_errors_total != app->link_errors_reported) {
         faults |= (uint32_t)WMR_FAULT_FLAGS_LINK_ERRORS;
     }
+    if (app->link_rejected_total != app->link_rejected_reported) {
+        faults |= (uint32_t)WMR_FAULT_FLAGS_AUTH_REJECTED;
+    }
     const uint32_t time_ms = (uint32_t)(app->time_us / 1000u);
     wmr_msg_t m; /* only the member sent is cleared: the union is REF_POSES-sized (issue 14) */
     memset(&m.u.telemetry, 0, sizeof m.u.telemetry);
@@ -444,6 +455,7 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     t->mrac_error = app->mrac_error;
     t->step_time_us = app->step_time_us;
     t->fault_flags = faults;
+    t->link_rejected = app->link_rejected_total;
     t->mode = (uint8_t)app->mode;
     send(sink, &m);
     if (app->control_count % WMR_HEARTBEAT_EVERY_CONTROL_STEPS == 0u) {
@@ -456,6 +468,7 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     }
     app->report_faults = 0u;
     app->link_errors_reported = app->link_errors_total;
+    app->link_rejected_reported = app->link_rejected_total;
 }
 
 static void control_step(wmr_app_t *app, const wmr_app_sink_t *sink)

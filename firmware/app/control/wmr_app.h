@@ -42,6 +42,8 @@ typedef struct {
     uint32_t report_faults; /* bits since the last TELEMETRY: limits, duty, overrun */
     uint32_t link_errors_total;    /* decoder rejections so far (set by the target) */
     uint32_t link_errors_reported; /* ... at the last TELEMETRY */
+    uint32_t link_rejected_total;  /* frames the signed-link gate dropped (set by link_gate.c) */
+    uint32_t link_rejected_reported; /* ... at the last TELEMETRY */
     uint32_t step_time_us;         /* duration of the last control step (set by the target) */
 
     /* clock */
@@ -105,6 +107,11 @@ void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_
 /* One frame from the link port, already checked by the decoder. Replies go to sink. */
 void wmr_app_handle_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
                           uint8_t payload_len, const wmr_app_sink_t *sink);
+
+/* The same after the signed-link gate (link_gate.c): proves_host false keeps a frame that passed
+ * unsigned while a key is set (a query) from restarting the link timer. */
+void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, const uint8_t *payload,
+                               uint8_t payload_len, bool proves_host, const wmr_app_sink_t *sink);
 
 /* One base tick at firmware time time_us with the encoder counters; returns the PWM duties.
  * On control ticks it runs the control step and emits TELEMETRY (and HEARTBEAT). */

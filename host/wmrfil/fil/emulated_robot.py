@@ -89,6 +89,7 @@ class EmulatedRobot:
     pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
+    link_key: bytes | None = None  # provisioned over the HIL (debug) port at start: a signed link
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
@@ -98,6 +99,9 @@ class EmulatedRobot:
         if self.pd_rate_hz is None:
             assert self.robot.wheel_loop is not None
             self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
+        if self.link_key is not None and self.target == "python":
+            raise EmulatorError("the firmware's Python twin has no signed link: use --emulator native or qemu "
+                                "with a key")
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
         self.link_path = ""
@@ -135,6 +139,9 @@ class EmulatedRobot:
         self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period)
         if self.link_fd is None:
             self._configure()
+        if self.link_key is not None:  # after the configuration, which goes unsigned
+            from ..signing.provision import PortRequester, provision
+            provision(PortRequester(self.lockstep.port, timeout=10.0), self.link_key)
         return self
 
     def _link_pty(self) -> int:

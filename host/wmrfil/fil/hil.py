@@ -30,8 +30,10 @@ class FdPort:
         self._seq = 0
         os.set_blocking(fd, False)
 
-    def send(self, msg) -> None:  # type: ignore[no-untyped-def]
-        data = encode_frame(msg, self._seq)
+    def send(self, msg, sign=None) -> int:  # type: ignore[no-untyped-def]
+        """Write one frame (signed by `sign`, if given); returns its sequence number."""
+        seq = self._seq
+        data = encode_frame(msg, seq, sign)
         self._seq = (self._seq + 1) & 0xFF
         view = memoryview(data)
         while view:
@@ -43,6 +45,7 @@ class FdPort:
             except OSError as exc:
                 raise HilError(f"{self.name} port: write failed (firmware gone?): {exc}") from None
             view = view[n:]
+        return seq
 
     def receive(self, timeout: float) -> list:  # type: ignore[type-arg]
         ready, _, _ = select.select([self.fd], [], [], timeout)

@@ -23,13 +23,13 @@ from typing import Callable
 from .cobs import cobs_decode, cobs_encode
 from .crc import crc32c_update
 from .errors import ProtocolError
-from .messages import MAX_PAYLOAD, MESSAGES, PROTOCOL_VERSION, Message
+from .messages import MAX_PAYLOAD, MESSAGES, PROTOCOL_VERSION, SIGNATURE_TRAILER_SIZE, Message
 
 HEADER_SIZE = 4
 CRC_SIZE = 4
 FRAME_RAW_MIN = HEADER_SIZE + CRC_SIZE
 FRAME_RAW_MAX = HEADER_SIZE + MAX_PAYLOAD + CRC_SIZE
-TRAILER_SIZE = 13  # link_id u8 | timestamp u48 | tag[6] (signing/mac.py)
+TRAILER_SIZE = SIGNATURE_TRAILER_SIZE  # link_id u8 | timestamp u48 | tag[6] (signing/mac.py)
 # a chunk longer than this always decodes to more than FRAME_RAW_MAX bytes
 CHUNK_MAX = FRAME_RAW_MAX + FRAME_RAW_MAX // 254 + 1
 FRAME_WIRE_MAX = CHUNK_MAX + 2  # both delimiters

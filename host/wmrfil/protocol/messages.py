@@ -9,9 +9,10 @@ from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar
 
 from .errors import ProtocolError
 
-PROTOCOL_VERSION = 1
-DEFINITION_HASH = 0x793C87A5
+PROTOCOL_VERSION = 2
+DEFINITION_HASH = 0x47DF1345
 MAX_PAYLOAD = 240
+SIGNATURE_TRAILER_SIZE = 13  # a signed frame's trailer (docs/security.md)
 
 # Clock (docs/timing.md): the firmware's control step (one TELEMETRY per step), its HEARTBEAT
 # period, and how often each side's heartbeat comes at the least.
@@ -23,6 +24,7 @@ HEARTBEAT_MAX_S = 0.25
 
 # Array lengths (a REF_POSES batch carries at most REF_POSES_SAMPLES_LEN samples)
 REF_POSES_SAMPLES_LEN = 11
+KEY_SET_KEY_LEN = 32
 
 
 class Mode(IntEnum):
@@ -51,6 +53,7 @@ class FaultFlags(IntFlag):
     WATCHDOG_RESET = 0x800  # The last reset was caused by the independent watchdog (set from boot until the next VELOCITY_CMD or TRACK_START).
     NONFINITE_STATE = 0x1000  # A non-finite value appeared in the controller's output or state: wheels stopped in that tick, mode IDLE; latched until the next VELOCITY_CMD or TRACK_START.
     CONTROL_ENVELOPE = 0x2000  # The controller's output or adaptive state left its safe envelope: wheels stopped in that tick, mode IDLE; latched until the next VELOCITY_CMD or TRACK_START.
+    AUTH_REJECTED = 0x8000  # The signed-link gate dropped host frames since the last report (unsigned while a key is set, bad tag, replayed): never acted on; TELEMETRY.link_rejected counts them.
     LINK_ECHO = 0x4000  # Frames the firmware itself sends (direction fw_to_host) or HIL frames arrived on its host port since the last report (an echoing link); ignored, never answered.
 
 
@@ -90,6 +93,23 @@ class ErrorCode(IntEnum):
     REF_OVERFLOW = 6  # The streamed-reference buffer is full: resend later.
     REF_SEQUENCE = 7  # REF_POSES first_index does not follow the previous batch.
     BUSY = 8  # Temporarily unable to act; retry.
+    SIGNATURE_REQUIRED = 9  # A link key is set on the robot: this message must come signed (host-tool --key FILE). Answered at most once a second.
+    BAD_SIGNATURE = 10  # The frame's signature was refused: detail 2 bad tag (wrong key, altered frame) or a signed frame while no key is set, 3 replayed (old counter or an earlier boot's epoch), 4 the key's epochs are used up. Answered at most once a second.
+
+
+class KeyState(IntEnum):
+    """The robot's link key (LINK_STATUS, KEY_STATUS)."""
+
+    NONE = 0  # No key: the link is unsigned, every command acted on as before signing.
+    SET = 1  # A key is set: signed messages are acted on only when signed.
+    LOCKED = 2  # A key is set but its boot counter is used up: nothing signed is accepted until a new key is provisioned.
+
+
+class KeyAction(IntEnum):
+    """What KEY_SET does."""
+
+    SET = 1  # Set the key (a new key starts at epoch 0).
+    CLEAR = 2  # Remove the key: the link is unsigned again.
 
 
 class ParamType(IntEnum):
@@ -108,6 +128,8 @@ ENUMS: dict[str, type[IntEnum] | type[IntFlag]] = {
     "Controller": Controller,
     "EstopAction": EstopAction,
     "ErrorCode": ErrorCode,
+    "KeyState": KeyState,
+    "KeyAction": KeyAction,
     "ParamType": ParamType,
 }
 
@@ -275,6 +297,7 @@ class Heartbeat:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('uptime_ms', 'u32', 0, 'ms', None, None, None),
         FieldSpec('fault_flags', 'u32', 0, '', 'FaultFlags', None, None),
@@ -336,6 +359,7 @@ class VersionRequest:
     FROZEN: ClassVar[bool] = True
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<")
@@ -389,6 +413,7 @@ class Version:
     FROZEN: ClassVar[bool] = True
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('protocol_version', 'u16', 0, '', None, None, None),
         FieldSpec('definition_hash', 'u32', 0, '', None, None, None),
@@ -450,6 +475,7 @@ class Ack:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('acked_msg_id', 'u8', 0, '', None, None, None),
         FieldSpec('acked_seq', 'u8', 0, '', None, None, None),
@@ -507,6 +533,7 @@ class Nack:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('acked_msg_id', 'u8', 0, '', None, None, None),
         FieldSpec('acked_seq', 'u8', 0, '', None, None, None),
@@ -576,6 +603,7 @@ class HostHeartbeat:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = True
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('uptime_ms', 'u32', 0, 'ms', None, None, None),
         FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
@@ -623,6 +651,137 @@ class HostHeartbeat:
 
 
 @dataclass(frozen=True)
+class LinkStatusRequest:
+    """
+    LINK_STATUS_REQUEST (0x07): Asks for LINK_STATUS. Never signed: a host must learn whether and
+    how to sign before it can.
+    """
+
+    MSG_ID: ClassVar[int] = 0x07
+    NAME: ClassVar[str] = "LINK_STATUS_REQUEST"
+    SIZE: ClassVar[int] = 1
+    CRC_EXTRA: ClassVar[int] = 0xC85BA216
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+        FieldSpec('link_id', 'u8', 0, '', None, None, None),
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<B")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    link_id: int = 0
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        out.append(self.link_id)
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "LinkStatusRequest":
+        return cls(
+            link_id=v[k + 0],
+        )
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"LINK_STATUS_REQUEST: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "LinkStatusRequest":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"LINK_STATUS_REQUEST: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+@dataclass(frozen=True)
+class LinkStatus:
+    """
+    LINK_STATUS (0x08): The signed link's state: whether a key is set, this boot's epoch, and the
+    last counter accepted on the asking link id, so a host signs its next frame with epoch << 32 |
+    (last_counter + 1).
+    """
+
+    MSG_ID: ClassVar[int] = 0x08
+    NAME: ClassVar[str] = "LINK_STATUS"
+    SIZE: ClassVar[int] = 12
+    CRC_EXTRA: ClassVar[int] = 0x6EAB63A4
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+        FieldSpec('link_id', 'u8', 0, '', None, None, None),
+        FieldSpec('key_state', 'u8', 0, '', 'KeyState', None, None),
+        FieldSpec('epoch', 'u16', 0, '', None, None, None),
+        FieldSpec('last_counter', 'u32', 0, '', None, None, None),
+        FieldSpec('rejected', 'u32', 0, '', None, None, None),
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBHII")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    link_id: int = 0
+    key_state: int = 0
+    epoch: int = 0
+    last_counter: int = 0
+    rejected: int = 0
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        out.append(self.link_id)
+        out.append(self.key_state)
+        out.append(self.epoch)
+        out.append(self.last_counter)
+        out.append(self.rejected)
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "LinkStatus":
+        return cls(
+            link_id=v[k + 0],
+            key_state=v[k + 1],
+            epoch=v[k + 2],
+            last_counter=v[k + 3],
+            rejected=v[k + 4],
+        )
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"LINK_STATUS: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "LinkStatus":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"LINK_STATUS: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+@dataclass(frozen=True)
 class Estop:
     """
     ESTOP (0x10): Emergency stop (ENGAGE, the zero-length frame) or release. Always obeyed, in any
@@ -636,6 +795,7 @@ class Estop:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = True
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('action', 'u8', 0, '', 'EstopAction', None, None),
     )
@@ -692,6 +852,7 @@ class VelocityCmd:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = True
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('u', 'f32', 0, 'm/s', None, -20.0, 20.0),
         FieldSpec('w', 'f32', 0, 'rad/s', None, -50.0, 50.0),
@@ -752,6 +913,7 @@ class TrackStart:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = True
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('path', 'u8', 0, '', 'PathKind', None, None),
         FieldSpec('controller', 'u8', 0, '', 'Controller', None, None),
@@ -844,6 +1006,7 @@ class TrackStop:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = True
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<")
@@ -897,6 +1060,7 @@ class RefPoses:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = True
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('first_index', 'u32', 0, '', None, None, None),
         FieldSpec('count', 'u8', 0, '', None, 0, 11),
@@ -966,6 +1130,7 @@ class ParamGet:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('id', 'u8', 0, '', None, None, None),
     )
@@ -1022,6 +1187,7 @@ class ParamSet:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = True
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('id', 'u8', 0, '', None, None, None),
         FieldSpec('value', 'f32', 0, '', None, None, None),
@@ -1082,6 +1248,7 @@ class ParamValue:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('id', 'u8', 0, '', None, None, None),
         FieldSpec('type', 'u8', 0, '', 'ParamType', None, None),
@@ -1158,11 +1325,12 @@ class Telemetry:
 
     MSG_ID: ClassVar[int] = 0x30
     NAME: ClassVar[str] = "TELEMETRY"
-    SIZE: ClassVar[int] = 69
-    CRC_EXTRA: ClassVar[int] = 0x0BC0B5CE
+    SIZE: ClassVar[int] = 73
+    CRC_EXTRA: ClassVar[int] = 0x4E95773D
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('time_ms', 'u32', 0, 'ms', None, None, None),
         FieldSpec('x_c', 'f32', 0, 'm', None, None, None),
@@ -1182,8 +1350,9 @@ class Telemetry:
         FieldSpec('step_time_us', 'u32', 0, 'us', None, None, None),
         FieldSpec('fault_flags', 'u32', 0, '', 'FaultFlags', None, None),
         FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
+        FieldSpec('link_rejected', 'u32', 0, '', None, None, None),
     )
-    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IffffffffffffffIIB")
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IffffffffffffffIIBI")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((1, 4), (2, 8), (3, 12), (4, 16), (5, 20), (6, 24), (7, 28), (8, 32), (9, 36), (10, 40), (11, 44), (12, 48), (13, 52), (14, 56))  # (leaf, byte offset)
 
     time_ms: int = 0
@@ -1204,6 +1373,7 @@ class Telemetry:
     step_time_us: int = 0
     fault_flags: int = 0
     mode: int = 0
+    link_rejected: int = 0
 
     def _flat(self) -> list[Any]:
         out: list[Any] = []
@@ -1225,6 +1395,7 @@ class Telemetry:
         out.append(self.step_time_us)
         out.append(self.fault_flags)
         out.append(self.mode)
+        out.append(self.link_rejected)
         return out
 
     @classmethod
@@ -1248,6 +1419,7 @@ class Telemetry:
             step_time_us=v[k + 15],
             fault_flags=v[k + 16],
             mode=v[k + 17],
+            link_rejected=v[k + 18],
         )
 
     def encode(self) -> bytes:
@@ -1277,7 +1449,8 @@ class Telemetry:
 class HilSensor:
     """
     HIL_SENSOR (0x40): Lockstep HIL: the emulator's sensor sample; the firmware runs one tick and
-    answers with HIL_ACTUATOR.
+    answers with HIL_ACTUATOR. Never signed: the HIL port is out of the signed link's scope
+    (docs/security.md).
     """
 
     MSG_ID: ClassVar[int] = 0x40
@@ -1287,6 +1460,7 @@ class HilSensor:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'hil'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('tick', 'u32', 0, '', None, None, None),
         FieldSpec('time_us', 'u64', 0, 'us', None, None, None),
@@ -1352,6 +1526,7 @@ class HilActuator:
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'hil'
+    SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('tick', 'u32', 0, '', None, None, None),
         FieldSpec('duty_left', 'f32', 0, '', None, -1.0, 1.0),
@@ -1402,7 +1577,200 @@ class HilActuator:
 
 
 
-Message = Heartbeat | VersionRequest | Version | Ack | Nack | HostHeartbeat | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator
+@dataclass(frozen=True)
+class KeyStatusRequest:
+    """
+    KEY_STATUS_REQUEST (0x50): Provisioning, on the debug port only (USART2: a cable; the
+    emulator's port on an emulated robot), never the link: asks for KEY_STATUS.
+    """
+
+    MSG_ID: ClassVar[int] = 0x50
+    NAME: ClassVar[str] = "KEY_STATUS_REQUEST"
+    SIZE: ClassVar[int] = 1
+    CRC_EXTRA: ClassVar[int] = 0x48D17CCA
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'hil'
+    SIGNED: ClassVar[bool] = False
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+        FieldSpec('link_id', 'u8', 0, '', None, None, None),
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<B")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    link_id: int = 0
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        out.append(self.link_id)
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "KeyStatusRequest":
+        return cls(
+            link_id=v[k + 0],
+        )
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"KEY_STATUS_REQUEST: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "KeyStatusRequest":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"KEY_STATUS_REQUEST: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+@dataclass(frozen=True)
+class KeyStatus:
+    """
+    KEY_STATUS (0x51): Reply to KEY_STATUS_REQUEST on the debug port: LINK_STATUS's fields, for a
+    provisioning tool that signs a key rotation.
+    """
+
+    MSG_ID: ClassVar[int] = 0x51
+    NAME: ClassVar[str] = "KEY_STATUS"
+    SIZE: ClassVar[int] = 12
+    CRC_EXTRA: ClassVar[int] = 0x09968073
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'hil'
+    SIGNED: ClassVar[bool] = False
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+        FieldSpec('link_id', 'u8', 0, '', None, None, None),
+        FieldSpec('key_state', 'u8', 0, '', 'KeyState', None, None),
+        FieldSpec('epoch', 'u16', 0, '', None, None, None),
+        FieldSpec('last_counter', 'u32', 0, '', None, None, None),
+        FieldSpec('rejected', 'u32', 0, '', None, None, None),
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBHII")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    link_id: int = 0
+    key_state: int = 0
+    epoch: int = 0
+    last_counter: int = 0
+    rejected: int = 0
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        out.append(self.link_id)
+        out.append(self.key_state)
+        out.append(self.epoch)
+        out.append(self.last_counter)
+        out.append(self.rejected)
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "KeyStatus":
+        return cls(
+            link_id=v[k + 0],
+            key_state=v[k + 1],
+            epoch=v[k + 2],
+            last_counter=v[k + 3],
+            rejected=v[k + 4],
+        )
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"KEY_STATUS: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "KeyStatus":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"KEY_STATUS: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+@dataclass(frozen=True)
+class KeySet:
+    """
+    KEY_SET (0x52): Provisioning, on the debug port only: set or clear the link key, stored with
+    the parameters. Refused (NACK BAD_STATE) unless the robot is at rest (IDLE or ESTOP, wheels
+    stopped); with a key set it must be signed with that key (rotation), the first key may come
+    unsigned; an all-zero key is BAD_RANGE. ACK when stored.
+    """
+
+    MSG_ID: ClassVar[int] = 0x52
+    NAME: ClassVar[str] = "KEY_SET"
+    SIZE: ClassVar[int] = 33
+    CRC_EXTRA: ClassVar[int] = 0xB4C50A85
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'hil'
+    SIGNED: ClassVar[bool] = True
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+        FieldSpec('action', 'u8', 0, '', 'KeyAction', None, None),
+        FieldSpec('key', 'u8', 32, '', None, None, None),
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBBBBBBBBBBBBBBBBBBBBBBBBBBBBBBBB")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    action: int = 0
+    key: tuple[int, ...] = field(default_factory=lambda: (0,) * 32)
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        out.append(self.action)
+        out.extend(_padded(self.key, 32, 0, "KEY_SET.key"))
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "KeySet":
+        return cls(
+            action=v[k + 0],
+            key=tuple(v[k + 1:k + 33]),
+        )
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"KEY_SET: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "KeySet":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"KEY_SET: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+Message = Heartbeat | VersionRequest | Version | Ack | Nack | HostHeartbeat | LinkStatusRequest | LinkStatus | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator | KeyStatusRequest | KeyStatus | KeySet
 
 MESSAGES: dict[int, type[Message]] = {
     0x01: Heartbeat,
@@ -1411,6 +1779,8 @@ MESSAGES: dict[int, type[Message]] = {
     0x04: Ack,
     0x05: Nack,
     0x06: HostHeartbeat,
+    0x07: LinkStatusRequest,
+    0x08: LinkStatus,
     0x10: Estop,
     0x11: VelocityCmd,
     0x12: TrackStart,
@@ -1422,5 +1792,8 @@ MESSAGES: dict[int, type[Message]] = {
     0x30: Telemetry,
     0x40: HilSensor,
     0x41: HilActuator,
+    0x50: KeyStatusRequest,
+    0x51: KeyStatus,
+    0x52: KeySet,
 }
 MESSAGES_BY_NAME: dict[str, type[Message]] = {cls.NAME: cls for cls in MESSAGES.values()}

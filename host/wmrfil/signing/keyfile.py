@@ -55,17 +55,6 @@ def load_key(path: Path) -> bytes:
     return key
 
 
-class SigningUnavailable(WmrError):
-    """The key is good but this protocol version carries no signatures yet."""
-
-
 def key_for_link(path: str | None) -> bytes | None:
-    """The key `--key FILE` names, checked (None without --key). The wire format does not carry
-    the signature trailer yet (it lands with the protocol definition's signing section), so a
-    good key is refused too rather than sending commands unsigned while the user asked for
-    signed ones."""
-    if path is None:
-        return None
-    load_key(Path(path))
-    raise SigningUnavailable("--key: this protocol version has no signed frames yet; the key file is fine, "
-                             "but commands would go unsigned, so nothing was sent")
+    """The key `--key FILE` names, checked (None without --key)."""
+    return None if path is None else load_key(Path(path))

@@ -1,0 +1,156 @@
+#include "link_gate.h"
+
+#include <string.h>
+
+/* the verifier's trailer is the one the definition gives the framing */
+typedef char wmr_trailer_size_matches_[(WMR_SIG_TRAILER_SIZE == WMR_FRAME_TRAILER_SIZE) ? 1 : -1];
+
+static void send_msg(const wmr_app_sink_t *sink, const wmr_msg_t *m)
+{
+    if (sink != NULL && sink->send != NULL) {
+        sink->send(sink->ctx, m);
+    }
+}
+
+static void reply(const wmr_app_sink_t *sink, const wmr_frame_t *f, wmr_error_code_t error,
+                  uint8_t detail)
+{
+    wmr_msg_t m;
+    memset(&m, 0, sizeof m);
+    if (error == WMR_ERROR_CODE_OK) {
+        m.msg_id = WMR_MSG_ACK;
+        m.u.ack.acked_msg_id = f->msg_id;
+        m.u.ack.acked_seq = f->seq;
+    } else {
+        m.msg_id = WMR_MSG_NACK;
+        m.u.nack.acked_msg_id = f->msg_id;
+        m.u.nack.acked_seq = f->seq;
+        m.u.nack.error = (uint8_t)error;
+        m.u.nack.detail = detail;
+    }
+    send_msg(sink, &m);
+}
+
+static wmr_error_code_t drop_code(wmr_auth_result_t r)
+{
+    return r == WMR_AUTH_DROP_UNSIGNED ? WMR_ERROR_CODE_SIGNATURE_REQUIRED
+                                       : WMR_ERROR_CODE_BAD_SIGNATURE;
+}
+
+static wmr_key_state_t key_state(const wmr_link_gate_t *g)
+{
+    if (!g->auth.key_set) {
+        return WMR_KEY_STATE_NONE;
+    }
+    return g->auth.locked ? WMR_KEY_STATE_LOCKED : WMR_KEY_STATE_SET;
+}
+
+void wmr_link_gate_init(wmr_link_gate_t *g, const wmr_key_block_t *stored, bool fresh_epoch)
+{
+    g->key = *stored;
+    wmr_link_auth_init(&g->auth, &g->key, fresh_epoch);
+}
+
+static wmr_auth_result_t judge(wmr_link_gate_t *g, const wmr_frame_t *f, wmr_app_t *app)
+{
+    const wmr_msg_info_t *info = wmr_msg_info(f->msg_id);
+    const bool must_sign = info != NULL && info->must_sign != 0u;
+    const wmr_auth_result_t r =
+        wmr_link_auth_check(&g->auth, must_sign, f->body, f->body_len, f->trailer);
+    if (app != NULL) {
+        app->link_rejected_total = wmr_link_auth_dropped(&g->auth);
+    }
+    return r;
+}
+
+void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_frame_t *f,
+                              uint32_t now_ms, const wmr_app_sink_t *sink)
+{
+    const wmr_auth_result_t r = judge(g, f, app);
+    if (r != WMR_AUTH_PASS) {
+        const wmr_msg_info_t *info = wmr_msg_info(f->msg_id);
+        const bool host_frame =
+            info != NULL && info->direction == (uint8_t)WMR_DIRECTION_HOST_TO_FW;
+        if (host_frame && wmr_link_auth_notice(&g->auth, now_ms)) {
+            reply(sink, f, drop_code(r), (uint8_t)r);
+        }
+        return;
+    }
+    if (f->msg_id == WMR_MSG_LINK_STATUS_REQUEST) {
+        wmr_msg_t q;
+        if (wmr_fw_decode(f->msg_id, f->payload, f->payload_len, &q) != 0) {
+            reply(sink, f, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
+            return;
+        }
+        wmr_msg_t m;
+        memset(&m, 0, sizeof m);
+        m.msg_id = WMR_MSG_LINK_STATUS;
+        m.u.link_status.link_id = q.u.link_status_request.link_id;
+        m.u.link_status.key_state = (uint8_t)key_state(g);
+        m.u.link_status.epoch = g->key.epoch;
+        m.u.link_status.last_counter =
+            g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, q.u.link_status_request.link_id)
+                            : 0u;
+        m.u.link_status.rejected = wmr_link_auth_dropped(&g->auth);
+        send_msg(sink, &m);
+        return;
+    }
+    /* with a key set only a verified frame shows the real host is there */
+    wmr_app_handle_host_frame(app, f->msg_id, f->seq, f->payload, f->payload_len,
+                              !g->auth.key_set || f->trailer != NULL, sink);
+}
+
+bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const wmr_frame_t *f,
+                               const wmr_app_sink_t *sink)
+{
+    if (f->msg_id != WMR_MSG_KEY_STATUS_REQUEST && f->msg_id != WMR_MSG_KEY_SET) {
+        return false; /* nothing else is for the debug port */
+    }
+    const wmr_auth_result_t r = judge(g, f, NULL);
+    if (r != WMR_AUTH_PASS) {
+        reply(sink, f, drop_code(r), (uint8_t)r); /* a wired port: always answered */
+        return false;
+    }
+    wmr_msg_t q;
+    uint8_t bad_field = 0u;
+    if (wmr_fw_decode(f->msg_id, f->payload, f->payload_len, &q) != 0 ||
+        wmr_fw_validate(&q, &bad_field) != WMR_ERROR_CODE_OK) {
+        reply(sink, f, WMR_ERROR_CODE_BAD_MESSAGE, bad_field);
+        return false;
+    }
+    if (f->msg_id == WMR_MSG_KEY_STATUS_REQUEST) {
+        wmr_msg_t m;
+        memset(&m, 0, sizeof m);
+        m.msg_id = WMR_MSG_KEY_STATUS;
+        m.u.key_status.link_id = q.u.key_status_request.link_id;
+        m.u.key_status.key_state = (uint8_t)key_state(g);
+        m.u.key_status.epoch = g->key.epoch;
+        m.u.key_status.last_counter =
+            g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, q.u.key_status_request.link_id)
+                            : 0u;
+        m.u.key_status.rejected = wmr_link_auth_dropped(&g->auth);
+        send_msg(sink, &m);
+        return false;
+    }
+    const bool at_rest = (app->mode == WMR_MODE_IDLE || app->mode == WMR_MODE_ESTOP) &&
+                         !app->wheels_active;
+    const bool set = q.u.key_set.action == (uint8_t)WMR_KEY_ACTION_SET;
+    wmr_key_block_t next = g->key;
+    switch (wmr_link_auth_provision(&g->auth, &next, set ? q.u.key_set.key : NULL, at_rest,
+                                    f->trailer != NULL)) {
+    case WMR_PROVISION_DONE:
+        g->key = next;
+        reply(sink, f, WMR_ERROR_CODE_OK, 0u);
+        return true;
+    case WMR_PROVISION_MOVING:
+        reply(sink, f, WMR_ERROR_CODE_BAD_STATE, 0u);
+        return false;
+    case WMR_PROVISION_UNSIGNED:
+        reply(sink, f, WMR_ERROR_CODE_SIGNATURE_REQUIRED, 0u);
+        return false;
+    case WMR_PROVISION_WEAK_KEY:
+    default:
+        reply(sink, f, WMR_ERROR_CODE_BAD_RANGE, 1u);
+        return false;
+    }
+}

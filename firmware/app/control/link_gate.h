@@ -1,0 +1,41 @@
+/* How the control application uses the signed link (docs/security.md): every frame from the link
+ * port goes through the gate (crypto/wmr_link_auth.h) before the app sees it, the robot answers
+ * LINK_STATUS_REQUEST from the gate's state, and the key is provisioned only through the debug
+ * port (USART2; the emulator's port on an emulated robot) with KEY_STATUS_REQUEST and KEY_SET.
+ *
+ * A dropped frame never reaches the app (so it never acts and never restarts the link timer); with
+ * a key set only a verified signed frame restarts it, so a forger's unsigned queries cannot keep
+ * a robot driving after its host went away. At most one drop per WMR_AUTH_NOTICE_MS is answered
+ * with a NACK (SIGNATURE_REQUIRED or BAD_SIGNATURE, detail: the wmr_auth_result_t), and the
+ * drops are counted into app->link_rejected_total for TELEMETRY. */
+#ifndef WMR_LINK_GATE_H
+#define WMR_LINK_GATE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "wmr_app.h"
+#include "wmr_frame.h"
+#include "wmr_key_block.h"
+#include "wmr_link_auth.h"
+
+typedef struct {
+    wmr_key_block_t key; /* as stored; its epoch is this boot's */
+    wmr_link_auth_t auth;
+} wmr_link_gate_t;
+
+/* From the stored key block after this boot's wmr_key_block_next_boot (fresh_epoch: what it
+ * returned). */
+void wmr_link_gate_init(wmr_link_gate_t *g, const wmr_key_block_t *stored, bool fresh_epoch);
+
+/* One frame from the link port: judged, then handed to the app (or answered here). */
+void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_frame_t *f,
+                              uint32_t now_ms, const wmr_app_sink_t *sink);
+
+/* One frame from the debug port other than HIL_SENSOR: KEY_STATUS_REQUEST and KEY_SET (only at
+ * rest: the app's mode IDLE or ESTOP with the wheels stopped). Returns true when the key
+ * changed: the caller stores g->key with the parameters. */
+bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const wmr_frame_t *f,
+                               const wmr_app_sink_t *sink);
+
+#endif
