@@ -519,6 +519,22 @@ def _c_leaves(fields: tuple[Field, ...], structs: dict[str, Struct], offset: int
     return out
 
 
+def _c_copy_leaves(fields: tuple[Field, ...], structs: dict[str, Struct]) -> list[tuple[str, str, int, str, int]]:
+    """_c_leaves for the encoder and decoder: a top-level u8 array is one byte copy (like char[N]),
+    not N statements (a 32-byte KEY_SET key: 278 -> about 40 bytes of firmware flash)."""
+    out = []
+    offset = 0
+    for f in fields:
+        if f.type == "u8" and f.is_array:
+            out.append(("char", f"msg->{f.name}", offset, f.name, f.count))
+            offset += f.count
+            continue
+        sub = _c_leaves((f,), structs, offset, "msg->")
+        out.extend(sub)
+        offset += _field_size(f, structs)
+    return out
+
+
 C_DEFS_H = Template("""/* $note */
 /* The protocol definition's constants. A leaf: it includes nothing, so the fixed runtime below the
  * generated codec (wmr_frame, wmr_cobs, wmr_crc32c) may use it without depending on the codec. */
@@ -773,7 +789,7 @@ def gen_c_messages_c(d: Definition) -> str:
           "    return (int)size;", "}", ""]
     for m in d.messages:
         t, s = c_struct_name(m.name), snake(m.name)
-        leaves = _c_leaves(m.fields, d.structs, 0, "msg->")
+        leaves = _c_copy_leaves(m.fields, d.structs)
         # encode
         L += [f"int wmr_encode_{s}(const {t} *msg, uint8_t *payload, size_t cap)", "{",
               "    if (msg == NULL || payload == NULL) {", "        return WMR_E_ARG;", "    }",

@@ -1405,38 +1405,7 @@ int wmr_encode_key_set(const wmr_key_set_t *msg, uint8_t *payload, size_t cap)
         return WMR_E_BUFFER;
     }
     wmr_put_u8(&payload[0], msg->action);
-    wmr_put_u8(&payload[1], msg->key[0]);
-    wmr_put_u8(&payload[2], msg->key[1]);
-    wmr_put_u8(&payload[3], msg->key[2]);
-    wmr_put_u8(&payload[4], msg->key[3]);
-    wmr_put_u8(&payload[5], msg->key[4]);
-    wmr_put_u8(&payload[6], msg->key[5]);
-    wmr_put_u8(&payload[7], msg->key[6]);
-    wmr_put_u8(&payload[8], msg->key[7]);
-    wmr_put_u8(&payload[9], msg->key[8]);
-    wmr_put_u8(&payload[10], msg->key[9]);
-    wmr_put_u8(&payload[11], msg->key[10]);
-    wmr_put_u8(&payload[12], msg->key[11]);
-    wmr_put_u8(&payload[13], msg->key[12]);
-    wmr_put_u8(&payload[14], msg->key[13]);
-    wmr_put_u8(&payload[15], msg->key[14]);
-    wmr_put_u8(&payload[16], msg->key[15]);
-    wmr_put_u8(&payload[17], msg->key[16]);
-    wmr_put_u8(&payload[18], msg->key[17]);
-    wmr_put_u8(&payload[19], msg->key[18]);
-    wmr_put_u8(&payload[20], msg->key[19]);
-    wmr_put_u8(&payload[21], msg->key[20]);
-    wmr_put_u8(&payload[22], msg->key[21]);
-    wmr_put_u8(&payload[23], msg->key[22]);
-    wmr_put_u8(&payload[24], msg->key[23]);
-    wmr_put_u8(&payload[25], msg->key[24]);
-    wmr_put_u8(&payload[26], msg->key[25]);
-    wmr_put_u8(&payload[27], msg->key[26]);
-    wmr_put_u8(&payload[28], msg->key[27]);
-    wmr_put_u8(&payload[29], msg->key[28]);
-    wmr_put_u8(&payload[30], msg->key[29]);
-    wmr_put_u8(&payload[31], msg->key[30]);
-    wmr_put_u8(&payload[32], msg->key[31]);
+    memcpy(&payload[1], msg->key, 32u);
     return wmr_trimmed_(payload, WMR_SIZE_KEY_SET);
 }
 
@@ -1455,38 +1424,7 @@ int wmr_decode_key_set(const uint8_t *payload, size_t len, wmr_key_set_t *msg)
     }
     memset(msg, 0, sizeof *msg);
     msg->action = wmr_get_u8(&full[0]);
-    msg->key[0] = wmr_get_u8(&full[1]);
-    msg->key[1] = wmr_get_u8(&full[2]);
-    msg->key[2] = wmr_get_u8(&full[3]);
-    msg->key[3] = wmr_get_u8(&full[4]);
-    msg->key[4] = wmr_get_u8(&full[5]);
-    msg->key[5] = wmr_get_u8(&full[6]);
-    msg->key[6] = wmr_get_u8(&full[7]);
-    msg->key[7] = wmr_get_u8(&full[8]);
-    msg->key[8] = wmr_get_u8(&full[9]);
-    msg->key[9] = wmr_get_u8(&full[10]);
-    msg->key[10] = wmr_get_u8(&full[11]);
-    msg->key[11] = wmr_get_u8(&full[12]);
-    msg->key[12] = wmr_get_u8(&full[13]);
-    msg->key[13] = wmr_get_u8(&full[14]);
-    msg->key[14] = wmr_get_u8(&full[15]);
-    msg->key[15] = wmr_get_u8(&full[16]);
-    msg->key[16] = wmr_get_u8(&full[17]);
-    msg->key[17] = wmr_get_u8(&full[18]);
-    msg->key[18] = wmr_get_u8(&full[19]);
-    msg->key[19] = wmr_get_u8(&full[20]);
-    msg->key[20] = wmr_get_u8(&full[21]);
-    msg->key[21] = wmr_get_u8(&full[22]);
-    msg->key[22] = wmr_get_u8(&full[23]);
-    msg->key[23] = wmr_get_u8(&full[24]);
-    msg->key[24] = wmr_get_u8(&full[25]);
-    msg->key[25] = wmr_get_u8(&full[26]);
-    msg->key[26] = wmr_get_u8(&full[27]);
-    msg->key[27] = wmr_get_u8(&full[28]);
-    msg->key[28] = wmr_get_u8(&full[29]);
-    msg->key[29] = wmr_get_u8(&full[30]);
-    msg->key[30] = wmr_get_u8(&full[31]);
-    msg->key[31] = wmr_get_u8(&full[32]);
+    memcpy(msg->key, &full[1], 32u);
     return 0;
 }
 

@@ -14,6 +14,7 @@ real time and whose `step()` does nothing.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from .disturbances import Disturbance
@@ -88,13 +89,14 @@ class EmulatedTarget:
     lockstep: bool = True
     robot_file: RobotFile | None = None  # default: the default robot
     link_key: bytes | None = None  # provisioned at start: the emulated robot's link is signed
+    param_path: Path | None = None  # native: its persistent record, kept across starts (a reboot)
 
     def __post_init__(self) -> None:
         from .fil.emulated_robot import EmulatedRobot
         from .robots import load_robot
         self.robot = EmulatedRobot(target=self.name, disturbance=self.disturbance, pd_rate_hz=self.pd_rate_hz,
                                    link_fd=self.link_fd, robot=self.robot_file or load_robot(),
-                                   link_key=self.link_key)
+                                   link_key=self.link_key, param_path=self.param_path)
 
     @property
     def link_path(self) -> str:

@@ -63,6 +63,26 @@ static wmr_auth_result_t judge(wmr_link_gate_t *g, const wmr_frame_t *f, wmr_app
     return r;
 }
 
+/* Its own function, so its two messages are not on the stack of the app's frame handling. */
+__attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g, const wmr_frame_t *f, const wmr_app_sink_t *sink)
+{
+    wmr_link_status_request_t q;
+    if (wmr_decode_link_status_request(f->payload, f->payload_len, &q) != 0) {
+        reply(sink, f, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
+        return;
+    }
+    wmr_msg_t m;
+    memset(&m.u.link_status, 0, sizeof m.u.link_status);
+    m.msg_id = WMR_MSG_LINK_STATUS;
+    m.u.link_status.link_id = q.link_id;
+    m.u.link_status.key_state = (uint8_t)key_state(g);
+    m.u.link_status.epoch = g->key.epoch;
+    m.u.link_status.last_counter =
+        g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, q.link_id) : 0u;
+    m.u.link_status.rejected = wmr_link_auth_dropped(&g->auth);
+    send_msg(sink, &m);
+}
+
 void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_frame_t *f,
                               uint32_t now_ms, const wmr_app_sink_t *sink)
 {
@@ -77,22 +97,7 @@ void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_fram
         return;
     }
     if (f->msg_id == WMR_MSG_LINK_STATUS_REQUEST) {
-        wmr_msg_t q;
-        if (wmr_fw_decode(f->msg_id, f->payload, f->payload_len, &q) != 0) {
-            reply(sink, f, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
-            return;
-        }
-        wmr_msg_t m;
-        memset(&m, 0, sizeof m);
-        m.msg_id = WMR_MSG_LINK_STATUS;
-        m.u.link_status.link_id = q.u.link_status_request.link_id;
-        m.u.link_status.key_state = (uint8_t)key_state(g);
-        m.u.link_status.epoch = g->key.epoch;
-        m.u.link_status.last_counter =
-            g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, q.u.link_status_request.link_id)
-                            : 0u;
-        m.u.link_status.rejected = wmr_link_auth_dropped(&g->auth);
-        send_msg(sink, &m);
+        send_link_status(g, f, sink);
         return;
     }
     /* with a key set only a verified frame shows the real host is there */

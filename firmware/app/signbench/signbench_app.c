@@ -1,11 +1,10 @@
 /* Bench of the signed link's verification (issue 15): hal_cycles() around wmr_sig_verify on
- * signed raw frames the size of a VELOCITY_CMD (the 10 Hz command, 16 raw bytes) and of a full
- * REF_POSES (the largest signed message, 234 raw bytes), each with a fresh counter so every one
+ * the signed bytes (header and payload) of a VELOCITY_CMD (the 10 Hz command, 12 bytes) and of a
+ * full REF_POSES (the largest signed message, 230 bytes), each with a fresh counter so every one
  * is accepted; the same frames with one bit flipped (a forger's frame: must be refused, and costs
  * what a real one does); signing one command; and, as the baseline the MAC was chosen against,
  * MAVLink 2's truncated SHA-256(key || frame || link_id || timestamp) on the same frames.
- * The frames' bytes are arbitrary (a CRC over them with crc_extra 0): the MAC's cost depends on
- * their length only. Prints one line:
+ * The payload bytes are arbitrary: the MAC's cost depends on their length only. Prints one line:
  *
  *   signbench runs=.. cycles_hz=.. verify_cmd_mean=.. verify_cmd_max=.. verify_ref_mean=..
  *             forged_cmd_mean=.. sign_cmd_mean=.. sha_cmd_mean=.. sha_ref_mean=.. accepted=..
@@ -38,21 +37,17 @@ static void cost_add(cost_t *c, uint32_t cycles)
     c->max = cycles > c->max ? cycles : c->max;
 }
 
+/* What a signature covers: the header and payload (the CRC follows the trailer, wmr_frame.h). */
 static size_t make_frame(uint8_t *buf, uint8_t msg_id, size_t payload_len, uint8_t seed)
 {
-    buf[0] = 1u;
+    buf[0] = (uint8_t)WMR_PROTOCOL_VERSION;
     buf[1] = seed;
     buf[2] = msg_id;
     buf[3] = (uint8_t)payload_len;
     for (size_t i = 0u; i < payload_len; i++) {
         buf[WMR_HEADER_SIZE + i] = (uint8_t)(seed + 31u * i);
     }
-    const size_t body = WMR_HEADER_SIZE + payload_len;
-    const uint32_t crc = wmr_frame_crc(buf, body, 0u);
-    for (unsigned i = 0u; i < 4u; i++) {
-        buf[body + i] = (uint8_t)(crc >> (8u * i));
-    }
-    return body + WMR_CRC_SIZE;
+    return WMR_HEADER_SIZE + payload_len;
 }
 
 /* MAVLink 2's signature: SHA-256(key || frame || link_id || timestamp), first 6 bytes. */

@@ -9,7 +9,7 @@ from typing import Callable
 
 from ..protocol.messages import CONTROL_PERIOD_S
 from ..resources import firmware_dir
-from .sign_cost import SignCost
+from .sign_cost import SignCost, SignedImage
 from .table import BenchTable, Figure, machine_line
 
 TICK_AIM = 8_000           # instructions per 10 Hz tick, max over a 30 s PROPOSED circle (issue 14)
@@ -42,7 +42,11 @@ SIGNED_HZ = 15.0  # 10 Hz VELOCITY_CMD + 5 Hz HEARTBEAT from the host, each sign
 FORGER_HZ = 1000.0
 
 
-def _signing_rows(table: BenchTable, cost: SignCost) -> None:
+SIGNING_FLASH_ALLOWANCE = 2_048  # issue 15: the signed image may exceed issue 14's FLASH_AIM by this much
+
+
+def _signing_rows(table: BenchTable, cost: SignCost, image: SignedImage | None = None,
+                  image_flash: int = 0) -> None:
     ins, ns = cost.instructions, cost.native_ns
     share = SIGNED_HZ * ins["verify_cmd"] / 168e6
     table.add(Figure("7", "signed VELOCITY_CMD verified (BLAKE2s tag + freshness), QEMU -icount", round(ins["verify_cmd"]),
@@ -58,6 +62,13 @@ def _signing_rows(table: BenchTable, cost: SignCost) -> None:
     table.add(Figure("7", "MAC and verifier code (crypto/) in the signbench image", cost.mac_flash, "B flash",
                      "<= 2,048", cost.mac_flash <= 2048,
                      f"{cost.accepted} real frames accepted, {cost.refused} forged or replayed refused"))
+    if image is not None:
+        aim = FLASH_AIM + SIGNING_FLASH_ALLOWANCE
+        table.add(Figure("7", "the signed link in the robot image (crypto/, app/control/link_gate, its messages' codec)",
+                         image.total, "B flash", f"<= {SIGNING_FLASH_ALLOWANCE:,}", image.total <= SIGNING_FLASH_ALLOWANCE,
+                         f"MAC and gate {image.crypto:,}, the app's calls {image.gate:,}, codec {image.codec:,}"))
+        table.add(Figure("7", "signed robot image flash (APP=control, HIL=0; the row-2 image)", image_flash, "B",
+                         f"<= {aim:,}", image_flash <= aim, f"issue 14's {FLASH_AIM:,} + issue 15's {SIGNING_FLASH_ALLOWANCE:,}"))
 
 
 def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -> BenchTable:
@@ -67,7 +78,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     from .link_load import CONTROL_HZ, HEARTBEAT_HZ, measure_link
     from .sizes import measure_size
     from .tick_profile import profile
-    from .sign_cost import measure_signing
+    from .sign_cost import measure_signing, signed_image
     from .training import measure_training
 
     say: Callable[[str], None] = progress or (lambda _msg: None)
@@ -162,6 +173,6 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     table.add(Figure("6", "export time, `host-tool export --bits 16`", export16_s, "s", note="whole command"))
     say("7/7 signed link: signbench image, QEMU -icount and native")
     with tempfile.TemporaryDirectory(prefix="wmr-bench-") as tmp:
-        _signing_rows(table, measure_signing(fw, Path(tmp)))
+        _signing_rows(table, measure_signing(fw, Path(tmp)), signed_image(fw, size.modules), size.flash)
     table.elapsed_s = time.perf_counter() - start
     return table

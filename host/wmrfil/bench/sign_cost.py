@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
@@ -69,3 +70,44 @@ def measure_signing(fw: Path, tmp: Path) -> SignCost:
     return SignCost({k: arm[k] / counts_per_insn for k in COST_KEYS},
                     {k: float(nat[k]) for k in COST_KEYS}, arm["accepted"], arm["refused"], arm["runs"],
                     crypto_flash(fw, build), arm["checksum"] == nat["checksum"])
+
+
+# The generated codec's functions for the messages only the signed link uses (protocol/wmr.toml).
+SIGNING_MESSAGES = ("link_status", "key_set", "key_status")
+
+
+@dataclass(frozen=True)
+class SignedImage:
+    """What the signed link adds to the robot image (APP=control, HIL=0): the MAC and gate
+    (crypto/, from the linker map), how the app calls it (app/control/link_gate.o) and the codec of
+    its messages (LINK_STATUS*, KEY_SET, KEY_STATUS*, symbols of the ELF). Not counted: a few
+    dozen bytes elsewhere (app_main's calls, TELEMETRY.link_rejected, the decoder's trailer check)."""
+    crypto: int
+    gate: int
+    codec: int
+
+    @property
+    def total(self) -> int:
+        return self.crypto + self.gate + self.codec
+
+
+def _tool(name: str) -> str:
+    path = shutil.which(name)
+    if path is None:
+        raise BenchError(f"{name} is not installed (run tools/bootstrap)")
+    return path
+
+
+def signed_image(fw: Path, modules: dict[str, dict[str, int]]) -> SignedImage:
+    build = fw / "build" / "stm32f4"
+    crypto = sum(use.get("flash", 0) for name, use in modules.items() if name.startswith("crypto/"))
+    out = subprocess.run([_tool("arm-none-eabi-size"), "-A", str(build / "app" / "control" / "link_gate.o")],
+                         capture_output=True, text=True, check=True).stdout
+    gate = sum(int(p[1]) for p in (line.split() for line in out.splitlines())
+               if len(p) >= 2 and p[0].startswith((".text", ".rodata")))
+    nm = subprocess.run([_tool("arm-none-eabi-nm"), "-S", str(build / "wmr.elf")], capture_output=True, text=True,
+                        check=True).stdout
+    codec = sum(int(p[1], 16) for p in (line.split() for line in nm.splitlines())
+                if len(p) == 4 and p[3].startswith("wmr_") and any(f"_{m}" in p[3] for m in SIGNING_MESSAGES))
+    return SignedImage(crypto, gate, codec)
+

@@ -90,6 +90,7 @@ class EmulatedRobot:
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
     link_key: bytes | None = None  # provisioned over the HIL (debug) port at start: a signed link
+    param_path: Path | None = None  # native: the firmware's persistent record (parameters, key block)
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
@@ -169,7 +170,8 @@ class EmulatedRobot:
         link_fd = self._link_pty()
         hil_fd, theirs_fd = self._hil_pair()
         binary = self.firmware_path or build_firmware("native", self.pd_rate_hz)
-        self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}"],
+        storage = ["--params", str(self.param_path)] if self.param_path is not None else []
+        self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}", *storage],
                                       pass_fds=(link_fd, theirs_fd), stdout=subprocess.DEVNULL,
                                       stderr=subprocess.PIPE)
         # the child has them now; closing ours lets a dead firmware show as a hang-up

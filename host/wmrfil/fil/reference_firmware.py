@@ -32,7 +32,9 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Esto
                         Version, VersionRequest, encode_frame, param_check_code)
 from ..protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, CONTROL_RATE_HZ, DEFINITION_HASH,
                                  HEARTBEAT_EVERY_CONTROL_STEPS, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
-                                 first_invalid_field)
+                                 KeyState, LinkStatus, LinkStatusRequest, first_invalid_field)
+from ..signing.key_block import KeyBlock
+from ..signing.link_auth import AuthResult, LinkAuth
 from .supervisor import Supervisor, Verdict, check_adaptation, check_command
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
@@ -199,6 +201,8 @@ class FirmwareApp:
         self.sticky_faults = FaultFlags(0)
         self.report_faults = FaultFlags(0)
         self.link_errors_total = 0
+        self.link_rejected_total = 0  # frames the signed-link gate dropped (set by PythonFirmware)
+        self.link_rejected_reported = 0
         self.link_errors_reported = 0
         self.step_time_us = 0
         self.time_us = 0
@@ -384,6 +388,8 @@ class FirmwareApp:
         faults = self.sticky_faults | self.report_faults
         if self.link_errors_total != self.link_errors_reported:
             faults |= FaultFlags.LINK_ERRORS
+        if self.link_rejected_total != self.link_rejected_reported:
+            faults |= FaultFlags.AUTH_REJECTED
         time_ms = (self.time_us // 1000) & 0xFFFFFFFF
         tracking = self.mode == Mode.TRACK
         o = self.odometry
@@ -393,11 +399,12 @@ class FirmwareApp:
                        wheel_l=self.measured_wheels[0], wheel_r=self.measured_wheels[1], kx=self.kx_used,
                        ky=self.ky_used, beta_norm=self.beta_norm,
                        mrac_error=self.mrac_error, step_time_us=min(self.step_time_us, 0xFFFFFFFF),
-                       fault_flags=int(faults), mode=int(self.mode)))
+                       fault_flags=int(faults), mode=int(self.mode), link_rejected=self.link_rejected_total))
         if self.control_count % HEARTBEAT_EVERY_CONTROL_STEPS == 0:
             sink(Heartbeat(uptime_ms=time_ms, fault_flags=int(faults), mode=int(self.mode)))
         self.report_faults = FaultFlags(0)
         self.link_errors_reported = self.link_errors_total
+        self.link_rejected_reported = self.link_rejected_total
 
     def _control_step(self, sink: Sink) -> None:
         cmd = (0.0, 0.0)
@@ -535,6 +542,9 @@ class PythonFirmware:
         self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)
         self.link_open = True
+        # the signed-link gate (app/control/link_gate.c) of a robot with no key, which the twin
+        # stays: it has no storage and takes no KEY_SET (emulated_robot.py refuses a key for it)
+        self.auth = LinkAuth(KeyBlock(None), fresh_epoch=False)
         for fd in (link_fd, hil_fd):
             os.set_blocking(fd, False)
 
@@ -561,8 +571,26 @@ class PythonFirmware:
             if not data:
                 return
             for frame in self.link_decoder.feed(data):
-                self.app.handle(frame, self.link_out.send)
+                if self._gate(frame):
+                    self.app.handle(frame, self.link_out.send)
             self.app.link_errors_total = self._errors()
+
+    def _gate(self, frame: Frame) -> bool:
+        """link_gate.c's wmr_link_gate_link_frame: whether the app acts on the frame."""
+        msg = frame.message
+        result = self.auth.check(msg.SIGNED, frame.body, frame.trailer)
+        self.app.link_rejected_total = self.auth.dropped()
+        if result != AuthResult.PASS:
+            if msg.DIRECTION == "host_to_fw" and self.auth.notice(int(time.monotonic() * 1000)):
+                error = ErrorCode.SIGNATURE_REQUIRED if result == AuthResult.DROP_UNSIGNED else ErrorCode.BAD_SIGNATURE
+                self.link_out.send(Nack(acked_msg_id=frame.msg_id, acked_seq=frame.seq, error=int(error),
+                                        detail=int(result)))
+            return False
+        if isinstance(msg, LinkStatusRequest):
+            self.link_out.send(LinkStatus(link_id=msg.link_id, key_state=KeyState.NONE, epoch=0, last_counter=0,
+                                          rejected=self.auth.dropped()))
+            return False
+        return True
 
     def poll_hil(self) -> bool:
         """False when the emulator hung up."""

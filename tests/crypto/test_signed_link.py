@@ -1,0 +1,194 @@
+"""The signed link end to end on the emulated robot (issue 15): forgeries and replays never act and
+never move the wheels (native and QEMU; tools/forgery_campaign.py runs the README's 1e6), a valid
+host keeps control beside a forger at 1,000 frames/s, a recorded session replays nothing after a
+reboot either, provisioning is refused while the robot moves, and host-tool refuses unsigned
+commands to a robot with a key with one clear line, while the signed ones work."""
+from __future__ import annotations
+
+import os
+import random
+import select
+import subprocess
+import sys
+import tty
+from pathlib import Path
+
+import pytest
+
+from wmrfil.connect import EmulatedTarget
+from wmrfil.fil.emulated_robot import EmulatedRobot
+from wmrfil.link import LinkError
+from wmrfil.protocol import Estop, EstopAction, HostHeartbeat, Mode, Telemetry, VelocityCmd
+from wmrfil.protocol.messages import KeyState, LinkStatus, LinkStatusRequest
+from wmrfil.signing import Signer, new_key_file
+from wmrfil.signing.campaign import KINDS, _body, _sync, forgeries, record_session, run_campaign, wire
+from wmrfil.signing.provision import PortRequester, ProvisionError, provision
+from wmrfil.signing.session import HOST_LINK_ID, SigningError, attach_key
+
+KEY = bytes(range(101, 133))
+
+
+@pytest.mark.parametrize("target, forged", [("native", 6000), ("qemu", 300)])
+def test_forged_and_replayed_frames_are_never_acted_on(target: str, forged: int) -> None:
+    r = run_campaign(target, forged, seed=15)
+    print(f"[forgery] {r.summary()}")
+    assert r.session_moved_m > 0.3  # the session replayed was one that drove the robot
+    assert r.by_kind == {k: forged // len(KINDS) for k in KINDS}
+    assert r.replayed == r.session_frames > 0
+    assert r.accepted == 0 and r.max_abs_duty == 0.0 and r.passed()
+    assert r.counted == r.forged + r.replayed  # the robot saw and dropped every one, none lost on the way
+    assert 1 <= r.nacks <= 1 + r.sent // 100  # answered, rate-limited
+
+
+def _drive(robot: EmulatedTarget, link, steps: int, forger: random.Random | None, key: bytes) -> list[Telemetry]:  # type: ignore[no-untyped-def]
+    """A host at 10 Hz (a signed VELOCITY_CMD and HOST_HEARTBEAT per control period); with a forger,
+    100 forged frames per period beside them (1,000 frames/s), the host's own earlier frames among
+    them, in random order."""
+    status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
+    signer = Signer(key, status.epoch, HOST_LINK_ID, status.last_counter)
+    telemetry: list[Telemetry] = []
+    sent: list[bytes] = []
+    for i in range(steps):
+        u, w = 0.25 + 0.1 * ((i // 10) % 2), 0.3 * (1 if (i // 25) % 2 else -1)
+        frames = []
+        for msg in (VelocityCmd(u=u, w=w), HostHeartbeat(uptime_ms=100 * i, mode=Mode.TELEOP)):
+            body = _body(msg, i)
+            frames.append(wire(signer.sign(body), msg.CRC_EXTRA))
+        if forger is not None:
+            forged = [f for _, f in forgeries(key, status.epoch, HOST_LINK_ID, signer.last_counter + 1, 90, forger)]
+            forged += [forger.choice(sent) for _ in range(10)] if sent else []
+            mixed = forged + frames
+            forger.shuffle(mixed)
+            # the host's frames keep their order (a link never reorders one sender's frames)
+            order = iter(frames)
+            mixed = [next(order) if f in frames else f for f in mixed]
+            link.write_raw(b"".join(mixed))
+        else:
+            link.write_raw(b"".join(frames))
+        sent += frames
+        telemetry += [m for m in _sync(link, robot) if isinstance(m, Telemetry)]
+    return telemetry
+
+
+def test_a_valid_host_keeps_control_while_a_forger_sends_1000_frames_per_s() -> None:
+    runs = {}
+    for name, forger in (("clean", None), ("forged", random.Random(7))):
+        with EmulatedTarget("native", link_key=KEY) as robot, robot.open_link() as link:
+            attach_key(link, KEY)
+            runs[name] = _drive(robot, link, 60, forger, KEY)
+            truth = robot.truth_h()
+            runs[name + "_truth"] = truth
+    clean, forged = runs["clean"], runs["forged"]
+    assert len(clean) == len(forged) >= 60
+    # the same commands acted on in the same control steps: the forger changed nothing at all
+    for a, b in zip(clean, forged):
+        assert (a.time_ms, a.u_cmd, a.w_cmd, a.x_c, a.y_c, a.mode) == (b.time_ms, b.u_cmd, b.w_cmd, b.x_c, b.y_c, b.mode)
+        assert b.fault_flags & 0x1 == 0  # never a link-loss stop: the real host was never starved
+    assert runs["clean_truth"] == runs["forged_truth"]
+    assert forged[-1].link_rejected >= 59 * 100 and clean[-1].link_rejected == 0
+    assert max(t.u_cmd for t in forged) > 0.3  # it did drive
+
+
+def test_a_session_recorded_before_a_reboot_replays_nothing_after_it(tmp_path: Path) -> None:
+    record = tmp_path / "params.bin"
+    with EmulatedTarget("native", link_key=KEY, param_path=record) as robot, robot.open_link() as link:
+        status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
+        assert status.key_state == KeyState.SET
+        session = record_session(link, robot, Signer(KEY, status.epoch, HOST_LINK_ID, status.last_counter), 15)
+        epoch_before = status.epoch
+    with EmulatedTarget("native", param_path=record) as robot, robot.open_link() as link:  # the key is stored
+        status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
+        assert status.key_state == KeyState.SET and status.epoch == epoch_before + 1 and status.last_counter == 0
+        link.write_raw(b"".join(session))  # counters 1.. again, which this boot has never seen: only the epoch stops them
+        msgs = _sync(link, robot) + _sync(link, robot)
+        tm = [m for m in msgs if isinstance(m, Telemetry)][-1]
+        assert tm.link_rejected == len(session) and tm.u_cmd == 0.0 and tm.mode == Mode.IDLE
+        lockstep = robot.robot.lockstep
+        assert lockstep is not None and all(s.duty_left == s.duty_right == 0.0 for s in lockstep.truth)
+        attach_key(link, KEY)  # while the real host, on this boot's epoch, drives it
+        link.request(VelocityCmd(u=0.2, w=0.0))
+        robot.step()
+        assert any(isinstance(m, Telemetry) and m.u_cmd > 0 for m in link.messages(0.1) + _sync(link, robot))
+
+
+def test_provisioning_only_at_rest_and_rotation_only_signed_with_the_old_key() -> None:
+    new = bytes(range(201, 233))
+    with EmulatedTarget("native") as robot, robot.open_link() as link:
+        debug = PortRequester(robot.robot.lockstep.port)  # type: ignore[union-attr]
+        assert attach_key(link, None) == KeyState.NONE
+        link.request(VelocityCmd(u=0.3, w=0.0))
+        robot.step()
+        with pytest.raises(ProvisionError, match="not at rest"):
+            provision(debug, KEY)
+        link.request(Estop(action=EstopAction.ENGAGE))
+        robot.step()
+        assert provision(debug, KEY) == KeyState.NONE  # the first key, unsigned
+        with pytest.raises(SigningError, match="run with --key"):
+            attach_key(link, None)
+        with pytest.raises(ProvisionError, match="must be signed with it"):
+            provision(debug, new)
+        with pytest.raises(ProvisionError, match="not its current key"):
+            provision(debug, new, old_key=bytes(32 * [7]))
+        assert provision(debug, new, old_key=KEY) == KeyState.SET
+        attach_key(link, new)
+        link.request(Estop(action=EstopAction.RELEASE))  # signed with the new key
+        with pytest.raises(ProvisionError, match="all-zero"):
+            provision(debug, bytes(32), old_key=new)
+        assert provision(debug, None, old_key=new) == KeyState.SET  # cleared: unsigned again
+        assert attach_key(link, None) == KeyState.NONE
+
+
+def _host_tool(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "wmrfil", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def test_unsigned_teleop_and_params_set_are_refused_and_signed_ones_work(tmp_path: Path) -> None:
+    key = new_key_file(tmp_path / "link.key")
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    port = os.ttyname(slave)
+    emulator = subprocess.Popen([sys.executable, "-m", "wmrfil", "emulate", "--link", f"fd:{master}", "--key",
+                                 str(key), "--for", "120"], pass_fds=(master,), stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE)
+    os.close(master)
+    try:
+        assert emulator.stdout is not None and select.select([emulator.stdout], [], [], 60)[0], "emulator did not start"
+        assert b"signed link" in emulator.stdout.readline()
+        for argv in (["params", "set", "u_max", "1.5"], ["teleop", "--keys", "<up><up>....q"]):
+            refused = _host_tool(*argv, "--port", port)
+            assert refused.returncode == 2, refused.stderr
+            assert "the robot has a link key" in refused.stderr and "--key FILE" in refused.stderr
+            assert refused.stderr.count("\n") == 1
+        assert "u_max" in _host_tool("params", "get", "u_max", "--port", port).stdout  # queries stay unsigned
+        signed = _host_tool("params", "set", "u_max", "1.5", "--port", port, "--key", str(key))
+        assert signed.returncode == 0, signed.stderr
+        assert "1.5" in _host_tool("params", "get", "u_max", "--port", port).stdout
+        drove = _host_tool("teleop", "--keys", "<up><up><up>.....q", "--port", port, "--key", str(key))
+        assert drove.returncode == 0, drove.stderr
+        assert "unsigned" not in drove.stderr
+    finally:
+        emulator.terminate()
+        emulator.wait(timeout=10)
+        os.close(slave)
+
+
+def test_track_and_teleop_say_once_that_the_link_is_unsigned(tmp_path: Path) -> None:
+    proc = _host_tool("teleop", "--keys", "<up>..q")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.count("the link is unsigned") == 1
+
+
+def test_with_a_key_the_emulated_robot_tracks_signed_end_to_end(tmp_path: Path) -> None:
+    key = new_key_file(tmp_path / "link.key")
+    proc = _host_tool("track", "circle", "--key", str(key), "--controller", "kinematic", "--duration", "3", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert "unsigned" not in proc.stderr
+
+
+def test_a_key_on_the_host_only_is_refused(tmp_path: Path) -> None:
+    key = new_key_file(tmp_path / "link.key")
+    with EmulatedTarget("native") as robot, robot.open_link() as link:
+        with pytest.raises(SigningError, match="robot has no link key"):
+            attach_key(link, key.read_bytes())
+        with pytest.raises(LinkError):  # and a signed frame to it is dropped, not acted on
+            link.request(VelocityCmd(u=0.2, w=0.0), sign=Signer(key.read_bytes(), 0).sign)
