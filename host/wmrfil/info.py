@@ -39,10 +39,18 @@ def robot_info(link: Link, tick: Tick = None) -> RobotInfo:
     from .protocol import Version, VersionRequest
     if tick is not None:
         tick()
+    from .protocol.messages import KeyState, LinkStatus, LinkStatusRequest
     reply = link.ask(VersionRequest(), Version, "VERSION_REQUEST")
-    # the firmware carries no robot file and no signing key yet: it runs its built-in parameter table
+    key_status = "unknown (another protocol: no LINK_STATUS)"
+    if reply.definition_hash == DEFINITION_HASH:
+        st = link.ask(LinkStatusRequest(link_id=1), LinkStatus, "LINK_STATUS_REQUEST")
+        key_status = {KeyState.NONE: "none: the link is unsigned (docs/security.md)",
+                      KeyState.SET: f"set: commands must be signed (epoch {st.epoch})",
+                      KeyState.LOCKED: "set but its boot counter is used up: provision a new key"}[KeyState(st.key_state)]
+        key_status += f"; {st.rejected} frames rejected since boot"
+    # the firmware carries no robot file: it runs its built-in parameter table
     return RobotInfo(reply.build_id, reply.protocol_version, reply.definition_hash,
-                     robot_file="none (the firmware's built-in parameters)", key_status="none")
+                     robot_file="none (the firmware's built-in parameters)", key_status=key_status)
 
 
 def telemetry_line(tm: Telemetry) -> str:

@@ -30,5 +30,6 @@ def test_stm32_image_with_the_app_fits(make_target, build_dir, capsys) -> None:
     assert 0 < flash <= flash_limit and 0 < ram <= ram_limit
     elf = FIRMWARE / "build" / build_dir / "wmr.elf"
     nm = subprocess.run(["arm-none-eabi-nm", str(elf)], capture_output=True, text=True, check=True).stdout
-    for symbol in ("app_main", "wmr_app_base_tick", "wmr_app_handle_frame", "wmr_refbuf_sample", "wmr_decoder_feed_byte"):
+    for symbol in ("app_main", "wmr_app_base_tick", "wmr_app_handle_host_frame", "wmr_link_gate_link_frame",
+                   "wmr_refbuf_sample", "wmr_decoder_feed_byte"):
         assert re.search(rf" T {symbol}$", nm, re.M), f"{symbol} missing from {elf}"

@@ -70,12 +70,12 @@ def test_missing_key_file_and_directory_exit_2(tmp_path: Path) -> None:
         assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
 
 
-def test_a_good_key_is_refused_while_the_protocol_has_no_signed_frames(tmp_path: Path) -> None:
-    """Until the wire format carries the trailer, --key must not silently send unsigned commands."""
+def test_a_good_key_signs_and_is_never_printed(tmp_path: Path) -> None:
+    """With --key and no --port the emulated robot gets the key at start, so the set goes signed."""
     path = new_key_file(tmp_path / "k")
     proc = host_tool("params", "set", "u_max", "0.3", "--key", str(path))
-    assert proc.returncode == 2 and "no signed frames yet" in proc.stderr
-    assert path.read_bytes().hex() not in proc.stderr
+    assert proc.returncode == 0, proc.stderr
+    assert path.read_bytes().hex() not in proc.stdout + proc.stderr
 
 
 def test_key_block_layout_matches_the_c_one() -> None:

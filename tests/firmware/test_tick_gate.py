@@ -85,4 +85,4 @@ def test_stack_gate_reports_a_worst_case_within_the_reservation(build: Path) -> 
     assert m, out.stdout
     worst, reserved, margin = map(int, m.groups())
     assert 1000 < worst <= reserved and margin == reserved - worst
-    assert re.search(r"deepest chain .*app_main .*wmr_app_handle_frame .*wmr_frame_encode_raw", out.stdout)
+    assert re.search(r"deepest chain .*app_main .*wmr_app_handle_host_frame .*wmr_frame_encode_raw", out.stdout)

@@ -132,8 +132,8 @@ def test_stream_vectors_both_sides(c_driver: CDriver, stream_vectors: list[dict[
 def test_readme_example_frame() -> None:
     from wmrfil.protocol import Estop
     wire = encode_frame(Estop(), 0)
-    assert wire == bytes.fromhex("00 02 01 02 10 05 3C 24 9D F5 00")
-    assert cobs_decode(wire[1:-1]) == bytes.fromhex("01 00 10 00 3C 24 9D F5")
+    assert wire == bytes.fromhex("00 02 02 02 10 05 55 A3 D9 2E 00")
+    assert cobs_decode(wire[1:-1]) == bytes.fromhex("02 00 10 00 55 A3 D9 2E")
 
 
 def test_vectors_are_current(tmp_path) -> None:  # type: ignore[no-untyped-def]
