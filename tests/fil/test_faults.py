@@ -102,5 +102,6 @@ def test_host_tool_track_exits_non_zero_when_the_robot_stops_early(monkeypatch, 
         raise Abort()
     monkeypatch.setattr(TrackSession, "run", run_session)
     assert main(["track", "circle", "--quiet"]) == 1
-    err = capsys.readouterr().err
+    # the one line besides the note that the emulated robot's link is unsigned (issue 15)
+    err = "".join(line for line in capsys.readouterr().err.splitlines(True) if "the link is unsigned" not in line)
     assert err.count("\n") == 1 and run.failure in err
