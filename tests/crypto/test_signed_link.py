@@ -192,3 +192,50 @@ def test_a_key_on_the_host_only_is_refused(tmp_path: Path) -> None:
             attach_key(link, key.read_bytes())
         with pytest.raises(LinkError):  # and a signed frame to it is dropped, not acted on
             link.request(VelocityCmd(u=0.2, w=0.0), sign=Signer(key.read_bytes(), 0).sign)
+
+
+def _native_with_ptys(record: Path) -> tuple[subprocess.Popen[bytes], str, str]:
+    """The native firmware with its link and debug (HIL) ports on ptys, as a robot's two cables."""
+    from wmrfil.fil.emulated_robot import build_firmware
+    import re
+    proc = subprocess.Popen([str(build_firmware("native")), "--link", "pty", "--hil", "pty", "--params", str(record),
+                             "--no-watchdog"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    assert proc.stderr is not None
+    paths: dict[str, str] = {}
+    while len(paths) < 2:
+        line = proc.stderr.readline().decode()
+        m = re.search(r"(link|hil)\S*.*?(/dev/pts/\d+)", line)
+        assert line, "wmr-native printed no pty paths"
+        if m:
+            paths[m.group(1)] = m.group(2)
+    return proc, paths["link"], paths["hil"]
+
+
+def test_keys_provision_over_the_debug_port_and_the_key_survives_a_restart(tmp_path: Path) -> None:
+    key, new = new_key_file(tmp_path / "a.key"), new_key_file(tmp_path / "b.key")
+    record = tmp_path / "record.bin"
+    proc, link, debug = _native_with_ptys(record)
+    try:
+        wrong_port = _host_tool("keys", "provision", "--port", link, "--key", str(key), timeout=60)
+        assert wrong_port.returncode == 2 and "debug port" in wrong_port.stderr  # never over the link
+        first = _host_tool("keys", "provision", "--port", debug, "--key", str(key))
+        assert first.returncode == 0 and "it had none" in first.stdout, first.stderr
+        assert key.read_bytes().hex() not in first.stdout + first.stderr
+        assert _host_tool("params", "set", "u_max", "1.25", "--port", link).returncode == 2
+        assert _host_tool("params", "set", "u_max", "1.25", "--port", link, "--key", str(key)).returncode == 0
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+    proc, link, debug = _native_with_ptys(record)  # a reboot: the key is read back, the epoch steps
+    try:
+        info = _host_tool("info", "--port", link)
+        assert "set: commands must be signed (epoch 1)" in info.stdout, info.stdout + info.stderr
+        unsigned = _host_tool("keys", "provision", "--port", debug, "--key", str(new))
+        assert unsigned.returncode == 2 and "--old-key" in unsigned.stderr
+        rotated = _host_tool("keys", "provision", "--port", debug, "--key", str(new), "--old-key", str(key))
+        assert rotated.returncode == 0 and "rotation" in rotated.stdout, rotated.stderr
+        assert _host_tool("params", "set", "u_max", "1.5", "--port", link, "--key", str(key)).returncode == 2
+        assert _host_tool("params", "set", "u_max", "1.5", "--port", link, "--key", str(new)).returncode == 0
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)

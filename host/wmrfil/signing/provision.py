@@ -40,7 +40,13 @@ REFUSALS = {
 def provision(port: Requester, new_key: bytes | None, old_key: bytes | None = None,
               link_id: int = PROVISION_LINK_ID) -> KeyState:
     """Set new_key (or clear the key, None) on the robot behind port; returns its state before."""
-    status = port.request(KeyStatusRequest(link_id=link_id), (KeyStatus,), "KEY_STATUS_REQUEST")
+    try:
+        status = port.request(KeyStatusRequest(link_id=link_id), (KeyStatus,), "KEY_STATUS_REQUEST")
+    except LinkError as exc:
+        if exc.nack_error is not None:
+            raise
+        raise ProvisionError(f"{exc} -- is this the robot's debug port (USART2, a cable)? A key is provisioned "
+                             "there only, never over the link (docs/security.md)") from None
     if not isinstance(status, KeyStatus):
         raise ProvisionError(f"the robot answered KEY_STATUS_REQUEST with {status.NAME}")
     before = KeyState(status.key_state)
