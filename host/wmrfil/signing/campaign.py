@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Iterator
 
 from ..connect import EmulatedTarget, open_robot
-from ..link import Link
+from ..link import Link, LinkTiming
 from ..protocol import Ack, HostHeartbeat, Mode, Nack, ParamSet, Telemetry, VelocityCmd, VersionRequest
 from ..protocol.cobs import cobs_encode
 from ..protocol.framing import frame_crc
@@ -148,6 +148,8 @@ def run_campaign(target: str, forged: int, seed: int = 15, session_steps: int = 
     result = CampaignResult(target)
     with open_robot(target, link_key=key) as robot, robot.open_link() as link:
         assert isinstance(robot, EmulatedTarget)
+        # a robot that judges a batch of thousands (or QEMU on a loaded machine) answers late, not never
+        link.timing = LinkTiming(reply_timeout=10.0, retries=2)
         attach_key(link, key)
         status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
         signer = Signer(key, status.epoch, HOST_LINK_ID, status.last_counter)
