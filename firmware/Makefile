@@ -9,9 +9,13 @@
 #   test      every C unit test under ASan + UBSan: core/ (unit-tests), the control app's pieces
 #             (app-unit-tests), the signed link's (crypto/Makefile) and the protocol codec's
 #             (proto/Makefile)
+#   hostcodec the frame codec's COBS and CRC-32C (proto/) as a shared library: the host's compiled
+#             framing (host/wmrfil/protocol/ccodec.py loads it with ctypes)
 #   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests and the
-#             export's error measurement: CORELIB_SRC= a subset, GAIN_HEADER_DIR= a gain_mlp.h to
-#             use instead of generated/'s, GAIN_MLP_FLOAT=1 its float weights
+#             export's error measurement: CORELIB_SRC= a subset, GAIN_MLP_FLOAT=1 the float weights
+# GAIN_HEADER_DIR= (every build): a folder whose gain_mlp.h (and proposed_options.h, if it has
+#             one) replace generated/'s: the export's error measurement, and the firmware built
+#             for one robot's improved controller (host/wmrfil/fil/controller_build.py)
 #   cppcheck  static analysis of everything here (CPPCHECK_DIRS= fewer folders); fails on any finding
 #   fuzz      the signed-link verifier's fuzzer (crypto/) and the protocol fuzzers (proto/)
 #   clean
@@ -32,7 +36,8 @@
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib cppcheck \
+.PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib hostcodec \
+        cppcheck \
         fuzz clean boards FORCE
 
 Q := $(if $(V),,@)
@@ -50,7 +55,7 @@ NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
             -Wstrict-prototypes -Wmissing-prototypes
-INCLUDES := -I. -Icore -Icrypto -Ihal -Iapp -Iconfig -Igenerated
+INCLUDES := $(if $(GAIN_HEADER_DIR),-I$(GAIN_HEADER_DIR)) -I. -Icore -Icrypto -Ihal -Iapp -Iconfig -Igenerated
 
 # The wire-protocol codec (it defines WMR_PROTO_SRCS).
 WMR_PROTO_DIR := proto/
@@ -220,7 +225,7 @@ $(APP_TEST_DIR)/.flags: FORCE
 # ---- core as a shared library for ctypes -----------------------------------------------
 LIB_DIR := $(BUILD)/lib
 CORELIB_SRC ?= $(CORE_SRC)
-LIB_CFLAGS := $(if $(GAIN_HEADER_DIR),-I$(GAIN_HEADER_DIR)) $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC \
+LIB_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC \
               $(if $(GAIN_MLP_FLOAT),-DWMR_GAIN_MLP_FLOAT)
 
 corelib: $(LIB_DIR)/libwmrcore.so
@@ -237,6 +242,29 @@ $(LIB_DIR)/%.o: %.c $(LIB_DIR)/.flags
 $(LIB_DIR)/.flags: FORCE
 	@mkdir -p $(@D)
 	@echo '$(CC_NATIVE) $(LIB_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(LIB_CFLAGS)' > $@
+
+# ---- the frame codec's COBS and CRC-32C for the host (ctypes) --------------------------
+# The same C the firmware frames with; host processes may build it at once (a sweep's workers), so
+# every file is written under a temporary name and renamed into place.
+HOSTCODEC_DIR := $(BUILD)/hostcodec
+HOSTCODEC_SRC := $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
+HOSTCODEC_CFLAGS := $(COMMON_CFLAGS) $(PROTO_INCLUDES) $(OPT_NATIVE) -fPIC
+
+hostcodec: $(HOSTCODEC_DIR)/libwmrcodec.so
+
+$(HOSTCODEC_DIR)/libwmrcodec.so: $(patsubst %.c,$(HOSTCODEC_DIR)/%.o,$(HOSTCODEC_SRC)) $(HOSTCODEC_DIR)/.flags
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) -shared -o $@.$$$$.tmp $(filter %.o,$^) && mv -f $@.$$$$.tmp $@
+
+$(HOSTCODEC_DIR)/%.o: %.c $(HOSTCODEC_DIR)/.flags
+	@mkdir -p $(@D)
+	@echo "  CC $<"
+	$(Q)$(CC_NATIVE) $(HOSTCODEC_CFLAGS) -c -o $@.$$$$.tmp $< -MF $@.$$$$.d.tmp -MT $@ && \
+	  mv -f $@.$$$$.d.tmp $(@:.o=.d) && mv -f $@.$$$$.tmp $@
+
+$(HOSTCODEC_DIR)/.flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CC_NATIVE) $(HOSTCODEC_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(HOSTCODEC_CFLAGS)' > $@
 
 # ---- static analysis -------------------------------------------------------------------
 CPPCHECK_DIRS ?= core crypto hal app config targets tests $(wildcard generated/*.h)

@@ -25,4 +25,10 @@ bool wmr_kinematic_params_valid(const wmr_kin_gains_t *gains, float a);
 wmr_body_vel_t wmr_kinematic_law(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
                                  const wmr_kin_gains_t *gains, float a);
 
+/* The same, and the saturated correction (lx tanh(kx / lx x_e), ly tanh(ky / ly y_e)) it added to
+ * the reference velocity of h, world frame, into correction[2] ((0, 0) with invalid parameters):
+ * the improved proposed controller's law hedge (core/proposed_ctl.c). */
+wmr_body_vel_t wmr_kinematic_law_correction(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
+                                            const wmr_kin_gains_t *gains, float a, float correction[2]);
+
 #endif

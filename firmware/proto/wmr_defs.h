@@ -5,7 +5,7 @@
 #define WMR_DEFS_H
 
 #define WMR_PROTOCOL_VERSION 2u
-#define WMR_DEFINITION_HASH 0x47DF1345u
+#define WMR_DEFINITION_HASH 0xAC565A87u
 #define WMR_MAX_PAYLOAD 240u
 /* Bytes of the signature trailer a signed frame carries between payload and CRC (docs/security.md) */
 #define WMR_SIGNATURE_TRAILER_SIZE 13u
@@ -18,6 +18,8 @@
 #define WMR_HEARTBEAT_PERIOD_MS 200u
 #define WMR_HEARTBEAT_EVERY_CONTROL_STEPS 2u
 #define WMR_HEARTBEAT_MAX_MS 250u
+/* HIL builds: the longest the firmware waits for a HIL_SENSOR (its own clock) while the wheels may turn */
+#define WMR_HIL_SAMPLE_TIMEOUT_MS 2000u
 
 /* Array lengths (a batch of REF_POSES carries at most WMR_REF_POSES_SAMPLES_LEN samples) */
 #define WMR_REF_POSES_SAMPLES_LEN 11u

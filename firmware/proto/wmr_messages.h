@@ -12,7 +12,7 @@
 extern "C" {
 #endif
 
-#define WMR_MSG_COUNT 22u
+#define WMR_MSG_COUNT 24u
 
 /* Operating mode of the firmware.
  */
@@ -116,8 +116,10 @@ typedef enum {
 #define WMR_MSG_ACK 0x04u
 #define WMR_MSG_NACK 0x05u
 #define WMR_MSG_HOST_HEARTBEAT 0x06u
-#define WMR_MSG_LINK_STATUS_REQUEST 0x07u
-#define WMR_MSG_LINK_STATUS 0x08u
+#define WMR_MSG_BUILD_INFO_REQUEST 0x07u
+#define WMR_MSG_BUILD_INFO 0x08u
+#define WMR_MSG_LINK_STATUS_REQUEST 0x09u
+#define WMR_MSG_LINK_STATUS 0x0Au
 #define WMR_MSG_ESTOP 0x10u
 #define WMR_MSG_VELOCITY_CMD 0x11u
 #define WMR_MSG_TRACK_START 0x12u
@@ -140,6 +142,8 @@ typedef enum {
 #define WMR_SIZE_ACK 2u
 #define WMR_SIZE_NACK 4u
 #define WMR_SIZE_HOST_HEARTBEAT 5u
+#define WMR_SIZE_BUILD_INFO_REQUEST 0u
+#define WMR_SIZE_BUILD_INFO 36u
 #define WMR_SIZE_LINK_STATUS_REQUEST 1u
 #define WMR_SIZE_LINK_STATUS 12u
 #define WMR_SIZE_ESTOP 1u
@@ -248,14 +252,29 @@ typedef struct {
     uint8_t mode; /* The mode the host expects the firmware to be in. */
 } wmr_host_heartbeat_t;
 
-/* LINK_STATUS_REQUEST (0x07, 1 bytes): Asks for LINK_STATUS. Never signed: a host must learn
+/* BUILD_INFO_REQUEST (0x07, 0 bytes): Asks for BUILD_INFO: what the firmware was built with,
+ * beyond VERSION. Answered in any mode.
+ */
+typedef struct {
+    uint8_t unused_; /* no fields: C99 needs a member */
+} wmr_build_info_request_t;
+
+/* BUILD_INFO (0x08, 36 bytes): Reply to BUILD_INFO_REQUEST: the robot file whose parameters the
+ * firmware boots with (firmware/generated/robot_params.h, written by host-tool export --robot).
+ */
+typedef struct {
+    char robot_name[32]; /* The robot file's name (truncated to 32 bytes). */
+    uint32_t robot_hash; /* First 4 bytes (little-endian) of the SHA-256 of the robot file's text. */
+} wmr_build_info_t;
+
+/* LINK_STATUS_REQUEST (0x09, 1 bytes): Asks for LINK_STATUS. Never signed: a host must learn
  * whether and how to sign before it can.
  */
 typedef struct {
     uint8_t link_id; /* The asking host's link id (the counter reported is that link's). */
 } wmr_link_status_request_t;
 
-/* LINK_STATUS (0x08, 12 bytes): The signed link's state: whether a key is set, this boot's epoch,
+/* LINK_STATUS (0x0A, 12 bytes): The signed link's state: whether a key is set, this boot's epoch,
  * and the last counter accepted on the asking link id, so a host signs its next frame with epoch
  * << 32 | (last_counter + 1).
  */
@@ -426,6 +445,8 @@ typedef struct {
         wmr_ack_t ack;
         wmr_nack_t nack;
         wmr_host_heartbeat_t host_heartbeat;
+        wmr_build_info_request_t build_info_request;
+        wmr_build_info_t build_info;
         wmr_link_status_request_t link_status_request;
         wmr_link_status_t link_status;
         wmr_estop_t estop;
@@ -517,6 +538,14 @@ int wmr_encode_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *payload,
 int wmr_decode_host_heartbeat(const uint8_t *payload, size_t len, wmr_host_heartbeat_t *msg);
 wmr_error_code_t wmr_validate_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t *bad_field);
 int wmr_pack_host_heartbeat(const wmr_host_heartbeat_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_build_info_request(const wmr_build_info_request_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_build_info_request(const uint8_t *payload, size_t len, wmr_build_info_request_t *msg);
+wmr_error_code_t wmr_validate_build_info_request(const wmr_build_info_request_t *msg, uint8_t *bad_field);
+int wmr_pack_build_info_request(const wmr_build_info_request_t *msg, uint8_t seq, uint8_t *out, size_t cap);
+int wmr_encode_build_info(const wmr_build_info_t *msg, uint8_t *payload, size_t cap);
+int wmr_decode_build_info(const uint8_t *payload, size_t len, wmr_build_info_t *msg);
+wmr_error_code_t wmr_validate_build_info(const wmr_build_info_t *msg, uint8_t *bad_field);
+int wmr_pack_build_info(const wmr_build_info_t *msg, uint8_t seq, uint8_t *out, size_t cap);
 int wmr_encode_link_status_request(const wmr_link_status_request_t *msg, uint8_t *payload, size_t cap);
 int wmr_decode_link_status_request(const uint8_t *payload, size_t len, wmr_link_status_request_t *msg);
 wmr_error_code_t wmr_validate_link_status_request(const wmr_link_status_request_t *msg, uint8_t *bad_field);

@@ -89,7 +89,7 @@ noise_m = _number(float, 0.0, high=limits.MAX_NOISE_M, why=" m")
 samples = _number(int, 1, high=limits.MAX_SAMPLES)  # type: ignore[arg-type]
 epochs = _number(int, 1, high=limits.MAX_EPOCHS)  # type: ignore[arg-type]
 workers = _number(int, 1, high=limits.MAX_WORKERS)  # type: ignore[arg-type]
-speed_x = _number(float, 0.0, strict=True, high=limits.MAX_SPEED, why=" times real time")
+speed_x = _number(float, limits.MIN_SPEED, high=limits.MAX_SPEED, why=" times real time")
 
 
 def _controllers(spec: str) -> list[str]:
@@ -221,6 +221,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     from .robots import load_robot
     from .robots.check import model_warning
     robot_file = load_robot(args.robot)
+    robot_file.check_firmware_safe()  # before anything is written
     result = export(Path(args.model) if args.model else None, int(args.bits), Path(args.out) if args.out else None,
                     per_channel=not args.per_tensor)
     scheme = "per-tensor" if args.per_tensor else "per-channel"
@@ -246,15 +247,18 @@ def _track_progress(display: Any, a: float) -> Callable[[Any, float], None]:
     return show
 
 
-def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none",  # type: ignore[no-untyped-def]
+def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none", build=None,  # type: ignore[no-untyped-def]
                 key: bytes | None = None):
-    """The robot on --port, or the emulated robot of the robot file that --emulator names (not started;
-    an emulated one gets the link key, if any, when it starts)."""
+    """The robot on --port, or the emulated robot of the robot file that --emulator names (not started),
+    running `build` (fil/controller_build.py; None: the committed firmware); an emulated one gets the
+    link key, if any, when it starts."""
     from .connect import open_robot
     from .disturbances import parse_disturbance
     if args.port:
         return open_robot("serial", port=args.port, baud=args.baud)
-    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_key=key)
+    # only this process talks to it (robot.open_link()): a socket link, not a pty
+    return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind="socket",
+                           build=build, link_key=key)
 
 
 def _sign_link(link: Any, key: bytes | None, say_unsigned: bool) -> None:
@@ -289,13 +293,16 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .robots.check import mismatch_warning, model_warning
     from .signing.keyfile import key_for_link
     from .track import TrackAborted, TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
+    from .fil.controller_build import firmware_build
     plan = plan_track(args.trajectory, args.controller, args.duration)
     key = key_for_link(args.key)
     robot_file = load_robot(args.robot)
-    if args.controller == "proposed":
-        _warn(model_warning(model_path(), robot_file))
+    # an emulated robot runs the controller's own firmware build; a real one the firmware flashed on it
+    build = None if args.port else firmware_build(args.controller, robot_file)
+    if args.controller != "kinematic":
+        _warn(model_warning(build.model if build and build.model else model_path(), robot_file))
     display = ProgressDisplay(enabled=not args.quiet)
-    with _open_robot(args, robot_file, args.disturbance, key) as robot, robot.open_link() as link:
+    with _open_robot(args, robot_file, args.disturbance, build, key) as robot, robot.open_link() as link:
         _sign_link(link, key, say_unsigned=True)
         if not robot.lockstep:  # an emulated robot is configured from the robot file when it starts
             _warn(mismatch_warning(link, robot_file))
@@ -641,7 +648,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
     p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")
     _add_port_args(p)
-    p.add_argument("--controller", choices=["proposed", "kinematic"], default="proposed")
+    p.add_argument("--controller", choices=["proposed", "proposed-paper", "kinematic"], default="proposed",
+                   help="proposed: the improved controller, on an emulated robot built with the robot's own "
+                        "network (models/ROBOT/); proposed-paper: the paper's, the committed firmware")
     p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
     p.add_argument("--duration", type=duration_s, default=None)
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run log: telemetry, the point h (and the true h when emulated)")

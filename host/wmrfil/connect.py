@@ -23,6 +23,7 @@ from .link import Link
 from .protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
 
 if TYPE_CHECKING:
+    from .fil.controller_build import FirmwareBuild
     from .robots import Robot as RobotFile
 
 EMULATORS = ("native", "qemu", "python")
@@ -88,6 +89,8 @@ class EmulatedTarget:
     link_fd: int | None = None
     lockstep: bool = True
     robot_file: RobotFile | None = None  # default: the default robot
+    link_kind: str = "pty"  # "socket" when only this process's Link talks to it (EmulatedRobot)
+    build: FirmwareBuild | None = None  # the controller's firmware (fil/controller_build.py); None: as committed
     link_key: bytes | None = None  # provisioned at start: the emulated robot's link is signed
     param_path: Path | None = None  # native: its persistent record, kept across starts (a reboot)
 
@@ -96,7 +99,8 @@ class EmulatedTarget:
         from .robots import load_robot
         self.robot = EmulatedRobot(target=self.name, disturbance=self.disturbance, pd_rate_hz=self.pd_rate_hz,
                                    link_fd=self.link_fd, robot=self.robot_file or load_robot(),
-                                   link_key=self.link_key, param_path=self.param_path)
+                                   link_kind=self.link_kind, build=self.build, link_key=self.link_key,
+                                   param_path=self.param_path)
 
     @property
     def link_path(self) -> str:
@@ -156,9 +160,11 @@ class EmulatedTarget:
 def open_robot(name: str, port: str | None = None, baud: int = 115200,
                disturbance: Disturbance | None = None, pd_rate_hz: int | None = None,
                link_fd: int | None = None, robot_file: RobotFile | None = None,
+               link_kind: str = "pty", build: FirmwareBuild | None = None,
                link_key: bytes | None = None) -> SerialRobot | EmulatedTarget:
     """The robot called `name` (not started): `serial` (needs `port`) or one of EMULATORS, the
-    emulated robot of `robot_file` (default: the default robot; with `link_key` provisioned)."""
+    emulated robot of `robot_file` (default: the default robot; `link_kind` "socket" when its link
+    is opened only by `open_link()` in this process; with `link_key` provisioned at start)."""
     if name == SERIAL:
         if not port:
             raise InputError("the serial robot needs a port (--port DEVICE or a pyserial URL)")
@@ -166,4 +172,4 @@ def open_robot(name: str, port: str | None = None, baud: int = 115200,
     if name not in EMULATORS:
         raise InputError(f"unknown robot '{name}' (known: {', '.join((*EMULATORS, SERIAL))})")
     return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd, robot_file=robot_file,
-                          link_key=link_key)
+                          link_kind=link_kind, build=build, link_key=link_key)

@@ -41,7 +41,9 @@ def test_flash_writes_verifies_and_the_image_boots(image: Path, tmp_path: Path, 
     assert bytes(bl.flash[:len(data)]) == data
     assert bl.flash[len(data):0x0800_C000 - FLASH_BASE] == b"\xff" * (0xC000 - len(data))  # erased, unwritten
     assert bl.log[:4] == ["init", "GET_ID", "GET_VERSION", "GET"] or bl.log[:2] == ["init", "GET_ID"]
-    assert "ERASE 0,1,2" in bl.log and bl.go_address == FLASH_BASE
+    sectors = -(-len(data) // 0x4000)  # the F4's first four sectors are 16 KB each; the image fits them
+    assert sectors <= 4 and f"ERASE {','.join(str(i) for i in range(sectors))}" in bl.log
+    assert bl.go_address == FLASH_BASE
     assert sum(1 for e in bl.log if e.startswith("READ 0x08")) >= len(data) // 256  # verified block by block
     # boot what was written: the whole 1 MB flash as QEMU's kernel
     flash_file = tmp_path / "flash.bin"

@@ -26,6 +26,9 @@
 #define BASE_PERIOD_US (1000000u / (uint32_t)WMR_PD_RATE_HZ)
 #define CONTROL_PERIOD_US (1000000u / (uint32_t)WMR_CONTROL_RATE_HZ)
 #define PARAM_SETTLE_MS 500u
+/* HIL builds: a HIL_SENSOR must come within this much of the board's own clock while the wheels
+ * may turn (the one timeout not in firmware time: HIL_SENSOR is what advances that). */
+#define HIL_SAMPLE_TIMEOUT_MS 2000u
 
 /* An output port: frames are written whole or dropped (a partial frame would corrupt the
  * stream), with their own sequence numbers. */
@@ -116,10 +119,12 @@ static wmr_duties_t timed_tick(loop_t *loop, uint64_t time_us, uint32_t left, ui
 static void write_record(const wmr_params_t *params, const wmr_key_block_t *key);
 
 /* The HIL/debug port (USART2): in HIL io mode each HIL_SENSOR is one base tick, answered with its
- * tick number; in every mode the key frames (link_gate.h), the only way to provision a key. */
-static void poll_hil(loop_t *loop)
+ * tick number; in every mode the key frames (link_gate.h), the only way to provision a key.
+ * Returns whether a sample came. */
+static bool poll_hil(loop_t *loop)
 {
     const bool hil = hal_io_mode() == HAL_IO_HIL;
+    bool sampled = false;
     for (unsigned c = 0u; c < MAX_CHUNKS_PER_POLL; c++) {
         uint8_t chunk[READ_CHUNK];
         const size_t n = hal_port_read(HAL_PORT_HIL, chunk, sizeof chunk);
@@ -138,6 +143,7 @@ static void poll_hil(loop_t *loop)
             if (!hil || wmr_decode_hil_sensor(f->payload, f->payload_len, &sensor) != 0) {
                 continue;
             }
+            sampled = true;
             /* link frames that arrived before this sensor sample act before its tick */
             poll_link(loop);
             const wmr_duties_t d =
@@ -154,6 +160,7 @@ static void poll_hil(loop_t *loop)
             break;
         }
     }
+    return sampled;
 }
 
 /* The persistent record: the parameter image, then the link key block (docs/security.md). */
@@ -249,13 +256,20 @@ int app_main(void)
     uint32_t next_tick_us = hal_time_us();
     uint64_t firmware_time_us = 0u;
     param_saver_t saver = {0u, hal_time_ms()};
+    uint32_t hil_alive_ms = hal_time_ms(); /* the last sample, or the last moment at rest */
     for (;;) {
         hal_watchdog_kick();
         poll_link(&loop);
         store_params_if_changed(&loop.app, &loop.gate.key, &saver, false);
         uint32_t wait_us = IDLE_WAIT_US;
-        poll_hil(&loop);
+        const bool sampled = poll_hil(&loop); /* in every mode: the debug port's key frames */
         if (hil) {
+            const uint32_t now_ms = hal_time_ms();
+            if (sampled || !wmr_app_may_move(&loop.app)) {
+                hil_alive_ms = now_ms;
+            } else if ((uint32_t)(now_ms - hil_alive_ms) >= HIL_SAMPLE_TIMEOUT_MS) {
+                (void)wmr_app_hil_timeout(&loop.app, &loop.link_sink);
+            }
             if ((hil_was_open && hal_port_closed(HAL_PORT_HIL)) ||
                 (hal_port_closed(HAL_PORT_HIL) && hal_port_closed(HAL_PORT_LINK))) {
                 store_params_if_changed(&loop.app, &loop.gate.key, &saver, true);

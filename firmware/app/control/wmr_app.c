@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "kinematic.h"
+#include "robot_params.h" /* WMR_ROBOT_NAME, WMR_ROBOT_FILE_HASH: what BUILD_INFO reports */
 #include "track_ref.h"
 #include "wmr_math.h"
 
@@ -13,7 +14,7 @@
 #define MOTION_CLEARS                                                                     \
     ((uint32_t)WMR_FAULT_FLAGS_CMD_TIMEOUT | (uint32_t)WMR_FAULT_FLAGS_REF_UNDERRUN |     \
      (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE | (uint32_t)WMR_FAULT_FLAGS_CONTROL_ENVELOPE | \
-     (uint32_t)WMR_FAULT_FLAGS_WATCHDOG_RESET)
+     (uint32_t)WMR_FAULT_FLAGS_WATCHDOG_RESET | (uint32_t)WMR_FAULT_FLAGS_HIL_TIMEOUT)
 
 /* ---- small helpers ------------------------------------------------------------------ */
 
@@ -67,6 +68,17 @@ static void send(const wmr_app_sink_t *sink, const wmr_msg_t *msg)
     if (sink != NULL && sink->send != NULL) {
         sink->send(sink->ctx, msg);
     }
+}
+
+static void send_heartbeat(const wmr_app_t *app, uint32_t faults, const wmr_app_sink_t *sink)
+{
+    wmr_msg_t m;
+    memset(&m.u.heartbeat, 0, sizeof m.u.heartbeat);
+    m.msg_id = WMR_MSG_HEARTBEAT;
+    m.u.heartbeat.uptime_ms = wmr_div_u64_low(app->time_us, 1000u);
+    m.u.heartbeat.fault_flags = faults;
+    m.u.heartbeat.mode = (uint8_t)app->mode;
+    send(sink, &m);
 }
 
 static void send_ack(const wmr_app_sink_t *sink, uint8_t msg_id, uint8_t seq)
@@ -240,6 +252,18 @@ void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, cons
         send(sink, &v);
         break;
     }
+    case WMR_MSG_BUILD_INFO_REQUEST: {
+        static const char robot_name[] = WMR_ROBOT_NAME;
+        wmr_msg_t b;
+        memset(&b, 0, sizeof b);
+        b.msg_id = WMR_MSG_BUILD_INFO;
+        memcpy(b.u.build_info.robot_name, robot_name,
+               sizeof robot_name - 1u < sizeof b.u.build_info.robot_name ? sizeof robot_name - 1u
+                                                                        : sizeof b.u.build_info.robot_name);
+        b.u.build_info.robot_hash = WMR_ROBOT_FILE_HASH;
+        send(sink, &b);
+        break;
+    }
     case WMR_MSG_ESTOP:
         on_estop(app, &msg.u.estop);
         send_ack(sink, msg_id, seq);
@@ -328,6 +352,26 @@ bool wmr_app_next_param_dump(wmr_app_t *app, wmr_msg_t *out)
 bool wmr_app_motors_stopped(const wmr_app_t *app)
 {
     return app->mode == WMR_MODE_ESTOP;
+}
+
+bool wmr_app_may_move(const wmr_app_t *app)
+{
+    return moving_mode(app->mode) || app->wheels_active;
+}
+
+bool wmr_app_hil_timeout(wmr_app_t *app, const wmr_app_sink_t *sink)
+{
+    if (!wmr_app_may_move(app)) {
+        return false;
+    }
+    app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_HIL_TIMEOUT;
+    if (app->mode != WMR_MODE_ESTOP) {
+        app->mode = WMR_MODE_IDLE;
+    }
+    stop_wheels_now(app);
+    /* TELEMETRY waits for a tick that is not coming: the host hears of it now */
+    send_heartbeat(app, app->sticky_faults | app->report_faults, sink);
+    return true;
 }
 
 /* ---- the control step ------------------------------------------------------------- */
@@ -461,12 +505,7 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     t->mode = (uint8_t)app->mode;
     send(sink, &m);
     if (app->control_count % WMR_HEARTBEAT_EVERY_CONTROL_STEPS == 0u) {
-        memset(&m.u.heartbeat, 0, sizeof m.u.heartbeat);
-        m.msg_id = WMR_MSG_HEARTBEAT;
-        m.u.heartbeat.uptime_ms = time_ms;
-        m.u.heartbeat.fault_flags = faults;
-        m.u.heartbeat.mode = (uint8_t)app->mode;
-        send(sink, &m);
+        send_heartbeat(app, faults, sink);
     }
     app->report_faults = 0u;
     app->link_errors_reported = app->link_errors_total;

@@ -1,5 +1,6 @@
 """The emulated robot: the firmware (native build, the STM32 image under QEMU, or its Python twin)
-with its HIL port wired to the motor-level plant and its link port on a pty any serial client opens.
+with its HIL port wired to the motor-level plant and its link port on a pty any serial client opens,
+or, for a Link in this process, on a socket (`link_kind="socket"`: faster, docs/emulator.md).
 """
 from __future__ import annotations
 
@@ -18,11 +19,12 @@ from typing import Callable
 
 from ..disturbances import Disturbance
 from .hil import FdPort, HilError, Lockstep
-from .link_bridge import LinkBridge
+from .link_bridge import LinkBridge, wait_taken
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from ..errors import WmrError
 from ..resources import firmware_dir
 from ..robots import Robot, load_robot
+from .controller_build import FirmwareBuild
 
 
 
@@ -30,19 +32,23 @@ class EmulatorError(WmrError):
     """The emulated robot could not start or died; the message says what to install or check."""
 
 
-def build_firmware(target: str, pd_rate_hz: int = 10) -> Path:
-    """Build (if needed) and return the native binary or the STM32 HIL image."""
+def build_firmware(target: str, pd_rate_hz: int = 10, header_dir: Path | None = None) -> Path:
+    """Build (if needed) and return the native binary or the STM32 HIL image; `header_dir`: the
+    folder whose gain_mlp.h and proposed_options.h replace generated/'s (fil/controller_build.py)."""
     fw = firmware_dir()
     make_target, artefact = {"native": ("native", "build/native/wmr-native"),
                              "qemu": ("stm32f4-hil", "build/stm32f4-hil/wmr.elf")}[target]
     if shutil.which("make") is None:
         raise EmulatorError("make is not installed (run tools/bootstrap)")
-    proc = subprocess.run(["make", "-s", "-C", str(fw), make_target, f"PD_RATE_HZ={pd_rate_hz}"],
+    # a controller's own build goes to its folder (BUILD=), beside the committed firmware's
+    build = Path(header_dir).resolve() / "build" if header_dir else None
+    proc = subprocess.run(["make", "-s", "-C", str(fw), make_target, f"PD_RATE_HZ={pd_rate_hz}",
+                           *([f"GAIN_HEADER_DIR={Path(header_dir).resolve()}", f"BUILD={build}"] if build else [])],
                           capture_output=True, text=True)
     if proc.returncode != 0:
         tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
         raise EmulatorError(f"building the {target} firmware failed: {' | '.join(tail)}")
-    path = fw / artefact
+    path = (build / artefact.removeprefix("build/")) if build else fw / artefact
     if not path.exists():
         raise EmulatorError(f"the firmware build did not produce {path}")
     return path
@@ -90,6 +96,11 @@ class EmulatedRobot:
     pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
+    # "pty": a pty any serial client opens (link_path is its device); "socket": a socket whose other
+    # end is this process's (link_path "fd:N", for Link), without the tty layer's hand-overs and,
+    # under QEMU, without the bridge's thread
+    link_kind: str = "pty"
+    build: FirmwareBuild | None = None  # the controller's firmware and link parameters (None: as committed)
     link_key: bytes | None = None  # provisioned over the HIL (debug) port at start: a signed link
     param_path: Path | None = None  # native: the firmware's persistent record (parameters, key block)
 
@@ -106,6 +117,11 @@ class EmulatedRobot:
                                 "with a key")
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
+        if self.link_kind not in LINK_KINDS:
+            raise EmulatorError(f"unknown link kind '{self.link_kind}' (known: {', '.join(LINK_KINDS)})")
+        if self.build is not None and self.build.header_dir is not None and self.target == "python":
+            raise EmulatorError(f"the Python twin runs the committed firmware's controllers only, not "
+                                f"'{self.build.controller}' (use --emulator native or qemu)")
         self.link_path = ""
         self._proc: subprocess.Popen[bytes] | None = None
         self._thread: threading.Thread | None = None
@@ -114,7 +130,8 @@ class EmulatedRobot:
         self._fds: list[int] = []
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
         self.lockstep: Lockstep | None = None
-        self.link_bridge: LinkBridge | None = None  # QEMU's link (fil/link_bridge.py)
+        self.link_bridge: LinkBridge | None = None  # QEMU's link on a pty (fil/link_bridge.py)
+        self._before_sample: Callable[[], None] | None = None  # QEMU's link on a socket: wait_taken
         self.slipped_s = 0.0  # firmware time a paced robot let slip because its host stalled
         self.error: BaseException | None = None
 
@@ -123,13 +140,20 @@ class EmulatedRobot:
         assert self.pd_rate_hz is not None
         return 1.0 / self.pd_rate_hz
 
+    @property
+    def _header_dir(self) -> Path | None:
+        return self.build.header_dir if self.build is not None else None
+
     def _configure(self) -> None:
         """Set the firmware's robot parameters from the robot file over the link (the firmware's
         compiled-in defaults are those of protocol/wmr.toml)."""
         from ..link import Link
+        from ..params import set_param
         from ..robots.check import configure_firmware
         with Link(self.link_path) as link:
             configure_firmware(link, self.robot)
+            for name, value in (self.build.params if self.build else {}).items():
+                set_param(link, name, value)
 
     # -- life cycle ----------------------------------------------------------------------------
     def start(self) -> "EmulatedRobot":
@@ -141,7 +165,7 @@ class EmulatedRobot:
         hil_fd = FIRMWARES[self.target](self)
         bridge = self.link_bridge
         self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period,
-                                 before_sample=bridge.flush if bridge is not None else None)
+                                 before_sample=bridge.flush if bridge is not None else self._before_sample)
         if self.link_fd is None:
             self._configure()
         if self.link_key is not None:  # after the configuration, which goes unsigned
@@ -150,21 +174,25 @@ class EmulatedRobot:
         return self
 
     def _link_pty(self) -> int:
-        """The firmware's end of the link (the caller's --link fd, or a new raw pty whose other end
-        is `link_path`)."""
+        """The firmware's end of the link (the caller's --link fd, a socket whose other end is ours
+        (`link_path` fd:N), or a new raw pty whose other end is `link_path`)."""
         if self.link_fd is not None:
             link_master = os.dup(self.link_fd)
             self._fds.append(link_master)
             self.link_path = f"fd:{self.link_fd}"
             return link_master
+        if self.link_kind == "socket":
+            ours, theirs = self._socket_pair()
+            self.link_path = f"fd:{ours}"
+            return theirs
         link_master, link_slave = os.openpty()
         tty.setraw(link_slave)
         self._fds += [link_master, link_slave]
         self.link_path = os.ttyname(link_slave)
         return link_master
 
-    def _hil_pair(self) -> tuple[int, int]:
-        """(our end, the firmware's end) of the HIL byte stream."""
+    def _socket_pair(self) -> tuple[int, int]:
+        """(our end, the firmware's end) of a byte stream (the HIL port, a socket link)."""
         ours, theirs = socket.socketpair()
         pair = (ours.detach(), theirs.detach())
         self._fds += list(pair)
@@ -172,8 +200,8 @@ class EmulatedRobot:
 
     def _start_native(self) -> int:
         link_fd = self._link_pty()
-        hil_fd, theirs_fd = self._hil_pair()
-        binary = self.firmware_path or build_firmware("native", self.pd_rate_hz)
+        hil_fd, theirs_fd = self._socket_pair()
+        binary = self.firmware_path or build_firmware("native", self.pd_rate_hz, self._header_dir)
         storage = ["--params", str(self.param_path)] if self.param_path is not None else []
         self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}", *storage],
                                       pass_fds=(link_fd, theirs_fd), stdout=subprocess.DEVNULL,
@@ -191,7 +219,7 @@ class EmulatedRobot:
         # a TRACK_START the host waits 3 x 1 s for
         MracDesign.from_gains(MracGains())
         link_fd = self._link_pty()
-        hil_fd, theirs_fd = self._hil_pair()
+        hil_fd, theirs_fd = self._socket_pair()
         twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)
         self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
         self._thread.start()
@@ -201,7 +229,7 @@ class EmulatedRobot:
         qemu = shutil.which("qemu-system-arm")
         if qemu is None:
             raise EmulatorError("qemu-system-arm is not installed (run tools/bootstrap, or apt-get install qemu-system-arm)")
-        image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz)
+        image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz, self._header_dir)
         self._tmp = tempfile.TemporaryDirectory(prefix="wmr-qemu-")
         link_sock, hil_sock = (os.path.join(self._tmp.name, name) for name in ("link.sock", "hil.sock"))
         # USART1 (link) and USART2 (HIL) are sockets; the link reaches the host's clients through
@@ -213,7 +241,11 @@ class EmulatedRobot:
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
         link_fd = self._connect_qemu_socket(link_sock, "USART1 (link)")
         self._fds.append(link_fd)
-        self.link_bridge = LinkBridge(self._link_pty(), link_fd)
+        if self.link_kind == "socket":  # this process's Link writes to QEMU's socket itself
+            self.link_path = f"fd:{link_fd}"
+            self._before_sample = lambda: wait_taken(link_fd)
+        else:
+            self.link_bridge = LinkBridge(self._link_pty(), link_fd)
         return self._connect_qemu_socket(hil_sock, "USART2 (HIL)")
 
     def _connect_qemu_socket(self, path: str, what: str) -> int:
@@ -299,6 +331,8 @@ class EmulatedRobot:
         self._pacer = threading.Thread(target=loop, daemon=True)
         self._pacer.start()
 
+
+LINK_KINDS = ("pty", "socket")
 
 # The firmware an emulated robot runs, by name: each starts it with its link on `link_path` and
 # returns our end of its HIL port.

@@ -8,9 +8,10 @@ from enum import IntEnum, IntFlag
 from typing import Any, ClassVar, NamedTuple, Sequence, TypeVar
 
 from .errors import ProtocolError
+from .framing import FrameProtocol
 
 PROTOCOL_VERSION = 2
-DEFINITION_HASH = 0x47DF1345
+DEFINITION_HASH = 0xAC565A87
 MAX_PAYLOAD = 240
 SIGNATURE_TRAILER_SIZE = 13  # a signed frame's trailer (docs/security.md)
 
@@ -21,6 +22,8 @@ CONTROL_RATE_HZ = 10
 HEARTBEAT_PERIOD_S = 0.2
 HEARTBEAT_EVERY_CONTROL_STEPS = 2
 HEARTBEAT_MAX_S = 0.25
+# HIL builds: the longest the firmware waits for a HIL_SENSOR (its own clock) while the wheels may turn
+HIL_SAMPLE_TIMEOUT_MS = 2000
 
 # Array lengths (a REF_POSES batch carries at most REF_POSES_SAMPLES_LEN samples)
 REF_POSES_SAMPLES_LEN = 11
@@ -651,16 +654,130 @@ class HostHeartbeat:
 
 
 @dataclass(frozen=True)
-class LinkStatusRequest:
+class BuildInfoRequest:
     """
-    LINK_STATUS_REQUEST (0x07): Asks for LINK_STATUS. Never signed: a host must learn whether and
-    how to sign before it can.
+    BUILD_INFO_REQUEST (0x07): Asks for BUILD_INFO: what the firmware was built with, beyond
+    VERSION. Answered in any mode.
     """
 
     MSG_ID: ClassVar[int] = 0x07
+    NAME: ClassVar[str] = "BUILD_INFO_REQUEST"
+    SIZE: ClassVar[int] = 0
+    CRC_EXTRA: ClassVar[int] = 0x67615006
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'host_to_fw'
+    PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    # no fields
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "BuildInfoRequest":
+        return cls()
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"BUILD_INFO_REQUEST: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "BuildInfoRequest":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"BUILD_INFO_REQUEST: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+@dataclass(frozen=True)
+class BuildInfo:
+    """
+    BUILD_INFO (0x08): Reply to BUILD_INFO_REQUEST: the robot file whose parameters the firmware
+    boots with (firmware/generated/robot_params.h, written by host-tool export --robot).
+    """
+
+    MSG_ID: ClassVar[int] = 0x08
+    NAME: ClassVar[str] = "BUILD_INFO"
+    SIZE: ClassVar[int] = 36
+    CRC_EXTRA: ClassVar[int] = 0x0B84F228
+    FROZEN: ClassVar[bool] = False
+    DIRECTION: ClassVar[str] = 'fw_to_host'
+    PORT: ClassVar[str] = 'host'
+    SIGNED: ClassVar[bool] = False
+    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
+        FieldSpec('robot_name', 'char', 32, '', None, None, None),
+        FieldSpec('robot_hash', 'u32', 0, '', None, None, None),
+    )
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<32sI")
+    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
+
+    robot_name: str = ""
+    robot_hash: int = 0
+
+    def _flat(self) -> list[Any]:
+        out: list[Any] = []
+        out.append(_str_bytes(self.robot_name, 32, "BUILD_INFO.robot_name"))
+        out.append(self.robot_hash)
+        return out
+
+    @classmethod
+    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "BuildInfo":
+        return cls(
+            robot_name=_bytes_str(v[k + 0]),
+            robot_hash=v[k + 1],
+        )
+
+    def encode(self) -> bytes:
+        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
+        flat = self._flat()
+        try:
+            packed = self._STRUCT.pack(*flat)
+        except (struct.error, OverflowError, TypeError) as exc:
+            raise ProtocolError(f"BUILD_INFO: a field does not fit its type: {exc}") from None
+        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
+
+    @classmethod
+    def decode(cls, payload: bytes) -> "BuildInfo":
+        """Read a (possibly trimmed) payload of at most SIZE bytes."""
+        if len(payload) > cls.SIZE:
+            raise ProtocolError(f"BUILD_INFO: payload of {len(payload)} bytes, at most {cls.SIZE}")
+        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
+        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
+
+    def validate(self) -> None:
+        """Raise ProtocolError naming the first field outside its enum or range."""
+        _validate(self)
+
+
+
+@dataclass(frozen=True)
+class LinkStatusRequest:
+    """
+    LINK_STATUS_REQUEST (0x09): Asks for LINK_STATUS. Never signed: a host must learn whether and
+    how to sign before it can.
+    """
+
+    MSG_ID: ClassVar[int] = 0x09
     NAME: ClassVar[str] = "LINK_STATUS_REQUEST"
     SIZE: ClassVar[int] = 1
-    CRC_EXTRA: ClassVar[int] = 0xC85BA216
+    CRC_EXTRA: ClassVar[int] = 0x336963A6
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
@@ -710,15 +827,15 @@ class LinkStatusRequest:
 @dataclass(frozen=True)
 class LinkStatus:
     """
-    LINK_STATUS (0x08): The signed link's state: whether a key is set, this boot's epoch, and the
+    LINK_STATUS (0x0A): The signed link's state: whether a key is set, this boot's epoch, and the
     last counter accepted on the asking link id, so a host signs its next frame with epoch << 32 |
     (last_counter + 1).
     """
 
-    MSG_ID: ClassVar[int] = 0x08
+    MSG_ID: ClassVar[int] = 0x0A
     NAME: ClassVar[str] = "LINK_STATUS"
     SIZE: ClassVar[int] = 12
-    CRC_EXTRA: ClassVar[int] = 0x6EAB63A4
+    CRC_EXTRA: ClassVar[int] = 0x64D1C981
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
@@ -1770,7 +1887,7 @@ class KeySet:
 
 
 
-Message = Heartbeat | VersionRequest | Version | Ack | Nack | HostHeartbeat | LinkStatusRequest | LinkStatus | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator | KeyStatusRequest | KeyStatus | KeySet
+Message = Heartbeat | VersionRequest | Version | Ack | Nack | HostHeartbeat | BuildInfoRequest | BuildInfo | LinkStatusRequest | LinkStatus | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator | KeyStatusRequest | KeyStatus | KeySet
 
 MESSAGES: dict[int, type[Message]] = {
     0x01: Heartbeat,
@@ -1779,8 +1896,10 @@ MESSAGES: dict[int, type[Message]] = {
     0x04: Ack,
     0x05: Nack,
     0x06: HostHeartbeat,
-    0x07: LinkStatusRequest,
-    0x08: LinkStatus,
+    0x07: BuildInfoRequest,
+    0x08: BuildInfo,
+    0x09: LinkStatusRequest,
+    0x0A: LinkStatus,
     0x10: Estop,
     0x11: VelocityCmd,
     0x12: TrackStart,
@@ -1797,3 +1916,7 @@ MESSAGES: dict[int, type[Message]] = {
     0x52: KeySet,
 }
 MESSAGES_BY_NAME: dict[str, type[Message]] = {cls.NAME: cls for cls in MESSAGES.values()}
+
+# This protocol as the framing runtime needs it (framing.FrameDecoder, framing.encode_frame).
+PROTOCOL = FrameProtocol(version=PROTOCOL_VERSION, max_payload=MAX_PAYLOAD, messages=MESSAGES,
+                         trailer_size=SIGNATURE_TRAILER_SIZE)

@@ -6,6 +6,7 @@ errors name the file and the key: unknown key, missing value, wrong type, unit o
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import tomllib
 from dataclasses import dataclass
@@ -94,6 +95,7 @@ class Robot:
     physical: PhysicalParams | None
     wheel_loop: WheelLoopGains | None
     identified_alpha: tuple[float, ...] | None
+    text_hash: int = 0  # first 4 bytes (LE) of the SHA-256 of the file's text: BUILD_INFO.robot_hash
 
     @property
     def emulatable(self) -> bool:
@@ -126,8 +128,26 @@ class Robot:
         if not self.emulatable:
             raise RobotFileError(f"robot '{self.name}' ({self.source}) has no [body], [motor] and [wheel_loop]: "
                                  "it can be simulated (eq. 12) but not emulated")
+        self.check_firmware_safe()
         assert self.physical is not None
         return MotorRobotParams(physical=self.physical, encoder=EncoderParams(self.counts_per_rev), a=self.a)
+
+    def firmware_problems(self) -> list[str]:
+        """Why the firmware must not run this robot: parameters outside protocol/wmr.toml's ranges,
+        a wheel loop unstable when sampled at its rate on this robot's motors (robots/wheel_loop.py)."""
+        from .wheel_loop import firmware_envelope_problems, wheel_loop_problems
+        problems = firmware_envelope_problems(self.firmware_params())
+        if self.physical is not None and self.wheel_loop is not None:
+            problems += wheel_loop_problems(self.physical, self.wheel_loop)
+        return problems
+
+    def check_firmware_safe(self) -> None:
+        """RobotFileError naming every problem when the firmware must not run this robot."""
+        problems = self.firmware_problems()
+        if problems:
+            raise RobotFileError(f"robot '{self.name}' ({self.source}) cannot run on the firmware (emulated or "
+                                 f"flashed): {'; '.join(problems)} (docs/emulator.md); it can be simulated "
+                                 "(--plant dynamic)")
 
     def firmware_params(self) -> dict[str, float]:
         """The firmware parameters (protocol/wmr.toml names) this robot fixes."""
@@ -139,6 +159,11 @@ class Robot:
         if self.wheel_loop is not None:
             out.update(pd_kp=self.wheel_loop.kp, pd_kd=self.wheel_loop.kd, pd_kff=self.wheel_loop.kff)
         return out
+
+
+def robot_text_hash(text: str) -> int:
+    """What BUILD_INFO.robot_hash reports for a robot file of this text."""
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little")
 
 
 def builtin_names() -> list[str]:
@@ -239,7 +264,8 @@ def parse_robot(text: str, source: str, fallback_name: str = "custom") -> Robot:
                  a=float(geo["a"]), limits=limits, wheel_radius=wheel_radius, track=track,  # type: ignore[arg-type]
                  counts_per_rev=int(encoder.get("counts_per_rev", 1320)),  # type: ignore[call-overload]
                  physical=physical, wheel_loop=wheel_loop,
-                 identified_alpha=values.get("dynamics", {}).get("alpha"))  # type: ignore[arg-type]
+                 identified_alpha=values.get("dynamics", {}).get("alpha"),  # type: ignore[arg-type]
+                 text_hash=robot_text_hash(text))
 
 
 def load_robot(spec: str | None = None) -> Robot:
