@@ -32,8 +32,11 @@ all: test
 $(BUILD):
 	mkdir -p $@
 
-$(BUILD)/test_units: tests/test_units.c $(TEST_SRCS) $(HDRS) | $(BUILD)
-	$(CC) $(WARN) $(SAN) -g -O1 -I. -o $@ tests/test_units.c $(SRCS)
+# the one C check harness, shared with the core, app and crypto tests
+CHECK_DIR := ../tests
+
+$(BUILD)/test_units: tests/test_units.c $(CHECK_DIR)/check.c $(CHECK_DIR)/check.h $(TEST_SRCS) $(HDRS) | $(BUILD)
+	$(CC) $(WARN) $(SAN) -g -O1 -I. -I$(CHECK_DIR) -o $@ tests/test_units.c $(CHECK_DIR)/check.c $(SRCS) -lm
 
 $(BUILD)/proto_driver: tests/proto_driver.c $(TEST_SRCS) $(HDRS) | $(BUILD)
 	$(CC) -std=c99 -Wall -Wextra -Werror $(SAN) -g -O1 -I. -o $@ tests/proto_driver.c $(TEST_SRCS)

@@ -32,7 +32,7 @@ def test_core_unit_tests_pass_under_asan_ubsan() -> None:
     assert "-fsanitize=address,undefined" in (FIRMWARE / "build" / "tests" / ".flags").read_text()
     # make test runs every C unit test: the control app's pieces and the codec's too
     assert re.search(r"app unit tests: (\d+) checks, 0 failed", out)
-    assert "wmr proto unit tests: all passed" in out
+    assert re.search(r"wmr proto unit tests: [1-9]\d* checks, 0 failed", out)
 
 
 def test_stm32_image_builds_and_fits() -> None:

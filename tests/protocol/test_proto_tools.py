@@ -17,7 +17,7 @@ def test_make_test_units_arm_cppcheck(c_build: Path) -> None:
     result = subprocess.run(["make", "-s", "-C", str(PROTO_DIR), "test", f"BUILD={c_build}"],
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
-    assert "wmr proto unit tests: all passed" in result.stdout
+    assert re.search(r"wmr proto unit tests: [1-9]\d* checks, 0 failed", result.stdout), result.stdout
     if shutil.which("arm-none-eabi-gcc"):
         assert "arm-none-eabi-gcc: all codec sources build with -Werror" in result.stdout
     if shutil.which("cppcheck"):

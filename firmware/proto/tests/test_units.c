@@ -2,16 +2,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "check.h" /* the one C check harness (firmware/tests/check.[ch]) */
 #include "wmr_proto.h"
-
-static int failures = 0;
-#define CHECK(cond)                                                                 \
-    do {                                                                            \
-        if (!(cond)) {                                                              \
-            printf("FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond);                 \
-            failures++;                                                             \
-        }                                                                           \
-    } while (0)
 
 /* The definition, one bit at a time: the word-wise, table-driven code must agree with it. */
 static uint32_t crc32c_bitwise(uint32_t reg, const uint8_t *p, size_t n)
@@ -311,10 +303,6 @@ int main(void)
     test_frames();
     test_params();
     test_validate();
-    if (failures != 0) {
-        printf("%d check(s) failed\n", failures);
-        return 1;
-    }
-    printf("wmr proto unit tests: all passed\n");
-    return 0;
+    (void)printf("wmr proto unit tests: %d checks, %d failed\n", check_count(), check_failures());
+    return check_failures() == 0 ? 0 : 1;
 }
