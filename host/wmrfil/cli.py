@@ -327,22 +327,26 @@ def cmd_identify(args: argparse.Namespace) -> int:
     from .robots import load_robot
     if args.action == "fit":
         from .identify.fit import fit_log, identified_robot_text, read_identify_log
-        if not args.log:
-            raise UsageError("identify fit needs the LOG.csv that identify run wrote")
-        log = read_identify_log(args.log)
+        if args.log:
+            raise UsageError("identify fit reads LOG (positional); --log is identify run's output")
+        if not args.fit_log:
+            raise UsageError("identify fit needs the LOG (.csv or .mcap) that identify run wrote")
+        log = read_identify_log(args.fit_log)
         base_spec = args.base or log.robot or "table2"
         base = load_robot(base_spec)
         result = fit_log(log, base)
         print(result.table(base.derived_alpha() if args.compare else None))
         if args.out:
             name = args.name or Path(args.out).stem
-            Path(args.out).write_text(identified_robot_text(base, base_spec, result, name, args.log))
+            Path(args.out).write_text(identified_robot_text(base, base_spec, result, name, args.fit_log))
             print(f"wrote {args.out} (robot '{name}': {base.name} with the identified alpha)")
         return 0
-    from .identify.excitation import Excitation, run_excitation, with_speed_noise, write_identify_log
+    from .identify.excitation import CONTROL_PERIOD, Excitation, run_excitation, with_speed_noise, write_identify_log
     from .robots.check import mismatch_warning
-    if args.log:
-        raise UsageError("identify run takes no LOG argument (use --out LOG.csv)")
+    if args.fit_log:
+        raise UsageError("identify run takes no LOG argument (write it with --log FILE.csv|FILE.mcap)")
+    if args.out:
+        raise UsageError("identify run writes its log with --log FILE.csv|FILE.mcap (--out is fit's robot file)")
     robot_file = load_robot(args.robot)
     excitation = Excitation(duration=args.duration, seed=int(args.seed), radius=args.radius)
     progress = None if args.quiet else (lambda f: print(f"\r  identify run [{'#' * int(f * 30):<30s}] {f:4.0%}",
@@ -353,8 +357,8 @@ def cmd_identify(args: argparse.Namespace) -> int:
         if not robot.lockstep:
             _warn(mismatch_warning(link, robot_file))
         lockstep = bool(robot.lockstep)
-        base_period = robot.base_period if lockstep else 1.0 / (robot_file.wheel_loop.rate_hz if robot_file.wheel_loop
-                                                                else 10.0)
+        base_period = robot.base_period if lockstep else (1.0 / robot_file.wheel_loop.rate_hz if robot_file.wheel_loop
+                                                          else CONTROL_PERIOD)
         try:
             log = run_excitation(link, excitation, robot_file.limits, base_period, robot_file.name,
                                  tick=robot.step if lockstep else None, duty_at=robot.duty_at if lockstep else None,
@@ -363,9 +367,9 @@ def cmd_identify(args: argparse.Namespace) -> int:
             if progress:
                 print(file=sys.stderr)
     log = with_speed_noise(log, args.noise, int(args.seed))
-    out = args.out or "identify.csv"
-    write_identify_log(log, out)
-    print(f"wrote {out}: {len(log.telemetry)} samples ({len(log.telemetry) * 0.1:.1f} s) from robot "
+    out = args.log or "identify.csv"
+    write_identify_log(log, out, robot_file.a)
+    print(f"wrote {out}: {len(log.telemetry)} samples ({len(log.telemetry) * CONTROL_PERIOD:.1f} s) from robot "
           f"'{robot_file.name}'" + (f"; stopped early: {log.stopped}" if log.stopped else ""))
     return 0
 
@@ -641,7 +645,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("identify", help="system identification: run an excitation and log it, fit eq. 12's alpha")
     p.add_argument("action", choices=["run", "fit"])
-    p.add_argument("log", nargs="?", metavar="LOG.csv", help="for fit: the log identify run wrote")
+    p.add_argument("fit_log", nargs="?", metavar="LOG", help="for fit: the log identify run wrote (.csv or .mcap)")
     p.add_argument("--port", help="run: serial device or pyserial URL; without it the emulated robot")
     p.add_argument("--baud", type=int, default=115200)
     p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native")
@@ -651,7 +655,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=seed_int, default=0)
     p.add_argument("--noise", type=non_negative, default=0.0,
                    help="run, emulated: Gaussian noise sigma on the logged wheel speeds [rad/s]")
-    p.add_argument("--out", help="run: the log to write (default identify.csv); fit: the robot file to write")
+    p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run: the log to write (default identify.csv)")
+    p.add_argument("--out", help="fit: the robot file to write")
     p.add_argument("--base", metavar="NAME|FILE", help="fit: the robot the identified one is based on (geometry, "
                    "motors; default: the robot the log names)")
     p.add_argument("--name", help="fit: name of the identified robot (default: the --out file's stem)")

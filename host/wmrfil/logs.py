@@ -6,7 +6,10 @@
   the shortest text that reads back to the same float32, float64 (the simulator) likewise for
   float64, integers as integers, the time with the firmware's millisecond resolution;
 * `FILE.csv` writes CSV, `FILE.mcap` the same channels as MCAP (JSON messages on one topic, log
-  time = t), which Foxglove and PlotJuggler open directly.
+  time = t), which Foxglove and PlotJuggler open directly;
+* what a run says about itself (the robot, how a signal was measured: `RunLog.meta`, key=value
+  words) is a first line `# wmr-run robot=table2 base_period_s=0.01` in CSV, a metadata record
+  named wmr-run in MCAP.
 
 Every log has the columns `host-tool plot` draws: t, x_h, y_h (the point h), x_ref, y_ref (its
 reference), u_cmd, w_cmd (the limited command).
@@ -16,19 +19,20 @@ from __future__ import annotations
 import csv
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterable, Sequence
 
 import numpy as np
 
-from .errors import WmrError
+from .errors import InputError, WmrError
 from .plots import Series
 
 if TYPE_CHECKING:
     from .protocol import Telemetry
 
 MCAP_TOPIC = "/wmr/run"
+META = "wmr-run"  # the CSV comment's first word, the MCAP metadata record's name
 TIME = "t"
 # The signals `host-tool plot` needs from every log.
 PLOT_SIGNALS = ("x_h", "y_h", "x_ref", "y_ref", "u_cmd", "w_cmd")
@@ -61,9 +65,10 @@ class Column:
 
 @dataclass(frozen=True)
 class RunLog:
-    """The columns of one run, time first."""
+    """The columns of one run, time first, and what the run says about itself (key=value words)."""
 
     columns: tuple[Column, ...]
+    meta: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.columns or self.columns[0].name != TIME:
@@ -72,6 +77,8 @@ class RunLog:
         bad = [c.name for c in self.columns if len(c.values) != n]
         if bad:
             raise ValueError(f"log columns of another length than t: {', '.join(bad)}")
+        if any(not k or any(ch.isspace() or ch == "=" for ch in k + v) for k, v in self.meta.items()):
+            raise ValueError("log metadata keys and values are single words without '='")
 
     def __getitem__(self, name: str) -> np.ndarray:
         for c in self.columns:
@@ -92,6 +99,8 @@ def write_log(log: RunLog, path: str | Path) -> None:
         return
     texts = [c.text() for c in log.columns]
     with open(path, "w", newline="") as f:
+        if log.meta:
+            f.write(" ".join(["#", META, *(f"{k}={v}" for k, v in log.meta.items())]) + "\n")
         w = csv.writer(f)
         w.writerow([c.header for c in log.columns])
         w.writerows(zip(*texts))
@@ -108,6 +117,8 @@ def _write_mcap(log: RunLog, path: Path) -> None:
                                            data=json.dumps(schema).encode())
         channel = writer.register_channel(topic=MCAP_TOPIC, message_encoding="json", schema_id=schema_id,
                                           metadata={c.name: c.unit for c in log.columns})
+        if log.meta:
+            writer.add_metadata(META, dict(log.meta))
         values = [c.values.tolist() for c in log.columns]
         names = log.names
         for row in zip(*values):
@@ -125,24 +136,38 @@ def _split_header(cell: str) -> tuple[str, str]:
     return cell, ""
 
 
-def read_log(path: str | Path) -> RunLog:
-    """A CSV log (float64 values); LogError names the file and line of any problem."""
-    path = Path(path)
+def read_log(path: str | Path, what: str = "run log") -> RunLog:
+    """A CSV or MCAP log (float64 values); LogError names the file and line of any problem."""
+    from .input_limits import regular_file
+    try:
+        path = regular_file(path, what)  # exists, a regular file (not a FIFO), of a sane size
+    except InputError as exc:
+        raise LogError(str(exc)) from None
+    if path.suffix.lower() == ".mcap":
+        return _read_mcap(path)
     try:
         with open(path, newline="") as f:
-            rows = list(csv.reader(f))
-    except FileNotFoundError:
-        raise LogError(f"{path}: no such file") from None
+            text = f.read()
     except (OSError, UnicodeDecodeError) as exc:
         raise LogError(f"{path}: cannot read: {exc}") from None
+    lines = text.splitlines()
+    meta: dict[str, str] = {}
+    first = 1
+    if lines and lines[0].startswith("#"):
+        words = lines[0][1:].split()
+        if not words or words[0] != META or not all("=" in w for w in words[1:]):
+            raise LogError(f"{path}:1: not a wmr log: a first comment line is '# {META} key=value ...'")
+        meta = dict(w.split("=", 1) for w in words[1:])
+        lines, first = lines[1:], 2
+    rows = list(csv.reader(lines))
     if len(rows) < 2:
         raise LogError(f"{path}: no data (a header and at least one row expected)")
     header = [_split_header(c) for c in rows[0]]
     names = [n for n, _ in header]
     if not names or names[0] != TIME:
-        raise LogError(f"{path}:1: not a wmr log: the first column must be t[s]")
+        raise LogError(f"{path}:{first}: not a wmr log: the first column must be t[s]")
     data = []
-    for lineno, row in enumerate(rows[1:], start=2):
+    for lineno, row in enumerate(rows[1:], start=first + 1):
         if not row:
             continue
         try:
@@ -154,8 +179,33 @@ def read_log(path: str | Path) -> RunLog:
         if not all(math.isfinite(v) for v in values):
             raise LogError(f"{path}:{lineno}: non-finite value")
         data.append(values)
-    a = np.array(data, dtype=np.float64)
-    return RunLog(tuple(Column(n, u, a[:, i]) for i, (n, u) in enumerate(header)))
+    a = np.array(data, dtype=np.float64).reshape(-1, len(names))
+    return RunLog(tuple(Column(n, u, a[:, i]) for i, (n, u) in enumerate(header)), meta)
+
+
+def _read_mcap(path: Path) -> RunLog:
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+    try:
+        with open(path, "rb") as f:
+            reader = make_reader(f)
+            meta = next((dict(m.metadata) for m in reader.iter_metadata() if m.name == META), {})
+            rows, units = [], None
+            for _schema, channel, message in reader.iter_messages(topics=[MCAP_TOPIC]):
+                units = units or dict(channel.metadata)
+                rows.append(json.loads(message.data))
+    except (OSError, McapError, ValueError, AttributeError) as exc:
+        raise LogError(f"{path}: not a readable MCAP log: {exc}") from None
+    names = list(rows[0]) if rows else []  # JSON keeps the writer's column order
+    if not names or names[0] != TIME or units is None or set(names) - set(units):
+        raise LogError(f"{path}: no data on {MCAP_TOPIC} (or its first field is not t, or a field has no unit)")
+    try:
+        a = np.array([[float(r[n]) for n in names] for r in rows], dtype=np.float64)
+    except (KeyError, TypeError, ValueError):
+        raise LogError(f"{path}: a message lacks a field or has a non-numeric value") from None
+    if not np.all(np.isfinite(a)):
+        raise LogError(f"{path}: non-finite value")
+    return RunLog(tuple(Column(n, units[n], a[:, i]) for i, n in enumerate(names)), meta)
 
 
 def plot_series(log: RunLog, label: str, path: str | Path = "") -> Series:
@@ -170,7 +220,7 @@ def plot_series(log: RunLog, label: str, path: str | Path = "") -> Series:
 # ---- the runs' logs --------------------------------------------------------------------------
 
 def telemetry_log(messages: Sequence[Telemetry], a: float,
-                  extra: Iterable[Column] = ()) -> RunLog:
+                  extra: Iterable[Column] = (), meta: dict[str, str] | None = None) -> RunLog:
     """TELEMETRY messages: t from the firmware time, every field under its signal name and unit
     (protocol/wmr.toml), and the point h from the odometry (x_c + a cos psi, ...)."""
     from .protocol import Telemetry
@@ -185,4 +235,4 @@ def telemetry_log(messages: Sequence[Telemetry], a: float,
     x_c, y_c, psi = (log[n].astype(np.float64) for n in ("x_c", "y_c", "psi"))
     h = [Column("x_h", "m", (x_c + a * np.cos(psi)).astype(np.float32)),
          Column("y_h", "m", (y_c + a * np.sin(psi)).astype(np.float32))]
-    return RunLog((*cols, *h, *extra))
+    return RunLog((*cols, *h, *extra), dict(meta or {}))

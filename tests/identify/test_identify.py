@@ -19,7 +19,7 @@ def logs(tmp_path_factory):
     for name in ("table2", "mini", "cart"):
         path = tmp_path_factory.mktemp("id") / f"{name}.csv"
         assert main(["identify", "run", "--robot", name, "--duration", "60", "--noise", str(NOISE), "--quiet",
-                     "--out", str(path)]) == 0
+                     "--log", str(path)]) == 0
         out[name] = path
     return out
 
@@ -73,3 +73,26 @@ def test_a_log_without_excitation_is_refused(tmp_path, capsys):
     assert main(["identify", "fit", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "too little excitation in u_cmd" in err
+
+
+def test_the_identify_log_is_a_run_log_plot_and_fit_read_in_both_formats(logs, tmp_path, capsys):
+    """identify run writes the one log schema (t[s] first, name[unit] headers, the robot and base
+    period as metadata): `host-tool plot` draws it, and the same run written as MCAP reads back to
+    the same samples and metadata."""
+    from wmrfil.logs import read_log, write_log
+    csv_log = read_log(logs["mini"])
+    header = logs["mini"].read_text().splitlines()[:2]
+    base_period = 1.0 / load_robot("mini").wheel_loop.rate_hz  # the wheel speeds' measuring period
+    assert header[0] == f"# wmr-run robot=mini base_period_s={base_period:g}"
+    assert header[1].startswith("t[s],x_c[m],y_c[m],psi[rad],x_ref[m]") and "u_cmd[m/s]" in header[1]
+    assert {"x_h", "y_h", "duty_left", "duty_right"} <= set(csv_log.names)
+    assert main(["plot", str(logs["mini"]), "--out", str(tmp_path / "id.png")]) == 0
+    mcap = tmp_path / "mini.mcap"
+    write_log(csv_log, mcap)
+    back = read_log(mcap)
+    assert back.names == csv_log.names and back.meta == csv_log.meta == {"robot": "mini", "base_period_s": f"{base_period:g}"}
+    for name in csv_log.names:
+        assert np.array_equal(back[name], csv_log[name]), name
+    a, b = read_identify_log(logs["mini"]), read_identify_log(mcap)
+    assert a.base_period == b.base_period == pytest.approx(base_period) and a.robot == b.robot == "mini"
+    assert np.array_equal(a.wheels, b.wheels) and np.array_equal(a.command, b.command)

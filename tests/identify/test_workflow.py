@@ -31,7 +31,7 @@ def project_copy(tmp_path, monkeypatch):
 
 def test_log_to_firmware_on_the_emulated_robot(project_copy, tmp_path, capsys):
     log, robot = tmp_path / "table2.csv", tmp_path / "table2-id.toml"
-    assert main(["identify", "run", "--robot", "table2", "--duration", "30", "--quiet", "--out", str(log)]) == 0
+    assert main(["identify", "run", "--robot", "table2", "--duration", "30", "--quiet", "--log", str(log)]) == 0
     assert main(["identify", "fit", str(log), "--out", str(robot)]) == 0
     assert main(["train", "--robot", str(robot), "--epochs", "2", "--samples", "30", "--out",
                  str(project_copy / "models")]) == 0

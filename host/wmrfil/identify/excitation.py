@@ -9,7 +9,6 @@ if the odometry ever leaves `radius`.
 """
 from __future__ import annotations
 
-import csv
 import math
 import time
 from dataclasses import dataclass, replace
@@ -19,11 +18,11 @@ from typing import Callable
 import numpy as np
 
 from ..link import Link, LinkError
+from ..logs import Column, RunLog, telemetry_log, write_log
 from ..model import Limits
 from ..protocol import Estop, EstopAction, Mode, Telemetry, VelocityCmd
 from ..protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
 
-LOG_FORMAT = "wmrfil-identify/1"
 
 
 @dataclass(frozen=True)
@@ -127,17 +126,18 @@ def with_speed_noise(log: IdentifyLog, sigma: float, seed: int = 0) -> IdentifyL
     return replace(log, telemetry=noisy)
 
 
-def write_identify_log(log: IdentifyLog, path: str | Path) -> None:
-    """One row per telemetry: time, the command (after the firmware's limiter), the measured wheel
-    speeds, odometry, and the duties when the robot was emulated. A comment line first says how the
-    wheel speeds were measured (over the last base period)."""
-    fields = [f.name for f in Telemetry.FIELDS]
-    with open(path, "w", newline="") as f:
-        f.write(f"# {LOG_FORMAT} robot={log.robot} base_period_s={log.base_period:g}\n")
-        w = csv.writer(f)
-        w.writerow(["t", *fields, *(["duty_left", "duty_right"] if log.duties is not None else [])])
-        for k, m in enumerate(log.telemetry):
-            row = [f"{m.time_ms / 1000:.3f}", *(getattr(m, n) for n in fields)]
-            if log.duties is not None:
-                row += list(log.duties[k])
-            w.writerow(row)
+def identify_run_log(log: IdentifyLog, a: float) -> RunLog:
+    """The run in the one log schema (logs.py): the telemetry under its signal names (the command
+    after the firmware's limiter, the wheel speeds measured over the last base period, odometry),
+    the duties when the robot was emulated and every one is known, and in the metadata the robot and
+    the base period the wheel speeds were measured over (what identify fit needs)."""
+    extra = []
+    if log.duties is not None and log.duties and all(math.isfinite(v) for d in log.duties for v in d):
+        duties = np.array(log.duties, dtype=np.float64)
+        extra = [Column("duty_left", "1", duties[:, 0]), Column("duty_right", "1", duties[:, 1])]
+    return telemetry_log(log.telemetry, a, extra, meta={"robot": log.robot, "base_period_s": f"{log.base_period:g}"})
+
+
+def write_identify_log(log: IdentifyLog, path: str | Path, a: float) -> None:
+    """CSV, or MCAP for a FILE.mcap (logs.write_log)."""
+    write_log(identify_run_log(log, a), path)

@@ -15,7 +15,7 @@ docs/identification.md.
 """
 from __future__ import annotations
 
-import csv
+
 import math
 import re
 from dataclasses import dataclass
@@ -25,9 +25,9 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import InputError
-from ..input_limits import read_text_file
 from ..robots import Robot, _resolve, parse_robot
-from .excitation import CONTROL_PERIOD, LOG_FORMAT
+from ..logs import LogError, read_log
+from .excitation import CONTROL_PERIOD
 
 MIN_SAMPLES = 200  # 20 s at 10 Hz
 MIN_LEVEL_CHANGES = 10
@@ -51,39 +51,25 @@ class IdLog:
 
 
 def read_identify_log(path: str | Path, min_samples: int = MIN_SAMPLES) -> IdLog:
-    path, text = read_text_file(path, "identification log", IdentifyError)
-    lines = text.splitlines()
-    base_period = CONTROL_PERIOD
-    robot = None
-    if lines and lines[0].startswith("#"):
-        named = re.search(r"robot=(\S+)", lines[0])
-        robot = named.group(1) if named else None
-        m = re.search(r"base_period_s=([0-9.eE+-]+)", lines[0])
-        if LOG_FORMAT not in lines[0] or not m:
-            raise IdentifyError(f"{path}:1: not a {LOG_FORMAT} header")
-        base_period = float(m.group(1))
-        lines = lines[1:]
-    rows = list(csv.reader(lines))
-    if not rows:
-        raise IdentifyError(f"{path}: empty log")
-    header = [c.split("[", 1)[0].strip() for c in rows[0]]  # run logs carry name[unit]
-    missing = [c for c in COLUMNS if c not in header]
+    """A run log of the one schema (logs.read_log: identify run's, or any run's with the columns),
+    its base period from the metadata (identify run writes it; else the control period)."""
+    path = Path(path)
+    try:
+        run = read_log(path, "identification log")
+    except LogError as exc:
+        raise IdentifyError(str(exc)) from None
+    missing = [c for c in COLUMNS if c not in run.names]
     if missing:
         raise IdentifyError(f"{path}: not an identification log: no column {missing[0]} "
                             f"(needs {', '.join(COLUMNS)}; write one with host-tool identify run)")
-    cols = [header.index(c) for c in COLUMNS]
-    data = []
-    for lineno, row in enumerate(rows[1:], start=3 if text.startswith("#") else 2):
-        if not row:
-            continue
-        try:
-            values = [float(row[c]) for c in cols]
-        except (ValueError, IndexError):
-            raise IdentifyError(f"{path}:{lineno}: missing or non-numeric value") from None
-        if not all(math.isfinite(v) for v in values):
-            raise IdentifyError(f"{path}:{lineno}: non-finite value")
-        data.append(values)
-    a = np.array(data).reshape(-1, len(COLUMNS))
+    try:
+        base_period = float(run.meta.get("base_period_s", CONTROL_PERIOD))
+    except ValueError:
+        raise IdentifyError(f"{path}:1: base_period_s={run.meta['base_period_s']} is not a number") from None
+    if not 0 < base_period <= CONTROL_PERIOD:
+        raise IdentifyError(f"{path}:1: base_period_s={base_period:g} outside (0, {CONTROL_PERIOD:g}] s")
+    robot = run.meta.get("robot")
+    a = np.column_stack([run[c] for c in COLUMNS])
     if len(a) < min_samples:
         raise IdentifyError(f"{path}: too few samples: {len(a)} (at least {min_samples}, "
                             f"{min_samples * CONTROL_PERIOD:g} s at 10 Hz)")
