@@ -11,7 +11,7 @@ from . import __version__
 from .link import Link
 from .logs import telemetry_log, write_log
 from .protocol import FaultFlags, HostHeartbeat, Mode, Telemetry
-from .protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION
+from .protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION, KeyState, LinkStatus, LinkStatusRequest
 
 Tick = Callable[[], None] | None
 
@@ -56,14 +56,19 @@ def robot_info(link: Link, tick: Tick = None) -> RobotInfo:
         tick()
     reply = link.ask(VersionRequest(), Version, "VERSION_REQUEST")
     robot_file = "(not asked: the firmware speaks another protocol)"
+    key_status = "(not asked: the firmware speaks another protocol)"
     if reply.definition_hash == DEFINITION_HASH:
         if tick is not None:
             tick()
         build = link.ask(BuildInfoRequest(), BuildInfo, "BUILD_INFO_REQUEST")
         robot_file = robot_file_line(build.robot_name, build.robot_hash)
-    # the firmware carries no signing key yet
+        st = link.ask(LinkStatusRequest(link_id=1), LinkStatus, "LINK_STATUS_REQUEST")
+        key_status = {KeyState.NONE: "none: the link is unsigned (docs/security.md)",
+                      KeyState.SET: f"set: commands must be signed (epoch {st.epoch})",
+                      KeyState.LOCKED: "set but its boot counter is used up: provision a new key"}[KeyState(st.key_state)]
+        key_status += f"; {st.rejected} frames rejected since boot"
     return RobotInfo(reply.build_id, reply.protocol_version, reply.definition_hash,
-                     robot_file=robot_file, key_status="none")
+                     robot_file=robot_file, key_status=key_status)
 
 
 def telemetry_line(tm: Telemetry) -> str:

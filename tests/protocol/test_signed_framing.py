@@ -59,3 +59,10 @@ def test_the_largest_signed_message_fits_and_other_lengths_are_malformed(c_drive
     assert len(py.feed(stream)) == 1 and py.stats.malformed == 3 and py.stats.crc_errors == 2
     frames, _, stats, trailers = c_driver.decode_signed(stream)
     assert len(frames) == 1 and stats["malformed"] == 3 and stats["crc_errors"] == 2 and 0 in trailers
+
+
+def test_the_framing_and_the_signer_agree_on_the_trailer() -> None:
+    """The definition's signature_trailer (framing) is the signer's link_id + timestamp + tag."""
+    from wmrfil.protocol.messages import SIGNATURE_TRAILER_SIZE
+    from wmrfil.signing import TRAILER_SIZE as SIGNER_TRAILER
+    assert TRAILER_SIZE == SIGNATURE_TRAILER_SIZE == SIGNER_TRAILER == 13

@@ -4,7 +4,7 @@
     crc        = CRC-32C(version .. payload, then the message's crc_extra as 4 LE bytes)
     wire frame = 0x00 | COBS(raw frame) | 0x00
 
-A signed frame (docs/security.md) carries a TRAILER_SIZE-byte signature trailer between payload
+A signed frame (docs/security.md) carries a signature trailer (the protocol's trailer_size bytes) between payload
 and CRC, and the CRC covers it: ``version | seq | msg_id | len | payload | trailer | crc``. The
 framing recognises it by its length and hands it over unjudged (`Frame.trailer`, beside
 `Frame.body`, the header and payload it signs); the signer is the caller's (encode_frame's `sign`),
@@ -35,7 +35,6 @@ CRC_SIZE = 4
 FRAME_RAW_MIN = HEADER_SIZE + CRC_SIZE
 # the largest payload the format allows: a whole raw frame fits one COBS block of 253 bytes
 FORMAT_MAX_PAYLOAD = 245
-TRAILER_SIZE = 13  # link_id u8 | timestamp u48 | tag[6] (signing/mac.py)
 
 
 class WireMessage(Protocol):
@@ -57,6 +56,7 @@ class FrameProtocol:
     version: int
     max_payload: int
     messages: Mapping[int, Any]
+    trailer_size: int = 0  # a signed frame's trailer between payload and CRC (0: no signed frames)
 
     @property
     def frame_raw_max(self) -> int:
@@ -129,7 +129,7 @@ class Frame:
     payload: bytes
     message: Any  # an instance of one of the protocol's message classes
     body: bytes = b""  # header and payload: what a signature covers
-    trailer: bytes | None = None  # TRAILER_SIZE bytes, or None: unsigned
+    trailer: bytes | None = None  # the protocol's trailer_size bytes, or None: unsigned
 
 
 @dataclass
@@ -191,7 +191,8 @@ class FrameDecoder:
             return None
         n = len(raw)
         body_len = HEADER_SIZE + raw[3] if n >= FRAME_RAW_MIN else 0
-        signed = body_len + TRAILER_SIZE + CRC_SIZE == n
+        trailer_size = self.protocol.trailer_size
+        signed = trailer_size > 0 and body_len + trailer_size + CRC_SIZE == n
         if n < FRAME_RAW_MIN or n > self.protocol.frame_raw_max or (body_len + CRC_SIZE != n and not signed):
             self.stats.malformed += 1
             return None
@@ -211,7 +212,7 @@ class FrameDecoder:
             return None
         self.stats.frames_ok += 1
         return Frame(raw[0], raw[1], raw[2], payload, cls.decode(payload), raw[:body_len],
-                     raw[body_len:body_len + TRAILER_SIZE] if signed else None)
+                     raw[body_len:body_len + trailer_size] if signed else None)
 
 
 def decode_frame(wire: bytes, protocol: FrameProtocol) -> Frame:
