@@ -37,3 +37,16 @@ def test_improved_controller_in_the_firmware_of_a_second_robot():
     a = measure("circle", "proposed", "mini")
     print(a.row())
     assert a.iae_gap < IAE_GAP and a.final_gap_m < FINAL_GAP_M
+
+
+def test_the_papers_configuration_is_the_committed_firmware():
+    """`proposed-paper` runs the firmware as committed (no build of its own, lx = 0.1 over the
+    link) and `sim --plant emulated` with the Python `proposed-paper` predicts it."""
+    from wmrfil.fil.controller_build import firmware_build
+    from wmrfil.resources import model_path
+    from wmrfil.robots import load_robot
+    build = firmware_build("proposed-paper", load_robot("table2"))
+    assert build.header_dir is None and build.model == model_path() and build.params == {"lx": 0.1, "ly": 0.1}
+    a = measure("circle", "proposed-paper")
+    print(a.row())
+    assert a.iae_gap < IAE_GAP and a.final_gap_m < FINAL_GAP_M
