@@ -45,7 +45,7 @@ def cases(dist: str) -> dict:
 paper, none = cases("paper"), cases("none")
 out = []
 out.append("Table 3, step path (eq. 47):\n")
-out.append("| | PID | kinematic | adaptive dynamic | proposed |\n| --- | --- | --- | --- | --- |")
+out.append("| | PID | kinematic | adaptive dynamic | proposed | proposed-paper |\n| --- | --- | --- | --- | --- | --- |")
 for i, lab in enumerate(("(a)", "(b)")):
     at = "35" if i == 0 else "65"
     rows = {"overshoot": [], "settling": [], "osc": []}
@@ -69,7 +69,8 @@ for p in PAPER_PATHS:
             cells = [f"{a} [{b}]" for a, b in zip(cells, pp)]
         out.append(f"| {p if j == 0 else ''} | {NAMES[c]} | " + " | ".join(cells) + " |")
 out.append("\nWithout disturbance (`host-tool compare --disturbance none`), for context (IAE; effort):\n")
-out.append("| path | PID | kinematic | adaptive | proposed | proposed effort (PID) |\n| --- | --- | --- | --- | --- | --- |")
+out.append("| path | PID | kinematic | adaptive | proposed | proposed-paper | proposed effort (PID) |\n"
+           "| --- | --- | --- | --- | --- | --- | --- |")
 for p in PAPER_PATHS:
     out.append(f"| {p} | " + " | ".join(g(none[(p, c)].metrics.iae) for c in CONTROLLER_NAMES)
                + f" | {none[(p, 'proposed')].metrics.control_effort:.1f} ({none[(p, 'pid')].metrics.control_effort:.1f}) |")
