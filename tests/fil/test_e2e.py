@@ -30,9 +30,9 @@ COMMAND_RMS_TOLERANCE = 0.03
 
 
 def run_track(target: str, path: str = "circle", controller: str = "kinematic", duration: float | None = None,
-              garbage: bytes = b""):
+              garbage: bytes = b"", build=None):  # type: ignore[no-untyped-def]
     plan = plan_track(path, controller, duration)
-    with EmulatedRobot(target=target) as robot:
+    with EmulatedRobot(target=target, build=build) as robot:
         with Link(robot.link_path) as link:
             lockstep = robot.lockstep
             assert lockstep is not None
@@ -74,6 +74,23 @@ def test_firmware_and_python_reference_are_one_controller(target, controller, tw
     assert rms.max() < COMMAND_RMS_TOLERANCE, f"{target} vs twin: command RMS difference {rms}"
     # and the circle is tracked: the error at the end is that of the kinematic law on this plant
     assert np.hypot(*(fw.reference()[-1] - fw.truth_h[-1])) < 0.2
+
+
+def test_the_improved_controller_build_and_its_twin_are_one_controller():
+    """`proposed` as `host-tool track` runs it (the firmware built for table2: its network, the
+    improved options, lx from its limits) against the Python twin given the same build."""
+    from wmrfil.fil.controller_build import firmware_build
+    from wmrfil.robots import load_robot
+    build = firmware_build("proposed", load_robot("table2"))
+    fw, twin = (run_track(t, controller="proposed", build=build) for t in ("native", "python"))
+    gap = np.hypot(*(fw.truth_h - twin.truth_h).T)
+    diff = np.abs(fw.commands() - twin.commands())
+    rms = np.sqrt((diff**2).mean(axis=0))
+    print(f"[native vs twin, improved build] path gap max {gap.max():.2e} m, command RMS {rms}")
+    assert gap.max() < PATH_TOLERANCE_M and diff[:EARLY_STEPS].max() < EARLY_COMMAND_TOLERANCE
+    assert rms.max() < COMMAND_RMS_TOLERANCE
+    # it is the improved controller: 6 mm at the end where the committed firmware leaves 16 mm
+    assert np.hypot(*(fw.reference()[-1] - fw.truth_h[-1])) < 0.01
 
 
 @pytest.mark.parametrize("target", ["native", "python"])

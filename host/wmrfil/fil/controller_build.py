@@ -41,6 +41,14 @@ class FirmwareBuild:
     header_dir: Path | None = None  # GAIN_HEADER_DIR of the build; None: firmware/generated/ as committed
     params: dict[str, float] = field(default_factory=dict)  # set over the link before the track
     model: Path | None = None  # the network the build carries
+    options: ProposedOptions | None = None  # the options compiled in (None: the paper's)
+
+    def twin_controller(self):  # type: ignore[no-untyped-def]
+        """(network, options) the firmware's Python twin runs for this build (None, None: the committed)."""
+        if self.header_dir is None:
+            return None, None
+        from ..learn.export import GAIN_HEADER, firmware_gain_model
+        return firmware_gain_model(self.header_dir / GAIN_HEADER, self.model), self.options
 
 
 def _write_if_changed(path: Path, text: str) -> None:
@@ -69,4 +77,4 @@ def firmware_build(controller: str, robot: Robot) -> FirmwareBuild:
         f"host-tool (fil/controller_build.py, robot '{robot.name}')"))
     _write_if_changed(out / HEADER_NAME, render_robot_header(robot))
     lx = saturation_from_limits(robot.a, robot.limits, options.saturation_scale)
-    return FirmwareBuild(controller, "PROPOSED", out, {"lx": lx, "ly": lx}, model)
+    return FirmwareBuild(controller, "PROPOSED", out, {"lx": lx, "ly": lx}, model, options)

@@ -125,9 +125,6 @@ class EmulatedRobot:
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
         if self.link_kind not in LINK_KINDS:
             raise EmulatorError(f"unknown link kind '{self.link_kind}' (known: {', '.join(LINK_KINDS)})")
-        if self.build is not None and self.build.header_dir is not None and self.target == "python":
-            raise EmulatorError(f"the Python twin runs the committed firmware's controllers only, not "
-                                f"'{self.build.controller}' (use --emulator native or qemu)")
         self.link_path = ""
         self._proc: subprocess.Popen[bytes] | None = None
         self._thread: threading.Thread | None = None
@@ -168,6 +165,10 @@ class EmulatedRobot:
         # to the same pose on TRACK_START: docs/firmware-app.md)
         assert self.plant_params is not None and self.pd_rate_hz is not None
         a = self.plant_params.a
+        # the plant's compiled step is compiled (or its cache loaded) here, before the firmware
+        # runs: a first compile inside the track (seconds in a fresh install) would hold back the
+        # firmware's HIL samples past its 2 s HIL_TIMEOUT
+        MotorLevelPlant(self.plant_params, self.disturbance).advance(0.0, 0.0, self.base_period)
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
         hil_fd = FIRMWARES[self.target](self)
         if self.share_cpu and self._proc is not None:
@@ -229,7 +230,9 @@ class EmulatedRobot:
         MracDesign.from_gains(MracGains())
         link_fd = self._link_pty()
         hil_fd, theirs_fd = self._socket_pair()
-        twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz)
+        network, options = self.build.twin_controller() if self.build is not None else (None, None)
+        twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz, network=network,
+                              options=options)
         self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
         self._thread.start()
         return hil_fd

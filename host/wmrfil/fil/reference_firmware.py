@@ -162,7 +162,7 @@ def track_reference(cfg: TrackStart, tau: float) -> tuple[float, float, float, f
 
 # ---- the application (wmr_app.c) ----------------------------------------------------------------
 
-def make_proposed(p: dict[str, float], network):  # type: ignore[no-untyped-def]
+def make_proposed(p: dict[str, float], network, options=None):  # type: ignore[no-untyped-def]
     """The Python controller that computes what the firmware's PROPOSED computes (docs/export.md):
     `network` (the model as the committed header quantises it), the parameter table's MRAC settings."""
     from ..controllers.mrac import MracGains
@@ -173,7 +173,7 @@ def make_proposed(p: dict[str, float], network):  # type: ignore[no-untyped-def]
         p["a"], Limits(p["u_max"], p["w_max"], p["du_max"] or inf, p["dw_max"] or inf), gain_model=gains,
         mrac=MracGains(gamma_w=p["mrac_gamma"], gamma_r=p["mrac_gamma"], sigma=p["mrac_sigma"],
                        modification=("off", "sigma", "projection")[int(p["mrac_mode"])]),
-        lx=p["lx"], ly=p["ly"])
+        lx=p["lx"], ly=p["ly"], options=options)
     ctrl.reset(1)
     return ctrl
 
@@ -185,7 +185,9 @@ class FirmwareApp:
     """The control application's state machine. `handle(frame, sink)` and `base_tick(...)`."""
 
     def __init__(self, pd_rate_hz: int = 10, params: dict[str, float] | None = None, build_id: str = BUILD_ID,
-                 watchdog_reset: bool = False) -> None:
+                 watchdog_reset: bool = False, network=None, options=None) -> None:  # type: ignore[no-untyped-def]
+        """network, options: a controller build's (fil/controller_build.py: the robot's network as its
+        header quantises it, the improved ProposedOptions); default the committed firmware's."""
         if pd_rate_hz % CONTROL_RATE_HZ or not CONTROL_RATE_HZ <= pd_rate_hz <= 1000:
             raise ValueError(f"PD rate must be a multiple of {CONTROL_RATE_HZ} Hz up to 1000, got {pd_rate_hz}")
         self.pd_rate_hz = pd_rate_hz
@@ -204,10 +206,11 @@ class FirmwareApp:
         # the network the firmware has compiled in, read once (reading it and importing the
         # controller take seconds on a loaded machine, longer than a host waits for an ACK)
         from ..learn.export import firmware_gain_model
-        self.network = firmware_gain_model()
+        self.network = network if network is not None else firmware_gain_model()
+        self.options = options
         # and the first PROPOSED controller built now: its reference-model design imports
         # python-control, seconds on a loaded machine, which must not fall in a TRACK_START
-        make_proposed(self.params, self.network)
+        make_proposed(self.params, self.network, self.options)
         self.mode = Mode.IDLE
         self.sticky_faults = FaultFlags(0)
         self.report_faults = FaultFlags(0)
@@ -357,7 +360,7 @@ class FirmwareApp:
             self.params[spec.name] = float(msg.value)
             if self.proposed is not None:  # the C reads the table every step: rebuild, keep the MRAC's memory
                 memory = self.proposed.mrac
-                self.proposed = make_proposed(self.params, self.network)
+                self.proposed = make_proposed(self.params, self.network, self.options)
                 self.proposed.mrac = memory
             self.supervisor.set_timeout(int(self.params["cmd_timeout_ms"]))
             sink(self._param_value(msg.id))
@@ -372,7 +375,7 @@ class FirmwareApp:
         self.odometry = OdometryState.start(-self.params["a"], 0.0, 0.0, o.counts_left, o.counts_right)
         self.sticky_faults &= ~MOTION_CLEARS
         self.mode = Mode.TRACK
-        self.proposed = make_proposed(self.params, self.network) if msg.controller == Controller.PROPOSED else None
+        self.proposed = make_proposed(self.params, self.network, self.options) if msg.controller == Controller.PROPOSED else None
 
     # -- the control step ------------------------------------------------------------------
     def _track_command(self) -> tuple[float, float] | None:
@@ -563,8 +566,9 @@ class PythonFirmware:
     """The twin as a process would run it: `serve(stop_event)` until stopped or the HIL peer hangs up."""
 
     def __init__(self, link_fd: int, hil_fd: int, pd_rate_hz: int = 10, params: dict[str, float] | None = None,
-                 build_id: str = BUILD_ID, watchdog_reset: bool = False) -> None:
-        self.app = FirmwareApp(pd_rate_hz, params, build_id, watchdog_reset)
+                 build_id: str = BUILD_ID, watchdog_reset: bool = False, network=None,  # type: ignore[no-untyped-def]
+                 options=None) -> None:
+        self.app = FirmwareApp(pd_rate_hz, params, build_id, watchdog_reset, network, options)
         self.link_fd, self.hil_fd = link_fd, hil_fd
         self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)
