@@ -66,3 +66,13 @@ def test_the_framing_and_the_signer_agree_on_the_trailer() -> None:
     from wmrfil.protocol.messages import SIGNATURE_TRAILER_SIZE
     from wmrfil.signing import TRAILER_SIZE as SIGNER_TRAILER
     assert TRAILER_SIZE == SIGNATURE_TRAILER_SIZE == SIGNER_TRAILER == 13
+
+
+def test_a_peer_of_the_version_before_signing_is_told_what_changed() -> None:
+    import pytest
+    from wmrfil.protocol import ProtocolError, Version, check_version
+    from wmrfil.protocol.messages import DEFINITION_HASH, PROTOCOL_VERSION
+    assert PROTOCOL_VERSION == 2
+    with pytest.raises(ProtocolError, match=r"speaks wmr protocol v1 .*\(v2 added signed frames"):
+        check_version(Version(protocol_version=1, definition_hash=DEFINITION_HASH ^ 1, build_id="old"))
+    check_version(Version(protocol_version=PROTOCOL_VERSION, definition_hash=DEFINITION_HASH, build_id="new"))
