@@ -239,3 +239,25 @@ def test_keys_provision_over_the_debug_port_and_the_key_survives_a_restart(tmp_p
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def test_with_a_key_only_verified_frames_restart_the_link_timer() -> None:
+    """The host goes quiet after one signed command; a forger keeps sending forged commands and
+    unsigned queries (which the robot answers): the wheels still stop at cmd_timeout_ms (500 ms)."""
+    from wmrfil.protocol import FaultFlags, VersionRequest
+    with EmulatedTarget("native", link_key=KEY) as robot, robot.open_link() as link:
+        attach_key(link, KEY)
+        status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
+        link.request(VelocityCmd(u=0.3, w=0.0))
+        link.signer = None
+        rng = random.Random(3)
+        telemetry: list[Telemetry] = []
+        frames = [f for _, f in forgeries(KEY, status.epoch, HOST_LINK_ID, 100, 600, rng)]
+        for step in range(12):
+            link.write_raw(b"".join(frames[50 * step:50 * step + 50]))
+            link.send(VersionRequest())  # an unsigned query: passes, answered, proves nothing
+            robot.step()
+            telemetry += [m for m in link.messages(0.02) if isinstance(m, Telemetry)]
+        stopped = [i for i, t in enumerate(telemetry) if t.fault_flags & FaultFlags.CMD_TIMEOUT]
+        assert telemetry[0].u_cmd > 0 and stopped and stopped[0] <= 5  # 0.5 s after the signed command
+        assert all(t.u_cmd == 0.0 for t in telemetry[stopped[0]:])
