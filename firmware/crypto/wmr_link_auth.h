@@ -50,8 +50,9 @@ typedef struct {
  * returned (false with a key set means the epochs are used up). */
 void wmr_link_auth_init(wmr_link_auth_t *a, const wmr_key_block_t *kb, bool fresh_epoch);
 
-/* Judge one decoded frame: raw[0..raw_len) is the raw frame (version .. crc32) and trailer its
- * WMR_SIG_TRAILER_SIZE signature bytes, or NULL for an unsigned frame. */
+/* Judge one decoded frame: raw[0..raw_len) is what its signature covers (header and payload,
+ * wmr_frame_t.body) and trailer its WMR_SIG_TRAILER_SIZE signature bytes, or NULL for an unsigned
+ * frame. */
 wmr_auth_result_t wmr_link_auth_check(wmr_link_auth_t *a, bool must_be_signed, const uint8_t *raw,
                                       size_t raw_len, const uint8_t *trailer);
 

@@ -15,13 +15,14 @@ static void send_msg(const wmr_app_sink_t *sink, const wmr_msg_t *m)
 static void reply(const wmr_app_sink_t *sink, const wmr_frame_t *f, wmr_error_code_t error,
                   uint8_t detail)
 {
-    wmr_msg_t m;
-    memset(&m, 0, sizeof m);
+    wmr_msg_t m; /* only the member sent is cleared: the union is REF_POSES-sized */
     if (error == WMR_ERROR_CODE_OK) {
+        memset(&m.u.ack, 0, sizeof m.u.ack);
         m.msg_id = WMR_MSG_ACK;
         m.u.ack.acked_msg_id = f->msg_id;
         m.u.ack.acked_seq = f->seq;
     } else {
+        memset(&m.u.nack, 0, sizeof m.u.nack);
         m.msg_id = WMR_MSG_NACK;
         m.u.nack.acked_msg_id = f->msg_id;
         m.u.nack.acked_seq = f->seq;
@@ -63,8 +64,20 @@ static wmr_auth_result_t judge(wmr_link_gate_t *g, const wmr_frame_t *f, wmr_app
     return r;
 }
 
+/* LINK_STATUS and KEY_STATUS carry the same fields, for the link and the debug port. */
+static void status_of(const wmr_link_gate_t *g, uint8_t link_id, uint8_t *key_state_out,
+                      uint16_t *epoch, uint32_t *last_counter, uint32_t *rejected)
+{
+    *key_state_out = (uint8_t)key_state(g);
+    *epoch = g->key.epoch;
+    *last_counter = g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, link_id) : 0u;
+    *rejected = wmr_link_auth_dropped(&g->auth);
+}
+
 /* Its own function, so its two messages are not on the stack of the app's frame handling. */
-__attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g, const wmr_frame_t *f, const wmr_app_sink_t *sink)
+__attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g,
+                                                       const wmr_frame_t *f,
+                                                       const wmr_app_sink_t *sink)
 {
     wmr_link_status_request_t q;
     if (wmr_decode_link_status_request(f->payload, f->payload_len, &q) != 0) {
@@ -74,12 +87,9 @@ __attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g,
     wmr_msg_t m;
     memset(&m.u.link_status, 0, sizeof m.u.link_status);
     m.msg_id = WMR_MSG_LINK_STATUS;
-    m.u.link_status.link_id = q.link_id;
-    m.u.link_status.key_state = (uint8_t)key_state(g);
-    m.u.link_status.epoch = g->key.epoch;
-    m.u.link_status.last_counter =
-        g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, q.link_id) : 0u;
-    m.u.link_status.rejected = wmr_link_auth_dropped(&g->auth);
+    wmr_link_status_t *st = &m.u.link_status;
+    st->link_id = q.link_id;
+    status_of(g, q.link_id, &st->key_state, &st->epoch, &st->last_counter, &st->rejected);
     send_msg(sink, &m);
 }
 
@@ -125,15 +135,11 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
     }
     if (f->msg_id == WMR_MSG_KEY_STATUS_REQUEST) {
         wmr_msg_t m;
-        memset(&m, 0, sizeof m);
+        memset(&m.u.key_status, 0, sizeof m.u.key_status);
         m.msg_id = WMR_MSG_KEY_STATUS;
-        m.u.key_status.link_id = q.u.key_status_request.link_id;
-        m.u.key_status.key_state = (uint8_t)key_state(g);
-        m.u.key_status.epoch = g->key.epoch;
-        m.u.key_status.last_counter =
-            g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, q.u.key_status_request.link_id)
-                            : 0u;
-        m.u.key_status.rejected = wmr_link_auth_dropped(&g->auth);
+        wmr_key_status_t *st = &m.u.key_status;
+        st->link_id = q.u.key_status_request.link_id;
+        status_of(g, st->link_id, &st->key_state, &st->epoch, &st->last_counter, &st->rejected);
         send_msg(sink, &m);
         return false;
     }
