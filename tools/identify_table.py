@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Print docs/identification.md's table: identify run + fit on the emulated robots of three robot
+"""Print docs/identification.md's tables: identify run + fit on the emulated robots of three robot
 files, with encoder quantisation and added wheel-speed noise; the error of each alpha against the
-robot file's (eq. 13 from its body, motors and wheel loop) and the held-out NRMSE.
+robot file's (eq. 13 from its body, motors and wheel loop) and the held-out NRMSE; then the same for
+the motor-level constants fitted from the duties (g, c, I_e against the robot file's motor).
 
     .venv/bin/python tools/identify_table.py
 """
@@ -16,6 +17,7 @@ import numpy as np
 
 from wmrfil.cli import main
 from wmrfil.identify.fit import fit_log, read_identify_log
+from wmrfil.identify.motor_fit import truth_of
 from wmrfil.robots import load_robot
 
 ROBOTS = ("table2", "mini", "cart")
@@ -26,6 +28,7 @@ def main_table() -> None:
     print("| robot | wheel-speed noise [rad/s] | alpha1 | alpha2 | alpha3 | alpha4 | alpha5 | alpha6 | "
           "NRMSE left / right (held out) |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    motor_rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for name in ROBOTS:
             robot = load_robot(name)
@@ -40,6 +43,16 @@ def main_table() -> None:
                 cells = " | ".join(f"{e:+.1%}" for e in err)
                 print(f"| {name} | {noise:g} | {cells} | {result.nrmse['wheel_l']:.2%} / "
                       f"{result.nrmse['wheel_r']:.2%} |", flush=True)
+                m = result.motor
+                assert m is not None, result.motor_note
+                motor_truth = np.array(truth_of(robot))
+                errors = " | ".join(f"{(v - t) / t:+.1%} (+-{c / t:.1%})" for v, t, c in zip(m.values, motor_truth, m.ci95))
+                motor_rows.append(f"| {name} | {noise:g} | {errors} | {m.nrmse['wheel_l']:.2%} / {m.nrmse['wheel_r']:.2%} |")
+    print()
+    print("| robot | wheel-speed noise [rad/s] | g = K_a V_s / R_a (95 % CI) | c = K_a K_b / R_a + B_e | I_e | "
+          "NRMSE left / right (held out, from the duties) |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    print("\n".join(motor_rows))
 
 
 if __name__ == "__main__":

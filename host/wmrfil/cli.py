@@ -328,11 +328,14 @@ def cmd_identify(args: argparse.Namespace) -> int:
         base_spec = args.base or log.robot or "table2"
         base = load_robot(base_spec)
         result = fit_log(log, base)
-        print(result.table(base.derived_alpha() if args.compare else None))
+        from .identify.motor_fit import truth_of
+        compare_motor = args.compare and base.physical is not None
+        print(result.table(base.derived_alpha() if args.compare else None, truth_of(base) if compare_motor else None))
         if args.out:
             name = args.name or Path(args.out).stem
             Path(args.out).write_text(identified_robot_text(base, base_spec, result, name, args.log))
-            print(f"wrote {args.out} (robot '{name}': {base.name} with the identified alpha)")
+            what = "alpha and motor constants" if result.motor is not None else "alpha"
+            print(f"wrote {args.out} (robot '{name}': {base.name} with the identified {what})")
         return 0
     from .identify.excitation import Excitation, run_excitation, with_speed_noise, write_identify_log
     from .robots.check import mismatch_warning

@@ -8,6 +8,7 @@ import pytest
 
 from wmrfil.cli import main
 from wmrfil.identify.fit import fit_log, read_identify_log
+from wmrfil.identify.motor_fit import truth_of
 from wmrfil.robots import load_robot
 
 NOISE = 0.1  # rad/s of white noise on the logged wheel speeds, on top of encoder quantisation
@@ -38,11 +39,44 @@ def test_fit_recovers_alpha_within_5_percent_and_predicts_held_out_wheel_speeds(
         assert abs(result.alpha[i] - truth[i]) < 3 * result.ci95[i] + 1e-3 * truth[i]
 
 
+@pytest.mark.parametrize("name", ["table2", "mini", "cart"])
+def test_fit_recovers_the_motor_level_constants_from_the_duties(logs, name):
+    # the truth: the robot file's g = K_a V_s / R_a, c = K_a K_b / R_a + B_e and I_e, independent of the fit
+    robot = load_robot(name)
+    truth = np.array(truth_of(robot))
+    motor = fit_log(read_identify_log(logs[name]), robot).motor
+    assert motor is not None
+    rel = np.abs(motor.values - truth) / truth
+    print(f"[{name}] motor error {np.round(rel * 100, 2)} %, NRMSE {motor.nrmse}")
+    # g and c within 5 %; I_e, a third to two thirds of the rotation's inertia on these robots, within 10 %
+    # (the cart's, 33 % of its rotational inertia, is the least excited: measured 8 %, its CI +-21 %)
+    assert rel[0] < 0.05 and rel[1] < 0.05 and rel[2] < 0.10, motor.table(tuple(truth))
+    assert max(motor.nrmse.values()) < 0.05
+    assert np.all(np.abs(motor.values - truth) < 3 * motor.ci95 + 0.01 * truth)
+    # K_a = K_b from g with the base's R_a: the robot files' motors are SI-ideal (K_a = K_b)
+    assert motor.torque_constant == pytest.approx(robot.physical.motor.torque_constant, rel=0.05)
+
+
+def test_a_log_without_duties_fits_alpha_and_says_why_not_the_motor(logs, tmp_path):
+    head, columns, rows = _rows(logs["table2"])
+    keep = [i for i, c in enumerate(columns.split(",")) if not c.startswith("duty_")]
+    stripped = tmp_path / "no-duties.csv"
+    stripped.write_text("\n".join([head, *(",".join(r.split(",")[i] for i in keep) for r in [columns, *rows])]) + "\n")
+    result = fit_log(read_identify_log(stripped), load_robot("table2"))
+    assert result.motor is None and "no duty_left, duty_right" in result.motor_note
+    assert "not fitted" in result.table()
+
+
 def test_fit_writes_a_robot_file_that_loads_and_simulates(logs, tmp_path, capsys):
     out = tmp_path / "mine.toml"
     assert main(["identify", "fit", str(logs["mini"]), "--out", str(out)]) == 0
     mine = load_robot(str(out))
     assert mine.name == "mine" and mine.identified_alpha is not None and mine.emulatable
+    # its [motor] is the identified one: the emulated robot of the file is the identified motor
+    fitted = fit_log(read_identify_log(logs["mini"]), load_robot("mini")).motor
+    assert fitted is not None and mine.physical is not None
+    assert mine.physical.motor.rotor_gear_inertia == pytest.approx(fitted.values[2], rel=1e-5)
+    assert mine.physical.motor.torque_constant == pytest.approx(fitted.torque_constant, rel=1e-5)
     assert main(["sim", "circle", "--robot", str(out), "--controller", "kinematic", "--duration", "2"]) == 0
 
 

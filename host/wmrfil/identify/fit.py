@@ -20,6 +20,7 @@ import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -29,10 +30,14 @@ from ..input_limits import read_text_file
 from ..robots import Robot, _resolve, parse_robot
 from .excitation import CONTROL_PERIOD, LOG_FORMAT
 
+if TYPE_CHECKING:
+    from .motor_fit import MotorFit
+
 MIN_SAMPLES = 200  # 20 s at 10 Hz
 MIN_LEVEL_CHANGES = 10
 SUBSTEPS = 10  # RK4 steps per control period in the output-error model
 COLUMNS = ("t", "u_cmd", "w_cmd", "wheel_l", "wheel_r")
+DUTY_COLUMNS = ("duty_left", "duty_right")  # optional: the emulated robot's log has them
 Z95 = 1.959964
 
 
@@ -48,6 +53,7 @@ class IdLog:
     base_period: float
     source: str
     robot: str | None = None  # the robot the log's header names
+    duties: np.ndarray | None = None  # (K, 2) left, right duty held from t_k, when the log has them
 
 
 def read_identify_log(path: str | Path, min_samples: int = MIN_SAMPLES) -> IdLog:
@@ -71,7 +77,8 @@ def read_identify_log(path: str | Path, min_samples: int = MIN_SAMPLES) -> IdLog
     if missing:
         raise IdentifyError(f"{path}: not an identification log: no column {missing[0]} "
                             f"(needs {', '.join(COLUMNS)}; write one with host-tool identify run)")
-    cols = [header.index(c) for c in COLUMNS]
+    has_duties = all(c in header for c in DUTY_COLUMNS)
+    cols = [header.index(c) for c in COLUMNS + (DUTY_COLUMNS if has_duties else ())]
     data = []
     for lineno, row in enumerate(rows[1:], start=3 if text.startswith("#") else 2):
         if not row:
@@ -83,7 +90,7 @@ def read_identify_log(path: str | Path, min_samples: int = MIN_SAMPLES) -> IdLog
         if not all(math.isfinite(v) for v in values):
             raise IdentifyError(f"{path}:{lineno}: non-finite value")
         data.append(values)
-    a = np.array(data).reshape(-1, len(COLUMNS))
+    a = np.array(data).reshape(-1, len(cols))
     if len(a) < min_samples:
         raise IdentifyError(f"{path}: too few samples: {len(a)} (at least {min_samples}, "
                             f"{min_samples * CONTROL_PERIOD:g} s at 10 Hz)")
@@ -96,7 +103,7 @@ def read_identify_log(path: str | Path, min_samples: int = MIN_SAMPLES) -> IdLog
         k = int(np.argmax(gap))
         raise IdentifyError(f"{path}: gap in the log: {dt[k]:.3g} s between t = {a[k, 0]:g} s and {a[k + 1, 0]:g} s "
                             f"(telemetry lost; every control period of {CONTROL_PERIOD:g} s is needed)")
-    return IdLog(a[:, 0], a[:, 1:3], a[:, 3:5], base_period, str(path), robot)
+    return IdLog(a[:, 0], a[:, 1:3], a[:, 3:5], base_period, str(path), robot, a[:, 5:7] if has_duties else None)
 
 
 def check_excitation(log: IdLog) -> None:
@@ -113,6 +120,18 @@ def check_excitation(log: IdLog) -> None:
 def body_speeds(wheels: np.ndarray, r: float, d: float) -> np.ndarray:
     left, right = wheels[:, 0], wheels[:, 1]
     return np.stack([r * (right + left) / 2, r * (right - left) / d], axis=-1)
+
+
+def wheel_speeds_of(body: np.ndarray, robot: Robot) -> np.ndarray:
+    """(K, 2) left, right wheel speeds of (K, 2) body speeds (u, w): the inverse of body_speeds."""
+    r, d = robot.wheel_radius, robot.track
+    return np.stack([(body[:, 0] - body[:, 1] * d / 2) / r, (body[:, 0] + body[:, 1] * d / 2) / r], axis=-1)
+
+
+def held_out_nrmse(predicted: np.ndarray, measured: np.ndarray) -> dict[str, float]:
+    """RMS(predicted - measured) / std(measured), per wheel ((K, 2) left, right)."""
+    return {name: float(np.sqrt(np.mean((predicted[:, j] - measured[:, j]) ** 2)) / max(float(np.std(measured[:, j])), 1e-12))
+            for j, name in enumerate(("wheel_l", "wheel_r"))}
 
 
 def simulate(alpha: np.ndarray, command: np.ndarray, start: tuple[float, float], base_period: float,
@@ -182,8 +201,10 @@ class FitResult:
     fit_samples: int
     holdout_samples: int
     linear_alpha: np.ndarray
+    motor: "MotorFit | None" = None  # the motor-level constants, when the log has duties
+    motor_note: str = ""  # why they were not fitted
 
-    def table(self, truth: tuple[float, ...] | None = None) -> str:
+    def table(self, truth: tuple[float, ...] | None = None, motor_truth: tuple[float, float, float] | None = None) -> str:
         lines = ["parameter      estimate      95 % CI" + ("      robot file   error" if truth else "")]
         for i in range(6):
             line = f"alpha{i + 1}   {self.alpha[i]:12.5g}  +- {self.ci95[i]:9.2g}"
@@ -194,6 +215,7 @@ class FitResult:
         lines.append(f"held-out validation ({self.holdout_samples} samples, the model running free from the logged "
                      "commands): NRMSE " + ", ".join(f"{k} {v:.2%}" for k, v in self.nrmse.items())
                      + f"; fitted on {self.fit_samples} samples")
+        lines.append(self.motor.table(motor_truth) if self.motor is not None else self.motor_note)
         return "\n".join(lines)
 
 
@@ -228,12 +250,19 @@ def fit_log(log: IdLog, robot: Robot, holdout: float = 0.3) -> FitResult:
     # held-out: the coupled model runs free from the first held-out sample
     yv, cv = y[n_fit:], log.command[n_fit:]
     pred = simulate(alpha, cv, tuple(yv[0]), log.base_period)
-    r, d = robot.wheel_radius, robot.track
-    to_wheels = lambda s: np.stack([(s[:, 0] - s[:, 1] * d / 2) / r, (s[:, 0] + s[:, 1] * d / 2) / r], axis=-1)  # noqa: E731
-    pw, mw = to_wheels(pred), log.wheels[n_fit:]
-    nrmse = {name: float(np.sqrt(np.mean((pw[:, j] - mw[:, j]) ** 2)) / max(float(np.std(mw[:, j])), 1e-12))
-             for j, name in enumerate(("wheel_l", "wheel_r"))}
-    return FitResult(alpha, ci, nrmse, n_fit, len(yv), start)
+    nrmse = held_out_nrmse(wheel_speeds_of(pred, robot), log.wheels[n_fit:])
+    motor, note = None, ""
+    if log.duties is None:
+        note = "motor level: not fitted (the log has no duty_left, duty_right columns)"
+    elif robot.physical is None:
+        note = f"motor level: not fitted (the base robot '{robot.name}' has no [body] and [motor])"
+    elif abs(log.base_period - CONTROL_PERIOD) > 1e-9:
+        note = (f"motor level: not fitted (the wheel loop runs every {log.base_period:g} s and the log holds one duty "
+                f"per {CONTROL_PERIOD:g} s period)")
+    else:
+        from .motor_fit import fit_motor
+        motor = fit_motor(y, log.duties, robot, n_fit, log.base_period)
+    return FitResult(alpha, ci, nrmse, n_fit, len(yv), start, motor, note)
 
 
 def identified_robot_text(base: Robot, base_spec: str, result: FitResult, name: str, log_source: str) -> str:
@@ -244,6 +273,8 @@ def identified_robot_text(base: Robot, base_spec: str, result: FitResult, name: 
     head = (f'# Identified by host-tool identify fit from {log_source} on the base robot {base.name}\n'
             f'name = "{name}"\ndescription = "{base.name} with eq. 12 alpha identified from {Path(log_source).name}"\n'
             f'based_on = "{base.name}"\n')
+    if result.motor is not None:
+        text = _with_identified_motor(text, result.motor)
     ci = ", ".join(f"{c:.3g}" for c in result.ci95)
     tail = (f"\n[dynamics]\n# 95 % confidence half widths: {ci}; held-out NRMSE "
             + ", ".join(f"{k} {v:.2%}" for k, v in result.nrmse.items())
@@ -251,3 +282,24 @@ def identified_robot_text(base: Robot, base_spec: str, result: FitResult, name: 
     out = head + text.rstrip() + "\n" + tail
     parse_robot(out, "identified robot")  # what we write must load
     return out
+
+
+def _with_identified_motor(text: str, motor: "MotorFit") -> str:
+    """The base robot file's [motor] with the identified constants (R_a and V_s kept from the base)."""
+    values = {"torque_constant": motor.torque_constant, "back_emf_constant": motor.torque_constant,
+              "rotor_gear_inertia": float(motor.values[2])}
+    note = ""
+    if motor.viscous_friction >= 0:
+        values["viscous_friction"] = motor.viscous_friction
+    else:  # c below K_a K_b / R_a: within the noise of a nearly frictionless motor, or R_a is off
+        note = f" (B_e = c - K_a K_b / R_a came out {motor.viscous_friction:.3g} < 0: the base's value kept)"
+    section = re.search(r"(?ms)^\[motor\].*?(?=^\[|\Z)", text)
+    if section is None:
+        return text
+    body = section.group(0)
+    for key, value in values.items():
+        body = re.sub(rf"(?m)^{key} = [^#\n]*(#.*)?$", f"{key} = {value:.6g}", body)
+    ci = ", ".join(f"{c:.3g}" for c in motor.ci95)
+    body = (f"# identified from the duties: g = {motor.values[0]:.5g} N m, c = {motor.values[1]:.5g} N m s/rad, "
+            f"I_e = {motor.values[2]:.5g} kg m^2 (95 % half widths {ci}), K_a = K_b{note}\n") + body
+    return text[:section.start()] + body + text[section.end():]
