@@ -22,13 +22,7 @@ from wmrfil.disturbances import parse_disturbance  # noqa: E402
 from wmrfil.trajectories import trajectory_by_name, PAPER_PATHS  # noqa: E402
 from wmrfil.controllers import CONTROLLER_NAMES  # noqa: E402
 
-PAPER4 = {("circle", "kinematic"): (4.73, 7.51, 0.42, 15.674), ("circle", "adaptive"): (3.64, 5.28, 0.35, 12.324),
-          ("circle", "proposed"): (2.21, 4.72, 0.25, 10.996), ("lemniscate", "kinematic"): (4.9, 8.2, 0.48, 34.981),
-          ("lemniscate", "adaptive"): (3.8, 7.5, 0.39, 29.782), ("lemniscate", "proposed"): (3.1, 6.2, 0.32, 24.672),
-          ("line", "kinematic"): (2.4, 3.9, 0.31, 15.721), ("line", "adaptive"): (2.1, 3.5, 0.21, 14.532),
-          ("line", "proposed"): (1.5, 3.2, 0.18, 12.342)}
-PAPER3 = {"kinematic": [(11.4, 22.5, "yes"), (11.1, 15.53, "yes")], "adaptive": [(9.1, 21.4, "yes"), (10.2, 15.12, "yes")],
-          "proposed": [(6.3, 9.5, "no"), (5.4, 7.93, "no")]}
+from wmrfil.paper_results import PAPER_TABLE3 as PAPER3, PAPER_TABLE4 as PAPER4  # noqa: E402
 NAMES = {"pid": "PID", "kinematic": "kinematic", "adaptive": "adaptive", "proposed": "proposed",
          "proposed-paper": "proposed-paper"}
 

@@ -9,7 +9,9 @@ far below the 1.5 m/s disturbance, whatever the gain), which helps nowhere else.
 Search: a coarse log grid, then Nelder-Mead (scipy) from the best point, within bounds.
 The PID keeps the paper's gains (they are its definition in section IV.B).
 Prints the gains; docs/baselines.md records the run and the defaults in controllers/ use them.
-Usage: tools/tune_baselines.py [--disturbance paper] [--robot table2] [--quick]
+Usage: tools/tune_baselines.py [--disturbance paper] [--robot table2] [--quick] [--scan]
+--scan prints docs/baselines.md's kx = ky table instead (the objective per scenario, and at the
+documented defaults) and does not search.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from wmrfil.controllers import BASELINE_FILE, AdaptiveDynamicController, Adaptiv
 from wmrfil.controllers.proposed import robot_model_dir
 from wmrfil.disturbances import parse_disturbance
 from wmrfil.experiments import Scenario, evaluate
+from wmrfil.model import PlantKind
 from wmrfil.sim import SimConfig, simulate
 from wmrfil.trajectories import PAPER_PATHS, trajectory_by_name
 
@@ -61,6 +64,17 @@ def tune(label: str, build, grid: list[tuple[float, ...]], low: np.ndarray, high
     return p
 
 
+def scan(robot: str, scenario: list[Scenario]) -> None:
+    plants = {"nominal": [scenario[1]], "paper disturbance": [scenario[0]],
+              "kinematic plant": [Scenario(plant=PlantKind.KINEMATIC, robot_name=robot)]}
+    print("| kx, ky | " + " | ".join(plants) + " | objective (nominal and disturbed) |\n| --- |" + " --- |" * (len(plants) + 1))
+    defaults = KinematicGains()
+    for kx, ky in ((0.1, 0.1), (1.0, 1.0), (3.0, 3.0), (5.0, 5.0), (defaults.kx, defaults.ky)):
+        make = lambda nominal: KinematicController(nominal.a, KinematicGains(kx=kx, ky=ky))  # noqa: E731
+        cells = [f"{objective(make, s):.3f}" for s in plants.values()]
+        print(f"| {kx:g}, {ky:g} | " + " | ".join(cells) + f" | {objective(make, scenario):.4f} |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--disturbance", default="paper")
@@ -68,9 +82,13 @@ def main() -> None:
     ap.add_argument("--robot", default="table2", help="the robot to tune for (issue 18: the same effort per robot)")
     ap.add_argument("--write", action="store_true", help="write models/ROBOT/baselines.json (not for table2, whose "
                     "tuning is the documented default)")
+    ap.add_argument("--scan", action="store_true", help="the kinematic law's objective per scenario for kx = ky")
     args = ap.parse_args()
     scenario = [Scenario(disturbance=parse_disturbance(args.disturbance), robot_name=args.robot),
                 Scenario(robot_name=args.robot)]
+    if args.scan:
+        scan(args.robot, scenario)
+        return
     ks = [0.1, 0.5, 2.0] if args.quick else [0.1, 0.3, 1.0, 3.0]
     fev = 15 if args.quick else 40
     kin = tune("kinematic (kx, ky)",

@@ -22,8 +22,8 @@ from wmrfil.track import TrackSession, plan_track
 # float32 rounding; then an encoder count that flips one tick earlier in one run than in the other
 # (1 count = 0.24 mm of wheel travel, 0.8 mrad of heading) makes them drift apart slowly, and the
 # high-gain tanh law amplifies the heading difference into the w command. Measured over the 30 s
-# circle (native and QEMU alike): kinematic law: path gap max 1.3 mm, w command RMS difference
-# 0.014 rad/s; proposed controller: path gap max 1.6 mm, w command RMS difference 0.009 rad/s.
+# circle (native and QEMU alike, default robot): kinematic law: path gap max 0.54 mm, w command RMS
+# difference 0.005 rad/s; proposed controller: path gap max 1.25 mm, w command RMS difference 0.004 rad/s.
 PATH_TOLERANCE_M = 0.01
 EARLY_STEPS, EARLY_COMMAND_TOLERANCE = 40, 1e-3
 COMMAND_RMS_TOLERANCE = 0.03

@@ -36,7 +36,7 @@ class AdaptiveDynamicGains:
     k_w: float = 4.0
     gamma: tuple[float, ...] = (1.7, 1.1, 0.5, 0.3, 0.01, 0.5)
     sigma: tuple[float, ...] = (0.0005, 0.001, 0.001, 0.00006, 0.001, 0.001)
-    gamma_scale: float = 0.29  # tools/tune_baselines.py
+    gamma_scale: float = 0.07  # tools/tune_baselines.py on the default robot (docs/baselines.md)
     l_u: float = 1.0
     l_w: float = 1.0
     theta_min_ratio: float = 0.2
