@@ -5,11 +5,13 @@
 
 #include "kinematic.h"
 #include "nn_gains.h"
+#include "proposed_options.h"
 #include "wmr_math.h"
 
 void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params)
 {
-    memset(params, 0, sizeof *params);
+    const wmr_proposed_ctl_params_t cleared = {.a = 0.0f}; /* word stores, not nano's byte memset */
+    *params = cleared;
     params->a = 0.2f;
     params->lx = 0.1f;
     params->ly = 0.1f;
@@ -17,6 +19,7 @@ void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params)
     params->ky_fixed = 0.1f;
     params->nn_enable = true;
     params->mrac_enable = true;
+    params->law_hedge = WMR_PROPOSED_DEFAULT_LAW_HEDGE != 0;
     params->limits.u_max = 1.75f;
     params->limits.w_max = 1.75f;
     params->limits.du_max = 0.0f; /* 0: no acceleration limit */
@@ -41,7 +44,8 @@ void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
                               const wmr_proposed_ctl_params_t *params,
                               const wmr_proposed_ctl_inputs_t *in, wmr_proposed_ctl_output_t *out)
 {
-    memset(out, 0, sizeof *out);
+    const wmr_proposed_ctl_output_t cleared = {.kx = 0.0f}; /* word stores, not nano's byte memset */
+    *out = cleared;
     if (!wmr_proposed_ctl_params_valid(params)) {
         out->faults.bad_params = true;
         return;
@@ -61,8 +65,11 @@ void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
     out->kx = k[0];
     out->ky = k[1];
     const wmr_kin_gains_t gains = {k[0], k[1], params->lx, params->ly};
-    wmr_body_vel_t cmd = wmr_kinematic_law(in->x_d - in->x_h, in->y_d - in->y_h, in->psi,
-                                           in->xd_dot, in->yd_dot, &gains, params->a);
+    float correction[2];
+    wmr_body_vel_t cmd = wmr_kinematic_law_correction(in->x_d - in->x_h, in->y_d - in->y_h, in->psi,
+                                                      in->xd_dot, in->yd_dot, &gains, params->a, correction);
+    out->law_correction.x = correction[0];
+    out->law_correction.y = correction[1];
     if (params->mrac_enable) {
         const wmr_vec2_t z = {in->x_h - in->x_d, in->y_h - in->y_d};
         const wmr_vec2_t r = {in->xd_dot, in->yd_dot};
@@ -93,7 +100,14 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
     const float a = params->a;
     const float du = limited.u - out->command.u;
     const float dw = limited.w - out->command.w;
-    const wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
+    wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
+    if (params->law_hedge) { /* + c - K_lqr (h_d - h) = c - A_m z  (A_m = -K_lqr, z = h - h_d) */
+        const float zx = in->x_h - in->x_d;
+        const float zy = in->y_h - in->y_d;
+        const float (*a_m)[2] = params->mrac.a_m;
+        hedge.x += out->law_correction.x - (a_m[0][0] * zx + a_m[0][1] * zy);
+        hedge.y += out->law_correction.y - (a_m[1][0] * zx + a_m[1][1] * zy);
+    }
     const wmr_vec2_t e = wmr_mrac_step(&state->mrac, &params->mrac, h, h_d, r, hedge, dt);
     if (!wmr_mrac_state_finite(&state->mrac)) {
         out->faults.nonfinite = true;

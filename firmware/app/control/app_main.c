@@ -111,9 +111,11 @@ static wmr_duties_t timed_tick(loop_t *loop, uint64_t time_us, uint32_t left, ui
     return d;
 }
 
-/* HIL io mode: each HIL_SENSOR is one base tick; the answer carries its tick number. */
-static void poll_hil(loop_t *loop)
+/* HIL io mode: each HIL_SENSOR is one base tick; the answer carries its tick number. Returns
+ * whether a sample came. */
+static bool poll_hil(loop_t *loop)
 {
+    bool sampled = false;
     for (unsigned c = 0u; c < MAX_CHUNKS_PER_POLL; c++) {
         uint8_t chunk[READ_CHUNK];
         const size_t n = hal_port_read(HAL_PORT_HIL, chunk, sizeof chunk);
@@ -124,6 +126,7 @@ static void poll_hil(loop_t *loop)
                 wmr_decode_hil_sensor(f->payload, f->payload_len, &sensor) != 0) {
                 continue;
             }
+            sampled = true;
             /* link frames that arrived before this sensor sample act before its tick */
             poll_link(loop);
             const wmr_duties_t d =
@@ -140,6 +143,7 @@ static void poll_hil(loop_t *loop)
             break;
         }
     }
+    return sampled;
 }
 
 /* The persistent record: the parameter image, then the link key block (docs/security.md). */
@@ -220,7 +224,9 @@ int app_main(void)
     loop.link_sink.send = port_send;
     loop.link_sink.ctx = &loop.link_out;
 
-    const bool hil = hal_io_mode() == HAL_IO_HIL;
+    /* WMR_HIL is the build's io mode (hal_io_mode() says the same at run time): with HIL=0 the
+     * HIL branch is dead code and the linker drops it (issue 14: flash) */
+    const bool hil = WMR_HIL != 0 && hal_io_mode() == HAL_IO_HIL;
     const bool hil_was_open = !hal_port_closed(HAL_PORT_HIL);
     hal_motor_set_duty(0.0f, 0.0f);
     hal_motor_enable(!hil);
@@ -229,13 +235,20 @@ int app_main(void)
     uint32_t next_tick_us = hal_time_us();
     uint64_t firmware_time_us = 0u;
     param_saver_t saver = {0u, hal_time_ms()};
+    uint32_t hil_alive_ms = hal_time_ms(); /* the last sample, or the last moment at rest */
     for (;;) {
         hal_watchdog_kick();
         poll_link(&loop);
         store_params_if_changed(&loop.app, &loop.link_key, &saver, false);
         uint32_t wait_us = IDLE_WAIT_US;
         if (hil) {
-            poll_hil(&loop);
+            const uint32_t now_ms = hal_time_ms();
+            if (poll_hil(&loop) || !wmr_app_may_move(&loop.app)) {
+                hil_alive_ms = now_ms;
+            } else if ((uint32_t)(now_ms - hil_alive_ms) >= WMR_HIL_SAMPLE_TIMEOUT_MS) {
+                /* the board's own clock: HIL_SENSOR is what advances firmware time */
+                (void)wmr_app_hil_timeout(&loop.app, &loop.link_sink);
+            }
             if ((hil_was_open && hal_port_closed(HAL_PORT_HIL)) ||
                 (hal_port_closed(HAL_PORT_HIL) && hal_port_closed(HAL_PORT_LINK))) {
                 store_params_if_changed(&loop.app, &loop.link_key, &saver, true);

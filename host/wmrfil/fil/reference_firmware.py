@@ -20,34 +20,43 @@ import struct
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from ..robots.header import RobotHeader
+
 from ..control_law import kinematic_law, limit_command
 from ..model import Limits
-from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, ErrorCode, Estop, EstopAction, FaultFlags, Frame,
+from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, BuildInfo, BuildInfoRequest, ErrorCode, Estop, EstopAction, FaultFlags, Frame,
                         FrameDecoder, Heartbeat, HilActuator, HostHeartbeat, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
                         ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
                         Version, VersionRequest, encode_frame, param_check_code)
 from ..protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, CONTROL_RATE_HZ, DEFINITION_HASH,
                                  HEARTBEAT_EVERY_CONTROL_STEPS, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
                                  first_invalid_field)
+from .hil import HIL_SAMPLE_TIMEOUT_S
 from .supervisor import Supervisor, Verdict, check_adaptation, check_command
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
-REFBUF_CAPACITY = 128  # WMR_REFBUF_CAPACITY
+REFBUF_CAPACITY = 64  # WMR_REFBUF_CAPACITY (tests/firmware/test_budget.py checks they agree)
 BUILD_ID = "python-twin"
 NO_END_STEP = 0xFFFFFFFF
 MOTION_CLEARS = (FaultFlags.CMD_TIMEOUT | FaultFlags.REF_UNDERRUN | FaultFlags.NONFINITE_STATE
-                 | FaultFlags.CONTROL_ENVELOPE | FaultFlags.WATCHDOG_RESET)
+                 | FaultFlags.CONTROL_ENVELOPE | FaultFlags.WATCHDOG_RESET | FaultFlags.HIL_TIMEOUT)
+
+
+def compiled_robot_header() -> "RobotHeader":
+    """The robot file the firmware has compiled in (firmware/generated/robot_params.h)."""
+    from ..resources import generated_header
+    from ..robots.header import HEADER_NAME, read_robot_header_info
+    return read_robot_header_info(generated_header(HEADER_NAME))
 
 
 def compiled_robot_params() -> dict[str, float]:
     """The robot parameters the firmware has compiled in (firmware/generated/robot_params.h)."""
-    from ..resources import generated_header
-    from ..robots.header import HEADER_NAME, read_robot_header
-    return read_robot_header(generated_header(HEADER_NAME))
+    return compiled_robot_header().params
 
 
 def validate_code(msg: Message) -> tuple[ErrorCode, int]:
@@ -180,8 +189,10 @@ class FirmwareApp:
         self.pd_rate_hz = pd_rate_hz
         self.ticks_per_control = pd_rate_hz // CONTROL_RATE_HZ
         self.base_period = 1.0 / pd_rate_hz
-        self.params: dict[str, float] = {p.name: p.default for p in PARAMS}
-        self.params.update(compiled_robot_params())  # generated/robot_params.h, as the C applies it at boot
+        # the protocol's defaults, then the robot file's (generated/robot_params.h) as the C applies them at boot
+        self.robot = compiled_robot_header()
+        self.params: dict[str, float] = {p.name: p.default if p.default is not None else 0.0 for p in PARAMS}
+        self.params.update(self.robot.params)
         for name, value in (params or {}).items():
             spec = next((p for p in PARAMS if p.name == name), None)
             if spec is None or param_check_code(spec.id, value) != ErrorCode.OK:
@@ -235,6 +246,20 @@ class FirmwareApp:
         self.pd = PDState.reset((2,))
         self.duties = (0.0, 0.0)
 
+    def may_move(self) -> bool:
+        """TELEOP, TRACK, or a ramp-down under way (wmr_app_may_move)."""
+        return self.mode in (Mode.TELEOP, Mode.TRACK) or self.wheels_active
+
+    def hil_timeout(self, sink: Sink) -> bool:
+        """No HIL_SENSOR for HIL_SAMPLE_TIMEOUT_S while the wheels may turn (wmr_app_hil_timeout):
+        mode IDLE, wheels off, HIL_TIMEOUT latched, a HEARTBEAT at once. False when at rest."""
+        if not self.may_move():
+            return False
+        self._stop_on_fault(FaultFlags.HIL_TIMEOUT)
+        sink(Heartbeat(uptime_ms=(self.time_us // 1000) & 0xFFFFFFFF,
+                       fault_flags=int(self.sticky_faults | self.report_faults), mode=int(self.mode)))
+        return True
+
     def _stop_on_fault(self, fault: FaultFlags) -> None:
         """The supervisor's verdict on a control step's output: latch the fault, wheels off now."""
         self.sticky_faults |= fault
@@ -271,6 +296,8 @@ class FirmwareApp:
             return
         if isinstance(msg, VersionRequest):
             sink(Version(protocol_version=PROTOCOL_VERSION, definition_hash=DEFINITION_HASH, build_id=self.build_id))
+        elif isinstance(msg, BuildInfoRequest):
+            sink(BuildInfo(robot_name=self.robot.name[:32], robot_hash=self.robot.text_hash))
         elif isinstance(msg, Estop):
             if msg.action == EstopAction.ENGAGE:
                 self.mode = Mode.ESTOP
@@ -535,6 +562,7 @@ class PythonFirmware:
         self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)
         self.link_open = True
+        self.sampled = False  # a HIL_SENSOR came since the serve loop last looked
         for fd in (link_fd, hil_fd):
             os.set_blocking(fd, False)
 
@@ -573,6 +601,7 @@ class PythonFirmware:
             msg = frame.message
             if not isinstance(msg, HilSensor):
                 continue
+            self.sampled = True
             self.poll_link()  # link frames that arrived before this sample act before its tick
             steps_before = self.app.control_count
             start = time.perf_counter_ns()
@@ -586,7 +615,14 @@ class PythonFirmware:
         return True
 
     def serve(self, stop_event: threading.Event) -> None:
+        hil_alive = time.monotonic()  # the last sample, or the last moment at rest (app_main.c)
         while not stop_event.is_set():
+            now = time.monotonic()
+            if self.sampled or not self.app.may_move():
+                hil_alive = now
+            elif now - hil_alive >= HIL_SAMPLE_TIMEOUT_S:
+                self.app.hil_timeout(self.link_out.send)
+            self.sampled = False
             fds = [self.hil_fd] + ([self.link_fd] if self.link_open else [])
             outs = [o.fd for o in (self.link_out, self.hil_out) if o.pending]
             try:

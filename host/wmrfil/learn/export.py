@@ -22,7 +22,7 @@ import re
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +35,7 @@ from .weights import N_HIDDEN, N_INPUTS, N_OUTPUTS, GainMlpWeights
 
 GAIN_HEADER = "gain_mlp.h"  # under firmware/generated/ (resources.generated_header)
 MRAC_HEADER = "mrac_constants.h"
+OPTIONS_HEADER = "proposed_options.h"  # the build's controller: the paper's (committed) or the improved one
 LAYERS = (("w1", "b1"), ("w2", "b2"), ("w3", "b3"))
 SUPPORTED_BITS = (8, 16)
 # z per accumulator step / weight scale: layer 1 sums floor(x_q q / 2^16), x_q at 2^-26 -> 2^-10;
@@ -118,10 +119,34 @@ def quantise(w: GainMlpWeights, bits: int = 8, per_channel: bool = True) -> Quan
     if bits not in SUPPORTED_BITS:
         raise ExportError(f"weight bits must be one of {SUPPORTED_BITS}, got {bits}")
     q_max = 2 ** (bits - 1) - 1
-    layers = [_layer(np.asarray(getattr(w, w_name), dtype=np.float64), np.asarray(getattr(w, b_name), dtype=np.float64),
-                     q_max, per_channel, ACC_UNIT[n], n > 0, w_name)
-              for n, (w_name, b_name) in enumerate(LAYERS)]
-    return QuantisedGainMlp(w, bits, per_channel, (layers[0], layers[1], layers[2]))
+    for fold in range(MAX_INPUT_FOLD + 1):
+        folded = fold_input_scale(w, fold)
+        try:
+            layers = [_layer(np.asarray(getattr(folded, w_name), dtype=np.float64),
+                             np.asarray(getattr(folded, b_name), dtype=np.float64),
+                             q_max, per_channel, ACC_UNIT[n], n > 0, w_name)
+                      for n, (w_name, b_name) in enumerate(LAYERS)]
+        except ExportError as exc:
+            if fold < MAX_INPUT_FOLD and str(exc).startswith(f"{LAYERS[0][0]}: a weight scale is too large"):
+                continue
+            raise
+        return QuantisedGainMlp(folded, bits, per_channel, (layers[0], layers[1], layers[2]))
+    raise AssertionError("unreachable")
+
+
+MAX_INPUT_FOLD = 3  # layer 1's weights may be up to 2^3 times what the kernel's fixed point holds
+
+
+def fold_input_scale(w: GainMlpWeights, fold: int) -> GainMlpWeights:
+    """The same network with layer 1's weights divided by 2^fold and the normalised input multiplied
+    by it (input_std / 2^fold): exact in binary floating point, so the function is unchanged. The
+    kernel's layer-1 fixed point holds weights up to about 2 (the committed model: 1.9, fold 0); the
+    per-robot networks at lx from the robot's limits (issue 18) reach 3-5. The price: the kernel's
+    input clip (GAIN_MLP_INPUT_LIMIT normalised units) then acts at 1/2^fold of the distance."""
+    if fold == 0:
+        return w
+    k = np.float32(2.0 ** fold)
+    return replace(w, input_std=(w.input_std / k).astype(np.float32), w1=(w.w1 / k).astype(np.float32))
 
 
 # ---- header text --------------------------------------------------------------------------------
@@ -142,6 +167,18 @@ def _rows(values: list[str], per_line: int, indent: str = "    ") -> str:
 def _array(c_type: str, name: str, values: np.ndarray, fmt, per_line: int) -> str:  # type: ignore[no-untyped-def]
     flat = [fmt(v) for v in np.asarray(values).ravel()]
     return f"static const {c_type} {name}[{len(flat)}] = {{\n{_rows(flat, per_line)}\n}};\n"
+
+
+def layer_stream(layer: QuantisedLayer) -> np.ndarray:
+    """A layer as the kernel reads it, front to back, one int32 word at a time: per row the
+    accumulator's start B_i, the int16 weights two to a word (SMLAD and SMLAWB/SMLAWT take such
+    pairs; little-endian, the first in the low half) and the multiplier M_i. One pointer walks it:
+    LDM blocks take the weights, and the row's constants need no second pointer (docs/firmware.md)."""
+    q = layer.q.astype(np.int64)
+    if q.shape[1] % 2:
+        raise ExportError("the kernel reads weights in pairs: a layer needs an even number of inputs")
+    pairs = q[:, 1::2] * 65536 + (q[:, 0::2] & 0xFFFF)  # the int32 the two int16 halves make
+    return np.column_stack([layer.bias, pairs, layer.mult]).astype(np.int64)
 
 
 def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> str:
@@ -179,12 +216,6 @@ def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> s
         f"#define GAIN_MLP_ACT_ONE {gk.ACT_ONE}",
         *(f"#define GAIN_MLP_SHIFT{n} {layer.shift}" for n, layer in enumerate(qm.layers, start=1)),
         "",
-        "#if defined(__GNUC__)",
-        "#define GAIN_MLP_WORD_ALIGNED __attribute__((aligned(4))) /* read as int16 pairs */",
-        "#else",
-        "#define GAIN_MLP_WORD_ALIGNED",
-        "#endif",
-        "",
         _array("float", "gain_mlp_input_mean", w.input_mean, c_float, 6),
         _array("float", "gain_mlp_input_std", w.input_std, c_float, 6),
         _array("float", "gain_mlp_gain_min", w.gain_min, c_float, 6),
@@ -195,11 +226,9 @@ def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> s
         _array("int16_t", "gain_mlp_sigmoid", gk.sigmoid_table(), str, 16),
     ]
     for n, layer in enumerate(qm.layers, start=1):
-        out.append(_array("int16_t", f"gain_mlp_w{n}", layer.q, str, 12).replace(
-            f"gain_mlp_w{n}[{layer.q.size}]", f"gain_mlp_w{n}[{layer.q.size}] GAIN_MLP_WORD_ALIGNED"))
-        rows = np.column_stack([layer.bias, layer.mult])  # one LDRD per row: {bias_i, mult_i}
-        out.append("/* per row: the accumulator's start (bias) and the multiplier to t */")
-        out.append(_array("int32_t", f"gain_mlp_rows{n}", rows, str, 8))
+        out.append(f"/* layer {n}, row by row: B_i, the weights in pairs (w_i,2j in the low half, w_i,2j+1 in "
+                   "the high one), M_i */")
+        out.append(_array("int32_t", f"gain_mlp_layer{n}", layer_stream(layer), str, 8))
     out.append("#else /* float weights, as in the ONNX file */")
     for n, (w_name, b_name) in enumerate(LAYERS, start=1):
         out.append(_array("float", f"gain_mlp_w{n}_f", getattr(w, w_name), c_float, 6))
@@ -241,6 +270,31 @@ def mrac_header(constants: dict[str, object]) -> str:
         "#ifndef WMR_MRAC_DEFAULT_EXACT_FEEDFORWARD",
         f"#define WMR_MRAC_DEFAULT_EXACT_FEEDFORWARD {int(c['exact_feedforward'])}",  # type: ignore[call-overload]
         "#endif",
+        "",
+        "#endif",
+        "",
+    ])
+
+
+def proposed_options_header(law_hedge: bool, dead_zone_m: float, exact_feedforward: bool, source: str) -> str:
+    """proposed_options.h: the compile-time defaults of the ProposedOptions deviations the C core
+    has as parameters (core/proposed_ctl.h law_hedge; core/mrac.h dead_zone_m, exact_feedforward).
+    The committed one (tools/gen_mrac_header.py) is the paper's; a firmware built for `proposed` on
+    a robot gets the improved options' (fil/controller_build.py). lx is a run-time parameter
+    (protocol lx, ly). exact_feedforward is given only when on: mrac_constants.h's default (0,
+    overridable with -DWMR_MRAC_DEFAULT_EXACT_FEEDFORWARD=1) applies otherwise."""
+    return "\n".join([
+        f"/* Generated by {source}; do not edit, regenerate.",
+        " * The proposed controller's options compiled into core/proposed_ctl.c and core/mrac.c",
+        " * (docs/controller.md, \"The improved controller\"): 0, 0 and no exact feed-forward are the",
+        " * paper's configuration. Included before mrac_constants.h. */",
+        "#ifndef WMR_GENERATED_PROPOSED_OPTIONS_H",
+        "#define WMR_GENERATED_PROPOSED_OPTIONS_H",
+        "",
+        f"#define WMR_PROPOSED_DEFAULT_LAW_HEDGE {int(law_hedge)}",
+        f"#define WMR_PROPOSED_DEFAULT_DEAD_ZONE_M {c_float(dead_zone_m)}  /* m */",
+        *(["#ifndef WMR_MRAC_DEFAULT_EXACT_FEEDFORWARD", "#define WMR_MRAC_DEFAULT_EXACT_FEEDFORWARD 1", "#endif"]
+          if exact_feedforward else []),
         "",
         "#endif",
         "",
