@@ -102,27 +102,46 @@ def build_variant(build_dir: Path, target: str, exact: bool) -> Path:
     return build_dir / ARTEFACT[target]
 
 
+def track_json(target: str, controller: str, duration: float) -> dict[str, float]:
+    """`host-tool track circle --json` on the emulated robot (the controller's own firmware build)."""
+    import contextlib
+    import io
+    import json
+    from wmrfil.cli import main as host_tool
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert host_tool(["track", "circle", "--controller", controller, "--emulator", target, "--json", "--quiet",
+                          "--duration", str(duration)]) == 0
+    return json.loads(out.getvalue())[0]
+
+
 def fil_rows(duration: float = 30.0) -> None:
     from wmrfil.fil.emulated_robot import EmulatedRobot
     from wmrfil.link import Link
     from wmrfil.track import TrackSession, last_window_rms, plan_track, track_metrics
     scenario = Scenario(plant=PlantKind.EMULATED)
     sims = controllers(scenario)
-    print("| firmware PROPOSED, circle 30 s, default robot | target | final [mm] | last-10-s RMS [mm] "
+    print("| firmware, circle 30 s, default robot | target | final [mm] | last-10-s RMS [mm] "
           "| sim --plant emulated: last-10-s RMS [mm] |\n| --- | --- | --- | --- | --- |")
-    for exact in (False, True):
-        label = "paper configuration + exact_feedforward" if exact else "paper configuration (as committed)"
-        sim_rms = rms_last(config(scenario, duration=duration),
-                           sims["proposed-paper + exact_feedforward" if exact else "proposed-paper"])
+    rows = (("`track --controller proposed-paper` (the committed firmware)", "proposed-paper", "proposed-paper"),
+            ("proposed-paper built with exact_feedforward", None, "proposed-paper + exact_feedforward"),
+            ("`track --controller proposed` (the default: the improved controller's build)", "proposed",
+             "proposed (improved; exact_feedforward on)"))
+    for label, cli_controller, sim_name in rows:
+        sim_rms = rms_last(config(scenario, duration=duration), sims[sim_name])
         for target in ("native", "qemu"):
-            with tempfile.TemporaryDirectory() as tmp:
-                binary = build_variant(Path(tmp), target, exact)
-                with EmulatedRobot(target=target, robot=scenario.robot_file(), firmware_path=binary) as robot:
-                    with Link(robot.link_path) as link:
-                        result = TrackSession.for_emulated(link, robot).run(plan_track("circle", "proposed", duration))
-            final = track_metrics(result).final_error_m
-            print(f"| {label} | {target} | {final * 1e3:.1f} | {last_window_rms(result, WINDOW_S) * 1e3:.1f} "
-                  f"| {sim_rms * 1e3:.1f} |", flush=True)
+            if cli_controller is not None:
+                row = track_json(target, cli_controller, duration)
+                final, rms = row["final_error_m"], row["rms_last10_m"]
+            else:
+                with tempfile.TemporaryDirectory() as tmp:
+                    binary = build_variant(Path(tmp), target, True)
+                    with EmulatedRobot(target=target, robot=scenario.robot_file(), firmware_path=binary) as robot:
+                        with Link(robot.link_path) as link:
+                            result = TrackSession.for_emulated(link, robot).run(plan_track("circle", "proposed-paper",
+                                                                                           duration))
+                final, rms = track_metrics(result).final_error_m, last_window_rms(result, WINDOW_S)
+            print(f"| {label} | {target} | {final * 1e3:.1f} | {rms * 1e3:.1f} | {sim_rms * 1e3:.1f} |", flush=True)
 
 
 def main() -> None:

@@ -288,6 +288,8 @@ def cmd_track(args: argparse.Namespace) -> int:
     key_for_link(args.key)
     robot_file = load_robot(args.robot)
     # an emulated robot runs the controller's own firmware build; a real one the firmware flashed on it
+    if not args.port:
+        robot_file.motor_robot()  # a robot that cannot be emulated says why before its firmware is built
     build = None if args.port else firmware_build(args.controller, robot_file)
     if args.controller != "kinematic":
         _warn(model_warning(build.model if build and build.model else model_path(), robot_file))
