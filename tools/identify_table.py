@@ -37,7 +37,7 @@ def main_table() -> None:
                 log = Path(tmp) / f"{name}-{noise}.csv"
                 with contextlib.redirect_stdout(io.StringIO()):
                     assert main(["identify", "run", "--robot", name, "--noise", str(noise), "--quiet",
-                                 "--out", str(log)]) == 0
+                                 "--log", str(log)]) == 0
                 result = fit_log(read_identify_log(log), robot)
                 err = (result.alpha - truth) / truth
                 cells = " | ".join(f"{e:+.1%}" for e in err)
