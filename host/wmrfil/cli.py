@@ -300,6 +300,8 @@ def cmd_track(args: argparse.Namespace) -> int:
     key = key_for_link(args.key)
     robot_file = load_robot(args.robot)
     # an emulated robot runs the controller's own firmware build; a real one the firmware flashed on it
+    if not args.port:
+        robot_file.motor_robot()  # a robot that cannot be emulated says why before its firmware is built
     build = None if args.port else firmware_build(args.controller, robot_file)
     if args.controller != "kinematic":
         _warn(model_warning(build.model if build and build.model else model_path(), robot_file))
@@ -349,11 +351,14 @@ def cmd_identify(args: argparse.Namespace) -> int:
         base_spec = args.base or log.robot or "table2"
         base = load_robot(base_spec)
         result = fit_log(log, base)
-        print(result.table(base.derived_alpha() if args.compare else None))
+        from .identify.motor_fit import truth_of
+        compare_motor = args.compare and base.physical is not None
+        print(result.table(base.derived_alpha() if args.compare else None, truth_of(base) if compare_motor else None))
         if args.out:
             name = args.name or Path(args.out).stem
             Path(args.out).write_text(identified_robot_text(base, base_spec, result, name, args.fit_log))
-            print(f"wrote {args.out} (robot '{name}': {base.name} with the identified alpha)")
+            what = "alpha and motor constants" if result.motor is not None else "alpha"
+            print(f"wrote {args.out} (robot '{name}': {base.name} with the identified {what})")
         return 0
     from .identify.excitation import CONTROL_PERIOD, Excitation, run_excitation, with_speed_noise, write_identify_log
     from .robots.check import mismatch_warning
