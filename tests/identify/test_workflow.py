@@ -39,7 +39,9 @@ def test_log_to_firmware_on_the_emulated_robot(project_copy, tmp_path, capsys):
     assert meta["robot"]["name"] == "table2-id"
     assert main(["export", "--robot", str(robot)]) == 0
     capsys.readouterr()
-    assert main(["track", "circle", "--robot", str(robot), "--json", "--quiet"]) == 0
+    # proposed-paper runs the firmware as exported (firmware/generated/: this network, this robot's
+    # parameters); the default `proposed` would build the improved controller from models/<robot>/
+    assert main(["track", "circle", "--robot", str(robot), "--controller", "proposed-paper", "--json", "--quiet"]) == 0
     out = capsys.readouterr()
     assert "trained for" not in out.err  # the model is the identified robot's
     row = json.loads(out.out)[0]
