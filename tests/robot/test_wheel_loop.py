@@ -47,8 +47,8 @@ def w_swing_after_a_step(robot) -> float:  # type: ignore[no-untyped-def]
 
 
 def test_the_predicted_stability_is_the_emulators(tmp_path, monkeypatch):
-    # kp 0.05 at 10 Hz: radius 0.74, the rotation settles; kp 0.1 (inside protocol/wmr.toml's range
-    # [0, 0.1]): radius 1.05 in rotation, and the emulated robot swings by rad/s
+    # kp 0.05 at 10 Hz: radius 0.74, the rotation settles; kp 0.1 (protocol/wmr.toml accepted up to 0.1
+    # before this check; now 0.07): radius 1.05 in rotation, and the emulated robot swings by rad/s
     stable, unstable = table2_with(tmp_path, 0.05), table2_with(tmp_path, 0.1)
     assert max(loop_radii(stable.physical, stable.wheel_loop).values()) < 0.8
     assert loop_radii(unstable.physical, unstable.wheel_loop)["rotation"] > 1.0
