@@ -16,6 +16,7 @@
 # GAIN_HEADER_DIR= (every build): a folder whose gain_mlp.h (and proposed_options.h, if it has
 #             one) replace generated/'s: the export's error measurement, and the firmware built
 #             for one robot's improved controller (host/wmrfil/fil/controller_build.py)
+#   abi-layout, clock-sim  the tests' host-side check programs (see their section below)
 #   cppcheck  static analysis of everything here (CPPCHECK_DIRS= fewer folders); fails on any finding
 #   fuzz      the signed-link verifier's fuzzer (crypto/) and the protocol fuzzers (proto/)
 #   clean
@@ -37,6 +38,7 @@ include config.mk
 
 .DEFAULT_GOAL := all
 .PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib hostcodec \
+        abi-layout clock-sim \
         cppcheck \
         fuzz clean boards FORCE
 
@@ -265,6 +267,22 @@ $(HOSTCODEC_DIR)/%.o: %.c $(HOSTCODEC_DIR)/.flags
 $(HOSTCODEC_DIR)/.flags: FORCE
 	@mkdir -p $(@D)
 	@echo '$(CC_NATIVE) $(HOSTCODEC_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(HOSTCODEC_CFLAGS)' > $@
+
+# ---- the tests' host-side check programs (so pytest names no source and no flag) -------
+#   abi-layout LAYOUT_SRC=F OUT=EXE   a program printing sizeof/offsetof of the core's structs
+#                                     (tests/firmware/test_abi.py writes F from tests/core_abi.py)
+#   clock-sim BOARD=B SIM_DIR=D OUT=EXE  targets/stm32f4's clock.c and watchdog.c against D's
+#                                     simulated RCC (tests/robot/test_clock_tree.py)
+CHECK_PROGRAM_CFLAGS := -std=c99 -Wall -Wextra -Werror -O1 -g
+abi-layout:
+	@test -n "$(LAYOUT_SRC)" -a -n "$(OUT)" || { echo "abi-layout: give LAYOUT_SRC=file.c OUT=exe"; exit 2; }
+	$(Q)$(CC_NATIVE) $(CHECK_PROGRAM_CFLAGS) -Icore -Igenerated -o $(OUT) $(LAYOUT_SRC)
+
+CLOCK_SRC := targets/stm32f4/clock.c targets/stm32f4/watchdog.c
+clock-sim:
+	@test -n "$(SIM_DIR)" -a -n "$(OUT)" || { echo "clock-sim: give BOARD=name SIM_DIR=dir OUT=exe"; exit 2; }
+	$(Q)$(CC_NATIVE) $(CHECK_PROGRAM_CFLAGS) -fsanitize=address,undefined -include $(SIM_DIR)/fake_rcc.h \
+	  -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 $(CLOCK_SRC) $(SIM_DIR)/clock_sim.c -o $(OUT)
 
 # ---- static analysis -------------------------------------------------------------------
 CPPCHECK_DIRS ?= core crypto hal app config targets tests $(wildcard generated/*.h)

@@ -353,8 +353,9 @@ def cmd_identify(args: argparse.Namespace) -> int:
         raise UsageError("identify run writes its log with --log FILE.csv|FILE.mcap (--out is fit's robot file)")
     robot_file = load_robot(args.robot)
     excitation = Excitation(duration=args.duration, seed=int(args.seed), radius=args.radius)
-    progress = None if args.quiet else (lambda f: print(f"\r  identify run [{'#' * int(f * 30):<30s}] {f:4.0%}",
-                                                          end="", file=sys.stderr, flush=True))
+    from .progress import ProgressDisplay
+    display = ProgressDisplay(enabled=not args.quiet)  # the one TTY-aware progress line
+    progress = None if args.quiet else (lambda f: display.show("identify", f, f"{f * args.duration:5.1f} s"))
     if args.port and args.noise:
         raise UsageError("--noise is for the emulated robot (a real robot brings its own)")
     with _open_robot(args, robot_file) as robot, robot.open_link() as link:
@@ -368,8 +369,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
                                  tick=robot.step if lockstep else None, duty_at=robot.duty_at if lockstep else None,
                                  progress=progress)
         finally:
-            if progress:
-                print(file=sys.stderr)
+            display.close()
     log = with_speed_noise(log, args.noise, int(args.seed))
     out = args.log or "identify.csv"
     write_identify_log(log, out, robot_file.a)

@@ -11,12 +11,12 @@ from .fwbuild import FIRMWARE, require_tool
 
 def test_every_ctypes_mirror_has_the_c_layout(tmp_path) -> None:
     require_tool("gcc")
+    require_tool("make")
     src, exe = tmp_path / "layout.c", tmp_path / "layout"
     src.write_text(layout_program())
-    build = subprocess.run(["gcc", "-std=c99", "-Wall", "-Werror", f"-I{FIRMWARE / 'core'}",
-                            f"-I{FIRMWARE / 'generated'}", "-o", str(exe), str(src)],
-                           capture_output=True, text=True, timeout=60)
-    assert build.returncode == 0, build.stderr
+    build = subprocess.run(["make", "-C", str(FIRMWARE), "--no-print-directory", "abi-layout", f"LAYOUT_SRC={src}",
+                            f"OUT={exe}"], capture_output=True, text=True, timeout=60)  # make knows the flags
+    assert build.returncode == 0, build.stdout + build.stderr
     out = subprocess.run([str(exe)], capture_output=True, text=True, check=True, timeout=10).stdout
     c_layout = {key: int(value) for key, value in (line.split() for line in out.splitlines())}
     py_layout = python_layout()

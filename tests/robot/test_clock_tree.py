@@ -12,7 +12,6 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 SIM = Path(__file__).resolve().parent / "clock_sim"
-TARGET = REPO / "firmware" / "targets" / "stm32f4"
 PLL_HSE, PLL_HSI, HSI, EMULATED = 1, 2, 0, 3
 
 
@@ -24,10 +23,8 @@ def clock_sim(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-unty
 
     def build(board: str) -> Path:
         exe = out / f"clock_sim_{board}"
-        subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-g",
-                        "-fsanitize=address,undefined", "-include", str(SIM / "fake_rcc.h"),
-                        f"-I{TARGET / 'boards' / board}", f"-I{TARGET}", str(TARGET / "clock.c"), str(TARGET / "watchdog.c"),
-                        str(SIM / "clock_sim.c"), "-o", str(exe)], check=True, capture_output=True, text=True)
+        subprocess.run(["make", "-C", str(REPO / "firmware"), "--no-print-directory", "clock-sim", f"BOARD={board}",
+                        f"SIM_DIR={SIM}", f"OUT={exe}"], check=True, capture_output=True, text=True)  # make knows the flags
         return exe
 
     def run(board: str, scenario: str, *args: str) -> dict[str, int]:
