@@ -35,6 +35,7 @@ from wmrfil.controllers.mrac import MracDesign, MracGains, MracState
 from wmrfil.controllers.proposed import FixedGains, ProposedController, ProposedOptions
 from wmrfil.experiments import Scenario
 from wmrfil.model import PlantKind
+from wmrfil.protocol.messages import CONTROL_PERIOD_S
 from wmrfil.sim import SimConfig, simulate
 from wmrfil.trajectories import Circle
 
@@ -82,7 +83,7 @@ def controllers(scenario: Scenario) -> dict[str, object]:
             "kinematic law": make_controller("kinematic", nominal)}
 
 
-def config(scenario: Scenario, ts: float = 0.1, duration: float | None = None) -> SimConfig:
+def config(scenario: Scenario, ts: float = CONTROL_PERIOD_S, duration: float | None = None) -> SimConfig:
     return SimConfig(trajectory=CIRCLE, robot=scenario.true_robot(), nominal=scenario.nominal_robot(),
                      plant=scenario.plant, control_period=ts, plant_step=min(0.02, ts), duration=duration,
                      robot_file=scenario.robot_file() if scenario.plant is PlantKind.EMULATED else None)

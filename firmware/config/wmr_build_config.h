@@ -2,8 +2,8 @@
 #ifndef WMR_BUILD_CONFIG_H
 #define WMR_BUILD_CONFIG_H
 
-/* The application's control tick: WMR_CONTROL_RATE_HZ of the protocol definition (paper:
- * Ts = 0.1 s). */
+/* The application's control tick: WMR_CONTROL_RATE_HZ of the protocol definition (the paper's
+ * sampling time Ts). */
 #include "wmr_defs.h"
 
 /* Wheel PD loop rate: 10 (default) or 100 Hz; any multiple of the control rate up to 1 kHz. */

@@ -27,9 +27,9 @@ HELP = "teleop: arrows or WASD drive, space stops, q or ESC quits (and sends EST
 
 @dataclass(frozen=True)
 class TeleopState:
-    v: float = 0.0
+    u: float = 0.0
     w: float = 0.0
-    v_step: float = 0.05
+    u_step: float = 0.05
     w_step: float = 0.25
     u_max: float = 0.3
     w_max: float = 1.75
@@ -39,23 +39,23 @@ class TeleopState:
         action = KEYMAP.get(key.lower() if len(key) == 1 else key)
         clamp = lambda x, m: max(-m, min(m, x))  # noqa: E731
         if action == "up":
-            return replace(self, v=clamp(round(self.v + self.v_step, 6), self.u_max))
+            return replace(self, u=clamp(round(self.u + self.u_step, 6), self.u_max))
         if action == "down":
-            return replace(self, v=clamp(round(self.v - self.v_step, 6), self.u_max))
+            return replace(self, u=clamp(round(self.u - self.u_step, 6), self.u_max))
         if action == "left":
             return replace(self, w=clamp(round(self.w + self.w_step, 6), self.w_max))
         if action == "right":
             return replace(self, w=clamp(round(self.w - self.w_step, 6), self.w_max))
         if action == "stop":
-            return replace(self, v=0.0, w=0.0)
+            return replace(self, u=0.0, w=0.0)
         if action == "quit":
-            return replace(self, v=0.0, w=0.0, quit=True)
+            return replace(self, u=0.0, w=0.0, quit=True)
         return self
 
 
 def telemetry_line(tm: Telemetry, state: TeleopState) -> str:
     faults = [f.name for f in FaultFlags if tm.fault_flags & f] or ["none"]
-    return (f"pose ({tm.x_c:6.2f}, {tm.y_c:6.2f}, {tm.psi:5.2f})  target v {state.v:5.2f} w {state.w:5.2f}  "
+    return (f"pose ({tm.x_c:6.2f}, {tm.y_c:6.2f}, {tm.psi:5.2f})  target u {state.u:5.2f} w {state.w:5.2f}  "
             f"cmd u {tm.u_cmd:5.2f} w {tm.w_cmd:5.2f}  wheels {tm.wheel_l:5.1f} {tm.wheel_r:5.1f} rad/s  "
             f"{Mode(tm.mode).name}  faults {','.join(faults)}")
 
@@ -120,7 +120,7 @@ def run_teleop(link: Link, keys: Iterator[str | None], state: TeleopState,
         if realtime:
             time.sleep(max(0.0, next_send - time.monotonic()))
         next_send += period
-        link.send(VelocityCmd(u=state.v, w=state.w))  # also the keep-alive: it restarts the firmware's timeout
+        link.send(VelocityCmd(u=state.u, w=state.w))  # also the keep-alive: it restarts the firmware's timeout
         if tick is not None:
             tick()
         for msg in link.messages(0.02 if tick is None else 0.2):

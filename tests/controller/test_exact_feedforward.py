@@ -11,10 +11,11 @@ from wmrfil.controllers.mrac import MracDesign, MracGains, MracState
 from wmrfil.controllers.proposed import ProposedController, ProposedOptions
 from wmrfil.experiments import Scenario
 from wmrfil.model import PlantKind
+from wmrfil.protocol.messages import CONTROL_PERIOD_S
 from wmrfil.sim import SimConfig, simulate
 from wmrfil.trajectories import Circle
 
-TS = 0.1
+TS = CONTROL_PERIOD_S  # the paper's Ts, the firmware's control period
 
 
 def steady_model_offset(k: float, exact: bool) -> complex:

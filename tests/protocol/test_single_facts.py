@@ -18,7 +18,8 @@ FACTS = {
     "control period": re.compile(
         r"(?i)(\b\w*(control_period|period_s\b|control_rate_hz|heartbeat_every|heartbeat_period)\w*\s*"
         r"(:\s*[\w.]+\s*)?=\s*(0?\.1|10|100|2|0?\.2)\b)"
-        r"|(#\s*define\s+WMR_(CONTROL_PERIOD|CONTROL_RATE|HEARTBEAT_EVERY|HEARTBEAT_PERIOD)\w*\s+[\d.(])"),
+        r"|(#\s*define\s+WMR_(CONTROL_PERIOD|CONTROL_RATE|HEARTBEAT_EVERY|HEARTBEAT_PERIOD)\w*\s+[\d.(])"
+        r"|(\bts\s*(:\s*float\s*)?=\s*0?\.1\b)"),
     "REF_POSES batch size": re.compile(
         r"(?i)(\b\w*(ref_batch|samples_len|batch_size|max_samples)\w*\s*(:\s*\w+\s*)?=\s*11\b)"
         r"|(count\s*>\s*11u?\b)|(#\s*define\s+\w*(BATCH|SAMPLES)\w*\s+11u?\b)"),
@@ -48,6 +49,8 @@ def _sources() -> list[Path]:
     ("    control_period: float = 0.1", "control period"),
     ("#define WMR_CONTROL_PERIOD_S 0.1f", "control period"),
     ("HEARTBEAT_EVERY_CONTROL_STEPS = 2  # 0.2 s", "control period"),
+    ("    ts: float = 0.1", "control period"),
+    ("def config(scenario: Scenario, ts: float = 0.1, duration=None):", "control period"),
     ("REF_BATCH = 11  # samples per REF_POSES frame", "REF_POSES batch size"),
     ("        if batch.count > 11:", "REF_POSES batch size"),
     ("#define WMR_PROPOSED_CTL_NN_INVALID 0x1u", "fault bit values"),

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from ..protocol.messages import CONTROL_PERIOD_S
 from ..model import wrap_angle
 from ..robots import DEFAULT_ROBOT, load_robot
 from ..trajectories import Circle, Lemniscate, Line, Step, Trajectory
@@ -21,7 +22,7 @@ from .torch_plant import Situations
 @dataclass(frozen=True)
 class SituationSpec:
     horizon_s: float = 3.0
-    ts: float = 0.1
+    ts: float = CONTROL_PERIOD_S  # the firmware's control period (protocol/wmr.toml)
     offset_sigma_m: float = 0.3
     heading_sigma_rad: float = 0.5
     payload_max_kg: float = 0.6

@@ -12,6 +12,7 @@ from typing import Callable
 
 import torch
 
+from ..protocol.messages import CONTROL_PERIOD_S
 from ..model import RobotParams
 
 GainFn = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]  # (ref pose (B,3), pose (B,3)) -> (B,2)
@@ -24,7 +25,7 @@ class LoopConstants:
     ly: float = 0.1
     u_max: float = 1.75
     w_max: float = 1.75
-    ts: float = 0.1
+    ts: float = CONTROL_PERIOD_S  # the firmware's control period (protocol/wmr.toml)
     substeps: int = 5
     smoothness_weight: float = 0.05  # rho: penalty on the change of (u, a w) between periods
 
