@@ -2,7 +2,7 @@
 # tables). Generated sources come from protocol/wmr.toml via tools/protogen.py.
 #
 #   make test                 unit tests under ASan/UBSan, -Werror builds with gcc and
-#                             arm-none-eabi-gcc (if installed), cppcheck (if installed)
+#                             arm-none-eabi-gcc, cppcheck
 #   make driver               the pytest driver (ASan/UBSan) at $(BUILD)/proto_driver
 #   make fuzz FUZZ_SECONDS=N  libFuzzer run of the decoder for N seconds (clang)
 #   make ber / residual       error-injection tools ($(BUILD)/ber_test, $(BUILD)/crc_residual)
@@ -56,17 +56,14 @@ unit: $(BUILD)/test_units
 	$(BUILD)/test_units
 
 # the firmware target: every codec source must build warning-free for the Cortex-M4
+# (a missing compiler or checker fails the target: tools/bootstrap installs both)
 arm: | $(BUILD)
-	@if command -v $(ARM_CC) >/dev/null 2>&1; then \
-	    for f in $(TEST_SRCS); do $(ARM_CC) $(ARM_FLAGS) -c $$f -o $(BUILD)/$${f%.c}.arm.o || exit 1; done; \
-	    echo "arm-none-eabi-gcc: all codec sources build with -Werror"; \
-	else echo "arm: $(ARM_CC) not installed, skipped"; fi
+	@for f in $(TEST_SRCS); do $(ARM_CC) $(ARM_FLAGS) -c $$f -o $(BUILD)/$${f%.c}.arm.o || exit 1; done
+	@echo "arm-none-eabi-gcc: all codec sources build with -Werror"
 
 cppcheck:
-	@if command -v $(CPPCHECK) >/dev/null 2>&1; then \
-	    $(CPPCHECK) --enable=warning,style,performance,portability --std=c99 --error-exitcode=1 \
-	        --inline-suppr -q -I. $(TEST_SRCS) && echo "cppcheck: clean"; \
-	else echo "cppcheck: not installed, skipped"; fi
+	@$(CPPCHECK) --enable=warning,style,performance,portability --std=c99 --error-exitcode=1 \
+	    --inline-suppr -q -I. $(TEST_SRCS) && echo "cppcheck: clean"
 
 test: unit arm cppcheck
 
