@@ -287,6 +287,8 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .signing.keyfile import key_for_link
     from .track import TrackAborted, TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
     from .fil.controller_build import firmware_build
+    if args.controller is None:  # the best the robot can run: the Python twin runs the committed firmware only
+        args.controller = "proposed-paper" if not args.port and args.emulator == "python" else "proposed"
     plan = plan_track(args.trajectory, args.controller, args.duration)
     key_for_link(args.key)
     robot_file = load_robot(args.robot)
@@ -621,9 +623,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
     p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")
     _add_port_args(p)
-    p.add_argument("--controller", choices=["proposed", "proposed-paper", "kinematic"], default="proposed",
-                   help="proposed: the improved controller, on an emulated robot built with the robot's own "
-                        "network (models/ROBOT/); proposed-paper: the paper's, the committed firmware")
+    p.add_argument("--controller", choices=["proposed", "proposed-paper", "kinematic"], default=None,
+                   help="proposed (default): the improved controller, on an emulated robot built with the robot's "
+                        "own network (models/ROBOT/); proposed-paper: the paper's, the committed firmware (the "
+                        "default with --emulator python: the twin runs the committed firmware only)")
     p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
     p.add_argument("--duration", type=duration_s, default=None)
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run log: telemetry, the point h (and the true h when emulated)")
