@@ -92,10 +92,16 @@ def test_track_warns_when_the_gain_model_was_trained_for_another_robot(capsys):
     trained_for = model_robot(model_path())
     assert trained_for is not None  # the committed model's metadata names its robot
     other = "mini" if trained_for != "mini" else "cart"
-    assert main(["track", "circle", "--robot", other, "--duration", "1", "--quiet"]) == 0
+    # proposed-paper runs the committed firmware, whose network is the committed model's
+    assert main(["track", "circle", "--robot", other, "--controller", "proposed-paper", "--duration", "1",
+                 "--quiet"]) == 0
     err = capsys.readouterr().err
     assert f"trained for robot '{trained_for}', not '{other}'" in err
-    assert main(["track", "circle", "--robot", trained_for, "--duration", "1", "--quiet"]) == 0
+    assert main(["track", "circle", "--robot", trained_for, "--controller", "proposed-paper", "--duration", "1",
+                 "--quiet"]) == 0
+    assert "trained for" not in capsys.readouterr().err
+    # proposed (the default) runs a firmware built with the robot's own network: no warning
+    assert main(["track", "circle", "--robot", other, "--duration", "1", "--quiet"]) == 0
     assert "trained for" not in capsys.readouterr().err
 
 

@@ -31,6 +31,10 @@ def robot_owned_params() -> list[str]:
 
 def render_robot_header(robot: Robot) -> str:
     robot.check_firmware_safe()
+    if robot.wheel_loop is None:
+        raise RobotFileError(f"robot '{robot.name}' ({robot.source}) has no [wheel_loop]: the firmware boots with the "
+                             "robot file's wheel-loop gains (pd_kp, pd_kd, pd_kff), so it can be simulated (eq. 12) "
+                             "but not emulated or exported")
     params = robot.firmware_params()
     missing = [name for name in robot_owned_params() if name not in params]
     if missing:
