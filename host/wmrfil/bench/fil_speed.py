@@ -80,7 +80,7 @@ def _command_time(target: str, duration: float, robot_spec: str) -> float:
     return elapsed
 
 
-def measure_fil(target: str, duration: float, robot_spec: str = "table2", repeats: int = 3) -> FilSpeed:
+def measure_fil(target: str, duration: float, robot_spec: str = "table2", repeats: int = 5) -> FilSpeed:
     robot_file = load_robot(robot_spec)
     rate = int(robot_file.wheel_loop.rate_hz) if robot_file.wheel_loop else 10
     build_firmware("native" if target == "native" else "qemu", rate)  # built before the clock starts
