@@ -164,14 +164,18 @@ class EmulatedRobot:
         assert self.plant_params is not None and self.pd_rate_hz is not None
         a = self.plant_params.a
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
-        hil_fd = FIRMWARES[self.target](self)
-        if self.share_cpu and self._proc is not None:
-            self._cpu_share = CpuShare(self._proc.pid)
-        bridge = self.link_bridge
-        self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period,
-                                 before_sample=bridge.flush if bridge is not None else self._before_sample)
-        if self.link_fd is None:
-            self._configure()
+        try:
+            hil_fd = FIRMWARES[self.target](self)
+            if self.share_cpu and self._proc is not None:
+                self._cpu_share = CpuShare(self._proc.pid)
+            bridge = self.link_bridge
+            self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period,
+                                     before_sample=bridge.flush if bridge is not None else self._before_sample)
+            if self.link_fd is None:
+                self._configure()
+        except BaseException:
+            self.close()  # a robot that did not start leaves no process, descriptor or CPU pin behind
+            raise
         return self
 
     def _link_pty(self) -> int:
