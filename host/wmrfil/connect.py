@@ -14,6 +14,7 @@ real time and whose `step()` does nothing.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from .disturbances import Disturbance
@@ -91,13 +92,16 @@ class EmulatedTarget:
     link_kind: str = "pty"  # "socket" when only this process's Link talks to it (EmulatedRobot)
     build: FirmwareBuild | None = None  # the controller's firmware (fil/controller_build.py); None: as committed
     share_cpu: bool = False  # the firmware on the CPU of the thread that steps it (EmulatedRobot)
+    link_key: bytes | None = None  # provisioned at start: the emulated robot's link is signed
+    param_path: Path | None = None  # native: its persistent record, kept across starts (a reboot)
 
     def __post_init__(self) -> None:
         from .fil.emulated_robot import EmulatedRobot
         from .robots import load_robot
         self.robot = EmulatedRobot(target=self.name, disturbance=self.disturbance, pd_rate_hz=self.pd_rate_hz,
                                    link_fd=self.link_fd, robot=self.robot_file or load_robot(),
-                                   link_kind=self.link_kind, build=self.build, share_cpu=self.share_cpu)
+                                   link_kind=self.link_kind, build=self.build, share_cpu=self.share_cpu,
+                                   link_key=self.link_key, param_path=self.param_path)
 
     @property
     def link_path(self) -> str:
@@ -158,10 +162,11 @@ def open_robot(name: str, port: str | None = None, baud: int = 115200,
                disturbance: Disturbance | None = None, pd_rate_hz: int | None = None,
                link_fd: int | None = None, robot_file: RobotFile | None = None,
                link_kind: str = "pty", build: FirmwareBuild | None = None,
-               share_cpu: bool = False) -> SerialRobot | EmulatedTarget:
+               share_cpu: bool = False, link_key: bytes | None = None) -> SerialRobot | EmulatedTarget:
     """The robot called `name` (not started): `serial` (needs `port`) or one of EMULATORS, the
     emulated robot of `robot_file` (default: the default robot; `link_kind` "socket" when its link
-    is opened only by `open_link()` in this process; `share_cpu` when this thread steps it)."""
+    is opened only by `open_link()` in this process; `share_cpu` when this thread steps it; with
+    `link_key` provisioned at start)."""
     if name == SERIAL:
         if not port:
             raise InputError("the serial robot needs a port (--port DEVICE or a pyserial URL)")
@@ -169,4 +174,4 @@ def open_robot(name: str, port: str | None = None, baud: int = 115200,
     if name not in EMULATORS:
         raise InputError(f"unknown robot '{name}' (known: {', '.join((*EMULATORS, SERIAL))})")
     return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd, robot_file=robot_file,
-                          link_kind=link_kind, build=build, share_cpu=share_cpu)
+                          link_kind=link_kind, build=build, share_cpu=share_cpu, link_key=link_key)

@@ -107,6 +107,8 @@ class EmulatedRobot:
     # the firmware process and the thread that starts the robot (and ticks it) on one CPU
     # (fil/cpu_share.py); for a lockstep ticked by that thread, not for one of several robots in parallel
     share_cpu: bool = False
+    link_key: bytes | None = None  # provisioned over the HIL (debug) port at start: a signed link
+    param_path: Path | None = None  # native: the firmware's persistent record (parameters, key block)
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
@@ -116,6 +118,9 @@ class EmulatedRobot:
         if self.pd_rate_hz is None:
             assert self.robot.wheel_loop is not None
             self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
+        if self.link_key is not None and self.target == "python":
+            raise EmulatorError("the firmware's Python twin has no signed link: use --emulator native or qemu "
+                                "with a key")
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
         if self.link_kind not in LINK_KINDS:
@@ -173,6 +178,9 @@ class EmulatedRobot:
                                      before_sample=bridge.flush if bridge is not None else self._before_sample)
             if self.link_fd is None:
                 self._configure()
+            if self.link_key is not None:  # after the configuration, which goes unsigned
+                from ..signing.provision import PortRequester, provision
+                provision(PortRequester(self.lockstep.port, timeout=10.0), self.link_key)
         except BaseException:
             self.close()  # a robot that did not start leaves no process, descriptor or CPU pin behind
             raise
@@ -207,7 +215,8 @@ class EmulatedRobot:
         link_fd = self._link_pty()
         hil_fd, theirs_fd = self._socket_pair()
         binary = self.firmware_path or build_firmware("native", self.pd_rate_hz, self._header_dir)
-        self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}"],
+        storage = ["--params", str(self.param_path)] if self.param_path is not None else []
+        self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}", *storage],
                                       pass_fds=(link_fd, theirs_fd), stdout=subprocess.DEVNULL,
                                       stderr=subprocess.PIPE)
         # the child has them now; closing ours lets a dead firmware show as a hang-up

@@ -7,11 +7,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from . import framing
-from .framing import TRAILER_SIZE, DecoderStats, Frame, FrameProtocol, Sign
+from .framing import DecoderStats, Frame, FrameProtocol, Sign
 from .messages import PROTOCOL, Message
 
 FRAME_RAW_MAX = PROTOCOL.frame_raw_max
 FRAME_WIRE_MAX = PROTOCOL.frame_wire_max
+TRAILER_SIZE = PROTOCOL.trailer_size  # a signed frame's trailer (the definition's signature_trailer)
 
 __all__ = ["FRAME_RAW_MAX", "FRAME_WIRE_MAX", "TRAILER_SIZE", "DecoderStats", "Frame", "FrameDecoder",
            "FrameEncoder", "Sign", "decode_frame", "encode_frame", "encode_raw_frame"]
