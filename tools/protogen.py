@@ -123,6 +123,7 @@ class Message:
     fields: tuple[Field, ...]
     size: int
     crc_extra: int
+    signed: bool = False  # with a link key set, the firmware acts on it only when signed
 
 
 @dataclass(frozen=True)
@@ -162,6 +163,7 @@ class Definition:
     version: int
     max_payload: int
     timing: Timing = Timing(100, 200, 250, 2000)
+    signature_trailer: int = 0  # bytes a signed frame carries between payload and CRC
     enums: list[Enum] = field(default_factory=list)
     structs: dict[str, Struct] = field(default_factory=dict)
     messages: list[Message] = field(default_factory=list)
@@ -279,6 +281,9 @@ def load_definition(path: Path) -> Definition:
         raise DefinitionError("protocol: the control period must divide 1 s, the heartbeat period be a "
                               "multiple of it and at most heartbeat_max_ms")
     d.timing = timing
+    d.signature_trailer = proto.get("signature_trailer", 0)
+    if not isinstance(d.signature_trailer, int) or not 0 <= d.signature_trailer < d.max_payload:
+        raise DefinitionError("protocol.signature_trailer must be a byte count below max_payload")
 
     enums: dict[str, Enum] = {}
     for i, re_ in enumerate(raw.get("enum", [])):
@@ -335,9 +340,22 @@ def load_definition(path: Path) -> Definition:
         port = rm.get("port", "host")
         if port not in PORTS:
             raise DefinitionError(f"{where}: port must be one of {PORTS}")
+        signed = rm.get("signed", False)
+        if not isinstance(signed, bool):
+            raise DefinitionError(f"{where}: signed must be true or false")
+        if signed and direction != "host_to_fw":
+            raise DefinitionError(f"{where}: only host_to_fw messages are signed (the firmware signs nothing)")
+        if signed and not d.signature_trailer:
+            raise DefinitionError(f"{where}: signed, but protocol.signature_trailer is not set")
+        if signed and size + d.signature_trailer > d.max_payload:
+            raise DefinitionError(f"{where}: signed, so its payload of {size} bytes must leave room for the "
+                                  f"{d.signature_trailer}-byte trailer in the frame (at most "
+                                  f"{d.max_payload - d.signature_trailer})")
+        if signed and rm.get("frozen", False):
+            raise DefinitionError(f"{where}: a frozen message is never signed (any peer must read it)")
         d.messages.append(Message(name, mid, direction, port,
                                   bool(rm.get("frozen", False)), rm.get("description", ""),
-                                  fields, size, crc_extra))
+                                  fields, size, crc_extra, signed))
     d.messages.sort(key=lambda m: m.id)
 
     pids: set[int] = set()
@@ -391,10 +409,10 @@ def _semantic(d: Definition) -> dict:
     """Everything that changes meaning on the wire; descriptions and units are left out."""
     return {
         "protocol": [d.name, d.version, d.max_payload, d.timing.control_period_ms, d.timing.heartbeat_period_ms,
-                     d.timing.heartbeat_max_ms, d.timing.hil_sample_timeout_ms],
+                     d.timing.heartbeat_max_ms, d.timing.hil_sample_timeout_ms, d.signature_trailer],
         "enums": [[e.name, e.bitmask, [[v.name, v.value] for v in e.values]] for e in d.enums],
         "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields],
-                      m.direction, m.port] for m in d.messages],
+                      m.direction, m.port, m.signed] for m in d.messages],
         "params": [[p.id, p.name, p.type, p.min, p.max, p.default, p.locked_while_moving, p.read_only]
                    for p in d.params],
     }
@@ -753,6 +771,21 @@ def _enum_all(e: Enum) -> int:
     return allbits
 
 
+def _c_copy_leaves(fields: tuple[Field, ...], structs: dict[str, Struct]) -> list[tuple[str, str, int, str, int]]:
+    """_c_leaves for the encoder and decoder: a top-level u8 array is one byte copy (like char[N]),
+    not N statements (a 32-byte KEY_SET key: 278 -> about 40 bytes of firmware flash)."""
+    out = []
+    offset = 0
+    for f in fields:
+        if f.type == "u8" and f.is_array:
+            out.append(("char", f"msg->{f.name}", offset, f.name, f.count))
+            offset += f.count
+            continue
+        out.extend(_c_leaves((f,), structs, offset, "msg->"))
+        offset += _field_size(f, structs)
+    return out
+
+
 def _environment(d: Definition) -> jinja2.Environment:
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True, autoescape=False,
@@ -761,6 +794,7 @@ def _environment(d: Definition) -> jinja2.Environment:
         "c_float": c_float, "c_string": c_string, "c_upper": c_upper, "c_struct_name": c_struct_name,
         "c_comment": lambda text: "\n".join(c_comment(text)), "c_field_decl": _c_field_decl,
         "c_leaves": lambda m: _c_leaves(m.fields, d.structs, 0, "msg->"),
+        "c_copy_leaves": lambda m: _c_copy_leaves(m.fields, d.structs),
         "c_checks": lambda m: _c_checks(m, d), "enum_all": _enum_all, "param_ctype": _param_ctype,
         "snake": snake, "camel": camel, "py_repr": repr, "py_annotation": _py_annotation,
         "py_default": _py_default, "md_rows": lambda m: _md_rows(m.fields, d, 0, "")[0],
