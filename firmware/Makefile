@@ -119,12 +119,12 @@ STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -fstack-usage -ff
                 -fdata-sections -fno-common -DWMR_HIL=$(HIL) -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 \
                 $(PROTO_INCLUDES) \
                 $(APP_CFLAGS)
-# The image is built for speed (OPT_STM32) only where the control tick spends its instructions
-# (the core and the frame's CRC and COBS: `make tick-check`, the profile in host-tool bench) and
-# for size (OPT_STM32_COLD, after it on the command line) everywhere else: the cold code (frame
-# handling, parameters, set-up) is most of the flash. Measured: -3.2 KB flash, +107 instructions
-# per tick against -O2 everywhere (docs/firmware.md).
-STM32_HOT_SRC ?= $(CORE_SRC) $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
+# The image is built for speed (OPT_STM32) only where it pays in the control tick's instructions
+# and for size (OPT_STM32_COLD, after it on the command line) everywhere else. Measured (issue 14,
+# docs/firmware.md): -O2 pays in the gain kernel, the frame's CRC and COBS and the kinematic law;
+# the rest of the core at -Os takes 900 B less flash than at -O2 and even 66 instructions fewer
+# a tick (the trigonometry is shorter at -Os).
+STM32_HOT_SRC ?= core/kinematic.c core/nn_gains.c $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
 OPT_STM32_COLD ?= -Os
 stm32_opt = $(if $(filter $(1),$(STM32_HOT_SRC)),,$(OPT_STM32_COLD))
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \

@@ -16,8 +16,8 @@ FLASH_LIMIT ?= 65536
 RAM_LIMIT ?= $(if $(filter control,$(APP)),8192,20480)
 
 # Most instructions one 10 Hz control tick of the PROPOSED controller may take on the STM32
-# (`make tick-check`: tickbench under QEMU -icount; the issue's aim is 8000, docs/firmware.md).
-TICK_LIMIT ?= 8100
+# (`make tick-check`: tickbench under QEMU -icount): issue 14's budget (docs/firmware.md).
+TICK_LIMIT ?= 8000
 
 CC_NATIVE ?= gcc
 CROSS ?= arm-none-eabi-

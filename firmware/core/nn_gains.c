@@ -91,7 +91,7 @@ static WMR_ALWAYS_INLINE int32_t smlaw_pair(int32_t x_lo, int32_t x_hi, int32_t 
 }
 
 /* The activation from a row's accumulator: t = floor(acc mult / 2^shift) = z 2^16, clamped to
- * the table's [-16, 16), then the sigmoid table linearly interpolated (16 steps per unit of z). */
+ * the table's [-16, 16), then the sigmoid table linearly interpolated (2^SIG_STEP_BITS steps per unit of z: gain_kernel.py). */
 static WMR_ALWAYS_INLINE int16_t activation(int32_t acc, int32_t mult, int shift)
 {
     int32_t t;
@@ -109,8 +109,8 @@ static WMR_ALWAYS_INLINE int16_t activation(int32_t acc, int32_t mult, int shift
     t = (int32_t)(((int64_t)acc * mult) >> shift);
     t = (t < -GAIN_MLP_T_LIMIT) ? -GAIN_MLP_T_LIMIT : ((t >= GAIN_MLP_T_LIMIT) ? GAIN_MLP_T_LIMIT - 1 : t);
 #endif
-    /* k = floor(t / 2^12) indexes from the table's middle (z = 0): the same entries as
-     * (t + 2^20) >> 12 from its start, one addition fewer; f = t mod 2^12 */
+    /* k = floor(t / 2^SIG_FRAC_BITS) indexes from the table's middle (z = 0): the same entries as
+     * (t + 2^20) >> SIG_FRAC_BITS from its start, one addition fewer; f = t mod 2^SIG_FRAC_BITS */
     const int16_t *mid = &gain_mlp_sigmoid[(GAIN_MLP_SIG_ENTRIES - 1) / 2];
     /* >> of a negative value: arithmetic in GCC (its manual, "Integers implementation"), as the
      * requantisation above relies on too; the twin's numpy >> is the same floor */
@@ -145,7 +145,10 @@ static WMR_ALWAYS_INLINE int16_t activation(int32_t acc, int32_t mult, int shift
  * The same arithmetic as dot50 / smlaw_pair + activation() (the C of the portable build), so the
  * gains are the same bits (tests/firmware/test_tick_gate.py: nn_hash). The table's and the
  * stream's end addresses come from the literal pool (LDR =): every register is in use. */
-#define WMR_NN_ASM_LAYERS (GAIN_MLP_SHIFT2 > 32 && GAIN_MLP_SHIFT3 > 32 && GAIN_MLP_SIG_FRAC_BITS == 12)
+#define WMR_NN_ASM_LAYERS (GAIN_MLP_SHIFT2 > 32 && GAIN_MLP_SHIFT3 > 32)
+#define WMR_NN_STR(x) #x
+#define WMR_NN_XSTR(x) WMR_NN_STR(x)
+#define WMR_NN_FRAC WMR_NN_XSTR(GAIN_MLP_SIG_FRAC_BITS) /* the table's fraction bits, as text */
 /* t from the 64-bit product in r5 (low) : r14 (high) into r5, saturated to 21 bits */
 #if GAIN_MLP_SHIFT1 > 32
 #define WMR_NN_REQUANT1 "ssat r5, #21, r14, asr %[s1]\n\t"
@@ -159,12 +162,12 @@ static WMR_ALWAYS_INLINE int16_t activation(int32_t acc, int32_t mult, int shift
 #endif
 /* the sigmoid of t (t in %0, table middle in %1; scratch %2, %3) stored through out, as activation() */
 #define WMR_NN_SIGMOID(t, tbl, x, y)                                                              \
-    "asr " y ", " t ", #12\n\t"                                                                  \
+    "asr " y ", " t ", #" WMR_NN_FRAC "\n\t"                                                    \
     "ldr " y ", [" tbl ", " y ", lsl #1]\n\t"                                                    \
-    "ubfx " t ", " t ", #0, #12\n\t"                                                             \
+    "ubfx " t ", " t ", #0, #" WMR_NN_FRAC "\n\t"                                               \
     "rsb " x ", " y ", " y ", ror #16\n\t"                                                       \
     "smulbb " x ", " x ", " t "\n\t"                                                             \
-    "add " y ", " y ", " x ", asr #12\n\t"                                                       \
+    "add " y ", " y ", " x ", asr #" WMR_NN_FRAC "\n\t"                                         \
     "strh " y ", [%[op]], #2\n\t"
 
 __attribute__((noinline)) static void layer1_rows(const int32_t xq[GAIN_MLP_N_INPUTS], int16_t h1[GAIN_MLP_N_HIDDEN])
@@ -235,12 +238,20 @@ __attribute__((noinline)) static void layer1_rows(const int32_t xq[GAIN_MLP_N_IN
  * and M (5 words) */
 static void layer1(const float x_n[GAIN_MLP_N_INPUTS], int16_t h1[GAIN_MLP_N_HIDDEN])
 {
+    /* x_q = x_n 2^26 truncated, saturated to int32 (|x_n| from 32 on): exact, power-of-two scale */
     int32_t xq[GAIN_MLP_N_INPUTS];
     for (size_t j = 0; j < GAIN_MLP_N_INPUTS; j++) {
-        const float v = x_n[j];
-        const float c = (v > GAIN_MLP_INPUT_LIMIT) ? GAIN_MLP_INPUT_LIMIT
-                                                   : ((v < -GAIN_MLP_INPUT_LIMIT) ? -GAIN_MLP_INPUT_LIMIT : v);
-        xq[j] = (int32_t)(c * (float)(1L << GAIN_MLP_INPUT_FRAC_BITS)); /* exact, truncated */
+        float v = x_n[j];
+#if WMR_NN_DSP && GAIN_MLP_INPUT_FRAC_BITS == 26 /* INPUT_LIMIT is 2^(31 - 26): gain_kernel.py */
+        /* VCVT to fixed point truncates and saturates in one instruction */
+        __asm__("vcvt.s32.f32 %0, %0, #26" : "+t"(v));
+        memcpy(&xq[j], &v, sizeof xq[j]);
+#else
+        xq[j] = (v >= GAIN_MLP_INPUT_LIMIT)
+                    ? INT32_MAX
+                    : ((v <= -GAIN_MLP_INPUT_LIMIT) ? INT32_MIN
+                                                    : (int32_t)(v * (float)(1L << GAIN_MLP_INPUT_FRAC_BITS)));
+#endif
     }
 #if WMR_NN_ASM_LAYERS
     layer1_rows(xq, h1);

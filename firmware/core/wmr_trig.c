@@ -1,5 +1,6 @@
 #include "wmr_math.h"
 
+#include <stdbool.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -87,12 +88,14 @@ float wmr_atan2f(float y, float x)
     }
     const float ax = fabsf(x);
     const float ay = fabsf(y);
-    float a; /* the angle of (|x|, |y|), in [0, pi/2] */
-    if (ax >= ay) {
-        /* both zero: 0; both infinite: pi/4 */
-        a = atan_unit((ax == ay) ? ((ax > 0.0f) ? 1.0f : 0.0f) : ay / ax);
-    } else {
-        a = 1.57079633f - atan_unit(ax / ay);
+    /* the angle of (|x|, |y|) in [0, pi/2] from atan of the smaller over the larger (both zero:
+     * 0; both infinite: pi/4): one polynomial site, so the function stays small */
+    const bool steep = ay > ax;
+    const float num = steep ? ax : ay;
+    const float den = steep ? ay : ax;
+    float a = atan_unit((num == den) ? ((den > 0.0f) ? 1.0f : 0.0f) : num / den);
+    if (steep) {
+        a = 1.57079633f - a;
     }
     if (signbit(x)) { /* x < 0, or -0: the left half-plane, as IEEE atan2 */
         a = WMR_PI_F - a;

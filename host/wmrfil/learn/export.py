@@ -222,7 +222,7 @@ def gain_header(qm: QuantisedGainMlp, source_name: str, source_sha256: str) -> s
         _array("float", "gain_mlp_gain_max", w.gain_max, c_float, 6),
         "",
         "#ifndef WMR_GAIN_MLP_FLOAT",
-        "/* (sigmoid(z) - 0.5) 2^16 at z = -16 + k / 16 */",
+        f"/* (sigmoid(z) - 0.5) 2^16 at z = -16 + k / {1 << gk.SIG_STEP_BITS} */",
         _array("int16_t", "gain_mlp_sigmoid", gk.sigmoid_table(), str, 16),
     ]
     for n, layer in enumerate(qm.layers, start=1):

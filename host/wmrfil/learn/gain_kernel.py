@@ -3,13 +3,13 @@ the constants its header carries. docs/firmware.md derives the format and its er
 
 Per layer l and output row i (weights q int16, accumulators int32, activations int16):
 
-    layer 1:  x_q_j = trunc(clamp(x_n_j, +-INPUT_LIMIT) * 2^INPUT_FRAC_BITS)       (int32)
+    layer 1:  x_q_j = sat32(trunc(x_n_j * 2^INPUT_FRAC_BITS))  (int32, saturated: VCVT.S32.F32 #26)
               acc_i = B_i + sum_j floor(x_q_j * q_ij / 2^16)                     (SMLAWB/SMLAWT)
     layer 2, 3: acc_i = B_i + sum_j q_ij a_j                                     (SMLAD, pairs)
     all:      t_i = floor(acc_i * M_i / 2^S_l)         z_i = t_i / 2^16  (the neuron's input)
-              a_i = SIG[k] + floor((SIG[k+1] - SIG[k]) * f / 2^12),  u = clamp(t_i) + 2^20,
-                    k = u >> 12, f = u & 4095     (a_i = (sigmoid(z_i) - 0.5) 2^16, linear
-                    interpolation of the table SIG at z = -16 + k / 16)
+              a_i = SIG[k] + floor((SIG[k+1] - SIG[k]) * f / 2^13),  u = clamp(t_i) + 2^20,
+                    k = u >> 13, f = u & 8191     (a_i = (sigmoid(z_i) - 0.5) 2^16, linear
+                    interpolation of the table SIG at z = -16 + k / 8)
     gains:    k_i = gain_min_i + (gain_max_i - gain_min_i) * (0.5 + a_i / 2^16)  (float32)
 
 Only x_n = (x - mean) / std and the gain map are float (float32 in both, no contraction), so for
@@ -23,19 +23,19 @@ import numpy as np
 
 N_INPUTS = 6
 INPUT_FRAC_BITS = 26          # x_q = x_n 2^26: |x_n| < 32 fits int32
-INPUT_LIMIT = np.float32(31.0)  # |x_n| beyond 31 std saturates (the sigmoids already do)
+INPUT_LIMIT = np.float32(2.0 ** (31 - INPUT_FRAC_BITS))  # 32: from |x_n| = 32 std x_q saturates (the sigmoids already do)
 T_FRAC_BITS = 16              # t = z 2^16
 SIG_Z_MAX = 16                # the table covers z in [-16, 16]
-SIG_STEP_BITS = 4             # step 1/16
+SIG_STEP_BITS = 3             # step 1/8 (issue 14: half the flash of 1/16; docs/firmware.md)
 SIG_FRAC_BITS = T_FRAC_BITS - SIG_STEP_BITS  # 12
 T_LIMIT = SIG_Z_MAX << T_FRAC_BITS           # |t| clamped to [-2^20, 2^20 - 1]
-SIG_ENTRIES = 2 * SIG_Z_MAX * (1 << SIG_STEP_BITS) + 1  # 513
+SIG_ENTRIES = 2 * SIG_Z_MAX * (1 << SIG_STEP_BITS) + 1  # 257
 ACT_ONE = 1 << 16             # a = (sigmoid - 0.5) 2^16
 ACC_LIMIT = 2 ** 31           # |acc| must stay below this for every input (export checks it)
 
 
 def sigmoid_table() -> np.ndarray:
-    """SIG[k] = round((sigmoid(-16 + k/16) - 0.5) 2^16), clipped to int16 (513 entries)."""
+    """SIG[k] = round((sigmoid(-16 + k/8) - 0.5) 2^16), clipped to int16 (257 entries)."""
     z = -SIG_Z_MAX + np.arange(SIG_ENTRIES, dtype=np.float64) / (1 << SIG_STEP_BITS)
     v = np.rint(0.5 * np.tanh(0.5 * z) * ACT_ONE)
     return np.clip(v, -32767, 32767).astype(np.int64)
@@ -74,7 +74,7 @@ class FirmwareGainKernel:
         x32 = np.asarray(x, dtype=np.float64).astype(np.float32).reshape(-1, N_INPUTS)
         xn = (x32 - self.input_mean) / self.input_std  # float32 ops, as the C
         xn = np.clip(np.nan_to_num(xn, nan=0.0), -INPUT_LIMIT, INPUT_LIMIT)
-        a = np.trunc(xn.astype(np.float64) * (1 << INPUT_FRAC_BITS)).astype(np.int64)
+        a = np.clip(np.trunc(xn.astype(np.float64) * (1 << INPUT_FRAC_BITS)), -2.0 ** 31, 2.0 ** 31 - 1).astype(np.int64)
         out = []
         for n, layer in enumerate(self.layers):
             if n == 0:
