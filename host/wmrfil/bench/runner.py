@@ -16,8 +16,9 @@ TICK_AIM = 8_000           # instructions per 10 Hz tick, max over a 30 s PROPOS
 FIL_AIM = 1000.0           # native lockstep speed-up over real time (issue 16)
 FIL_QEMU_AIM = 50.0        # QEMU lockstep speed-up (issue 16)
 SIM_AIMS = {"kinematic": 1e7, "dynamic": 3e6}  # robot-steps/s on two cores (issue 16)
-FLASH_LIMIT, RAM_LIMIT = 65536, 20480  # firmware/config.mk
+FLASH_LIMIT, RAM_LIMIT = 65536, 8192   # firmware/config.mk, APP=control (the RAM gate: issue 14's aim)
 FLASH_AIM, RAM_AIM = 28_672, 8_192     # APP=control HIL=0 (issue 14)
+HIL_FLASH_AIM = 32_768                 # APP=control HIL=1 (issue 14)
 
 
 @dataclass(frozen=True)
@@ -113,6 +114,9 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
                      size.flash <= FLASH_AIM, f"the build's gate: {FLASH_LIMIT:,}"))
     table.add(Figure("2", "STM32 image RAM", size.ram, "B", f"<= {RAM_AIM:,}", size.ram <= RAM_AIM,
                      f"the build's gate: {RAM_LIMIT:,}"))
+    hil_size = measure_size(fw, hil=True)
+    table.add(Figure("2", "STM32 HIL image flash (APP=control, HIL=1)", hil_size.flash, "B", f"<= {HIL_FLASH_AIM:,}",
+                     hil_size.flash <= HIL_FLASH_AIM, f"RAM {hil_size.ram:,} B"))
     for name, n in size.sections.items():
         table.add(Figure("2", f"section {name}", n, "B"))
     for group, use in sorted(size.by_group().items(), key=lambda kv: -kv[1]["flash"] - kv[1]["ram"]):
