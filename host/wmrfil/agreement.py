@@ -46,7 +46,7 @@ def measure(path: str, controller: str, robot: str = "table2", target: str = "na
     # (its own firmware build), `proposed-paper` the committed firmware (fil/controller_build.py)
     case = run_case(controller, trajectory_by_name(path), Scenario(plant=PlantKind.EMULATED, robot_name=robot))
     with EmulatedRobot(target=target, robot=robot_file, build=firmware_build(controller, robot_file),
-                       link_kind="socket") as emulated:
+                       link_kind="socket", share_cpu=True) as emulated:
         with Link(emulated.link_path) as link:
             result = TrackSession.for_emulated(link, emulated).run(plan_track(path, controller))
     fil = track_metrics(result)

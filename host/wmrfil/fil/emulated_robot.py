@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..disturbances import Disturbance
+from .cpu_share import CpuShare
 from .hil import FdPort, HilError, Lockstep
 from .link_bridge import LinkBridge, wait_taken
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
@@ -98,9 +99,16 @@ class EmulatedRobot:
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
     # "pty": a pty any serial client opens (link_path is its device); "socket": a socket whose other
     # end is this process's (link_path "fd:N", for Link), without the tty layer's hand-overs and,
-    # under QEMU, without the bridge's thread
+    # under QEMU, without the bridge's thread. Under QEMU the Link must then be read at least every
+    # control period (TrackSession does): QEMU sends a byte per write, each a socket buffer of its
+    # own, and blocks the guest once a few hundred unread bytes fill the socket
     link_kind: str = "pty"
     build: FirmwareBuild | None = None  # the controller's firmware and link parameters (None: as committed)
+    # the firmware process and the thread that starts the robot (and ticks it) on one CPU
+    # (fil/cpu_share.py); for a lockstep ticked by that thread, not for one of several robots in parallel
+    share_cpu: bool = False
+    link_key: bytes | None = None  # provisioned over the HIL (debug) port at start: a signed link
+    param_path: Path | None = None  # native: the firmware's persistent record (parameters, key block)
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
@@ -110,6 +118,9 @@ class EmulatedRobot:
         if self.pd_rate_hz is None:
             assert self.robot.wheel_loop is not None
             self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
+        if self.link_key is not None and self.target == "python":
+            raise EmulatorError("the firmware's Python twin has no signed link: use --emulator native or qemu "
+                                "with a key")
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
         if self.link_kind not in LINK_KINDS:
@@ -127,6 +138,7 @@ class EmulatedRobot:
         self.lockstep: Lockstep | None = None
         self.link_bridge: LinkBridge | None = None  # QEMU's link on a pty (fil/link_bridge.py)
         self._before_sample: Callable[[], None] | None = None  # QEMU's link on a socket: wait_taken
+        self._cpu_share: CpuShare | None = None
         self.slipped_s = 0.0  # firmware time a paced robot let slip because its host stalled
         self.error: BaseException | None = None
 
@@ -158,11 +170,16 @@ class EmulatedRobot:
         a = self.plant_params.a
         plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
         hil_fd = FIRMWARES[self.target](self)
+        if self.share_cpu and self._proc is not None:
+            self._cpu_share = CpuShare(self._proc.pid)
         bridge = self.link_bridge
         self.lockstep = Lockstep(FdPort(hil_fd), plant, self.base_period,
                                  before_sample=bridge.flush if bridge is not None else self._before_sample)
         if self.link_fd is None:
             self._configure()
+        if self.link_key is not None:  # after the configuration, which goes unsigned
+            from ..signing.provision import PortRequester, provision
+            provision(PortRequester(self.lockstep.port, timeout=10.0), self.link_key)
         return self
 
     def _link_pty(self) -> int:
@@ -194,7 +211,8 @@ class EmulatedRobot:
         link_fd = self._link_pty()
         hil_fd, theirs_fd = self._socket_pair()
         binary = self.firmware_path or build_firmware("native", self.pd_rate_hz, self._header_dir)
-        self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}"],
+        storage = ["--params", str(self.param_path)] if self.param_path is not None else []
+        self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}", *storage],
                                       pass_fds=(link_fd, theirs_fd), stdout=subprocess.DEVNULL,
                                       stderr=subprocess.PIPE)
         # the child has them now; closing ours lets a dead firmware show as a hang-up
@@ -256,6 +274,8 @@ class EmulatedRobot:
         raise EmulatorError(f"could not connect to QEMU's {what} socket")
 
     def close(self) -> None:
+        if self._cpu_share is not None:
+            self._cpu_share.release()
         self._stop.set()
         if self._pacer:
             self._pacer.join(timeout=5)
@@ -299,7 +319,9 @@ class EmulatedRobot:
             self.lockstep.run(ticks)
         except HilError as exc:
             self._check_alive()
-            raise EmulatorError(str(exc)) from None
+            hint = (" (QEMU blocks when its link socket fills: the link was not read for a while?)"
+                    if self.target == "qemu" and self.link_kind == "socket" else "")
+            raise EmulatorError(f"{exc}{hint}") from None
 
     def run_paced(self, speed: float = 1.0) -> None:
         """Tick in a background thread at `speed` times real time until close()."""
@@ -307,6 +329,8 @@ class EmulatedRobot:
             raise EmulatorError(f"speed must be > 0, got {speed}")
 
         pacer = Pacer(self.base_period, speed)
+        if self._cpu_share is not None:  # the pacer thread ticks from now on, not the one pinned
+            self._cpu_share.release()
 
         def loop() -> None:
             try:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from ..protocol import FrameDecoder, HilActuator, HilSensor, encode_frame
+from ..protocol.messages import HIL_SAMPLE_TIMEOUT_MS
 from .motor_plant import MotorLevelPlant
 from ..errors import WmrError
 
@@ -31,8 +32,10 @@ class FdPort:
         self._seq = 0
         os.set_blocking(fd, False)
 
-    def send(self, msg) -> None:  # type: ignore[no-untyped-def]
-        data = encode_frame(msg, self._seq)
+    def send(self, msg, sign=None) -> int:  # type: ignore[no-untyped-def]
+        """Write one frame (signed by `sign`, if given); returns its sequence number."""
+        seq = self._seq
+        data = encode_frame(msg, seq, sign)
         self._seq = (self._seq + 1) & 0xFF
         view = memoryview(data)
         while view:
@@ -44,6 +47,7 @@ class FdPort:
             except OSError as exc:
                 raise HilError(f"{self.name} port: write failed (firmware gone?): {exc}") from None
             view = view[n:]
+        return seq
 
     def receive(self, timeout: float) -> list:  # type: ignore[type-arg]
         ready, _, _ = select.select([self.fd], [], [], timeout)
@@ -61,9 +65,8 @@ class FdPort:
 
 
 # The firmware's bound on the wall time between HIL samples while the wheels may turn: past it, it
-# stops them and raises HIL_TIMEOUT (app_main.c HIL_SAMPLE_TIMEOUT_MS; tests/fil/test_hil_timeout.py
-# holds the two equal until the protocol definition carries it).
-HIL_SAMPLE_TIMEOUT_S = 2.0
+# stops them and raises HIL_TIMEOUT (protocol/wmr.toml hil_sample_timeout_ms).
+HIL_SAMPLE_TIMEOUT_S = HIL_SAMPLE_TIMEOUT_MS / 1000
 BOOT_RESEND_S = 0.2  # the first HIL sample is resent this often until the firmware answers
 
 
