@@ -15,10 +15,10 @@ MEMORY
 }
 
 /* The stack: the worst case from -fstack-usage along the call graph, interrupts nested on top
- * (tools/stack_depth.py, run by `make stm32f4`, fails when it does not fit) is 2,200 B for the
- * control app and 2,480 B for the largest bench app (tickbench); 3,328 B leaves the control app
- * 1,128 B (51 %) for what the analysis cannot see (library leaf functions counted as 0) and for
- * the signed link's verification in the frame path (issue 15). */
+ * (tools/stack_depth.py, run by `make stm32f4`, fails when it does not fit) is 2,720 B for the
+ * control app (with the signed link's gate in the frame path) and 2,512 B for the largest bench
+ * app (tickbench); 3,328 B leaves the control app 608 B (22 %) for what the analysis cannot see
+ * (library leaf functions counted as 0). tests/firmware/test_budget.py fails under 15 %. */
 STACK_SIZE = 3328;
 
 SECTIONS
