@@ -101,3 +101,15 @@ def test_compiled_advance_equals_the_python_reference():
             assert fast.state == slow.state
             assert fast.encoder_counts() == slow.encoder_counts()
         assert abs(fast.state.x) + abs(fast.state.psi) > 0.01  # it moved
+
+
+def test_the_compiled_plant_is_ready_before_the_first_step():
+    # A first-call JIT inside the first lockstep step stalled the samples for seconds and tripped
+    # the firmware's 2 s HIL sample timeout (the wheel test's twin track, on a loaded machine).
+    import subprocess
+    import sys
+    code = ("from wmrfil.fil import motor_plant as m\n"
+            "m.MotorLevelPlant()\n"
+            "print(len(m._advance_rk4.signatures))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120)
+    assert out.stdout.strip() == "1"

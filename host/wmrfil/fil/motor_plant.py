@@ -139,6 +139,10 @@ class MotorLevelPlant:
                       kinematic_amp=dist.kinematic_amp, lateral_slip_gain=dist.lateral_slip_gain,
                       dynamic_amp=dist.dynamic_amp)
         self._constants = np.array([values[k] for k in _CONSTANTS], dtype=float)
+        # Compile (or load from numba's cache) here, before the firmware starts: a first-call JIT
+        # inside the first lockstep step stalls the samples for seconds while the wheels may turn,
+        # and the firmware's HIL sample timeout (2 s of its clock) stops the run.
+        _advance_rk4(np.zeros(7), 0.0, 0.0, 0.0, 0.0, 0, self._constants)
 
     # -- physics -------------------------------------------------------------------------------
     def wheel_speeds(self, u: float, w: float) -> tuple[float, float]:
