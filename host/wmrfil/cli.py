@@ -296,6 +296,8 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .signing.keyfile import key_for_link
     from .track import TrackAborted, TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
     from .fil.controller_build import firmware_build
+    if args.controller is None:  # the best the robot can run: the Python twin runs the committed firmware only
+        args.controller = "proposed-paper" if not args.port and args.emulator == "python" else "proposed"
     plan = plan_track(args.trajectory, args.controller, args.duration)
     key = key_for_link(args.key)
     robot_file = load_robot(args.robot)
@@ -368,8 +370,9 @@ def cmd_identify(args: argparse.Namespace) -> int:
         raise UsageError("identify run writes its log with --log FILE.csv|FILE.mcap (--out is fit's robot file)")
     robot_file = load_robot(args.robot)
     excitation = Excitation(duration=args.duration, seed=int(args.seed), radius=args.radius)
-    progress = None if args.quiet else (lambda f: print(f"\r  identify run [{'#' * int(f * 30):<30s}] {f:4.0%}",
-                                                          end="", file=sys.stderr, flush=True))
+    from .progress import ProgressDisplay
+    display = ProgressDisplay(enabled=not args.quiet)  # the one TTY-aware progress line
+    progress = None if args.quiet else (lambda f: display.show("identify", f, f"{f * args.duration:5.1f} s"))
     if args.port and args.noise:
         raise UsageError("--noise is for the emulated robot (a real robot brings its own)")
     with _open_robot(args, robot_file) as robot, robot.open_link() as link:
@@ -383,8 +386,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
                                  tick=robot.step if lockstep else None, duty_at=robot.duty_at if lockstep else None,
                                  progress=progress)
         finally:
-            if progress:
-                print(file=sys.stderr)
+            display.close()
     log = with_speed_noise(log, args.noise, int(args.seed))
     out = args.log or "identify.csv"
     write_identify_log(log, out, robot_file.a)
@@ -660,9 +662,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
     p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")
     _add_port_args(p)
-    p.add_argument("--controller", choices=["proposed", "proposed-paper", "kinematic"], default="proposed",
-                   help="proposed: the improved controller, on an emulated robot built with the robot's own "
-                        "network (models/ROBOT/); proposed-paper: the paper's, the committed firmware")
+    p.add_argument("--controller", choices=["proposed", "proposed-paper", "kinematic"], default=None,
+                   help="proposed (default): the improved controller, on an emulated robot built with the robot's "
+                        "own network (models/ROBOT/); proposed-paper: the paper's, the committed firmware (the "
+                        "default with --emulator python: the twin runs the committed firmware only)")
     p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
     p.add_argument("--duration", type=duration_s, default=None)
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run log: telemetry, the point h (and the true h when emulated)")
