@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from ..protocol import FrameDecoder
+from .link_bridge import write_all
 from ..protocol.messages import CONTROL_PERIOD_S
 
 FAULT_KINDS = ("none", "echo", "noise", "drop", "duplicate", "delay", "reorder", "partial", "silence")
@@ -248,15 +249,5 @@ class FaultyLink:
                 self.counts.echoed_bytes += len(data)
 
     def _write(self, fd: int, data: bytes) -> None:
-        import select
         with self._lock:
-            view = memoryview(data)
-            while view:
-                try:
-                    n = os.write(fd, view)
-                except BlockingIOError:
-                    select.select([], [fd], [], 0.5)
-                    continue
-                except OSError:
-                    return
-                view = view[n:]
+            write_all(fd, data)

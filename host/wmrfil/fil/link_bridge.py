@@ -31,6 +31,20 @@ TAKE_TIMEOUT_S = 5.0  # QEMU takes a byte per guest read (microseconds); this lo
 HOST_WRITE_WAIT_S = 0.1  # a host pty that takes nothing for this long loses the guest's bytes
 
 
+def write_all(fd: int, data: bytes, give_up_after: float | None = None) -> None:
+    """Every byte to a non-blocking fd, waiting while it is full; with `give_up_after` (seconds)
+    what it has not taken by then is dropped, and so is the rest when the peer is gone (OSError)."""
+    view = memoryview(data)
+    deadline = None if give_up_after is None else time.monotonic() + give_up_after
+    while view and (deadline is None or time.monotonic() < deadline):
+        try:
+            view = view[os.write(fd, view):]
+        except BlockingIOError:
+            select.select([], [fd], [], 0.1)
+        except OSError:
+            return
+
+
 def _unsent(sock_fd: int) -> int:
     """Bytes written to the socket that the peer has not read yet."""
     return int(struct.unpack("i", fcntl.ioctl(sock_fd, termios.TIOCOUTQ, b"\0\0\0\0"))[0])
@@ -72,14 +86,7 @@ class LinkBridge:
                 return
             if not data:
                 return
-            view = memoryview(data)
-            while view:
-                try:
-                    view = view[os.write(self.sock_fd, view):]
-                except BlockingIOError:
-                    select.select([], [self.sock_fd], [], 0.1)
-                except OSError:
-                    return
+            write_all(self.sock_fd, data)
 
     def flush(self) -> None:
         """Everything the host wrote before this call is in the guest when it returns."""
@@ -110,12 +117,4 @@ class LinkBridge:
     def _to_host(self, data: bytes) -> None:
         """The guest's bytes to the host's pty; what it cannot take within a moment is lost, as on
         a serial line nobody reads (waiting longer would stop the host-to-guest direction too)."""
-        view = memoryview(data)
-        deadline = time.monotonic() + HOST_WRITE_WAIT_S
-        while view and time.monotonic() < deadline:
-            try:
-                view = view[os.write(self.pty_master, view):]
-            except BlockingIOError:
-                select.select([], [self.pty_master], [], HOST_WRITE_WAIT_S)
-            except OSError:
-                return
+        write_all(self.pty_master, data, give_up_after=HOST_WRITE_WAIT_S)
