@@ -16,6 +16,7 @@
 # GAIN_HEADER_DIR= (every build): a folder whose gain_mlp.h (and proposed_options.h, if it has
 #             one) replace generated/'s: the export's error measurement, and the firmware built
 #             for one robot's improved controller (host/wmrfil/fil/controller_build.py)
+#   abi-layout, clock-sim  the tests' host-side check programs (see their section below)
 #   cppcheck  static analysis of everything here (CPPCHECK_DIRS= fewer folders); fails on any finding
 #   fuzz      the signed-link verifier's fuzzer (crypto/) and the protocol fuzzers (proto/)
 #   clean
@@ -37,6 +38,7 @@ include config.mk
 
 .DEFAULT_GOAL := all
 .PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib hostcodec \
+        abi-layout clock-sim \
         cppcheck \
         fuzz clean boards FORCE
 
@@ -119,12 +121,12 @@ STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -fstack-usage -ff
                 -fdata-sections -fno-common -DWMR_HIL=$(HIL) -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 \
                 $(PROTO_INCLUDES) \
                 $(APP_CFLAGS)
-# The image is built for speed (OPT_STM32) only where the control tick spends its instructions
-# (the core and the frame's CRC and COBS: `make tick-check`, the profile in host-tool bench) and
-# for size (OPT_STM32_COLD, after it on the command line) everywhere else: the cold code (frame
-# handling, parameters, set-up) is most of the flash. Measured: -3.2 KB flash, +107 instructions
-# per tick against -O2 everywhere (docs/firmware.md).
-STM32_HOT_SRC ?= $(CORE_SRC) $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
+# The image is built for speed (OPT_STM32) only where it pays in the control tick's instructions
+# and for size (OPT_STM32_COLD, after it on the command line) everywhere else. Measured (issue 14,
+# docs/firmware.md): -O2 pays in the gain kernel, the frame's CRC and COBS and the kinematic law;
+# the rest of the core at -Os takes 900 B less flash than at -O2 and even 66 instructions fewer
+# a tick (the trigonometry is shorter at -Os).
+STM32_HOT_SRC ?= core/kinematic.c core/nn_gains.c $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
 OPT_STM32_COLD ?= -Os
 stm32_opt = $(if $(filter $(1),$(STM32_HOT_SRC)),,$(OPT_STM32_COLD))
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
@@ -265,6 +267,22 @@ $(HOSTCODEC_DIR)/%.o: %.c $(HOSTCODEC_DIR)/.flags
 $(HOSTCODEC_DIR)/.flags: FORCE
 	@mkdir -p $(@D)
 	@echo '$(CC_NATIVE) $(HOSTCODEC_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(HOSTCODEC_CFLAGS)' > $@
+
+# ---- the tests' host-side check programs (so pytest names no source and no flag) -------
+#   abi-layout LAYOUT_SRC=F OUT=EXE   a program printing sizeof/offsetof of the core's structs
+#                                     (tests/firmware/test_abi.py writes F from tests/core_abi.py)
+#   clock-sim BOARD=B SIM_DIR=D OUT=EXE  targets/stm32f4's clock.c and watchdog.c against D's
+#                                     simulated RCC (tests/robot/test_clock_tree.py)
+CHECK_PROGRAM_CFLAGS := -std=c99 -Wall -Wextra -Werror -O1 -g
+abi-layout:
+	@test -n "$(LAYOUT_SRC)" -a -n "$(OUT)" || { echo "abi-layout: give LAYOUT_SRC=file.c OUT=exe"; exit 2; }
+	$(Q)$(CC_NATIVE) $(CHECK_PROGRAM_CFLAGS) -Icore -Igenerated -o $(OUT) $(LAYOUT_SRC)
+
+CLOCK_SRC := targets/stm32f4/clock.c targets/stm32f4/watchdog.c
+clock-sim:
+	@test -n "$(SIM_DIR)" -a -n "$(OUT)" || { echo "clock-sim: give BOARD=name SIM_DIR=dir OUT=exe"; exit 2; }
+	$(Q)$(CC_NATIVE) $(CHECK_PROGRAM_CFLAGS) -fsanitize=address,undefined -include $(SIM_DIR)/fake_rcc.h \
+	  -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 $(CLOCK_SRC) $(SIM_DIR)/clock_sim.c -o $(OUT)
 
 # ---- static analysis -------------------------------------------------------------------
 CPPCHECK_DIRS ?= core crypto hal app config targets tests $(wildcard generated/*.h)

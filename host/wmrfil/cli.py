@@ -296,12 +296,14 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .signing.keyfile import key_for_link
     from .track import TrackAborted, TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
     from .fil.controller_build import firmware_build
+    if args.controller is None:  # the best the robot can run: the Python twin runs the committed firmware only
+        args.controller = "proposed-paper" if not args.port and args.emulator == "python" else "proposed"
     plan = plan_track(args.trajectory, args.controller, args.duration)
     key = key_for_link(args.key)
     robot_file = load_robot(args.robot)
     # an emulated robot runs the controller's own firmware build; a real one the firmware flashed on it
     if not args.port:
-        robot_file.motor_robot()  # not emulatable: says why, before a firmware is built for it
+        robot_file.motor_robot()  # a robot that cannot be emulated says why before its firmware is built
     build = None if args.port else firmware_build(args.controller, robot_file)
     if args.controller != "kinematic":
         _warn(model_warning(build.model if build and build.model else model_path(), robot_file))
@@ -351,11 +353,14 @@ def cmd_identify(args: argparse.Namespace) -> int:
         base_spec = args.base or log.robot or "table2"
         base = load_robot(base_spec)
         result = fit_log(log, base)
-        print(result.table(base.derived_alpha() if args.compare else None))
+        from .identify.motor_fit import truth_of
+        compare_motor = args.compare and base.physical is not None
+        print(result.table(base.derived_alpha() if args.compare else None, truth_of(base) if compare_motor else None))
         if args.out:
             name = args.name or Path(args.out).stem
             Path(args.out).write_text(identified_robot_text(base, base_spec, result, name, args.fit_log))
-            print(f"wrote {args.out} (robot '{name}': {base.name} with the identified alpha)")
+            what = "alpha and motor constants" if result.motor is not None else "alpha"
+            print(f"wrote {args.out} (robot '{name}': {base.name} with the identified {what})")
         return 0
     from .identify.excitation import CONTROL_PERIOD, Excitation, run_excitation, with_speed_noise, write_identify_log
     from .robots.check import mismatch_warning
@@ -365,8 +370,9 @@ def cmd_identify(args: argparse.Namespace) -> int:
         raise UsageError("identify run writes its log with --log FILE.csv|FILE.mcap (--out is fit's robot file)")
     robot_file = load_robot(args.robot)
     excitation = Excitation(duration=args.duration, seed=int(args.seed), radius=args.radius)
-    progress = None if args.quiet else (lambda f: print(f"\r  identify run [{'#' * int(f * 30):<30s}] {f:4.0%}",
-                                                          end="", file=sys.stderr, flush=True))
+    from .progress import ProgressDisplay
+    display = ProgressDisplay(enabled=not args.quiet)  # the one TTY-aware progress line
+    progress = None if args.quiet else (lambda f: display.show("identify", f, f"{f * args.duration:5.1f} s"))
     if args.port and args.noise:
         raise UsageError("--noise is for the emulated robot (a real robot brings its own)")
     with _open_robot(args, robot_file) as robot, robot.open_link() as link:
@@ -380,8 +386,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
                                  tick=robot.step if lockstep else None, duty_at=robot.duty_at if lockstep else None,
                                  progress=progress)
         finally:
-            if progress:
-                print(file=sys.stderr)
+            display.close()
     log = with_speed_noise(log, args.noise, int(args.seed))
     out = args.log or "identify.csv"
     write_identify_log(log, out, robot_file.a)
@@ -657,9 +662,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("track", help="track a path on the robot (or, with no --port, on the emulated robot)")
     p.add_argument("trajectory", help="circle, lemniscate, line, step, or FILE.csv (columns t,x,y; streamed)")
     _add_port_args(p)
-    p.add_argument("--controller", choices=["proposed", "proposed-paper", "kinematic"], default="proposed",
-                   help="proposed: the improved controller, on an emulated robot built with the robot's own "
-                        "network (models/ROBOT/); proposed-paper: the paper's, the committed firmware")
+    p.add_argument("--controller", choices=["proposed", "proposed-paper", "kinematic"], default=None,
+                   help="proposed (default): the improved controller, on an emulated robot built with the robot's "
+                        "own network (models/ROBOT/); proposed-paper: the paper's, the committed firmware (the "
+                        "default with --emulator python: the twin runs the committed firmware only)")
     p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
     p.add_argument("--duration", type=duration_s, default=None)
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run log: telemetry, the point h (and the true h when emulated)")
