@@ -296,8 +296,8 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .signing.keyfile import key_for_link
     from .track import TrackAborted, TrackSession, last_window_rms, plan_track, track_metrics, write_track_log
     from .fil.controller_build import firmware_build
-    if args.controller is None:  # the best the robot can run: the Python twin runs the committed firmware only
-        args.controller = "proposed-paper" if not args.port and args.emulator == "python" else "proposed"
+    if args.controller is None:  # the improved controller, on every emulator (the twin runs its build too)
+        args.controller = "proposed"
     plan = plan_track(args.trajectory, args.controller, args.duration)
     key = key_for_link(args.key)
     robot_file = load_robot(args.robot)
@@ -664,8 +664,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_port_args(p)
     p.add_argument("--controller", choices=["proposed", "proposed-paper", "kinematic"], default=None,
                    help="proposed (default): the improved controller, on an emulated robot built with the robot's "
-                        "own network (models/ROBOT/); proposed-paper: the paper's, the committed firmware (the "
-                        "default with --emulator python: the twin runs the committed firmware only)")
+                        "own network (models/ROBOT/); proposed-paper: the paper's, the committed firmware")
     p.add_argument("--disturbance", default="none", help="of the emulated plant (as for sim)")
     p.add_argument("--duration", type=duration_s, default=None)
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run log: telemetry, the point h (and the true h when emulated)")
