@@ -12,7 +12,7 @@
 #   hostcodec the frame codec's COBS and CRC-32C (proto/) as a shared library: the host's compiled
 #             framing (host/wmrfil/protocol/ccodec.py loads it with ctypes)
 #   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests and the
-#             export's error measurement: CORELIB_SRC= a subset, GAIN_MLP_FLOAT=1 the float weights
+#             export's error measurement (all of core/); GAIN_MLP_FLOAT=1 the float weights
 # GAIN_HEADER_DIR= (every build): a folder whose gain_mlp.h (and proposed_options.h, if it has
 #             one) replace generated/'s: the export's error measurement, and the firmware built
 #             for one robot's improved controller (host/wmrfil/fil/controller_build.py)
@@ -226,13 +226,12 @@ $(APP_TEST_DIR)/.flags: FORCE
 
 # ---- core as a shared library for ctypes -----------------------------------------------
 LIB_DIR := $(BUILD)/lib
-CORELIB_SRC ?= $(CORE_SRC)
 LIB_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC \
               $(if $(GAIN_MLP_FLOAT),-DWMR_GAIN_MLP_FLOAT)
 
 corelib: $(LIB_DIR)/libwmrcore.so
 
-$(LIB_DIR)/libwmrcore.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(CORELIB_SRC)) $(LIB_DIR)/.flags
+$(LIB_DIR)/libwmrcore.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(CORE_SRC)) $(LIB_DIR)/.flags
 	@echo "  LD $@"
 	$(Q)$(CC_NATIVE) -shared -o $@ $(filter %.o,$^) -lm
 

@@ -9,11 +9,9 @@ from pathlib import Path
 from core_abi import MRAC_MODES as MODES, Mat2, bind  # noqa: F401  (MODES: the tests' name)
 from wmrfil.learn.export import compile_core_library
 
-SOURCES = ("nn_gains.c", "mrac.c", "proposed_ctl.c", "kinematic.c", "limiter.c", "wmr_trig.c")
-
 
 def load(out: Path, header_dir: Path | None = None, float_weights: bool = False) -> ctypes.CDLL:
-    return bind(ctypes.CDLL(str(compile_core_library(out, header_dir, float_weights, SOURCES))))
+    return bind(ctypes.CDLL(str(compile_core_library(out, header_dir, float_weights))))
 
 
 def mat2(m) -> Mat2:  # type: ignore[no-untyped-def]

@@ -303,23 +303,18 @@ def proposed_options_header(law_hedge: bool, dead_zone_m: float, exact_feedforwa
 
 # ---- the C inference, compiled and run -----------------------------------------------------------
 
-CORE_SOURCES = ("nn_gains.c",)
-
-
-def compile_core_library(out: Path, header_dir: Path | None = None, float_weights: bool = False,
-                         sources: tuple[str, ...] = CORE_SOURCES) -> Path:
-    """firmware/core sources as a shared library (firmware/Makefile's corelib target, its flags),
-    with gain_mlp.h taken from header_dir first; built under out's folder, copied to out."""
+def compile_core_library(out: Path, header_dir: Path | None = None, float_weights: bool = False) -> Path:
+    """firmware/core as a shared library (firmware/Makefile's corelib target: its sources and its
+    flags, nothing chosen here), with gain_mlp.h taken from header_dir first; built under out's
+    folder, copied to out."""
     if shutil.which("make") is None or (shutil.which("gcc") is None and shutil.which("cc") is None):
         raise ExportError("make and a C compiler (gcc) are needed: the export measures the error of the C "
                           "inference (tools/bootstrap installs them)")
     firmware = firmware_dir()
-    missing = [s for s in sources if not (firmware / "core" / s).is_file()]
-    if missing:
-        raise ExportError(f"firmware sources not found: {', '.join(str(firmware / 'core' / s) for s in missing)}")
+    if not (firmware / "Makefile").is_file():
+        raise ExportError(f"firmware sources not found: {firmware / 'Makefile'}")
     build = Path(out).resolve().parent / f"{Path(out).stem}-build"
     cmd = ["make", "-s", "-C", str(firmware), "corelib", f"BUILD={build}",
-           "CORELIB_SRC=" + " ".join(f"core/{s}" for s in sources),
            *([f"GAIN_HEADER_DIR={Path(header_dir).resolve()}"] if header_dir else []),
            *(["GAIN_MLP_FLOAT=1"] if float_weights else [])]
     proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
