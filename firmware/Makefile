@@ -11,8 +11,8 @@
 #             (proto/Makefile)
 #   hostcodec the frame codec's COBS and CRC-32C (proto/) as a shared library: the host's compiled
 #             framing (host/wmrfil/protocol/ccodec.py loads it with ctypes)
-#   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests and the
-#             export's error measurement (all of core/); GAIN_MLP_FLOAT=1 the float weights
+#   corelib   core/ as a shared library (no sanitizers) for the pytest equivalence tests; gainlib
+#             the gain MLP alone for the export's error measurement; GAIN_MLP_FLOAT=1 the float weights
 # GAIN_HEADER_DIR= (every build): a folder whose gain_mlp.h (and proposed_options.h, if it has
 #             one) replace generated/'s: the export's error measurement, and the firmware built
 #             for one robot's improved controller (host/wmrfil/fil/controller_build.py)
@@ -37,7 +37,7 @@
 include config.mk
 
 .DEFAULT_GOAL := all
-.PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib hostcodec \
+.PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib gainlib hostcodec \
         abi-layout clock-sim \
         cppcheck \
         fuzz clean boards FORCE
@@ -229,9 +229,18 @@ LIB_DIR := $(BUILD)/lib
 LIB_CFLAGS := $(COMMON_CFLAGS) $(OPT_NATIVE) -fPIC \
               $(if $(GAIN_MLP_FLOAT),-DWMR_GAIN_MLP_FLOAT)
 
+# gainlib: the gain MLP alone, all the export's error measurement calls (compiling all of core
+# there cost the export a third of its time)
+GAINLIB_SRC := core/nn_gains.c
+
 corelib: $(LIB_DIR)/libwmrcore.so
+gainlib: $(LIB_DIR)/libwmrgain.so
 
 $(LIB_DIR)/libwmrcore.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(CORE_SRC)) $(LIB_DIR)/.flags
+	@echo "  LD $@"
+	$(Q)$(CC_NATIVE) -shared -o $@ $(filter %.o,$^) -lm
+
+$(LIB_DIR)/libwmrgain.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(GAINLIB_SRC)) $(LIB_DIR)/.flags
 	@echo "  LD $@"
 	$(Q)$(CC_NATIVE) -shared -o $@ $(filter %.o,$^) -lm
 

@@ -11,7 +11,7 @@ from wmrfil.learn.export import compile_core_library
 
 
 def load(out: Path, header_dir: Path | None = None, float_weights: bool = False) -> ctypes.CDLL:
-    return bind(ctypes.CDLL(str(compile_core_library(out, header_dir, float_weights))))
+    return bind(ctypes.CDLL(str(compile_core_library(out, header_dir, float_weights, target="corelib"))))
 
 
 def mat2(m) -> Mat2:  # type: ignore[no-untyped-def]

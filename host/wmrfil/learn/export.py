@@ -303,10 +303,11 @@ def proposed_options_header(law_hedge: bool, dead_zone_m: float, exact_feedforwa
 
 # ---- the C inference, compiled and run -----------------------------------------------------------
 
-def compile_core_library(out: Path, header_dir: Path | None = None, float_weights: bool = False) -> Path:
-    """firmware/core as a shared library (firmware/Makefile's corelib target: its sources and its
-    flags, nothing chosen here), with gain_mlp.h taken from header_dir first; built under out's
-    folder, copied to out."""
+def compile_core_library(out: Path, header_dir: Path | None = None, float_weights: bool = False,
+                         target: str = "gainlib") -> Path:
+    """A firmware/Makefile library target (`gainlib`: the gain MLP; `corelib`: all of core/), its
+    sources and flags chosen by the Makefile alone, with gain_mlp.h taken from header_dir first;
+    built under out's folder, copied to out."""
     if shutil.which("make") is None or (shutil.which("gcc") is None and shutil.which("cc") is None):
         raise ExportError("make and a C compiler (gcc) are needed: the export measures the error of the C "
                           "inference (tools/bootstrap installs them)")
@@ -314,13 +315,13 @@ def compile_core_library(out: Path, header_dir: Path | None = None, float_weight
     if not (firmware / "Makefile").is_file():
         raise ExportError(f"firmware sources not found: {firmware / 'Makefile'}")
     build = Path(out).resolve().parent / f"{Path(out).stem}-build"
-    cmd = ["make", "-s", "-C", str(firmware), "corelib", f"BUILD={build}",
+    cmd = ["make", "-s", "-C", str(firmware), target, f"BUILD={build}",
            *([f"GAIN_HEADER_DIR={Path(header_dir).resolve()}"] if header_dir else []),
            *(["GAIN_MLP_FLOAT=1"] if float_weights else [])]
     proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if proc.returncode != 0:
         raise ExportError(f"compiling the C inference failed:\n{(proc.stderr or proc.stdout).strip()}")
-    shutil.copyfile(build / "lib" / "libwmrcore.so", out)
+    shutil.copyfile(build / "lib" / {"gainlib": "libwmrgain.so", "corelib": "libwmrcore.so"}[target], out)
     return Path(out)
 
 
