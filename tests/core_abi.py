@@ -53,7 +53,7 @@ class PdState(Structure):
 
 class Odometry(Structure):
     C_TYPE = "wmr_odometry_t"
-    _fields_ = [("x", c_float), ("y", c_float), ("psi", c_float), ("counts_left", c_uint32),
+    _fields_ = [("x_c", c_float), ("y_c", c_float), ("psi", c_float), ("counts_left", c_uint32),
                 ("counts_right", c_uint32)]
 
 
@@ -99,8 +99,8 @@ class ProposedParams(Structure):
 
 class ProposedInputs(Structure):
     C_TYPE = "wmr_proposed_ctl_inputs_t"
-    _fields_ = [("x_h", c_float), ("y_h", c_float), ("psi", c_float), ("x_d", c_float),
-                ("y_d", c_float), ("psi_d", c_float), ("xd_dot", c_float), ("yd_dot", c_float)]
+    _fields_ = [("x_h", c_float), ("y_h", c_float), ("psi", c_float), ("x_ref", c_float),
+                ("y_ref", c_float), ("psi_ref", c_float), ("x_ref_dot", c_float), ("y_ref_dot", c_float)]
 
 
 class ProposedFaults(Structure):

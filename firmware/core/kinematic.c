@@ -16,7 +16,7 @@ bool wmr_kinematic_params_valid(const wmr_kin_gains_t *gains, float a)
 }
 
 /* One body for both entry points, inlined into each (no call on the tick's path). */
-static inline wmr_body_vel_t law(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
+static inline wmr_body_vel_t law(float x_e, float y_e, float psi, float x_ref_dot, float y_ref_dot,
                                  const wmr_kin_gains_t *gains, float a, float correction[2])
 {
     wmr_body_vel_t cmd = {0.0f, 0.0f};
@@ -27,8 +27,8 @@ static inline wmr_body_vel_t law(float x_e, float y_e, float psi, float xd_dot, 
     }
     correction[0] = gains->lx * wmr_tanhf(gains->kx / gains->lx * x_e);
     correction[1] = gains->ly * wmr_tanhf(gains->ky / gains->ly * y_e);
-    const float px = xd_dot + correction[0];
-    const float py = yd_dot + correction[1];
+    const float px = x_ref_dot + correction[0];
+    const float py = y_ref_dot + correction[1];
     float s;
     float c;
     wmr_sincosf(psi, &s, &c);
@@ -37,15 +37,15 @@ static inline wmr_body_vel_t law(float x_e, float y_e, float psi, float xd_dot, 
     return cmd;
 }
 
-wmr_body_vel_t wmr_kinematic_law(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
+wmr_body_vel_t wmr_kinematic_law(float x_e, float y_e, float psi, float x_ref_dot, float y_ref_dot,
                                  const wmr_kin_gains_t *gains, float a)
 {
     float correction[2];
-    return law(x_e, y_e, psi, xd_dot, yd_dot, gains, a, correction);
+    return law(x_e, y_e, psi, x_ref_dot, y_ref_dot, gains, a, correction);
 }
 
-wmr_body_vel_t wmr_kinematic_law_correction(float x_e, float y_e, float psi, float xd_dot, float yd_dot,
+wmr_body_vel_t wmr_kinematic_law_correction(float x_e, float y_e, float psi, float x_ref_dot, float y_ref_dot,
                                             const wmr_kin_gains_t *gains, float a, float correction[2])
 {
-    return law(x_e, y_e, psi, xd_dot, yd_dot, gains, a, correction);
+    return law(x_e, y_e, psi, x_ref_dot, y_ref_dot, gains, a, correction);
 }

@@ -13,11 +13,11 @@ int32_t wmr_count_delta(uint32_t now, uint32_t before)
     return -(int32_t)(~diff) - 1;
 }
 
-void wmr_odometry_init(wmr_odometry_t *odo, float x, float y, float psi, uint32_t counts_left,
+void wmr_odometry_init(wmr_odometry_t *odo, float x_c, float y_c, float psi, uint32_t counts_left,
                        uint32_t counts_right)
 {
-    odo->x = x;
-    odo->y = y;
+    odo->x_c = x_c;
+    odo->y_c = y_c;
     odo->psi = wmr_wrap_angle(psi);
     odo->counts_left = counts_left;
     odo->counts_right = counts_right;
@@ -38,8 +38,8 @@ wmr_body_vel_t wmr_odometry_update(wmr_odometry_t *odo, const wmr_encoder_config
     float s;
     float c;
     wmr_sincosf(heading_mid, &s, &c);
-    odo->x += ds * c;
-    odo->y += ds * s;
+    odo->x_c += ds * c;
+    odo->y_c += ds * s;
     odo->psi = wmr_wrap_angle(odo->psi + dpsi);
     odo->counts_left = counts_left;
     odo->counts_right = counts_right;
@@ -57,6 +57,6 @@ void wmr_odometry_point_h(const wmr_odometry_t *odo, float a, float *x_h, float 
     float s;
     float c;
     wmr_sincosf(odo->psi, &s, &c);
-    *x_h = odo->x + a * c;
-    *y_h = odo->y + a * s;
+    *x_h = odo->x_c + a * c;
+    *y_h = odo->y_c + a * s;
 }

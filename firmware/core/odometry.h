@@ -3,7 +3,7 @@
  *   delta = (int32)(counts - counts_prev)          (modulo 2^32: counters may wrap)
  *   dL = 2 pi r delta_L / CPR,  dR = 2 pi r delta_R / CPR
  *   ds = (dR + dL) / 2,         dpsi = (dR - dL) / d
- *   xc += ds cos(psi + dpsi / 2);  yc += ds sin(psi + dpsi / 2);  psi = wrap(psi + dpsi)
+ *   x_c += ds cos(psi + dpsi / 2);  y_c += ds sin(psi + dpsi / 2);  psi = wrap(psi + dpsi)
  *   u_meas = ds / dt,           w_meas = dpsi / dt
  *
  * The pose is that of the axle centre; wmr_odometry_point_h gives the controlled point h. */
@@ -14,8 +14,8 @@
 #include "wmr_types.h"
 
 typedef struct {
-    float x;   /* m, axle centre */
-    float y;   /* m */
+    float x_c; /* m, axle centre */
+    float y_c; /* m */
     float psi; /* rad, (-pi, pi] */
     uint32_t counts_left;  /* counter values at the last update */
     uint32_t counts_right;
@@ -30,7 +30,7 @@ typedef struct {
 int32_t wmr_count_delta(uint32_t now, uint32_t before);
 
 /* Start at a pose with the counters' current values. */
-void wmr_odometry_init(wmr_odometry_t *odo, float x, float y, float psi, uint32_t counts_left,
+void wmr_odometry_init(wmr_odometry_t *odo, float x_c, float y_c, float psi, uint32_t counts_left,
                        uint32_t counts_right);
 
 /* Integrate one step of dt seconds from the new counter values. Returns the measured body

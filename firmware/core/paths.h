@@ -6,7 +6,7 @@
  *   step        x = t;  y = 0 for t < 35, 1 for 35 <= t < 65, -1 for t >= 65
  *
  * Each evaluation gives the position, its first and second time derivatives and the path
- * heading psi_d = atan2(yd_dot, xd_dot). For the step the derivatives of y are 0: the jumps
+ * heading psi_ref = atan2(y_ref_dot, x_ref_dot). For the step the derivatives of y are 0: the jumps
  * are not fed forward (the law's error term handles them). */
 #ifndef WMR_PATHS_H
 #define WMR_PATHS_H

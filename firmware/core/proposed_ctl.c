@@ -52,7 +52,7 @@ void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
     }
     float k[WMR_NN_GAINS_N_OUTPUTS] = {params->kx_fixed, params->ky_fixed};
     if (params->nn_enable) {
-        const float x[WMR_NN_GAINS_N_INPUTS] = {in->x_d, in->y_d, wmr_wrap_angle(in->psi_d),
+        const float x[WMR_NN_GAINS_N_INPUTS] = {in->x_ref, in->y_ref, wmr_wrap_angle(in->psi_ref),
                                                 in->x_h, in->y_h, wmr_wrap_angle(in->psi)};
         float nn[WMR_NN_GAINS_N_OUTPUTS];
         if (wmr_nn_gains_infer(x, nn)) {
@@ -66,13 +66,13 @@ void wmr_proposed_ctl_command(const wmr_proposed_ctl_state_t *state,
     out->ky = k[1];
     const wmr_kin_gains_t gains = {k[0], k[1], params->lx, params->ly};
     float correction[2];
-    wmr_body_vel_t cmd = wmr_kinematic_law_correction(in->x_d - in->x_h, in->y_d - in->y_h, in->psi,
-                                                      in->xd_dot, in->yd_dot, &gains, params->a, correction);
+    wmr_body_vel_t cmd = wmr_kinematic_law_correction(in->x_ref - in->x_h, in->y_ref - in->y_h, in->psi,
+                                                      in->x_ref_dot, in->y_ref_dot, &gains, params->a, correction);
     out->law_correction.x = correction[0];
     out->law_correction.y = correction[1];
     if (params->mrac_enable) {
-        const wmr_vec2_t z = {in->x_h - in->x_d, in->y_h - in->y_d};
-        const wmr_vec2_t r = {in->xd_dot, in->yd_dot};
+        const wmr_vec2_t z = {in->x_h - in->x_ref, in->y_h - in->y_ref};
+        const wmr_vec2_t r = {in->x_ref_dot, in->y_ref_dot};
         float s;
         float c;
         wmr_sincosf(in->psi, &s, &c);
@@ -92,8 +92,8 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
         return;
     }
     const wmr_vec2_t h = {in->x_h, in->y_h};
-    const wmr_vec2_t h_d = {in->x_d, in->y_d};
-    const wmr_vec2_t r = {in->xd_dot, in->yd_dot};
+    const wmr_vec2_t h_d = {in->x_ref, in->y_ref};
+    const wmr_vec2_t r = {in->x_ref_dot, in->y_ref_dot};
     float s;
     float c;
     wmr_sincosf(in->psi, &s, &c);
@@ -102,8 +102,8 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
     const float dw = limited.w - out->command.w;
     wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
     if (params->law_hedge) { /* + c - K_lqr (h_d - h) = c - A_m z  (A_m = -K_lqr, z = h - h_d) */
-        const float zx = in->x_h - in->x_d;
-        const float zy = in->y_h - in->y_d;
+        const float zx = in->x_h - in->x_ref;
+        const float zy = in->y_h - in->y_ref;
         const float (*a_m)[2] = params->mrac.a_m;
         hedge.x += out->law_correction.x - (a_m[0][0] * zx + a_m[0][1] * zy);
         hedge.y += out->law_correction.y - (a_m[1][0] * zx + a_m[1][1] * zy);

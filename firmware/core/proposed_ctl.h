@@ -2,7 +2,7 @@
  * port of host/wmrfil/controllers/proposed.py (ProposedController.step), held equal to it by
  * tests/export. Per period (docs/controller.md):
  *
- *   (kx, ky)   = gain MLP(x_d, y_d, psi_d, x_h, y_h, psi)       (nn_enable; else kx_fixed, ky_fixed)
+ *   (kx, ky)   = gain MLP(x_ref, y_ref, psi_ref, x_h, y_h, psi)       (nn_enable; else kx_fixed, ky_fixed)
  *   (u_k, w_k) = eq. 41 with those gains, lx, ly                (core/kinematic.h)
  *   u_a        = beta1 (h - h_d) + beta2 h_d'                   (core/mrac.h, old betas)
  *   (u, w)     = (u_k, w_k) + J(psi)^-1 u_a                     the output, NOT limited
@@ -37,8 +37,8 @@ typedef struct {
 
 typedef struct {
     float x_h, y_h, psi;   /* measured point h (m, world frame) and heading (rad) */
-    float x_d, y_d, psi_d; /* reference point (m) and path tangent heading atan2(yd_dot, xd_dot) */
-    float xd_dot, yd_dot;  /* reference velocity (m/s) */
+    float x_ref, y_ref, psi_ref; /* reference point (m) and path tangent heading atan2(y_ref_dot, x_ref_dot) */
+    float x_ref_dot, y_ref_dot;  /* reference velocity (m/s) */
 } wmr_proposed_ctl_inputs_t;
 
 /* What went wrong in a step. The core knows no protocol: the app reports each as the FaultFlags

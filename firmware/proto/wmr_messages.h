@@ -195,10 +195,10 @@ typedef enum {
  */
 typedef struct {
     float t; /* s: Path time, from the start of tracking. */
-    float x; /* m: Reference x of h. */
-    float y; /* m: Reference y of h. */
-    float xd_dot; /* m/s: Reference x velocity (feed-forward). */
-    float yd_dot; /* m/s: Reference y velocity (feed-forward). */
+    float x_ref; /* m: Reference x of h. */
+    float y_ref; /* m: Reference y of h. */
+    float x_ref_dot; /* m/s: Reference x velocity (feed-forward). */
+    float y_ref_dot; /* m/s: Reference y velocity (feed-forward). */
 } wmr_ref_sample_t;
 
 /* HEARTBEAT (0x01, 9 bytes): The firmware's heartbeat, sent at least every 0.25 s. (The host sends
@@ -310,7 +310,7 @@ typedef struct {
     float scale; /* m: Circle radius, lemniscate scale, step amplitude. */
     float rate; /* rad/s: Angular rate: the t of eq. 44-45 becomes rate t. */
     float speed; /* m/s: Speed along x for LINE and STEP. */
-    float slope; /* Slope m of LINE (y = m x). */
+    float slope; /* 1: Slope m of LINE (y = m x). */
     float step_t1; /* s: STEP: time of the first step (paper: 35 s). */
     float step_t2; /* s: STEP: time of the second step (paper: 65 s). */
     float duration; /* s: Tracking time, then back to IDLE; 0 means until TRACK_STOP (or the end of a streamed path). */
@@ -403,8 +403,8 @@ typedef struct {
  */
 typedef struct {
     uint32_t tick; /* The tick of the HIL_SENSOR this answers. */
-    float duty_left; /* Left PWM duty, positive forward. */
-    float duty_right; /* Right PWM duty, positive forward. */
+    float duty_left; /* 1: Left PWM duty, positive forward. */
+    float duty_right; /* 1: Right PWM duty, positive forward. */
 } wmr_hil_actuator_t;
 
 /* KEY_STATUS_REQUEST (0x50, 1 bytes): Provisioning, on the debug port only (USART2: a cable; the

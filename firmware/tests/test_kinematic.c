@@ -3,11 +3,11 @@
 #include "check.h"
 #include "kinematic.h"
 
-static void reference(double x_e, double y_e, double psi, double xd, double yd, double kx,
+static void reference(double x_e, double y_e, double psi, double x_ref_dot, double y_ref_dot, double kx,
                       double ky, double lx, double ly, double a, double *u, double *w)
 {
-    const double px = xd + lx * tanh(kx / lx * x_e);
-    const double py = yd + ly * tanh(ky / ly * y_e);
+    const double px = x_ref_dot + lx * tanh(kx / lx * x_e);
+    const double py = y_ref_dot + ly * tanh(ky / ly * y_e);
     *u = cos(psi) * px + sin(psi) * py;
     *w = (-sin(psi) * px + cos(psi) * py) / a;
 }
@@ -39,10 +39,10 @@ void test_kinematic(void)
     int worst_ok = 1;
     for (int i = 0; i < 200; i++) {
         const double x_e = -2.0 + 0.02 * i, y_e = 1.5 - 0.015 * i, psi = -3.1 + 0.031 * i;
-        const double xd = 0.5 * sin(0.1 * i), yd = -0.3 * cos(0.07 * i);
+        const double x_ref_dot = 0.5 * sin(0.1 * i), y_ref_dot = -0.3 * cos(0.07 * i);
         double u, w;
-        reference(x_e, y_e, psi, xd, yd, 0.8, 0.6, 0.5, 0.4, 0.2, &u, &w);
-        c = wmr_kinematic_law((float)x_e, (float)y_e, (float)psi, (float)xd, (float)yd, &g, a);
+        reference(x_e, y_e, psi, x_ref_dot, y_ref_dot, 0.8, 0.6, 0.5, 0.4, 0.2, &u, &w);
+        c = wmr_kinematic_law((float)x_e, (float)y_e, (float)psi, (float)x_ref_dot, (float)y_ref_dot, &g, a);
         if (fabs((double)c.u - u) > 1e-5 * (1.0 + fabs(u)) || fabs((double)c.w - w) > 1e-5 * (1.0 + fabs(w))) {
             worst_ok = 0;
         }

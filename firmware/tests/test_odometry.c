@@ -22,8 +22,8 @@ void test_odometry(void)
     /* One wheel revolution on both sides: straight ahead by the circumference. */
     wmr_odometry_init(&odo, 0.0f, 0.0f, 0.0f, 100u, 200u);
     wmr_body_vel_t v = wmr_odometry_update(&odo, &cfg, 100u + 1320u, 200u + 1320u, 0.1f);
-    CHECK_NEAR(odo.x, circumference, 1e-6);
-    CHECK_NEAR(odo.y, 0.0, 1e-7);
+    CHECK_NEAR(odo.x_c, circumference, 1e-6);
+    CHECK_NEAR(odo.y_c, 0.0, 1e-7);
     CHECK_NEAR(odo.psi, 0.0, 0.0);
     CHECK_NEAR(v.u, circumference / 0.1, 1e-5);
     CHECK_NEAR(v.w, 0.0, 0.0);
@@ -31,20 +31,20 @@ void test_odometry(void)
     /* The same across the 2^32 wrap of both counters. */
     wmr_odometry_init(&odo, 0.0f, 0.0f, 0.0f, 0xFFFFFF00u, 0xFFFFFF00u);
     (void)wmr_odometry_update(&odo, &cfg, 0xFFFFFF00u + 1320u, 0xFFFFFF00u + 1320u, 0.1f);
-    CHECK_NEAR(odo.x, circumference, 1e-6);
+    CHECK_NEAR(odo.x_c, circumference, 1e-6);
 
     /* Backwards at heading 90 degrees: y decreases. */
     wmr_odometry_init(&odo, 1.0f, 2.0f, 1.5707963f, 5000u, 5000u);
     (void)wmr_odometry_update(&odo, &cfg, 5000u - 660u, 5000u - 660u, 0.1f);
-    CHECK_NEAR(odo.x, 1.0, 1e-6);
-    CHECK_NEAR(odo.y, 2.0 - circumference / 2.0, 1e-6);
+    CHECK_NEAR(odo.x_c, 1.0, 1e-6);
+    CHECK_NEAR(odo.y_c, 2.0 - circumference / 2.0, 1e-6);
 
     /* Spin in place: dpsi = (dR - dL) / d, no translation. */
     wmr_odometry_init(&odo, 0.0f, 0.0f, 0.0f, 0u, 0u);
     v = wmr_odometry_update(&odo, &cfg, (uint32_t)-132, 132u, 0.1f);
     const double dpsi = 2.0 * circumference * 0.1 / 0.30;
     CHECK_NEAR(odo.psi, dpsi, 1e-6);
-    CHECK_NEAR(odo.x, 0.0, 0.0);
+    CHECK_NEAR(odo.x_c, 0.0, 0.0);
     CHECK_NEAR(v.w, dpsi / 0.1, 1e-5);
     CHECK_NEAR(v.u, 0.0, 0.0);
 
@@ -69,18 +69,18 @@ void test_odometry(void)
         const uint32_t cl = (uint32_t)(int64_t)llround((double)ws.left * t * counts_per_rad);
         const uint32_t cr = (uint32_t)(int64_t)llround((double)ws.right * t * counts_per_rad);
         (void)wmr_odometry_update(&odo, &cfg, cl, cr, 0.01f);
-        const double r = hypot((double)odo.x, (double)odo.y - 0.4);
+        const double r = hypot((double)odo.x_c, (double)odo.y_c - 0.4);
         if (fabs(r - 0.4) > max_radius_error) {
             max_radius_error = fabs(r - 0.4);
         }
     }
     CHECK(max_radius_error < 2e-3);
-    CHECK_NEAR(odo.x, 0.0, 5e-3);
-    CHECK_NEAR(odo.y, 0.0, 5e-3);
+    CHECK_NEAR(odo.x_c, 0.0, 5e-3);
+    CHECK_NEAR(odo.y_c, 0.0, 5e-3);
 
-    float xh, yh;
+    float x_h, y_h;
     wmr_odometry_init(&odo, 1.0f, 1.0f, 1.5707963f, 0u, 0u);
-    wmr_odometry_point_h(&odo, 0.2f, &xh, &yh);
-    CHECK_NEAR(xh, 1.0, 1e-6);
-    CHECK_NEAR(yh, 1.2, 1e-6);
+    wmr_odometry_point_h(&odo, 0.2f, &x_h, &y_h);
+    CHECK_NEAR(x_h, 1.0, 1e-6);
+    CHECK_NEAR(y_h, 1.2, 1e-6);
 }

@@ -6,11 +6,11 @@
 #include "nn_gains.h"
 #include "proposed_ctl.h"
 
-static wmr_proposed_ctl_inputs_t inputs(float x_h, float y_h, float psi, float x_d, float y_d,
-                                        float xd_dot, float yd_dot)
+static wmr_proposed_ctl_inputs_t inputs(float x_h, float y_h, float psi, float x_ref, float y_ref,
+                                        float x_ref_dot, float y_ref_dot)
 {
-    const wmr_proposed_ctl_inputs_t in = {x_h, y_h, psi, x_d, y_d, atan2f(yd_dot, xd_dot),
-                                          xd_dot, yd_dot};
+    const wmr_proposed_ctl_inputs_t in = {x_h, y_h, psi, x_ref, y_ref, atan2f(y_ref_dot, x_ref_dot),
+                                          x_ref_dot, y_ref_dot};
     return in;
 }
 
@@ -52,7 +52,7 @@ void test_proposed_ctl(void)
     const wmr_proposed_ctl_inputs_t in = inputs(0.1f, 0.2f, 0.3f, 0.5f, -0.1f, 0.4f, 0.2f);
     wmr_proposed_ctl_output_t out;
     wmr_proposed_ctl_step(&s, &p, &in, 0.1f, &out);
-    const float x[6] = {in.x_d, in.y_d, in.psi_d, in.x_h, in.y_h, in.psi};
+    const float x[6] = {in.x_ref, in.y_ref, in.psi_ref, in.x_h, in.y_h, in.psi};
     float k[2];
     CHECK(wmr_nn_gains_infer(x, k));
     CHECK(out.kx == k[0] && out.ky == k[1]);

@@ -9,17 +9,17 @@ import numpy as np
 from .model import Limits
 
 
-def kinematic_law(x_e: np.ndarray, y_e: np.ndarray, psi: np.ndarray, xd_dot: np.ndarray, yd_dot: np.ndarray,
+def kinematic_law(x_e: np.ndarray, y_e: np.ndarray, psi: np.ndarray, x_ref_dot: np.ndarray, y_ref_dot: np.ndarray,
                   kx: np.ndarray | float, ky: np.ndarray | float, lx: float, ly: float,
                   a: float) -> tuple[np.ndarray, np.ndarray]:
     """Eq. 41: velocity commands (u, w) that drive the point h onto the reference.
 
-    x_e, y_e: reference minus position of h (world frame); xd_dot, yd_dot: reference velocity.
+    x_e, y_e: reference minus position of h (world frame); x_ref_dot, y_ref_dot: reference velocity.
     Near the path the closed loop of the point h is x_e' = -kx x_e (kinematic plant); far from
     it the correction saturates at lx, ly [m/s].
     """
     cx, cy = law_correction(x_e, y_e, kx, ky, lx, ly)
-    px, py = xd_dot + cx, yd_dot + cy
+    px, py = x_ref_dot + cx, y_ref_dot + cy
     c, s = np.cos(psi), np.sin(psi)
     return c * px + s * py, (-s * px + c * py) / a
 

@@ -249,8 +249,8 @@ class TrackSession:
         while i < upto:
             idx = np.arange(i, min(i + REF_BATCH, upto))
             ref = traj.sample(idx * CONTROL_PERIOD)
-            samples = [RefSample(t=float(ref.t[j]), x=float(ref.x[j]), y=float(ref.y[j]), xd_dot=float(ref.x_dot[j]),
-                                 yd_dot=float(ref.y_dot[j])) for j in range(len(idx))]
+            samples = [RefSample(t=float(ref.t[j]), x_ref=float(ref.x[j]), y_ref=float(ref.y[j]),
+                                 x_ref_dot=float(ref.x_dot[j]), y_ref_dot=float(ref.y_dot[j])) for j in range(len(idx))]
             samples += [RefSample()] * (REF_BATCH - len(samples))
             self.link.request(RefPoses(first_index=i, count=len(idx), final=int(idx[-1] == n_total - 1),
                                        samples=samples), (), "REF_POSES")

@@ -122,19 +122,19 @@ class EncoderConfig:
 class OdometryState:
     """Axle-centre pose and the encoder counter values it was last updated with."""
 
-    x: FloatArray
-    y: FloatArray
+    x_c: FloatArray
+    y_c: FloatArray
     psi: FloatArray
     counts_left: NDArray[np.uint32]
     counts_right: NDArray[np.uint32]
 
     @staticmethod
     def start(
-        x: ArrayLike, y: ArrayLike, psi: ArrayLike, counts_left: ArrayLike, counts_right: ArrayLike
+        x_c: ArrayLike, y_c: ArrayLike, psi: ArrayLike, counts_left: ArrayLike, counts_right: ArrayLike
     ) -> OdometryState:
         return OdometryState(
-            np.asarray(x, dtype=np.float64),
-            np.asarray(y, dtype=np.float64),
+            np.asarray(x_c, dtype=np.float64),
+            np.asarray(y_c, dtype=np.float64),
             wrap_angle(psi),
             _as_counts(counts_left),
             _as_counts(counts_right),
@@ -142,7 +142,7 @@ class OdometryState:
 
     def point_h(self, a: float) -> tuple[FloatArray, FloatArray]:
         """The controlled point h, a metres ahead of the axle centre."""
-        return self.x + a * np.cos(self.psi), self.y + a * np.sin(self.psi)
+        return self.x_c + a * np.cos(self.psi), self.y_c + a * np.sin(self.psi)
 
 
 def _as_counts(counts: ArrayLike) -> NDArray[np.uint32]:
@@ -176,8 +176,8 @@ def odometry_step(
     dpsi = (d_right - d_left) / config.geometry.track
     heading_mid = state.psi + dpsi / 2.0
     new_state = OdometryState(
-        state.x + ds * np.cos(heading_mid),
-        state.y + ds * np.sin(heading_mid),
+        state.x_c + ds * np.cos(heading_mid),
+        state.y_c + ds * np.sin(heading_mid),
         wrap_angle(state.psi + dpsi),
         left,
         right,

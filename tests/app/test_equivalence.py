@@ -139,7 +139,7 @@ def test_closed_loop_circle_paths_match(native_binary, capsys) -> None:
 
 def test_streamed_reference_agrees(native_binary) -> None:
     """REF_POSES streaming: interpolation, the underrun fault when the host stops, the same in both."""
-    samples = [RefSample(t=0.25 * i, x=0.2 * 0.25 * i, y=0.0, xd_dot=0.2, yd_dot=0.0) for i in range(40)]
+    samples = [RefSample(t=0.25 * i, x_ref=0.2 * 0.25 * i, y_ref=0.0, x_ref_dot=0.2, y_ref_dot=0.0) for i in range(40)]
     traces = {}
     for target in ("native", "python"):
         with AppUnderTest(target, binary=native_binary) as app:
@@ -158,7 +158,7 @@ def test_streamed_reference_agrees(native_binary) -> None:
         assert tel[21].x_ref == pytest.approx(0.2 * 2.1, abs=1e-6)  # tau = 2.1 s, between samples 2.0 and 2.25 s
         underrun = [bool(t.fault_flags & FaultFlags.REF_UNDERRUN) for t in tel]
         assert not any(underrun[:53]) and all(underrun[53:]), "underrun once tau passes the last sample (5.25 s)"
-        assert tel[60].x_ref == pytest.approx(samples[21].x, abs=1e-6)  # holds the last sample
+        assert tel[60].x_ref == pytest.approx(samples[21].x_ref, abs=1e-6)  # holds the last sample
 
 
 def test_pd_rate_100_agrees(native_binary_pd100) -> None:

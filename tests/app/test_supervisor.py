@@ -106,7 +106,7 @@ def test_unsafe_values_are_refused(target, native_binary) -> None:
 
 
 def absurd_stream() -> RefPoses:
-    far = [RefSample(t=0.1 * i, x=3e38, y=(-3e38 if i % 2 else 3e38)) for i in range(11)]
+    far = [RefSample(t=0.1 * i, x_ref=3e38, y_ref=(-3e38 if i % 2 else 3e38)) for i in range(11)]
     return RefPoses(first_index=0, count=11, final=0, samples=far)
 
 

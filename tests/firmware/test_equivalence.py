@@ -140,13 +140,13 @@ def test_odometry_matches_python(lib: ctypes.CDLL) -> None:
         odo = Odometry(x[i], y[i], psi[i], int(prev_l[i]), int(prev_r[i]))
         cfg = EncoderConfig(Geometry(r[i], d[i]), cpr[i])
         vel = lib.wmr_odometry_update(ctypes.byref(odo), ctypes.byref(cfg), int(now_l[i]), int(now_r[i]), dt)
-        out["x"][i], out["y"][i], out["psi"][i] = odo.x, odo.y, odo.psi
+        out["x"][i], out["y"][i], out["psi"][i] = odo.x_c, odo.y_c, odo.psi
         out["u"][i], out["w"][i] = vel.u, vel.w
         assert (odo.counts_left, odo.counts_right) == (int(now_l[i]), int(now_r[i]))
         state = wheels.OdometryState.start(x[i], y[i], psi[i], prev_l[i], prev_r[i])
         config = wheels.EncoderConfig(wheels.WheelGeometry(r[i], d[i]), cpr[i])
         new, u_meas, w_meas = wheels.odometry_step(state, config, now_l[i], now_r[i], np.float32(dt))
-        ref["x"][i], ref["y"][i], ref["psi"][i] = new.x, new.y, new.psi
+        ref["x"][i], ref["y"][i], ref["psi"][i] = new.x_c, new.y_c, new.psi
         ref["u"][i], ref["w"][i] = u_meas, w_meas
     per_count = 2 * np.pi * r / cpr
     ds_scale = per_count * (np.abs(dl) + np.abs(dr))

@@ -62,7 +62,7 @@ def test_odometry_one_revolution_straight_and_across_the_wrap() -> None:
     cfg = wheels.EncoderConfig()
     start = wheels.OdometryState.start(0.0, 0.0, 0.0, 2**32 - 100, 2**32 - 100)
     new, u, w = wheels.odometry_step(start, cfg, 1220, 1220, 0.1)
-    np.testing.assert_allclose([new.x, new.y, new.psi], [2 * np.pi * 0.05, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose([new.x_c, new.y_c, new.psi], [2 * np.pi * 0.05, 0.0, 0.0], atol=1e-12)
     np.testing.assert_allclose([u, w], [np.pi, 0.0], atol=1e-12)
     assert int(new.counts_left) == 1220
     xh, yh = new.point_h(0.2)

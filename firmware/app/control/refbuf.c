@@ -20,8 +20,8 @@ uint16_t wmr_refbuf_free(const wmr_refbuf_t *buf)
 
 static bool sample_finite(const wmr_ref_sample_t *s)
 {
-    return isfinite(s->t) && isfinite(s->x) && isfinite(s->y) && isfinite(s->xd_dot) &&
-           isfinite(s->yd_dot);
+    return isfinite(s->t) && isfinite(s->x_ref) && isfinite(s->y_ref) && isfinite(s->x_ref_dot) &&
+           isfinite(s->y_ref_dot);
 }
 
 wmr_error_code_t wmr_refbuf_push(wmr_refbuf_t *buf, const wmr_ref_poses_t *batch,
@@ -68,8 +68,8 @@ wmr_error_code_t wmr_refbuf_push(wmr_refbuf_t *buf, const wmr_ref_poses_t *batch
 static wmr_ref_sample_t hold(const wmr_ref_sample_t *s)
 {
     wmr_ref_sample_t out = *s;
-    out.xd_dot = 0.0f;
-    out.yd_dot = 0.0f;
+    out.x_ref_dot = 0.0f;
+    out.y_ref_dot = 0.0f;
     return out;
 }
 
@@ -93,10 +93,10 @@ wmr_ref_status_t wmr_refbuf_sample(wmr_refbuf_t *buf, float tau, wmr_ref_sample_
         }
         const float f = (tau - s0->t) / (s1->t - s0->t);
         out->t = tau;
-        out->x = s0->x + f * (s1->x - s0->x);
-        out->y = s0->y + f * (s1->y - s0->y);
-        out->xd_dot = s0->xd_dot + f * (s1->xd_dot - s0->xd_dot);
-        out->yd_dot = s0->yd_dot + f * (s1->yd_dot - s0->yd_dot);
+        out->x_ref = s0->x_ref + f * (s1->x_ref - s0->x_ref);
+        out->y_ref = s0->y_ref + f * (s1->y_ref - s0->y_ref);
+        out->x_ref_dot = s0->x_ref_dot + f * (s1->x_ref_dot - s0->x_ref_dot);
+        out->y_ref_dot = s0->y_ref_dot + f * (s1->y_ref_dot - s0->y_ref_dot);
         return WMR_REF_OK;
     }
     /* one sample (or none left): tau before it, or past the newest */

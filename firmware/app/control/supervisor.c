@@ -53,9 +53,9 @@ wmr_motion_verdict_t wmr_supervisor_tick(wmr_supervisor_t *sup, bool moving, boo
     return WMR_MOTION_ALLOWED;
 }
 
-uint32_t wmr_supervisor_check_command(wmr_body_vel_t cmd, float x, float y, float psi)
+uint32_t wmr_supervisor_check_command(wmr_body_vel_t cmd, float x_c, float y_c, float psi)
 {
-    if (!(isfinite(cmd.u) && isfinite(cmd.w) && isfinite(x) && isfinite(y) && isfinite(psi))) {
+    if (!(isfinite(cmd.u) && isfinite(cmd.w) && isfinite(x_c) && isfinite(y_c) && isfinite(psi))) {
         return (uint32_t)WMR_FAULT_FLAGS_NONFINITE_STATE;
     }
     if (fabsf(cmd.u) > WMR_RANGE_VELOCITY_CMD_U_MAX || fabsf(cmd.w) > WMR_RANGE_VELOCITY_CMD_W_MAX) {

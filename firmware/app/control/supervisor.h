@@ -49,7 +49,7 @@ wmr_motion_verdict_t wmr_supervisor_tick(wmr_supervisor_t *sup, bool moving, boo
 
 /* The controller's command and the pose it came from: 0, or the NONFINITE_STATE or
  * CONTROL_ENVELOPE bit that must stop the wheels in this tick. */
-uint32_t wmr_supervisor_check_command(wmr_body_vel_t cmd, float x, float y, float psi);
+uint32_t wmr_supervisor_check_command(wmr_body_vel_t cmd, float x_c, float y_c, float psi);
 
 /* The adaptive state after the update (its norm, the projection box half-width beta_max): 0 or
  * the fault bit, as above. */

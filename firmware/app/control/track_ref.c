@@ -8,11 +8,11 @@
 static wmr_track_ref_t scaled(const wmr_path_point_t *p, float pos_scale, float vel_scale)
 {
     wmr_track_ref_t r;
-    r.x = pos_scale * p->x;
-    r.y = pos_scale * p->y;
-    r.x_dot = vel_scale * p->x_dot;
-    r.y_dot = vel_scale * p->y_dot;
-    r.psi = wmr_atan2f(r.y_dot, r.x_dot);
+    r.x_ref = pos_scale * p->x;
+    r.y_ref = pos_scale * p->y;
+    r.x_ref_dot = vel_scale * p->x_dot;
+    r.y_ref_dot = vel_scale * p->y_dot;
+    r.psi_ref = wmr_atan2f(r.y_ref_dot, r.x_ref_dot);
     return r;
 }
 
@@ -44,11 +44,11 @@ wmr_track_ref_t wmr_track_ref_eval(const wmr_track_path_t *cfg, float tau)
         } else if (tau >= cfg->step_t1) {
             level = cfg->scale;
         }
-        r.x = cfg->speed * tau;
-        r.y = level;
-        r.x_dot = cfg->speed;
-        r.y_dot = 0.0f;
-        r.psi = wmr_atan2f(r.y_dot, r.x_dot);
+        r.x_ref = cfg->speed * tau;
+        r.y_ref = level;
+        r.x_ref_dot = cfg->speed;
+        r.y_ref_dot = 0.0f;
+        r.psi_ref = wmr_atan2f(r.y_ref_dot, r.x_ref_dot);
         break;
     }
     default:

@@ -27,9 +27,9 @@ typedef struct {
 #define WMR_TRACK_PATH_STEP 3u
 
 typedef struct {
-    float x, y;         /* m, the point h */
-    float x_dot, y_dot; /* m/s */
-    float psi;          /* rad, atan2(y_dot, x_dot) */
+    float x_ref, y_ref;         /* m, the reference of the point h */
+    float x_ref_dot, y_ref_dot; /* m/s */
+    float psi_ref;              /* rad, atan2(y_ref_dot, x_ref_dot) */
 } wmr_track_ref_t;
 
 /* The reference of an on-board path (path CIRCLE .. STEP) at path time tau. STREAMED or an

@@ -383,10 +383,10 @@ static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
         return false;
     }
     const float tau = app->track.t_offset + (float)app->track_step * WMR_CONTROL_PERIOD_S;
-    float xd = 0.0f;
-    float yd = 0.0f;
-    float xd_dot = 0.0f;
-    float yd_dot = 0.0f;
+    float x_ref = 0.0f;
+    float y_ref = 0.0f;
+    float x_ref_dot = 0.0f;
+    float y_ref_dot = 0.0f;
     if (app->track.path == (uint8_t)WMR_PATH_KIND_STREAMED) {
         wmr_ref_sample_t s;
         const wmr_ref_status_t status = wmr_refbuf_sample(&app->refbuf, tau, &s);
@@ -396,40 +396,40 @@ static bool track_command(wmr_app_t *app, wmr_body_vel_t *cmd)
         if (status != WMR_REF_OK) {
             app->sticky_faults |= (uint32_t)WMR_FAULT_FLAGS_REF_UNDERRUN;
         }
-        xd = s.x;
-        yd = s.y;
-        xd_dot = s.xd_dot;
-        yd_dot = s.yd_dot;
-        app->psi_ref = wmr_atan2f(yd_dot, xd_dot);
+        x_ref = s.x_ref;
+        y_ref = s.y_ref;
+        x_ref_dot = s.x_ref_dot;
+        y_ref_dot = s.y_ref_dot;
+        app->psi_ref = wmr_atan2f(y_ref_dot, x_ref_dot);
     } else {
         const wmr_track_path_t path = {app->track.path,  app->track.scale,   app->track.rate,
                                        app->track.speed, app->track.slope,   app->track.step_t1,
                                        app->track.step_t2};
         const wmr_track_ref_t r = wmr_track_ref_eval(&path, tau);
-        xd = r.x;
-        yd = r.y;
-        xd_dot = r.x_dot;
-        yd_dot = r.y_dot;
-        app->psi_ref = r.psi;
+        x_ref = r.x_ref;
+        y_ref = r.y_ref;
+        x_ref_dot = r.x_ref_dot;
+        y_ref_dot = r.y_ref_dot;
+        app->psi_ref = r.psi_ref;
     }
-    app->x_ref = xd;
-    app->y_ref = yd;
+    app->x_ref = x_ref;
+    app->y_ref = y_ref;
     float x_h = 0.0f;
     float y_h = 0.0f;
     wmr_odometry_point_h(&app->odometry, app->params.a, &x_h, &y_h);
-    const float x_e = xd - x_h;
-    const float y_e = yd - y_h;
+    const float x_e = x_ref - x_h;
+    const float y_e = y_ref - y_h;
     if (app->track.controller == (uint8_t)WMR_CONTROLLER_KINEMATIC) {
         const wmr_kin_gains_t gains = {app->params.kx, app->params.ky, app->params.lx,
                                        app->params.ly};
-        *cmd = wmr_kinematic_law(x_e, y_e, app->odometry.psi, xd_dot, yd_dot, &gains,
+        *cmd = wmr_kinematic_law(x_e, y_e, app->odometry.psi, x_ref_dot, y_ref_dot, &gains,
                                  app->params.a);
         app->kx_used = gains.kx;
         app->ky_used = gains.ky;
     } else {
-        /* psi_ref is atan2(yd_dot, xd_dot), computed above: one atan2 a tick (issue 14) */
-        const wmr_proposed_ctl_inputs_t in = {x_h, y_h, app->odometry.psi, xd, yd,
-                                              app->psi_ref, xd_dot, yd_dot};
+        /* psi_ref is atan2(y_ref_dot, x_ref_dot), computed above: one atan2 a tick (issue 14) */
+        const wmr_proposed_ctl_inputs_t in = {x_h, y_h, app->odometry.psi, x_ref, y_ref,
+                                              app->psi_ref, x_ref_dot, y_ref_dot};
         wmr_proposed_ctl_output_t *out = &app->proposed_out;
         app->proposed_in = in;
         wmr_proposed_ctl_command(&app->proposed, &app->proposed_params, &app->proposed_in, out);
@@ -484,8 +484,8 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     m.msg_id = WMR_MSG_TELEMETRY;
     wmr_telemetry_t *t = &m.u.telemetry;
     t->time_ms = time_ms;
-    t->x_c = app->odometry.x;
-    t->y_c = app->odometry.y;
+    t->x_c = app->odometry.x_c;
+    t->y_c = app->odometry.y_c;
     t->psi = app->odometry.psi;
     const bool tracking = app->mode == WMR_MODE_TRACK;
     t->x_ref = tracking ? app->x_ref : 0.0f;
@@ -526,7 +526,7 @@ static void control_step(wmr_app_t *app, const wmr_app_sink_t *sink)
             cmd.w = 0.0f;
         }
     }
-    const uint32_t fault = wmr_supervisor_check_command(cmd, app->odometry.x, app->odometry.y,
+    const uint32_t fault = wmr_supervisor_check_command(cmd, app->odometry.x_c, app->odometry.y_c,
                                                         app->odometry.psi);
     if (fault != 0u) {
         stop_on_fault(app, fault);

@@ -62,12 +62,12 @@ static float core_tick(bench_state_t *s, const wmr_path_t *path, uint32_t k,
                        const wmr_limits_t *limits, const wmr_pd_gains_t *pd_gains, float *error)
 {
     const wmr_path_point_t ref = wmr_path_eval(path, (float)k * TS);
-    float xh, yh;
-    wmr_odometry_point_h(&s->odo, A_POINT, &xh, &yh);
-    *error = hypotf(ref.x - xh, ref.y - yh);
+    float x_h, y_h;
+    wmr_odometry_point_h(&s->odo, A_POINT, &x_h, &y_h);
+    *error = hypotf(ref.x - x_h, ref.y - y_h);
     wmr_expiry_feed(&s->expiry);
     wmr_body_vel_t cmd =
-        wmr_kinematic_law(ref.x - xh, ref.y - yh, s->odo.psi, ref.x_dot, ref.y_dot, gains, A_POINT);
+        wmr_kinematic_law(ref.x - x_h, ref.y - y_h, s->odo.psi, ref.x_dot, ref.y_dot, gains, A_POINT);
     if (wmr_expiry_tick(&s->expiry)) {
         cmd.u = 0.0f;
         cmd.w = 0.0f;

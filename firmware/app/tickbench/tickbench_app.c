@@ -173,9 +173,9 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
         }
         const uint32_t k = b / (uint32_t)WMR_BASE_TICKS_PER_CONTROL;
         if (k + LATE_TICKS >= BENCH_TICKS) {
-            float xh, yh;
-            wmr_odometry_point_h(&app->odometry, app->params.a, &xh, &yh);
-            const float err = hypotf(app->x_ref - xh, app->y_ref - yh);
+            float x_h, y_h;
+            wmr_odometry_point_h(&app->odometry, app->params.a, &x_h, &y_h);
+            const float err = hypotf(app->x_ref - x_h, app->y_ref - y_h);
             tot->worst_late_error = err > tot->worst_late_error ? err : tot->worst_late_error;
         }
     }

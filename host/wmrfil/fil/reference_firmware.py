@@ -99,7 +99,7 @@ class RefBuffer:
         prev_t = self.last.t
         new = list(batch.samples[:batch.count])
         for i, s in enumerate(new):
-            finite = all(math.isfinite(v) for v in (s.t, s.x, s.y, s.xd_dot, s.yd_dot))
+            finite = all(math.isfinite(v) for v in (s.t, s.x_ref, s.y_ref, s.x_ref_dot, s.y_ref_dot))
             if not finite or (have_prev and not s.t > prev_t):
                 return ErrorCode.BAD_RANGE, i
             have_prev, prev_t = True, s.t
@@ -117,7 +117,7 @@ class RefBuffer:
         return ErrorCode.OK, 0
 
     def sample(self, tau: float) -> tuple[int, tuple[float, float, float, float]]:
-        """(status, (x, y, xd_dot, yd_dot)) at path time tau."""
+        """(status, (x_ref, y_ref, x_ref_dot, y_ref_dot)) at path time tau."""
         if not self.any:
             return RefStatus.EMPTY, (0.0, 0.0, 0.0, 0.0)
         while len(self.samples) >= 2 and self.samples[1].t <= tau:
@@ -125,21 +125,21 @@ class RefBuffer:
         if len(self.samples) >= 2:
             s0, s1 = self.samples[0], self.samples[1]
             if tau <= s0.t:
-                return RefStatus.OK, (s0.x, s0.y, s0.xd_dot, s0.yd_dot)
+                return RefStatus.OK, (s0.x_ref, s0.y_ref, s0.x_ref_dot, s0.y_ref_dot)
             f = (tau - s0.t) / (s1.t - s0.t)
-            return RefStatus.OK, (s0.x + f * (s1.x - s0.x), s0.y + f * (s1.y - s0.y),
-                                  s0.xd_dot + f * (s1.xd_dot - s0.xd_dot), s0.yd_dot + f * (s1.yd_dot - s0.yd_dot))
+            return RefStatus.OK, (s0.x_ref + f * (s1.x_ref - s0.x_ref), s0.y_ref + f * (s1.y_ref - s0.y_ref),
+                                  s0.x_ref_dot + f * (s1.x_ref_dot - s0.x_ref_dot), s0.y_ref_dot + f * (s1.y_ref_dot - s0.y_ref_dot))
         if len(self.samples) == 1 and tau < self.samples[0].t:
             s0 = self.samples[0]
-            return RefStatus.OK, (s0.x, s0.y, s0.xd_dot, s0.yd_dot)
-        hold = (self.last.x, self.last.y, 0.0, 0.0)
+            return RefStatus.OK, (s0.x_ref, s0.y_ref, s0.x_ref_dot, s0.y_ref_dot)
+        hold = (self.last.x_ref, self.last.y_ref, 0.0, 0.0)
         return (RefStatus.ENDED if self.final else RefStatus.UNDERRUN), hold
 
 
 # ---- on-board paths (track_ref.c) ---------------------------------------------------------------
 
 def track_reference(cfg: TrackStart, tau: float) -> tuple[float, float, float, float, float]:
-    """(x, y, x_dot, y_dot, psi) of h for an on-board path (PathKind CIRCLE .. STEP) at path time tau."""
+    """(x_ref, y_ref, x_ref_dot, y_ref_dot, psi_ref) of h for an on-board path (PathKind CIRCLE .. STEP) at path time tau."""
     path = cfg.path
     if path in (PathKind.CIRCLE, PathKind.LEMNISCATE):
         t = cfg.rate * tau
@@ -148,16 +148,16 @@ def track_reference(cfg: TrackStart, tau: float) -> tuple[float, float, float, f
         else:
             px, py = 0.5 * math.sin(2 * t), 0.5 * math.cos(t) - 0.5
             vx, vy = math.cos(2 * t), -0.5 * math.sin(t)
-        x, y, xd, yd = cfg.scale * px, cfg.scale * py, cfg.scale * cfg.rate * vx, cfg.scale * cfg.rate * vy
+        x_ref, y_ref, x_ref_dot, y_ref_dot = cfg.scale * px, cfg.scale * py, cfg.scale * cfg.rate * vx, cfg.scale * cfg.rate * vy
     elif path == PathKind.LINE:
         t = cfg.speed * tau
-        x, y, xd, yd = t, cfg.slope * t, cfg.speed * 1.0, cfg.speed * cfg.slope
+        x_ref, y_ref, x_ref_dot, y_ref_dot = t, cfg.slope * t, cfg.speed * 1.0, cfg.speed * cfg.slope
     elif path == PathKind.STEP:
         level = -cfg.scale if tau >= cfg.step_t2 else (cfg.scale if tau >= cfg.step_t1 else 0.0)
-        x, y, xd, yd = cfg.speed * tau, level, cfg.speed, 0.0
+        x_ref, y_ref, x_ref_dot, y_ref_dot = cfg.speed * tau, level, cfg.speed, 0.0
     else:
         return 0.0, 0.0, 0.0, 0.0, 0.0
-    return x, y, xd, yd, math.atan2(yd, xd)
+    return x_ref, y_ref, x_ref_dot, y_ref_dot, math.atan2(y_ref_dot, x_ref_dot)
 
 
 # ---- the application (wmr_app.c) ----------------------------------------------------------------
@@ -383,15 +383,15 @@ class FirmwareApp:
             return None
         tau = self.track.t_offset + self.track_step * CONTROL_PERIOD
         if self.track.path == PathKind.STREAMED:
-            status, (xd, yd, xd_dot, yd_dot) = self.refbuf.sample(tau)
+            status, (x_ref, y_ref, x_ref_dot, y_ref_dot) = self.refbuf.sample(tau)
             if status == RefStatus.ENDED:
                 return None
             if status != RefStatus.OK:
                 self.sticky_faults |= FaultFlags.REF_UNDERRUN
-            self.psi_ref = math.atan2(yd_dot, xd_dot)
+            self.psi_ref = math.atan2(y_ref_dot, x_ref_dot)
         else:
-            xd, yd, xd_dot, yd_dot, self.psi_ref = track_reference(self.track, tau)
-        self.x_ref, self.y_ref = xd, yd
+            x_ref, y_ref, x_ref_dot, y_ref_dot, self.psi_ref = track_reference(self.track, tau)
+        self.x_ref, self.y_ref = x_ref, y_ref
         p = self.params
         x_h, y_h = self.odometry.point_h(p["a"])
         psi = float(self.odometry.psi)
@@ -402,14 +402,14 @@ class FirmwareApp:
             one = lambda v: np.array([float(v)])  # noqa: E731
             self.proposed.set_previous_command(*self.limiter_prev)
             cmd = self.proposed.step(tau, Observation(one(x_h), one(y_h), one(psi), one(0.0), one(0.0)),
-                                     Reference(one(tau), one(xd), one(yd), one(xd_dot), one(yd_dot), one(0.0),
+                                     Reference(one(tau), one(x_ref), one(y_ref), one(x_ref_dot), one(y_ref_dot), one(0.0),
                                                one(0.0)), CONTROL_PERIOD)
             d = cmd.diagnostics
             self.kx_used, self.ky_used = float(d["kx"][0]), float(d["ky"][0])
             self.beta_norm, self.mrac_error = float(d["beta_norm"][0]), float(d["mrac_error"][0])
             self.proposed_pending = True
             return float(cmd.u[0]), float(cmd.w[0])
-        u, w = kinematic_law(xd - float(x_h), yd - float(y_h), psi, xd_dot, yd_dot, p["kx"], p["ky"], p["lx"], p["ly"],
+        u, w = kinematic_law(x_ref - float(x_h), y_ref - float(y_h), psi, x_ref_dot, y_ref_dot, p["kx"], p["ky"], p["lx"], p["ly"],
                              p["a"])
         self.kx_used, self.ky_used = p["kx"], p["ky"]
         return float(u), float(w)
@@ -423,7 +423,7 @@ class FirmwareApp:
         time_ms = (self.time_us // 1000) & 0xFFFFFFFF
         tracking = self.mode == Mode.TRACK
         o = self.odometry
-        sink(Telemetry(time_ms=time_ms, x_c=float(o.x), y_c=float(o.y), psi=float(o.psi),
+        sink(Telemetry(time_ms=time_ms, x_c=float(o.x_c), y_c=float(o.y_c), psi=float(o.psi),
                        x_ref=self.x_ref if tracking else 0.0, y_ref=self.y_ref if tracking else 0.0,
                        psi_ref=self.psi_ref if tracking else 0.0, u_cmd=self.limited[0], w_cmd=self.limited[1],
                        wheel_l=self.measured_wheels[0], wheel_r=self.measured_wheels[1], kx=self.kx_used,
@@ -449,7 +449,7 @@ class FirmwareApp:
             else:
                 cmd = tracked
         o = self.odometry
-        fault = check_command(cmd[0], cmd[1], float(o.x), float(o.y), float(o.psi))
+        fault = check_command(cmd[0], cmd[1], float(o.x_c), float(o.y_c), float(o.psi))
         if fault:
             self._stop_on_fault(fault)
         elif self.mode == Mode.ESTOP:
@@ -490,7 +490,7 @@ class FirmwareApp:
         p = self.params
         if not self.odometry_primed:
             o = self.odometry
-            self.odometry = OdometryState.start(o.x, o.y, o.psi, enc_left, enc_right)
+            self.odometry = OdometryState.start(o.x_c, o.y_c, o.psi, enc_left, enc_right)
             self.odometry_primed = True
             self.measured = (0.0, 0.0)
         else:

@@ -79,11 +79,11 @@ def _derivative(state: torch.Tensor, cmd: torch.Tensor, alpha: torch.Tensor, a: 
     ], dim=-1)
 
 
-def kinematic_law(x_e: torch.Tensor, y_e: torch.Tensor, psi: torch.Tensor, xd_dot: torch.Tensor,
-                  yd_dot: torch.Tensor, gains: torch.Tensor, k: LoopConstants) -> tuple[torch.Tensor, torch.Tensor]:
+def kinematic_law(x_e: torch.Tensor, y_e: torch.Tensor, psi: torch.Tensor, x_ref_dot: torch.Tensor,
+                  y_ref_dot: torch.Tensor, gains: torch.Tensor, k: LoopConstants) -> tuple[torch.Tensor, torch.Tensor]:
     """Eq. 41 (docs/conventions.md), gains (B, 2) = (kx, ky)."""
-    px = xd_dot + k.lx * torch.tanh(gains[:, 0] / k.lx * x_e)
-    py = yd_dot + k.ly * torch.tanh(gains[:, 1] / k.ly * y_e)
+    px = x_ref_dot + k.lx * torch.tanh(gains[:, 0] / k.lx * x_e)
+    py = y_ref_dot + k.ly * torch.tanh(gains[:, 1] / k.ly * y_e)
     c, s = torch.cos(psi), torch.sin(psi)
     return c * px + s * py, (-s * px + c * py) / k.a
 

@@ -11,7 +11,7 @@ from .errors import ProtocolError
 from .framing import FrameProtocol
 
 PROTOCOL_VERSION = 2
-DEFINITION_HASH = 0xAC565A87
+DEFINITION_HASH = 0x563C9CCF
 MAX_PAYLOAD = 240
 SIGNATURE_TRAILER_SIZE = 13  # a signed frame's trailer (docs/security.md)
 
@@ -251,36 +251,36 @@ class RefSample:
 
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('t', 'f32', 0, 's', None, None, None),
-        FieldSpec('x', 'f32', 0, 'm', None, None, None),
-        FieldSpec('y', 'f32', 0, 'm', None, None, None),
-        FieldSpec('xd_dot', 'f32', 0, 'm/s', None, None, None),
-        FieldSpec('yd_dot', 'f32', 0, 'm/s', None, None, None),
+        FieldSpec('x_ref', 'f32', 0, 'm', None, None, None),
+        FieldSpec('y_ref', 'f32', 0, 'm', None, None, None),
+        FieldSpec('x_ref_dot', 'f32', 0, 'm/s', None, None, None),
+        FieldSpec('y_ref_dot', 'f32', 0, 'm/s', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<fffff")
 
     t: float = 0.0
-    x: float = 0.0
-    y: float = 0.0
-    xd_dot: float = 0.0
-    yd_dot: float = 0.0
+    x_ref: float = 0.0
+    y_ref: float = 0.0
+    x_ref_dot: float = 0.0
+    y_ref_dot: float = 0.0
 
     def _flat(self) -> list[Any]:
         out: list[Any] = []
         out.append(self.t)
-        out.append(self.x)
-        out.append(self.y)
-        out.append(self.xd_dot)
-        out.append(self.yd_dot)
+        out.append(self.x_ref)
+        out.append(self.y_ref)
+        out.append(self.x_ref_dot)
+        out.append(self.y_ref_dot)
         return out
 
     @classmethod
     def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "RefSample":
         return cls(
             t=v[k + 0],
-            x=v[k + 1],
-            y=v[k + 2],
-            xd_dot=v[k + 3],
-            yd_dot=v[k + 4],
+            x_ref=v[k + 1],
+            y_ref=v[k + 2],
+            x_ref_dot=v[k + 3],
+            y_ref_dot=v[k + 4],
         )
 
 
@@ -1037,7 +1037,7 @@ class TrackStart:
         FieldSpec('scale', 'f32', 0, 'm', None, 0.0, 100.0),
         FieldSpec('rate', 'f32', 0, 'rad/s', None, -10.0, 10.0),
         FieldSpec('speed', 'f32', 0, 'm/s', None, -10.0, 10.0),
-        FieldSpec('slope', 'f32', 0, '', None, -100.0, 100.0),
+        FieldSpec('slope', 'f32', 0, '1', None, -100.0, 100.0),
         FieldSpec('step_t1', 'f32', 0, 's', None, 0.0, 1000000.0),
         FieldSpec('step_t2', 'f32', 0, 's', None, 0.0, 1000000.0),
         FieldSpec('duration', 'f32', 0, 's', None, 0.0, 1000000.0),
@@ -1173,7 +1173,7 @@ class RefPoses:
     MSG_ID: ClassVar[int] = 0x14
     NAME: ClassVar[str] = "REF_POSES"
     SIZE: ClassVar[int] = 226
-    CRC_EXTRA: ClassVar[int] = 0xB7CF715F
+    CRC_EXTRA: ClassVar[int] = 0x21743DE0
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
@@ -1646,8 +1646,8 @@ class HilActuator:
     SIGNED: ClassVar[bool] = False
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('tick', 'u32', 0, '', None, None, None),
-        FieldSpec('duty_left', 'f32', 0, '', None, -1.0, 1.0),
-        FieldSpec('duty_right', 'f32', 0, '', None, -1.0, 1.0),
+        FieldSpec('duty_left', 'f32', 0, '1', None, -1.0, 1.0),
+        FieldSpec('duty_right', 'f32', 0, '1', None, -1.0, 1.0),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<Iff")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((1, 4), (2, 8))  # (leaf, byte offset)

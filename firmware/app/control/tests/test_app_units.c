@@ -23,10 +23,10 @@ static wmr_ref_poses_t batch(uint32_t first, uint8_t count, uint8_t final, float
     for (uint8_t i = 0u; i < count && i < WMR_REF_POSES_SAMPLES_LEN; i++) {
         const float t = t0 + dt * (float)i;
         b.samples[i].t = t;
-        b.samples[i].x = 2.0f * t;
-        b.samples[i].y = -t;
-        b.samples[i].xd_dot = 2.0f;
-        b.samples[i].yd_dot = -1.0f;
+        b.samples[i].x_ref = 2.0f * t;
+        b.samples[i].y_ref = -t;
+        b.samples[i].x_ref_dot = 2.0f;
+        b.samples[i].y_ref_dot = -1.0f;
     }
     return b;
 }
@@ -46,17 +46,17 @@ static void test_refbuf(void)
     b = batch(WMR_REF_POSES_SAMPLES_LEN, 3u, 0u, 5.0f, 0.5f); /* t = 5.0 repeats the last time */
     CHECK(wmr_refbuf_push(&buf, &b, &bad) == WMR_ERROR_CODE_BAD_RANGE && bad == 0u);
     b = batch(WMR_REF_POSES_SAMPLES_LEN, 3u, 0u, 5.5f, 0.5f);
-    b.samples[2].y = NAN;
+    b.samples[2].y_ref = NAN;
     CHECK(wmr_refbuf_push(&buf, &b, &bad) == WMR_ERROR_CODE_BAD_RANGE && bad == 2u);
     CHECK(buf.count == WMR_REF_POSES_SAMPLES_LEN && buf.next_index == WMR_REF_POSES_SAMPLES_LEN); /* refused batches left no trace */
 
     /* interpolation, and the hold before the first sample */
     CHECK(wmr_refbuf_sample(&buf, -1.0f, &s) == WMR_REF_OK);
-    CHECK_NEAR(s.x, 0.0, 1e-7);
+    CHECK_NEAR(s.x_ref, 0.0, 1e-7);
     CHECK(wmr_refbuf_sample(&buf, 1.2f, &s) == WMR_REF_OK);
-    CHECK_NEAR(s.x, 2.4, 1e-6);
-    CHECK_NEAR(s.y, -1.2, 1e-6);
-    CHECK_NEAR(s.xd_dot, 2.0, 1e-7);
+    CHECK_NEAR(s.x_ref, 2.4, 1e-6);
+    CHECK_NEAR(s.y_ref, -1.2, 1e-6);
+    CHECK_NEAR(s.x_ref_dot, 2.0, 1e-7);
     CHECK(buf.count == 9u); /* samples at 0 and 0.5 s dropped: tau never goes back */
 
     /* fill to capacity: 9 stored + 11 per batch until it would overflow */
@@ -77,8 +77,8 @@ static void test_refbuf(void)
     /* underrun past the newest sample (held, zero velocity), then the end of a final stream */
     const float newest = buf.last.t;
     CHECK(wmr_refbuf_sample(&buf, newest + 1.0f, &s) == WMR_REF_UNDERRUN);
-    CHECK_NEAR(s.x, 2.0f * newest, 1e-4);
-    CHECK(s.xd_dot == 0.0f && s.yd_dot == 0.0f);
+    CHECK_NEAR(s.x_ref, 2.0f * newest, 1e-4);
+    CHECK(s.x_ref_dot == 0.0f && s.y_ref_dot == 0.0f);
     b = batch(next, 1u, 1u, newest + 2.0f, 0.5f);
     CHECK(wmr_refbuf_push(&buf, &b, &bad) == WMR_ERROR_CODE_OK && buf.final);
     CHECK(wmr_refbuf_sample(&buf, newest + 1.5f, &s) == WMR_REF_OK);
@@ -93,34 +93,34 @@ static void test_track_ref(void)
 {
     wmr_track_path_t c = {WMR_TRACK_PATH_CIRCLE, 2.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.0f};
     wmr_track_ref_t r = wmr_track_ref_eval(&c, 1.0f);
-    CHECK_NEAR(r.x, 2.0 * cos(0.5), 1e-6);
-    CHECK_NEAR(r.y, 2.0 * sin(0.5), 1e-6);
-    CHECK_NEAR(r.x_dot, -1.0 * sin(0.5), 1e-6); /* scale * rate */
-    CHECK_NEAR(r.y_dot, 1.0 * cos(0.5), 1e-6);
-    CHECK_NEAR(r.psi, atan2(cos(0.5), -sin(0.5)), 1e-6);
+    CHECK_NEAR(r.x_ref, 2.0 * cos(0.5), 1e-6);
+    CHECK_NEAR(r.y_ref, 2.0 * sin(0.5), 1e-6);
+    CHECK_NEAR(r.x_ref_dot, -1.0 * sin(0.5), 1e-6); /* scale * rate */
+    CHECK_NEAR(r.y_ref_dot, 1.0 * cos(0.5), 1e-6);
+    CHECK_NEAR(r.psi_ref, atan2(cos(0.5), -sin(0.5)), 1e-6);
 
     wmr_track_path_t line = {WMR_TRACK_PATH_LINE, 0.0f, 0.0f, 0.5f, 2.0f, 0.0f, 0.0f};
     r = wmr_track_ref_eval(&line, 4.0f);
-    CHECK_NEAR(r.x, 2.0, 1e-6);
-    CHECK_NEAR(r.y, 4.0, 1e-6);
-    CHECK_NEAR(r.x_dot, 0.5, 1e-7);
-    CHECK_NEAR(r.y_dot, 1.0, 1e-7);
+    CHECK_NEAR(r.x_ref, 2.0, 1e-6);
+    CHECK_NEAR(r.y_ref, 4.0, 1e-6);
+    CHECK_NEAR(r.x_ref_dot, 0.5, 1e-7);
+    CHECK_NEAR(r.y_ref_dot, 1.0, 1e-7);
 
     wmr_track_path_t step = {WMR_TRACK_PATH_STEP, 0.5f, 0.0f, 0.2f, 0.0f, 10.0f, 20.0f};
-    CHECK_NEAR(wmr_track_ref_eval(&step, 9.9f).y, 0.0, 0.0);
-    CHECK_NEAR(wmr_track_ref_eval(&step, 10.0f).y, 0.5, 0.0);
-    CHECK_NEAR(wmr_track_ref_eval(&step, 25.0f).y, -0.5, 0.0);
-    CHECK_NEAR(wmr_track_ref_eval(&step, 25.0f).x, 5.0, 1e-6);
+    CHECK_NEAR(wmr_track_ref_eval(&step, 9.9f).y_ref, 0.0, 0.0);
+    CHECK_NEAR(wmr_track_ref_eval(&step, 10.0f).y_ref, 0.5, 0.0);
+    CHECK_NEAR(wmr_track_ref_eval(&step, 25.0f).y_ref, -0.5, 0.0);
+    CHECK_NEAR(wmr_track_ref_eval(&step, 25.0f).x_ref, 5.0, 1e-6);
 
     wmr_track_path_t lem = {WMR_TRACK_PATH_LEMNISCATE, 3.0f, 2.0f, 0.0f, 0.0f, 0.0f, 0.0f};
     r = wmr_track_ref_eval(&lem, 0.3f);
-    CHECK_NEAR(r.x, 3.0 * sin(0.6) * cos(0.6), 1e-6);
-    CHECK_NEAR(r.y, 3.0 * (0.5 * cos(0.6) - 0.5), 1e-6);
-    CHECK_NEAR(r.x_dot, 3.0 * 2.0 * cos(1.2), 1e-5);
+    CHECK_NEAR(r.x_ref, 3.0 * sin(0.6) * cos(0.6), 1e-6);
+    CHECK_NEAR(r.y_ref, 3.0 * (0.5 * cos(0.6) - 0.5), 1e-6);
+    CHECK_NEAR(r.x_ref_dot, 3.0 * 2.0 * cos(1.2), 1e-5);
 
     wmr_track_path_t streamed = {4u, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f};
     r = wmr_track_ref_eval(&streamed, 3.0f);
-    CHECK(r.x == 0.0f && r.y == 0.0f && r.x_dot == 0.0f);
+    CHECK(r.x_ref == 0.0f && r.y_ref == 0.0f && r.x_ref_dot == 0.0f);
 }
 
 static void test_param_store(void)
