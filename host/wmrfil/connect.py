@@ -93,7 +93,7 @@ class EmulatedTarget:
     build: FirmwareBuild | None = None  # the controller's firmware (fil/controller_build.py); None: as committed
     share_cpu: bool = False  # the firmware on the CPU of the thread that steps it (EmulatedRobot)
     link_key: bytes | None = None  # provisioned at start: the emulated robot's link is signed
-    param_path: Path | None = None  # native: its persistent record, kept across starts (a reboot)
+    param_path: Path | None = None  # native, QEMU: its persistent record, kept across starts (a reboot)
 
     def __post_init__(self) -> None:
         from .fil.emulated_robot import EmulatedRobot

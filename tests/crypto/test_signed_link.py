@@ -17,8 +17,8 @@ import pytest
 
 from wmrfil.connect import EmulatedTarget
 from wmrfil.fil.emulated_robot import EmulatedRobot
-from wmrfil.link import LinkError
-from wmrfil.protocol import Estop, EstopAction, HostHeartbeat, Mode, Telemetry, VelocityCmd
+from wmrfil.link import LinkError, LinkTiming
+from wmrfil.protocol import Ack, Estop, EstopAction, HostHeartbeat, Mode, Telemetry, VelocityCmd
 from wmrfil.protocol.messages import KeyState, LinkStatus, LinkStatusRequest
 from wmrfil.signing import Signer, new_key_file
 from wmrfil.signing.campaign import KINDS, _body, _sync, forgeries, record_session, run_campaign, wire
@@ -89,22 +89,59 @@ def test_a_valid_host_keeps_control_while_a_forger_sends_1000_frames_per_s() -> 
     assert max(t.u_cmd for t in forged) > 0.3  # it did drive
 
 
-def test_a_session_recorded_before_a_reboot_replays_nothing_after_it(tmp_path: Path) -> None:
+def _rewind_epoch(record: Path) -> None:
+    """Step the stored epoch back by one, so the next boot's step gives it the epoch of the boot
+    before: a firmware that did not advance the epoch at boot, as the record sees it."""
+    from wmrfil.signing.key_block import SIZE, KeyBlock
+    data = record.read_bytes()
+    block = KeyBlock.decode(data[-SIZE:])
+    assert block is not None and block.key is not None and block.epoch >= 1
+    record.write_bytes(data[:-SIZE] + KeyBlock(block.key, block.epoch - 1).encode())
+
+
+@pytest.mark.parametrize("target", ["native", "qemu"])
+@pytest.mark.parametrize("epoch_stepped", [True, False], ids=["reboot", "epoch-not-stepped"])
+def test_a_session_recorded_before_a_reboot_replays_nothing_after_it(tmp_path: Path, target: str,
+                                                                     epoch_stepped: bool) -> None:
+    """A signed session is recorded, the robot rebooted (the firmware restarted on its stored
+    record: the native build's --params file; under QEMU the image's record window, saved at exit
+    and loaded at the next start), and the session replayed byte for byte: nothing is accepted and
+    the wheels never move. The control (`epoch-not-stepped`): the same with the stored epoch set
+    back by one before the reboot, i.e. the epoch the recording was made in: then the replay does
+    drive the robot, so the first case's bound would catch a firmware that did not step it."""
     record = tmp_path / "params.bin"
-    with EmulatedTarget("native", link_key=KEY, param_path=record) as robot, robot.open_link() as link:
+    with EmulatedTarget(target, link_key=KEY, param_path=record):  # provisioned (epoch 0) and stored
+        pass
+    with EmulatedTarget(target, param_path=record) as robot, robot.open_link() as link:  # the recording boot
+        link.timing = LinkTiming(reply_timeout=10.0, retries=2)
         status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
-        assert status.key_state == KeyState.SET
+        assert status.key_state == KeyState.SET and status.epoch == 1
         session = record_session(link, robot, Signer(KEY, status.epoch, HOST_LINK_ID, status.last_counter), 15)
         epoch_before = status.epoch
-    with EmulatedTarget("native", param_path=record) as robot, robot.open_link() as link:  # the key is stored
+    if not epoch_stepped:
+        _rewind_epoch(record)
+    with EmulatedTarget(target, param_path=record) as robot, robot.open_link() as link:  # the key is stored
+        link.timing = LinkTiming(reply_timeout=10.0, retries=2)
         status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
-        assert status.key_state == KeyState.SET and status.epoch == epoch_before + 1 and status.last_counter == 0
-        link.write_raw(b"".join(session))  # counters 1.. again, which this boot has never seen: only the epoch stops them
-        msgs = _sync(link, robot) + _sync(link, robot)
+        assert status.key_state == KeyState.SET and status.last_counter == 0
+        assert status.epoch == epoch_before + (1 if epoch_stepped else 0)
+        msgs: list = []
+        for at in range(0, len(session), 10):  # counters 1.. again, which this boot has never seen
+            link.write_raw(b"".join(session[at:at + 10]))
+            msgs += _sync(link, robot)
+        msgs += _sync(link, robot) + _sync(link, robot)
         tm = [m for m in msgs if isinstance(m, Telemetry)][-1]
-        assert tm.link_rejected == len(session) and tm.u_cmd == 0.0 and tm.mode == Mode.IDLE
+        accepted = sum(1 for m in msgs if isinstance(m, Ack) and m.acked_msg_id == VelocityCmd.MSG_ID)
         lockstep = robot.robot.lockstep
-        assert lockstep is not None and all(s.duty_left == s.duty_right == 0.0 for s in lockstep.truth)
+        assert lockstep is not None
+        max_duty = max(max(abs(s.duty_left), abs(s.duty_right)) for s in lockstep.truth)
+        print(f"[reboot replay] {target} epoch {epoch_before} -> {status.epoch}: {len(session)} frames replayed, "
+              f"{accepted} VELOCITY_CMD ACKed, {tm.link_rejected} rejected, max |duty| {max_duty:g}")
+        if not epoch_stepped:  # the control: every command of the session acted on again
+            assert accepted == len(session) // 2 and tm.link_rejected == 0 and max_duty > 0.05
+            return
+        assert accepted == 0 and tm.link_rejected == len(session) and tm.u_cmd == 0.0 and tm.mode == Mode.IDLE
+        assert max_duty == 0.0  # only the epoch stops them: every counter is new to this boot
         attach_key(link, KEY)  # while the real host, on this boot's epoch, drives it
         link.request(VelocityCmd(u=0.2, w=0.0))
         robot.step()

@@ -200,12 +200,36 @@ bool hal_reset_was_watchdog(void)
 }
 
 /* Persistent parameters in flash (flash_params.c), on silicon only: QEMU does not emulate the
- * flash interface, so there the capacity is 0 and reads and writes say "unsupported".
- * WMR_FLASH_PARAMS_ON_EMULATOR=1 (register-level tests only) runs the driver under QEMU anyway,
- * so its register sequence can be checked; QEMU's flash is ROM, so the first programmed word
- * does not read back and the write fails there (after locking the flash again). */
+ * flash interface. WMR_FLASH_PARAMS_ON_EMULATOR=1 (register-level tests only) runs the driver under
+ * QEMU anyway, so its register sequence can be checked; QEMU's flash is ROM, so the first
+ * programmed word does not read back and the write fails there (after locking the flash again).
+ *
+ * Under QEMU a HIL image keeps the record instead in a RAM window the chip does not have (QEMU's
+ * STM32F405 maps 192 KB of SRAM, the silicon 128 KB): the emulator host loads it from its record
+ * file before the first instruction and saves it when it stops the emulator
+ * (host/wmrfil/fil/emulated_robot.py, param_path), as the native build's --params FILE. The window
+ * is "EMUR" | length u32 | the record; without the magic (QEMU's zeroed RAM: no record file
+ * given) the capacity is 0, as on an emulator without storage. */
 #ifndef WMR_FLASH_PARAMS_ON_EMULATOR
 #define WMR_FLASH_PARAMS_ON_EMULATOR 0
+#endif
+
+#if WMR_HIL
+#define EMU_RECORD_ADDR 0x20020000u /* past the silicon's SRAM; inside QEMU's */
+#define EMU_RECORD_MAGIC 0x52554D45u /* "EMUR" */
+#define EMU_RECORD ((volatile uint32_t *)EMU_RECORD_ADDR)
+#define EMU_RECORD_DATA ((volatile uint8_t *)(EMU_RECORD_ADDR + 8u))
+
+static bool emu_record(void)
+{
+    return WMR_FLASH_PARAMS_ON_EMULATOR == 0 && clocks.source == CLOCK_SOURCE_EMULATED &&
+           EMU_RECORD[0] == EMU_RECORD_MAGIC;
+}
+#else
+static bool emu_record(void)
+{
+    return false; /* the robot image: flash only */
+}
 #endif
 
 static bool params_supported(void)
@@ -215,16 +239,39 @@ static bool params_supported(void)
 
 size_t hal_param_capacity(void)
 {
-    return params_supported() ? BOARD_PARAM_CAPACITY : 0u;
+    return (params_supported() || emu_record()) ? BOARD_PARAM_CAPACITY : 0u;
 }
 
 bool hal_param_read(uint8_t *buf, size_t len)
 {
+#if WMR_HIL
+    if (emu_record()) {
+        if (EMU_RECORD[1] != len || len > BOARD_PARAM_CAPACITY) {
+            return false;
+        }
+        for (size_t i = 0u; i < len; i++) {
+            buf[i] = EMU_RECORD_DATA[i];
+        }
+        return true;
+    }
+#endif
     return params_supported() && flash_params_read(buf, len);
 }
 
 bool hal_param_write(const uint8_t *buf, size_t len)
 {
+#if WMR_HIL
+    if (emu_record()) {
+        if (len > BOARD_PARAM_CAPACITY) {
+            return false;
+        }
+        for (size_t i = 0u; i < len; i++) {
+            EMU_RECORD_DATA[i] = buf[i];
+        }
+        EMU_RECORD[1] = (uint32_t)len;
+        return true;
+    }
+#endif
     if (!params_supported()) {
         return false;
     }

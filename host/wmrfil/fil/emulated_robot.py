@@ -108,7 +108,10 @@ class EmulatedRobot:
     # (fil/cpu_share.py); for a lockstep ticked by that thread, not for one of several robots in parallel
     share_cpu: bool = False
     link_key: bytes | None = None  # provisioned over the HIL (debug) port at start: a signed link
-    param_path: Path | None = None  # native: the firmware's persistent record (parameters, key block)
+    # the firmware's persistent record (parameters, key block), kept across starts (a reboot): the
+    # native build's --params FILE; under QEMU loaded into the image's record window at start and
+    # saved from it when the robot closes (qemu_record_image); the twin has no storage
+    param_path: Path | None = None
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
@@ -118,9 +121,9 @@ class EmulatedRobot:
         if self.pd_rate_hz is None:
             assert self.robot.wheel_loop is not None
             self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
-        if self.link_key is not None and self.target == "python":
-            raise EmulatorError("the firmware's Python twin has no signed link: use --emulator native or qemu "
-                                "with a key")
+        if self.param_path is not None and self.target == "python":
+            raise EmulatorError("the firmware's Python twin has no parameter storage: use --emulator native or "
+                                "qemu for a persistent record")
         if self.pd_rate_hz not in (10, 100):
             raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
         if self.link_kind not in LINK_KINDS:
@@ -136,6 +139,7 @@ class EmulatedRobot:
         self.link_bridge: LinkBridge | None = None  # QEMU's link on a pty (fil/link_bridge.py)
         self._before_sample: Callable[[], None] | None = None  # QEMU's link on a socket: wait_taken
         self._cpu_share: CpuShare | None = None
+        self._monitor_path: str | None = None  # QEMU's monitor, with a record to save at close
         self.slipped_s = 0.0  # firmware time a paced robot let slip because its host stalled
         self.error: BaseException | None = None
 
@@ -244,10 +248,18 @@ class EmulatedRobot:
         image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz, self._header_dir)
         self._tmp = tempfile.TemporaryDirectory(prefix="wmr-qemu-")
         link_sock, hil_sock = (os.path.join(self._tmp.name, name) for name in ("link.sock", "hil.sock"))
+        record: list[str] = ["-monitor", "none"]
+        if self.param_path is not None:  # the record window, filled before the first instruction
+            window = os.path.join(self._tmp.name, "record.bin")
+            stored = self.param_path.read_bytes() if self.param_path.exists() else None
+            Path(window).write_bytes(qemu_record_image(stored))
+            self._monitor_path = os.path.join(self._tmp.name, "monitor.sock")
+            record = ["-monitor", f"unix:{self._monitor_path},server=on,wait=off",
+                      "-device", f"loader,file={window},addr={QEMU_RECORD_ADDR:#x},force-raw=on"]
         # USART1 (link) and USART2 (HIL) are sockets; the link reaches the host's clients through
         # a LinkBridge (fil/link_bridge.py: how lockstep stays deterministic under QEMU)
         self._proc = subprocess.Popen(
-            [qemu, "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-kernel", str(image),
+            [qemu, "-M", "netduinoplus2", "-display", "none", *record, "-kernel", str(image),
              "-chardev", f"socket,id=link,path={link_sock},server=on,wait=off", "-serial", "chardev:link",
              "-chardev", f"socket,id=hil,path={hil_sock},server=on,wait=off", "-serial", "chardev:hil"],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
@@ -276,12 +288,48 @@ class EmulatedRobot:
                 time.sleep(0.05)
         raise EmulatorError(f"could not connect to QEMU's {what} socket")
 
+    def _save_qemu_record(self) -> None:
+        """Stop the guest and save the record in its window to param_path (what flash would have kept)."""
+        assert self._monitor_path is not None and self.param_path is not None and self._tmp is not None
+        dump = Path(self._tmp.name) / "saved.bin"
+        with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as mon:
+            mon.settimeout(10)
+            mon.connect(self._monitor_path)
+
+            def command(line: str) -> None:
+                if line:
+                    mon.sendall(line.encode() + b"\n")
+                got = b""
+                while not got.endswith(b"(qemu) "):
+                    chunk = mon.recv(4096)
+                    if not chunk:
+                        raise EmulatorError("QEMU's monitor hung up while the record was saved")
+                    got += chunk
+
+            command("")  # the banner
+            command("stop")
+            command(f'pmemsave {QEMU_RECORD_ADDR:#x} 8 "{dump}"')
+            header = dump.read_bytes()
+            n = int.from_bytes(header[4:8], "little")
+            if header[:4] != QEMU_RECORD_MAGIC or n == 0:
+                return  # the firmware wrote no record
+            command(f'pmemsave {QEMU_RECORD_ADDR + 8:#x} {n} "{dump}"')
+        # as the native build writes it: a new file, then renamed over the old one
+        tmp = self.param_path.with_name(self.param_path.name + ".tmp")
+        tmp.write_bytes(dump.read_bytes())
+        tmp.replace(self.param_path)
+
     def close(self) -> None:
         if self._cpu_share is not None:
             self._cpu_share.release()
         self._stop.set()
         if self._pacer:
             self._pacer.join(timeout=5)
+        if self._monitor_path is not None and self._proc and self._proc.poll() is None:
+            try:
+                self._save_qemu_record()
+            finally:
+                self._monitor_path = None
         if self._proc and self._proc.poll() is None:
             self._proc.terminate()
             try:
@@ -351,6 +399,18 @@ class EmulatedRobot:
 
 
 LINK_KINDS = ("pty", "socket")
+
+# The STM32 HIL image's record window under QEMU (targets/stm32f4/hal_stm32.c): past the silicon's
+# SRAM, inside QEMU's: "EMUR" | length u32 | the record (the firmware checks it against its capacity)
+QEMU_RECORD_ADDR = 0x20020000
+QEMU_RECORD_MAGIC = b"EMUR"
+
+
+def qemu_record_image(stored: bytes | None) -> bytes:
+    """The window's bytes for a record file's contents (None: no file yet, storage empty)."""
+    data = stored or b""
+    return QEMU_RECORD_MAGIC + len(data).to_bytes(4, "little") + data
+
 
 # The firmware an emulated robot runs, by name: each starts it with its link on `link_path` and
 # returns our end of its HIL port.
