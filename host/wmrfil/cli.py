@@ -375,7 +375,10 @@ def cmd_identify(args: argparse.Namespace) -> int:
     progress = None if args.quiet else (lambda f: display.show("identify", f, f"{f * args.duration:5.1f} s"))
     if args.port and args.noise:
         raise UsageError("--noise is for the emulated robot (a real robot brings its own)")
-    with _open_robot(args, robot_file) as robot, robot.open_link() as link:
+    from .signing.keyfile import key_for_link
+    key = key_for_link(args.key)  # checked before connecting: bad permissions or size exit 2
+    with _open_robot(args, robot_file, key=key) as robot, robot.open_link() as link:
+        _sign_link(link, key, say_unsigned=True)  # it drives the wheels
         if not robot.lockstep:
             _warn(mismatch_warning(link, robot_file))
         lockstep = bool(robot.lockstep)
@@ -516,7 +519,7 @@ def _robot_link(args: argparse.Namespace, commands: bool = False,
     from .robots import load_robot
     from .robots.check import mismatch_warning
     from .signing.keyfile import key_for_link
-    key = key_for_link(getattr(args, "key", None))  # info and listen command nothing: no --key
+    key = key_for_link(getattr(args, "key", None))  # info commands nothing: no --key
     robot_file = load_robot(getattr(args, "robot", None))
     with _open_robot(args, robot_file, key=key) as robot, robot.open_link() as link:
         if commands or key is not None:
@@ -709,6 +712,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--name", help="fit: name of the identified robot (default: the --out file's stem)")
     p.add_argument("--compare", action="store_true", help="fit: also show the base robot's derived alpha and the error")
     p.add_argument("--quiet", action="store_true")
+    _add_key_arg(p)
     p.set_defaults(func=cmd_identify)
 
     p = sub.add_parser("bench", help="measure the performance figures (firmware tick, sizes, FIL, sim, link, training)")
@@ -766,6 +770,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--for", dest="for_seconds", type=duration_s, default=None,
                    help="stop after this many robot seconds (default: until Ctrl-C; 5 s on an emulated robot)")
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="write the telemetry here (run log) instead of printing it")
+    p.add_argument("--key", metavar="FILE", help="the robot's link key: listen sends no command, but an emulated "
+                                                 "robot gets it provisioned, and a real one is checked to have one")
     p.set_defaults(func=cmd_listen)
 
     p = sub.add_parser("keys", help="link keys for signed commands: new makes one, provision writes it to the "

@@ -57,7 +57,9 @@ def test_bad_key_files_exit_2_with_one_line(tmp_path: Path, mode: int, size: int
     path.chmod(mode)
     with pytest.raises(KeyFileError, match=words):
         load_key(path)
-    for cmd in (["params", "list"], ["teleop"], ["track", "circle"]):
+    # every command that takes --key reads it through keyfile.key_for_link, before it connects
+    for cmd in (["params", "list"], ["teleop"], ["track", "circle"], ["identify", "run"], ["listen"], ["emulate"],
+                ["track", "circle", "--emulator", "python"]):
         proc = host_tool(*cmd, "--key", str(path))
         assert proc.returncode == 2, (cmd, proc.stderr)
         lines = proc.stderr.strip().splitlines()

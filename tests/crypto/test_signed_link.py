@@ -28,7 +28,7 @@ from wmrfil.signing.session import HOST_LINK_ID, SigningError, attach_key
 KEY = bytes(range(101, 133))
 
 
-@pytest.mark.parametrize("target, forged", [("native", 6000), ("qemu", 300)])
+@pytest.mark.parametrize("target, forged", [("native", 6000), ("qemu", 300), ("python", 1200)])
 def test_forged_and_replayed_frames_are_never_acted_on(target: str, forged: int) -> None:
     r = run_campaign(target, forged, seed=15)
     print(f"[forgery] {r.summary()}")
@@ -148,9 +148,10 @@ def test_a_session_recorded_before_a_reboot_replays_nothing_after_it(tmp_path: P
         assert any(isinstance(m, Telemetry) and m.u_cmd > 0 for m in link.messages(0.1) + _sync(link, robot))
 
 
-def test_provisioning_only_at_rest_and_rotation_only_signed_with_the_old_key() -> None:
+@pytest.mark.parametrize("target", ["native", "python"])
+def test_provisioning_only_at_rest_and_rotation_only_signed_with_the_old_key(target: str) -> None:
     new = bytes(range(201, 233))
-    with EmulatedTarget("native") as robot, robot.open_link() as link:
+    with EmulatedTarget(target) as robot, robot.open_link() as link:
         debug = PortRequester(robot.robot.lockstep.port)  # type: ignore[union-attr]
         assert attach_key(link, None) == KeyState.NONE
         link.request(VelocityCmd(u=0.3, w=0.0))
@@ -215,11 +216,27 @@ def test_track_and_teleop_say_once_that_the_link_is_unsigned(tmp_path: Path) -> 
     assert proc.stderr.count("the link is unsigned") == 1
 
 
-def test_with_a_key_the_emulated_robot_tracks_signed_end_to_end(tmp_path: Path) -> None:
+@pytest.mark.parametrize("emulator", ["native", "python"])
+def test_with_a_key_the_emulated_robot_tracks_signed_end_to_end(tmp_path: Path, emulator: str) -> None:
     key = new_key_file(tmp_path / "link.key")
-    proc = _host_tool("track", "circle", "--key", str(key), "--controller", "kinematic", "--duration", "3", "--quiet")
+    proc = _host_tool("track", "circle", "--key", str(key), "--controller", "kinematic", "--duration", "3", "--quiet",
+                      "--emulator", emulator)
     assert proc.returncode == 0, proc.stderr
     assert "unsigned" not in proc.stderr
+
+
+def test_identify_run_and_listen_take_the_key(tmp_path: Path) -> None:
+    """identify run drives the wheels: signed with --key, and it says once when the link is unsigned;
+    listen sends no command, and with --key the emulated robot it starts has the key."""
+    key = new_key_file(tmp_path / "link.key")
+    log = tmp_path / "id.csv"
+    signed = _host_tool("identify", "run", "--duration", "3", "--quiet", "--key", str(key), "--log", str(log))
+    assert signed.returncode == 0, signed.stderr
+    assert "unsigned" not in signed.stderr and log.stat().st_size > 0
+    unsigned = _host_tool("identify", "run", "--duration", "1", "--quiet", "--log", str(log))
+    assert unsigned.returncode == 0 and unsigned.stderr.count("the link is unsigned") == 1, unsigned.stderr
+    heard = _host_tool("listen", "--for", "1", "--key", str(key))
+    assert heard.returncode == 0 and heard.stdout.count("\n") >= 5, heard.stderr
 
 
 def test_a_key_on_the_host_only_is_refused(tmp_path: Path) -> None:
@@ -278,11 +295,12 @@ def test_keys_provision_over_the_debug_port_and_the_key_survives_a_restart(tmp_p
         proc.wait(timeout=10)
 
 
-def test_with_a_key_only_verified_frames_restart_the_link_timer() -> None:
+@pytest.mark.parametrize("target", ["native", "python"])
+def test_with_a_key_only_verified_frames_restart_the_link_timer(target: str) -> None:
     """The host goes quiet after one signed command; a forger keeps sending forged commands and
     unsigned queries (which the robot answers): the wheels still stop at cmd_timeout_ms (500 ms)."""
     from wmrfil.protocol import FaultFlags, VersionRequest
-    with EmulatedTarget("native", link_key=KEY) as robot, robot.open_link() as link:
+    with EmulatedTarget(target, link_key=KEY) as robot, robot.open_link() as link:
         attach_key(link, KEY)
         status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
         link.request(VelocityCmd(u=0.3, w=0.0))

@@ -9,7 +9,7 @@ HIL_SENSOR one base tick, answered by HIL_ACTUATOR with the same tick.
 The control pieces are the host references the C core is held equal to: wmrfil.control_law
 (kinematic law, limiter), wmrfil.wheels (wheel mapping, PD, odometry), wmrfil.protocol (codec,
 parameter table). Differences from the C build, on purpose: float64 arithmetic; no parameter
-persistence; a PARAM_GET 255 answers all parameters at once (the C paces them by transmit space).
+persistence (a provisioned link key lives until the twin stops, at epoch 0); a PARAM_GET 255 answers all parameters at once (the C paces them by transmit space).
 """
 from __future__ import annotations
 
@@ -35,9 +35,10 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, BuildInfo, Buil
                         Version, VersionRequest, encode_frame, param_check_code)
 from ..protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, CONTROL_RATE_HZ, DEFINITION_HASH,
                                  HEARTBEAT_EVERY_CONTROL_STEPS, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
-                                 KeyState, LinkStatus, LinkStatusRequest, first_invalid_field)
+                                 KeyAction, KeySet, KeyStatus, KeyStatusRequest, LinkStatus, LinkStatusRequest,
+                                 first_invalid_field)
 from ..signing.key_block import KeyBlock
-from ..signing.link_auth import AuthResult, LinkAuth
+from ..signing.link_auth import AuthResult, LinkAuth, ProvisionResult
 from .hil import HIL_SAMPLE_TIMEOUT_S
 from .supervisor import Supervisor, Verdict, check_adaptation, check_command
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
@@ -288,7 +289,9 @@ class FirmwareApp:
                           value=float(self.params[spec.name]), min=spec.min, max=spec.max, name=spec.name)
 
     # -- link frames -----------------------------------------------------------------------
-    def handle(self, frame: Frame, sink: Sink) -> None:
+    def handle(self, frame: Frame, sink: Sink, proves_host: bool = True) -> None:
+        """proves_host: whether the frame restarts the link timer (with a key set only a verified
+        signed frame does: link_gate.c)."""
         msg = frame.message
         if msg.DIRECTION != "host_to_fw" or msg.PORT != "host":
             # its own frames echoed back, or HIL frames: ignored, never answered (wmr_app.c from_host)
@@ -298,7 +301,8 @@ class FirmwareApp:
         if code != ErrorCode.OK:
             self._nack(sink, frame, code, bad_field)
             return
-        self.supervisor.host_frame()  # a valid host frame restarts the link timer
+        if proves_host:
+            self.supervisor.host_frame()  # a valid host frame restarts the link timer
         if isinstance(msg, HostHeartbeat):
             return
         if isinstance(msg, VersionRequest):
@@ -574,8 +578,9 @@ class PythonFirmware:
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)
         self.link_open = True
         self.sampled = False  # a HIL_SENSOR came since the serve loop last looked
-        # the signed-link gate (app/control/link_gate.c) of a robot with no key, which the twin
-        # stays: it has no storage and takes no KEY_SET (emulated_robot.py refuses a key for it)
+        # the signed-link gate (app/control/link_gate.c), its rules the host's own twin of
+        # crypto/wmr_link_auth.c (signing/link_auth.py); the key is provisioned over the HIL port
+        # (KEY_SET) and kept in memory: the twin has no storage, so this "boot" is epoch 0
         self.auth = LinkAuth(KeyBlock(None), fresh_epoch=False)
         for fd in (link_fd, hil_fd):
             os.set_blocking(fd, False)
@@ -604,7 +609,9 @@ class PythonFirmware:
                 return
             for frame in self.link_decoder.feed(data):
                 if self._gate(frame):
-                    self.app.handle(frame, self.link_out.send)
+                    # with a key set only a verified frame shows the real host is there
+                    proves_host = self.auth.block.key is None or frame.trailer is not None
+                    self.app.handle(frame, self.link_out.send, proves_host)
             self.app.link_errors_total = self._errors()
 
     def _gate(self, frame: Frame) -> bool:
@@ -619,10 +626,46 @@ class PythonFirmware:
                                         detail=int(result)))
             return False
         if isinstance(msg, LinkStatusRequest):
-            self.link_out.send(LinkStatus(link_id=msg.link_id, key_state=KeyState.NONE, epoch=0, last_counter=0,
-                                          rejected=self.auth.dropped()))
+            self.link_out.send(self._link_status(msg.link_id))
             return False
         return True
+
+    def _link_status(self, link_id: int) -> LinkStatus:
+        return LinkStatus(link_id=link_id, key_state=self.auth.key_state(), epoch=self.auth.block.epoch,
+                          last_counter=self.auth.last_counter(link_id), rejected=self.auth.dropped())
+
+    def _debug_frame(self, frame: Frame) -> None:
+        """link_gate.c's wmr_link_gate_debug_frame: provisioning on the HIL (debug) port."""
+        msg = frame.message
+        if not isinstance(msg, (KeyStatusRequest, KeySet)):
+            return  # nothing else is for the debug port
+        reply = self.hil_out.send
+        result = self.auth.check(msg.SIGNED, frame.body, frame.trailer)
+        if result != AuthResult.PASS:
+            error = ErrorCode.SIGNATURE_REQUIRED if result == AuthResult.DROP_UNSIGNED else ErrorCode.BAD_SIGNATURE
+            reply(Nack(acked_msg_id=frame.msg_id, acked_seq=frame.seq, error=int(error), detail=int(result)))
+            return
+        code, bad_field = validate_code(msg)
+        if code != ErrorCode.OK:
+            reply(Nack(acked_msg_id=frame.msg_id, acked_seq=frame.seq, error=int(ErrorCode.BAD_MESSAGE),
+                       detail=bad_field))
+            return
+        if isinstance(msg, KeyStatusRequest):
+            st = self._link_status(msg.link_id)
+            reply(KeyStatus(link_id=st.link_id, key_state=st.key_state, epoch=st.epoch,
+                            last_counter=st.last_counter, rejected=st.rejected))
+            return
+        app = self.app
+        at_rest = app.mode in (Mode.IDLE, Mode.ESTOP) and not app.wheels_active
+        new_key = bytes(msg.key) if msg.action == KeyAction.SET else None
+        done = self.auth.provision(new_key, at_rest, frame.trailer is not None)
+        error = {ProvisionResult.DONE: ErrorCode.OK, ProvisionResult.MOVING: ErrorCode.BAD_STATE,
+                 ProvisionResult.UNSIGNED: ErrorCode.SIGNATURE_REQUIRED}.get(done, ErrorCode.BAD_RANGE)
+        if error == ErrorCode.OK:
+            reply(Ack(acked_msg_id=frame.msg_id, acked_seq=frame.seq))
+        else:
+            reply(Nack(acked_msg_id=frame.msg_id, acked_seq=frame.seq, error=int(error),
+                       detail=1 if error == ErrorCode.BAD_RANGE else 0))
 
     def poll_hil(self) -> bool:
         """False when the emulator hung up."""
@@ -632,6 +675,7 @@ class PythonFirmware:
         for frame in self.hil_decoder.feed(data):
             msg = frame.message
             if not isinstance(msg, HilSensor):
+                self._debug_frame(frame)
                 continue
             self.sampled = True
             self.poll_link()  # link frames that arrived before this sample act before its tick

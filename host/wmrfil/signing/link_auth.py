@@ -5,6 +5,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 
+from ..protocol.messages import KeyState
 from .key_block import KeyBlock
 from .mac import Verdict, Verifier
 
@@ -84,6 +85,16 @@ class LinkAuth:
         self._verifier = Verifier(new_key, 0) if new_key is not None else None
         self._notice_armed = True
         return ProvisionResult.DONE
+
+    def key_state(self) -> KeyState:
+        """LINK_STATUS.key_state (link_gate.c key_state)."""
+        if self.block.key is None:
+            return KeyState.NONE
+        return KeyState.LOCKED if self.locked else KeyState.SET
+
+    def last_counter(self, link_id: int) -> int:
+        """The last counter accepted on link_id this boot (wmr_sig_last_counter; 0: none)."""
+        return self._verifier.links.get(link_id, 0) if self._verifier is not None else 0
 
     def dropped(self) -> int:
         return min(sum(self.counts.values()), U32_MAX)
