@@ -124,6 +124,17 @@ class Message:
     size: int
     crc_extra: int
     signed: bool = False  # with a link key set, the firmware acts on it only when signed
+    unsigned_if: "UnsignedIf | None" = None  # ... except when this field has this value
+
+
+@dataclass(frozen=True)
+class UnsignedIf:
+    """A signed message's frames that are acted on unsigned too: those whose u8 enum field `field`
+    (at byte `offset` of the payload) holds `value` (docs/security.md: a stop without the key)."""
+    field: str
+    offset: int
+    value: int
+    value_name: str
 
 
 @dataclass(frozen=True)
@@ -353,9 +364,10 @@ def load_definition(path: Path) -> Definition:
                                   f"{d.max_payload - d.signature_trailer})")
         if signed and rm.get("frozen", False):
             raise DefinitionError(f"{where}: a frozen message is never signed (any peer must read it)")
+        unsigned_if = _parse_unsigned_if(rm.get("unsigned_if"), signed, fields, d.structs, enums, where)
         d.messages.append(Message(name, mid, direction, port,
                                   bool(rm.get("frozen", False)), rm.get("description", ""),
-                                  fields, size, crc_extra, signed))
+                                  fields, size, crc_extra, signed, unsigned_if))
     d.messages.sort(key=lambda m: m.id)
 
     pids: set[int] = set()
@@ -405,6 +417,32 @@ def load_definition(path: Path) -> Definition:
     return d
 
 
+def _parse_unsigned_if(raw: object, signed: bool, fields: tuple[Field, ...], structs: dict[str, Struct],
+                       enums: dict[str, Enum], where: str) -> UnsignedIf | None:
+    """`unsigned_if = { FIELD = "VALUE" }`: a signed message whose frames with that value of one u8
+    enum field are acted on unsigned as well (ESTOP's ENGAGE: it can only stop the wheels)."""
+    if raw is None:
+        return None
+    if not signed:
+        raise DefinitionError(f"{where}: unsigned_if is an exception to signed = true; this message is unsigned")
+    if not isinstance(raw, dict) or len(raw) != 1:
+        raise DefinitionError(f"{where}: unsigned_if must be {{ FIELD = \"VALUE\" }} (one field)")
+    ((name, value_name),) = raw.items()
+    offset = 0
+    for f in fields:
+        if f.name == name:
+            break
+        offset += _field_size(f, structs)
+    else:
+        raise DefinitionError(f"{where}: unsigned_if names no field '{name}'")
+    if f.type != "u8" or f.is_array or f.enum is None:
+        raise DefinitionError(f"{where}: unsigned_if's field '{name}' must be a u8 with an enum")
+    value = next((v.value for v in enums[f.enum].values if v.name == value_name), None)
+    if value is None:
+        raise DefinitionError(f"{where}: unsigned_if: '{value_name}' is not a value of {f.enum}")
+    return UnsignedIf(name, offset, value, value_name)
+
+
 def _semantic(d: Definition) -> dict:
     """Everything that changes meaning on the wire; descriptions and units are left out."""
     return {
@@ -412,7 +450,8 @@ def _semantic(d: Definition) -> dict:
                      d.timing.heartbeat_max_ms, d.timing.hil_sample_timeout_ms, d.signature_trailer],
         "enums": [[e.name, e.bitmask, [[v.name, v.value] for v in e.values]] for e in d.enums],
         "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields],
-                      m.direction, m.port, m.signed] for m in d.messages],
+                      m.direction, m.port, m.signed]
+                     + ([[m.unsigned_if.field, m.unsigned_if.value]] if m.unsigned_if else []) for m in d.messages],
         "params": [[p.id, p.name, p.type, p.min, p.max, p.default, p.locked_while_moving, p.read_only]
                    for p in d.params],
     }

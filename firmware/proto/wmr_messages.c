@@ -15,7 +15,7 @@ static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
     {0x07u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x67615006u, "BUILD_INFO_REQUEST"},
     {0x08u, 36u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x0B84F228u, "BUILD_INFO"},
     {0x09u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x336963A6u, "LINK_STATUS_REQUEST"},
-    {0x0Au, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x64D1C981u, "LINK_STATUS"},
+    {0x0Au, 17u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0xFE659DBEu, "LINK_STATUS"},
     {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x3FD9576Bu, "ESTOP"},
     {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x7750548Bu, "VELOCITY_CMD"},
     {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xE0608B65u, "TRACK_START"},
@@ -27,8 +27,6 @@ static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
     {0x30u, 73u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x4E95773Du, "TELEMETRY"},
     {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0u, 0x05D56A98u, "HIL_SENSOR"},
     {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0u, 0xEAD377E5u, "HIL_ACTUATOR"},
-    {0x50u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0u, 0x48D17CCAu, "KEY_STATUS_REQUEST"},
-    {0x51u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0u, 0x09968073u, "KEY_STATUS"},
     {0x52u, 33u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 1u, 0xB4C50A85u, "KEY_SET"},
 };
 
@@ -78,14 +76,20 @@ const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id)
         return &wmr_msg_table_[19];
     case 0x41u:
         return &wmr_msg_table_[20];
-    case 0x50u:
-        return &wmr_msg_table_[21];
-    case 0x51u:
-        return &wmr_msg_table_[22];
     case 0x52u:
-        return &wmr_msg_table_[23];
+        return &wmr_msg_table_[21];
     default:
         return NULL;
+    }
+}
+
+bool wmr_msg_unsigned_ok(uint8_t msg_id, const uint8_t *payload, size_t len)
+{
+    switch (msg_id) {
+    case 0x10u: /* ESTOP: action = ENGAGE */
+        return (len > 0u ? payload[0] : 0u) == 0u;
+    default:
+        return false;
     }
 }
 
@@ -602,6 +606,8 @@ int wmr_encode_link_status(const wmr_link_status_t *msg, uint8_t *payload, size_
     wmr_put_u16(&payload[2], msg->epoch);
     wmr_put_u32(&payload[4], msg->last_counter);
     wmr_put_u32(&payload[8], msg->rejected);
+    wmr_put_u32(&payload[12], msg->unsigned_stops);
+    wmr_put_u8(&payload[16], msg->port);
     return wmr_trimmed_(payload, WMR_SIZE_LINK_STATUS);
 }
 
@@ -624,6 +630,8 @@ int wmr_decode_link_status(const uint8_t *payload, size_t len, wmr_link_status_t
     msg->epoch = wmr_get_u16(&full[2]);
     msg->last_counter = wmr_get_u32(&full[4]);
     msg->rejected = wmr_get_u32(&full[8]);
+    msg->unsigned_stops = wmr_get_u32(&full[12]);
+    msg->port = wmr_get_u8(&full[16]);
     return 0;
 }
 
@@ -634,6 +642,9 @@ wmr_error_code_t wmr_validate_link_status(const wmr_link_status_t *msg, uint8_t 
     }
     if (msg->key_state > 2u) {
         return wmr_fail_(bad_field, 1u, WMR_ERROR_CODE_BAD_MESSAGE);
+    }
+    if (msg->port > 1u) {
+        return wmr_fail_(bad_field, 6u, WMR_ERROR_CODE_BAD_MESSAGE);
     }
     return WMR_ERROR_CODE_OK;
 }
@@ -1428,114 +1439,6 @@ int wmr_pack_hil_actuator(const wmr_hil_actuator_t *msg, uint8_t seq, uint8_t *o
     return wmr_frame_encode(WMR_MSG_HIL_ACTUATOR, seq, payload, (size_t)len, out, cap);
 }
 
-int wmr_encode_key_status_request(const wmr_key_status_request_t *msg, uint8_t *payload, size_t cap)
-{
-    if (msg == NULL || payload == NULL) {
-        return WMR_E_ARG;
-    }
-    if (cap < WMR_SIZE_KEY_STATUS_REQUEST) {
-        return WMR_E_BUFFER;
-    }
-    wmr_put_u8(&payload[0], msg->link_id);
-    return wmr_trimmed_(payload, WMR_SIZE_KEY_STATUS_REQUEST);
-}
-
-int wmr_decode_key_status_request(const uint8_t *payload, size_t len, wmr_key_status_request_t *msg)
-{
-    uint8_t full[WMR_SIZE_KEY_STATUS_REQUEST + 1u]; /* +1: C99 has no zero-length arrays */
-    if (msg == NULL || (payload == NULL && len > 0u)) {
-        return WMR_E_ARG;
-    }
-    if (len > WMR_SIZE_KEY_STATUS_REQUEST) {
-        return WMR_E_LENGTH;
-    }
-    memset(full, 0, sizeof full);
-    if (len > 0u) {
-        memcpy(full, payload, len);
-    }
-    memset(msg, 0, sizeof *msg);
-    msg->link_id = wmr_get_u8(&full[0]);
-    return 0;
-}
-
-wmr_error_code_t wmr_validate_key_status_request(const wmr_key_status_request_t *msg, uint8_t *bad_field)
-{
-    if (msg == NULL) {
-        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
-    }
-    (void)bad_field;
-    return WMR_ERROR_CODE_OK;
-}
-
-int wmr_pack_key_status_request(const wmr_key_status_request_t *msg, uint8_t seq, uint8_t *out, size_t cap)
-{
-    uint8_t payload[WMR_SIZE_KEY_STATUS_REQUEST + 1u];
-    int len = wmr_encode_key_status_request(msg, payload, sizeof payload);
-    if (len < 0) {
-        return len;
-    }
-    return wmr_frame_encode(WMR_MSG_KEY_STATUS_REQUEST, seq, payload, (size_t)len, out, cap);
-}
-
-int wmr_encode_key_status(const wmr_key_status_t *msg, uint8_t *payload, size_t cap)
-{
-    if (msg == NULL || payload == NULL) {
-        return WMR_E_ARG;
-    }
-    if (cap < WMR_SIZE_KEY_STATUS) {
-        return WMR_E_BUFFER;
-    }
-    wmr_put_u8(&payload[0], msg->link_id);
-    wmr_put_u8(&payload[1], msg->key_state);
-    wmr_put_u16(&payload[2], msg->epoch);
-    wmr_put_u32(&payload[4], msg->last_counter);
-    wmr_put_u32(&payload[8], msg->rejected);
-    return wmr_trimmed_(payload, WMR_SIZE_KEY_STATUS);
-}
-
-int wmr_decode_key_status(const uint8_t *payload, size_t len, wmr_key_status_t *msg)
-{
-    uint8_t full[WMR_SIZE_KEY_STATUS + 1u]; /* +1: C99 has no zero-length arrays */
-    if (msg == NULL || (payload == NULL && len > 0u)) {
-        return WMR_E_ARG;
-    }
-    if (len > WMR_SIZE_KEY_STATUS) {
-        return WMR_E_LENGTH;
-    }
-    memset(full, 0, sizeof full);
-    if (len > 0u) {
-        memcpy(full, payload, len);
-    }
-    memset(msg, 0, sizeof *msg);
-    msg->link_id = wmr_get_u8(&full[0]);
-    msg->key_state = wmr_get_u8(&full[1]);
-    msg->epoch = wmr_get_u16(&full[2]);
-    msg->last_counter = wmr_get_u32(&full[4]);
-    msg->rejected = wmr_get_u32(&full[8]);
-    return 0;
-}
-
-wmr_error_code_t wmr_validate_key_status(const wmr_key_status_t *msg, uint8_t *bad_field)
-{
-    if (msg == NULL) {
-        return wmr_fail_(bad_field, 0u, WMR_ERROR_CODE_BAD_MESSAGE);
-    }
-    if (msg->key_state > 2u) {
-        return wmr_fail_(bad_field, 1u, WMR_ERROR_CODE_BAD_MESSAGE);
-    }
-    return WMR_ERROR_CODE_OK;
-}
-
-int wmr_pack_key_status(const wmr_key_status_t *msg, uint8_t seq, uint8_t *out, size_t cap)
-{
-    uint8_t payload[WMR_SIZE_KEY_STATUS + 1u];
-    int len = wmr_encode_key_status(msg, payload, sizeof payload);
-    if (len < 0) {
-        return len;
-    }
-    return wmr_frame_encode(WMR_MSG_KEY_STATUS, seq, payload, (size_t)len, out, cap);
-}
-
 int wmr_encode_key_set(const wmr_key_set_t *msg, uint8_t *payload, size_t cap)
 {
     if (msg == NULL || payload == NULL) {
@@ -1637,10 +1540,6 @@ int wmr_msg_encode(const wmr_msg_t *msg, uint8_t *payload, size_t cap)
         return wmr_encode_hil_sensor(&msg->u.hil_sensor, payload, cap);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_encode_hil_actuator(&msg->u.hil_actuator, payload, cap);
-    case WMR_MSG_KEY_STATUS_REQUEST:
-        return wmr_encode_key_status_request(&msg->u.key_status_request, payload, cap);
-    case WMR_MSG_KEY_STATUS:
-        return wmr_encode_key_status(&msg->u.key_status, payload, cap);
     case WMR_MSG_KEY_SET:
         return wmr_encode_key_set(&msg->u.key_set, payload, cap);
     default:
@@ -1697,10 +1596,6 @@ wmr_error_code_t wmr_msg_validate(const wmr_msg_t *msg, uint8_t *bad_field)
         return wmr_validate_hil_sensor(&msg->u.hil_sensor, bad_field);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_validate_hil_actuator(&msg->u.hil_actuator, bad_field);
-    case WMR_MSG_KEY_STATUS_REQUEST:
-        return wmr_validate_key_status_request(&msg->u.key_status_request, bad_field);
-    case WMR_MSG_KEY_STATUS:
-        return wmr_validate_key_status(&msg->u.key_status, bad_field);
     case WMR_MSG_KEY_SET:
         return wmr_validate_key_set(&msg->u.key_set, bad_field);
     default:
@@ -1758,10 +1653,6 @@ int wmr_msg_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
         return wmr_pack_hil_sensor(&msg->u.hil_sensor, seq, out, cap);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_pack_hil_actuator(&msg->u.hil_actuator, seq, out, cap);
-    case WMR_MSG_KEY_STATUS_REQUEST:
-        return wmr_pack_key_status_request(&msg->u.key_status_request, seq, out, cap);
-    case WMR_MSG_KEY_STATUS:
-        return wmr_pack_key_status(&msg->u.key_status, seq, out, cap);
     case WMR_MSG_KEY_SET:
         return wmr_pack_key_set(&msg->u.key_set, seq, out, cap);
     default:
@@ -1820,10 +1711,6 @@ int wmr_msg_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t
         return wmr_decode_hil_sensor(payload, len, &msg->u.hil_sensor);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_decode_hil_actuator(payload, len, &msg->u.hil_actuator);
-    case WMR_MSG_KEY_STATUS_REQUEST:
-        return wmr_decode_key_status_request(payload, len, &msg->u.key_status_request);
-    case WMR_MSG_KEY_STATUS:
-        return wmr_decode_key_status(payload, len, &msg->u.key_status);
     case WMR_MSG_KEY_SET:
         return wmr_decode_key_set(payload, len, &msg->u.key_set);
     default:
@@ -1862,8 +1749,6 @@ wmr_error_code_t wmr_fw_validate(const wmr_msg_t *msg, uint8_t *bad_field)
         return wmr_validate_param_set(&msg->u.param_set, bad_field);
     case WMR_MSG_HIL_SENSOR:
         return wmr_validate_hil_sensor(&msg->u.hil_sensor, bad_field);
-    case WMR_MSG_KEY_STATUS_REQUEST:
-        return wmr_validate_key_status_request(&msg->u.key_status_request, bad_field);
     case WMR_MSG_KEY_SET:
         return wmr_validate_key_set(&msg->u.key_set, bad_field);
     default:
@@ -1897,8 +1782,6 @@ int wmr_fw_pack(const wmr_msg_t *msg, uint8_t seq, uint8_t *out, size_t cap)
         return wmr_pack_telemetry(&msg->u.telemetry, seq, out, cap);
     case WMR_MSG_HIL_ACTUATOR:
         return wmr_pack_hil_actuator(&msg->u.hil_actuator, seq, out, cap);
-    case WMR_MSG_KEY_STATUS:
-        return wmr_pack_key_status(&msg->u.key_status, seq, out, cap);
     default:
         break;
     }
@@ -1937,8 +1820,6 @@ int wmr_fw_decode(uint8_t msg_id, const uint8_t *payload, size_t len, wmr_msg_t 
         return wmr_decode_param_set(payload, len, &msg->u.param_set);
     case WMR_MSG_HIL_SENSOR:
         return wmr_decode_hil_sensor(payload, len, &msg->u.hil_sensor);
-    case WMR_MSG_KEY_STATUS_REQUEST:
-        return wmr_decode_key_status_request(payload, len, &msg->u.key_status_request);
     case WMR_MSG_KEY_SET:
         return wmr_decode_key_set(payload, len, &msg->u.key_set);
     default:

@@ -2,6 +2,7 @@
 #ifndef WMR_MESSAGES_H
 #define WMR_MESSAGES_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -12,7 +13,7 @@
 extern "C" {
 #endif
 
-#define WMR_MSG_COUNT 24u
+#define WMR_MSG_COUNT 22u
 
 /* Operating mode of the firmware.
  */
@@ -85,7 +86,7 @@ typedef enum {
     WMR_ERROR_CODE_BAD_SIGNATURE = 10, /* The frame's signature was refused: detail 2 bad tag (wrong key, altered frame) or a signed frame while no key is set, 3 replayed (old counter or an earlier boot's epoch), 4 the key's epochs are used up. Answered at most once a second. */
 } wmr_error_code_t;
 
-/* The robot's link key (LINK_STATUS, KEY_STATUS).
+/* The robot's link key (LINK_STATUS).
  */
 typedef enum {
     WMR_KEY_STATE_NONE = 0, /* No key: the link is unsigned, every command acted on as before signing. */
@@ -99,6 +100,13 @@ typedef enum {
     WMR_KEY_ACTION_SET = 1, /* Set the key (a new key starts at epoch 0). */
     WMR_KEY_ACTION_CLEAR = 2, /* Remove the key: the link is unsigned again. */
 } wmr_key_action_t;
+
+/* Which of the robot's ports answered LINK_STATUS_REQUEST.
+ */
+typedef enum {
+    WMR_STATUS_PORT_LINK = 0, /* The link (USART1: the HC-05 or its header). */
+    WMR_STATUS_PORT_DEBUG = 1, /* The debug port (USART2: a cable; the emulator's port on an emulated robot): the only one that takes KEY_SET. */
+} wmr_status_port_t;
 
 /* How a parameter's value (carried as f32) is interpreted.
  */
@@ -131,8 +139,6 @@ typedef enum {
 #define WMR_MSG_TELEMETRY 0x30u
 #define WMR_MSG_HIL_SENSOR 0x40u
 #define WMR_MSG_HIL_ACTUATOR 0x41u
-#define WMR_MSG_KEY_STATUS_REQUEST 0x50u
-#define WMR_MSG_KEY_STATUS 0x51u
 #define WMR_MSG_KEY_SET 0x52u
 
 /* Payload sizes (untrimmed) */
@@ -145,7 +151,7 @@ typedef enum {
 #define WMR_SIZE_BUILD_INFO_REQUEST 0u
 #define WMR_SIZE_BUILD_INFO 36u
 #define WMR_SIZE_LINK_STATUS_REQUEST 1u
-#define WMR_SIZE_LINK_STATUS 12u
+#define WMR_SIZE_LINK_STATUS 17u
 #define WMR_SIZE_ESTOP 1u
 #define WMR_SIZE_VELOCITY_CMD 8u
 #define WMR_SIZE_TRACK_START 34u
@@ -157,8 +163,6 @@ typedef enum {
 #define WMR_SIZE_TELEMETRY 73u
 #define WMR_SIZE_HIL_SENSOR 20u
 #define WMR_SIZE_HIL_ACTUATOR 12u
-#define WMR_SIZE_KEY_STATUS_REQUEST 1u
-#define WMR_SIZE_KEY_STATUS 12u
 #define WMR_SIZE_KEY_SET 33u
 
 /* Field ranges the receiver checks (validate), for code that needs the same bounds */
@@ -267,14 +271,15 @@ typedef struct {
     uint32_t robot_hash; /* First 4 bytes (little-endian) of the SHA-256 of the robot file's text. */
 } wmr_build_info_t;
 
-/* LINK_STATUS_REQUEST (0x09, 1 bytes): Asks for LINK_STATUS. Never signed: a host must learn
- * whether and how to sign before it can.
+/* LINK_STATUS_REQUEST (0x09, 1 bytes): Asks for LINK_STATUS, on the link and on the debug port
+ * (USART2; a provisioning tool). Never signed: a host must learn whether and how to sign before it
+ * can.
  */
 typedef struct {
     uint8_t link_id; /* The asking host's link id (the counter reported is that link's). */
 } wmr_link_status_request_t;
 
-/* LINK_STATUS (0x0A, 12 bytes): The signed link's state: whether a key is set, this boot's epoch,
+/* LINK_STATUS (0x0A, 17 bytes): The signed link's state: whether a key is set, this boot's epoch,
  * and the last counter accepted on the asking link id, so a host signs its next frame with epoch
  * << 32 | (last_counter + 1).
  */
@@ -284,10 +289,14 @@ typedef struct {
     uint16_t epoch; /* This boot's epoch (the key block's boot counter). */
     uint32_t last_counter; /* Last counter accepted on link_id this boot (0: none). */
     uint32_t rejected; /* Frames the gate dropped since boot (as TELEMETRY.link_rejected). */
+    uint32_t unsigned_stops; /* Unsigned ESTOP ENGAGEs acted on since boot while a key is set (a host without the key stopped the robot). */
+    uint8_t port; /* The port this answer came from: a key is provisioned only on DEBUG. */
 } wmr_link_status_t;
 
 /* ESTOP (0x10, 1 bytes): Emergency stop (ENGAGE, the zero-length frame) or release. Always obeyed,
- * in any mode.
+ * in any mode. With a link key set, ENGAGE is acted on unsigned too (it can only stop: a host
+ * without the key can stop the robot, never move it; counted in LINK_STATUS.unsigned_stops);
+ * RELEASE only signed.
  */
 typedef struct {
     uint8_t action; /* ENGAGE or RELEASE. */
@@ -407,24 +416,6 @@ typedef struct {
     float duty_right; /* 1: Right PWM duty, positive forward. */
 } wmr_hil_actuator_t;
 
-/* KEY_STATUS_REQUEST (0x50, 1 bytes): Provisioning, on the debug port only (USART2: a cable; the
- * emulator's port on an emulated robot), never the link: asks for KEY_STATUS.
- */
-typedef struct {
-    uint8_t link_id; /* The asking host's link id. */
-} wmr_key_status_request_t;
-
-/* KEY_STATUS (0x51, 12 bytes): Reply to KEY_STATUS_REQUEST on the debug port: LINK_STATUS's
- * fields, for a provisioning tool that signs a key rotation.
- */
-typedef struct {
-    uint8_t link_id; /* The link id asked about. */
-    uint8_t key_state; /* The robot's link key. */
-    uint16_t epoch; /* This boot's epoch. */
-    uint32_t last_counter; /* Last counter accepted on link_id this boot (0: none). */
-    uint32_t rejected; /* Frames the gate dropped since boot. */
-} wmr_key_status_t;
-
 /* KEY_SET (0x52, 33 bytes): Provisioning, on the debug port only: set or clear the link key,
  * stored with the parameters. Refused (NACK BAD_STATE) unless the robot is at rest (IDLE or ESTOP,
  * wheels stopped); with a key set it must be signed with that key (rotation), the first key may
@@ -460,8 +451,6 @@ typedef struct {
         wmr_telemetry_t telemetry;
         wmr_hil_sensor_t hil_sensor;
         wmr_hil_actuator_t hil_actuator;
-        wmr_key_status_request_t key_status_request;
-        wmr_key_status_t key_status;
         wmr_key_set_t key_set;
     } u;
 } wmr_msg_t;
@@ -492,6 +481,10 @@ typedef struct {
 
 /* The message's description, or NULL for an unknown id. */
 const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id);
+
+/* Whether a frame of a must_sign message is acted on unsigned too (wmr.toml `unsigned_if`: one
+ * value of one u8 field, read from the payload, whose missing trailing bytes are zero). */
+bool wmr_msg_unsigned_ok(uint8_t msg_id, const uint8_t *payload, size_t len);
 
 /* This protocol as the framing runtime needs it (wmr_decoder_init). */
 extern const wmr_frame_protocol_t wmr_protocol;
@@ -598,14 +591,6 @@ int wmr_encode_hil_actuator(const wmr_hil_actuator_t *msg, uint8_t *payload, siz
 int wmr_decode_hil_actuator(const uint8_t *payload, size_t len, wmr_hil_actuator_t *msg);
 wmr_error_code_t wmr_validate_hil_actuator(const wmr_hil_actuator_t *msg, uint8_t *bad_field);
 int wmr_pack_hil_actuator(const wmr_hil_actuator_t *msg, uint8_t seq, uint8_t *out, size_t cap);
-int wmr_encode_key_status_request(const wmr_key_status_request_t *msg, uint8_t *payload, size_t cap);
-int wmr_decode_key_status_request(const uint8_t *payload, size_t len, wmr_key_status_request_t *msg);
-wmr_error_code_t wmr_validate_key_status_request(const wmr_key_status_request_t *msg, uint8_t *bad_field);
-int wmr_pack_key_status_request(const wmr_key_status_request_t *msg, uint8_t seq, uint8_t *out, size_t cap);
-int wmr_encode_key_status(const wmr_key_status_t *msg, uint8_t *payload, size_t cap);
-int wmr_decode_key_status(const uint8_t *payload, size_t len, wmr_key_status_t *msg);
-wmr_error_code_t wmr_validate_key_status(const wmr_key_status_t *msg, uint8_t *bad_field);
-int wmr_pack_key_status(const wmr_key_status_t *msg, uint8_t seq, uint8_t *out, size_t cap);
 int wmr_encode_key_set(const wmr_key_set_t *msg, uint8_t *payload, size_t cap);
 int wmr_decode_key_set(const uint8_t *payload, size_t len, wmr_key_set_t *msg);
 wmr_error_code_t wmr_validate_key_set(const wmr_key_set_t *msg, uint8_t *bad_field);

@@ -41,12 +41,14 @@ static const wmr_leaf_t leaves_link_status_request_[1] = {
     {"link_id", WMR_KIND_U8, (uint16_t)(offsetof(wmr_link_status_request_t, link_id)), 0u},
 };
 
-static const wmr_leaf_t leaves_link_status_[5] = {
+static const wmr_leaf_t leaves_link_status_[7] = {
     {"link_id", WMR_KIND_U8, (uint16_t)(offsetof(wmr_link_status_t, link_id)), 0u},
     {"key_state", WMR_KIND_U8, (uint16_t)(offsetof(wmr_link_status_t, key_state)), 0u},
     {"epoch", WMR_KIND_U16, (uint16_t)(offsetof(wmr_link_status_t, epoch)), 0u},
     {"last_counter", WMR_KIND_U32, (uint16_t)(offsetof(wmr_link_status_t, last_counter)), 0u},
     {"rejected", WMR_KIND_U32, (uint16_t)(offsetof(wmr_link_status_t, rejected)), 0u},
+    {"unsigned_stops", WMR_KIND_U32, (uint16_t)(offsetof(wmr_link_status_t, unsigned_stops)), 0u},
+    {"port", WMR_KIND_U8, (uint16_t)(offsetof(wmr_link_status_t, port)), 0u},
 };
 
 static const wmr_leaf_t leaves_estop_[1] = {
@@ -187,18 +189,6 @@ static const wmr_leaf_t leaves_hil_actuator_[3] = {
     {"duty_right", WMR_KIND_F32, (uint16_t)(offsetof(wmr_hil_actuator_t, duty_right)), 0u},
 };
 
-static const wmr_leaf_t leaves_key_status_request_[1] = {
-    {"link_id", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_status_request_t, link_id)), 0u},
-};
-
-static const wmr_leaf_t leaves_key_status_[5] = {
-    {"link_id", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_status_t, link_id)), 0u},
-    {"key_state", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_status_t, key_state)), 0u},
-    {"epoch", WMR_KIND_U16, (uint16_t)(offsetof(wmr_key_status_t, epoch)), 0u},
-    {"last_counter", WMR_KIND_U32, (uint16_t)(offsetof(wmr_key_status_t, last_counter)), 0u},
-    {"rejected", WMR_KIND_U32, (uint16_t)(offsetof(wmr_key_status_t, rejected)), 0u},
-};
-
 static const wmr_leaf_t leaves_key_set_[33] = {
     {"action", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, action)), 0u},
     {"key[0]", WMR_KIND_U8, (uint16_t)(offsetof(wmr_key_set_t, key) + 0u * sizeof(uint8_t)), 0u},
@@ -245,7 +235,7 @@ static const wmr_msg_reflect_t reflect_table_[WMR_MSG_COUNT] = {
     {WMR_MSG_BUILD_INFO_REQUEST, "BUILD_INFO_REQUEST", 0u, NULL},
     {WMR_MSG_BUILD_INFO, "BUILD_INFO", 2u, leaves_build_info_},
     {WMR_MSG_LINK_STATUS_REQUEST, "LINK_STATUS_REQUEST", 1u, leaves_link_status_request_},
-    {WMR_MSG_LINK_STATUS, "LINK_STATUS", 5u, leaves_link_status_},
+    {WMR_MSG_LINK_STATUS, "LINK_STATUS", 7u, leaves_link_status_},
     {WMR_MSG_ESTOP, "ESTOP", 1u, leaves_estop_},
     {WMR_MSG_VELOCITY_CMD, "VELOCITY_CMD", 2u, leaves_velocity_cmd_},
     {WMR_MSG_TRACK_START, "TRACK_START", 10u, leaves_track_start_},
@@ -257,8 +247,6 @@ static const wmr_msg_reflect_t reflect_table_[WMR_MSG_COUNT] = {
     {WMR_MSG_TELEMETRY, "TELEMETRY", 19u, leaves_telemetry_},
     {WMR_MSG_HIL_SENSOR, "HIL_SENSOR", 4u, leaves_hil_sensor_},
     {WMR_MSG_HIL_ACTUATOR, "HIL_ACTUATOR", 3u, leaves_hil_actuator_},
-    {WMR_MSG_KEY_STATUS_REQUEST, "KEY_STATUS_REQUEST", 1u, leaves_key_status_request_},
-    {WMR_MSG_KEY_STATUS, "KEY_STATUS", 5u, leaves_key_status_},
     {WMR_MSG_KEY_SET, "KEY_SET", 33u, leaves_key_set_},
 };
 

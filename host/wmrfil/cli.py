@@ -575,6 +575,31 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_stop(args: argparse.Namespace) -> int:
+    """ESTOP ENGAGE, signed with --key or unsigned without: a robot with a link key acts on an unsigned
+    stop too (it can only stop: protocol/wmr.toml, ESTOP's unsigned_if), so a host that lost the key
+    can still stop it. Releasing the stop (or moving again) takes a signed command."""
+    from .protocol import Estop, EstopAction, Heartbeat, Mode, Telemetry
+    from .robots import load_robot
+    from .signing.keyfile import key_for_link
+    from .signing.session import attach_key
+    key = key_for_link(args.key)
+    robot_file = load_robot(args.robot)
+    with _open_robot(args, robot_file, key=key) as robot, robot.open_link() as link:
+        if key is not None:
+            attach_key(link, key)
+        if robot.lockstep:
+            robot.step()
+        link.request(Estop(action=int(EstopAction.ENGAGE)), (), "ESTOP")
+        if robot.lockstep:
+            robot.step()
+        beat = next((m for m in link.messages(0.3) if isinstance(m, (Heartbeat, Telemetry))), None)
+    mode = f" (mode {Mode(beat.mode).name})" if beat is not None else ""
+    how = "signed" if key is not None else "unsigned: with a link key set, RELEASE needs a signed frame (--key)"
+    print(f"ESTOP engaged: the robot acknowledged it{mode}; {how}")
+    return 0
+
+
 def cmd_keys(args: argparse.Namespace) -> int:
     from .signing.keyfile import default_key_path, load_key, new_key_file
     if args.action == "new":
@@ -760,6 +785,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keys", metavar="SCRIPT", help="scripted keys, one per 0.1 s ('.' = none, <up> etc.)")
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="run log of the telemetry")
     p.set_defaults(func=cmd_teleop)
+
+    p = sub.add_parser("stop", help="emergency stop (ESTOP ENGAGE): needs no key, a robot with one obeys an unsigned "
+                                    "stop (docs/security.md)")
+    _add_port_args(p)
+    p.add_argument("--key", metavar="FILE", help="sign the stop with this link key (not needed to stop)")
+    p.set_defaults(func=cmd_stop)
 
     p = sub.add_parser("info", help="what is on the other end: firmware build, protocol, robot file, key")
     _add_port_args(p)

@@ -67,6 +67,8 @@ def robot_info(link: Link, tick: Tick = None) -> RobotInfo:
                       KeyState.SET: f"set: commands must be signed (epoch {st.epoch})",
                       KeyState.LOCKED: "set but its boot counter is used up: provision a new key"}[KeyState(st.key_state)]
         key_status += f"; {st.rejected} frames rejected since boot"
+        if st.unsigned_stops:
+            key_status += f"; {st.unsigned_stops} unsigned stops (ESTOP without the key) acted on"
     return RobotInfo(reply.build_id, reply.protocol_version, reply.definition_hash,
                      robot_file=robot_file, key_status=key_status)
 

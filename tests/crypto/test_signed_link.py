@@ -176,6 +176,65 @@ def test_provisioning_only_at_rest_and_rotation_only_signed_with_the_old_key(tar
         assert attach_key(link, None) == KeyState.NONE
 
 
+def _flip_tag(frame: bytes) -> bytes:
+    """A signed wire frame with one bit of its tag flipped and the CRC made right again (a forger's
+    attempt to pass a stop it did not sign: the gate must still check the tag)."""
+    from wmrfil.protocol.cobs import cobs_decode
+    raw = bytearray(cobs_decode(frame[1:-1])[:-4])
+    raw[-1] ^= 0x10
+    return wire(bytes(raw), Estop.CRC_EXTRA)
+
+
+@pytest.mark.parametrize("target", ["native", "qemu", "python"])
+def test_an_unsigned_estop_stops_a_keyed_robot_and_nothing_unsigned_moves_it_again(target: str) -> None:
+    """docs/security.md, stopping without the key: ESTOP ENGAGE is acted on unsigned (and counted),
+    so a host without the key can stop the robot; a badly signed ENGAGE is still dropped (a trailer
+    is always verified); RELEASE and motion stay signed-only, so a forger can stop the robot, never
+    move it."""
+    from wmrfil.protocol import Nack
+    with EmulatedTarget(target, link_key=KEY) as robot, robot.open_link() as link:
+        link.timing = LinkTiming(reply_timeout=10.0, retries=2)
+        lockstep = robot.robot.lockstep
+        assert lockstep is not None
+        attach_key(link, KEY)
+        signer = link.signer
+        link.request(VelocityCmd(u=0.3, w=0.0))
+        for _ in range(4):
+            link.send(HostHeartbeat(uptime_ms=0, mode=Mode.TELEOP))
+            _sync(link, robot)
+        assert lockstep.truth[-1].duty_left > 0.05  # driving
+        bad = _flip_tag(wire(signer(_body(Estop(action=EstopAction.ENGAGE), 0)), Estop.CRC_EXTRA))
+        link.write_raw(bad)
+        msgs = _sync(link, robot)
+        assert lockstep.truth[-1].duty_left > 0.05 and _last(msgs).mode == Mode.TELEOP  # dropped
+        link.signer = None  # the host without the key
+        assert isinstance(link.request(Estop(action=EstopAction.ENGAGE)), Ack)
+        stopped_at = len(lockstep.truth)
+        msgs = _sync(link, robot)
+        assert _last(msgs).mode == Mode.ESTOP and _last(msgs).u_cmd == 0.0
+        status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
+        assert status.unsigned_stops == 1 and status.rejected == 1  # the stop counted; the bad tag rejected
+        link.send(Estop(action=EstopAction.RELEASE))  # unsigned: dropped
+        link.send(VelocityCmd(u=0.4, w=0.0))
+        link.write_raw(b"".join(wire(_body(Estop(action=EstopAction.ENGAGE), i), Estop.CRC_EXTRA) for i in range(20)))
+        msgs = _sync(link, robot) + _sync(link, robot)
+        assert _last(msgs).mode == Mode.ESTOP
+        assert all(s.duty_left == s.duty_right == 0.0 for s in lockstep.truth[stopped_at + 1:])
+        status = link.ask(LinkStatusRequest(link_id=HOST_LINK_ID), LinkStatus)
+        assert status.unsigned_stops == 21 and status.rejected == 3
+        assert not any(isinstance(m, Ack) and m.acked_msg_id != Estop.MSG_ID for m in msgs)
+        attach_key(link, KEY)  # the real host releases, signed, and drives again
+        assert isinstance(link.request(Estop(action=EstopAction.RELEASE)), Ack)
+        link.request(VelocityCmd(u=0.3, w=0.0))
+        msgs = _sync(link, robot) + _sync(link, robot)
+        assert _last(msgs).mode == Mode.TELEOP and lockstep.truth[-1].duty_left > 0.05
+        assert not any(isinstance(m, Nack) for m in msgs)
+
+
+def _last(msgs: list) -> Telemetry:  # type: ignore[type-arg]
+    return [m for m in msgs if isinstance(m, Telemetry)][-1]
+
+
 def _host_tool(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "wmrfil", *args], capture_output=True, text=True, timeout=timeout)
 
@@ -198,12 +257,19 @@ def test_unsigned_teleop_and_params_set_are_refused_and_signed_ones_work(tmp_pat
             assert "the robot has a link key" in refused.stderr and "--key FILE" in refused.stderr
             assert refused.stderr.count("\n") == 1
         assert "u_max" in _host_tool("params", "get", "u_max", "--port", port).stdout  # queries stay unsigned
+
         signed = _host_tool("params", "set", "u_max", "1.5", "--port", port, "--key", str(key))
         assert signed.returncode == 0, signed.stderr
         assert "1.5" in _host_tool("params", "get", "u_max", "--port", port).stdout
         drove = _host_tool("teleop", "--keys", "<up><up><up>.....q", "--port", port, "--key", str(key))
         assert drove.returncode == 0, drove.stderr
         assert "unsigned" not in drove.stderr
+        stop = _host_tool("stop", "--port", port)  # no key: a stop is obeyed unsigned
+        assert stop.returncode == 0 and "ESTOP engaged" in stop.stdout, stop.stderr
+        info = _host_tool("info", "--port", port)
+        assert "1 unsigned stops" in info.stdout, info.stdout
+        assert "ESTOP" in _host_tool("listen", "--port", port, "--for", "0.5").stdout
+        assert _host_tool("teleop", "--keys", "<up>..q", "--port", port).returncode == 2  # moving: still signed only
     finally:
         emulator.terminate()
         emulator.wait(timeout=10)

@@ -63,6 +63,10 @@ def _definition_with(tmp_path: Path, old: str, new: str) -> Path:
     ('direction = "fw_to_host"', 'direction = "both"', "one sender per message"),
     ('port = "hil"', 'port = "usb"', "port must be"),
     ("read_only = true\ndescription", "read_only = 1\ndescription", "true or false"),
+    ('unsigned_if = { action = "ENGAGE" }', 'unsigned_if = { action = "HALT" }', "not a value of EstopAction"),
+    ('unsigned_if = { action = "ENGAGE" }', 'unsigned_if = { act = "ENGAGE" }', "names no field"),
+    ('signed = true\nunsigned_if = { action = "ENGAGE" }', 'unsigned_if = { action = "ENGAGE" }',
+     "exception to signed = true"),
 ])
 def test_generator_refuses_bad_definitions(tmp_path: Path, old: str, new: str, complaint: str) -> None:
     bad = _definition_with(tmp_path, old, new)

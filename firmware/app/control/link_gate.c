@@ -49,35 +49,37 @@ static wmr_key_state_t key_state(const wmr_link_gate_t *g)
 void wmr_link_gate_init(wmr_link_gate_t *g, const wmr_key_block_t *stored, bool fresh_epoch)
 {
     g->key = *stored;
+    g->unsigned_stops = 0u;
     wmr_link_auth_init(&g->auth, &g->key, fresh_epoch);
 }
 
+/* The gate's verdict on a frame. An unsigned frame that the definition lets through unsigned
+ * (wmr_msg_unsigned_ok: ESTOP ENGAGE, which can only stop) is judged as a query; one acted on
+ * while a key is set is counted. A frame with a trailer is always verified. */
 static wmr_auth_result_t judge(wmr_link_gate_t *g, const wmr_frame_t *f, wmr_app_t *app)
 {
     const wmr_msg_info_t *info = wmr_msg_info(f->msg_id);
-    const bool must_sign = info != NULL && info->must_sign != 0u;
-    const wmr_auth_result_t r =
-        wmr_link_auth_check(&g->auth, must_sign, f->body, f->body_len, f->trailer);
+    const bool signed_msg = info != NULL && info->must_sign != 0u;
+    const bool unsigned_ok = signed_msg && f->trailer == NULL &&
+                             wmr_msg_unsigned_ok(f->msg_id, f->payload, f->payload_len);
+    const wmr_auth_result_t r = wmr_link_auth_check(&g->auth, signed_msg && !unsigned_ok, f->body,
+                                                    f->body_len, f->trailer);
+    if (r == WMR_AUTH_PASS && unsigned_ok && g->auth.key_set &&
+        g->unsigned_stops != UINT32_MAX) {
+        g->unsigned_stops++;
+    }
     if (app != NULL) {
         app->link_rejected_total = wmr_link_auth_dropped(&g->auth);
     }
     return r;
 }
 
-/* LINK_STATUS and KEY_STATUS carry the same fields, for the link and the debug port. */
-static void status_of(const wmr_link_gate_t *g, uint8_t link_id, uint8_t *key_state_out,
-                      uint16_t *epoch, uint32_t *last_counter, uint32_t *rejected)
-{
-    *key_state_out = (uint8_t)key_state(g);
-    *epoch = g->key.epoch;
-    *last_counter = g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, link_id) : 0u;
-    *rejected = wmr_link_auth_dropped(&g->auth);
-}
-
-/* Its own function, so its two messages are not on the stack of the app's frame handling. */
+/* LINK_STATUS, on the port that asked (the provisioning tool checks that it is the debug port).
+ * Its own function, so its two messages are not on the stack of the app's frame handling. */
 __attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g,
                                                        const wmr_frame_t *f,
-                                                       const wmr_app_sink_t *sink)
+                                                       const wmr_app_sink_t *sink,
+                                                       wmr_status_port_t port)
 {
     wmr_link_status_request_t q;
     if (wmr_decode_link_status_request(f->payload, f->payload_len, &q) != 0) {
@@ -89,7 +91,12 @@ __attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g,
     m.msg_id = WMR_MSG_LINK_STATUS;
     wmr_link_status_t *st = &m.u.link_status;
     st->link_id = q.link_id;
-    status_of(g, q.link_id, &st->key_state, &st->epoch, &st->last_counter, &st->rejected);
+    st->key_state = (uint8_t)key_state(g);
+    st->epoch = g->key.epoch;
+    st->last_counter = g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, q.link_id) : 0u;
+    st->rejected = wmr_link_auth_dropped(&g->auth);
+    st->unsigned_stops = g->unsigned_stops;
+    st->port = (uint8_t)port;
     send_msg(sink, &m);
 }
 
@@ -107,7 +114,7 @@ void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_fram
         return;
     }
     if (f->msg_id == WMR_MSG_LINK_STATUS_REQUEST) {
-        send_link_status(g, f, sink);
+        send_link_status(g, f, sink, WMR_STATUS_PORT_LINK);
         return;
     }
     /* with a key set only a verified frame shows the real host is there */
@@ -118,7 +125,7 @@ void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_fram
 bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const wmr_frame_t *f,
                                const wmr_app_sink_t *sink)
 {
-    if (f->msg_id != WMR_MSG_KEY_STATUS_REQUEST && f->msg_id != WMR_MSG_KEY_SET) {
+    if (f->msg_id != WMR_MSG_LINK_STATUS_REQUEST && f->msg_id != WMR_MSG_KEY_SET) {
         return false; /* nothing else is for the debug port */
     }
     const wmr_auth_result_t r = judge(g, f, NULL);
@@ -126,28 +133,22 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
         reply(sink, f, drop_code(r), (uint8_t)r); /* a wired port: always answered */
         return false;
     }
-    wmr_msg_t q;
-    uint8_t bad_field = 0u;
-    if (wmr_fw_decode(f->msg_id, f->payload, f->payload_len, &q) != 0 ||
-        wmr_fw_validate(&q, &bad_field) != WMR_ERROR_CODE_OK) {
-        reply(sink, f, WMR_ERROR_CODE_BAD_MESSAGE, bad_field);
+    if (f->msg_id == WMR_MSG_LINK_STATUS_REQUEST) {
+        send_link_status(g, f, sink, WMR_STATUS_PORT_DEBUG);
         return false;
     }
-    if (f->msg_id == WMR_MSG_KEY_STATUS_REQUEST) {
-        wmr_msg_t m;
-        memset(&m.u.key_status, 0, sizeof m.u.key_status);
-        m.msg_id = WMR_MSG_KEY_STATUS;
-        wmr_key_status_t *st = &m.u.key_status;
-        st->link_id = q.u.key_status_request.link_id;
-        status_of(g, st->link_id, &st->key_state, &st->epoch, &st->last_counter, &st->rejected);
-        send_msg(sink, &m);
+    wmr_key_set_t q;
+    uint8_t bad_field = 0u;
+    if (wmr_decode_key_set(f->payload, f->payload_len, &q) != 0 ||
+        wmr_validate_key_set(&q, &bad_field) != WMR_ERROR_CODE_OK) {
+        reply(sink, f, WMR_ERROR_CODE_BAD_MESSAGE, bad_field);
         return false;
     }
     const bool at_rest = (app->mode == WMR_MODE_IDLE || app->mode == WMR_MODE_ESTOP) &&
                          !app->wheels_active;
-    const bool set = q.u.key_set.action == (uint8_t)WMR_KEY_ACTION_SET;
+    const bool set = q.action == (uint8_t)WMR_KEY_ACTION_SET;
     wmr_key_block_t next = g->key;
-    switch (wmr_link_auth_provision(&g->auth, &next, set ? q.u.key_set.key : NULL, at_rest,
+    switch (wmr_link_auth_provision(&g->auth, &next, set ? q.key : NULL, at_rest,
                                     f->trailer != NULL)) {
     case WMR_PROVISION_DONE:
         g->key = next;

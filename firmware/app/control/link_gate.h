@@ -1,7 +1,10 @@
 /* How the control application uses the signed link (docs/security.md): every frame from the link
  * port goes through the gate (crypto/wmr_link_auth.h) before the app sees it, the robot answers
- * LINK_STATUS_REQUEST from the gate's state, and the key is provisioned only through the debug
- * port (USART2; the emulator's port on an emulated robot) with KEY_STATUS_REQUEST and KEY_SET.
+ * LINK_STATUS_REQUEST from the gate's state on either port (saying which), and the key is
+ * provisioned only through the debug port (USART2; the emulator's port on an emulated robot)
+ * with KEY_SET. The definition lets an unsigned ESTOP ENGAGE through (wmr_msg_unsigned_ok): it can
+ * only stop the wheels, so a host without the key can stop the robot; RELEASE and every command
+ * that moves it stay signed-only, and the unsigned stops are counted (LINK_STATUS).
  *
  * A dropped frame never reaches the app (so it never acts and never restarts the link timer); with
  * a key set only a verified signed frame restarts it, so a forger's unsigned queries cannot keep
@@ -22,6 +25,7 @@
 typedef struct {
     wmr_key_block_t key; /* as stored; its epoch is this boot's */
     wmr_link_auth_t auth;
+    uint32_t unsigned_stops; /* unsigned ESTOP ENGAGEs acted on while a key is set (saturating) */
 } wmr_link_gate_t;
 
 /* From the stored key block after this boot's wmr_key_block_next_boot (fresh_epoch: what it
@@ -32,7 +36,7 @@ void wmr_link_gate_init(wmr_link_gate_t *g, const wmr_key_block_t *stored, bool 
 void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_frame_t *f,
                               uint32_t now_ms, const wmr_app_sink_t *sink);
 
-/* One frame from the debug port other than HIL_SENSOR: KEY_STATUS_REQUEST and KEY_SET (only at
+/* One frame from the debug port other than HIL_SENSOR: LINK_STATUS_REQUEST and KEY_SET (only at
  * rest: the app's mode IDLE or ESTOP with the wheels stopped). Returns true when the key
  * changed: the caller stores g->key with the parameters. */
 bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const wmr_frame_t *f,

@@ -73,14 +73,14 @@ def measure_signing(fw: Path, tmp: Path) -> SignCost:
 
 
 # The generated codec's functions for the messages only the signed link uses (protocol/wmr.toml).
-SIGNING_MESSAGES = ("link_status", "key_set", "key_status")
+SIGNING_MESSAGES = ("link_status", "key_set", "unsigned_ok")
 
 
 @dataclass(frozen=True)
 class SignedImage:
     """What the signed link adds to the robot image (APP=control, HIL=0): the MAC and gate
     (crypto/, from the linker map), how the app calls it (app/control/link_gate.o) and the codec of
-    its messages (LINK_STATUS*, KEY_SET, KEY_STATUS*, symbols of the ELF). Not counted: a few
+    its messages (LINK_STATUS*, KEY_SET, wmr_msg_unsigned_ok; symbols of the ELF). Not counted: a few
     dozen bytes elsewhere (app_main's calls, TELEMETRY.link_rejected, the decoder's trailer check)."""
     crypto: int
     gate: int

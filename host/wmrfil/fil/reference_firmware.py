@@ -35,8 +35,8 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, BuildInfo, Buil
                         Version, VersionRequest, encode_frame, param_check_code)
 from ..protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, CONTROL_RATE_HZ, DEFINITION_HASH,
                                  HEARTBEAT_EVERY_CONTROL_STEPS, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
-                                 KeyAction, KeySet, KeyStatus, KeyStatusRequest, LinkStatus, LinkStatusRequest,
-                                 first_invalid_field)
+                                 KeyAction, KeySet, LinkStatus, LinkStatusRequest, StatusPort, first_invalid_field,
+                                 signature_required)
 from ..signing.key_block import KeyBlock
 from ..signing.link_auth import AuthResult, LinkAuth, ProvisionResult
 from .hil import HIL_SAMPLE_TIMEOUT_S
@@ -582,6 +582,7 @@ class PythonFirmware:
         # crypto/wmr_link_auth.c (signing/link_auth.py); the key is provisioned over the HIL port
         # (KEY_SET) and kept in memory: the twin has no storage, so this "boot" is epoch 0
         self.auth = LinkAuth(KeyBlock(None), fresh_epoch=False)
+        self.unsigned_stops = 0  # unsigned ESTOP ENGAGEs acted on while a key is set
         for fd in (link_fd, hil_fd):
             os.set_blocking(fd, False)
 
@@ -617,7 +618,7 @@ class PythonFirmware:
     def _gate(self, frame: Frame) -> bool:
         """link_gate.c's wmr_link_gate_link_frame: whether the app acts on the frame."""
         msg = frame.message
-        result = self.auth.check(msg.SIGNED, frame.body, frame.trailer)
+        result = self._judge(frame)
         self.app.link_rejected_total = self.auth.dropped()
         if result != AuthResult.PASS:
             if msg.DIRECTION == "host_to_fw" and self.auth.notice(int(time.monotonic() * 1000)):
@@ -626,21 +627,32 @@ class PythonFirmware:
                                         detail=int(result)))
             return False
         if isinstance(msg, LinkStatusRequest):
-            self.link_out.send(self._link_status(msg.link_id))
+            self.link_out.send(self._link_status(msg.link_id, StatusPort.LINK))
             return False
         return True
 
-    def _link_status(self, link_id: int) -> LinkStatus:
+    def _judge(self, frame: Frame) -> AuthResult:
+        """link_gate.c's judge: an unsigned frame the definition lets through (ESTOP ENGAGE) is judged
+        as a query, and counted when acted on with a key set; a trailer is always verified."""
+        msg = frame.message
+        unsigned_ok = msg.SIGNED and frame.trailer is None and not signature_required(msg)
+        result = self.auth.check(msg.SIGNED and not unsigned_ok, frame.body, frame.trailer)
+        if result == AuthResult.PASS and unsigned_ok and self.auth.block.key is not None:
+            self.unsigned_stops = min(self.unsigned_stops + 1, 0xFFFFFFFF)
+        return result
+
+    def _link_status(self, link_id: int, port: StatusPort) -> LinkStatus:
         return LinkStatus(link_id=link_id, key_state=self.auth.key_state(), epoch=self.auth.block.epoch,
-                          last_counter=self.auth.last_counter(link_id), rejected=self.auth.dropped())
+                          last_counter=self.auth.last_counter(link_id), rejected=self.auth.dropped(),
+                          unsigned_stops=self.unsigned_stops, port=port)
 
     def _debug_frame(self, frame: Frame) -> None:
         """link_gate.c's wmr_link_gate_debug_frame: provisioning on the HIL (debug) port."""
         msg = frame.message
-        if not isinstance(msg, (KeyStatusRequest, KeySet)):
+        if not isinstance(msg, (LinkStatusRequest, KeySet)):
             return  # nothing else is for the debug port
         reply = self.hil_out.send
-        result = self.auth.check(msg.SIGNED, frame.body, frame.trailer)
+        result = self._judge(frame)
         if result != AuthResult.PASS:
             error = ErrorCode.SIGNATURE_REQUIRED if result == AuthResult.DROP_UNSIGNED else ErrorCode.BAD_SIGNATURE
             reply(Nack(acked_msg_id=frame.msg_id, acked_seq=frame.seq, error=int(error), detail=int(result)))
@@ -650,10 +662,8 @@ class PythonFirmware:
             reply(Nack(acked_msg_id=frame.msg_id, acked_seq=frame.seq, error=int(ErrorCode.BAD_MESSAGE),
                        detail=bad_field))
             return
-        if isinstance(msg, KeyStatusRequest):
-            st = self._link_status(msg.link_id)
-            reply(KeyStatus(link_id=st.link_id, key_state=st.key_state, epoch=st.epoch,
-                            last_counter=st.last_counter, rejected=st.rejected))
+        if isinstance(msg, LinkStatusRequest):
+            reply(self._link_status(msg.link_id, StatusPort.DEBUG))
             return
         app = self.app
         at_rest = app.mode in (Mode.IDLE, Mode.ESTOP) and not app.wheels_active

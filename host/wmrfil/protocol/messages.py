@@ -11,7 +11,7 @@ from .errors import ProtocolError
 from .framing import FrameProtocol
 
 PROTOCOL_VERSION = 2
-DEFINITION_HASH = 0x563C9CCF
+DEFINITION_HASH = 0x0B7766F4
 MAX_PAYLOAD = 240
 SIGNATURE_TRAILER_SIZE = 13  # a signed frame's trailer (docs/security.md)
 
@@ -101,7 +101,7 @@ class ErrorCode(IntEnum):
 
 
 class KeyState(IntEnum):
-    """The robot's link key (LINK_STATUS, KEY_STATUS)."""
+    """The robot's link key (LINK_STATUS)."""
 
     NONE = 0  # No key: the link is unsigned, every command acted on as before signing.
     SET = 1  # A key is set: signed messages are acted on only when signed.
@@ -113,6 +113,13 @@ class KeyAction(IntEnum):
 
     SET = 1  # Set the key (a new key starts at epoch 0).
     CLEAR = 2  # Remove the key: the link is unsigned again.
+
+
+class StatusPort(IntEnum):
+    """Which of the robot's ports answered LINK_STATUS_REQUEST."""
+
+    LINK = 0  # The link (USART1: the HC-05 or its header).
+    DEBUG = 1  # The debug port (USART2: a cable; the emulator's port on an emulated robot): the only one that takes KEY_SET.
 
 
 class ParamType(IntEnum):
@@ -133,6 +140,7 @@ ENUMS: dict[str, type[IntEnum] | type[IntFlag]] = {
     "ErrorCode": ErrorCode,
     "KeyState": KeyState,
     "KeyAction": KeyAction,
+    "StatusPort": StatusPort,
     "ParamType": ParamType,
 }
 
@@ -301,6 +309,8 @@ class Heartbeat:
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('uptime_ms', 'u32', 0, 'ms', None, None, None),
         FieldSpec('fault_flags', 'u32', 0, '', 'FaultFlags', None, None),
@@ -363,6 +373,8 @@ class VersionRequest:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<")
@@ -417,6 +429,8 @@ class Version:
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('protocol_version', 'u16', 0, '', None, None, None),
         FieldSpec('definition_hash', 'u32', 0, '', None, None, None),
@@ -479,6 +493,8 @@ class Ack:
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('acked_msg_id', 'u8', 0, '', None, None, None),
         FieldSpec('acked_seq', 'u8', 0, '', None, None, None),
@@ -537,6 +553,8 @@ class Nack:
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('acked_msg_id', 'u8', 0, '', None, None, None),
         FieldSpec('acked_seq', 'u8', 0, '', None, None, None),
@@ -607,6 +625,8 @@ class HostHeartbeat:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = True
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('uptime_ms', 'u32', 0, 'ms', None, None, None),
         FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
@@ -668,6 +688,8 @@ class BuildInfoRequest:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<")
@@ -721,6 +743,8 @@ class BuildInfo:
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('robot_name', 'char', 32, '', None, None, None),
         FieldSpec('robot_hash', 'u32', 0, '', None, None, None),
@@ -770,8 +794,8 @@ class BuildInfo:
 @dataclass(frozen=True)
 class LinkStatusRequest:
     """
-    LINK_STATUS_REQUEST (0x09): Asks for LINK_STATUS. Never signed: a host must learn whether and
-    how to sign before it can.
+    LINK_STATUS_REQUEST (0x09): Asks for LINK_STATUS, on the link and on the debug port (USART2; a
+    provisioning tool). Never signed: a host must learn whether and how to sign before it can.
     """
 
     MSG_ID: ClassVar[int] = 0x09
@@ -782,6 +806,8 @@ class LinkStatusRequest:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('link_id', 'u8', 0, '', None, None, None),
     )
@@ -834,20 +860,24 @@ class LinkStatus:
 
     MSG_ID: ClassVar[int] = 0x0A
     NAME: ClassVar[str] = "LINK_STATUS"
-    SIZE: ClassVar[int] = 12
-    CRC_EXTRA: ClassVar[int] = 0x64D1C981
+    SIZE: ClassVar[int] = 17
+    CRC_EXTRA: ClassVar[int] = 0xFE659DBE
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('link_id', 'u8', 0, '', None, None, None),
         FieldSpec('key_state', 'u8', 0, '', 'KeyState', None, None),
         FieldSpec('epoch', 'u16', 0, '', None, None, None),
         FieldSpec('last_counter', 'u32', 0, '', None, None, None),
         FieldSpec('rejected', 'u32', 0, '', None, None, None),
+        FieldSpec('unsigned_stops', 'u32', 0, '', None, None, None),
+        FieldSpec('port', 'u8', 0, '', 'StatusPort', None, None),
     )
-    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBHII")
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBHIIIB")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     link_id: int = 0
@@ -855,6 +885,8 @@ class LinkStatus:
     epoch: int = 0
     last_counter: int = 0
     rejected: int = 0
+    unsigned_stops: int = 0
+    port: int = 0
 
     def _flat(self) -> list[Any]:
         out: list[Any] = []
@@ -863,6 +895,8 @@ class LinkStatus:
         out.append(self.epoch)
         out.append(self.last_counter)
         out.append(self.rejected)
+        out.append(self.unsigned_stops)
+        out.append(self.port)
         return out
 
     @classmethod
@@ -873,6 +907,8 @@ class LinkStatus:
             epoch=v[k + 2],
             last_counter=v[k + 3],
             rejected=v[k + 4],
+            unsigned_stops=v[k + 5],
+            port=v[k + 6],
         )
 
     def encode(self) -> bytes:
@@ -902,7 +938,9 @@ class LinkStatus:
 class Estop:
     """
     ESTOP (0x10): Emergency stop (ENGAGE, the zero-length frame) or release. Always obeyed, in any
-    mode.
+    mode. With a link key set, ENGAGE is acted on unsigned too (it can only stop: a host without
+    the key can stop the robot, never move it; counted in LINK_STATUS.unsigned_stops); RELEASE only
+    signed.
     """
 
     MSG_ID: ClassVar[int] = 0x10
@@ -913,6 +951,8 @@ class Estop:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = True
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = ('action', 0)
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('action', 'u8', 0, '', 'EstopAction', None, None),
     )
@@ -970,6 +1010,8 @@ class VelocityCmd:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = True
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('u', 'f32', 0, 'm/s', None, -20.0, 20.0),
         FieldSpec('w', 'f32', 0, 'rad/s', None, -50.0, 50.0),
@@ -1031,6 +1073,8 @@ class TrackStart:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = True
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('path', 'u8', 0, '', 'PathKind', None, None),
         FieldSpec('controller', 'u8', 0, '', 'Controller', None, None),
@@ -1124,6 +1168,8 @@ class TrackStop:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = True
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<")
@@ -1178,6 +1224,8 @@ class RefPoses:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = True
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('first_index', 'u32', 0, '', None, None, None),
         FieldSpec('count', 'u8', 0, '', None, 0, 11),
@@ -1248,6 +1296,8 @@ class ParamGet:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('id', 'u8', 0, '', None, None, None),
     )
@@ -1305,6 +1355,8 @@ class ParamSet:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = True
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('id', 'u8', 0, '', None, None, None),
         FieldSpec('value', 'f32', 0, '', None, None, None),
@@ -1366,6 +1418,8 @@ class ParamValue:
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('id', 'u8', 0, '', None, None, None),
         FieldSpec('type', 'u8', 0, '', 'ParamType', None, None),
@@ -1448,6 +1502,8 @@ class Telemetry:
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('time_ms', 'u32', 0, 'ms', None, None, None),
         FieldSpec('x_c', 'f32', 0, 'm', None, None, None),
@@ -1578,6 +1634,8 @@ class HilSensor:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'hil'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('tick', 'u32', 0, '', None, None, None),
         FieldSpec('time_us', 'u64', 0, 'us', None, None, None),
@@ -1644,6 +1702,8 @@ class HilActuator:
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'hil'
     SIGNED: ClassVar[bool] = False
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('tick', 'u32', 0, '', None, None, None),
         FieldSpec('duty_left', 'f32', 0, '1', None, -1.0, 1.0),
@@ -1695,136 +1755,6 @@ class HilActuator:
 
 
 @dataclass(frozen=True)
-class KeyStatusRequest:
-    """
-    KEY_STATUS_REQUEST (0x50): Provisioning, on the debug port only (USART2: a cable; the
-    emulator's port on an emulated robot), never the link: asks for KEY_STATUS.
-    """
-
-    MSG_ID: ClassVar[int] = 0x50
-    NAME: ClassVar[str] = "KEY_STATUS_REQUEST"
-    SIZE: ClassVar[int] = 1
-    CRC_EXTRA: ClassVar[int] = 0x48D17CCA
-    FROZEN: ClassVar[bool] = False
-    DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'hil'
-    SIGNED: ClassVar[bool] = False
-    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('link_id', 'u8', 0, '', None, None, None),
-    )
-    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<B")
-    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
-
-    link_id: int = 0
-
-    def _flat(self) -> list[Any]:
-        out: list[Any] = []
-        out.append(self.link_id)
-        return out
-
-    @classmethod
-    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "KeyStatusRequest":
-        return cls(
-            link_id=v[k + 0],
-        )
-
-    def encode(self) -> bytes:
-        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
-        flat = self._flat()
-        try:
-            packed = self._STRUCT.pack(*flat)
-        except (struct.error, OverflowError, TypeError) as exc:
-            raise ProtocolError(f"KEY_STATUS_REQUEST: a field does not fit its type: {exc}") from None
-        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
-
-    @classmethod
-    def decode(cls, payload: bytes) -> "KeyStatusRequest":
-        """Read a (possibly trimmed) payload of at most SIZE bytes."""
-        if len(payload) > cls.SIZE:
-            raise ProtocolError(f"KEY_STATUS_REQUEST: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
-        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
-
-    def validate(self) -> None:
-        """Raise ProtocolError naming the first field outside its enum or range."""
-        _validate(self)
-
-
-
-@dataclass(frozen=True)
-class KeyStatus:
-    """
-    KEY_STATUS (0x51): Reply to KEY_STATUS_REQUEST on the debug port: LINK_STATUS's fields, for a
-    provisioning tool that signs a key rotation.
-    """
-
-    MSG_ID: ClassVar[int] = 0x51
-    NAME: ClassVar[str] = "KEY_STATUS"
-    SIZE: ClassVar[int] = 12
-    CRC_EXTRA: ClassVar[int] = 0x09968073
-    FROZEN: ClassVar[bool] = False
-    DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'hil'
-    SIGNED: ClassVar[bool] = False
-    FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('link_id', 'u8', 0, '', None, None, None),
-        FieldSpec('key_state', 'u8', 0, '', 'KeyState', None, None),
-        FieldSpec('epoch', 'u16', 0, '', None, None, None),
-        FieldSpec('last_counter', 'u32', 0, '', None, None, None),
-        FieldSpec('rejected', 'u32', 0, '', None, None, None),
-    )
-    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBHII")
-    _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
-
-    link_id: int = 0
-    key_state: int = 0
-    epoch: int = 0
-    last_counter: int = 0
-    rejected: int = 0
-
-    def _flat(self) -> list[Any]:
-        out: list[Any] = []
-        out.append(self.link_id)
-        out.append(self.key_state)
-        out.append(self.epoch)
-        out.append(self.last_counter)
-        out.append(self.rejected)
-        return out
-
-    @classmethod
-    def _from_flat(cls, v: tuple[Any, ...], k: int = 0) -> "KeyStatus":
-        return cls(
-            link_id=v[k + 0],
-            key_state=v[k + 1],
-            epoch=v[k + 2],
-            last_counter=v[k + 3],
-            rejected=v[k + 4],
-        )
-
-    def encode(self) -> bytes:
-        """The payload, trailing zero bytes trimmed (ProtocolError if a value does not fit)."""
-        flat = self._flat()
-        try:
-            packed = self._STRUCT.pack(*flat)
-        except (struct.error, OverflowError, TypeError) as exc:
-            raise ProtocolError(f"KEY_STATUS: a field does not fit its type: {exc}") from None
-        return _keep_nan_bits(packed, flat, self._F32_AT).rstrip(b"\x00")
-
-    @classmethod
-    def decode(cls, payload: bytes) -> "KeyStatus":
-        """Read a (possibly trimmed) payload of at most SIZE bytes."""
-        if len(payload) > cls.SIZE:
-            raise ProtocolError(f"KEY_STATUS: payload of {len(payload)} bytes, at most {cls.SIZE}")
-        raw = bytes(payload) + bytes(cls.SIZE - len(payload))
-        return cls._from_flat(_nans_from_bits(cls._STRUCT.unpack(raw), raw, cls._F32_AT))
-
-    def validate(self) -> None:
-        """Raise ProtocolError naming the first field outside its enum or range."""
-        _validate(self)
-
-
-
-@dataclass(frozen=True)
 class KeySet:
     """
     KEY_SET (0x52): Provisioning, on the debug port only: set or clear the link key, stored with
@@ -1841,6 +1771,8 @@ class KeySet:
     DIRECTION: ClassVar[str] = 'host_to_fw'
     PORT: ClassVar[str] = 'hil'
     SIGNED: ClassVar[bool] = True
+    # a signed message's frames that are acted on unsigned too: (field, value), or None
+    UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('action', 'u8', 0, '', 'KeyAction', None, None),
         FieldSpec('key', 'u8', 32, '', None, None, None),
@@ -1887,7 +1819,16 @@ class KeySet:
 
 
 
-Message = Heartbeat | VersionRequest | Version | Ack | Nack | HostHeartbeat | BuildInfoRequest | BuildInfo | LinkStatusRequest | LinkStatus | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator | KeyStatusRequest | KeyStatus | KeySet
+Message = Heartbeat | VersionRequest | Version | Ack | Nack | HostHeartbeat | BuildInfoRequest | BuildInfo | LinkStatusRequest | LinkStatus | Estop | VelocityCmd | TrackStart | TrackStop | RefPoses | ParamGet | ParamSet | ParamValue | Telemetry | HilSensor | HilActuator | KeySet
+
+
+
+def signature_required(msg: Message) -> bool:
+    """Whether a robot with a link key acts on msg only signed: the definition's `signed`, minus its
+    `unsigned_if` (wmr_msg_unsigned_ok)."""
+    rule = msg.UNSIGNED_IF
+    return msg.SIGNED and (rule is None or getattr(msg, rule[0]) != rule[1])
+
 
 MESSAGES: dict[int, type[Message]] = {
     0x01: Heartbeat,
@@ -1911,8 +1852,6 @@ MESSAGES: dict[int, type[Message]] = {
     0x30: Telemetry,
     0x40: HilSensor,
     0x41: HilActuator,
-    0x50: KeyStatusRequest,
-    0x51: KeyStatus,
     0x52: KeySet,
 }
 MESSAGES_BY_NAME: dict[str, type[Message]] = {cls.NAME: cls for cls in MESSAGES.values()}

@@ -1,5 +1,6 @@
 """Provisioning the link key (docs/security.md): KEY_SET over the robot's debug port (USART2, a
-cable; the emulator's port on an emulated robot), never the link. The first key may go unsigned;
+cable; the emulator's port on an emulated robot), never the link: the robot's LINK_STATUS says
+which port answered, and the key is sent only to the debug port. The first key may go unsigned;
 a robot that has a key takes a new one (or a CLEAR) only signed with the current key. The robot
 refuses it unless at rest (IDLE or ESTOP, wheels stopped)."""
 from __future__ import annotations
@@ -11,7 +12,7 @@ from ..errors import WmrError
 from ..link import LinkError
 from ..protocol import Ack, Message, Nack
 from ..protocol.framing import Sign
-from ..protocol.messages import ErrorCode, KeyAction, KeySet, KeyState, KeyStatus, KeyStatusRequest
+from ..protocol.messages import ErrorCode, KeyAction, KeySet, KeyState, LinkStatus, LinkStatusRequest, StatusPort
 from .mac import Signer
 
 PROVISION_LINK_ID = 2
@@ -41,14 +42,18 @@ def provision(port: Requester, new_key: bytes | None, old_key: bytes | None = No
               link_id: int = PROVISION_LINK_ID) -> KeyState:
     """Set new_key (or clear the key, None) on the robot behind port; returns its state before."""
     try:
-        status = port.request(KeyStatusRequest(link_id=link_id), (KeyStatus,), "KEY_STATUS_REQUEST")
+        status = port.request(LinkStatusRequest(link_id=link_id), (LinkStatus,), "LINK_STATUS_REQUEST")
     except LinkError as exc:
         if exc.nack_error is not None:
             raise
         raise ProvisionError(f"{exc} -- is this the robot's debug port (USART2, a cable)? A key is provisioned "
                              "there only, never over the link (docs/security.md)") from None
-    if not isinstance(status, KeyStatus):
-        raise ProvisionError(f"the robot answered KEY_STATUS_REQUEST with {status.NAME}")
+    if not isinstance(status, LinkStatus):
+        raise ProvisionError(f"the robot answered LINK_STATUS_REQUEST with {status.NAME}")
+    if status.port != StatusPort.DEBUG:  # the key travels in clear: never over the link (the radio)
+        raise ProvisionError("this is the robot's link port, not its debug port (USART2, a cable): a key is "
+                             "provisioned there only, never over the link, where it would travel in clear "
+                             "(docs/security.md); nothing was sent")
     before = KeyState(status.key_state)
     sign = None
     if before != KeyState.NONE:
