@@ -134,6 +134,7 @@ static bool poll_hil(loop_t *loop)
             if (f->msg_id != WMR_MSG_HIL_SENSOR) {
                 if (wmr_link_gate_debug_frame(&loop->gate, &loop->app, f, &loop->hil_sink)) {
                     write_record(&loop->app.params, &loop->gate.key); /* at rest: may stall */
+                    wmr_link_gate_key_stored(f, &loop->hil_sink); /* the ACK says "stored" */
                 }
                 continue;
             }

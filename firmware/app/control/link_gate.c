@@ -151,8 +151,7 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
     switch (wmr_link_auth_provision(&g->auth, &next, set ? q.key : NULL, at_rest,
                                     f->trailer != NULL)) {
     case WMR_PROVISION_DONE:
-        g->key = next;
-        reply(sink, f, WMR_ERROR_CODE_OK, 0u);
+        g->key = next; /* ACKed by wmr_link_gate_key_stored, once the caller has stored it */
         return true;
     case WMR_PROVISION_MOVING:
         reply(sink, f, WMR_ERROR_CODE_BAD_STATE, 0u);
@@ -165,4 +164,9 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
         reply(sink, f, WMR_ERROR_CODE_BAD_RANGE, 1u);
         return false;
     }
+}
+
+void wmr_link_gate_key_stored(const wmr_frame_t *f, const wmr_app_sink_t *sink)
+{
+    reply(sink, f, WMR_ERROR_CODE_OK, 0u);
 }

@@ -38,8 +38,13 @@ void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_fram
 
 /* One frame from the debug port other than HIL_SENSOR: LINK_STATUS_REQUEST and KEY_SET (only at
  * rest: the app's mode IDLE or ESTOP with the wheels stopped). Returns true when the key
- * changed: the caller stores g->key with the parameters. */
+ * changed: the caller stores g->key with the parameters, then calls wmr_link_gate_key_stored,
+ * which ACKs the KEY_SET (its ACK says "stored": a host may cut the power after it). Every other
+ * outcome is answered here. */
 bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const wmr_frame_t *f,
                                const wmr_app_sink_t *sink);
+
+/* ACK the KEY_SET f once the new key is stored. */
+void wmr_link_gate_key_stored(const wmr_frame_t *f, const wmr_app_sink_t *sink);
 
 #endif
