@@ -64,7 +64,7 @@ def terminal_keys(stop: Callable[[], bool]) -> Iterator[str | None]:
     """Keys from a terminal in cbreak mode (restored on exit); None when no key this period."""
     fd = sys.stdin.fileno()
     saved = termios.tcgetattr(fd)
-    tty.setcbreak(fd)
+    tty.setcbreak(fd)  # TCSAFLUSH: keys typed while connecting are dropped, so none can move the robot late
     try:
         while not stop():
             ready, _, _ = select.select([fd], [], [], 0.1)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import queue
 import select
 import subprocess
 import sys
@@ -160,8 +161,22 @@ def test_teleop_in_a_plain_terminal(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "wmrfil", "teleop", "--log", str(log)], stdin=slave,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     os.close(slave)
+    # Type only once teleop shows its first telemetry line: by then the terminal is in cbreak mode.
+    # Keys typed earlier are discarded by design (setcbreak flushes typed-ahead input, so a key
+    # pressed while connecting never moves the robot), and a fixed wait was flaky under load.
+    stderr_lines: "queue.Queue[bytes]" = queue.Queue()
+    threading.Thread(target=lambda: [stderr_lines.put(chunk) for chunk in iter(lambda: proc.stderr.read1(4096), b"")],
+                     daemon=True).start()
+    seen = b""
     try:
-        time.sleep(3.0)  # firmware build check, emulator start, handshake, parameter reads
+        deadline = time.monotonic() + 120.0
+        while b"pose (" not in seen:
+            assert proc.poll() is None, f"teleop exited early: {seen.decode(errors='replace')}"
+            assert time.monotonic() < deadline, f"no telemetry line from teleop in 120 s: {seen.decode(errors='replace')}"
+            try:
+                seen += stderr_lines.get(timeout=0.5)
+            except queue.Empty:
+                pass
         os.write(master, b"ww")  # two keys in one read
         time.sleep(0.3)
         for key in (b"\x1b[A", b"\x1b[D"):  # faster, left: arrow keys
@@ -174,7 +189,9 @@ def test_teleop_in_a_plain_terminal(tmp_path):
         if proc.poll() is None:
             proc.kill()
         os.close(master)
-    assert proc.returncode == 0, proc.stderr.read().decode()
+    while not stderr_lines.empty():
+        seen += stderr_lines.get()
+    assert proc.returncode == 0, seen.decode(errors="replace")
     rows = list(csv.DictReader(open(log)))
     assert max(float(r["u_cmd[m/s]"]) for r in rows) == pytest.approx(0.15, abs=1e-6)
     assert max(float(r["w_cmd[rad/s]"]) for r in rows) == pytest.approx(0.25, abs=1e-6)
