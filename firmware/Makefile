@@ -23,7 +23,7 @@
 #   print-dirs  the build directories of the given settings (for scripts and tests)
 # Every other tool (pytest, host-tool export, the benches) builds through these targets: this file
 # and the sources.mk it includes are the only places that know the sources and the flags.
-# Settings (config.mk): PD_RATE_HZ=10|100, HIL=0|1 (STM32), APP=<folder under app/>,
+# Settings (config.mk): PD_RATE_HZ=10|100, CONTROL_RATE_HZ (a rate of the definition; -cN directories), HIL=0|1 (STM32), APP=<folder under app/>,
 # BOARD=<name of firmware/boards/NAME.toml> (STM32; docs/boards.md). The build
 # directory name carries HIL and a bring-up app (echo, clock, corebench, tickbench): build/stm32f4-hil,
 # build/native-echo. The application proper always builds to build/native/wmr-native and
@@ -52,8 +52,9 @@ ifeq ($(wildcard $(BOARD_HEADER_DIR)/board.h),)
 $(error unknown BOARD '$(BOARD)': no $(BOARD_HEADER_DIR)/board.h (boards: $(notdir $(wildcard targets/stm32f4/boards/*)); a new firmware/boards/NAME.toml needs `make boards`))
 endif
 BOARD_VARIANT := $(if $(filter $(DEFAULT_BOARD),$(BOARD)),,-$(BOARD))
-VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)$(BOARD_VARIANT)
-NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)
+RATE_VARIANT := $(if $(CONTROL_RATE_HZ),-c$(CONTROL_RATE_HZ))
+VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)$(BOARD_VARIANT)$(RATE_VARIANT)
+NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)$(RATE_VARIANT)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
             -Wstrict-prototypes -Wmissing-prototypes
@@ -63,7 +64,8 @@ INCLUDES := $(if $(GAIN_HEADER_DIR),-I$(GAIN_HEADER_DIR)) -I. -Icore -Icrypto -I
 WMR_PROTO_DIR := proto/
 include $(WMR_PROTO_DIR)sources.mk
 PROTO_INCLUDES := -I$(WMR_PROTO_DIR)
-COMMON_CFLAGS := -std=c99 $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP
+COMMON_CFLAGS := -std=c99 $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP \
+                 $(if $(CONTROL_RATE_HZ),-DWMR_CONTROL_RATE_HZ_SETTING=$(CONTROL_RATE_HZ)u)
 # the build id the application reports (git describe of the sources; apps have a fallback)
 BUILD_ID ?= $(shell git describe --always --dirty 2>/dev/null | cut -c1-31)
 APP_CFLAGS := $(if $(BUILD_ID),-DWMR_BUILD_ID='"$(BUILD_ID)"')
@@ -146,7 +148,7 @@ stm32f4-hil:
 # the tick gate (tools/tick_check.sh): deterministic instruction counts, like the size gate
 tick-check:
 	$(Q)$(MAKE) --no-print-directory stm32f4 APP=tickbench HIL=1 > /dev/null
-	@tools/tick_check.sh $(BUILD)/stm32f4-hil-tickbench/wmr.elf $(TICK_LIMIT)
+	@tools/tick_check.sh $(BUILD)/stm32f4-hil-tickbench$(BOARD_VARIANT)$(RATE_VARIANT)/wmr.elf $(TICK_LIMIT)
 
 print-dirs:
 	@echo "NATIVE_DIR=$(NATIVE_DIR) STM32_DIR=$(STM32_DIR)"
@@ -203,7 +205,7 @@ $(TEST_DIR)/.flags: FORCE
 	@echo '$(CC_NATIVE) $(TEST_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(TEST_CFLAGS)' > $@
 
 # ---- app unit tests (ASan + UBSan), one build per PD rate ------------------------------
-APP_TEST_DIR := $(BUILD)/app-tests-pd$(PD_RATE_HZ)
+APP_TEST_DIR := $(BUILD)/app-tests-pd$(PD_RATE_HZ)$(RATE_VARIANT)
 APP_TEST_CFLAGS := $(TEST_CFLAGS) -Iapp/control $(PROTO_INCLUDES)
 APP_TEST_OBJ := $(patsubst %.c,$(APP_TEST_DIR)/%.o,app/control/tests/test_app_units.c tests/check.c \
                   $(CORE_SRC) $(CRYPTO_SRC) $(CONTROL_SRC) $(WMR_PROTO_SRCS))

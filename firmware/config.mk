@@ -1,6 +1,10 @@
 # Build settings for firmware/Makefile. Override on the command line: make stm32f4 HIL=1
-# Wheel PD loop rate in Hz: 10 (default) or 100 (any multiple of 10 up to 1000).
+# Wheel PD loop rate in Hz: 10 (default) or 100 (any multiple of the control rate up to 1000).
 PD_RATE_HZ ?= 10
+# Control rate in Hz (the outer loop: law, MLP, MRAC, one TELEMETRY a step): empty = the protocol
+# definition's default (protocol/wmr.toml control_period_ms); else one of its control_periods_ms as
+# a rate in Hz. Reported in BUILD_INFO; a set value gets its own build directory (-cN).
+CONTROL_RATE_HZ ?=
 # STM32 only: 1 = sensors and actuators as HIL messages over USART2 (QEMU, lockstep runs);
 # 0 = PWM timers, direction GPIOs and encoder timers (a real robot). Native is always HIL.
 HIL ?= 0

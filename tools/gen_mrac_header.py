@@ -16,14 +16,17 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
 from wmrfil.controllers.mrac import MracDesign  # noqa: E402
 from wmrfil.controllers.proposed import ProposedOptions  # noqa: E402
 from wmrfil.learn.export import MRAC_HEADER, OPTIONS_HEADER, mrac_header, proposed_options_header  # noqa: E402
-from wmrfil.protocol.messages import CONTROL_PERIOD_S  # noqa: E402
+from wmrfil.protocol.messages import CONTROL_PERIOD_S, CONTROL_PERIODS_MS  # noqa: E402
 from wmrfil.resources import generated_header  # noqa: E402
 
 
 
 def render() -> str:
     design = MracDesign.from_gains()
-    design.check_discrete_stability(CONTROL_PERIOD_S)
+    # the firmware discretises the update at its own Ts (WMR_CONTROL_PERIOD_S, passed to wmr_mrac_step):
+    # the reference model must be stable at every period a firmware may be built with
+    for period_ms in CONTROL_PERIODS_MS:
+        design.check_discrete_stability(period_ms / 1000)
     # the firmware's PROPOSED runs the paper's configuration (agreement.SIM_NAME)
     exact = ProposedOptions.paper().exact_feedforward
     return mrac_header({**design.constants(CONTROL_PERIOD_S), "exact_feedforward": exact})

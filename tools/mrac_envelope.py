@@ -11,7 +11,10 @@ motor-level plant of the emulator when the robot file has [body], [motor] and [w
 limited command, its encoders counting the wheel angles. Prints one markdown row per value:
 
     .venv/bin/python tools/mrac_envelope.py [--robots all|table2,cart] [--param mrac_gamma]
-        [--values 0,5,10,20] [--duration 60] [--paths circle,lemniscate]
+        [--values 0,5,10,20] [--duration 60] [--paths circle,lemniscate] [--control-rate 10|100]
+
+With --control-rate the twin runs that control rate (as the firmware built with that CONTROL_RATE_HZ)
+and its wheel loop at least as fast (fil/emulated_robot.py pd_rate_for), as the emulated robot would.
 """
 from __future__ import annotations
 
@@ -27,7 +30,8 @@ from wmrfil.fil.motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotP
 from wmrfil.fil.reference_firmware import FirmwareApp  # noqa: E402
 from wmrfil.protocol import (Controller, FaultFlags, Frame, HostHeartbeat, Mode, PathKind, Telemetry,  # noqa: E402
                              TrackStart)
-from wmrfil.protocol.messages import CONTROL_PERIOD_S  # noqa: E402
+from wmrfil.control_clock import ControlClock  # noqa: E402
+from wmrfil.protocol.messages import CONTROL_RATES_HZ  # noqa: E402
 from wmrfil.robots import Robot, builtin_names, load_robot  # noqa: E402
 from wmrfil.sim import Plant, SimConfig  # noqa: E402
 from wmrfil.trajectories import Circle  # noqa: E402
@@ -60,30 +64,35 @@ class Eq12Plant:
         return tuple(int(math.floor(angle / (2 * math.pi) * cpr)) & 0xFFFFFFFF for angle in self.angles)  # type: ignore[return-value]
 
     def advance_command(self, u: float, w: float, seconds: float) -> None:
-        for _ in range(int(round(seconds / self.SUBSTEP))):
+        n = max(1, int(round(seconds / self.SUBSTEP)))
+        h = seconds / n  # at most SUBSTEP (one substep of 10 ms at 100 Hz)
+        for _ in range(n):
             before = wheel_speeds(self.state[0, 3], self.state[0, 4], self.geometry)
-            self.state = self.plant.advance(self.state, np.array([[u, w]]), self.t, self.SUBSTEP)
+            self.state = self.plant.advance(self.state, np.array([[u, w]]), self.t, h)
             after = wheel_speeds(self.state[0, 3], self.state[0, 4], self.geometry)
             for i in range(2):  # trapezoid on the wheel speeds of the substep
-                self.angles[i] += 0.5 * (float(before[i]) + float(after[i])) * self.SUBSTEP
-            self.t += self.SUBSTEP
+                self.angles[i] += 0.5 * (float(before[i]) + float(after[i])) * h
+            self.t += h
 
     def point_h(self) -> tuple[float, float]:
         return float(self.state[0, 0]), float(self.state[0, 1])
 
 
-def configured_twin(robot: Robot, pd_rate_hz: int) -> FirmwareApp:
+def configured_twin(robot: Robot, pd_rate_hz: int, clock: ControlClock | None = None) -> FirmwareApp:
     """The firmware exported for the robot: its parameters set as the emulated robot's are."""
-    app = FirmwareApp(pd_rate_hz=pd_rate_hz)
+    app = FirmwareApp(pd_rate_hz=pd_rate_hz, clock=clock)
     for name, value in robot.firmware_params().items():
         app.params[name] = float(struct.unpack("<f", struct.pack("<f", value))[0])
     return app
 
 
-def run(robot: Robot, path: str, param: str, value: float, duration: float) -> dict[str, float | str]:
+def run(robot: Robot, path: str, param: str, value: float, duration: float,
+        clock: ControlClock | None = None) -> dict[str, float | str]:
+    clock = clock or ControlClock.default()
     emulated = robot.emulatable
-    pd_rate = int(robot.wheel_loop.rate_hz) if emulated and robot.wheel_loop else 10
-    app = configured_twin(robot, pd_rate)
+    own = int(robot.wheel_loop.rate_hz) if emulated and robot.wheel_loop else clock.rate_hz
+    pd_rate = max(own, clock.rate_hz)
+    app = configured_twin(robot, pd_rate, clock)
     app.params[param] = float(value)
     plant: MotorLevelPlant | Eq12Plant
     if emulated:
@@ -97,7 +106,8 @@ def run(robot: Robot, path: str, param: str, value: float, duration: float) -> d
     app.handle(Frame(1, 0, start.MSG_ID, b"", start), lambda m: None)
     errors, saturated, beta, aborted_at, reason = [], 0, 0.0, math.nan, ""
     ticks, tb = app.ticks_per_control, app.base_period
-    for k in range(int(round(duration * 10))):
+    rate = clock.rate_hz
+    for k in range(clock.steps(duration)):
         hb = HostHeartbeat(mode=int(Mode.TRACK))
         app.handle(Frame(1, 0, hb.MSG_ID, b"", hb), lambda m: None)
         for j in range(ticks):
@@ -106,9 +116,9 @@ def run(robot: Robot, path: str, param: str, value: float, duration: float) -> d
                 plant.advance(*duties, tb)
         tm = out[-1]
         if isinstance(plant, Eq12Plant):
-            plant.advance_command(tm.u_cmd, tm.w_cmd, CONTROL_PERIOD_S)
+            plant.advance_command(tm.u_cmd, tm.w_cmd, clock.period_s)
         if tm.mode != Mode.TRACK:
-            aborted_at = k / 10
+            aborted_at = k / rate
             why = FaultFlags(tm.fault_flags) & (FaultFlags.CONTROL_ENVELOPE | FaultFlags.NONFINITE_STATE)
             reason = why.name or "?"
             break
@@ -117,7 +127,8 @@ def run(robot: Robot, path: str, param: str, value: float, duration: float) -> d
         saturated += bool(tm.fault_flags & FaultFlags.SPEED_LIMITED)
         beta = max(beta, tm.beta_norm) if math.isfinite(tm.beta_norm) else math.inf
     n = max(1, len(errors))
-    return {"mean_error": sum(errors) / n, "last_10s": sum(errors[-100:]) / max(1, len(errors[-100:])),
+    last = errors[-10 * rate:]
+    return {"mean_error": sum(errors) / n, "last_10s": sum(last) / max(1, len(last)),
             "saturated": saturated / n, "beta_max": beta, "aborted_at": aborted_at, "reason": reason}  # type: ignore[dict-item]
 
 
@@ -128,16 +139,19 @@ def main() -> int:
     ap.add_argument("--values", default="0,2,5,10,15,20,30,50,200")
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--paths", default="circle,lemniscate")
+    ap.add_argument("--control-rate", type=int, choices=CONTROL_RATES_HZ, default=None)
     args = ap.parse_args()
+    clock = ControlClock.of_rate(args.control_rate)
     names = builtin_names() if args.robots == "all" else args.robots.split(",")
     print(f"| robot | plant | path | {args.param} | mean error [m] | last 10 s [m] | commands speed-limited "
           "| max beta norm | left TRACK at |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for robot in (load_robot(name) for name in names):
-        kind = f"motor, PD {robot.wheel_loop.rate_hz:g} Hz" if robot.emulatable and robot.wheel_loop else "eq. 12"
+        kind = (f"motor, PD {max(robot.wheel_loop.rate_hz, clock.rate_hz):g} Hz" if robot.emulatable and robot.wheel_loop
+                else "eq. 12") + f", control {clock.rate_hz} Hz"
         for path in args.paths.split(","):
             for value in (float(v) for v in args.values.split(",")):
-                r = run(robot, path, args.param, value, args.duration)
+                r = run(robot, path, args.param, value, args.duration, clock)
                 left = "" if math.isnan(r["aborted_at"]) else f"{r['aborted_at']:.1f} s ({r['reason']})"
                 print(f"| {robot.name} | {kind} | {path} | {value:g} | {r['mean_error']:.3f} | {r['last_10s']:.3f} | "
                       f"{100 * r['saturated']:.0f} % | {r['beta_max']:.3g} | {left} |", flush=True)

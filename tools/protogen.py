@@ -25,6 +25,7 @@ Usage:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import json
 import keyword
@@ -154,14 +155,19 @@ class Param:
 @dataclass(frozen=True)
 class Timing:
     """The protocol's clock facts (docs/timing.md)."""
-    control_period_ms: int      # Ts: the firmware's control step; one TELEMETRY per step
+    control_period_ms: int      # Ts of the default build: the firmware's control step; one TELEMETRY per step
     heartbeat_period_ms: int    # the firmware's HEARTBEAT
     heartbeat_max_ms: int       # each side's heartbeat comes at least this often
     hil_sample_timeout_ms: int  # HIL builds: the longest the firmware waits for a HIL_SENSOR
+    control_periods_ms: tuple[int, ...] = ()  # every Ts a firmware may be built with (the default first)
 
     @property
     def control_rate_hz(self) -> int:
         return 1000 // self.control_period_ms
+
+    @property
+    def control_rates_hz(self) -> tuple[int, ...]:
+        return tuple(1000 // p for p in self.control_periods_ms)
 
     @property
     def heartbeat_every_control_steps(self) -> int:
@@ -287,10 +293,19 @@ def load_definition(path: Path) -> Definition:
     timing = Timing(*(_need(proto, k, "protocol") for k in timing_keys))
     if not all(isinstance(getattr(timing, k), int) and getattr(timing, k) > 0 for k in timing_keys):
         raise DefinitionError(f"protocol: {', '.join(timing_keys)} must be positive integers")
-    if 1000 % timing.control_period_ms or timing.heartbeat_period_ms % timing.control_period_ms \
-            or timing.heartbeat_period_ms > timing.heartbeat_max_ms:
-        raise DefinitionError("protocol: the control period must divide 1 s, the heartbeat period be a "
-                              "multiple of it and at most heartbeat_max_ms")
+    periods = proto.get("control_periods_ms", [timing.control_period_ms])
+    if not isinstance(periods, list) or not periods or \
+            not all(isinstance(p, int) and not isinstance(p, bool) and p > 0 for p in periods) \
+            or len(set(periods)) != len(periods) or timing.control_period_ms not in periods:
+        raise DefinitionError("protocol.control_periods_ms must be a list of distinct positive integers "
+                              "holding control_period_ms")
+    # the default first: the generated code names it once, the others after it
+    timing = dataclasses.replace(timing, control_periods_ms=(timing.control_period_ms,
+                                 *(p for p in periods if p != timing.control_period_ms)))
+    for period in timing.control_periods_ms:
+        if 1000 % period or timing.heartbeat_period_ms % period or timing.heartbeat_period_ms > timing.heartbeat_max_ms:
+            raise DefinitionError(f"protocol: each control period must divide 1 s, the heartbeat period be a "
+                                  f"multiple of it and at most heartbeat_max_ms (control period {period} ms)")
     d.timing = timing
     d.signature_trailer = proto.get("signature_trailer", 0)
     if not isinstance(d.signature_trailer, int) or not 0 <= d.signature_trailer < d.max_payload:
@@ -447,7 +462,8 @@ def _semantic(d: Definition) -> dict:
     """Everything that changes meaning on the wire; descriptions and units are left out."""
     return {
         "protocol": [d.name, d.version, d.max_payload, d.timing.control_period_ms, d.timing.heartbeat_period_ms,
-                     d.timing.heartbeat_max_ms, d.timing.hil_sample_timeout_ms, d.signature_trailer],
+                     d.timing.heartbeat_max_ms, d.timing.hil_sample_timeout_ms, d.signature_trailer,
+                     list(d.timing.control_periods_ms)],
         "enums": [[e.name, e.bitmask, [[v.name, v.value] for v in e.values]] for e in d.enums],
         "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields],
                       m.direction, m.port, m.signed]

@@ -12,7 +12,7 @@
 #endif
 #if (WMR_PD_RATE_HZ % WMR_CONTROL_RATE_HZ) != 0 || WMR_PD_RATE_HZ < WMR_CONTROL_RATE_HZ || \
     WMR_PD_RATE_HZ > 1000
-#error "WMR_PD_RATE_HZ must be a multiple of the control rate, at most 1000"
+#error "WMR_PD_RATE_HZ must be a multiple of the control rate, at most 1000 (a CONTROL_RATE_HZ needs a PD_RATE_HZ at least as fast)"
 #endif
 #define WMR_PD_STEPS_PER_TICK (WMR_PD_RATE_HZ / WMR_CONTROL_RATE_HZ)
 

@@ -5,18 +5,30 @@
 #define WMR_DEFS_H
 
 #define WMR_PROTOCOL_VERSION 2u
-#define WMR_DEFINITION_HASH 0x0B7766F4u
+#define WMR_DEFINITION_HASH 0xAA956B96u
 #define WMR_MAX_PAYLOAD 240u
 /* Bytes of the signature trailer a signed frame carries between payload and CRC (docs/security.md) */
 #define WMR_SIGNATURE_TRAILER_SIZE 13u
 
 /* Clock (docs/timing.md): the control step, one TELEMETRY per step; the firmware's HEARTBEAT;
- * each side sends its heartbeat at least every WMR_HEARTBEAT_MAX_MS. */
-#define WMR_CONTROL_PERIOD_MS 100u
-#define WMR_CONTROL_RATE_HZ 10u
-#define WMR_CONTROL_PERIOD_S 0.1f
+ * each side sends its heartbeat at least every WMR_HEARTBEAT_MAX_MS.
+ * The control rate is a build setting (firmware/config.mk CONTROL_RATE_HZ, which the Makefile passes
+ * as WMR_CONTROL_RATE_HZ_SETTING), one of the definition's control_periods_ms; without it the
+ * definition's default. The firmware reports it in BUILD_INFO.control_period_ms. */
+#define WMR_CONTROL_RATE_HZ_DEFAULT 10u
+#define WMR_CONTROL_PERIOD_MS_ALLOWED(ms) ((ms) == 100u || (ms) == 10u)
+#ifdef WMR_CONTROL_RATE_HZ_SETTING
+#define WMR_CONTROL_RATE_HZ WMR_CONTROL_RATE_HZ_SETTING
+#else
+#define WMR_CONTROL_RATE_HZ WMR_CONTROL_RATE_HZ_DEFAULT
+#endif
+#if WMR_CONTROL_RATE_HZ <= 0 || 1000 % WMR_CONTROL_RATE_HZ != 0 || !WMR_CONTROL_PERIOD_MS_ALLOWED(1000 / WMR_CONTROL_RATE_HZ)
+#error "the control rate (CONTROL_RATE_HZ) must be one of the definition's: 10, 100 Hz"
+#endif
+#define WMR_CONTROL_PERIOD_MS (1000u / (WMR_CONTROL_RATE_HZ))
+#define WMR_CONTROL_PERIOD_S ((float)WMR_CONTROL_PERIOD_MS / 1000.0f)
 #define WMR_HEARTBEAT_PERIOD_MS 200u
-#define WMR_HEARTBEAT_EVERY_CONTROL_STEPS 2u
+#define WMR_HEARTBEAT_EVERY_CONTROL_STEPS (WMR_HEARTBEAT_PERIOD_MS / WMR_CONTROL_PERIOD_MS)
 #define WMR_HEARTBEAT_MAX_MS 250u
 /* HIL builds: the longest the firmware waits for a HIL_SENSOR (its own clock) while the wheels may turn */
 #define WMR_HIL_SAMPLE_TIMEOUT_MS 2000u

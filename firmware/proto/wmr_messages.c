@@ -13,7 +13,7 @@ static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
     {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x9438D887u, "NACK"},
     {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x99EE5F93u, "HOST_HEARTBEAT"},
     {0x07u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x67615006u, "BUILD_INFO_REQUEST"},
-    {0x08u, 36u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x0B84F228u, "BUILD_INFO"},
+    {0x08u, 38u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x9FEB4CAAu, "BUILD_INFO"},
     {0x09u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x336963A6u, "LINK_STATUS_REQUEST"},
     {0x0Au, 17u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0xFE659DBEu, "LINK_STATUS"},
     {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x3FD9576Bu, "ESTOP"},
@@ -503,6 +503,7 @@ int wmr_encode_build_info(const wmr_build_info_t *msg, uint8_t *payload, size_t 
     }
     memcpy(&payload[0], msg->robot_name, 32u);
     wmr_put_u32(&payload[32], msg->robot_hash);
+    wmr_put_u16(&payload[36], msg->control_period_ms);
     return wmr_trimmed_(payload, WMR_SIZE_BUILD_INFO);
 }
 
@@ -522,6 +523,7 @@ int wmr_decode_build_info(const uint8_t *payload, size_t len, wmr_build_info_t *
     memset(msg, 0, sizeof *msg);
     memcpy(msg->robot_name, &full[0], 32u);
     msg->robot_hash = wmr_get_u32(&full[32]);
+    msg->control_period_ms = wmr_get_u16(&full[36]);
     return 0;
 }
 

@@ -149,7 +149,7 @@ typedef enum {
 #define WMR_SIZE_NACK 4u
 #define WMR_SIZE_HOST_HEARTBEAT 5u
 #define WMR_SIZE_BUILD_INFO_REQUEST 0u
-#define WMR_SIZE_BUILD_INFO 36u
+#define WMR_SIZE_BUILD_INFO 38u
 #define WMR_SIZE_LINK_STATUS_REQUEST 1u
 #define WMR_SIZE_LINK_STATUS 17u
 #define WMR_SIZE_ESTOP 1u
@@ -263,12 +263,13 @@ typedef struct {
     uint8_t unused_; /* no fields: C99 needs a member */
 } wmr_build_info_request_t;
 
-/* BUILD_INFO (0x08, 36 bytes): Reply to BUILD_INFO_REQUEST: the robot file whose parameters the
+/* BUILD_INFO (0x08, 38 bytes): Reply to BUILD_INFO_REQUEST: the robot file whose parameters the
  * firmware boots with (firmware/generated/robot_params.h, written by host-tool export --robot).
  */
 typedef struct {
     char robot_name[32]; /* The robot file's name (truncated to 32 bytes). */
     uint32_t robot_hash; /* First 4 bytes (little-endian) of the SHA-256 of the robot file's text. */
+    uint16_t control_period_ms; /* ms: The control period Ts this firmware was built with (one of protocol.control_periods_ms; firmware/config.mk CONTROL_RATE_HZ): one TELEMETRY per period. The host runs tracks, heartbeats, logs and metrics at it (docs/timing.md, T6). */
 } wmr_build_info_t;
 
 /* LINK_STATUS_REQUEST (0x09, 1 bytes): Asks for LINK_STATUS, on the link and on the debug port

@@ -32,9 +32,10 @@ static const wmr_leaf_t leaves_host_heartbeat_[2] = {
     {"mode", WMR_KIND_U8, (uint16_t)(offsetof(wmr_host_heartbeat_t, mode)), 0u},
 };
 
-static const wmr_leaf_t leaves_build_info_[2] = {
+static const wmr_leaf_t leaves_build_info_[3] = {
     {"robot_name", WMR_KIND_CHAR, (uint16_t)(offsetof(wmr_build_info_t, robot_name)), 32u},
     {"robot_hash", WMR_KIND_U32, (uint16_t)(offsetof(wmr_build_info_t, robot_hash)), 0u},
+    {"control_period_ms", WMR_KIND_U16, (uint16_t)(offsetof(wmr_build_info_t, control_period_ms)), 0u},
 };
 
 static const wmr_leaf_t leaves_link_status_request_[1] = {
@@ -233,7 +234,7 @@ static const wmr_msg_reflect_t reflect_table_[WMR_MSG_COUNT] = {
     {WMR_MSG_NACK, "NACK", 4u, leaves_nack_},
     {WMR_MSG_HOST_HEARTBEAT, "HOST_HEARTBEAT", 2u, leaves_host_heartbeat_},
     {WMR_MSG_BUILD_INFO_REQUEST, "BUILD_INFO_REQUEST", 0u, NULL},
-    {WMR_MSG_BUILD_INFO, "BUILD_INFO", 2u, leaves_build_info_},
+    {WMR_MSG_BUILD_INFO, "BUILD_INFO", 3u, leaves_build_info_},
     {WMR_MSG_LINK_STATUS_REQUEST, "LINK_STATUS_REQUEST", 1u, leaves_link_status_request_},
     {WMR_MSG_LINK_STATUS, "LINK_STATUS", 7u, leaves_link_status_},
     {WMR_MSG_ESTOP, "ESTOP", 1u, leaves_estop_},

@@ -257,10 +257,19 @@ def _open_robot(args: argparse.Namespace, robot_file, disturbance: str = "none",
     from .connect import open_robot
     from .disturbances import parse_disturbance
     if args.port:
-        return open_robot("serial", port=args.port, baud=args.baud)
+        robot = open_robot("serial", port=args.port, baud=args.baud)
+        robot.clock = _control_clock(args, None)  # expected of the firmware flashed on it: None follows it
+        return robot
     link_kind = "socket" if reads_every_step or args.emulator != "qemu" else "pty"
     return _emulated_robot(args, robot_file, disturbance=parse_disturbance(disturbance), link_kind=link_kind,
                            build=build, share_cpu=True, link_key=key)  # this thread steps it (fil/cpu_share.py)
+
+
+def _control_clock(args: argparse.Namespace, default: Any = None) -> Any:
+    """The ControlClock of --control-rate (default: `default`)."""
+    from .control_clock import ControlClock
+    rate = getattr(args, "control_rate", None)
+    return default if rate is None else ControlClock.of_rate(int(rate))
 
 
 def _sign_link(link: Any, key: bytes | None, say_unsigned: bool) -> None:
@@ -274,12 +283,15 @@ def _sign_link(link: Any, key: bytes | None, say_unsigned: bool) -> None:
 def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # type: ignore[no-untyped-def]
     """The emulated robot of a robot file (its motor-level plant, its firmware's wheel-loop rate), not started."""
     from .connect import open_robot
+    from .control_clock import ControlClock
     robot_file.motor_robot()  # not emulatable: says why
     rate = int(robot_file.wheel_loop.rate_hz)
     if rate not in (10, 100):
         raise UsageError(f"robot '{robot_file.name}': wheel_loop.rate_hz = {rate}: the emulated firmware builds "
                          "10 or 100 Hz")
-    return open_robot(args.emulator, robot_file=robot_file, **kwargs)
+    # --control-rate: the firmware is built at it (its wheel loop raised to it when slower, fil/emulated_robot.py)
+    return open_robot(args.emulator, robot_file=robot_file, clock=_control_clock(args, ControlClock.default()),
+                      **kwargs)
 
 
 def _warn(message: str | None) -> None:
@@ -315,7 +327,7 @@ def cmd_track(args: argparse.Namespace) -> int:
             _warn(mismatch_warning(link, robot_file))
         session = TrackSession(link, robot_file.a, step_robot=robot.step if robot.lockstep else None,
                                truth_h_at=robot.truth_h_at if robot.lockstep else None,
-                               progress=_track_progress(display, robot_file.a))
+                               progress=_track_progress(display, robot_file.a), expect_clock=robot.clock)
         try:
             result = session.run(plan)
         except TrackAborted as exc:
@@ -328,7 +340,7 @@ def cmd_track(args: argparse.Namespace) -> int:
     row = {"controller": args.controller, "trajectory": plan.name, **metrics.as_dict(),
            "rms_last10_m": last_window_rms(result, 10.0), "robot": robot_file.name,
            "target": args.port or f"emulated-{args.emulator}", "steps": len(result.telemetry),
-           "link": result.link_stats}
+           "control_rate_hz": result.clock.rate_hz, "link": result.link_stats}
     if args.log:
         write_track_log(result, args.log)
     if args.plot:
@@ -624,6 +636,13 @@ def cmd_keys(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_control_rate_arg(p: argparse.ArgumentParser, what: str) -> None:
+    from .protocol.messages import CONTROL_RATES_HZ
+    p.add_argument("--control-rate", type=int, choices=CONTROL_RATES_HZ, default=None, metavar="HZ",
+                   help=f"control rate, one of the protocol's {', '.join(map(str, CONTROL_RATES_HZ))} Hz ({what}; "
+                        "default the protocol's default)")
+
+
 def _add_key_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument("--key", metavar="FILE", help="sign commands with this link key (host-tool keys new)")
 
@@ -699,6 +718,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png")
     p.add_argument("--json", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    _add_control_rate_arg(p, "emulated: the firmware is built at it; --port: the rate the robot's firmware must "
+                             "report (default: follow what it reports)")
     _add_key_arg(p)
     p.set_defaults(func=cmd_track)
 
@@ -708,7 +729,9 @@ def build_parser() -> argparse.ArgumentParser:
                    choices=["native", "qemu", "python"])
     p.add_argument("--speed", type=speed_x, default=1.0, help="times real time (default 1)")
     p.add_argument("--pd-rate", type=int, choices=limits.PD_RATES_HZ, default=None,
-                   help="wheel PD rate of the firmware build: 10 or 100 Hz (default: the robot file's)")
+                   help="wheel PD rate of the firmware build: 10 or 100 Hz (default: the robot file's, at least "
+                        "the control rate)")
+    _add_control_rate_arg(p, "the firmware is built at it")
     _add_robot_arg(p)
     p.add_argument("--disturbance", default="none")
     p.add_argument("--for", dest="for_seconds", type=duration_s, default=None, help="stop after this many seconds")

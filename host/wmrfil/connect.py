@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Protocol
 from .disturbances import Disturbance
 from .errors import InputError
 from .link import Link
-from .protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
+from .control_clock import ControlClock
 
 if TYPE_CHECKING:
     from .fil.controller_build import FirmwareBuild
@@ -33,6 +33,7 @@ SERIAL = "serial"
 class Robot(Protocol):
     name: str
     lockstep: bool
+    clock: ControlClock | None  # the control rate it was built with, when the host built it (else: ask it)
 
     def start(self) -> "Robot": ...
     def open_link(self) -> Link: ...
@@ -52,6 +53,7 @@ class SerialRobot:
     baud: int = 115200
     name: str = SERIAL
     lockstep: bool = False
+    clock: ControlClock | None = None  # the firmware flashed on it reports its own (BUILD_INFO)
 
     def start(self) -> "SerialRobot":
         return self
@@ -94,6 +96,7 @@ class EmulatedTarget:
     share_cpu: bool = False  # the firmware on the CPU of the thread that steps it (EmulatedRobot)
     link_key: bytes | None = None  # provisioned at start: the emulated robot's link is signed
     param_path: Path | None = None  # native, QEMU: its persistent record, kept across starts (a reboot)
+    clock: ControlClock | None = None  # its control rate (firmware CONTROL_RATE_HZ); default the definition's
 
     def __post_init__(self) -> None:
         from .fil.emulated_robot import EmulatedRobot
@@ -101,7 +104,9 @@ class EmulatedTarget:
         self.robot = EmulatedRobot(target=self.name, disturbance=self.disturbance, pd_rate_hz=self.pd_rate_hz,
                                    link_fd=self.link_fd, robot=self.robot_file or load_robot(),
                                    link_kind=self.link_kind, build=self.build, share_cpu=self.share_cpu,
-                                   link_key=self.link_key, param_path=self.param_path)
+                                   link_key=self.link_key, param_path=self.param_path,
+                                   clock=self.clock or ControlClock.default())
+        self.clock = self.robot.clock
 
     @property
     def link_path(self) -> str:
@@ -116,7 +121,7 @@ class EmulatedTarget:
 
     def step(self) -> None:
         if self.lockstep:
-            self.robot.step(int(round(CONTROL_PERIOD / self.robot.base_period)))
+            self.robot.step(self.robot.ticks_per_control)
 
     def pace(self, speed: float) -> None:
         """Run on its own at `speed` x real time from now on (`step()` then does nothing)."""
@@ -162,11 +167,12 @@ def open_robot(name: str, port: str | None = None, baud: int = 115200,
                disturbance: Disturbance | None = None, pd_rate_hz: int | None = None,
                link_fd: int | None = None, robot_file: RobotFile | None = None,
                link_kind: str = "pty", build: FirmwareBuild | None = None,
-               share_cpu: bool = False, link_key: bytes | None = None) -> SerialRobot | EmulatedTarget:
+               share_cpu: bool = False, link_key: bytes | None = None,
+               clock: ControlClock | None = None) -> SerialRobot | EmulatedTarget:
     """The robot called `name` (not started): `serial` (needs `port`) or one of EMULATORS, the
     emulated robot of `robot_file` (default: the default robot; `link_kind` "socket" when its link
     is opened only by `open_link()` in this process; `share_cpu` when this thread steps it; with
-    `link_key` provisioned at start)."""
+    `link_key` provisioned at start; built at the control rate of `clock`, default the definition's)."""
     if name == SERIAL:
         if not port:
             raise InputError("the serial robot needs a port (--port DEVICE or a pyserial URL)")
@@ -174,4 +180,4 @@ def open_robot(name: str, port: str | None = None, baud: int = 115200,
     if name not in EMULATORS:
         raise InputError(f"unknown robot '{name}' (known: {', '.join((*EMULATORS, SERIAL))})")
     return EmulatedTarget(name, disturbance or Disturbance(), pd_rate_hz, link_fd, robot_file=robot_file,
-                          link_kind=link_kind, build=build, share_cpu=share_cpu, link_key=link_key)
+                          link_kind=link_kind, build=build, share_cpu=share_cpu, link_key=link_key, clock=clock)

@@ -23,6 +23,7 @@ class RobotInfo:
     definition_hash: int
     robot_file: str
     key_status: str
+    control_rate: str = "(not asked: the firmware speaks another protocol)"
 
     def rows(self) -> list[tuple[str, str]]:
         return [("firmware build", self.build_id or "(none reported)"),
@@ -30,6 +31,7 @@ class RobotInfo:
                              f"(host: v{PROTOCOL_VERSION}, 0x{DEFINITION_HASH:08X}: "
                              f"{'same' if self.definition_hash == DEFINITION_HASH else 'DIFFERENT'})"),
                 ("robot file", self.robot_file),
+                ("control rate", self.control_rate),
                 ("key", self.key_status),
                 ("host-tool", __version__)]
 
@@ -62,6 +64,12 @@ def robot_info(link: Link, tick: Tick = None) -> RobotInfo:
             tick()
         build = link.ask(BuildInfoRequest(), BuildInfo, "BUILD_INFO_REQUEST")
         robot_file = robot_file_line(build.robot_name, build.robot_hash)
+        from .control_clock import ControlClock
+        from .errors import InputError
+        try:
+            control_rate = f"{ControlClock(build.control_period_ms)} (BUILD_INFO)"
+        except InputError as exc:
+            control_rate = f"{build.control_period_ms} ms: {exc}"
         st = link.ask(LinkStatusRequest(link_id=1), LinkStatus, "LINK_STATUS_REQUEST")
         key_status = {KeyState.NONE: "none: the link is unsigned (docs/security.md)",
                       KeyState.SET: f"set: commands must be signed (epoch {st.epoch})",
@@ -70,7 +78,8 @@ def robot_info(link: Link, tick: Tick = None) -> RobotInfo:
         if st.unsigned_stops:
             key_status += f"; {st.unsigned_stops} unsigned stops (ESTOP without the key) acted on"
     return RobotInfo(reply.build_id, reply.protocol_version, reply.definition_hash,
-                     robot_file=robot_file, key_status=key_status)
+                     robot_file=robot_file, key_status=key_status,
+                     **({"control_rate": control_rate} if reply.definition_hash == DEFINITION_HASH else {}))
 
 
 def telemetry_line(tm: Telemetry) -> str:

@@ -66,6 +66,7 @@ class Link:
         self._inbox: deque[Message] = deque()
         self.on_message: Callable[[Message], None] | None = None
         self.echoed = 0  # our own (host-to-firmware) frames that came back: ignored
+        self.bytes_sent = self.bytes_received = 0  # on the wire, each way (the link load: bench, track --json)
         # signs the messages the definition marks signed (signing/session.py sets it up)
         self.signer: Sign | None = None
         self._fd = self._descriptor()
@@ -113,10 +114,12 @@ class Link:
             sign = self.signer
         seq = self._seq
         self._seq = (self._seq + 1) & 0xFF
+        data = encode_frame(msg, seq, sign)
         try:
-            self._serial.write(encode_frame(msg, seq, sign))
+            self._serial.write(data)
         except (serial.SerialException, OSError) as exc:
             raise LinkError(f"port {self.port_name}: write failed: {exc}") from None
+        self.bytes_sent += len(data)
         return seq
 
     def write_raw(self, data: bytes) -> None:
@@ -144,6 +147,7 @@ class Link:
             except (serial.SerialException, OSError) as exc:
                 raise LinkError(f"port {self.port_name}: read failed (robot gone?): {exc}") from None
             if data:
+                self.bytes_received += len(data)
                 for frame in self._decoder.feed(data):
                     if frame.message.DIRECTION != "fw_to_host":  # an echoing port returns our frames
                         self.echoed += 1

@@ -21,16 +21,14 @@ from .link import Link, LinkError
 from .logs import Column, telemetry_log, write_log
 from .metrics import TrackingMetrics, step_response, tracking_metrics
 from .protocol import FaultFlags, HostHeartbeat, Mode, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop
-from .protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, HEARTBEAT_EVERY_CONTROL_STEPS,
-                                REF_POSES_SAMPLES_LEN as REF_BATCH, Controller)
+from .control_clock import ControlClock, expect_clock, reported_clock
+from .protocol.messages import REF_POSES_SAMPLES_LEN as REF_BATCH, Controller
 from .trajectories import CsvPath, Step, Trajectory, trajectory_by_name
 
 if TYPE_CHECKING:
     from .fil.emulated_robot import EmulatedRobot
 
-REF_AHEAD = 40  # samples streamed ahead of the robot's path time
-# telemetries between host heartbeats in lockstep: the definition's heartbeat period in firmware time
-LOCKSTEP_HEARTBEAT_EVERY = HEARTBEAT_EVERY_CONTROL_STEPS
+REF_AHEAD = 40  # samples streamed ahead of the robot's path time (0.4 s at 100 Hz, 4 s at 10 Hz)
 
 
 @dataclass(frozen=True)
@@ -69,6 +67,7 @@ class TrackResult:
     a: float
     truth_h: np.ndarray | None = None  # (K, 2) true h at each telemetry's time stamp, when emulated
     link_stats: dict[str, int] = field(default_factory=dict)
+    clock: ControlClock = field(default_factory=ControlClock.default)  # the firmware's (BUILD_INFO)
 
     @property
     def t(self) -> np.ndarray:
@@ -93,11 +92,12 @@ def track_metrics(result: TrackResult) -> TrackingMetrics:
     err = np.hypot(*(result.reference() - h).T)
     # as the simulator: the integrals over the K control instants t_0 .. t_(K-1) (each telemetry
     # is one, with the command computed there); final error at the last of them
-    m = tracking_metrics(result.t, err, result.commands(), CONTROL_PERIOD, err[-1])
+    ts = result.clock.period_s
+    m = tracking_metrics(result.t, err, result.commands(), ts, err[-1])
     traj = result.plan.trajectory
     if isinstance(traj, Step):
         t = result.t - result.t[0]
-        ends = (*traj.times[1:], float(t[-1]) + CONTROL_PERIOD)
+        ends = (*traj.times[1:], float(t[-1]) + ts)
         m.steps.extend(step_response(t, h[:, 1], t0, t1, traj.levels[i], traj.levels[i + 1])
                        for i, (t0, t1) in enumerate(zip(traj.times, ends)) if t0 < t[-1])
     return m
@@ -142,7 +142,7 @@ class TrackAborted(LinkError):
             why = f"it went to {mode} (fault flags 0x{last.fault_flags:X})"
         done = len(result.telemetry)
         super().__init__(f"the robot stopped tracking after {done} of {steps} steps "
-                         f"({done * CONTROL_PERIOD:.1f} of {result.plan.duration:g} s): {why}")
+                         f"({done * result.clock.period_s:.1f} of {result.plan.duration:g} s): {why}")
 
 
 class TrackSession:
@@ -154,11 +154,15 @@ class TrackSession:
     def __init__(self, link: Link, a: float = 0.2, step_robot: Callable[[], None] | None = None,
                  truth_h_at: Callable[[int], tuple[float, float] | None] | None = None,
                  progress: Callable[[Telemetry, float], None] | None = None,
-                 heartbeat_every: int | None = None) -> None:
-        """heartbeat_every: telemetries between host heartbeats (default: 2 in lockstep, 1 in real
-        time; the fault campaign asks for 1 in lockstep too, to send what the real-time host sends)."""
+                 heartbeat_every: int | None = None, expect_clock: ControlClock | None = None) -> None:
+        """heartbeat_every: telemetries between host heartbeats (default: the firmware's heartbeat
+        period in lockstep, 2 at 10 Hz; half of it in real time, 1 at 10 Hz; the fault campaign asks
+        for 1 in lockstep too, to send what the real-time host sends). The session runs at the
+        control period the firmware reports (BUILD_INFO); `expect_clock`: refuse any other."""
         self.link, self.a, self.step_robot, self.truth_h_at, self.progress = link, a, step_robot, truth_h_at, progress
-        self.heartbeat_every = heartbeat_every or (LOCKSTEP_HEARTBEAT_EVERY if step_robot else 1)
+        self._heartbeat_every = heartbeat_every
+        self.expected_clock = expect_clock
+        self.clock: ControlClock | None = None  # the firmware's, known once run() has asked
         self._telemetry_backlog: deque[Telemetry] = deque()
 
     @staticmethod
@@ -168,16 +172,21 @@ class TrackSession:
         step, and the emulator's truth looked up by the time stamp of each telemetry."""
         lockstep = robot.lockstep
         assert lockstep is not None, "start the emulated robot first"
-        ticks = int(round(CONTROL_PERIOD / robot.base_period))
+        ticks = robot.ticks_per_control
         return TrackSession(link, robot.plant_params.a, step_robot=lambda: robot.step(ticks),
-                            truth_h_at=lockstep.truth_h_at, progress=progress)
+                            truth_h_at=lockstep.truth_h_at, progress=progress, expect_clock=robot.clock)
 
     def run(self, plan: TrackPlan) -> TrackResult:
         link = self.link
         link.handshake()
+        clock = self.clock = expect_clock(reported_clock(link), self.expected_clock, f"the robot on {link.port_name}")
+        heartbeat_every = self._heartbeat_every or (clock.lockstep_heartbeat_every if self.step_robot
+                                                    else clock.realtime_heartbeat_every)
+        sent_before, received_before = link.bytes_sent, link.bytes_received  # the track's own link load
+        stream_total = clock.steps(plan.duration) + 1
         ref_sent = self._stream(plan, 0, REF_AHEAD) if plan.stream else 0
         link.request(plan.start, (), "TRACK_START")
-        steps = int(round(plan.duration / CONTROL_PERIOD))
+        steps = clock.steps(plan.duration)
         telemetry: list[Telemetry] = []
         started = time.monotonic()
         while len(telemetry) < steps:
@@ -189,12 +198,15 @@ class TrackSession:
             if tm.mode != Mode.TRACK:
                 break  # the robot left TRACK (duration over, link timeout, ESTOP)
             telemetry.append(tm)
-            if plan.stream and ref_sent < len(plan.trajectory.t_knots):  # type: ignore[attr-defined]
+            # samples at the firmware's period (not the file's knots), in whole batches: a REF_POSES
+            # (and its ACK) once a batch has room ahead, not a one-sample frame every step (at 100 Hz
+            # that is 100 frames a second each way)
+            if plan.stream and ref_sent < stream_total and ref_sent + REF_BATCH <= len(telemetry) + REF_AHEAD:
                 ref_sent = self._stream(plan, ref_sent, len(telemetry) + REF_AHEAD)
             # heartbeats counted in telemetries, i.e. in firmware time, so the link-loss timeout keeps
-            # its meaning whatever the speed of an emulated robot: in lockstep every second one
-            # (0.2 s, within the protocol's "at least every 0.25 s"), in real time every one
-            if len(telemetry) % self.heartbeat_every == 0:
+            # its meaning whatever the speed of an emulated robot: in lockstep every 0.2 s of firmware
+            # time (within the protocol's "at least every 0.25 s"), in real time every 0.1 s
+            if len(telemetry) % heartbeat_every == 0:
                 link.send(HostHeartbeat(uptime_ms=int((time.monotonic() - started) * 1000) & 0xFFFFFFFF,
                                         mode=int(Mode.TRACK)))
             if self.progress:
@@ -205,9 +217,11 @@ class TrackSession:
         except LinkError:
             pass
         stats = link.decoder_stats
+        wire = {"bytes_down": link.bytes_sent - sent_before, "bytes_up": link.bytes_received - received_before}
         truth = self._aligned_truth(telemetry) if self.truth_h_at and telemetry else None
         result = TrackResult(plan, telemetry, self.a, truth,
-                             {k: getattr(stats, k) for k in ("frames_ok", "crc_errors", "malformed", "bytes_dropped")})
+                             {**{k: getattr(stats, k) for k in ("frames_ok", "crc_errors", "malformed", "bytes_dropped")},
+                              **wire}, clock)
         if left_track is not None:
             raise TrackAborted(result, steps, left_track)
         return result
@@ -243,12 +257,14 @@ class TrackSession:
     def _stream(self, plan: TrackPlan, first: int, upto: int) -> int:
         """Send CSV samples [first, upto) in REF_POSES batches (resampled at the control period)."""
         traj = plan.trajectory
-        n_total = int(round(plan.duration / CONTROL_PERIOD)) + 1
+        assert self.clock is not None
+        ts = self.clock.period_s
+        n_total = self.clock.steps(plan.duration) + 1
         upto = min(upto, n_total)
         i = first
         while i < upto:
             idx = np.arange(i, min(i + REF_BATCH, upto))
-            ref = traj.sample(idx * CONTROL_PERIOD)
+            ref = traj.sample(idx * ts)
             samples = [RefSample(t=float(ref.t[j]), x_ref=float(ref.x[j]), y_ref=float(ref.y[j]),
                                  x_ref_dot=float(ref.x_dot[j]), y_ref_dot=float(ref.y_dot[j])) for j in range(len(idx))]
             samples += [RefSample()] * (REF_BATCH - len(samples))

@@ -136,3 +136,6 @@ def test_build_info_names_the_robot_file_the_firmware_boots_with(target, native_
         replies = app.request(BuildInfoRequest())
     assert len(replies) == 1 and isinstance(replies[0], BuildInfo), replies
     assert replies[0].robot_name == "table2" and replies[0].robot_hash == load_robot("table2").text_hash
+    # and the control period it was built with: the definition's default (no CONTROL_RATE_HZ)
+    from wmrfil.protocol.messages import CONTROL_PERIODS_MS
+    assert replies[0].control_period_ms == CONTROL_PERIODS_MS[0]

@@ -30,6 +30,8 @@ EXPECTED_ROWS = [
     ("3", "FIL speed-up, native lockstep"), ("3", "FIL speed-up, QEMU"),
     ("4", "1 core"), ("4", "2 cores"),
     ("5", "firmware -> host"), ("5", "host -> firmware"), ("5", "highest control rate"),
+    ("1", "control tick at 100 Hz"), ("5", "firmware -> host at 100 Hz as the tickbench"),
+    ("5", "firmware -> host at 100 Hz, path streamed"), ("5", "host -> firmware at 100 Hz, path streamed"),
     ("6", "training time"), ("6", "export time, `host-tool export --bits 8`"),
     ("6", "export time, `host-tool export --bits 16`"),
     ("7", "signed VELOCITY_CMD verified"), ("7", "forged VELOCITY_CMD refused"), ("7", "MAC and verifier code"),
@@ -67,6 +69,10 @@ def test_quick_bench_measured_the_real_tick(quick_bench: dict) -> None:  # type:
     for f in ticks:
         assert "WARNING" not in f["note"], f
         assert 1_000 < f["value"] < 1_000_000, f
+    # the 100 Hz build ran ten times the ticks of the 90 s circles (4,500 at 10 Hz) and tracked throughout
+    fast = next(f for f in quick_bench["figures"] if f["name"].startswith("control tick at 100 Hz"))
+    assert "WARNING" not in fast["note"] and "over 45,000 ticks" in fast["note"], fast
+    assert 1_000 < fast["value"] < 1_000_000, fast
     # the traced parts add up to the traced mean tick (each instruction counted once)
     figures = {f["name"]: f for f in quick_bench["figures"]}
     traced = next(f for name, f in figures.items() if name.startswith("control tick traced"))

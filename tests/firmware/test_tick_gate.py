@@ -47,6 +47,21 @@ def test_tick_is_within_the_budget_and_the_gate_fails_over_a_lowered_one(build: 
     assert f"error: control tick {worst} instructions exceeds the {worst - 1}-instruction limit" in over.stdout
 
 
+def test_the_100_hz_build_keeps_the_tick_within_the_budget(build: Path) -> None:
+    """The fast CONTROL_RATE_HZ (issue 14's 100 Hz option): the same gate over the 90 s circles, now
+    ten times the control ticks (45,000), each within the 8,000-instruction budget."""
+    from wmrfil.control_clock import ControlClock
+    from wmrfil.protocol.messages import CONTROL_RATES_HZ
+    fast = ControlClock.of_rate(max(CONTROL_RATES_HZ))
+    run = tick_check(build, *fast.make_setting, f"PD_RATE_HZ={fast.rate_hz}")
+    assert run.returncode == 0, run.stdout + run.stderr
+    m = TICK.search(run.stdout)
+    assert m, run.stdout
+    worst, mean, limit = map(int, m.groups())
+    assert 1000 < mean <= worst <= limit
+    assert f"over {90 * 5 * fast.rate_hz} ticks" in run.stdout, run.stdout
+
+
 def twin_hash() -> int:
     """tickbench's nn_hash from the Python twin: the same LCG inputs, FNV-1a over the gains' bits."""
     lcg, values = 12345, []

@@ -261,6 +261,7 @@ void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, cons
                sizeof robot_name - 1u < sizeof b.u.build_info.robot_name ? sizeof robot_name - 1u
                                                                         : sizeof b.u.build_info.robot_name);
         b.u.build_info.robot_hash = WMR_ROBOT_FILE_HASH;
+        b.u.build_info.control_period_ms = (uint16_t)WMR_CONTROL_PERIOD_MS;
         send(sink, &b);
         break;
     }

@@ -32,7 +32,7 @@
 #include "wmr_messages.h"
 
 #ifndef TICKBENCH_PROFILE
-#define BENCH_TICKS 900u /* the 90 s of the paper's runs at 10 Hz */
+#define BENCH_TICKS (90u * (uint32_t)WMR_CONTROL_RATE_HZ) /* the 90 s of the paper's runs */
 #define BENCH_RUNS 5u    /* whole runs, each from boot state, for a steadier native mean */
 #else
 /* the profile build (host/wmrfil/bench/tick_profile.py traces it under QEMU): one 30 s run,
@@ -40,7 +40,11 @@
 #define BENCH_TICKS 300u
 #define BENCH_RUNS 1u
 #endif
-#define LATE_TICKS 300u /* the last 30 s (the profile build: all of its run) */
+#ifndef TICKBENCH_PROFILE
+#define LATE_TICKS (30u * (uint32_t)WMR_CONTROL_RATE_HZ) /* the last 30 s */
+#else
+#define LATE_TICKS 300u /* all of its run */
+#endif
 #define TWO_PI 6.2831853f
 
 typedef struct {

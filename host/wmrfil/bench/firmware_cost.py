@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import WmrError
-from ..protocol.messages import CONTROL_PERIOD_S
+from ..control_clock import ControlClock
 
 TICK_LINE = re.compile(
     rb"tickbench ticks=(\d+) runs=(\d+) pd_steps=(\d+) weight_bits=(\d+) cycles_min=(\d+) "
@@ -53,14 +53,24 @@ def parse_tick_line(out: bytes, where: str) -> dict[str, int]:
     return dict(zip(KEYS, map(int, m.groups())))
 
 
-def _make(fw: Path, build: Path, target: str, extra_flag: str) -> None:
-    cmd = ["make", "-s", "-j2", "-C", str(fw), target, "APP=tickbench", "HIL=1", f"BUILD={build}"]
+def _make(fw: Path, build: Path, target: str, extra_flag: str, settings: tuple[str, ...] = ()) -> None:
+    cmd = ["make", "-s", "-j2", "-C", str(fw), target, "APP=tickbench", "HIL=1", f"BUILD={build}", *settings]
     if extra_flag:
         cmd.append(f"{'OPT_NATIVE' if target == 'native' else 'OPT_STM32'}=-O2 {extra_flag}")
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         tail = " | ".join((proc.stderr or proc.stdout).strip().splitlines()[-3:])
         raise BenchError(f"building tickbench ({target}, {extra_flag or 'default'}) failed: {tail}")
+
+
+def _build_dirs(fw: Path, build: Path, settings: tuple[str, ...]) -> dict[str, Path]:
+    """The tickbench build directories of these settings, as the Makefile names them (print-dirs)."""
+    out = subprocess.run(["make", "-s", "--no-print-directory", "-C", str(fw), "print-dirs", "APP=tickbench", "HIL=1",
+                          f"BUILD={build}", *settings], capture_output=True, text=True).stdout.split()
+    dirs = {k: Path(v) for k, v in (d.split("=", 1) for d in out if "=" in d)}
+    if set(dirs) != {"NATIVE_DIR", "STM32_DIR"}:
+        raise BenchError(f"make print-dirs gave {out!r}")
+    return {k: v if v.is_absolute() else fw / v for k, v in dirs.items()}
 
 
 def export_header(bits: int, out: Path) -> float:
@@ -101,15 +111,20 @@ def run_native(binary: Path, parse: Callable[[bytes, str], dict[str, int]] = par
     return parse(proc.stdout, "the native build")
 
 
-def measure_variant(fw: Path, build: Path, weights: str, extra_flag: str) -> TickRun:
+def measure_variant(fw: Path, build: Path, weights: str, extra_flag: str, clock: ControlClock | None = None) -> TickRun:
+    """One tickbench variant; `clock`: built at that control rate (CONTROL_RATE_HZ, its wheel loop as
+    fast: PD_RATE_HZ = the control rate), default the definition's."""
+    clock = clock or ControlClock.default()
+    settings = () if clock.is_default else (*clock.make_setting, f"PD_RATE_HZ={clock.rate_hz}")
     for target in ("native", "stm32f4"):
-        _make(fw, build, target, extra_flag)
-    nat = run_native(build / "native-tickbench" / "wmr-native")
-    arm = run_qemu(build / "stm32f4-hil-tickbench" / "wmr.elf")
+        _make(fw, build, target, extra_flag, settings)
+    dirs = _build_dirs(fw, build, settings)
+    nat = run_native(dirs["NATIVE_DIR"] / "wmr-native")
+    arm = run_qemu(dirs["STM32_DIR"] / "wmr.elf")
     if arm["hz"] != STM32_HZ:
         raise BenchError(f"the STM32 image counts at {arm['hz']} Hz, not QEMU's {STM32_HZ} (RCC detection?)")
     counts_per_insn = STM32_HZ * ICOUNT_NS_PER_INSN * 1e-9
-    run_s = arm["ticks"] / arm["runs"] * CONTROL_PERIOD_S
+    run_s = arm["ticks"] / arm["runs"] * clock.period_s
     return TickRun(weights, arm["mean"] / counts_per_insn, arm["max"] / counts_per_insn, arm["ticks"], float(nat["mean"]),
                    arm["wire_bytes"] / run_s, arm["track_ticks"] == arm["ticks"] == nat["track_ticks"],
                    abs(arm["checksum"] - nat["checksum"]) <= 1, arm["weight_bits"],

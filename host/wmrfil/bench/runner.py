@@ -7,12 +7,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from ..protocol.messages import CONTROL_PERIOD_S
+from ..control_clock import ControlClock
+from ..protocol.messages import CONTROL_PERIOD_S, CONTROL_RATES_HZ, REF_POSES_SAMPLES_LEN
 from ..resources import firmware_dir
 from .sign_cost import SignCost, SignedImage
 from .table import BenchTable, Figure, machine_line
 
 TICK_AIM = 8_000           # instructions per 10 Hz tick, max over a 30 s PROPOSED circle (issue 14)
+FAST = ControlClock.of_rate(max(CONTROL_RATES_HZ))  # the 100 Hz control-rate option's rows (issue 14)
 FIL_AIM = 1000.0           # native lockstep speed-up over real time (issue 16)
 FIL_QEMU_AIM = 50.0        # QEMU lockstep speed-up (issue 16)
 SIM_AIMS = {"kinematic": 1e7, "dynamic": 3e6}  # robot-steps/s on two cores (issue 16)
@@ -73,7 +75,7 @@ def _signing_rows(table: BenchTable, cost: SignCost, image: SignedImage | None =
 
 
 def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -> BenchTable:
-    from .firmware_cost import export_header, measure_ticks
+    from .firmware_cost import export_header, measure_ticks, measure_variant
     from .fil_speed import measure_fil
     from .host_sim import measure_sim
     from .link_load import CONTROL_HZ, HEARTBEAT_HZ, measure_link
@@ -92,6 +94,8 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
         export8_s = export_header(8, Path(tmp) / "gain_mlp_8.h")
         say("1/7 control tick by part: the tickbench profile image traced under QEMU")
         prof = profile(fw, Path(tmp) / "profile")
+        say(f"1/7 control tick at {FAST.rate_hz} Hz: the tickbench images built with CONTROL_RATE_HZ={FAST.rate_hz}")
+        fast = measure_variant(fw, Path(tmp) / "build-fast", "8-bit", "", FAST)
     for r in ticks:
         ms = r.instructions_max / 168e6 * 1e3
         note = (f"max over {r.ticks:,} ticks (mean {r.instructions:,.0f}); {ms:.3f} ms at 168 MHz = "
@@ -118,6 +122,14 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     for r in ticks:
         table.add(Figure("1", f"control tick, native build, {r.weights} weights", r.native_ns, "ns",
                          note="mean of 4,500 ticks"))
+    per_s = fast.instructions_max * FAST.rate_hz
+    note = (f"max over {fast.ticks:,} ticks of 90 s circles (mean {fast.instructions:,.0f}); at most {per_s / 1e6:.2f} M "
+            f"instructions/s = {100 * per_s / 168e6:.2f} % of the 168 MHz core at one a cycle")
+    if not fast.tracked or not fast.checksums_agree:
+        note += "; WARNING: left TRACK or native and STM32 differ"
+    table.add(Figure("1", f"control tick at {FAST.rate_hz} Hz (CONTROL_RATE_HZ={FAST.rate_hz}, PD {FAST.rate_hz} Hz), "
+                          "STM32F405 under QEMU -icount, 8-bit weights", round(fast.instructions_max), "instructions",
+                     f"<= {TICK_AIM:,}", fast.instructions_max <= TICK_AIM, note))
 
     say("2/7 flash and RAM: make size-report")
     size = measure_size(fw)
@@ -165,6 +177,19 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
                      fw_bytes, "B/s", note=f"{100 * fw_bytes / link.uart_bytes_per_s:.2f} % of 115200 baud"))
     table.add(Figure("5", "highest control rate 115200 baud carries (telemetry-bound)", link.max_control_hz(),
                      "Hz", ">= 10 Hz", link.max_control_hz() >= CONTROL_HZ))
+    hz = FAST.rate_hz
+    up_fast = fast.wire_bytes_per_s
+    table.add(Figure("5", f"firmware -> host at {hz} Hz as the tickbench firmware sent it (TRACK, 5 Hz HEARTBEAT)",
+                     up_fast, "B/s", "< 100 % of the UART", up_fast < link.uart_bytes_per_s,
+                     f"{100 * up_fast / link.uart_bytes_per_s:.1f} % of 115200 baud 8N1"))
+    up_s, down_s = link.up_streaming(hz), link.down_streaming(hz)
+    table.add(Figure("5", f"firmware -> host at {hz} Hz, path streamed: TELEMETRY + HEARTBEAT + an ACK per REF_POSES",
+                     up_s, "B/s", "< 100 % of the UART", up_s < link.uart_bytes_per_s,
+                     f"{100 * up_s / link.uart_bytes_per_s:.1f} % of 115200 baud 8N1"))
+    table.add(Figure("5", f"host -> firmware at {hz} Hz, path streamed: REF_POSES ({link.ref_poses_frame:.0f} B, "
+                          f"{hz / REF_POSES_SAMPLES_LEN:.1f}/s) + 10 Hz HOST_HEARTBEAT", down_s, "B/s",
+                     "< 100 % of the UART", down_s < link.uart_bytes_per_s,
+                     f"{100 * down_s / link.uart_bytes_per_s:.1f} % of 115200 baud 8N1"))
 
     say("6/7 training and export")
     tr = measure_training(cfg.inference_time)

@@ -23,6 +23,7 @@ from .hil import FdPort, HilError, Lockstep
 from .link_bridge import LinkBridge, wait_taken
 from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
 from ..errors import WmrError
+from ..control_clock import ControlClock, expect_clock, reported_clock
 from ..resources import firmware_dir
 from ..robots import Robot, load_robot
 from .controller_build import FirmwareBuild
@@ -33,26 +34,58 @@ class EmulatorError(WmrError):
     """The emulated robot could not start or died; the message says what to install or check."""
 
 
-def build_firmware(target: str, pd_rate_hz: int = 10, header_dir: Path | None = None) -> Path:
+def build_firmware(target: str, pd_rate_hz: int = 10, header_dir: Path | None = None,
+                   clock: ControlClock | None = None) -> Path:
     """Build (if needed) and return the native binary or the STM32 HIL image; `header_dir`: the
-    folder whose gain_mlp.h and proposed_options.h replace generated/'s (fil/controller_build.py)."""
+    folder whose gain_mlp.h and proposed_options.h replace generated/'s (fil/controller_build.py);
+    `clock`: the control rate (CONTROL_RATE_HZ; default the definition's)."""
     fw = firmware_dir()
-    make_target, artefact = {"native": ("native", "build/native/wmr-native"),
-                             "qemu": ("stm32f4-hil", "build/stm32f4-hil/wmr.elf")}[target]
+    make_target, dir_key, artefact = {"native": ("native", "NATIVE_DIR", "wmr-native"),
+                                      "qemu": ("stm32f4-hil", "STM32_DIR", "wmr.elf")}[target]
     if shutil.which("make") is None:
         raise EmulatorError("make is not installed (run tools/bootstrap)")
     # a controller's own build goes to its folder (BUILD=), beside the committed firmware's
     build = Path(header_dir).resolve() / "build" if header_dir else None
-    proc = subprocess.run(["make", "-s", "-C", str(fw), make_target, f"PD_RATE_HZ={pd_rate_hz}",
-                           *([f"GAIN_HEADER_DIR={Path(header_dir).resolve()}", f"BUILD={build}"] if build else [])],
-                          capture_output=True, text=True)
+    settings = [f"PD_RATE_HZ={pd_rate_hz}", *(clock.make_setting if clock else []),
+                *([f"GAIN_HEADER_DIR={Path(header_dir).resolve()}", f"BUILD={build}"] if build else [])]
+    proc = subprocess.run(["make", "-s", "-C", str(fw), make_target, *settings], capture_output=True, text=True)
     if proc.returncode != 0:
         tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
         raise EmulatorError(f"building the {target} firmware failed: {' | '.join(tail)}")
-    path = (build / artefact.removeprefix("build/")) if build else fw / artefact
+    # where the Makefile put it (the directory names carry HIL and the control rate: it alone knows them)
+    dirs = subprocess.run(["make", "-s", "--no-print-directory", "-C", str(fw), "print-dirs",
+                           *(["HIL=1"] if target == "qemu" else []), *settings],
+                          capture_output=True, text=True).stdout.split()
+    found = dict(d.split("=", 1) for d in dirs if "=" in d)
+    if dir_key not in found:
+        raise EmulatorError(f"make print-dirs named no {dir_key} for the {target} firmware")
+    path = Path(found[dir_key])
+    path = (path if path.is_absolute() else fw / path) / artefact
     if not path.exists():
         raise EmulatorError(f"the firmware build did not produce {path}")
     return path
+
+
+def pd_rate_for(robot: Robot, clock: ControlClock, pd_rate_hz: int | None = None) -> int:
+    """The wheel-loop rate the firmware of `robot` is built with at this control rate: the one asked
+    for, else the robot file's, raised to the control rate when slower (a control step is a whole
+    number of base ticks). A raised rate must keep the robot's sampled wheel loop stable
+    (robots/wheel_loop.py); a rate asked for below the control rate is refused."""
+    assert robot.wheel_loop is not None
+    own = int(robot.wheel_loop.rate_hz)
+    if pd_rate_hz is not None:
+        if pd_rate_hz < clock.rate_hz or pd_rate_hz % clock.rate_hz:
+            raise EmulatorError(f"PD rate {pd_rate_hz} Hz is not a multiple of the {clock.rate_hz} Hz control rate")
+        return pd_rate_hz
+    if own >= clock.rate_hz:
+        return own
+    import dataclasses
+    from ..robots.wheel_loop import wheel_loop_problems
+    problems = wheel_loop_problems(robot.physical, dataclasses.replace(robot.wheel_loop, rate_hz=float(clock.rate_hz))) \
+        if robot.physical is not None else []
+    if problems:
+        raise EmulatorError(f"robot '{robot.name}' at the {clock.rate_hz} Hz control rate: {problems[0]}")
+    return clock.rate_hz
 
 
 # How far a paced emulated robot may fall behind (speed x wall time) before it slips its clock: one
@@ -94,7 +127,7 @@ class EmulatedRobot:
     disturbance: Disturbance = field(default_factory=Disturbance)
     robot: Robot = field(default_factory=load_robot)
     plant_params: MotorRobotParams | None = None  # default: the robot file's
-    pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz
+    pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz (at least the control rate)
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
     # "pty": a pty any serial client opens (link_path is its device); "socket": a socket whose other
@@ -112,15 +145,15 @@ class EmulatedRobot:
     # native build's --params FILE; under QEMU loaded into the image's record window at start and
     # saved from it when the robot closes (qemu_record_image); the twin has no storage
     param_path: Path | None = None
+    clock: ControlClock = field(default_factory=ControlClock.default)  # its control rate (CONTROL_RATE_HZ)
 
     def __post_init__(self) -> None:
         if self.target not in FIRMWARES:
             raise EmulatorError(f"unknown emulator target '{self.target}' (known: {', '.join(FIRMWARES)})")
         if self.plant_params is None:
             self.plant_params = self.robot.motor_robot()
-        if self.pd_rate_hz is None:
-            assert self.robot.wheel_loop is not None
-            self.pd_rate_hz = int(self.robot.wheel_loop.rate_hz)
+        if self.pd_rate_hz is None or self.pd_rate_hz < self.clock.rate_hz:
+            self.pd_rate_hz = pd_rate_for(self.robot, self.clock, self.pd_rate_hz)
         if self.param_path is not None and self.target == "python":
             raise EmulatorError("the firmware's Python twin has no parameter storage: use --emulator native or "
                                 "qemu for a persistent record")
@@ -149,6 +182,12 @@ class EmulatedRobot:
         return 1.0 / self.pd_rate_hz
 
     @property
+    def ticks_per_control(self) -> int:
+        """Base ticks per control step: what one control period of lockstep is."""
+        assert self.pd_rate_hz is not None
+        return self.pd_rate_hz // self.clock.rate_hz
+
+    @property
     def _header_dir(self) -> Path | None:
         return self.build.header_dir if self.build is not None else None
 
@@ -159,6 +198,10 @@ class EmulatedRobot:
         from ..params import set_param
         from ..robots.check import configure_firmware
         with Link(self.link_path) as link:
+            # the firmware's own period (BUILD_INFO) must be the one it was built for: a stale or
+            # foreign binary says so here, not as a track that runs at the wrong rate
+            expect_clock(reported_clock(link), self.clock, f"the {self.target} firmware",
+                         "a stale or foreign build (make -C firmware clean)")
             configure_firmware(link, self.robot)
             for name, value in (self.build.params if self.build else {}).items():
                 set_param(link, name, value)
@@ -215,7 +258,7 @@ class EmulatedRobot:
     def _start_native(self) -> int:
         link_fd = self._link_pty()
         hil_fd, theirs_fd = self._socket_pair()
-        binary = self.firmware_path or build_firmware("native", self.pd_rate_hz, self._header_dir)
+        binary = self.firmware_path or build_firmware("native", self.pd_rate_hz, self._header_dir, self.clock)
         storage = ["--params", str(self.param_path)] if self.param_path is not None else []
         self._proc = subprocess.Popen([str(binary), "--link", f"fd:{link_fd}", "--hil", f"fd:{theirs_fd}", *storage],
                                       pass_fds=(link_fd, theirs_fd), stdout=subprocess.DEVNULL,
@@ -236,7 +279,7 @@ class EmulatedRobot:
         hil_fd, theirs_fd = self._socket_pair()
         network, options = self.build.twin_controller() if self.build is not None else (None, None)
         twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz, network=network,
-                              options=options)
+                              options=options, clock=self.clock)
         self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
         self._thread.start()
         return hil_fd
@@ -245,7 +288,7 @@ class EmulatedRobot:
         qemu = shutil.which("qemu-system-arm")
         if qemu is None:
             raise EmulatorError("qemu-system-arm is not installed (run tools/bootstrap, or apt-get install qemu-system-arm)")
-        image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz, self._header_dir)
+        image = self.firmware_path or build_firmware("qemu", self.pd_rate_hz, self._header_dir, self.clock)
         self._tmp = tempfile.TemporaryDirectory(prefix="wmr-qemu-")
         link_sock, hil_sock = (os.path.join(self._tmp.name, name) for name in ("link.sock", "hil.sock"))
         record: list[str] = ["-monitor", "none"]

@@ -33,8 +33,8 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, BuildInfo, Buil
                         FrameDecoder, Heartbeat, HilActuator, HostHeartbeat, HilSensor, Message, Mode, Nack, ParamGet, ParamSet,
                         ParamValue, PathKind, RefPoses, RefSample, Telemetry, TrackStart, TrackStop, VelocityCmd,
                         Version, VersionRequest, encode_frame, param_check_code)
-from ..protocol.messages import (CONTROL_PERIOD_S as CONTROL_PERIOD, CONTROL_RATE_HZ, DEFINITION_HASH,
-                                 HEARTBEAT_EVERY_CONTROL_STEPS, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
+from ..control_clock import ControlClock
+from ..protocol.messages import (DEFINITION_HASH, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
                                  KeyAction, KeySet, LinkStatus, LinkStatusRequest, StatusPort, first_invalid_field,
                                  signature_required)
 from ..signing.key_block import KeyBlock
@@ -186,13 +186,19 @@ class FirmwareApp:
     """The control application's state machine. `handle(frame, sink)` and `base_tick(...)`."""
 
     def __init__(self, pd_rate_hz: int = 10, params: dict[str, float] | None = None, build_id: str = BUILD_ID,
-                 watchdog_reset: bool = False, network=None, options=None) -> None:  # type: ignore[no-untyped-def]
+                 watchdog_reset: bool = False, network=None, options=None,  # type: ignore[no-untyped-def]
+                 clock: ControlClock | None = None) -> None:
         """network, options: a controller build's (fil/controller_build.py: the robot's network as its
-        header quantises it, the improved ProposedOptions); default the committed firmware's."""
-        if pd_rate_hz % CONTROL_RATE_HZ or not CONTROL_RATE_HZ <= pd_rate_hz <= 1000:
-            raise ValueError(f"PD rate must be a multiple of {CONTROL_RATE_HZ} Hz up to 1000, got {pd_rate_hz}")
+        header quantises it, the improved ProposedOptions); default the committed firmware's.
+        clock: the control period it is "built" with (the C's CONTROL_RATE_HZ; default the definition's)."""
+        self.clock = clock or ControlClock.default()
+        rate = self.clock.rate_hz
+        if pd_rate_hz % rate or not rate <= pd_rate_hz <= 1000:
+            raise ValueError(f"PD rate must be a multiple of the {rate} Hz control rate up to 1000, got {pd_rate_hz}")
+        self.control_period = self.clock.period_s
+        self.heartbeat_every = self.clock.lockstep_heartbeat_every  # WMR_HEARTBEAT_EVERY_CONTROL_STEPS
         self.pd_rate_hz = pd_rate_hz
-        self.ticks_per_control = pd_rate_hz // CONTROL_RATE_HZ
+        self.ticks_per_control = pd_rate_hz // rate
         self.base_period = 1.0 / pd_rate_hz
         # the protocol's defaults, then the robot file's (generated/robot_params.h) as the C applies them at boot
         self.robot = compiled_robot_header()
@@ -308,7 +314,8 @@ class FirmwareApp:
         if isinstance(msg, VersionRequest):
             sink(Version(protocol_version=PROTOCOL_VERSION, definition_hash=DEFINITION_HASH, build_id=self.build_id))
         elif isinstance(msg, BuildInfoRequest):
-            sink(BuildInfo(robot_name=self.robot.name[:32], robot_hash=self.robot.text_hash))
+            sink(BuildInfo(robot_name=self.robot.name[:32], robot_hash=self.robot.text_hash,
+                           control_period_ms=self.clock.period_ms))
         elif isinstance(msg, Estop):
             if msg.action == EstopAction.ENGAGE:
                 self.mode = Mode.ESTOP
@@ -374,7 +381,7 @@ class FirmwareApp:
         self.track_step = 0
         self.track_end_step = NO_END_STEP
         if msg.duration > 0:
-            self.track_end_step = int(math.ceil(msg.duration * CONTROL_RATE_HZ - 1e-3))
+            self.track_end_step = int(math.ceil(msg.duration * self.clock.rate_hz - 1e-3))
         o = self.odometry
         self.odometry = OdometryState.start(-self.params["a"], 0.0, 0.0, o.counts_left, o.counts_right)
         self.sticky_faults &= ~MOTION_CLEARS
@@ -385,7 +392,7 @@ class FirmwareApp:
     def _track_command(self) -> tuple[float, float] | None:
         if self.track_step >= self.track_end_step:
             return None
-        tau = self.track.t_offset + self.track_step * CONTROL_PERIOD
+        tau = self.track.t_offset + self.track_step * self.control_period
         if self.track.path == PathKind.STREAMED:
             status, (x_ref, y_ref, x_ref_dot, y_ref_dot) = self.refbuf.sample(tau)
             if status == RefStatus.ENDED:
@@ -407,7 +414,7 @@ class FirmwareApp:
             self.proposed.set_previous_command(*self.limiter_prev)
             cmd = self.proposed.step(tau, Observation(one(x_h), one(y_h), one(psi), one(0.0), one(0.0)),
                                      Reference(one(tau), one(x_ref), one(y_ref), one(x_ref_dot), one(y_ref_dot), one(0.0),
-                                               one(0.0)), CONTROL_PERIOD)
+                                               one(0.0)), self.control_period)
             d = cmd.diagnostics
             self.kx_used, self.ky_used = float(d["kx"][0]), float(d["ky"][0])
             self.beta_norm, self.mrac_error = float(d["beta_norm"][0]), float(d["mrac_error"][0])
@@ -434,7 +441,7 @@ class FirmwareApp:
                        ky=self.ky_used, beta_norm=self.beta_norm,
                        mrac_error=self.mrac_error, step_time_us=min(self.step_time_us, 0xFFFFFFFF),
                        fault_flags=int(faults), mode=int(self.mode), link_rejected=self.link_rejected_total))
-        if self.control_count % HEARTBEAT_EVERY_CONTROL_STEPS == 0:
+        if self.control_count % self.heartbeat_every == 0:
             sink(Heartbeat(uptime_ms=time_ms, fault_flags=int(faults), mode=int(self.mode)))
         self.report_faults = FaultFlags(0)
         self.link_errors_reported = self.link_errors_total
@@ -467,7 +474,7 @@ class FirmwareApp:
             # 0 disables an acceleration limit (wmr.toml), as inf does for control_law
             limits = Limits(p["u_max"], p["w_max"], p["du_max"] or math.inf, p["dw_max"] or math.inf)
             u, w = limit_command(np.float64(cmd[0]), np.float64(cmd[1]), np.float64(self.limiter_prev[0]),
-                                 np.float64(self.limiter_prev[1]), limits, CONTROL_PERIOD)
+                                 np.float64(self.limiter_prev[1]), limits, self.control_period)
             self.limited = self.limiter_prev = (float(u), float(w))
             if self.limited[0] != u_speed or self.limited[1] != w_speed:
                 self.report_faults |= FaultFlags.ACCEL_LIMITED
@@ -571,8 +578,8 @@ class PythonFirmware:
 
     def __init__(self, link_fd: int, hil_fd: int, pd_rate_hz: int = 10, params: dict[str, float] | None = None,
                  build_id: str = BUILD_ID, watchdog_reset: bool = False, network=None,  # type: ignore[no-untyped-def]
-                 options=None) -> None:
-        self.app = FirmwareApp(pd_rate_hz, params, build_id, watchdog_reset, network, options)
+                 options=None, clock: ControlClock | None = None) -> None:
+        self.app = FirmwareApp(pd_rate_hz, params, build_id, watchdog_reset, network, options, clock)
         self.link_fd, self.hil_fd = link_fd, hil_fd
         self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)
@@ -695,7 +702,7 @@ class PythonFirmware:
             if self.app.control_count != steps_before:
                 took = (time.perf_counter_ns() - start) // 1000
                 self.app.step_time_us = int(took)
-                if took > 1_000_000 // CONTROL_RATE_HZ:
+                if took > 1_000_000 // self.app.clock.rate_hz:
                     self.app.report_faults |= FaultFlags.STEP_OVERRUN
             self.hil_out.send(HilActuator(tick=msg.tick, duty_left=duty_left, duty_right=duty_right))
         return True

@@ -11,16 +11,21 @@ from .errors import ProtocolError
 from .framing import FrameProtocol
 
 PROTOCOL_VERSION = 2
-DEFINITION_HASH = 0x0B7766F4
+DEFINITION_HASH = 0xAA956B96
 MAX_PAYLOAD = 240
 SIGNATURE_TRAILER_SIZE = 13  # a signed frame's trailer (docs/security.md)
 
 # Clock (docs/timing.md): the firmware's control step (one TELEMETRY per step), its HEARTBEAT
-# period, and how often each side's heartbeat comes at the least.
+# period, and how often each side's heartbeat comes at the least. CONTROL_PERIOD_S is the default
+# build's Ts; a firmware may be built with any of CONTROL_PERIODS_MS and reports its own in
+# BUILD_INFO.control_period_ms, which is what a host runs at (wmrfil.control_clock).
 CONTROL_PERIOD_S = 0.1
 CONTROL_RATE_HZ = 10
+CONTROL_PERIODS_MS = (100, 10, )
+CONTROL_RATES_HZ = (10, 100, )
+HEARTBEAT_PERIOD_MS = 200
 HEARTBEAT_PERIOD_S = 0.2
-HEARTBEAT_EVERY_CONTROL_STEPS = 2
+HEARTBEAT_EVERY_CONTROL_STEPS = 2  # at the default period
 HEARTBEAT_MAX_S = 0.25
 # HIL builds: the longest the firmware waits for a HIL_SENSOR (its own clock) while the wheels may turn
 HIL_SAMPLE_TIMEOUT_MS = 2000
@@ -737,8 +742,8 @@ class BuildInfo:
 
     MSG_ID: ClassVar[int] = 0x08
     NAME: ClassVar[str] = "BUILD_INFO"
-    SIZE: ClassVar[int] = 36
-    CRC_EXTRA: ClassVar[int] = 0x0B84F228
+    SIZE: ClassVar[int] = 38
+    CRC_EXTRA: ClassVar[int] = 0x9FEB4CAA
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
     PORT: ClassVar[str] = 'host'
@@ -748,17 +753,20 @@ class BuildInfo:
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('robot_name', 'char', 32, '', None, None, None),
         FieldSpec('robot_hash', 'u32', 0, '', None, None, None),
+        FieldSpec('control_period_ms', 'u16', 0, 'ms', None, None, None),
     )
-    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<32sI")
+    _STRUCT: ClassVar[struct.Struct] = struct.Struct("<32sIH")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
 
     robot_name: str = ""
     robot_hash: int = 0
+    control_period_ms: int = 0
 
     def _flat(self) -> list[Any]:
         out: list[Any] = []
         out.append(_str_bytes(self.robot_name, 32, "BUILD_INFO.robot_name"))
         out.append(self.robot_hash)
+        out.append(self.control_period_ms)
         return out
 
     @classmethod
@@ -766,6 +774,7 @@ class BuildInfo:
         return cls(
             robot_name=_bytes_str(v[k + 0]),
             robot_hash=v[k + 1],
+            control_period_ms=v[k + 2],
         )
 
     def encode(self) -> bytes:

@@ -98,7 +98,7 @@ def run_firmware(spec: SweepSpec, batch: Batch, firmware: tuple[str, FirmwareBui
     try:
         lockstep = robot.lockstep
         assert lockstep is not None
-        ticks = int(round(CONTROL_PERIOD / robot.base_period))
+        ticks = robot.ticks_per_control
         with Link(robot.link_path) as link:
             result = TrackSession(link, a=params.a, step_robot=lambda: robot.step(ticks),
                                   truth_h_at=lockstep.truth_h_at).run(plan)

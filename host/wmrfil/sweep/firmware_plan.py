@@ -7,7 +7,9 @@ import numpy as np
 from ..protocol import PathKind, TrackStart
 from ..fil.controller_build import wire_controller
 from ..protocol.messages import Controller
-from ..track import CONTROL_PERIOD, TrackPlan, plan_track
+# the knots of a random path (a track streams it resampled at the firmware's own period)
+from ..protocol.messages import CONTROL_PERIOD_S as CONTROL_PERIOD
+from ..track import TrackPlan, plan_track
 from ..trajectories import CsvPath
 from .runs import make_path
 from .spec import SweepSpec
