@@ -130,9 +130,20 @@ STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -fstack-usage -ff
 # a tick (the trigonometry is shorter at -Os).
 STM32_HOT_SRC ?= core/kinematic.c core/nn_gains.c $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
 OPT_STM32_COLD ?= -Os
-stm32_opt = $(if $(filter $(1),$(STM32_HOT_SRC)),,$(OPT_STM32_COLD))
+# Link-time optimisation (LTO=1, the default): the image's code is optimised as one unit at link
+# time, each function at the level its file was compiled with (-O2 hot, -Os cold): cross-file
+# inlining and constant propagation into the codec and the app took 3.4 KB of flash and 417
+# instructions a tick (docs/firmware.md, "Flash"). The gain kernel stays out (STM32_NO_LTO_SRC):
+# its assembly row loops load constants from literal pools that must stay near the code. The link
+# step writes the -fstack-usage file of the optimised code (wmr.elf.ltrans0.ltrans.su) that the
+# stack gate reads; -ffunction-sections there keeps one section per function for size-report.
+LTO ?= 1
+STM32_NO_LTO_SRC ?= core/nn_gains.c
+LTO_CFLAGS := $(if $(filter 1,$(LTO)),-flto)
+LTO_LDFLAGS := $(if $(filter 1,$(LTO)),-flto -flto-partition=one -fstack-usage -ffunction-sections -fdata-sections)
+stm32_opt = $(if $(filter $(1),$(STM32_HOT_SRC)),,$(OPT_STM32_COLD)) $(if $(filter $(1),$(STM32_NO_LTO_SRC)),,$(LTO_CFLAGS))
 STM32_LDFLAGS := $(ARCH_FLAGS) -T targets/stm32f4/stm32f405.ld -nostartfiles --specs=nano.specs \
-                 -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map
+                 -Wl,--gc-sections -Wl,-Map=$(STM32_DIR)/wmr.map $(LTO_LDFLAGS)
 STM32_OBJ := $(patsubst %.c,$(STM32_DIR)/%.o,$(CORE_SRC) $(CRYPTO_SRC) $(APP_SRC) $(STM32_SRC) $(WMR_PROTO_SRCS))
 
 # the size gate, then the stack gate: the worst-case stack (-fstack-usage frames along the call
@@ -157,10 +168,12 @@ boards:
 	python3 ../tools/boardgen.py
 
 size-report: $(STM32_DIR)/wmr.elf
-	@python3 tools/size_by_module.py $(STM32_DIR)/wmr.map $(if $(JSON),--json)
+	@python3 tools/size_by_module.py $(STM32_DIR)/wmr.map --elf $(STM32_DIR)/wmr.elf \
+	  --objdump $(CROSS)objdump --nm $(CROSS)nm $(if $(JSON),--json)
 
 $(STM32_DIR)/wmr.elf: $(STM32_OBJ) targets/stm32f4/stm32f405.ld
 	@echo "  LD $@"
+	$(Q)rm -f $(STM32_DIR)/*.ltrans*.su
 	$(Q)$(CC_ARM) $(STM32_LDFLAGS) -o $@ $(STM32_OBJ) -lm
 
 $(STM32_DIR)/wmr.bin: $(STM32_DIR)/wmr.elf
@@ -172,12 +185,13 @@ $(STM32_DIR)/wmr.hex: $(STM32_DIR)/wmr.elf
 $(STM32_DIR)/%.o: %.c $(STM32_DIR)/.flags
 	@mkdir -p $(@D)
 	@echo "  CC $<"
+	$(Q)rm -f $(@:.o=.su)
 	$(Q)$(CC_ARM) $(STM32_CFLAGS) $(call stm32_opt,$<) -c -o $@ $<
 
 $(STM32_DIR)/.flags: FORCE
 	@mkdir -p $(@D)
-	@echo '$(CC_ARM) $(STM32_CFLAGS) hot: $(STM32_HOT_SRC) cold: $(OPT_STM32_COLD)' | cmp -s - $@ || \
-	 echo '$(CC_ARM) $(STM32_CFLAGS) hot: $(STM32_HOT_SRC) cold: $(OPT_STM32_COLD)' > $@
+	@echo '$(CC_ARM) $(STM32_CFLAGS) hot: $(STM32_HOT_SRC) cold: $(OPT_STM32_COLD) lto: $(LTO) $(STM32_NO_LTO_SRC) ld: $(STM32_LDFLAGS)' | cmp -s - $@ || \
+	 echo '$(CC_ARM) $(STM32_CFLAGS) hot: $(STM32_HOT_SRC) cold: $(OPT_STM32_COLD) lto: $(LTO) $(STM32_NO_LTO_SRC) ld: $(STM32_LDFLAGS)' > $@
 
 # ---- unit tests (ASan + UBSan) ---------------------------------------------------------
 TEST_DIR := $(BUILD)/tests

@@ -7,13 +7,21 @@ libgcc, the reserved stack and the linker's alignment padding. Flash counts what
 flash (.isr_vector, .text, .ARM.exidx, .data's initial values); RAM counts .data, .bss and the
 stack, as tools/size_check.sh does, so the totals agree with it.
 
-usage: size_by_module.py MAP [--json]
+With link-time optimisation (LTO=1) the image's code comes out of one object of the link step
+(*.ltrans.o), one section per function and datum (.text.NAME, .rodata.NAME, ...): those are given
+to the source file that defines NAME, from the ELF's debug information (--elf; functions by their
+line table, data by the compile unit that declares them). Code inlined into a function counts
+where that function is defined; what has no name of a source file (merged strings, switch tables)
+is "LTO: strings, switch tables".
+
+usage: size_by_module.py MAP [--elf ELF] [--objdump TOOL] [--nm TOOL] [--json]
 """
 
 from __future__ import annotations
 
 import json
 import re
+import subprocess
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -29,9 +37,68 @@ INPUT_CONTINUED = re.compile(r"^\s+0x[0-9a-f]+\s+0x([0-9a-f]+)\s+(\S.*)$")
 FILL = re.compile(r"^ \*fill\*\s+0x[0-9a-f]+\s+0x([0-9a-f]+)")
 
 
-def module_of(section: str, origin: str) -> str:
+LTRANS = re.compile(r"\.ltrans\d*\.ltrans\.o$|ltrans\d+\.o$")
+CLONE = re.compile(r"\.(?:constprop|isra|part|cold|lto_priv|localalias)(?:\.\d+)?")
+UNNAMED = "LTO: strings, switch tables"
+
+
+def source_module(path: str) -> str:
+    """core/mrac.c -> core/mrac, app/control/wmr_app.c -> app/control"""
+    rel = re.sub(r"^.*?/firmware/", "", path)
+    stem = rel.rsplit(".", 1)[0]
+    return "/".join(stem.split("/")[:2]) if stem.startswith("app/") else stem
+
+
+def symbol_sources(elf: Path, objdump: str, nm: str) -> tuple[dict[str, str], dict[str, set[str]]]:
+    """({function symbol: its source file} from the line table, {declared name: source files})"""
+    functions: dict[str, str] = {}
+    out = subprocess.run([nm, "-l", "--defined-only", str(elf)], capture_output=True, text=True,
+                         check=True).stdout
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 4 and parts[1] in "tTwW":
+            functions[parts[2]] = parts[3].rsplit(":", 1)[0]
+    declared: dict[str, set[str]] = defaultdict(set)
+    info = subprocess.run([objdump, "--dwarf=info", str(elf)], capture_output=True, text=True,
+                          check=True).stdout
+    unit = None
+    tag = None
+    for line in info.splitlines():
+        if "DW_TAG_" in line and "Abbrev Number" in line:
+            tag = line.rsplit("(", 1)[-1].rstrip(")")
+            if tag == "DW_TAG_compile_unit":
+                unit = ""
+            continue
+        if "DW_AT_name" in line:
+            name = line.rsplit(": ", 1)[-1].strip()
+            if tag == "DW_TAG_compile_unit":
+                unit = name if "<artificial>" not in name and "newlib" not in name else None
+            elif unit and tag in ("DW_TAG_variable", "DW_TAG_subprogram"):
+                declared[name].add(unit)
+    return functions, declared
+
+
+def lto_module(section: str, functions: dict[str, str], declared: dict[str, set[str]]) -> str:
+    if section == ".isr_vector":
+        return "targets/stm32f4/startup"
+    m = re.match(r"\.(?:text|rodata|data|bss)\.(.+?)(?:\.str1\.\d+)?$", section)
+    if not m:
+        return UNNAMED
+    name = m.group(1)
+    if name in functions:
+        return source_module(functions[name])
+    base = re.sub(r"\.\d+$", "", CLONE.sub("", name))  # a clone, or a function's static (name.N)
+    if base in functions:
+        return source_module(functions[base])
+    units = declared.get(base, set())
+    return " | ".join(sorted({source_module(u) for u in units})) if units else UNNAMED
+
+
+def module_of(section: str, origin: str, lto: tuple[dict[str, str], dict[str, set[str]]] | None = None) -> str:
     if "gain_mlp" in section:
         return "gain-MLP weights"
+    if LTRANS.search(origin):
+        return lto_module(section, *lto) if lto else "LTO (give --elf)"
     lib = re.search(r"lib(c_nano|c|m|gcc)\.a\(", origin)
     if lib:
         return {"c_nano": "libc", "c": "libc", "m": "libm", "gcc": "libgcc"}[lib.group(1)]
@@ -42,7 +109,8 @@ def module_of(section: str, origin: str) -> str:
     return origin
 
 
-def parse(map_text: str) -> tuple[dict[str, dict[str, int]], dict[str, int]]:
+def parse(map_text: str, lto: tuple[dict[str, str], dict[str, set[str]]] | None = None
+          ) -> tuple[dict[str, dict[str, int]], dict[str, int]]:
     """Returns ({module: {"flash": n, "ram": n}}, {output section: size})."""
     modules: dict[str, dict[str, int]] = defaultdict(lambda: {"flash": 0, "ram": 0})
     sections: dict[str, int] = {}
@@ -73,7 +141,7 @@ def parse(map_text: str) -> tuple[dict[str, dict[str, int]], dict[str, int]]:
             continue
         full = INPUT_WITH_NAME.match(line)
         if full:
-            add(module_of(full.group(1), full.group(3)), int(full.group(2), 16))
+            add(module_of(full.group(1), full.group(3), lto), int(full.group(2), 16))
             pending_name = None
             continue
         name_only = INPUT_NAME_ONLY.match(line)
@@ -82,7 +150,7 @@ def parse(map_text: str) -> tuple[dict[str, dict[str, int]], dict[str, int]]:
             continue
         cont = INPUT_CONTINUED.match(line)
         if cont and pending_name is not None:
-            add(module_of(pending_name, cont.group(2)), int(cont.group(1), 16))
+            add(module_of(pending_name, cont.group(2), lto), int(cont.group(1), 16))
             pending_name = None
     return {k: v for k, v in modules.items() if v["flash"] or v["ram"]}, sections
 
@@ -100,10 +168,24 @@ def main(argv: list[str]) -> int:
     if "Linker script and memory map" not in text:
         print(f"size_by_module: {path} is not a GNU ld map file", file=sys.stderr)
         return 2
-    modules, sections = parse(text)
+    opts = argv[2:]
+
+    def opt(flag: str, default: str | None = None) -> str | None:
+        return opts[opts.index(flag) + 1] if flag in opts[:-1] else default
+
+    elf = opt("--elf")
+    lto = None
+    if elf and ".ltrans" in text:
+        try:
+            lto = symbol_sources(Path(elf), opt("--objdump", "arm-none-eabi-objdump") or "",
+                                 opt("--nm", "arm-none-eabi-nm") or "")
+        except (OSError, subprocess.CalledProcessError) as err:
+            print(f"size_by_module: cannot read the debug information of {elf}: {err}", file=sys.stderr)
+            return 2
+    modules, sections = parse(text, lto)
     flash_total = sum(sections.get(s, 0) for s in FLASH_ONLY | FLASH_AND_RAM)
     ram_total = sum(sections.get(s, 0) for s in FLASH_AND_RAM | RAM_ONLY)
-    if "--json" in argv[2:]:
+    if "--json" in opts:
         print(json.dumps({"modules": modules, "flash": flash_total, "ram": ram_total}, indent=2))
         return 0
     print(f"{'module':32} {'flash':>8} {'RAM':>8}")

@@ -36,7 +36,7 @@ def test_the_control_image_keeps_to_8_kb_of_ram_with_the_stack_measured() -> Non
     flash, ram, _, ram_limit = map(int, SIZE_LINE.search(out).groups())  # type: ignore[union-attr]
     assert ram_limit == 8192 and ram <= 8192
     worst, reserved, margin = map(int, STACK_LINE.search(out).groups())  # type: ignore[union-attr]
-    assert reserved == 3328 and margin >= 0.15 * worst, "the stack margin stated in stm32f405.ld"
+    assert reserved == 3464 and margin >= 0.15 * worst, "the stack margin stated in stm32f405.ld"
     # the RAM is the stack, the USART rings (512 + 512 + 256 + 256) and the app's state
     rings = sum(c_define("targets/stm32f4/usart.c", f"{n}_SIZE") for n in ("LINK_RX", "LINK_TX", "HIL_RX", "HIL_TX"))
     assert rings == 1536 and reserved + rings < ram

@@ -96,10 +96,9 @@ def test_native_rejects_bad_arguments() -> None:
         assert message in proc.stderr
 
 
-def test_size_report_by_module_adds_up() -> None:
-    require_tool("arm-none-eabi-gcc")
-    flash, ram = stm32_sizes(make_ok("stm32f4", "APP=echo"))
-    out = make_ok("size-report", "APP=echo")  # non-zero when the modules miss the section sums
+def _size_rows(*settings: str) -> tuple[dict[str, tuple[int, int]], int, int]:
+    flash, ram = stm32_sizes(make_ok("stm32f4", *settings))
+    out = make_ok("size-report", *settings)  # non-zero when the modules miss the section sums
     rows = {
         m.group(1).strip(): (int(m.group(2)), int(m.group(3)))
         for m in re.finditer(r"^(.{32}) +(\d+) +(\d+)$", out, re.M)
@@ -109,15 +108,33 @@ def test_size_report_by_module_adds_up() -> None:
     stack = re.search(r"^STACK_SIZE = (\d+);", (FIRMWARE / "targets/stm32f4/stm32f405.ld").read_text(), re.M)
     assert stack and rows["stack (reserved)"] == (0, int(stack.group(1)))
     assert rows["targets/stm32f4/usart"][1] >= 1536  # the four USART rings
+    return rows, flash, ram
+
+
+def test_size_report_by_module_adds_up() -> None:
+    require_tool("arm-none-eabi-gcc")
+    rows, _, _ = _size_rows("APP=echo", "LTO=0")  # one object per source file
     assert "core/ring" in rows and "app/echo" in rows
+
+
+def test_size_report_names_the_sources_of_the_lto_image() -> None:
+    """With LTO the code comes out of one link-time object: size_by_module.py gives each function
+    and datum to its source file from the ELF's debug information."""
+    require_tool("arm-none-eabi-gcc")
+    rows, flash, _ = _size_rows("APP=control", "HIL=0")
+    for module in ("app/control", "proto/wmr_messages", "crypto/wmr_blake2s", "core/wmr_trig",
+                   "targets/stm32f4/startup", "gain-MLP weights"):
+        assert rows[module][0] > 0, module
+    assert not any(name.startswith("LTO (") or "ltrans" in name for name in rows)
+    assert rows.get("LTO: strings, switch tables", (0, 0))[0] < 0.05 * flash
 
 
 @pytest.mark.parametrize(
     "limit, message",
-    [("FLASH_LIMIT=4096", "error: flash use"), ("RAM_LIMIT=4096", "error: RAM use")],
+    [("FLASH_LIMIT=2048", "error: flash use"), ("RAM_LIMIT=2048", "error: RAM use")],
 )
 def test_size_gate_fails_the_build(limit: str, message: str) -> None:
     require_tool("arm-none-eabi-gcc")
-    proc = run_make("stm32f4", "APP=echo", limit)
+    proc = run_make("stm32f4", "APP=echo", limit)  # the echo image: about 3.2 KB flash, 5 KB RAM
     assert proc.returncode != 0
-    assert message in proc.stdout and "exceeds the 4096-byte limit" in proc.stdout
+    assert message in proc.stdout and "exceeds the 2048-byte limit" in proc.stdout

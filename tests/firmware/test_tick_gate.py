@@ -93,11 +93,13 @@ def test_native_stm32_and_twin_kernels_give_the_same_gains(build: Path) -> None:
 
 def test_stack_gate_reports_a_worst_case_within_the_reservation(build: Path) -> None:
     """make stm32f4 follows the -fstack-usage frames along the call graph (tools/stack_depth.py):
-    the control app's deepest chain runs through the frame handler and the frame encoder."""
+    the control app's deepest chain runs through the link poll and the frame encoder, with the
+    frames of the link-time optimised code (LTO: the link step's .su file) counted, not 0."""
     out = run_make("stm32f4", f"BUILD={build}")
     assert out.returncode == 0, out.stdout + out.stderr
     m = re.search(r"^STACK worst=(\d+) reserved=(\d+) margin=(-?\d+)$", out.stdout, re.M)
     assert m, out.stdout
     worst, reserved, margin = map(int, m.groups())
     assert 1000 < worst <= reserved and margin == reserved - worst
-    assert re.search(r"deepest chain .*app_main .*wmr_app_handle_host_frame .*wmr_frame_encode_raw", out.stdout)
+    assert re.search(r"deepest chain .*app_main\S* [1-9]\d* -> poll_link\S* [1-9]\d* .*port_send [1-9]\d* "
+                     r".*wmr_frame_encode", out.stdout), out.stdout

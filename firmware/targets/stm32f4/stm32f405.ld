@@ -15,11 +15,12 @@ MEMORY
 }
 
 /* The stack: the worst case from -fstack-usage along the call graph, interrupts nested on top
- * (tools/stack_depth.py, run by `make stm32f4`, fails when it does not fit) is 2,720 B for the
- * control app (with the signed link's gate in the frame path) and 2,512 B for the largest bench
- * app (tickbench); 3,328 B leaves the control app 608 B (22 %) for what the analysis cannot see
- * (library leaf functions counted as 0). tests/firmware/test_budget.py fails under 15 %. */
-STACK_SIZE = 3328;
+ * (tools/stack_depth.py, run by `make stm32f4`, fails when it does not fit) is 3,008 B for the
+ * control app (linked with LTO: the link gate, the frame handling and the record's buffers are
+ * inlined into app_main and poll_link) and 2,696 B for the largest bench app (tickbench); 3,464 B
+ * leaves the control app 456 B (15.2 %) for what the analysis cannot see (library leaf functions
+ * counted as 0). tests/firmware/test_budget.py fails under 15 %. */
+STACK_SIZE = 3464;
 
 SECTIONS
 {

@@ -79,7 +79,7 @@ SIGNING_MESSAGES = ("link_status", "key_set", "unsigned_ok")
 @dataclass(frozen=True)
 class SignedImage:
     """What the signed link adds to the robot image (APP=control, HIL=0): the MAC and gate
-    (crypto/, from the linker map), how the app calls it (app/control/link_gate.o) and the codec of
+    (crypto/, from the linker map), how the app calls it (app/control/link_gate.c, by the line table) and the codec of
     its messages (LINK_STATUS*, KEY_SET, wmr_msg_unsigned_ok; symbols of the ELF). Not counted: a few
     dozen bytes elsewhere (app_main's calls, TELEMETRY.link_rejected, the decoder's trailer check)."""
     crypto: int
@@ -101,13 +101,14 @@ def _tool(name: str) -> str:
 def signed_image(fw: Path, modules: dict[str, dict[str, int]]) -> SignedImage:
     build = fw / "build" / "stm32f4"
     crypto = sum(use.get("flash", 0) for name, use in modules.items() if name.startswith("crypto/"))
-    out = subprocess.run([_tool("arm-none-eabi-size"), "-A", str(build / "app" / "control" / "link_gate.o")],
-                         capture_output=True, text=True, check=True).stdout
-    gate = sum(int(p[1]) for p in (line.split() for line in out.splitlines())
-               if len(p) >= 2 and p[0].startswith((".text", ".rodata")))
-    nm = subprocess.run([_tool("arm-none-eabi-nm"), "-S", str(build / "wmr.elf")], capture_output=True, text=True,
-                        check=True).stdout
-    codec = sum(int(p[1], 16) for p in (line.split() for line in nm.splitlines())
-                if len(p) == 4 and p[3].startswith("wmr_") and any(f"_{m}" in p[3] for m in SIGNING_MESSAGES))
+    # the image is linked with LTO: the gate is what the line table puts in link_gate.c (code the
+    # optimiser inlined into app_main is not counted), the codec its messages' symbols
+    nm = subprocess.run([_tool("arm-none-eabi-nm"), "-S", "-l", "--defined-only", str(build / "wmr.elf")],
+                        capture_output=True, text=True, check=True).stdout
+    rows = [line.split() for line in nm.splitlines()]  # an address once: identical functions are folded
+    gate = sum({p[0]: int(p[1], 16) for p in rows
+                if len(p) == 5 and p[2] in "tT" and p[4].rsplit(":", 1)[0].endswith("app/control/link_gate.c")}.values())
+    codec = sum({p[0]: int(p[1], 16) for p in rows
+                 if len(p) >= 4 and p[3].startswith("wmr_") and any(f"_{m}" in p[3] for m in SIGNING_MESSAGES)}.values())
     return SignedImage(crypto, gate, codec)
 
