@@ -14,9 +14,11 @@ BOARD ?= $(DEFAULT_BOARD)
 # Application folder under app/: control (the 10 Hz control application), echo (bring-up).
 APP ?= control
 # Size limits of the STM32 image (a port to an STM32F103C8-class part must also fit). The control
-# application keeps to issue 14's 8 KB of RAM (docs/firmware.md, "RAM"); the bring-up and bench
-# apps may use up to 20 KB (the bench apps hold extra messages and a decoder of their own).
-FLASH_LIMIT ?= 65536
+# application keeps to issue 15's 30 KB of flash (issue 14's 28 KB plus at most 2 KB for the signed
+# link; docs/firmware.md, "Flash") and issue 14's 8 KB of RAM (docs/firmware.md, "RAM"); the
+# bring-up and bench apps may use up to 64 KB of flash and 20 KB of RAM (the bench apps hold extra
+# messages and a decoder of their own).
+FLASH_LIMIT ?= $(if $(filter control,$(APP)),30720,65536)
 RAM_LIMIT ?= $(if $(filter control,$(APP)),8192,20480)
 
 # Most instructions one 10 Hz control tick of the PROPOSED controller may take on the STM32

@@ -79,6 +79,43 @@ static WMR_ALWAYS_INLINE int32_t dot50(const int32_t **w, const int16_t *a, int3
 #endif
 }
 
+#ifndef GAIN_MLP_PAIRED_ROWS
+#define GAIN_MLP_PAIRED_ROWS 0 /* a header from before the paired format: one row at a time */
+#endif
+
+#if GAIN_MLP_PAIRED_ROWS
+/* The low byte of a halfword, sign-extended (SXTB16 on the M4), without an implementation-defined
+ * conversion: h = 2^8 q_hi + q_lo with |q| <= 127, so this is q_lo. */
+static inline int32_t low_byte(int32_t h)
+{
+    const int32_t b = (int32_t)((uint32_t)h & 0xffu);
+    return b - ((b & 0x80) << 1);
+}
+
+/* Two rows of a 50-input layer from one pair of the stream (export.py pair_stream): B_lo, the
+ * 64-bit start 2^8 B_hi + B_lo, 25 words of halfwords h_j = 2^8 q_hi,j + q_lo,j, then M_lo, M_hi.
+ * sum a_j h_j = 2^8 S_hi + S_lo in 64 bits (SMLALD), S_lo from the low bytes (SXTB16, SMLAD), and
+ * S_hi = (the first - S_lo) / 2^8 exactly: the sums the int16 stream gives. *w moves past the 28
+ * words before M_lo. */
+static inline void dot50_pair(const int32_t **w, const int16_t *a, int32_t *acc_lo, int32_t *acc_hi)
+{
+    const int32_t *p = *w;
+    int32_t lo = p[0];
+    int64_t both = (int64_t)(((uint64_t)(uint32_t)p[2] << 32) | (uint64_t)(uint32_t)p[1]);
+    p += 3;
+    for (size_t j = 0; j < GAIN_MLP_N_HIDDEN / 2u; j++) {
+        const int32_t h0 = pair_lo(p[j]);
+        const int32_t h1 = pair_hi(p[j]);
+        both += (int64_t)(h0 * (int32_t)a[2u * j]) + (int64_t)(h1 * (int32_t)a[2u * j + 1u]);
+        lo += low_byte(h0) * (int32_t)a[2u * j] + low_byte(h1) * (int32_t)a[2u * j + 1u];
+    }
+    *w = p + GAIN_MLP_N_HIDDEN / 2u;
+    *acc_lo = lo;
+    /* an exact multiple of 2^8; >> of a negative value is arithmetic in GCC, as elsewhere here */
+    *acc_hi = (int32_t)((both - lo) >> 8);
+}
+#endif
+
 /* acc + floor(x_lo lo(w) / 2^16) + floor(x_hi hi(w) / 2^16): SMLAWB, SMLAWT */
 static WMR_ALWAYS_INLINE int32_t smlaw_pair(int32_t x_lo, int32_t x_hi, int32_t w, int32_t acc)
 {
@@ -230,6 +267,72 @@ __attribute__((noinline)) static void layer1_rows(const int32_t xq[GAIN_MLP_N_IN
                          : "r4", "r5", "r6", "r7", "r8", "r9", "r10", "r11", "r12", "r14", "cc",   \
                            "memory");                                                              \
     } while (0)
+
+/* Two rows of a 50-input layer from one pair of the paired stream (dot50_pair in C), then both
+ * activations: per input-pair word SMLALD (2^8 S_hi + S_lo, 64 bits), SXTB16 (the lo row's
+ * bytes), SMLAD (S_lo); 118 instructions a pair, 59 a row (52 with int16 weights). The registers
+ * are fixed (the LDM lists must ascend): the stream in r0, the activations in r1, the output in r2,
+ * S_lo in r3, the 64-bit sum in r4:r5, the blocks in r6-r12, r14. */
+#define WMR_NN_PBLOCK                                                                              \
+    "ldmia r1!, {r6, r7, r8, r9}\n\t"                                                              \
+    "ldmia r0!, {r10, r11, r12, r14}\n\t"                                                          \
+    "smlald r4, r5, r6, r10\n\t"                                                                  \
+    "sxtb16 r10, r10\n\t"                                                                         \
+    "smlad r3, r6, r10, r3\n\t"                                                                   \
+    "smlald r4, r5, r7, r11\n\t"                                                                  \
+    "sxtb16 r11, r11\n\t"                                                                         \
+    "smlad r3, r7, r11, r3\n\t"                                                                   \
+    "smlald r4, r5, r8, r12\n\t"                                                                  \
+    "sxtb16 r12, r12\n\t"                                                                         \
+    "smlad r3, r8, r12, r3\n\t"                                                                   \
+    "smlald r4, r5, r9, r14\n\t"                                                                  \
+    "sxtb16 r14, r14\n\t"                                                                         \
+    "smlad r3, r9, r14, r3\n\t"
+#if GAIN_MLP_PAIRED_ROWS
+#if GAIN_MLP_SHIFT2 != GAIN_MLP_SHIFT3
+#error "the paired layers share one shift (export.py quantise)"
+#endif
+/* One function for layers 2 and 3 (flash: the loop is about 420 bytes), called with the stream in
+ * r0, the activations in r1, the output in r2 and the stream's end in r3, which goes on the stack
+ * (every register is in use in the loop). */
+__attribute__((noinline)) static void dense50_pairs_asm(const int32_t *stream, const int16_t *in, int16_t *out,
+                                                        const int32_t *end)
+{
+    register const int32_t *wp __asm__("r0") = stream;
+    register const int16_t *ap __asm__("r1") = in;
+    register int16_t *op __asm__("r2") = out;
+    register const int32_t *stop __asm__("r3") = end;
+    __asm__ volatile("push {r3}\n\t"
+                     "1:\n\t"
+                     "ldmia r0!, {r3, r4, r5}\n\t" WMR_NN_PBLOCK WMR_NN_PBLOCK WMR_NN_PBLOCK WMR_NN_PBLOCK
+                         WMR_NN_PBLOCK WMR_NN_PBLOCK
+                     "ldr r6, [r1], #4\n\t"
+                     "ldr r10, [r0], #4\n\t"
+                     "smlald r4, r5, r6, r10\n\t"
+                     "sxtb16 r10, r10\n\t"
+                     "smlad r3, r6, r10, r3\n\t"
+                     "subs r4, r4, r3\n\t"
+                     "sbc r5, r5, r3, asr #31\n\t"
+                     "lsr r4, r4, #8\n\t"
+                     "orr r4, r4, r5, lsl #24\n\t"
+                     "ldmia r0!, {r6, r7}\n\t"
+                     "smull r8, r9, r3, r6\n\t"
+                     "ssat r9, #21, r9, asr %[s]\n\t"
+                     "ldr r10, =%c[tbl]\n\t" WMR_NN_SIGMOID("r9", "r10", "r8", "r11")
+                     "smull r8, r9, r4, r7\n\t"
+                     "ssat r9, #21, r9, asr %[s]\n\t" WMR_NN_SIGMOID("r9", "r10", "r8", "r11")
+                     "sub r1, r1, #100\n\t"
+                     "ldr r11, [sp]\n\t"
+                     "cmp r0, r11\n\t"
+                     "bne 1b\n\t"
+                     "add sp, sp, #4\n\t"
+                     : "+r"(wp), "+r"(ap), [op] "+r"(op), "+r"(stop)
+                     : [tbl] "i"(&gain_mlp_sigmoid[(GAIN_MLP_SIG_ENTRIES - 1) / 2]), [s] "i"(GAIN_MLP_SHIFT2 - 32)
+                     : "r4", "r5", "r6", "r7", "r8", "r9", "r10", "r11", "r12", "r14", "cc", "memory");
+}
+#define WMR_NN_DENSE50_PAIRS(stream, in, out, rows, shift)                                          \
+    dense50_pairs_asm((stream), (in), (out), (stream) + 30 * ((rows) / 2))
+#endif
 #else
 #define WMR_NN_ASM_LAYERS 0
 #endif
@@ -270,9 +373,31 @@ static void layer1(const float x_n[GAIN_MLP_N_INPUTS], int16_t h1[GAIN_MLP_N_HID
 #endif
 
 /* layers 2 and 3: each row of the stream is B, 25 weight pairs and M (27 words) */
+#if GAIN_MLP_PAIRED_ROWS && !WMR_NN_ASM_LAYERS
+/* layers 2 and 3 with 8-bit weights: two rows at a time (30 words a pair: dot50_pair) */
+static void dense50_pairs(const int32_t *w, const int16_t *in, int16_t *out, size_t rows, int shift)
+{
+    for (size_t i = 0; i < rows; i += 2) {
+        int32_t acc_lo;
+        int32_t acc_hi;
+        dot50_pair(&w, in, &acc_lo, &acc_hi);
+        out[i] = activation(acc_lo, w[0], shift);
+        out[i + 1] = activation(acc_hi, w[1], shift);
+        w += 2;
+    }
+}
+#if GAIN_MLP_N_OUTPUTS % 2 || GAIN_MLP_N_HIDDEN % 2
+#error "the paired layers need an even number of rows"
+#endif
+#endif
+
 static void layer2(const int16_t h1[GAIN_MLP_N_HIDDEN], int16_t h2[GAIN_MLP_N_HIDDEN])
 {
-#if WMR_NN_ASM_LAYERS
+#if WMR_NN_ASM_LAYERS && GAIN_MLP_PAIRED_ROWS
+    WMR_NN_DENSE50_PAIRS(gain_mlp_layer2, h1, h2, GAIN_MLP_N_HIDDEN, GAIN_MLP_SHIFT2);
+#elif GAIN_MLP_PAIRED_ROWS
+    dense50_pairs(gain_mlp_layer2, h1, h2, GAIN_MLP_N_HIDDEN, GAIN_MLP_SHIFT2);
+#elif WMR_NN_ASM_LAYERS
     WMR_NN_DENSE50(gain_mlp_layer2, h1, h2, GAIN_MLP_N_HIDDEN, GAIN_MLP_SHIFT2);
 #else
     const int32_t *w = gain_mlp_layer2;
@@ -286,7 +411,11 @@ static void layer2(const int16_t h1[GAIN_MLP_N_HIDDEN], int16_t h2[GAIN_MLP_N_HI
 
 static void layer3(const int16_t h2[GAIN_MLP_N_HIDDEN], int16_t out[GAIN_MLP_N_OUTPUTS])
 {
-#if WMR_NN_ASM_LAYERS
+#if WMR_NN_ASM_LAYERS && GAIN_MLP_PAIRED_ROWS
+    WMR_NN_DENSE50_PAIRS(gain_mlp_layer3, h2, out, GAIN_MLP_N_OUTPUTS, GAIN_MLP_SHIFT3);
+#elif GAIN_MLP_PAIRED_ROWS
+    dense50_pairs(gain_mlp_layer3, h2, out, GAIN_MLP_N_OUTPUTS, GAIN_MLP_SHIFT3);
+#elif WMR_NN_ASM_LAYERS
     WMR_NN_DENSE50(gain_mlp_layer3, h2, out, GAIN_MLP_N_OUTPUTS, GAIN_MLP_SHIFT3);
 #else
     const int32_t *w = gain_mlp_layer3;

@@ -62,14 +62,16 @@ def test_the_100_hz_build_keeps_the_tick_within_the_budget(build: Path) -> None:
     assert f"over {90 * 5 * fast.rate_hz} ticks" in run.stdout, run.stdout
 
 
-def twin_hash() -> int:
-    """tickbench's nn_hash from the Python twin: the same LCG inputs, FNV-1a over the gains' bits."""
+def twin_hash(network: object = None) -> int:
+    """tickbench's nn_hash from the Python twin (the committed network, or `network`): the same
+    LCG inputs, FNV-1a over the gains' bits."""
     lcg, values = 12345, []
     for _ in range(NN_HASH_INPUTS * 6):
         lcg = (lcg * 1664525 + 1013904223) & 0xFFFFFFFF
         values.append((lcg >> 16) - 32768)
     x = np.array(values, dtype=np.float64).reshape(-1, 6) / np.array([1024, 1024, 8192, 1024, 1024, 8192])
-    gains = ex.firmware_gain_model().forward(x).astype(np.float32)
+    model = network if network is not None else ex.firmware_gain_model()
+    gains = model.forward(x).astype(np.float32)  # type: ignore[attr-defined]
     h = 2166136261
     for byte in gains.tobytes():  # little-endian float32s in order, as the C hashes them
         h = ((h ^ byte) * 16777619) & 0xFFFFFFFF
@@ -103,3 +105,24 @@ def test_stack_gate_reports_a_worst_case_within_the_reservation(build: Path) -> 
     assert 1000 < worst <= reserved and margin == reserved - worst
     assert re.search(r"deepest chain .*app_main\S* [1-9]\d* -> poll_link\S* [1-9]\d* .*port_send [1-9]\d* "
                      r".*wmr_frame_encode", out.stdout), out.stdout
+
+
+@pytest.mark.parametrize("robot", ["table2", "mini", "cart"])
+def test_the_improved_controller_builds_keep_the_tick_budget(build: Path, robot: str) -> None:
+    """`host-tool track` runs `proposed`, the improved controller: the firmware built with the
+    robot's own network, law hedge, dead zone and exact feed-forward (fil/controller_build.py).
+    Those builds ship as the default on each emulated robot, so they keep TICK_LIMIT (8,000) too,
+    and the Python twin of their network gives the image's gains, bit for bit."""
+    from wmrfil.fil.controller_build import firmware_build
+    from wmrfil.robots import load_robot
+
+    fb = firmware_build("proposed", load_robot(robot))
+    assert fb.header_dir is not None
+    out = tick_check(build / robot, f"GAIN_HEADER_DIR={fb.header_dir}")
+    assert out.returncode == 0, out.stdout + out.stderr  # the gate: max <= TICK_LIMIT
+    m = TICK.search(out.stdout)
+    assert m, out.stdout
+    worst, _, limit = map(int, m.groups())
+    assert 1000 < worst <= limit == 8000
+    network, _ = fb.twin_controller()
+    assert int(HASH.search(out.stdout).group(1)) == twin_hash(network)  # type: ignore[union-attr]

@@ -9,9 +9,17 @@ extern uint32_t _sidata[], _sdata[], _edata[], _sbss[], _ebss[], _estack[];
 
 typedef void (*vector_t)(void);
 
+/* The table ends at the highest interrupt the firmware enables (USART2, IRQ 38; the NVIC is
+ * enabled for USART1 and USART2 only, usart.c): an interrupt that is never enabled never fetches a
+ * vector, so the other 43 of the part's 82 (172 bytes of flash) are left out (issue 14). */
+#define VECTOR_IRQS (IRQ_USART2 + 1u)
+#if IRQ_USART1 >= IRQ_USART2 || IRQ_USART2 >= IRQ_COUNT
+#error "the vector table must reach the USART interrupts"
+#endif
+
 typedef struct {
     const void *initial_stack;
-    vector_t handlers[15 + IRQ_COUNT];
+    vector_t handlers[15 + VECTOR_IRQS];
 } vector_table_t;
 
 #define D Default_Handler
@@ -28,9 +36,6 @@ __attribute__((section(".isr_vector"), used)) static const vector_table_t vector
         D, D, D, D, D, D, D,
         /* IRQ 37 USART1, 38 USART2 */
         USART1_IRQHandler, USART2_IRQHandler,
-        /* IRQ 39..81 */
-        D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
-        D, D, D, D, D, D, D, D, D, D, D, D, D,
     },
 };
 

@@ -18,7 +18,7 @@ FAST = ControlClock.of_rate(max(CONTROL_RATES_HZ))  # the 100 Hz control-rate op
 FIL_AIM = 1000.0           # native lockstep speed-up over real time (issue 16)
 FIL_QEMU_AIM = 50.0        # QEMU lockstep speed-up (issue 16)
 SIM_AIMS = {"kinematic": 1e7, "dynamic": 3e6}  # robot-steps/s on two cores (issue 16)
-FLASH_LIMIT, RAM_LIMIT = 65536, 8192   # firmware/config.mk, APP=control (the RAM gate: issue 14's aim)
+FLASH_LIMIT, RAM_LIMIT = 30720, 8192   # firmware/config.mk, APP=control (issue 15's flash, issue 14's RAM)
 FLASH_AIM, RAM_AIM = 28_672, 8_192     # APP=control HIL=0 (issue 14)
 HIL_FLASH_AIM = 32_768                 # APP=control HIL=1 (issue 14)
 
