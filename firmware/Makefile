@@ -23,7 +23,7 @@
 #   print-dirs  the build directories of the given settings (for scripts and tests)
 # Every other tool (pytest, host-tool export, the benches) builds through these targets: this file
 # and the sources.mk it includes are the only places that know the sources and the flags.
-# Settings (config.mk): PD_RATE_HZ=10|100, CONTROL_RATE_HZ (a rate of the definition; -cN directories), HIL=0|1 (STM32), APP=<folder under app/>,
+# Settings (config.mk): PD_RATE_HZ=10|100, CONTROL_RATE_HZ (a rate of the definition; -cN directories), HIL=0|1 (STM32), SIGNED_LINK=1|0, APP=<folder under app/>,
 # BOARD=<name of firmware/boards/NAME.toml> (STM32; docs/boards.md). The build
 # directory name carries HIL and a bring-up app (echo, clock, corebench, tickbench): build/stm32f4-hil,
 # build/native-echo. The application proper always builds to build/native/wmr-native and
@@ -53,8 +53,12 @@ $(error unknown BOARD '$(BOARD)': no $(BOARD_HEADER_DIR)/board.h (boards: $(notd
 endif
 BOARD_VARIANT := $(if $(filter $(DEFAULT_BOARD),$(BOARD)),,-$(BOARD))
 RATE_VARIANT := $(if $(CONTROL_RATE_HZ),-c$(CONTROL_RATE_HZ))
-VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)$(BOARD_VARIANT)$(RATE_VARIANT)
-NATIVE_VARIANT := $(APP_VARIANT)$(if $(SANITIZE),-san)$(RATE_VARIANT)
+LINK_VARIANT := $(if $(filter 0,$(SIGNED_LINK)),-unsigned)
+ifeq ($(filter 0 1,$(SIGNED_LINK)),)
+$(error SIGNED_LINK must be 0 or 1, not '$(SIGNED_LINK)')
+endif
+VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)$(LINK_VARIANT)$(BOARD_VARIANT)$(RATE_VARIANT)
+NATIVE_VARIANT := $(APP_VARIANT)$(LINK_VARIANT)$(if $(SANITIZE),-san)$(RATE_VARIANT)
 
 WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
             -Wstrict-prototypes -Wmissing-prototypes
@@ -71,11 +75,13 @@ BUILD_ID ?= $(shell git describe --always --dirty 2>/dev/null | cut -c1-31)
 APP_CFLAGS := $(if $(BUILD_ID),-DWMR_BUILD_ID='"$(BUILD_ID)"')
 
 CORE_SRC := $(sort $(wildcard core/*.c))
-# the signed link's MAC and verifier (crypto/Makefile has its own tests and fuzzer)
-CRYPTO_SRC := $(sort $(wildcard crypto/*.c))
-APP_SRC := $(sort $(wildcard app/$(APP)/*.c))
+# the signed link's MAC and verifier (crypto/Makefile has its own tests and fuzzer); SIGNED_LINK=0:
+# only the stored key block (the parameter record keeps it), and the gate without the MAC
+CRYPTO_SRC := $(if $(filter 0,$(SIGNED_LINK)),crypto/wmr_key_block.c,$(sort $(wildcard crypto/*.c)))
+link_gate = $(if $(filter 0,$(SIGNED_LINK)),$(patsubst app/control/link_gate.c,app/control/unsigned/link_gate_none.c,$(1)),$(1))
+APP_SRC := $(call link_gate,$(sort $(wildcard app/$(APP)/*.c)))
 # the control app's pieces without its main loop (the tick bench and the app unit tests drive them)
-CONTROL_SRC := $(filter-out app/control/app_main.c,$(sort $(wildcard app/control/*.c)))
+CONTROL_SRC := $(call link_gate,$(filter-out app/control/app_main.c,$(sort $(wildcard app/control/*.c))))
 # tickbench (issue 8: cost of the whole 10 Hz tick) drives the control app's state machine
 ifeq ($(APP),tickbench)
 APP_SRC += $(CONTROL_SRC)
@@ -124,11 +130,11 @@ STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -fstack-usage -ff
                 $(PROTO_INCLUDES) \
                 $(APP_CFLAGS)
 # The image is built for speed (OPT_STM32) only where it pays in the control tick's instructions
-# and for size (OPT_STM32_COLD, after it on the command line) everywhere else. Measured (issue 14,
-# docs/firmware.md): -O2 pays in the gain kernel, the frame's CRC and COBS and the kinematic law;
-# the rest of the core at -Os takes 900 B less flash than at -O2 and even 66 instructions fewer
-# a tick (the trigonometry is shorter at -Os).
-STM32_HOT_SRC ?= core/kinematic.c core/nn_gains.c $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
+# and for size (OPT_STM32_COLD, after it on the command line) everywhere else. Measured (issues 14,
+# 15; docs/firmware.md): -O2 pays in the frame's CRC and COBS and the kinematic law; the rest of
+# the core at -Os takes less flash and even fewer instructions a tick (the trigonometry is shorter
+# at -Os), and so does the gain kernel's C around its assembly row loops (6 fewer).
+STM32_HOT_SRC ?= core/kinematic.c $(addprefix $(WMR_PROTO_DIR),wmr_cobs.c wmr_crc32c.c)
 OPT_STM32_COLD ?= -Os
 # Link-time optimisation (LTO=1, the default): the image's code is optimised as one unit at link
 # time, each function at the level its file was compiled with (-O2 hot, -Os cold): cross-file

@@ -18,7 +18,12 @@ APP ?= control
 # link; docs/firmware.md, "Flash") and issue 14's 8 KB of RAM (docs/firmware.md, "RAM"); the
 # bring-up and bench apps may use up to 64 KB of flash and 20 KB of RAM (the bench apps hold extra
 # messages and a decoder of their own).
-FLASH_LIMIT ?= $(if $(filter control,$(APP)),30720,65536)
+FLASH_LIMIT ?= $(if $(filter control,$(APP)),$(if $(filter 0,$(SIGNED_LINK)),28672,30720),65536)
+# The signed link (issue 15): 1 (default) = every link frame through the gate (crypto/, the MAC and
+# verifier; app/control/link_gate.c); 0 = a build without it for a wired, trusted link: no MAC, no
+# key, signed frames dropped, KEY_SET refused (app/control/unsigned/link_gate_none.c), within issue
+# 14's 28 KB. The build directory name carries -unsigned.
+SIGNED_LINK ?= 1
 RAM_LIMIT ?= $(if $(filter control,$(APP)),8192,20480)
 
 # Most instructions one 10 Hz control tick of the PROPOSED controller may take on the STM32

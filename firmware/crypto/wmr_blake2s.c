@@ -5,17 +5,20 @@
 static const uint32_t blake2s_iv[8] = {0x6A09E667u, 0xBB67AE85u, 0x3C6EF372u, 0xA54FF53Au,
                                        0x510E527Fu, 0x9B05688Cu, 0x1F83D9ABu, 0x5BE0CD19u};
 
-static const uint8_t blake2s_sigma[10][16] = {
-    {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15},
-    {14, 10, 4, 8, 9, 15, 13, 6, 1, 12, 0, 2, 11, 7, 5, 3},
-    {11, 8, 12, 0, 5, 2, 15, 13, 10, 14, 3, 6, 7, 1, 9, 4},
-    {7, 9, 3, 1, 13, 12, 11, 14, 2, 6, 5, 10, 4, 0, 15, 8},
-    {9, 0, 5, 7, 2, 4, 10, 15, 14, 1, 11, 12, 6, 8, 3, 13},
-    {2, 12, 6, 10, 0, 11, 8, 3, 4, 13, 7, 5, 15, 14, 1, 9},
-    {12, 5, 1, 15, 14, 13, 4, 10, 0, 7, 6, 3, 9, 2, 8, 11},
-    {13, 11, 7, 14, 12, 1, 3, 9, 5, 0, 15, 4, 8, 6, 2, 10},
-    {6, 15, 14, 9, 11, 3, 0, 8, 12, 2, 13, 7, 1, 4, 10, 5},
-    {10, 2, 8, 4, 7, 6, 1, 5, 15, 11, 9, 14, 3, 12, 13, 0},
+/* The message schedule sigma (RFC 7693, 2.7), two indices to a byte: G number g of round r takes
+ * m[sigma[r][2g]] (the low nibble) and m[sigma[r][2g + 1]] (the high one). Packed, the table is
+ * 80 bytes instead of 160 (issue 15's flash budget), and a G loads one byte instead of two. */
+static const uint8_t blake2s_sigma[10][8] = {
+    {0x10u, 0x32u, 0x54u, 0x76u, 0x98u, 0xBAu, 0xDCu, 0xFEu},
+    {0xAEu, 0x84u, 0xF9u, 0x6Du, 0xC1u, 0x20u, 0x7Bu, 0x35u},
+    {0x8Bu, 0x0Cu, 0x25u, 0xDFu, 0xEAu, 0x63u, 0x17u, 0x49u},
+    {0x97u, 0x13u, 0xCDu, 0xEBu, 0x62u, 0xA5u, 0x04u, 0x8Fu},
+    {0x09u, 0x75u, 0x42u, 0xFAu, 0x1Eu, 0xCBu, 0x86u, 0xD3u},
+    {0xC2u, 0xA6u, 0xB0u, 0x38u, 0xD4u, 0x57u, 0xEFu, 0x91u},
+    {0x5Cu, 0xF1u, 0xDEu, 0xA4u, 0x70u, 0x36u, 0x29u, 0xB8u},
+    {0xBDu, 0xE7u, 0x1Cu, 0x93u, 0x05u, 0x4Fu, 0x68u, 0xA2u},
+    {0xF6u, 0x9Eu, 0x3Bu, 0x80u, 0x2Cu, 0x7Du, 0x41u, 0x5Au},
+    {0x2Au, 0x48u, 0x67u, 0x51u, 0xBFu, 0xE9u, 0xC3u, 0x0Du},
 };
 
 static uint32_t load32(const uint8_t *p)
@@ -29,13 +32,10 @@ static uint32_t rotr32(uint32_t x, unsigned n)
     return (x >> n) | (x << (32u - n));
 }
 
-/* The 8 G applications of a round, as the state words (a, b, c, d) they mix, one nibble each:
- * four columns, then four diagonals. One G body in a loop instead of eight inlined copies: the
- * image carries about 300 bytes of compression function instead of 930 (docs/security.md has
- * the cost of both). */
-static const uint16_t blake2s_lanes[8] = {0x048Cu, 0x159Du, 0x26AEu, 0x37BFu,
-                                          0x05AFu, 0x16BCu, 0x278Du, 0x349Eu};
-
+/* The 8 G applications of a round mix state words (a, b, c, d): four columns (i, 4 + i, 8 + i,
+ * 12 + i), then four diagonals (i, 4 + (i + 1) % 4, 8 + (i + 2) % 4, 12 + (i + 3) % 4). One G
+ * body in a loop instead of eight inlined copies: the image carries about 300 bytes of
+ * compression function instead of 930 (docs/security.md has the cost of both). */
 static void blake2s_compress(wmr_blake2s_t *s, const uint8_t block[WMR_BLAKE2S_BLOCK], bool last)
 {
     uint32_t m[16];
@@ -54,14 +54,15 @@ static void blake2s_compress(wmr_blake2s_t *s, const uint8_t block[WMR_BLAKE2S_B
     for (unsigned r = 0u; r < 10u; r++) {
         const uint8_t *sg = blake2s_sigma[r];
         for (unsigned g = 0u; g < 8u; g++) {
-            const unsigned lane = blake2s_lanes[g];
-            const unsigned a = lane >> 12, b = (lane >> 8) & 15u, c = (lane >> 4) & 15u,
-                           d = lane & 15u;
-            v[a] = v[a] + v[b] + m[sg[2u * g]];
+            const unsigned i = g & 3u, diag = g >> 2;
+            const unsigned a = i, b = 4u + ((i + diag) & 3u), c = 8u + ((i + 2u * diag) & 3u),
+                           d = 12u + ((i + 3u * diag) & 3u);
+            const unsigned pair = sg[g];
+            v[a] = v[a] + v[b] + m[pair & 15u];
             v[d] = rotr32(v[d] ^ v[a], 16u);
             v[c] = v[c] + v[d];
             v[b] = rotr32(v[b] ^ v[c], 12u);
-            v[a] = v[a] + v[b] + m[sg[2u * g + 1u]];
+            v[a] = v[a] + v[b] + m[pair >> 4];
             v[d] = rotr32(v[d] ^ v[a], 8u);
             v[c] = v[c] + v[d];
             v[b] = rotr32(v[b] ^ v[c], 7u);

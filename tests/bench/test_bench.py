@@ -35,6 +35,7 @@ EXPECTED_ROWS = [
     ("6", "training time"), ("6", "export time, `host-tool export --bits 8`"),
     ("6", "export time, `host-tool export --bits 16`"),
     ("7", "signed VELOCITY_CMD verified"), ("7", "forged VELOCITY_CMD refused"), ("7", "MAC and verifier code"),
+    ("2", "without the signed link"), ("7", "the signed link in the robot image"),
 ]
 
 
@@ -42,7 +43,7 @@ EXPECTED_ROWS = [
 def quick_bench() -> dict:  # type: ignore[type-arg]
     env = dict(os.environ, PYTHONPATH=str(ROOT / "host"))
     proc = subprocess.run([sys.executable, "-m", "wmrfil", "bench", "--quick", "--json"], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=900)  # the traced tick: minutes when loaded
     assert proc.returncode == 0, proc.stderr[-2000:]
     return json.loads(proc.stdout)
 

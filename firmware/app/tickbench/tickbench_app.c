@@ -101,16 +101,18 @@ typedef struct {
     uint32_t wire_bytes;
 } bench_totals_t;
 
-/* Markers for the profile's trace: a control tick runs between them (empty, never inlined). */
+/* Markers for the profile's trace: a control tick runs between them (never inlined; their bodies
+ * differ, so link-time optimisation cannot fold them into one function, whose one name the trace
+ * would see at both ends). */
 void tickbench_tick_begin(void);
 void tickbench_tick_end(void);
-__attribute__((noinline)) void tickbench_tick_begin(void)
+__attribute__((noinline, noipa)) void tickbench_tick_begin(void)
 {
     __asm__ volatile("");
 }
-__attribute__((noinline)) void tickbench_tick_end(void)
+__attribute__((noinline, noipa)) void tickbench_tick_end(void)
 {
-    __asm__ volatile("");
+    __asm__ volatile("nop");
 }
 
 static void bench_run(wmr_app_t *app, bench_totals_t *tot)
@@ -149,19 +151,20 @@ static void bench_run(wmr_app_t *app, bench_totals_t *tot)
             host_frame(app, &beat, (uint8_t)b, &sink); /* the host's 5 Hz heartbeat */
         }
         const uint64_t time_us = (uint64_t)b * (1000000u / (uint32_t)WMR_PD_RATE_HZ);
+        const uint32_t begin = hal_cycles();
 #ifdef TICKBENCH_PROFILE
+        /* inside the two SysTick reads: the traced tick is the app's, not the bench's clock reads */
         if (control) {
             tickbench_tick_begin();
         }
 #endif
-        const uint32_t begin = hal_cycles();
         const wmr_duties_t d = wmr_app_base_tick(app, time_us, counts_left, counts_right, &sink);
-        const uint32_t cost = hal_cycles() - begin;
 #ifdef TICKBENCH_PROFILE
         if (control) {
             tickbench_tick_end();
         }
 #endif
+        const uint32_t cost = hal_cycles() - begin;
         hal_watchdog_kick();
         tot->checksum += d.left + d.right;
         turn_wheel(&counts_left, &fraction_left, app->wheel_targets.left, dt, cpr);

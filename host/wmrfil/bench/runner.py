@@ -19,6 +19,7 @@ FIL_AIM = 1000.0           # native lockstep speed-up over real time (issue 16)
 FIL_QEMU_AIM = 50.0        # QEMU lockstep speed-up (issue 16)
 SIM_AIMS = {"kinematic": 1e7, "dynamic": 3e6}  # robot-steps/s on two cores (issue 16)
 FLASH_LIMIT, RAM_LIMIT = 30720, 8192   # firmware/config.mk, APP=control (issue 15's flash, issue 14's RAM)
+UNSIGNED_FLASH_LIMIT = 28_672          # firmware/config.mk, APP=control SIGNED_LINK=0 (issue 14)
 FLASH_AIM, RAM_AIM = 28_672, 8_192     # APP=control HIL=0 (issue 14)
 HIL_FLASH_AIM = 32_768                 # APP=control HIL=1 (issue 14)
 
@@ -49,7 +50,7 @@ SIGNING_FLASH_ALLOWANCE = 2_048  # issue 15: the signed image may exceed issue 1
 
 
 def _signing_rows(table: BenchTable, cost: SignCost, image: SignedImage | None = None,
-                  image_flash: int = 0) -> None:
+                  image_flash: int = 0, unsigned_flash: int = 0) -> None:
     ins, ns = cost.instructions, cost.native_ns
     share = SIGNED_HZ * ins["verify_cmd"] / 168e6
     table.add(Figure("7", "signed VELOCITY_CMD verified (BLAKE2s tag + freshness), QEMU -icount", round(ins["verify_cmd"]),
@@ -67,9 +68,11 @@ def _signing_rows(table: BenchTable, cost: SignCost, image: SignedImage | None =
                      f"{cost.accepted} real frames accepted, {cost.refused} forged or replayed refused"))
     if image is not None:
         aim = FLASH_AIM + SIGNING_FLASH_ALLOWANCE
-        table.add(Figure("7", "the signed link in the robot image (crypto/, app/control/link_gate, its messages' codec)",
-                         image.total, "B flash", f"<= {SIGNING_FLASH_ALLOWANCE:,}", image.total <= SIGNING_FLASH_ALLOWANCE,
-                         f"MAC and gate {image.crypto:,}, the app's calls {image.gate:,}, codec {image.codec:,}"))
+        link = image_flash - unsigned_flash
+        table.add(Figure("7", "the signed link in the robot image: the signed image minus the SIGNED_LINK=0 one",
+                         link, "B flash", f"<= {SIGNING_FLASH_ALLOWANCE:,}", 0 < link <= SIGNING_FLASH_ALLOWANCE,
+                         f"{image_flash:,} - {unsigned_flash:,}; by symbol (LTO inlines the rest): crypto/ "
+                         f"{image.crypto:,}, link_gate.c {image.gate:,}, its messages' codec {image.codec:,}"))
         table.add(Figure("7", "signed robot image flash (APP=control, HIL=0; the row-2 image)", image_flash, "B",
                          f"<= {aim:,}", image_flash <= aim, f"issue 14's {FLASH_AIM:,} + issue 15's {SIGNING_FLASH_ALLOWANCE:,}"))
 
@@ -140,6 +143,10 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     hil_size = measure_size(fw, hil=True)
     table.add(Figure("2", "STM32 HIL image flash (APP=control, HIL=1)", hil_size.flash, "B", f"<= {HIL_FLASH_AIM:,}",
                      hil_size.flash <= HIL_FLASH_AIM, f"RAM {hil_size.ram:,} B"))
+    unsigned = measure_size(fw, signed=False)
+    table.add(Figure("2", "STM32 image flash without the signed link (APP=control, HIL=0, SIGNED_LINK=0)",
+                     unsigned.flash, "B", f"<= {FLASH_AIM:,}", unsigned.flash <= FLASH_AIM,
+                     f"the build's gate: {UNSIGNED_FLASH_LIMIT:,}; RAM {unsigned.ram:,} B"))
     for name, n in size.sections.items():
         table.add(Figure("2", f"section {name}", n, "B"))
     for group, use in sorted(size.by_group().items(), key=lambda kv: -kv[1]["flash"] - kv[1]["ram"]):
@@ -200,6 +207,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     table.add(Figure("6", "export time, `host-tool export --bits 16`", export16_s, "s", note="whole command"))
     say("7/7 signed link: signbench image, QEMU -icount and native")
     with tempfile.TemporaryDirectory(prefix="wmr-bench-") as tmp:
-        _signing_rows(table, measure_signing(fw, Path(tmp)), signed_image(fw, size.modules), size.flash)
+        _signing_rows(table, measure_signing(fw, Path(tmp)), signed_image(fw, size.modules), size.flash,
+                      unsigned.flash)
     table.elapsed_s = time.perf_counter() - start
     return table

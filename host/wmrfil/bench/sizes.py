@@ -34,10 +34,11 @@ class ImageSize:
         return groups
 
 
-def measure_size(fw: Path, hil: bool = False) -> ImageSize:
-    """The control image's sizes (APP=control; `hil`: the HIL=1 image, build/stm32f4-hil)."""
-    proc = subprocess.run(["make", "-s", "-C", str(fw), "size-report", "JSON=1", f"HIL={int(hil)}"],
-                          capture_output=True, text=True)
+def measure_size(fw: Path, hil: bool = False, signed: bool = True) -> ImageSize:
+    """The control image's sizes (APP=control; `hil`: the HIL=1 image, build/stm32f4-hil; not
+    `signed`: the SIGNED_LINK=0 image, build/stm32f4[-hil]-unsigned)."""
+    proc = subprocess.run(["make", "-s", "-C", str(fw), "size-report", "JSON=1", f"HIL={int(hil)}",
+                           f"SIGNED_LINK={int(signed)}"], capture_output=True, text=True)
     if proc.returncode != 0:
         raise BenchError(f"make size-report failed: {(proc.stderr or proc.stdout).strip()[-300:]}")
     start = proc.stdout.find("{")
@@ -48,7 +49,8 @@ def measure_size(fw: Path, hil: bool = False) -> ImageSize:
     size_tool = shutil.which("arm-none-eabi-size")
     if size_tool is None:
         raise BenchError("arm-none-eabi-size is not installed (run tools/bootstrap)")
-    out = subprocess.run([size_tool, "-A", str(fw / "build" / ("stm32f4-hil" if hil else "stm32f4") / "wmr.elf")],
+    build = "stm32f4" + ("-hil" if hil else "") + ("" if signed else "-unsigned")
+    out = subprocess.run([size_tool, "-A", str(fw / "build" / build / "wmr.elf")],
                          capture_output=True, text=True, check=True).stdout
     sections = {}
     for line in out.splitlines():
