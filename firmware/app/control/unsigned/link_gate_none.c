@@ -1,7 +1,7 @@
 /* The link gate of a build without the signed link (SIGNED_LINK=0, config.mk; docs/firmware.md,
  * "Flash"): no MAC, no verifier, no key. Every unsigned frame from the link port goes to the app
  * as it would on a robot with no key set; a signed frame is dropped and counted (this build cannot
- * check it), LINK_STATUS and KEY_STATUS say there is no key, and KEY_SET is refused (UNSUPPORTED).
+ * check it), LINK_STATUS says there is no key (on either port), and KEY_SET is refused (UNSUPPORTED).
  * The same API as link_gate.c (link_gate.h), so app_main is the same in both builds; the stored
  * key block is kept as it was read, so the parameter record keeps it for a signed build. */
 #include <string.h>
@@ -33,29 +33,20 @@ void wmr_link_gate_init(wmr_link_gate_t *g, const wmr_key_block_t *stored, bool 
     g->key = *stored;
 }
 
-/* LINK_STATUS (link) or KEY_STATUS (debug port): no key, no counter; the drops of signed frames */
-static void send_no_key(const wmr_app_t *app, const wmr_frame_t *f, uint8_t reply_id,
-                        const wmr_app_sink_t *sink)
+/* LINK_STATUS (either port): no key, no counter; the drops of signed frames */
+static void send_no_key(const wmr_app_t *app, const wmr_frame_t *f, const wmr_app_sink_t *sink)
 {
-    wmr_msg_t q;
-    if (wmr_fw_decode(f->msg_id, f->payload, f->payload_len, &q) != 0) {
+    wmr_link_status_request_t q;
+    if (wmr_decode_link_status_request(f->payload, f->payload_len, &q) != 0) {
         nack(sink, f, WMR_ERROR_CODE_BAD_MESSAGE);
         return;
     }
     wmr_msg_t m;
-    m.msg_id = reply_id;
-    const uint32_t rejected = app != NULL ? app->link_rejected_total : 0u;
-    if (reply_id == WMR_MSG_LINK_STATUS) {
-        memset(&m.u.link_status, 0, sizeof m.u.link_status);
-        m.u.link_status.link_id = q.u.link_status_request.link_id;
-        m.u.link_status.key_state = (uint8_t)WMR_KEY_STATE_NONE;
-        m.u.link_status.rejected = rejected;
-    } else {
-        memset(&m.u.key_status, 0, sizeof m.u.key_status);
-        m.u.key_status.link_id = q.u.key_status_request.link_id;
-        m.u.key_status.key_state = (uint8_t)WMR_KEY_STATE_NONE;
-        m.u.key_status.rejected = rejected;
-    }
+    memset(&m.u.link_status, 0, sizeof m.u.link_status);
+    m.msg_id = WMR_MSG_LINK_STATUS;
+    m.u.link_status.link_id = q.link_id;
+    m.u.link_status.key_state = (uint8_t)WMR_KEY_STATE_NONE;
+    m.u.link_status.rejected = app != NULL ? app->link_rejected_total : 0u;
     send_msg(sink, &m);
 }
 
@@ -69,7 +60,7 @@ void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_fram
         return;
     }
     if (f->msg_id == WMR_MSG_LINK_STATUS_REQUEST) {
-        send_no_key(app, f, WMR_MSG_LINK_STATUS, sink);
+        send_no_key(app, f, sink);
         return;
     }
     wmr_app_handle_host_frame(app, f->msg_id, f->seq, f->payload, f->payload_len, true, sink);
@@ -79,10 +70,17 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
                                const wmr_app_sink_t *sink)
 {
     (void)g;
-    if (f->msg_id == WMR_MSG_KEY_STATUS_REQUEST) {
-        send_no_key(app, f, WMR_MSG_KEY_STATUS, sink);
+    if (f->msg_id == WMR_MSG_LINK_STATUS_REQUEST) {
+        send_no_key(app, f, sink);
     } else if (f->msg_id == WMR_MSG_KEY_SET) {
         nack(sink, f, WMR_ERROR_CODE_UNSUPPORTED);
     }
     return false; /* the key never changes here */
+}
+
+/* never called: the key never changes (app_main calls it after a KEY_SET that did) */
+void wmr_link_gate_key_stored(const wmr_frame_t *f, const wmr_app_sink_t *sink)
+{
+    (void)f;
+    (void)sink;
 }
