@@ -15,11 +15,11 @@ MEMORY
 }
 
 /* The stack: the worst case from -fstack-usage along the call graph, interrupts nested on top
- * (tools/stack_depth.py, run by `make stm32f4`, fails when it does not fit) is 3,008 B for the
- * control app (linked with LTO: the link gate, the frame handling and the record's buffers are
- * inlined into app_main and poll_link) and 2,696 B for the largest bench app (tickbench); 3,464 B
- * leaves the control app 456 B (15.2 %) for what the analysis cannot see (library leaf functions
- * counted as 0). tests/firmware/test_budget.py fails under 15 %. */
+ * (tools/stack_depth.py, run by `make stm32f4`, fails when it does not fit) was 3,008 B for the
+ * control app once it was linked with LTO (the link gate, the frame handling and the record's
+ * buffers inlined into app_main and poll_link), hence 3,464 B; it is 2,632 B now, 2,696 B for
+ * the largest bench app (tickbench): 768 B (28 %) left for what the analysis cannot see (library
+ * leaf functions counted as 0). tests/firmware/test_budget.py fails under 15 %. */
 STACK_SIZE = 3464;
 
 SECTIONS
