@@ -6,14 +6,15 @@ encoder odometry, then (every control period) the control step, then the sampled
 loop (wheels.pd_step) whose duties are held for the tick. The controller sees what the firmware
 sees: the odometry pose (x_h, y_h, psi), not the true state. The loop is vectorised over the
 batch with the same numpy references the C firmware is held to (wmrfil.wheels); each robot's
-physics is one MotorLevelPlant.
+physics is one MotorLevelPlant (or, for an identified eq.-12 robot, one Eq12Plant).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .disturbances import Disturbance
-from .fil.motor_plant import MotorLevelPlant, MotorPlantState
+from .fil.eq12_plant import make_plant
+from .fil.motor_plant import MotorPlantState
 from .model import PSI, STATE_SIZE, U, W, X, Y
 from .robots import Robot
 from .wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
@@ -24,7 +25,7 @@ class EmulatedPlant:
 
     def __init__(self, robot: Robot, disturbance: Disturbance, n: int, control_period: float) -> None:
         loop = robot.wheel_loop
-        if loop is None or robot.physical is None:
+        if loop is None or not robot.emulatable:
             robot.motor_robot()  # raises the robot file error that says why
         assert loop is not None
         self.robot = robot
@@ -35,7 +36,7 @@ class EmulatedPlant:
         a = robot.a
         params = robot.motor_robot()
         # h at the origin, heading +x: the firmware resets its odometry to the same pose at TRACK_START
-        self.plants = [MotorLevelPlant(params, disturbance, MotorPlantState(x=-a)) for _ in range(n)]
+        self.plants = [make_plant(params, disturbance, MotorPlantState(x=-a)) for _ in range(n)]
         self.geometry = WheelGeometry(robot.wheel_radius, robot.track)
         self.encoder = EncoderConfig(self.geometry, float(robot.counts_per_rev))
         self.gains = PDGains(loop.kff, loop.kp, loop.kd, self.base_period)

@@ -63,12 +63,21 @@ def test_bad_robot_files_exit_2_with_one_line_naming_the_key(tmp_path, capsys, e
     assert err.count("\n") == 1 and message in err and str(path) in err
 
 
-def test_unknown_robot_name_and_an_unemulatable_robot_exit_2(capsys):
+def test_unknown_robot_name_and_an_unemulatable_robot_exit_2(capsys, tmp_path):
     assert main(["sim", "circle", "--robot", "tank"]) == 2
     assert "unknown robot 'tank'" in capsys.readouterr().err
-    assert main(["track", "circle", "--robot", "pioneer3dx", "--quiet"]) == 2
+    # an identified set without a [wheel_loop] (the shipped ones have one: eq.-12-level emulation)
+    text = load_robot("pioneer3dx").source and (resources_text("pioneer3dx").split("[wheel_loop]")[0])
+    path = tmp_path / "bare.toml"
+    path.write_text(text.replace('name = "pioneer3dx"', 'name = "bare"'))
+    assert main(["track", "circle", "--robot", str(path), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()[-1]
-    assert "not emulated" in err and "pioneer3dx" in err
+    assert "not emulated" in err and "bare" in err
+
+
+def resources_text(name: str) -> str:
+    from importlib import resources
+    return (resources.files("wmrfil.robots") / f"{name}.toml").read_text()
 
 
 def test_robot_option_on_every_command_that_involves_a_robot():

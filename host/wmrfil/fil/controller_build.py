@@ -11,7 +11,9 @@ host has three names, as `host-tool sim` has them:
   as `host-tool export` does), its robot_params.h and proposed_options.h with the law hedge, the
   dead zone and the exact feed-forward; lx = ly from the robot's limits, set over the link
   (protocol lx, ly);
-* `kinematic`: the committed firmware's fixed-gain law.
+* `kinematic`: the committed firmware's fixed-gain law, with the robot's own baseline tuning set
+  over the link (kx, ky from models/ROBOT/baselines.json, lx = ly = 0.1: controllers.baseline_tuning,
+  what the simulator's and the sweep's kinematic baseline use), not the protocol's defaults.
 
 The folder lives under firmware/build/controllers/ROBOT/ (build output, not committed); a header
 is rewritten only when its text changes, so make rebuilds only then.
@@ -60,7 +62,10 @@ def firmware_build(controller: str, robot: Robot) -> FirmwareBuild:
     """The firmware and the link parameters of `controller` on `robot`; writes the improved
     controller's headers (seconds: the export quantises the network)."""
     if controller == "kinematic":
-        return FirmwareBuild(controller, wire_controller(controller))
+        from ..controllers import baseline_tuning
+        gains = baseline_tuning(robot.name)[0]
+        return FirmwareBuild(controller, wire_controller(controller),
+                             params={"kx": gains.kx, "ky": gains.ky, "lx": gains.lx, "ly": gains.ly})
     if controller == "proposed-paper":
         return FirmwareBuild(controller, "PROPOSED", params={"lx": SATURATION, "ly": SATURATION}, model=model_path())
     if controller != "proposed":

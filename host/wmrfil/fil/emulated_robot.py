@@ -21,7 +21,8 @@ from ..disturbances import Disturbance
 from .cpu_share import CpuShare
 from .hil import FdPort, HilError, Lockstep
 from .link_bridge import LinkBridge, wait_taken
-from .motor_plant import MotorLevelPlant, MotorPlantState, MotorRobotParams
+from .eq12_plant import Eq12RobotParams, make_plant
+from .motor_plant import MotorPlantState, MotorRobotParams
 from ..errors import WmrError
 from ..control_clock import ControlClock, expect_clock, reported_clock
 from ..resources import firmware_dir
@@ -126,7 +127,7 @@ class EmulatedRobot:
     target: str = "native"
     disturbance: Disturbance = field(default_factory=Disturbance)
     robot: Robot = field(default_factory=load_robot)
-    plant_params: MotorRobotParams | None = None  # default: the robot file's
+    plant_params: MotorRobotParams | Eq12RobotParams | None = None  # default: the robot file's
     pd_rate_hz: int | None = None  # default: the robot file's wheel_loop.rate_hz (at least the control rate)
     firmware_path: Path | None = None
     link_fd: int | None = None  # the firmware's link on this fd (one end of a pty pair the caller made)
@@ -212,7 +213,7 @@ class EmulatedRobot:
         # to the same pose on TRACK_START: docs/firmware-app.md)
         assert self.plant_params is not None and self.pd_rate_hz is not None
         a = self.plant_params.a
-        plant = MotorLevelPlant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
+        plant = make_plant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
         try:
             hil_fd = FIRMWARES[self.target](self)
             if self.share_cpu and self._proc is not None:

@@ -15,6 +15,7 @@ from typing import Callable
 
 from ..protocol import FrameDecoder, HilActuator, HilSensor, encode_frame
 from ..protocol.messages import HIL_SAMPLE_TIMEOUT_MS
+from .eq12_plant import Eq12Plant
 from .motor_plant import MotorLevelPlant
 from ..errors import WmrError
 
@@ -91,7 +92,7 @@ class TruthSample:
 @dataclass
 class Lockstep:
     port: FdPort
-    plant: MotorLevelPlant
+    plant: MotorLevelPlant | Eq12Plant
     base_period: float = 0.1
     answer_timeout: float = 5.0
     tick_count: int = 0

@@ -74,7 +74,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
 }
 # sections a file may leave out: an identified set has alpha but no motor; a physical robot
-# has motor + body + wheel loop and gets alpha from them (it may also carry an identified alpha)
+# has motor + body + wheel loop and gets alpha from them (it may also carry an identified alpha);
+# an identified set with a [wheel_loop] (and no body or motor) is emulated at eq.-12 level
+# (fil/eq12_plant.py: the duty is the setpoint of the robot's own speed loop, docs/emulator.md)
 OPTIONAL_SECTIONS = {"body", "motor", "wheel_loop", "dynamics", "encoder"}
 TOP_LEVEL = {"name": str, "description": str, "based_on": str}
 PHYSICAL = ("body", "motor", "wheel_loop")
@@ -99,7 +101,13 @@ class Robot:
 
     @property
     def emulatable(self) -> bool:
-        return self.physical is not None and self.wheel_loop is not None
+        return self.wheel_loop is not None and (self.physical is not None or self.identified_alpha is not None)
+
+    @property
+    def eq12_level(self) -> bool:
+        """Emulated at eq.-12 level: an identified alpha and a firmware wheel loop, no motor
+        (fil/eq12_plant.py, docs/emulator.md)."""
+        return self.physical is None and self.wheel_loop is not None and self.identified_alpha is not None
 
     def alpha(self, payload_kg: float = 0.0) -> tuple[float, ...]:
         """Eq. 12's alpha: the identified set when the file has one, else eq. 13 (generalised) from
@@ -112,7 +120,7 @@ class Robot:
         return tuple(float(v) for v in alpha_from_physical(self.physical.with_payload(payload_kg), self.wheel_loop))
 
     def derived_alpha(self) -> tuple[float, ...] | None:
-        if not self.emulatable:
+        if self.physical is None or self.wheel_loop is None:
             return None
         assert self.physical is not None and self.wheel_loop is not None
         return tuple(float(v) for v in alpha_from_physical(self.physical, self.wheel_loop))
@@ -123,22 +131,32 @@ class Robot:
                            track=self.track, limits=self.limits, name=name)
 
     def motor_robot(self):  # type: ignore[no-untyped-def]
-        """The emulator's plant parameters (fil/motor_plant.py MotorRobotParams)."""
+        """The emulator's plant parameters: fil/motor_plant.py MotorRobotParams for a robot with a
+        body and motors, fil/eq12_plant.py Eq12RobotParams for an identified eq.-12 set with a
+        [wheel_loop] (fil/eq12_plant.make_plant builds either)."""
         from ..fil.motor_plant import EncoderParams, MotorRobotParams
         if not self.emulatable:
-            raise RobotFileError(f"robot '{self.name}' ({self.source}) has no [body], [motor] and [wheel_loop]: "
+            raise RobotFileError(f"robot '{self.name}' ({self.source}) has no [wheel_loop] (and no [body], [motor]): "
                                  "it can be simulated (eq. 12) but not emulated")
         self.check_firmware_safe()
+        if self.eq12_level:
+            from ..fil.eq12_plant import Eq12RobotParams
+            assert self.wheel_loop is not None
+            return Eq12RobotParams(robot=self.params(), kff=self.wheel_loop.kff,
+                                   encoder=EncoderParams(self.counts_per_rev))
         assert self.physical is not None
         return MotorRobotParams(physical=self.physical, encoder=EncoderParams(self.counts_per_rev), a=self.a)
 
     def firmware_problems(self) -> list[str]:
         """Why the firmware must not run this robot: parameters outside protocol/wmr.toml's ranges,
         a wheel loop unstable when sampled at its rate on this robot's motors (robots/wheel_loop.py)."""
-        from .wheel_loop import firmware_envelope_problems, wheel_loop_problems
+        from .wheel_loop import eq12_wheel_loop_problems, firmware_envelope_problems, wheel_loop_problems
         problems = firmware_envelope_problems(self.firmware_params())
         if self.physical is not None and self.wheel_loop is not None:
             problems += wheel_loop_problems(self.physical, self.wheel_loop)
+        elif self.eq12_level:
+            assert self.wheel_loop is not None and self.identified_alpha is not None
+            problems += eq12_wheel_loop_problems(self.identified_alpha, self.wheel_loop)
         return problems
 
     def check_firmware_safe(self) -> None:
@@ -242,6 +260,9 @@ def parse_robot(text: str, source: str, fallback_name: str = "custom") -> Robot:
                 out[key] = _number(source, where, table[key], spec)
         values[section] = out
     present = [s for s in PHYSICAL if s in values]
+    eq12_level = present == ["wheel_loop"] and "dynamics" in values  # an identified set the firmware drives
+    if eq12_level:
+        present = []
     if present and len(present) != len(PHYSICAL):
         missing = [s for s in PHYSICAL if s not in values]
         raise RobotFileError(f"{source}: missing section [{missing[0]}] (a physical robot needs "
@@ -257,6 +278,11 @@ def parse_robot(text: str, source: str, fallback_name: str = "custom") -> Robot:
                                   tire_radius=geo.get("tire_radius", wheel_radius), track=track,  # type: ignore[arg-type]
                                   com_offset=geo.get("com_offset", 0.0), motor=MotorParams(**motor))  # type: ignore[arg-type]
         wheel_loop = WheelLoopGains(**loop)  # type: ignore[arg-type]
+    elif eq12_level:
+        wheel_loop = WheelLoopGains(**values["wheel_loop"])  # type: ignore[arg-type]
+        if not wheel_loop.kff > 0:
+            raise RobotFileError(f"{source}: wheel_loop.kff must be > 0 on an identified (eq.-12-level) robot: "
+                                 "the duty is the speed setpoint d / kff of the robot's own loop")
     limits = Limits(float(lim["u_max"]), float(lim["w_max"]),  # type: ignore[arg-type]
                     float(lim.get("du_max", 0.0)) or math.inf, float(lim.get("dw_max", 0.0)) or math.inf)  # type: ignore[arg-type]
     encoder = values.get("encoder", {})

@@ -80,3 +80,32 @@ def wheel_loop_problems(p: PhysicalParams, loop: WheelLoopGains) -> list[str]:
         return []
     return [f"sampled at {loop.rate_hz:g} Hz its wheel loop (kp {loop.kp:g}, kd {loop.kd:g}) is unstable "
             f"(spectral radius {', '.join(unstable)})"]
+
+
+def eq12_mode_time_constants(alpha: tuple[float, ...]) -> dict[str, float]:
+    """An identified eq.-12 robot's two first-order modes at rest (alpha3, alpha5 terms vanish
+    there): alpha1 u' = -alpha4 u + u_ref and alpha2 w' = -alpha6 w + w_ref, tau = alpha1 / alpha4
+    and alpha2 / alpha6 [s]."""
+    return {"translation": alpha[0] / alpha[3], "rotation": alpha[1] / alpha[5]}
+
+
+def eq12_loop_radii(alpha: tuple[float, ...], loop: WheelLoopGains) -> dict[str, float]:
+    """The firmware's sampled wheel loop around an eq.-12-level robot (fil/eq12_plant.py: the duty
+    d is the setpoint d / kff of the robot's own loop): per mode the wheel speed (sum or half
+    difference of the wheels) obeys tau omega' = -omega + d / (kff alpha_i), alpha4 or alpha6, the
+    same first-order mode as the motor's, so the same sampled test applies."""
+    out = {}
+    for (mode, tau), steady in zip(eq12_mode_time_constants(alpha).items(), (alpha[3], alpha[5])):
+        if not (tau > 0 and steady > 0):
+            out[mode] = math.inf  # a mode that does not decay: unstable at any gain
+            continue
+        out[mode] = sampled_radius(tau, 1.0 / (loop.kff * steady), loop.kp, loop.kd, 1.0 / loop.rate_hz)
+    return out
+
+
+def eq12_wheel_loop_problems(alpha: tuple[float, ...], loop: WheelLoopGains) -> list[str]:
+    unstable = [f"{rho:.2f} in {mode}" for mode, rho in eq12_loop_radii(alpha, loop).items() if rho >= 1.0]
+    if not unstable:
+        return []
+    return [f"sampled at {loop.rate_hz:g} Hz its wheel loop (kp {loop.kp:g}, kd {loop.kd:g}) around the identified "
+            f"eq.-12 robot is unstable (spectral radius {', '.join(unstable)})"]
