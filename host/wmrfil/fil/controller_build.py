@@ -10,7 +10,9 @@ host has three names, as `host-tool sim` has them:
   GAIN_HEADER_DIR = a folder holding the robot's own network (models/ROBOT/gain_mlp.onnx, exported
   as `host-tool export` does), its robot_params.h and proposed_options.h with the law hedge, the
   dead zone and the exact feed-forward; lx = ly from the robot's limits, set over the link
-  (protocol lx, ly);
+  (protocol lx, ly); the robot's MRAC tuning (models/ROBOT/mrac.json, controllers.improved_tuning:
+  K_lqr compiled in through the folder's mrac_constants.h, gamma over the link as mrac_gamma, the
+  dead zone in proposed_options.h);
 * `kinematic`: the committed firmware's fixed-gain law, with the robot's own baseline tuning set
   over the link (kx, ky from models/ROBOT/baselines.json, lx = ly = 0.1: controllers.baseline_tuning,
   what the simulator's and the sweep's kinematic baseline use), not the protocol's defaults.
@@ -23,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..controllers.mrac import MracGains
 from ..controllers.proposed import SATURATION, ProposedOptions, robot_model_path, saturation_from_limits
 from ..errors import InputError
 from ..resources import firmware_dir, model_path
@@ -44,6 +47,7 @@ class FirmwareBuild:
     params: dict[str, float] = field(default_factory=dict)  # set over the link before the track
     model: Path | None = None  # the network the build carries
     options: ProposedOptions | None = None  # the options compiled in (None: the paper's)
+    mrac: MracGains | None = None  # the MRAC design compiled in (None: the committed, MracGains())
 
     def twin_controller(self):  # type: ignore[no-untyped-def]
         """(network, options) the firmware's Python twin runs for this build (None, None: the committed)."""
@@ -53,9 +57,11 @@ class FirmwareBuild:
         return firmware_gain_model(self.header_dir / GAIN_HEADER, self.model), self.options
 
 
-def _write_if_changed(path: Path, text: str) -> None:
+def _write_if_changed(path: Path, text: str) -> bool:
     if not path.is_file() or path.read_text() != text:
         path.write_text(text)
+        return True
+    return False
 
 
 def firmware_build(controller: str, robot: Robot) -> FirmwareBuild:
@@ -70,9 +76,15 @@ def firmware_build(controller: str, robot: Robot) -> FirmwareBuild:
         return FirmwareBuild(controller, "PROPOSED", params={"lx": SATURATION, "ly": SATURATION}, model=model_path())
     if controller != "proposed":
         raise InputError(f"unknown controller '{controller}' (the firmware runs: {', '.join(FIRMWARE_CONTROLLERS)})")
-    from ..learn.export import GAIN_HEADER, OPTIONS_HEADER, proposed_options_header, render_gain_header
+    import shutil
+    from ..controllers import improved_tuning
+    from ..controllers.mrac import MracDesign
+    from ..learn.export import GAIN_HEADER, MRAC_HEADER, OPTIONS_HEADER, mrac_header, proposed_options_header, \
+        render_gain_header
+    from ..protocol.messages import CONTROL_PERIOD_S
     from ..robots.header import HEADER_NAME, render_robot_header
-    options = ProposedOptions()
+    mrac, dead_zone = improved_tuning(robot.name)
+    options = ProposedOptions(dead_zone_m=dead_zone)
     model = robot_model_path(robot.name)
     out = firmware_dir() / "build" / "controllers" / robot.name
     out.mkdir(parents=True, exist_ok=True)
@@ -81,5 +93,12 @@ def firmware_build(controller: str, robot: Robot) -> FirmwareBuild:
         options.law_hedge, options.dead_zone_m, options.exact_feedforward,
         f"host-tool (fil/controller_build.py, robot '{robot.name}')"))
     _write_if_changed(out / HEADER_NAME, render_robot_header(robot))
+    design = MracDesign.from_gains(mrac)
+    design.check_discrete_stability(CONTROL_PERIOD_S)
+    if _write_if_changed(out / MRAC_HEADER, mrac_header({**design.constants(CONTROL_PERIOD_S),
+                                                          "exact_feedforward": options.exact_feedforward})):
+        # a header that newly shadows generated/'s is not in the old objects' dependency lists
+        shutil.rmtree(out / "build", ignore_errors=True)
     lx = saturation_from_limits(robot.a, robot.limits, options.saturation_scale)
-    return FirmwareBuild(controller, "PROPOSED", out, {"lx": lx, "ly": lx}, model, options)
+    params = {"lx": lx, "ly": lx, "mrac_gamma": mrac.gamma_w}
+    return FirmwareBuild(controller, "PROPOSED", out, params, model, options, mrac)

@@ -279,8 +279,10 @@ class EmulatedRobot:
         link_fd = self._link_pty()
         hil_fd, theirs_fd = self._socket_pair()
         network, options = self.build.twin_controller() if self.build is not None else (None, None)
+        mrac = self.build.mrac if self.build is not None else None
         twin = PythonFirmware(link_fd=link_fd, hil_fd=theirs_fd, pd_rate_hz=self.pd_rate_hz, network=network,
-                              options=options, clock=self.clock)
+                              options=options, clock=self.clock,
+                              lqr_q=mrac.lqr_q if mrac is not None else None)
         self._thread = threading.Thread(target=twin.serve, args=(self._stop,), daemon=True)
         self._thread.start()
         return hil_fd

@@ -163,9 +163,10 @@ def track_reference(cfg: TrackStart, tau: float) -> tuple[float, float, float, f
 
 # ---- the application (wmr_app.c) ----------------------------------------------------------------
 
-def make_proposed(p: dict[str, float], network, options=None):  # type: ignore[no-untyped-def]
+def make_proposed(p: dict[str, float], network, options=None, lqr_q=None):  # type: ignore[no-untyped-def]
     """The Python controller that computes what the firmware's PROPOSED computes (docs/export.md):
-    `network` (the model as the committed header quantises it), the parameter table's MRAC settings."""
+    `network` (the model as the committed header quantises it), the parameter table's MRAC settings,
+    `lqr_q` the reference model the build compiled in (None: the committed MracGains())."""
     from ..controllers.mrac import MracGains
     from ..controllers.proposed import FixedGains, ProposedController
     inf = math.inf
@@ -173,7 +174,8 @@ def make_proposed(p: dict[str, float], network, options=None):  # type: ignore[n
     ctrl = ProposedController(
         p["a"], Limits(p["u_max"], p["w_max"], p["du_max"] or inf, p["dw_max"] or inf), gain_model=gains,
         mrac=MracGains(gamma_w=p["mrac_gamma"], gamma_r=p["mrac_gamma"], sigma=p["mrac_sigma"],
-                       modification=("off", "sigma", "projection")[int(p["mrac_mode"])]),
+                       modification=("off", "sigma", "projection")[int(p["mrac_mode"])],
+                       **({"lqr_q": lqr_q} if lqr_q is not None else {})),
         lx=p["lx"], ly=p["ly"], options=options)
     ctrl.reset(1)
     return ctrl
@@ -187,9 +189,10 @@ class FirmwareApp:
 
     def __init__(self, pd_rate_hz: int = 10, params: dict[str, float] | None = None, build_id: str = BUILD_ID,
                  watchdog_reset: bool = False, network=None, options=None,  # type: ignore[no-untyped-def]
-                 clock: ControlClock | None = None) -> None:
-        """network, options: a controller build's (fil/controller_build.py: the robot's network as its
-        header quantises it, the improved ProposedOptions); default the committed firmware's.
+                 clock: ControlClock | None = None, lqr_q=None) -> None:
+        """network, options, lqr_q: a controller build's (fil/controller_build.py: the robot's network as its
+        header quantises it, the improved ProposedOptions, its MRAC reference model); default the
+        committed firmware's.
         clock: the control period it is "built" with (the C's CONTROL_RATE_HZ; default the definition's)."""
         self.clock = clock or ControlClock.default()
         rate = self.clock.rate_hz
@@ -215,9 +218,10 @@ class FirmwareApp:
         from ..learn.export import firmware_gain_model
         self.network = network if network is not None else firmware_gain_model()
         self.options = options
+        self.lqr_q = lqr_q
         # and the first PROPOSED controller built now: its reference-model design imports
         # python-control, seconds on a loaded machine, which must not fall in a TRACK_START
-        make_proposed(self.params, self.network, self.options)
+        make_proposed(self.params, self.network, self.options, self.lqr_q)
         self.mode = Mode.IDLE
         self.sticky_faults = FaultFlags(0)
         self.report_faults = FaultFlags(0)
@@ -371,7 +375,7 @@ class FirmwareApp:
             self.params[spec.name] = float(msg.value)
             if self.proposed is not None:  # the C reads the table every step: rebuild, keep the MRAC's memory
                 memory = self.proposed.mrac
-                self.proposed = make_proposed(self.params, self.network, self.options)
+                self.proposed = make_proposed(self.params, self.network, self.options, self.lqr_q)
                 self.proposed.mrac = memory
             self.supervisor.set_timeout(int(self.params["cmd_timeout_ms"]))
             sink(self._param_value(msg.id))
@@ -386,7 +390,7 @@ class FirmwareApp:
         self.odometry = OdometryState.start(-self.params["a"], 0.0, 0.0, o.counts_left, o.counts_right)
         self.sticky_faults &= ~MOTION_CLEARS
         self.mode = Mode.TRACK
-        self.proposed = make_proposed(self.params, self.network, self.options) if msg.controller == Controller.PROPOSED else None
+        self.proposed = make_proposed(self.params, self.network, self.options, self.lqr_q) if msg.controller == Controller.PROPOSED else None
 
     # -- the control step ------------------------------------------------------------------
     def _track_command(self) -> tuple[float, float] | None:
@@ -578,8 +582,8 @@ class PythonFirmware:
 
     def __init__(self, link_fd: int, hil_fd: int, pd_rate_hz: int = 10, params: dict[str, float] | None = None,
                  build_id: str = BUILD_ID, watchdog_reset: bool = False, network=None,  # type: ignore[no-untyped-def]
-                 options=None, clock: ControlClock | None = None) -> None:
-        self.app = FirmwareApp(pd_rate_hz, params, build_id, watchdog_reset, network, options, clock)
+                 options=None, clock: ControlClock | None = None, lqr_q=None) -> None:
+        self.app = FirmwareApp(pd_rate_hz, params, build_id, watchdog_reset, network, options, clock, lqr_q)
         self.link_fd, self.hil_fd = link_fd, hil_fd
         self.link_decoder, self.hil_decoder = FrameDecoder(), FrameDecoder()
         self.link_out, self.hil_out = _FdOut(link_fd), _FdOut(hil_fd)

@@ -16,7 +16,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from ..controllers import CONTROLLER_NAMES
+from ..controllers import CONTROLLER_NAMES, SWEEP_CONTROLLER_NAMES
 from ..disturbances import PRESETS
 from ..errors import InputError
 from ..input_limits import read_text_file
@@ -243,7 +243,7 @@ def parse_spec(text: str, source: str = "spec", base_dir: Path | None = None) ->
     noise = tuple(float(r.number(s, "disturbances.noise_sigma", 0.0)) for s in noise_raw)
 
     ctrl = data.get("controllers", {})
-    controllers = r.names(ctrl.get("names", list(CONTROLLER_NAMES)), "controllers.names", CONTROLLER_NAMES,
+    controllers = r.names(ctrl.get("names", list(CONTROLLER_NAMES)), "controllers.names", SWEEP_CONTROLLER_NAMES,
                           "controller")
     if not controllers:
         raise r.fail("controllers.names", "empty list")
