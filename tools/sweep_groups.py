@@ -32,6 +32,17 @@ def main() -> None:
     controllers = (*baselines, *proposed)
     with args.results.open() as f:
         rows = [r for r in csv.DictReader(f) if r["controller"] in controllers]
+    medians, won_all = conditions_won(rows, proposed, controllers, False, np.random.default_rng(0))
+    print("conditions won, all paths, by disturbance (of the robots):")
+    for p in proposed:
+        by: dict[str, list[int]] = defaultdict(lambda: [0, 0])
+        for c in medians:
+            dist = c.condition.split(", ")[-1]
+            by[dist][0] += int(c.won[p])
+            by[dist][1] += 1
+        total = next(w for w in won_all if w.proposed == p)
+        print(f"  {p}: {total.won} of {total.conditions} ({total.low:.0%}-{total.high:.0%}); "
+              + "; ".join(f"{d} {a} of {b}" for d, (a, b) in sorted(by.items())))
     paper = [r for r in rows if r["path"] in PAPER]
     _, won = conditions_won(paper, proposed, controllers, False, np.random.default_rng(0))
     print("paper's four paths alone:")
