@@ -22,7 +22,7 @@ MRAC_FILE = "mrac.json"  # the improved controller's MRAC tuning per robot (tool
 # The ablation of the improved controller (docs/controller.md, examples/sweep/ablation.toml): each
 # name is `proposed` with one of its deviations from the paper turned back. Not in "all".
 ABLATIONS: dict[str, str] = {
-    "proposed-no-dead-zone": "dead zone 0 (adapt at any |e|)",
+    "proposed-no-dead-zone": "dead zone 0 (adapt at any error)",
     "proposed-no-law-hedge": "reference model not hedged by the law's tanh cut",
     "proposed-no-exact-ff": "Euler feed-forward of the reference model (the paper's)",
     "proposed-lx-paper": "lx = ly = 0.1 m/s (the paper's saturation), the robot's own network",
