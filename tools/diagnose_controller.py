@@ -62,8 +62,8 @@ def baseline(name: str) -> Factory:
 def saturated_fraction(r: Run, lx: float) -> float:
     """Share of control periods in which eq. 41's tanh is past its knee (k |e| > l on an axis)."""
     sim = r.sim
-    ex = sim.reference.x[:-1, None] - sim.measured[:, :, 0]
-    ey = sim.reference.y[:-1, None] - sim.measured[:, :, 1]
+    ex = sim.reference.x_ref[:-1, None] - sim.measured[:, :, 0]
+    ey = sim.reference.y_ref[:-1, None] - sim.measured[:, :, 1]
     kx, ky = sim.diagnostics["kx"], sim.diagnostics["ky"]
     return float(np.mean((np.abs(kx * ex) > lx) | (np.abs(ky * ey) > lx)))
 
@@ -90,8 +90,8 @@ def e1() -> None:
     for p in ("line", "circle", "step"):
         r = run("pioneer3dx", "none", p, proposed())
         d = r.sim.diagnostics
-        ex = r.sim.reference.x[:-1, None] - r.sim.measured[:, :, 0]
-        ey = r.sim.reference.y[:-1, None] - r.sim.measured[:, :, 1]
+        ex = r.sim.reference.x_ref[:-1, None] - r.sim.measured[:, :, 0]
+        ey = r.sim.reference.y_ref[:-1, None] - r.sim.measured[:, :, 1]
         sat = ((np.abs(d["kx"] * ex) > 0.1) | (np.abs(d["ky"] * ey) > 0.1))[:, 0]
         dbeta = np.abs(np.diff(d["beta_norm"][:, 0], prepend=0.0))
         share = dbeta[sat].sum() / max(dbeta.sum(), 1e-12)
@@ -121,7 +121,7 @@ def pid_correction(r: Run) -> np.ndarray:
     sim = r.sim
     u, w, psi = sim.commands[:, 0, 0], sim.commands[:, 0, 1], sim.states[:-1, 0, 2]
     vx, vy = u * np.cos(psi) - r.a * w * np.sin(psi), u * np.sin(psi) + r.a * w * np.cos(psi)
-    return np.hypot(vx - sim.reference.x_dot[:-1], vy - sim.reference.y_dot[:-1])
+    return np.hypot(vx - sim.reference.x_ref_dot[:-1], vy - sim.reference.y_ref_dot[:-1])
 
 
 def e3() -> None:

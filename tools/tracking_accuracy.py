@@ -57,8 +57,8 @@ def model_offset(ts: float, k: float, exact: bool, duration: float = 30.0) -> fl
     state = MracState.zeros(1)
     t = np.arange(int(round(duration / ts)) + 1) * ts
     ref = CIRCLE.sample(t)
-    h_d = np.stack([ref.x, ref.y], axis=-1)
-    r = np.stack([ref.x_dot, ref.y_dot], axis=-1)
+    h_d = np.stack([ref.x_ref, ref.y_ref], axis=-1)
+    r = np.stack([ref.x_ref_dot, ref.y_ref_dot], axis=-1)
     for i in range(len(t) - 1):  # after step i the model stands for t[i + 1]
         state.step(h_d[i:i + 1], h_d[i:i + 1], r[i:i + 1], np.zeros((1, 2)), design, ts, exact_feedforward=exact)
     offset = state.offset if exact else state.h_m - h_d[-1:]

@@ -42,8 +42,8 @@ static inline float wmr_wrap_angle(float a)
  * exponent bits. x is clamped to [-87, 87], where exp stays a normal float; a NaN gives exp(-87). */
 static inline float wmr_expf(float x)
 {
-    const float xc = (x > -87.0f) ? ((x < 87.0f) ? x : 87.0f) : -87.0f;
-    const float y = 1.44269504f * xc;
+    const float x_clamped = (x > -87.0f) ? ((x < 87.0f) ? x : 87.0f) : -87.0f;
+    const float y = 1.44269504f * x_clamped;
     const int32_t n = (int32_t)(y + ((y >= 0.0f) ? 0.5f : -0.5f)); /* nearest, |y - n| <= 0.5 */
     const float f = (y - (float)n) * 0.693147181f;                 /* f ln 2, in [-0.347, 0.347] */
     const float p = 1.0f + f * (1.0f + f * (0.5f + f * (1.66666672e-1f + f * (4.16666679e-2f +

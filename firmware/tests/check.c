@@ -36,3 +36,9 @@ int check_failures(void)
 {
     return failures;
 }
+
+int check_summary(const char *name)
+{
+    (void)printf("%s: %d checks, %d failed\n", name, checks, failures);
+    return failures == 0 ? 0 : 1;
+}

@@ -1,5 +1,6 @@
 /* A tiny assertion harness: CHECK* record a failure with its place and carry on, so one run
- * shows every broken property. check.c keeps the tally; run_tests.c prints it and exits non-zero on a failure. */
+ * shows every broken property. check.c keeps the tally; each test program's main ends in
+ * check_summary (non-zero on a failure). */
 #ifndef CHECK_H
 #define CHECK_H
 
@@ -12,6 +13,9 @@ void check_near_record(double got, double want, double tol, const char *file, in
 /* Checks so far and how many failed (check.c). */
 int check_count(void);
 int check_failures(void);
+
+/* Print the tally, "NAME: N checks, F failed", and return the exit status: 0 when none failed. */
+int check_summary(const char *name);
 
 #define CHECK(cond) check_record((cond), __FILE__, __LINE__, #cond)
 #define CHECK_NEAR(got, want, tol) \

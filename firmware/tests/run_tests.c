@@ -26,6 +26,5 @@ int main(void)
         (void)printf("%-10s %4d checks, %d failed\n", suites[i].name, check_count() - checks_before,
                      check_failures() - before);
     }
-    (void)printf("core unit tests: %d checks, %d failed\n", check_count(), check_failures());
-    return check_failures() == 0 ? 0 : 1;
+    return check_summary("core unit tests");
 }

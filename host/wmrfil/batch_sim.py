@@ -114,12 +114,12 @@ def run_batch(controller: Controller, reference: Reference, plant: BatchPlant, l
     for k in range(steps):
         if states is not None:
             states[k] = state.T
-        rx, ry = reference.x[k], reference.y[k]
+        rx, ry = reference.x_ref[k], reference.y_ref[k]
         error[k] = np.hypot(rx - x, ry - y)
         # the controller gets copies it may keep
         mx, my = (x.copy(), y.copy()) if noise is None else (x + noise[k, :, 0], y + noise[k, :, 1])
-        ref_k = Reference(t[k], rx, ry, reference.x_dot[k], reference.y_dot[k], reference.x_ddot[k],
-                          reference.y_ddot[k])
+        ref_k = Reference(t[k], rx, ry, reference.x_ref_dot[k], reference.y_ref_dot[k], reference.x_ref_ddot[k],
+                          reference.y_ref_ddot[k])
         cmd = controller.step(float(t[k]), Observation(mx, my, psi.copy(), u.copy(), w.copy()), ref_k, ts)
         command[0], command[1] = limit_command(cmd.u, cmd.w, command[0], command[1], limits, ts)
         effort += (np.abs(command[0]) + np.abs(command[1])) * ts
@@ -129,7 +129,7 @@ def run_batch(controller: Controller, reference: Reference, plant: BatchPlant, l
             advance_dynamic(state, command, plant.alpha, plant.params, float(t[k]), ts, substeps)
     if states is not None:
         states[steps] = state.T
-    error[steps] = np.hypot(reference.x[steps] - x, reference.y[steps] - y)
+    error[steps] = np.hypot(reference.x_ref[steps] - x, reference.y_ref[steps] - y)
     return BatchResult(t, error, effort, states, ts)
 
 

@@ -123,7 +123,8 @@ def _add_scenario_args(p: argparse.ArgumentParser, disturbance: str) -> None:
                         "emulator's motor-level robot with the firmware's odometry and wheel loop")
     p.add_argument("--disturbance", default=disturbance,
                    help="none, paper, kinematic, dynamic, slip, payload, sand; join with '+' (default %(default)s)")
-    p.add_argument("--noise", type=noise_m, default=None, help="sigma of Gaussian noise on measured x, y [m]")
+    p.add_argument("--noise", type=noise_m, default=None,
+                   help="sigma of Gaussian noise on the measured point h (x_h, y_h) [m]")
     _add_robot_arg(p)
     p.add_argument("--duration", type=duration_s, default=None, help="seconds (default: the path's own)")
     p.add_argument("--seed", type=seed_int, default=0)
@@ -242,8 +243,9 @@ def _track_progress(display: Any, a: float) -> Callable[[Any, float], None]:
         if (tm.time_ms // 100) % 5 and fraction < 1.0:  # twice a robot second is enough to watch
             return
         x_h, y_h = tm.x_c + a * math.cos(tm.psi), tm.y_c + a * math.sin(tm.psi)
-        display.show("track", fraction, f"t {tm.time_ms / 1000:6.1f} s  h ({x_h:6.2f}, {y_h:6.2f})  "
-                                        f"ref ({tm.x_ref:6.2f}, {tm.y_ref:6.2f})  u {tm.u_cmd:5.2f}  w {tm.w_cmd:5.2f}")
+        display.show("track", fraction, f"t {tm.time_ms / 1000:6.1f} s  x_h {x_h:6.2f} y_h {y_h:6.2f}  "
+                                        f"x_ref {tm.x_ref:6.2f} y_ref {tm.y_ref:6.2f}  "
+                                        f"u_cmd {tm.u_cmd:5.2f} w_cmd {tm.w_cmd:5.2f}")
     return show
 
 
@@ -468,7 +470,7 @@ def cmd_emulate(args: argparse.Namespace) -> int:
         print(f"emulated robot '{robot_file.name}' ({args.emulator} firmware) on {robot.link_path}  "
               f"({signed}; speed x{args.speed:g}; Ctrl-C stops)", flush=True)
         robot.pace(args.speed)
-        t_end = time.monotonic() + args.for_seconds if args.for_seconds else None
+        t_end = time.monotonic() + args.duration if args.duration else None
         while robot.error is None and (t_end is None or time.monotonic() < t_end):
             time.sleep(0.1)
         if robot.error is not None:
@@ -481,12 +483,15 @@ def cmd_emulate(args: argparse.Namespace) -> int:
 
 
 def _write_truth(robot, path: str) -> None:  # type: ignore[no-untyped-def]
-    import csv
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t", "x", "y", "psi", "duty_left", "duty_right"])
-        for s in (robot.lockstep.truth if robot.lockstep else []):
-            w.writerow([f"{s.t:.4f}", s.x, s.y, s.psi, s.duty_left, s.duty_right])
+    """The plant's true axle pose and the duties, every tick, as a run log (logs.py: CSV or MCAP)."""
+    import numpy as np
+
+    from .logs import Column, RunLog, write_log
+    truth = robot.lockstep.truth if robot.lockstep else []
+    col = lambda name, unit, get: Column(name, unit, np.array([get(s) for s in truth], dtype=float))  # noqa: E731
+    write_log(RunLog((col("t", "s", lambda s: s.t), col("x_c", "m", lambda s: s.x_c), col("y_c", "m", lambda s: s.y_c),
+                      col("psi", "rad", lambda s: s.psi), col("duty_left", "1", lambda s: s.duty_left),
+                      col("duty_right", "1", lambda s: s.duty_right))), path)
 
 
 def cmd_flash(args: argparse.Namespace) -> int:
@@ -734,8 +739,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_control_rate_arg(p, "the firmware is built at it")
     _add_robot_arg(p)
     p.add_argument("--disturbance", default="none")
-    p.add_argument("--for", dest="for_seconds", type=duration_s, default=None, help="stop after this many seconds")
-    p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true pose and the duties, every tick")
+    p.add_argument("--duration", type=duration_s, default=None,
+                   help="stop after this many seconds, wall clock (default: until Ctrl-C)")
+    p.add_argument("--for", dest="duration", type=duration_s, action=_DeprecatedAlias, use_instead="--duration")
+    p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true axle pose and the duties, every tick "
+                   "(a run log: t, x_c, y_c, psi, duty_left, duty_right; FILE.mcap for MCAP)")
     p.add_argument("--link", metavar="fd:N", help="use this inherited descriptor (e.g. a pty master) as the link")
     p.add_argument("--key", metavar="FILE", help="provision this link key at start: the robot then acts only on "
                                                  "commands signed with it")
@@ -744,11 +752,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("identify", help="system identification: run an excitation and log it, fit eq. 12's alpha")
     p.add_argument("action", choices=["run", "fit"])
     p.add_argument("fit_log", nargs="?", metavar="LOG", help="for fit: the log identify run wrote (.csv or .mcap)")
-    p.add_argument("--port", help="run: serial device or pyserial URL; without it the emulated robot")
-    p.add_argument("--baud", type=int, default=115200)
-    p.add_argument("--emulator", choices=["native", "qemu", "python"], default="native")
-    _add_robot_arg(p)
-    p.add_argument("--duration", type=positive, default=60.0, help="run: seconds of excitation (default 60)")
+    _add_port_args(p)
+    p.add_argument("--duration", type=duration_s, default=60.0, help="run: seconds of excitation (default 60)")
     p.add_argument("--radius", type=positive, default=2.0, help="run: stop if the robot leaves this circle [m]")
     p.add_argument("--seed", type=seed_int, default=0)
     p.add_argument("--noise", type=non_negative, default=0.0,
@@ -821,8 +826,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("listen", help="print (or log) the robot's telemetry without commanding it")
     _add_port_args(p)
-    p.add_argument("--for", dest="for_seconds", type=duration_s, default=None,
+    p.add_argument("--duration", type=duration_s, default=None,
                    help="stop after this many robot seconds (default: until Ctrl-C; 5 s on an emulated robot)")
+    p.add_argument("--for", dest="duration", type=duration_s, action=_DeprecatedAlias, use_instead="--duration")
     p.add_argument("--log", metavar="FILE.csv|FILE.mcap", help="write the telemetry here (run log) instead of printing it")
     p.add_argument("--key", metavar="FILE", help="the robot's link key: listen sends no command, but an emulated "
                                                  "robot gets it provisioned, and a real one is checked to have one")
@@ -853,7 +859,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 def cmd_listen(args: argparse.Namespace) -> int:
     from .info import listen
     from .params import get_param
-    seconds = args.for_seconds if args.for_seconds is not None else (None if args.port else 5.0)
+    seconds = args.duration if args.duration is not None else (None if args.port else 5.0)
     with _robot_link(args) as (link, tick):
         a = get_param(link, "a").value if args.log else 0.0  # the point h of the log
         count = listen(link, tick, seconds, args.log, lambda line: print(line, flush=True), a)

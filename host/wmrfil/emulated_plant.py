@@ -4,7 +4,7 @@ The emulator's motor-level plant (fil/motor_plant.py, the very class `host-tool 
 what the firmware does around it, in the firmware's order (docs/firmware-app.md): per base tick,
 encoder odometry, then (every control period) the control step, then the sampled per-wheel
 loop (wheels.pd_step) whose duties are held for the tick. The controller sees what the firmware
-sees: the odometry pose (x_h, y_h, psi), not the true state. The loop is vectorised over the
+sees: the odometry's point h and heading (x_h, y_h, psi), not the true state. The loop is vectorised over the
 batch with the same numpy references the C firmware is held to (wmrfil.wheels); each robot's
 physics is one MotorLevelPlant (or, for an identified eq.-12 robot, one Eq12Plant).
 """
@@ -15,7 +15,7 @@ import numpy as np
 from .disturbances import Disturbance
 from .fil.eq12_plant import make_plant
 from .fil.motor_plant import MotorPlantState
-from .model import PSI, STATE_SIZE, U, W, X, Y
+from .model import PSI, STATE_SIZE, U, W, X_H, Y_H
 from .robots import Robot
 from .wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
@@ -27,7 +27,8 @@ class EmulatedPlant:
         loop = robot.wheel_loop
         if loop is None or not robot.emulatable:
             robot.motor_robot()  # raises the robot file error that says why
-        assert loop is not None
+        if loop is None:
+            raise RuntimeError("invariant broken: loop is None")
         self.robot = robot
         self.ticks = int(round(control_period * loop.rate_hz))
         if self.ticks < 1 or abs(self.ticks / loop.rate_hz - control_period) > 1e-9:
@@ -36,7 +37,7 @@ class EmulatedPlant:
         a = robot.a
         params = robot.motor_robot()
         # h at the origin, heading +x: the firmware resets its odometry to the same pose at TRACK_START
-        self.plants = [make_plant(params, disturbance, MotorPlantState(x=-a)) for _ in range(n)]
+        self.plants = [make_plant(params, disturbance, MotorPlantState(x_c=-a)) for _ in range(n)]
         self.geometry = WheelGeometry(robot.wheel_radius, robot.track)
         self.encoder = EncoderConfig(self.geometry, float(robot.counts_per_rev))
         self.gains = PDGains(loop.kff, loop.kp, loop.kd, self.base_period)
@@ -59,7 +60,7 @@ class EmulatedPlant:
         out = np.empty((len(self.plants), STATE_SIZE))
         for i, p in enumerate(self.plants):
             st = p.state
-            out[i, X], out[i, Y] = p.point_h()
+            out[i, X_H], out[i, Y_H] = p.point_h()
             out[i, PSI], out[i, U], out[i, W] = st.psi, st.u, st.w
         return out
 

@@ -10,7 +10,7 @@ from .controllers import make_controller
 from .disturbances import Disturbance
 from .logs import Column, RunLog, write_log as write_run_log
 from .metrics import TrackingMetrics, step_response, tracking_metrics
-from .model import PSI, U, W, X, Y, PlantKind, RobotParams
+from .model import PSI, U, W, X_H, Y_H, PlantKind, RobotParams
 from .robots import DEFAULT_ROBOT, Robot, load_robot
 from .sim import SimConfig, SimResult, simulate
 from .trajectories import Step, Trajectory
@@ -54,7 +54,7 @@ def evaluate(sim: SimResult, trajectory: Trajectory) -> TrackingMetrics:
     if isinstance(trajectory, Step):
         levels, times = trajectory.levels, trajectory.times
         ends = (*times[1:], float(sim.t[-1]) + sim.control_period)
-        y = sim.states[:, 0, Y]
+        y = sim.states[:, 0, Y_H]
         m.steps.extend(step_response(sim.t, y, t0, t1, levels[i], levels[i + 1])
                        for i, (t0, t1) in enumerate(zip(times, ends)) if t0 < sim.t[-1])
     return m
@@ -78,8 +78,9 @@ def sim_log(result: CaseResult) -> RunLog:
     sim = result.sim
     k = slice(0, len(sim.t) - 1)
     s = sim.states[k, 0]
-    cols = [Column("t", "s", sim.t[k]), Column("x_ref", "m", sim.reference.x[k]), Column("y_ref", "m", sim.reference.y[k]),
-            Column("x_h", "m", s[:, X]), Column("y_h", "m", s[:, Y]), Column("psi", "rad", s[:, PSI]),
+    cols = [Column("t", "s", sim.t[k]), Column("x_ref", "m", sim.reference.x_ref[k]),
+            Column("y_ref", "m", sim.reference.y_ref[k]),
+            Column("x_h", "m", s[:, X_H]), Column("y_h", "m", s[:, Y_H]), Column("psi", "rad", s[:, PSI]),
             Column("u", "m/s", s[:, U]), Column("w", "rad/s", s[:, W]),
             Column("x_h_meas", "m", sim.measured[k, 0, 0]), Column("y_h_meas", "m", sim.measured[k, 0, 1]),
             Column("u_cmd", "m/s", sim.commands[k, 0, 0]), Column("w_cmd", "rad/s", sim.commands[k, 0, 1]),

@@ -257,7 +257,8 @@ def flash_serial(image: Path, port: str | None, baud: int = 115200, board: str =
     """Check the image and the chip, then write, verify and start it with stm32flash (on_start
     is told its command line once the chip is known to be the board's)."""
     plan = plan_flash(image, "serial", port, baud, resume=True)
-    assert port is not None
+    if port is None:
+        raise RuntimeError("invariant broken: port is None")
     if shutil.which("stm32flash") is None:
         raise FlashError(f"stm32flash is not installed: {INSTALL_HINT['stm32flash']}")
     check_chip(probe_chip(port, baud), board)

@@ -84,9 +84,9 @@ def robot_info(link: Link, tick: Tick = None) -> RobotInfo:
 
 def telemetry_line(tm: Telemetry) -> str:
     faults = [f.name for f in FaultFlags if tm.fault_flags & f] or ["none"]
-    return (f"t {tm.time_ms / 1000:8.1f} s  {Mode(tm.mode).name:<6} axle ({tm.x_c:7.3f}, {tm.y_c:7.3f}, {tm.psi:6.3f})  "
-            f"cmd u {tm.u_cmd:6.3f} w {tm.w_cmd:6.3f}  wheels {tm.wheel_l:6.2f} {tm.wheel_r:6.2f} rad/s  "
-            f"faults {','.join(faults)}")
+    return (f"t {tm.time_ms / 1000:8.1f} s  {Mode(tm.mode).name:<6} x_c {tm.x_c:7.3f} y_c {tm.y_c:7.3f} "
+            f"psi {tm.psi:6.3f}  u_cmd {tm.u_cmd:6.3f} w_cmd {tm.w_cmd:6.3f}  "
+            f"wheel_l {tm.wheel_l:6.2f} wheel_r {tm.wheel_r:6.2f} rad/s  faults {','.join(faults)}")
 
 
 def listen(link: Link, tick: Tick, seconds: float | None, log: str | Path | None,

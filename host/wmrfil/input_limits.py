@@ -9,8 +9,8 @@ from .errors import InputError
 from .fil.hil import HIL_SAMPLE_TIMEOUT_S
 from .protocol.messages import CONTROL_PERIOD_S
 
-MIN_DURATION_S = 0.1      # one control period: the shortest run that produces a sample
-MAX_DURATION_S = 3600.0   # one hour of robot time (sim, track, emulate --for, a CSV path's end)
+MIN_DURATION_S = CONTROL_PERIOD_S  # one control period: the shortest run that produces a sample
+MAX_DURATION_S = 3600.0   # one hour of robot time (sim, track, identify, listen, emulate --duration, a CSV path's end)
 MAX_NOISE_M = 10.0        # measurement noise sigma: beyond the size of any arena, metrics mean nothing
 MAX_PATH_COORD_M = 1.0e4  # CSV path coordinates
 MAX_PATH_SPEED = 100.0    # m/s between two CSV rows (the firmware's commands stop at 20 m/s)

@@ -8,7 +8,7 @@ machine code next to this file (docs/sweep.md says why numba).
 
 Arrays are (rows, n) float64 with the robots along the last axis, one array per kind of data (so
 the compiler has few pointers to check for overlap before it vectorises the robot loop):
-state (5, n) [x_h, y_h, psi, u, w], updated in place; command (2, n) [u_ref, w_ref]; params (6, n)
+state (5, n) [x_h, y_h, psi, u, w], updated in place; command (2, n) [u_cmd, w_cmd]; params (6, n)
 with the rows below; alpha (6, n).
 """
 from __future__ import annotations

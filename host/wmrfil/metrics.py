@@ -1,6 +1,6 @@
 """Tracking metrics (paper eq. 42-43, table 3-4); docs/metrics.md defines each one exactly.
 
-The error is the distance d_e = |(x_r - x_h, y_r - y_h)| of section IV.D, sampled at the control
+The error is the distance d_e = |(x_ref - x_h, y_ref - y_h)| of section IV.D, sampled at the control
 instants t_k = k Ts; integrals are rectangle sums over those samples.
 """
 from __future__ import annotations
@@ -50,7 +50,7 @@ def integral_errors(error: np.ndarray, dt: float) -> tuple[float, float, float]:
 
 
 def control_effort(commands: np.ndarray, dt: float) -> float:
-    """Total control effort: sum over samples of (|u_ref| [m/s] + |w_ref| [rad/s]) dt."""
+    """Total control effort: sum over samples of (|u_cmd| [m/s] + |w_cmd| [rad/s]) dt."""
     return float(np.abs(np.asarray(commands)).sum() * dt)
 
 

@@ -4,7 +4,7 @@ State vector (last axis, batched over any leading axes): [x_h, y_h, psi, u, w]
     x_h, y_h  position of the point of interest h, a metres ahead of the axle centre [m]
     psi       heading [rad]
     u, w      forward and angular velocity [m/s, rad/s]
-Inputs: the velocity references (u_ref, w_ref) sent to the robot's own wheel speed loops.
+Inputs: the velocity commands (u_cmd, w_cmd; the paper's u_r, w_r) sent to the robot's own wheel speed loops.
 See docs/model.md for the derivation and every reading of the paper.
 """
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 
 
 STATE_SIZE = 5
-X, Y, PSI, U, W = range(STATE_SIZE)
+X_H, Y_H, PSI, U, W = range(STATE_SIZE)
 
 
 class PlantKind(str, Enum):
@@ -101,7 +101,7 @@ def alpha_from_physical(p: PhysicalParams, loop: WheelLoopGains) -> np.ndarray:
     mo = p.motor
     vs, ka, kb, ra, be, ie = (mo.supply_voltage, mo.torque_constant, mo.back_emf_constant, mo.armature_resistance,
                               mo.viscous_friction, mo.rotor_gear_inertia)
-    gain = 2 * ka * vs * (loop.kff + loop.kp) / (ra * r * r)  # force per (m/s) of u_ref, normalises to 1
+    gain = 2 * ka * vs * (loop.kff + loop.kp) / (ra * r * r)  # force per (m/s) of u_cmd, normalises to 1
     damping = 2 * ka * vs * loop.kp / (ra * r * r) + 2 * (ka * kb / ra + be) / (r * r)
     a1 = (m + 2 * ie / r**2 + 2 * ka * vs * loop.kd / (ra * r * r)) / gain
     a3 = m * b / gain
@@ -158,7 +158,7 @@ def robot_by_name(name: str, payload_kg: float = 0.0) -> RobotParams:
 
 def dynamic_derivative(state: np.ndarray, command: np.ndarray, alpha: np.ndarray, a: float,
                        delta: np.ndarray | None = None) -> np.ndarray:
-    """Eq. 12: d/dt [x_h, y_h, psi, u, w] for inputs command = [..., (u_ref, w_ref)].
+    """Eq. 12: d/dt [x_h, y_h, psi, u, w] for inputs command = [..., (u_cmd, w_cmd)].
 
     delta = [..., (delta_x, delta_y, delta_v, delta_w)] are the uncertainty terms of eq. 12.
     The signs of the u' and w' rows follow Martins et al. (references.md), which the paper's eq. 12
@@ -168,14 +168,14 @@ def dynamic_derivative(state: np.ndarray, command: np.ndarray, alpha: np.ndarray
     c, s = np.cos(psi), np.sin(psi)
     a1, a2, a3, a4, a5, a6 = alpha
     out = np.empty_like(state)
-    out[..., X] = u * c - a * w * s
-    out[..., Y] = u * s + a * w * c
+    out[..., X_H] = u * c - a * w * s
+    out[..., Y_H] = u * s + a * w * c
     out[..., PSI] = w
     out[..., U] = (a3 / a1) * w * w - (a4 / a1) * u + command[..., 0] / a1
     out[..., W] = -(a5 / a2) * u * w - (a6 / a2) * w + command[..., 1] / a2
     if delta is not None:
-        out[..., X] += delta[..., 0]
-        out[..., Y] += delta[..., 1]
+        out[..., X_H] += delta[..., 0]
+        out[..., Y_H] += delta[..., 1]
         out[..., U] += delta[..., 2]
         out[..., W] += delta[..., 3]
     return out
@@ -186,12 +186,12 @@ def kinematic_derivative(state: np.ndarray, a: float, delta: np.ndarray | None =
     psi, u, w = state[..., PSI], state[..., U], state[..., W]
     c, s = np.cos(psi), np.sin(psi)
     out = np.zeros_like(state)
-    out[..., X] = u * c - a * w * s
-    out[..., Y] = u * s + a * w * c
+    out[..., X_H] = u * c - a * w * s
+    out[..., Y_H] = u * s + a * w * c
     out[..., PSI] = w
     if delta is not None:
-        out[..., X] += delta[..., 0]
-        out[..., Y] += delta[..., 1]
+        out[..., X_H] += delta[..., 0]
+        out[..., Y_H] += delta[..., 1]
     return out
 
 

@@ -14,16 +14,16 @@ import numpy as np  # noqa: E402
 
 @dataclass(frozen=True)
 class Series:
-    """One run: times, the path of h, the reference it tracked, the (u, w) commands."""
+    """One run: times, the path of h, the reference it tracked, the limited (u, w) commands."""
 
     label: str
     t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
+    x_h: np.ndarray
+    y_h: np.ndarray
     x_ref: np.ndarray
     y_ref: np.ndarray
-    u: np.ndarray
-    w: np.ndarray
+    u_cmd: np.ndarray
+    w_cmd: np.ndarray
 
 
 def plot_series(runs: Sequence[Series], path: str | Path, title: str) -> None:
@@ -32,15 +32,15 @@ def plot_series(runs: Sequence[Series], path: str | Path, title: str) -> None:
     ref = runs[0]
     ax_path.plot(ref.x_ref, ref.y_ref, "k--", lw=1.2, label="reference")
     for run in runs:
-        ax_path.plot(run.x, run.y, lw=1, label=run.label)
-        ax_err.plot(run.t, np.hypot(run.x_ref - run.x, run.y_ref - run.y), lw=1, label=run.label)
-        ax_u.plot(run.t, run.u, lw=1, label=run.label)
-        ax_w.plot(run.t, run.w, lw=1, label=run.label)
+        ax_path.plot(run.x_h, run.y_h, lw=1, label=run.label)
+        ax_err.plot(run.t, np.hypot(run.x_ref - run.x_h, run.y_ref - run.y_h), lw=1, label=run.label)
+        ax_u.plot(run.t, run.u_cmd, lw=1, label=run.label)
+        ax_w.plot(run.t, run.w_cmd, lw=1, label=run.label)
     ax_path.set(xlabel="x [m]", ylabel="y [m]", title=title)
     ax_path.axis("equal")
     ax_err.set(xlabel="t [s]", ylabel="distance error [m]", title="distance error")
-    ax_u.set(xlabel="t [s]", ylabel="u_ref [m/s]", title="linear velocity command")
-    ax_w.set(xlabel="t [s]", ylabel="w_ref [rad/s]", title="angular velocity command")
+    ax_u.set(xlabel="t [s]", ylabel="u_cmd [m/s]", title="linear velocity command")
+    ax_w.set(xlabel="t [s]", ylabel="w_cmd [rad/s]", title="angular velocity command")
     for ax in axes.ravel():
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
@@ -51,11 +51,12 @@ def plot_series(runs: Sequence[Series], path: str | Path, title: str) -> None:
 
 def plot_cases(cases: Sequence["CaseResult"], path: str | Path, title: str = "") -> None:  # type: ignore[name-defined] # noqa: F821
     """Simulated runs of several controllers on one path."""
-    from .model import X, Y
+    from .model import X_H, Y_H
     runs = []
     for case in cases:
         sim = case.sim
         n = len(sim.t) - 1
-        runs.append(Series(case.controller, sim.t[:n], sim.states[:n, 0, X], sim.states[:n, 0, Y],
-                           sim.reference.x[:n], sim.reference.y[:n], sim.commands[:, 0, 0], sim.commands[:, 0, 1]))
+        runs.append(Series(case.controller, sim.t[:n], sim.states[:n, 0, X_H], sim.states[:n, 0, Y_H],
+                           sim.reference.x_ref[:n], sim.reference.y_ref[:n], sim.commands[:, 0, 0],
+                           sim.commands[:, 0, 1]))
     plot_series(runs, path, title or f"{cases[0].trajectory}: path")

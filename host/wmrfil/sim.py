@@ -13,7 +13,7 @@ from .control_law import limit_command
 from .controllers.base import Controller, Observation
 from .disturbances import Disturbance
 from .emulated_plant import EmulatedPlant
-from .model import PSI, STATE_SIZE, U, W, X, Y, PlantKind, RobotParams, dynamic_derivative, kinematic_derivative
+from .model import PSI, STATE_SIZE, U, W, X_H, Y_H, PlantKind, RobotParams, dynamic_derivative, kinematic_derivative
 from .protocol.messages import CONTROL_PERIOD_S
 from .trajectories import Reference, Trajectory
 
@@ -60,14 +60,15 @@ class SimResult:
     t: np.ndarray  # (K+1,)
     states: np.ndarray  # (K+1, n, 5) true states
     reference: Reference  # at t
-    commands: np.ndarray  # (K, n, 2) limited (u_ref, w_ref) applied to the plant
+    commands: np.ndarray  # (K, n, 2) limited (u_cmd, w_cmd) applied to the plant
     measured: np.ndarray  # (K, n, 2) measured (x, y) the controller saw
     diagnostics: dict[str, np.ndarray]  # (K, n) each
     control_period: float
 
     def distance_error(self) -> np.ndarray:
         """(K+1, n): distance from the point h to the reference point."""
-        return np.hypot(self.reference.x[:, None] - self.states[:, :, X], self.reference.y[:, None] - self.states[:, :, Y])
+        return np.hypot(self.reference.x_ref[:, None] - self.states[:, :, X_H],
+                        self.reference.y_ref[:, None] - self.states[:, :, Y_H])
 
 
 def _rk4_step(deriv, state: np.ndarray, h: float) -> np.ndarray:  # type: ignore[no-untyped-def]
@@ -117,7 +118,8 @@ def simulate(config: SimConfig, controller: Controller) -> SimResult:
     ref = config.trajectory.sample(t)
     plant: Plant | EmulatedPlant
     if config.plant is PlantKind.EMULATED:
-        assert config.robot_file is not None
+        if config.robot_file is None:
+            raise RuntimeError("invariant broken: config.robot_file is None")
         plant = EmulatedPlant(config.robot_file, config.disturbance, config.n_robots, config.control_period)
     else:
         plant = Plant(config)
@@ -137,7 +139,8 @@ def simulate(config: SimConfig, controller: Controller) -> SimResult:
         pose = plant.sensed(state)
         meas = pose[:, :2] + noise
         measured[k] = meas
-        ref_k = Reference(t[k], ref.x[k], ref.y[k], ref.x_dot[k], ref.y_dot[k], ref.x_ddot[k], ref.y_ddot[k])
+        ref_k = Reference(t[k], ref.x_ref[k], ref.y_ref[k], ref.x_ref_dot[k], ref.y_ref_dot[k], ref.x_ref_ddot[k],
+                          ref.y_ref_ddot[k])
         obs = Observation(meas[:, 0], meas[:, 1], pose[:, 2], state[:, U], state[:, W])
         cmd = controller.step(float(t[k]), obs, ref_k, ts)
         u, w = limit_command(cmd.u, cmd.w, prev[:, 0], prev[:, 1], limits, ts)

@@ -55,8 +55,8 @@ class TeleopState:
 
 def telemetry_line(tm: Telemetry, state: TeleopState) -> str:
     faults = [f.name for f in FaultFlags if tm.fault_flags & f] or ["none"]
-    return (f"pose ({tm.x_c:6.2f}, {tm.y_c:6.2f}, {tm.psi:5.2f})  target u {state.u:5.2f} w {state.w:5.2f}  "
-            f"cmd u {tm.u_cmd:5.2f} w {tm.w_cmd:5.2f}  wheels {tm.wheel_l:5.1f} {tm.wheel_r:5.1f} rad/s  "
+    return (f"x_c {tm.x_c:6.2f} y_c {tm.y_c:6.2f} psi {tm.psi:5.2f}  asked u {state.u:5.2f} w {state.w:5.2f}  "
+            f"u_cmd {tm.u_cmd:5.2f} w_cmd {tm.w_cmd:5.2f}  wheel_l {tm.wheel_l:5.1f} wheel_r {tm.wheel_r:5.1f} rad/s  "
             f"{Mode(tm.mode).name}  faults {','.join(faults)}")
 
 

@@ -171,7 +171,8 @@ class TrackSession:
         """A lockstep session on an in-process emulated robot: one control period of base ticks per
         step, and the emulator's truth looked up by the time stamp of each telemetry."""
         lockstep = robot.lockstep
-        assert lockstep is not None, "start the emulated robot first"
+        if lockstep is None:
+            raise RuntimeError("start the emulated robot first")
         ticks = robot.ticks_per_control
         return TrackSession(link, robot.plant_params.a, step_robot=lambda: robot.step(ticks),
                             truth_h_at=lockstep.truth_h_at, progress=progress, expect_clock=robot.clock)
@@ -229,7 +230,8 @@ class TrackSession:
     def _aligned_truth(self, telemetry: list[Telemetry]) -> np.ndarray:
         """The emulator's true h at each telemetry's own time stamp (never by loop position: the
         plant has advanced past a telemetry's instant by the time the host reads it)."""
-        assert self.truth_h_at is not None
+        if self.truth_h_at is None:
+            raise RuntimeError("invariant broken: self.truth_h_at is None")
         rows = []
         for tm in telemetry:
             h = self.truth_h_at(tm.time_ms * 1000)
@@ -265,8 +267,9 @@ class TrackSession:
         while i < upto:
             idx = np.arange(i, min(i + REF_BATCH, upto))
             ref = traj.sample(idx * ts)
-            samples = [RefSample(t=float(ref.t[j]), x_ref=float(ref.x[j]), y_ref=float(ref.y[j]),
-                                 x_ref_dot=float(ref.x_dot[j]), y_ref_dot=float(ref.y_dot[j])) for j in range(len(idx))]
+            samples = [RefSample(t=float(ref.t[j]), x_ref=float(ref.x_ref[j]), y_ref=float(ref.y_ref[j]),
+                                 x_ref_dot=float(ref.x_ref_dot[j]), y_ref_dot=float(ref.y_ref_dot[j]))
+                       for j in range(len(idx))]
             samples += [RefSample()] * (REF_BATCH - len(samples))
             self.link.request(RefPoses(first_index=i, count=len(idx), final=int(idx[-1] == n_total - 1),
                                        samples=samples), (), "REF_POSES")

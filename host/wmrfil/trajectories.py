@@ -22,27 +22,27 @@ class Reference:
     """Reference samples at times t (all arrays of the shape of t)."""
 
     t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    x_dot: np.ndarray
-    y_dot: np.ndarray
-    x_ddot: np.ndarray
-    y_ddot: np.ndarray
+    x_ref: np.ndarray
+    y_ref: np.ndarray
+    x_ref_dot: np.ndarray
+    y_ref_dot: np.ndarray
+    x_ref_ddot: np.ndarray
+    y_ref_ddot: np.ndarray
 
     @property
-    def psi(self) -> np.ndarray:
+    def psi_ref(self) -> np.ndarray:
         """Heading of the path's tangent."""
-        return np.arctan2(self.y_dot, self.x_dot)
+        return np.arctan2(self.y_ref_dot, self.x_ref_dot)
 
     @property
     def speed(self) -> np.ndarray:
-        return np.hypot(self.x_dot, self.y_dot)
+        return np.hypot(self.x_ref_dot, self.y_ref_dot)
 
     @property
     def turn_rate(self) -> np.ndarray:
         """d psi / dt of the tangent (0 where the path stands still)."""
-        v2 = self.x_dot**2 + self.y_dot**2
-        num = self.x_dot * self.y_ddot - self.y_dot * self.x_ddot
+        v2 = self.x_ref_dot**2 + self.y_ref_dot**2
+        num = self.x_ref_dot * self.y_ref_ddot - self.y_ref_dot * self.x_ref_ddot
         return np.divide(num, v2, out=np.zeros_like(v2), where=v2 > 1e-12)
 
 

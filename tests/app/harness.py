@@ -212,4 +212,4 @@ def configure_robot(app: "AppUnderTest", robot_spec: str = "table2") -> None:
 def start_plant(params: MotorRobotParams | None = None) -> MotorLevelPlant:
     """The motor-level plant with h at the origin, heading +x (as the EmulatedRobot starts it)."""
     p = params or MotorRobotParams()
-    return MotorLevelPlant(p, None, MotorPlantState(x=-p.a))
+    return MotorLevelPlant(p, None, MotorPlantState(x_c=-p.a))

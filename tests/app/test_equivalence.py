@@ -53,6 +53,20 @@ def replies_of(app: AppUnderTest, controller: Controller) -> list:
     return out
 
 
+def lockstep_pair(c: AppUnderTest, py: AppUnderTest, plant, ticks: int,  # type: ignore[no-untyped-def]
+                  ticks_per_host_heartbeat: int, period: float):
+    """Run the C and the Python firmware side by side on one plant, which the C's duties move; yields
+    (tick, C reply, Python reply). Each gets a host heartbeat every `ticks_per_host_heartbeat` ticks."""
+    for k in range(ticks):
+        if k % ticks_per_host_heartbeat == 0:
+            c.send(host_heartbeat())
+            py.send(host_heartbeat())
+        counts = plant.encoder_counts()
+        rc, rp = c.tick(*counts), py.tick(*counts)
+        plant.advance(rc.duties[0], rc.duties[1], period)
+        yield k, rc, rp
+
+
 def normalise(msg):  # the build id is the only reply allowed to differ
     return Version(msg.protocol_version, msg.definition_hash, "") if isinstance(msg, Version) else msg
 
@@ -73,13 +87,7 @@ def test_scripted_session_agrees(native_binary, capsys, controller) -> None:
         duty_err: list[float] = []
         tel_err: dict[str, list[float]] = {f: [] for f in TELEMETRY_FLOATS}
         n_tel = 0
-        for k in range(310):
-            if k % 2 == 0:
-                c.send(host_heartbeat())
-                py.send(host_heartbeat())
-            counts = plant.encoder_counts()
-            rc, rp = c.tick(*counts), py.tick(*counts)
-            plant.advance(rc.duties[0], rc.duties[1], 0.1)
+        for k, rc, rp in lockstep_pair(c, py, plant, 310, ticks_per_host_heartbeat=2, period=0.1):
             duty_err.append(max(abs(a - b) for a, b in zip(rc.duties, rp.duties)))
             tc, tp = rc.telemetry, rp.telemetry
             assert tc is not None and tp is not None, f"tick {k}: a TELEMETRY every control step"
@@ -170,13 +178,7 @@ def test_pd_rate_100_agrees(native_binary_pd100) -> None:
             app.request(CIRCLE_30S)
         plant = start_plant()
         worst = 0.0
-        for k in range(500):
-            if k % 20 == 0:
-                c.send(host_heartbeat())
-                py.send(host_heartbeat())
-            counts = plant.encoder_counts()
-            rc, rp = c.tick(*counts), py.tick(*counts)
-            plant.advance(rc.duties[0], rc.duties[1], 0.01)
+        for k, rc, rp in lockstep_pair(c, py, plant, 500, ticks_per_host_heartbeat=20, period=0.01):
             assert (rc.telemetry is not None) == (k % 10 == 0) == (rp.telemetry is not None)
             worst = max(worst, *(abs(a - b) for a, b in zip(rc.duties, rp.duties)))
         assert worst <= 1e-4

@@ -26,8 +26,8 @@ def steady_model_offset(k: float, exact: bool) -> complex:
     state = MracState.zeros(1)
     t = np.arange(301) * TS
     ref = circle.sample(t)
-    h_d = np.stack([ref.x, ref.y], axis=-1)
-    r = np.stack([ref.x_dot, ref.y_dot], axis=-1)
+    h_d = np.stack([ref.x_ref, ref.y_ref], axis=-1)
+    r = np.stack([ref.x_ref_dot, ref.y_ref_dot], axis=-1)
     for i in range(len(t) - 1):
         state.step(h_d[i:i + 1], h_d[i:i + 1], r[i:i + 1], np.zeros((1, 2)), design, TS, exact_feedforward=exact)
     o = (state.offset if exact else state.h_m - h_d[-1:])[0]

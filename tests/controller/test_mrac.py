@@ -37,8 +37,8 @@ def run_design_model(gains: MracGains, lam: float, duration: float, dt: float, t
     for i in range(steps):
         t = i * dt
         ref = path.sample(t)
-        h_d = np.array([[float(ref.x), float(ref.y)]])
-        r = np.array([[float(ref.x_dot), float(ref.y_dot)]])
+        h_d = np.array([[float(ref.x_ref), float(ref.y_ref)]])
+        r = np.array([[float(ref.x_ref_dot), float(ref.y_ref_dot)]])
         if i % hold == 0:
             z = h - h_d
             u_a = state.adaptive_term(z, r)

@@ -30,11 +30,11 @@ def test_command_is_kinematic_law_plus_inverse_jacobian_of_u_a() -> None:
     ref = Circle().sample(np.float64(1.3))
     beta1, beta2 = c.mrac.beta1.copy(), c.mrac.beta2.copy()
     cmd = c.step(1.3, obs, ref, 0.1)
-    k = load_gain_model().forward(np.stack(np.broadcast_arrays(ref.x, ref.y, ref.psi, obs.x, obs.y, obs.psi), -1))
-    u_k, w_k = kinematic_law(ref.x - obs.x, ref.y - obs.y, obs.psi, ref.x_dot, ref.y_dot, k[:, 0], k[:, 1], 0.1, 0.1,
+    k = load_gain_model().forward(np.stack(np.broadcast_arrays(ref.x_ref, ref.y_ref, ref.psi_ref, obs.x_h, obs.y_h, obs.psi), -1))
+    u_k, w_k = kinematic_law(ref.x_ref - obs.x_h, ref.y_ref - obs.y_h, obs.psi, ref.x_ref_dot, ref.y_ref_dot, k[:, 0], k[:, 1], 0.1, 0.1,
                              robot.a)
-    z = np.stack([obs.x - ref.x, obs.y - ref.y], -1)
-    r = np.broadcast_to(np.array([ref.x_dot, ref.y_dot]), (3, 2))
+    z = np.stack([obs.x_h - ref.x_ref, obs.y_h - ref.y_ref], -1)
+    r = np.broadcast_to(np.array([ref.x_ref_dot, ref.y_ref_dot]), (3, 2))
     u_a = np.einsum("nij,nj->ni", beta1, z) + np.einsum("nij,nj->ni", beta2, r)
     du, dw = point_velocity_to_command(u_a[:, 0], u_a[:, 1], obs.psi, robot.a)
     np.testing.assert_allclose(cmd.u, u_k + du, atol=1e-12)
@@ -54,18 +54,18 @@ def test_batched_robots_match_single_runs() -> None:
     path = Circle()
     for k in range(60):
         ref = path.sample(np.float64(0.1 * k))
-        obs = Observation(*(ref.x + rng.normal(0, 0.3, 3), ref.y + rng.normal(0, 0.3, 3), rng.uniform(-3, 3, 3),
+        obs = Observation(*(ref.x_ref + rng.normal(0, 0.3, 3), ref.y_ref + rng.normal(0, 0.3, 3), rng.uniform(-3, 3, 3),
                             rng.uniform(0, 1, 3), rng.uniform(-1, 1, 3)))
         cmd = batched.step(0.1 * k, obs, ref, 0.1)
         for i, c in enumerate(singles):
-            one = c.step(0.1 * k, Observation(*(np.array([getattr(obs, f)[i]]) for f in ("x", "y", "psi", "u", "w"))),
+            one = c.step(0.1 * k, Observation(*(np.array([getattr(obs, f)[i]]) for f in ("x_h", "y_h", "psi", "u", "w"))),
                          ref, 0.1)
             assert cmd.u[i] == pytest.approx(one.u[0], abs=1e-12) and cmd.w[i] == pytest.approx(one.w[0], abs=1e-12)
     assert np.abs(batched.mrac.beta1).max() > 0  # the adaptation did run
 
 
 def test_mrac_removes_the_speed_shortfall_on_the_line() -> None:
-    """The earlier table-2 robot reaches only u_ref / alpha_4 = 0.87 u_ref: on the 1.41 m/s line
+    """The earlier table-2 robot reaches only u_cmd / alpha_4 = 0.87 u_cmd: on the 1.41 m/s line
     the kinematic law (corrections saturated at 0.1 m/s) falls behind; the MRAC's beta2 r term
     learns the missing feed-forward. Measured IAE: 18.2 without, 1.0 with. (The default robot's
     alpha4 = 1.056 leaves the law little to fall behind by: README, alpha4 sensitivity.)"""

@@ -79,7 +79,7 @@ def test_torch_rollout_matches_the_numpy_simulator() -> None:
                              initial_state=(0.1, -0.2, 0.3, 0.2, 0.0)), KinematicController(robot.a, gains))
     ref = path.sample(sim.t)
     as_t = lambda a: torch.as_tensor(np.asarray(a, dtype=float))  # noqa: E731
-    sit = Situations(as_t(np.stack([ref.x, ref.y, ref.x_dot, ref.y_dot, ref.psi], -1)[None]),
+    sit = Situations(as_t(np.stack([ref.x_ref, ref.y_ref, ref.x_ref_dot, ref.y_ref_dot, ref.psi_ref], -1)[None]),
                      as_t([[0.1, -0.2, 0.3, 0.2, 0.0]]), as_t([robot.alpha]), as_t([0.0]), as_t([0.7]), as_t([0.4]))
     cost = rollout(sit, lambda r, p: torch.tensor([[0.8, 1.3]], dtype=torch.float64), LoopConstants(
         smoothness_weight=0.0))

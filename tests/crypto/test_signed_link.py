@@ -245,7 +245,7 @@ def test_unsigned_teleop_and_params_set_are_refused_and_signed_ones_work(tmp_pat
     tty.setraw(slave)
     port = os.ttyname(slave)
     emulator = subprocess.Popen([sys.executable, "-m", "wmrfil", "emulate", "--link", f"fd:{master}", "--key",
-                                 str(key), "--for", "120"], pass_fds=(master,), stdout=subprocess.PIPE,
+                                 str(key), "--duration", "120"], pass_fds=(master,), stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE)
     os.close(master)
     try:

@@ -186,34 +186,34 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
     saturated = 0
     for k in range(steps):
         t = k * dt
-        xd, yd = f32(np.cos(0.3 * t + phase) * 3), f32(np.sin(0.5 * t + phase) * 2)
-        xdd = f32(0.8 * np.sin(0.4 * t + 2 * phase) + rng.normal(0, 0.05, n))
-        ydd = f32(0.8 * np.cos(0.3 * t + 3 * phase) + rng.normal(0, 0.05, n))
+        x_ref, y_ref = f32(np.cos(0.3 * t + phase) * 3), f32(np.sin(0.5 * t + phase) * 2)
+        x_ref_dot = f32(0.8 * np.sin(0.4 * t + 2 * phase) + rng.normal(0, 0.05, n))
+        y_ref_dot = f32(0.8 * np.cos(0.3 * t + 3 * phase) + rng.normal(0, 0.05, n))
         if option_set == "paper":
-            xh, yh = f32(xd + rng.normal(0, 0.3, n)), f32(yd + rng.normal(0, 0.3, n))
+            x_h, y_h = f32(x_ref + rng.normal(0, 0.3, n)), f32(y_ref + rng.normal(0, 0.3, n))
         else:  # a scatter that drifts (AR(1)) within a few cm
             drift = 0.9 * drift + rng.normal(0, 0.01, (2, n))
-            xh, yh = f32(xd + drift[0]), f32(yd + drift[1])
-        ref = Reference(np.full(n, t), xd, yd, xdd, ydd, np.zeros(n), np.zeros(n))
-        psi_d = f32(ref.psi)
-        psi = f32(psi_d + rng.normal(0, 0.1, n))  # unwrapped near +-pi: the C wraps it for the network
-        cmd = py.step(t, Observation(xh, yh, psi, np.zeros(n), np.zeros(n)), ref, dt)
+            x_h, y_h = f32(x_ref + drift[0]), f32(y_ref + drift[1])
+        ref = Reference(np.full(n, t), x_ref, y_ref, x_ref_dot, y_ref_dot, np.zeros(n), np.zeros(n))
+        psi_ref = f32(ref.psi_ref)
+        psi = f32(psi_ref + rng.normal(0, 0.1, n))  # unwrapped near +-pi: the C wraps it for the network
+        cmd = py.step(t, Observation(x_h, y_h, psi, np.zeros(n), np.zeros(n)), ref, dt)
         saturated += int(np.sum(np.abs(py._prev - np.stack([cmd.u, cmd.w], -1)).max(-1) > 1e-3))
         c = np.empty((n, 6))
         for i in range(n):
-            inp = ProposedInputs(xh[i], yh[i], psi[i], xd[i], yd[i], psi_d[i], xdd[i], ydd[i])
+            inp = ProposedInputs(x_h[i], y_h[i], psi[i], x_ref[i], y_ref[i], psi_ref[i], x_ref_dot[i], y_ref_dot[i])
             lib.wmr_proposed_ctl_step(ctypes.byref(states[i]), ctypes.byref(params), ctypes.byref(inp), dt,
                                       ctypes.byref(out))
             assert not (out.faults.nn_invalid or out.faults.nonfinite or out.faults.bad_params)
             c[i] = (out.command.u, out.command.w, out.kx, out.ky, out.beta_norm, out.mrac_error)
             dead_zone_steps[out.mrac_error >= options.dead_zone_m] += 1
-        speed = np.abs(xdd) + np.abs(ydd) + params.lx + params.ly
-        ua = np.abs(c[:, 4]) * (np.abs(xh - xd) + np.abs(yh - yd) + np.abs(xdd) + np.abs(ydd))
+        speed = np.abs(x_ref_dot) + np.abs(y_ref_dot) + params.lx + params.ly
+        ua = np.abs(c[:, 4]) * (np.abs(x_h - x_ref) + np.abs(y_h - y_ref) + np.abs(x_ref_dot) + np.abs(y_ref_dot))
         for j, (name, py_val, scale) in enumerate((
                 ("u", cmd.u, speed + ua), ("w", cmd.w, (speed + ua) / a),
                 ("kx", cmd.diagnostics["kx"], np.ones(n)), ("ky", cmd.diagnostics["ky"], np.ones(n)),
                 ("beta_norm", cmd.diagnostics["beta_norm"], np.full(n, beta_floor)),
-                ("mrac_error", cmd.diagnostics["mrac_error"], np.abs(xh) + np.abs(yh)))):
+                ("mrac_error", cmd.diagnostics["mrac_error"], np.abs(x_h) + np.abs(y_h)))):
             rtol = RTOL_INTEGER_KERNEL if model_kind == "dequantised" else RTOL
             worst[name] = max(worst.get(name, 0.0), assert_close(c[:, j], py_val, scale, f"{case}: {name} step {k}",
                                                                  rtol))
@@ -244,14 +244,14 @@ def test_two_phase_route_with_the_callers_limiter_matches_the_twin_recipe(lib_qu
     differs = 0
     for k in range(steps):
         t = k * dt
-        xd, yd, xdd, ydd = (f32(np.array([v])) for v in (0.5 * t, np.sin(0.2 * t), 0.5, 0.2 * np.cos(0.2 * t)))
-        xh, yh = f32(xd + rng.normal(0, 0.2, 1) - 0.3), f32(yd + rng.normal(0, 0.2, 1))
-        ref = Reference(np.array([t]), xd, yd, xdd, ydd, np.zeros(1), np.zeros(1))
-        psi = f32(ref.psi + rng.normal(0, 0.2, 1))
+        x_ref, y_ref, x_ref_dot, y_ref_dot = (f32(np.array([v])) for v in (0.5 * t, np.sin(0.2 * t), 0.5, 0.2 * np.cos(0.2 * t)))
+        x_h, y_h = f32(x_ref + rng.normal(0, 0.2, 1) - 0.3), f32(y_ref + rng.normal(0, 0.2, 1))
+        ref = Reference(np.array([t]), x_ref, y_ref, x_ref_dot, y_ref_dot, np.zeros(1), np.zeros(1))
+        psi = f32(ref.psi_ref + rng.normal(0, 0.2, 1))
         differs += int(k > 0 and np.abs(py._prev[0] - [caller.previous.u, caller.previous.w]).max() > 1e-5)
         py._prev[0] = (caller.previous.u, caller.previous.w)  # the recipe
-        cmd = py.step(t, Observation(xh, yh, psi, np.zeros(1), np.zeros(1)), ref, dt)
-        inp = ProposedInputs(xh[0], yh[0], psi[0], xd[0], yd[0], f32(ref.psi)[0], xdd[0], ydd[0])
+        cmd = py.step(t, Observation(x_h, y_h, psi, np.zeros(1), np.zeros(1)), ref, dt)
+        inp = ProposedInputs(x_h[0], y_h[0], psi[0], x_ref[0], y_ref[0], f32(ref.psi_ref)[0], x_ref_dot[0], y_ref_dot[0])
         lib_quantised.wmr_proposed_ctl_command(ctypes.byref(state), ctypes.byref(params), ctypes.byref(inp),
                                                ctypes.byref(out))
         limited = lib_quantised.wmr_limit_command(ctypes.byref(caller), ctypes.byref(params.limits), out.command, dt)

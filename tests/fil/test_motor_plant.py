@@ -38,18 +38,18 @@ def test_motor_plant_matches_eq12_alpha_with_a_continuous_pd():
     plant = MotorLevelPlant()
     pd = WheelPdGains(kp=0.2, kd=0.0, kff=0.025)
     alpha = alpha_with_wheel_pd(plant.phys, pd)
-    u_ref, dt = 0.1, 0.001  # small enough that the duty never saturates
-    target = u_ref / plant.phys.wheel_radius
+    u_cmd, dt = 0.1, 0.001  # small enough that the duty never saturates
+    target = u_cmd / plant.phys.wheel_radius
     for _ in range(int(0.05 / dt)):
         om_l, om_r = plant.wheel_speeds(plant.state.u, plant.state.w)
         plant.advance(pd.kff * target + pd.kp * (target - om_l), pd.kff * target + pd.kp * (target - om_r), dt)
     tau = alpha[0] / alpha[3]
-    expected = u_ref / alpha[3] * (1 - math.exp(-0.05 / tau))
+    expected = u_cmd / alpha[3] * (1 - math.exp(-0.05 / tau))
     assert plant.state.u == pytest.approx(expected, rel=0.02)
     for _ in range(int(2.0 / dt)):
         om_l, om_r = plant.wheel_speeds(plant.state.u, plant.state.w)
         plant.advance(pd.kff * target + pd.kp * (target - om_l), pd.kff * target + pd.kp * (target - om_r), dt)
-    assert plant.state.u == pytest.approx(u_ref / alpha[3], rel=1e-3)
+    assert plant.state.u == pytest.approx(u_cmd / alpha[3], rel=1e-3)
     assert abs(plant.state.w) < 1e-9
 
 
@@ -76,7 +76,7 @@ def test_payload_and_slip_slow_the_robot():
     base, loaded = MotorLevelPlant(), MotorLevelPlant(disturbance=Disturbance(payload_kg=2.0, slip_ratio=0.2))
     for p in (base, loaded):
         p.advance(0.3, 0.3, 0.3)
-    assert loaded.state.u < base.state.u and loaded.state.x < 0.8 * base.state.x
+    assert loaded.state.u < base.state.u and loaded.state.x_c < 0.8 * base.state.x_c
 
 
 def test_bad_encoder_resolution():
@@ -100,7 +100,7 @@ def test_compiled_advance_equals_the_python_reference():
             slow.advance_reference(dl, dr, seconds)
             assert fast.state == slow.state
             assert fast.encoder_counts() == slow.encoder_counts()
-        assert abs(fast.state.x) + abs(fast.state.psi) > 0.01  # it moved
+        assert abs(fast.state.x_c) + abs(fast.state.psi) > 0.01  # it moved
 
 
 def test_the_compiled_plant_is_ready_before_the_first_step():

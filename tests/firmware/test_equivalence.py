@@ -158,10 +158,10 @@ def test_odometry_matches_python(lib: ctypes.CDLL) -> None:
     assert_close(out["w"], ref["w"], ds_scale / d / dt, "w_meas")
 
 
-def kinematic_formula(x_e, y_e, psi, xd, yd, kx, ky, lx, ly, a):  # type: ignore[no-untyped-def]
+def kinematic_formula(x_e, y_e, psi, x_ref_dot, y_ref_dot, kx, ky, lx, ly, a):  # type: ignore[no-untyped-def]
     """eq. 41 as docs/conventions.md writes it, in float64."""
-    px = xd + lx * np.tanh(kx / lx * x_e)
-    py = yd + ly * np.tanh(ky / ly * y_e)
+    px = x_ref_dot + lx * np.tanh(kx / lx * x_e)
+    py = y_ref_dot + ly * np.tanh(ky / ly * y_e)
     return np.cos(psi) * px + np.sin(psi) * py, (-np.sin(psi) * px + np.cos(psi) * py) / a
 
 
@@ -176,18 +176,18 @@ def kinematic_inputs(seed: int) -> tuple[np.ndarray, ...]:
 
 
 def c_kinematic(lib: ctypes.CDLL, args: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
-    x_e, y_e, psi, xd, yd, kx, ky, lx, ly, a = args
+    x_e, y_e, psi, x_ref_dot, y_ref_dot, kx, ky, lx, ly, a = args
     cu, cw = np.empty(N), np.empty(N)
     for i in range(N):
         g = KinGains(kx[i], ky[i], lx[i], ly[i])
-        c = lib.wmr_kinematic_law(x_e[i], y_e[i], psi[i], xd[i], yd[i], ctypes.byref(g), a[i])
+        c = lib.wmr_kinematic_law(x_e[i], y_e[i], psi[i], x_ref_dot[i], y_ref_dot[i], ctypes.byref(g), a[i])
         cu[i], cw[i] = c.u, c.w
     return cu, cw
 
 
 def kinematic_scale(args: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
-    _, _, _, xd, yd, _, _, lx, ly, a = args
-    terms = np.abs(xd) + lx + np.abs(yd) + ly
+    _, _, _, x_ref_dot, y_ref_dot, _, _, lx, ly, a = args
+    terms = np.abs(x_ref_dot) + lx + np.abs(y_ref_dot) + ly
     return terms, terms / a
 
 

@@ -65,8 +65,8 @@ def test_odometry_one_revolution_straight_and_across_the_wrap() -> None:
     np.testing.assert_allclose([new.x_c, new.y_c, new.psi], [2 * np.pi * 0.05, 0.0, 0.0], atol=1e-12)
     np.testing.assert_allclose([u, w], [np.pi, 0.0], atol=1e-12)
     assert int(new.counts_left) == 1220
-    xh, yh = new.point_h(0.2)
-    np.testing.assert_allclose([xh, yh], [2 * np.pi * 0.05 + 0.2, 0.0], atol=1e-12)
+    x_h, y_h = new.point_h(0.2)
+    np.testing.assert_allclose([x_h, y_h], [2 * np.pi * 0.05 + 0.2, 0.0], atol=1e-12)
 
 
 @pytest.mark.parametrize(

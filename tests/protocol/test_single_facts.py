@@ -16,7 +16,8 @@ DEFINITION = "protocol/wmr.toml"
 # A fact written again: a name for it bound to a literal, outside the definition.
 FACTS = {
     "control period": re.compile(
-        r"(?i)(\b\w*(control_period|period_s\b|control_rate_hz|heartbeat_every|heartbeat_period)\w*\s*"
+        r"(?i)(\b\w*(control_period|period_s\b|control_rate_hz|control_hz|heartbeat_hz|heartbeat_every|heartbeat_period"
+        r"|min_duration_s)\w*\s*"
         r"(:\s*[\w.]+\s*)?=\s*(0?\.1|10|100|2|0?\.2)\b)"
         r"|(#\s*define\s+WMR_(CONTROL_PERIOD|CONTROL_RATE|HEARTBEAT_EVERY|HEARTBEAT_PERIOD)\w*\s+[\d.(])"
         r"|(\bts\s*(:\s*float\s*)?=\s*0?\.1\b)"),
@@ -49,6 +50,8 @@ def _sources() -> list[Path]:
     ("    control_period: float = 0.1", "control period"),
     ("#define WMR_CONTROL_PERIOD_S 0.1f", "control period"),
     ("HEARTBEAT_EVERY_CONTROL_STEPS = 2  # 0.2 s", "control period"),
+    ("CONTROL_HZ = 10.0", "control period"),
+    ("MIN_DURATION_S = 0.1      # one control period", "control period"),
     ("    ts: float = 0.1", "control period"),
     ("def config(scenario: Scenario, ts: float = 0.1, duration=None):", "control period"),
     ("REF_BATCH = 11  # samples per REF_POSES frame", "REF_POSES batch size"),

@@ -24,7 +24,7 @@ def test_teleop_scripted_keys_on_the_emulated_robot(tmp_path, capsys):
     keys = "wwww" + "." * 10 + "aa" + "." * 5 + " " + "." * 5
     assert main(["teleop", "--keys", keys, "--log", str(log)]) == 0
     out = capsys.readouterr()
-    assert "ESTOP sent" in out.err and "pose (" in out.out
+    assert "ESTOP sent" in out.err and "x_c " in out.out
     rows = list(csv.DictReader(open(log)))
     v = [float(r["u_cmd[m/s]"]) for r in rows]
     w = [float(r["w_cmd[rad/s]"]) for r in rows]
@@ -67,7 +67,7 @@ def test_track_over_a_pty_pair_the_test_opened(tmp_path):
     # real time (speed 1): the host's heartbeats then have the firmware's whole link timeout (0.5 s) to
     # arrive, as on a robot; at speed 10 that is 50 ms of wall time, which a loaded machine misses
     emulator = subprocess.Popen([sys.executable, "-m", "wmrfil", "emulate", "--link", f"fd:{master}", "--speed", "1",
-                                 "--for", "60"], pass_fds=(master,), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                                 "--duration", "60"], pass_fds=(master,), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     os.close(master)
     try:
         # the emulator says it is up once its firmware runs (building and importing take seconds)
@@ -170,7 +170,7 @@ def test_teleop_in_a_plain_terminal(tmp_path):
     seen = b""
     try:
         deadline = time.monotonic() + 120.0
-        while b"pose (" not in seen:
+        while b"x_c " not in seen:
             assert proc.poll() is None, f"teleop exited early: {seen.decode(errors='replace')}"
             assert time.monotonic() < deadline, f"no telemetry line from teleop in 120 s: {seen.decode(errors='replace')}"
             try:
@@ -209,11 +209,11 @@ def test_info_reports_the_firmware_build_and_protocol(capsys):
 
 
 def test_listen_prints_and_logs_telemetry_in_robot_time(capsys, tmp_path):
-    assert main(["listen", "--emulator", "python", "--for", "1"]) == 0
+    assert main(["listen", "--emulator", "python", "--duration", "1"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert 10 <= len(lines) <= 12 and all(" IDLE " in line for line in lines)  # 10 Hz for 1 s of robot time
     log = tmp_path / "listen.csv"
-    assert main(["listen", "--emulator", "python", "--for", "2", "--log", str(log)]) == 0
+    assert main(["listen", "--emulator", "python", "--duration", "2", "--log", str(log)]) == 0
     rows = log.read_text().splitlines()
     assert rows[0].startswith("t[s],x_c[m],y_c[m],psi[rad],x_ref[m]") and 20 <= len(rows) - 1 <= 22
     t = [float(r.split(",")[0]) for r in rows[1:]]

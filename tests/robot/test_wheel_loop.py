@@ -36,7 +36,7 @@ def test_without_feedback_the_radius_is_the_slower_modes_open_loop_pole():
 
 
 def w_swing_after_a_step(robot) -> float:  # type: ignore[no-untyped-def]
-    """Peak-to-peak w [rad/s] of the emulated robot over 4-6 s after a step of w_ref to 0.5 at 1 s."""
+    """Peak-to-peak w [rad/s] of the emulated robot over 4-6 s after a step of w_cmd to 0.5 at 1 s."""
     plant = EmulatedPlant(robot, Disturbance(), 1, 0.1)
     state, w = plant.true_state(), []
     for k in range(60):

@@ -116,12 +116,71 @@ def test_a_value_error_inside_the_library_is_a_bug_not_a_user_error(capsys, monk
     assert code == 1 and "internal error" in err
 
 
+def _asserts(source: str) -> list[int]:
+    import ast
+    return [n.lineno for n in ast.walk(ast.parse(source)) if isinstance(n, ast.Assert)]
+
+
+def test_production_code_has_no_assert():
+    """`python -O` drops an assert: a check the code relies on is an if that raises (issue 13)."""
+    from pathlib import Path
+
+    import wmrfil
+    assert _asserts("x = 1\nassert x is not None, 'why'\n") == [2]
+    package = Path(wmrfil.__file__).parent
+    found = [f"{p.relative_to(package)}:{line}" for p in sorted(package.rglob("*.py"))
+             for line in _asserts(p.read_text())]
+    assert len(list(package.rglob("*.py"))) > 50 and found == []
+
+
 def test_deprecated_spelling_still_works_and_says_what_to_type(capsys):
     code, out, err = run(capsys, "sim", "--trajectory", "line", "--controller", "kinematic", "--duration", "1")
     assert code == 0 and "kinematic" in out
     assert "--trajectory is deprecated: use host-tool sim PATH" in err
     code, _, err = run(capsys, "sim", "line", "--trajectory", "circle")
     assert code == 2 and "two paths given" in err
+
+
+def _visible_options() -> dict[str, dict[str, set[str]]]:
+    """For every subcommand, dest -> the option strings its --help shows (deprecated aliases hidden)."""
+    import argparse
+
+    from wmrfil.cli import build_parser
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    out: dict[str, dict[str, set[str]]] = {}
+    for name, parser in sub.choices.items():
+        for action in parser._actions:
+            if action.option_strings and action.help is not argparse.SUPPRESS and action.dest != "help":
+                out.setdefault(name, {}).setdefault(action.dest, set()).update(action.option_strings)
+    return out
+
+
+def test_one_spelling_per_option_across_subcommands():
+    """An option that means the same in two subcommands is spelled the same (issue 13): one visible
+    spelling per destination, and of each group of synonyms at most one is in use anywhere."""
+    spellings: dict[str, set[str]] = {}
+    for options in _visible_options().values():
+        for dest, flags in options.items():
+            spellings.setdefault(dest, set()).update(flags)
+    assert {d: f for d, f in spellings.items() if len(f) > 1} == {}
+    used = set().union(*spellings.values())
+    for synonyms in ({"--duration", "--for", "--seconds", "--time"}, {"--emulator", "--target"},
+                     {"--out", "--output"}, {"--log", "--log-file"}, {"--robot", "--robot-file"}):
+        assert len(used & synonyms) <= 1, sorted(used & synonyms)
+    # the run length is --duration wherever a subcommand has one
+    assert all("duration" in o for name, o in _visible_options().items()
+               if name in ("sim", "track", "identify", "listen", "emulate"))
+
+
+@pytest.mark.parametrize("command", ["listen", "emulate"])
+def test_for_is_a_hidden_alias_of_duration(capsys, command):
+    from wmrfil.cli import build_parser
+    args = build_parser().parse_args([command, "--for", "2"])
+    assert args.duration == 2.0
+    assert "--for is deprecated: use --duration" in capsys.readouterr().err
+    assert build_parser().parse_args([command, "--duration", "3"]).duration == 3.0
+    assert build_parser().parse_args([command]).duration is None
+    assert "--for" not in build_parser()._subparsers._group_actions[0].choices[command].format_help()
 
 
 def test_train_writes_a_new_directory_by_default(monkeypatch, tmp_path):

@@ -3,7 +3,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from wmrfil.disturbances import Disturbance
-from wmrfil.model import (PSI, U, W, X, Y, MotorParams, PhysicalParams, PlantKind, RobotParams, alpha_eq13,
+from wmrfil.model import (PSI, U, W, X_H, Y_H, MotorParams, PhysicalParams, PlantKind, RobotParams, alpha_eq13,
                           dynamic_derivative, robot_by_name)
 from wmrfil.robots import load_robot
 from wmrfil.sim import Plant, SimConfig
@@ -32,17 +32,17 @@ def test_constant_u_gives_a_straight_line_at_u_ref_over_alpha4():
     s = advance(robot, [0, 0, psi0, 0, 0], [0.5, 0], 10.0)
     assert s[PSI] == pytest.approx(psi0, abs=1e-12)
     assert s[W] == pytest.approx(0, abs=1e-12)
-    assert np.arctan2(s[Y], s[X]) == pytest.approx(psi0, abs=1e-9)  # on the ray from the start
+    assert np.arctan2(s[Y_H], s[X_H]) == pytest.approx(psi0, abs=1e-9)  # on the ray from the start
     assert s[U] == pytest.approx(0.5 / robot.alpha[3], rel=1e-6)  # steady state of eq. 12's u row
 
 
 def test_kinematic_plant_follows_command_exactly():
     robot = robot_by_name("table2")
     s = advance(robot, [0, 0, 0, 0, 0], [0.4, 0.0], 2.0, PlantKind.KINEMATIC)
-    assert s[X] == pytest.approx(0.8, abs=1e-12) and s[Y] == pytest.approx(0, abs=1e-12)
+    assert s[X_H] == pytest.approx(0.8, abs=1e-12) and s[Y_H] == pytest.approx(0, abs=1e-12)
     # a constant turn: the axle centre runs on a circle of radius u / w; h sits a ahead of it
     s = advance(robot, [robot.a, 0, 0, 0, 0], [0.5, 2 * np.pi / 10], 10.0, PlantKind.KINEMATIC)
-    assert s[X] == pytest.approx(robot.a, abs=1e-6) and s[Y] == pytest.approx(0, abs=1e-6)
+    assert s[X_H] == pytest.approx(robot.a, abs=1e-6) and s[Y_H] == pytest.approx(0, abs=1e-6)
 
 
 def test_eq13_on_hand_computed_numbers():

@@ -303,6 +303,5 @@ int main(void)
     test_sha256_baseline();
     test_sign_verify();
     test_key_block();
-    (void)printf("crypto unit tests: %d checks, %d failed\n", check_count(), check_failures());
-    return check_failures() == 0 ? 0 : 1;
+    return check_summary("crypto unit tests");
 }

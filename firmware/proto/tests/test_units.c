@@ -1,5 +1,4 @@
 /* C unit tests of the wmr codec (built natively under ASan/UBSan by `make test`). */
-#include <stdio.h>
 #include <string.h>
 
 #include "check.h" /* the one C check harness (firmware/tests/check.[ch]) */
@@ -303,6 +302,5 @@ int main(void)
     test_frames();
     test_params();
     test_validate();
-    (void)printf("wmr proto unit tests: %d checks, %d failed\n", check_count(), check_failures());
-    return check_failures() == 0 ? 0 : 1;
+    return check_summary("wmr proto unit tests");
 }

@@ -8,11 +8,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..protocol import Ack, Heartbeat, HostHeartbeat, Mode, RefPoses, RefSample, VelocityCmd, encode_frame
-from ..protocol.messages import HEARTBEAT_PERIOD_S, REF_POSES_SAMPLES_LEN
+from ..protocol.messages import CONTROL_RATE_HZ, HEARTBEAT_MAX_S, HEARTBEAT_PERIOD_S, REF_POSES_SAMPLES_LEN
 from .tools_import import load_tool
 
-CONTROL_HZ = 10.0
-HEARTBEAT_HZ = 4.0  # protocol: a heartbeat at least every 0.25 s from each side
+CONTROL_HZ = float(CONTROL_RATE_HZ)
+HEARTBEAT_HZ = 1.0 / HEARTBEAT_MAX_S  # protocol: a heartbeat at least every heartbeat_max_ms from each side
 
 
 @dataclass(frozen=True)

@@ -109,7 +109,8 @@ def trace_ticks(elf: Path, ticks: int = PROFILE_TICKS, timeout: float = 300.0) -
     per_tick: list[int] = []
     counting, current = False, 0
     try:
-        assert proc.stdout is not None
+        if proc.stdout is None:
+            raise RuntimeError("invariant broken: proc.stdout is None")
         for text in proc.stdout:
             insn = INSN.match(text)
             if insn:

@@ -71,8 +71,8 @@ class AdaptiveDynamicController:
 
     def step(self, t: float, obs: Observation, ref: Reference, dt: float) -> Command:
         k, g = self.kinematic, self.gains
-        u_d, w_d = kinematic_law(ref.x - obs.x, ref.y - obs.y, obs.psi, ref.x_dot, ref.y_dot, k.kx, k.ky, k.lx,
-                                 k.ly, self.a)
+        u_d, w_d = kinematic_law(ref.x_ref - obs.x_h, ref.y_ref - obs.y_h, obs.psi, ref.x_ref_dot, ref.y_ref_dot,
+                                 k.kx, k.ky, k.lx, k.ly, self.a)
         # Ask only for velocities the robot can reach: the inverse model would otherwise chase an
         # unreachable w_d (the lemniscate's tips ask for 5.7 rad/s) and adapt on the shortfall.
         vd = np.stack([np.clip(u_d, -self.limits.u_max, self.limits.u_max),

@@ -13,8 +13,8 @@ from ..trajectories import Reference
 class Observation:
     """What the robot measures: the point h (noisy), heading, and body velocities."""
 
-    x: np.ndarray
-    y: np.ndarray
+    x_h: np.ndarray
+    y_h: np.ndarray
     psi: np.ndarray
     u: np.ndarray
     w: np.ndarray

@@ -37,7 +37,7 @@ class KinematicController:
 
     def step(self, t: float, obs: Observation, ref: Reference, dt: float) -> Command:
         g = self.gains
-        u, w = kinematic_law(ref.x - obs.x, ref.y - obs.y, obs.psi, ref.x_dot, ref.y_dot, g.kx, g.ky, g.lx, g.ly,
-                             self.a)
-        n = obs.x.shape
+        u, w = kinematic_law(ref.x_ref - obs.x_h, ref.y_ref - obs.y_h, obs.psi, ref.x_ref_dot, ref.y_ref_dot,
+                             g.kx, g.ky, g.lx, g.ly, self.a)
+        n = obs.x_h.shape
         return Command(u, w, {"kx": np.full(n, g.kx), "ky": np.full(n, g.ky)})

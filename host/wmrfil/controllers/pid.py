@@ -48,8 +48,8 @@ class PidController:
 
     def step(self, t: float, obs: Observation, ref: Reference, dt: float) -> Command:
         g = self.gains
-        e = np.stack([ref.x - obs.x, ref.y - obs.y], axis=-1)
-        ff = np.stack(np.broadcast_arrays(ref.x_dot, ref.y_dot), axis=-1) * np.ones_like(e)
+        e = np.stack([ref.x_ref - obs.x_h, ref.y_ref - obs.y_h], axis=-1)
+        ff = np.stack(np.broadcast_arrays(ref.x_ref_dot, ref.y_ref_dot), axis=-1) * np.ones_like(e)
         trial_integral = self._integral + e * dt
         v = (g.kd * ff + g.kp * e + g.ki * trial_integral) / (1 + g.kd)
         u, w = point_velocity_to_command(v[:, 0], v[:, 1], obs.psi, self.a)

@@ -1,7 +1,7 @@
 """The proposed controller (paper section III, figure 2): NN gains -> eq. 41 -> + MRAC term.
 
 Per control period, for each robot (docs/controller.md):
-    (kx, ky) = MLP(x_r, y_r, psi_r, x_h, y_h, psi)                  gain network (learn/gain_model.py)
+    (kx, ky) = MLP(x_ref, y_ref, psi_ref, x_h, y_h, psi)            gain network (learn/gain_model.py)
     (u_k, w_k) = eq. 41 with those gains, lx = ly = 0.1 m/s          kinematic law (control_law.py)
     u_a = beta1 (h - h_d) + beta2 h_d'                               MRAC term, world velocity of h
     (u, w) = (u_k, w_k) + J(psi)^-1 u_a                              the command
@@ -134,19 +134,19 @@ class ProposedController:
         self._prev[:] = (u, w)
 
     def gains(self, obs: Observation, ref: Reference) -> np.ndarray:
-        x = network_inputs(ref.x, ref.y, ref.psi, obs.x, obs.y, obs.psi)
-        return self.gain_model.forward(np.broadcast_to(x, (obs.x.shape[0], 6)))
+        x = network_inputs(ref.x_ref, ref.y_ref, ref.psi_ref, obs.x_h, obs.y_h, obs.psi)
+        return self.gain_model.forward(np.broadcast_to(x, (obs.x_h.shape[0], 6)))
 
     def step(self, t: float, obs: Observation, ref: Reference, dt: float) -> Command:
-        n = obs.x.shape[0]
+        n = obs.x_h.shape[0]
         k = self.gains(obs, ref)
-        u, w = kinematic_law(ref.x - obs.x, ref.y - obs.y, obs.psi, ref.x_dot, ref.y_dot, k[:, 0], k[:, 1],
-                             self.lx, self.ly, self.a)
+        u, w = kinematic_law(ref.x_ref - obs.x_h, ref.y_ref - obs.y_h, obs.psi, ref.x_ref_dot, ref.y_ref_dot,
+                             k[:, 0], k[:, 1], self.lx, self.ly, self.a)
         diagnostics = {"kx": k[:, 0].copy(), "ky": k[:, 1].copy()}
         if self.use_mrac:
-            h = np.stack([obs.x, obs.y], axis=-1)
-            h_d = np.broadcast_to(np.stack([ref.x, ref.y], axis=-1), (n, 2))
-            r = np.broadcast_to(np.stack([ref.x_dot, ref.y_dot], axis=-1), (n, 2))
+            h = np.stack([obs.x_h, obs.y_h], axis=-1)
+            h_d = np.broadcast_to(np.stack([ref.x_ref, ref.y_ref], axis=-1), (n, 2))
+            r = np.broadcast_to(np.stack([ref.x_ref_dot, ref.y_ref_dot], axis=-1), (n, 2))
             u_a = self.mrac.adaptive_term(h - h_d, r)
             du, dw = point_velocity_to_command(u_a[:, 0], u_a[:, 1], obs.psi, self.a)
             u, w = u + du, w + dw

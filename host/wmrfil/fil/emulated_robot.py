@@ -179,7 +179,8 @@ class EmulatedRobot:
 
     @property
     def base_period(self) -> float:
-        assert self.pd_rate_hz is not None
+        if self.pd_rate_hz is None:
+            raise RuntimeError("invariant broken: self.pd_rate_hz is None")
         return 1.0 / self.pd_rate_hz
 
     @property
@@ -211,9 +212,10 @@ class EmulatedRobot:
     def start(self) -> "EmulatedRobot":
         # the plant starts with h at the origin, heading +x (the firmware resets its odometry
         # to the same pose on TRACK_START: docs/firmware-app.md)
-        assert self.plant_params is not None and self.pd_rate_hz is not None
+        if self.plant_params is None or self.pd_rate_hz is None:
+            raise RuntimeError("invariant broken: self.plant_params or self.pd_rate_hz is None")
         a = self.plant_params.a
-        plant = make_plant(self.plant_params, self.disturbance, MotorPlantState(x=-a))
+        plant = make_plant(self.plant_params, self.disturbance, MotorPlantState(x_c=-a))
         try:
             hil_fd = FIRMWARES[self.target](self)
             if self.share_cpu and self._proc is not None:
@@ -321,7 +323,8 @@ class EmulatedRobot:
     def _connect_qemu_socket(self, path: str, what: str) -> int:
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline:
-            assert self._proc is not None
+            if self._proc is None:
+                raise RuntimeError("invariant broken: self._proc is None")
             if self._proc.poll() is not None:
                 out = self._proc.stdout.read().decode(errors="replace").strip() if self._proc.stdout else ""
                 raise EmulatorError(f"QEMU did not start: {out.splitlines()[-1] if out else 'no output'}")

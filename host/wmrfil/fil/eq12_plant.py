@@ -146,7 +146,7 @@ class Eq12Plant:
         u_ref, w_ref = self.setpoint(duty_left, duty_right)
         n = max(1, int(math.ceil(seconds / self.params.substep - 1e-9)))
         st = self.state
-        s = np.array([st.x, st.y, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right])
+        s = np.array([st.x_c, st.y_c, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right])
         t = _advance_eq12(s, st.t, u_ref, w_ref, seconds / n, n, self._constants)
         self.state = MotorPlantState(t, *s.tolist())
 
@@ -156,7 +156,7 @@ class Eq12Plant:
         n = max(1, int(math.ceil(seconds / self.params.substep - 1e-9)))
         h = seconds / n
         st = self.state
-        s = (st.x, st.y, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right)
+        s = (st.x_c, st.y_c, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right)
         t = st.t
         f = self.derivative
         for _ in range(n):
@@ -181,7 +181,7 @@ class Eq12Plant:
 
     def point_h(self) -> tuple[float, float]:
         st, a = self.state, self.params.a
-        return st.x + a * math.cos(st.psi), st.y + a * math.sin(st.psi)
+        return st.x_c + a * math.cos(st.psi), st.y_c + a * math.sin(st.psi)
 
 
 def make_plant(params, disturbance: Disturbance | None = None, start: MotorPlantState | None = None):  # type: ignore[no-untyped-def]

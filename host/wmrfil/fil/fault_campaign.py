@@ -44,7 +44,8 @@ def run_faulty_track(fault: Fault, target: str = "native", path: str = "circle",
     plan = plan_track(path, controller, duration)
     with EmulatedRobot(target=target) as robot:
         lockstep = robot.lockstep
-        assert lockstep is not None
+        if lockstep is None:
+            raise RuntimeError("invariant broken: lockstep is None")
         with FaultyLink(robot.link_path, fault, lambda: lockstep.tick_count) as proxy, \
                 Link(proxy.host_path) as link:
             def step() -> None:

@@ -78,8 +78,8 @@ class TruthSample:
     held from then until the next tick. What the emulator knows and the firmware can only estimate."""
 
     time_us: int
-    x: float
-    y: float
+    x_c: float
+    y_c: float
     psi: float
     duty_left: float
     duty_right: float
@@ -135,7 +135,7 @@ class Lockstep:
         if self.record:  # the pose the encoders were read at, before the plant moves on
             st = self.plant.state
             self._index_by_time[time_us] = len(self.truth)
-            self.truth.append(TruthSample(time_us, st.x, st.y, st.psi, answer.duty_left, answer.duty_right))
+            self.truth.append(TruthSample(time_us, st.x_c, st.y_c, st.psi, answer.duty_left, answer.duty_right))
         self.plant.advance(answer.duty_left, answer.duty_right, self.base_period)
         self.tick_count += 1
         return answer
@@ -151,7 +151,7 @@ class Lockstep:
         if s is None:
             return None
         a = self.plant.params.a
-        return s.x + a * math.cos(s.psi), s.y + a * math.sin(s.psi)
+        return s.x_c + a * math.cos(s.psi), s.y_c + a * math.sin(s.psi)
 
     def run(self, ticks: int) -> None:
         for _ in range(ticks):

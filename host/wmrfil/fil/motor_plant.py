@@ -35,7 +35,8 @@ WheelPdGains = WheelLoopGains
 def _default_physical() -> PhysicalParams:
     from ..robots import load_robot
     physical = load_robot().physical
-    assert physical is not None
+    if physical is None:
+        raise RuntimeError("invariant broken: physical is None")
     return physical
 
 
@@ -58,8 +59,8 @@ def alpha_with_wheel_pd(p: PhysicalParams, pd: WheelLoopGains) -> tuple[float, .
 @dataclass
 class MotorPlantState:
     t: float = 0.0
-    x: float = 0.0  # axle centre
-    y: float = 0.0
+    x_c: float = 0.0  # axle centre
+    y_c: float = 0.0
     psi: float = 0.0
     u: float = 0.0
     w: float = 0.0
@@ -176,7 +177,7 @@ class MotorLevelPlant:
         dr = min(1.0, max(-1.0, float(duty_right)))
         n = max(1, int(math.ceil(seconds / self.params.substep - 1e-9)))
         st = self.state
-        s = np.array([st.x, st.y, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right])
+        s = np.array([st.x_c, st.y_c, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right])
         t = _advance_rk4(s, st.t, dl, dr, seconds / n, n, self._constants)
         self.state = MotorPlantState(t, *s.tolist())
 
@@ -187,7 +188,7 @@ class MotorLevelPlant:
         n = max(1, int(math.ceil(seconds / self.params.substep - 1e-9)))
         h = seconds / n
         st = self.state
-        s = (st.x, st.y, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right)
+        s = (st.x_c, st.y_c, st.psi, st.u, st.w, st.wheel_angle_left, st.wheel_angle_right)
         t = st.t
         f = self.derivative
         for _ in range(n):
@@ -208,4 +209,4 @@ class MotorLevelPlant:
 
     def point_h(self) -> tuple[float, float]:
         st, a = self.state, self.params.a
-        return st.x + a * math.cos(st.psi), st.y + a * math.sin(st.psi)
+        return st.x_c + a * math.cos(st.psi), st.y_c + a * math.sin(st.psi)

@@ -71,8 +71,8 @@ class Supervisor:
         return Verdict.ALLOWED
 
 
-def check_command(u: float, w: float, x: float, y: float, psi: float) -> FaultFlags:
-    if not all(math.isfinite(v) for v in (u, w, x, y, psi)):
+def check_command(u: float, w: float, x_c: float, y_c: float, psi: float) -> FaultFlags:
+    if not all(math.isfinite(v) for v in (u, w, x_c, y_c, psi)):
         return FaultFlags.NONFINITE_STATE
     if abs(u) > float(_V.max) or abs(w) > float(_W.max):
         return FaultFlags.CONTROL_ENVELOPE

@@ -53,10 +53,10 @@ class Excitation:
         return out
 
 
-def forward_sign(previous: float, x: float, y: float, psi: float, radius: float) -> float:
+def forward_sign(previous: float, x_c: float, y_c: float, psi: float, radius: float) -> float:
     """The sign of u for a new step: alternate; back towards the start when past radius / 2."""
-    if math.hypot(x, y) > radius / 2:
-        return -1.0 if math.cos(psi) * x + math.sin(psi) * y > 0 else 1.0
+    if math.hypot(x_c, y_c) > radius / 2:
+        return -1.0 if math.cos(psi) * x_c + math.sin(psi) * y_c > 0 else 1.0
     return -previous
 
 

@@ -2,7 +2,7 @@
 
 Eq. 12's velocity rows are linear in alpha (Martins et al. identify theirs so):
 
-    u_ref = alpha1 u' + alpha4 u - alpha3 w^2        w_ref = alpha2 w' + alpha6 w + alpha5 u w
+    u_cmd = alpha1 u' + alpha4 u - alpha3 w^2        w_cmd = alpha2 w' + alpha6 w + alpha5 u w
 
 A linear least-squares fit of these rows, with u' and w' from differences of the measured speeds,
 starts an output-error least-squares fit (scipy.optimize.least_squares) that simulates the rows
@@ -48,7 +48,7 @@ class IdentifyError(InputError):
 @dataclass(frozen=True)
 class IdLog:
     t: np.ndarray
-    command: np.ndarray  # (K, 2) u_ref, w_ref applied from t_k
+    command: np.ndarray  # (K, 2) u_cmd, w_cmd applied from t_k
     wheels: np.ndarray  # (K, 2) left, right wheel speed measured over the base period ending at t_k
     base_period: float
     source: str
@@ -137,7 +137,8 @@ def simulate(alpha: np.ndarray, command: np.ndarray, start: tuple[float, float],
         acc_u = acc_w = 0.0
         for i in range(SUBSTEPS):
             if row is not None:
-                assert cross is not None
+                if cross is None:
+                    raise RuntimeError("invariant broken: cross is None")
                 f = (i + 0.5) / SUBSTEPS  # the other speed, interpolated between samples
                 other = (1 - f) * cross[k, 1 - row] + f * cross[k + 1, 1 - row]
                 if row == 0:

@@ -63,7 +63,8 @@ class MotorFit:
 
 def truth_of(robot: Robot) -> tuple[float, float, float]:
     """(g, c, I_e) of a physical robot file: what the fit should find on its emulated robot."""
-    assert robot.physical is not None
+    if robot.physical is None:
+        raise RuntimeError("invariant broken: robot.physical is None")
     m = robot.physical.motor
     g = m.torque_constant * m.supply_voltage / m.armature_resistance
     c = m.torque_constant * m.back_emf_constant / m.armature_resistance + m.viscous_friction
@@ -72,7 +73,8 @@ def truth_of(robot: Robot) -> tuple[float, float, float]:
 
 def duty_alpha(theta: np.ndarray, robot: Robot) -> np.ndarray:
     """Eq. 12's alpha for the rows divided by the duty gain: inputs d_sum (u row) and d_diff (w row)."""
-    assert robot.physical is not None
+    if robot.physical is None:
+        raise RuntimeError("invariant broken: robot.physical is None")
     p = robot.physical
     g, c, inertia = (float(v) for v in theta)
     m, r, d = p.mass, p.wheel_radius, p.track
@@ -90,7 +92,8 @@ def duty_inputs(duties: np.ndarray) -> np.ndarray:
 def start_estimate(y: np.ndarray, inputs: np.ndarray, robot: Robot) -> np.ndarray:
     """(g, c, I_e) from the rows as linear regressions on central differences: u' = A w^2 + B d_sum - C u,
     w' = -D u w + E d_diff - F w; then B = 2 g / (r M_e) and E = d g / (r J_e) fix g and I_e."""
-    assert robot.physical is not None
+    if robot.physical is None:
+        raise RuntimeError("invariant broken: robot.physical is None")
     p = robot.physical
     r, d, m = p.wheel_radius, p.track, p.mass
     u, w = y[:, 0], y[:, 1]
@@ -112,7 +115,8 @@ def start_estimate(y: np.ndarray, inputs: np.ndarray, robot: Robot) -> np.ndarra
 def fit_motor(y: np.ndarray, duties: np.ndarray, robot: Robot, n_fit: int, base_period: float) -> MotorFit:
     """The fit on y[:n_fit] (body speeds (u, w) as measured), validated on the rest."""
     from .fit import held_out_nrmse, simulate, wheel_speeds_of
-    assert robot.physical is not None
+    if robot.physical is None:
+        raise RuntimeError("invariant broken: robot.physical is None")
     inputs = duty_inputs(duties)
     yf, inf = y[:n_fit], inputs[:n_fit]
     start = start_estimate(yf, inf, robot)

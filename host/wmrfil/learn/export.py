@@ -399,11 +399,11 @@ def error_test_set(w: GainMlpWeights, n: int = 10000, seed: int = 1234) -> np.nd
     rng = np.random.default_rng(seed)
     mean, std = w.input_mean.astype(np.float64), w.input_std.astype(np.float64)
     ref = mean[:2] + std[:2] * rng.uniform(-2.0, 2.0, (n, 2))
-    psi_r = rng.uniform(-np.pi, np.pi, n)
+    psi_ref = rng.uniform(-np.pi, np.pi, n)
     h = ref + rng.normal(0.0, 0.3, (n, 2))
-    psi = psi_r + rng.normal(0.0, 0.5, n)
+    psi = psi_ref + rng.normal(0.0, 0.5, n)
     wrap = lambda a: np.pi - np.mod(np.pi - a, 2 * np.pi)  # noqa: E731
-    return np.column_stack([ref, wrap(psi_r), h, wrap(psi)]).astype(np.float32).astype(np.float64)
+    return np.column_stack([ref, wrap(psi_ref), h, wrap(psi)]).astype(np.float32).astype(np.float64)
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """The gain MLP (paper table 1: 6-50-50-2, sigmoid hidden units) and its numpy twin.
 
-Inputs: (x_r, y_r, psi_r, x_h, y_h, psi): the reference pose (point on the path, tangent heading)
+Inputs: (x_ref, y_ref, psi_ref, x_h, y_h, psi): the reference pose (point on the path, tangent heading)
 and the current pose of the point h, in metres and radians (headings wrapped to (-pi, pi]).
 The model is, exactly (the C export must reproduce every step):
 
@@ -80,9 +80,9 @@ def _sigmoid(x: np.ndarray) -> np.ndarray:
     return 0.5 * (1.0 + np.tanh(0.5 * x))  # overflow-free form of 1 / (1 + exp(-x))
 
 
-def network_inputs(x_ref: np.ndarray, y_ref: np.ndarray, psi_ref: np.ndarray, x: np.ndarray, y: np.ndarray,
+def network_inputs(x_ref: np.ndarray, y_ref: np.ndarray, psi_ref: np.ndarray, x_h: np.ndarray, y_h: np.ndarray,
                    psi: np.ndarray) -> np.ndarray:
     """Stack the six inputs (n, 6), headings wrapped to (-pi, pi]."""
     def wrap(a: np.ndarray) -> np.ndarray:
         return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2 * np.pi)
-    return np.stack(np.broadcast_arrays(x_ref, y_ref, wrap(psi_ref), x, y, wrap(psi)), axis=-1).astype(float)
+    return np.stack(np.broadcast_arrays(x_ref, y_ref, wrap(psi_ref), x_h, y_h, wrap(psi)), axis=-1).astype(float)

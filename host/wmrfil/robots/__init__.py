@@ -116,13 +116,13 @@ class Robot:
             raise RobotFileError(f"robot '{self.name}' has no [body]/[motor]: a payload cannot be added to it")
         if self.identified_alpha is not None and not payload_kg:
             return self.identified_alpha
-        assert self.physical is not None and self.wheel_loop is not None
+        if self.physical is None or self.wheel_loop is None:
+            raise RuntimeError("invariant broken: self.physical or self.wheel_loop is None")
         return tuple(float(v) for v in alpha_from_physical(self.physical.with_payload(payload_kg), self.wheel_loop))
 
     def derived_alpha(self) -> tuple[float, ...] | None:
         if self.physical is None or self.wheel_loop is None:
             return None
-        assert self.physical is not None and self.wheel_loop is not None
         return tuple(float(v) for v in alpha_from_physical(self.physical, self.wheel_loop))
 
     def params(self, payload_kg: float = 0.0) -> RobotParams:
@@ -141,10 +141,12 @@ class Robot:
         self.check_firmware_safe()
         if self.eq12_level:
             from ..fil.eq12_plant import Eq12RobotParams
-            assert self.wheel_loop is not None
+            if self.wheel_loop is None:
+                raise RuntimeError("invariant broken: an eq.-12-level robot without a wheel loop")
             return Eq12RobotParams(robot=self.params(), kff=self.wheel_loop.kff,
                                    encoder=EncoderParams(self.counts_per_rev))
-        assert self.physical is not None
+        if self.physical is None:
+            raise RuntimeError("invariant broken: self.physical is None")
         return MotorRobotParams(physical=self.physical, encoder=EncoderParams(self.counts_per_rev), a=self.a)
 
     def firmware_problems(self) -> list[str]:

@@ -121,7 +121,7 @@ def _last_telemetry(msgs: list[Message]) -> Telemetry:
 
 def _pose(robot: EmulatedTarget) -> tuple[float, float]:
     st = robot.robot.lockstep.plant.state  # type: ignore[union-attr]
-    return st.x, st.y
+    return st.x_c, st.y_c
 
 
 def record_session(link: Link, robot: EmulatedTarget, signer: Signer, steps: int) -> list[bytes]:
@@ -147,7 +147,8 @@ def run_campaign(target: str, forged: int, seed: int = 15, session_steps: int = 
     key = key or bytes(rng.randrange(1, 256) for _ in range(32))
     result = CampaignResult(target)
     with open_robot(target, link_key=key) as robot, robot.open_link() as link:
-        assert isinstance(robot, EmulatedTarget)
+        if not isinstance(robot, EmulatedTarget):
+            raise RuntimeError("invariant broken: robot is not an EmulatedTarget")
         # a robot that judges a batch of thousands (or QEMU on a loaded machine) answers late, not never
         link.timing = LinkTiming(reply_timeout=10.0, retries=2)
         attach_key(link, key)
@@ -166,7 +167,8 @@ def run_campaign(target: str, forged: int, seed: int = 15, session_steps: int = 
         before = _last_telemetry(link.messages(0.1) + _sync(link, robot)).link_rejected
         rest = _pose(robot)
         lockstep = robot.robot.lockstep
-        assert lockstep is not None
+        if lockstep is None:
+            raise RuntimeError("invariant broken: lockstep is None")
         first_tick = len(lockstep.truth)
         t0 = time.perf_counter()
         msgs: list[Message] = []

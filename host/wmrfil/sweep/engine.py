@@ -85,8 +85,8 @@ def run_firmware(spec: SweepSpec, batch: Batch, firmware: tuple[str, FirmwareBui
     var = draw_variation(spec, batch.seed, batch.start)
     dist = parse_disturbance(batch.disturbance)
     base = load_robot(batch.robot)
-    assert base.physical is not None, "the firmware engine needs a physical robot file"
-    params = replace(base.motor_robot(), physical=var.physical(base.physical))  # the plant adds dist's payload
+    motor = base.motor_robot()  # a robot file that cannot be emulated: its error says why
+    params = replace(motor, physical=var.physical(motor.physical))  # the plant adds dist's payload
     plan = firmware_plan(spec, batch.path, batch.controller)
     if firmware is None:
         from ..fil.controller_build import firmware_build
@@ -97,7 +97,8 @@ def run_firmware(spec: SweepSpec, batch: Batch, firmware: tuple[str, FirmwareBui
                           firmware_path=binary, build=build, link_kind="socket").start()
     try:
         lockstep = robot.lockstep
-        assert lockstep is not None
+        if lockstep is None:
+            raise RuntimeError("invariant broken: lockstep is None")
         ticks = robot.ticks_per_control
         with Link(robot.link_path) as link:
             result = TrackSession(link, a=params.a, step_robot=lambda: robot.step(ticks),

@@ -22,7 +22,7 @@ def firmware_plan(spec: SweepSpec, path: str, controller: str) -> TrackPlan:
     duration = float(spec.duration or traj.default_duration)
     t = np.arange(int(round(duration / CONTROL_PERIOD)) + 1) * CONTROL_PERIOD
     ref = traj.sample(t)
-    streamed = CsvPath(t, ref.x, ref.y, name=path)
+    streamed = CsvPath(t, ref.x_ref, ref.y_ref, name=path)
     start = TrackStart(path=int(PathKind.STREAMED), controller=int(Controller[wire_controller(controller)]),
                        duration=duration,
                        t_offset=0.0)

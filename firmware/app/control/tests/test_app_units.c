@@ -2,7 +2,6 @@
  * on-board path scaling, the parameter store, and the state machine's tick rules. Built under
  * ASan/UBSan by tests/app/test_c_units.py; uses firmware/tests/check.h's macros. */
 #include <math.h>
-#include <stdio.h>
 #include <string.h>
 
 #include "check.h"
@@ -225,6 +224,5 @@ int main(void)
     test_track_ref();
     test_param_store();
     test_state_machine();
-    (void)printf("app unit tests: %d checks, %d failed\n", check_count(), check_failures());
-    return check_failures() == 0 ? 0 : 1;
+    return check_summary("app unit tests");
 }
