@@ -62,10 +62,10 @@ def baseline(name: str) -> Factory:
 def saturated_fraction(r: Run, lx: float) -> float:
     """Share of control periods in which eq. 41's tanh is past its knee (k |e| > l on an axis)."""
     sim = r.sim
-    ex = sim.reference.x_ref[:-1, None] - sim.measured[:, :, 0]
-    ey = sim.reference.y_ref[:-1, None] - sim.measured[:, :, 1]
+    x_e = sim.reference.x_ref[:-1, None] - sim.measured[:, :, 0]
+    y_e = sim.reference.y_ref[:-1, None] - sim.measured[:, :, 1]
     kx, ky = sim.diagnostics["kx"], sim.diagnostics["ky"]
-    return float(np.mean((np.abs(kx * ex) > lx) | (np.abs(ky * ey) > lx)))
+    return float(np.mean((np.abs(kx * x_e) > lx) | (np.abs(ky * y_e) > lx)))
 
 
 def e1() -> None:
@@ -90,9 +90,9 @@ def e1() -> None:
     for p in ("line", "circle", "step"):
         r = run("pioneer3dx", "none", p, proposed())
         d = r.sim.diagnostics
-        ex = r.sim.reference.x_ref[:-1, None] - r.sim.measured[:, :, 0]
-        ey = r.sim.reference.y_ref[:-1, None] - r.sim.measured[:, :, 1]
-        sat = ((np.abs(d["kx"] * ex) > 0.1) | (np.abs(d["ky"] * ey) > 0.1))[:, 0]
+        x_e = r.sim.reference.x_ref[:-1, None] - r.sim.measured[:, :, 0]
+        y_e = r.sim.reference.y_ref[:-1, None] - r.sim.measured[:, :, 1]
+        sat = ((np.abs(d["kx"] * x_e) > 0.1) | (np.abs(d["ky"] * y_e) > 0.1))[:, 0]
         dbeta = np.abs(np.diff(d["beta_norm"][:, 0], prepend=0.0))
         share = dbeta[sat].sum() / max(dbeta.sum(), 1e-12)
         print(f"    {p:8s} saturated {sat.mean():5.1%}  beta change there {share:5.1%}  mean |e| "
@@ -106,7 +106,7 @@ def e2() -> None:
         for p in ("line", "lemniscate"):
             pid = run(robot, "paper", p, baseline("pid"))
             corr = pid_correction(pid)
-            print(f"  {robot} {p}: PID {pid.iae:.2f}; its correction |v - h_d'| exceeds 0.1 m/s in "
+            print(f"  {robot} {p}: PID {pid.iae:.2f}; its correction |v - h_ref'| exceeds 0.1 m/s in "
                   f"{np.mean(corr > 0.1):.0%} of periods (median {np.median(corr):.2f} m/s)")
             row = []
             for lx in (0.1, 0.2, 0.35, 0.7, 1.0):

@@ -3,7 +3,7 @@
 disturbance, default robot, and what sets it.
 
 0. Which part of the proposed controller leaves the error: parts switched off on the ideal plant.
-1. The reference model alone (the robot held exactly on the path): the steady offset |h_m - h_d|
+1. The reference model alone (the robot held exactly on the path): the steady offset |h_m - h_ref|
    of the MRAC's Euler reference model against the control period Ts and the LQR gain K, beside
    Ts a_c / (2 |K + i w_r|) (docs/model.md derives it), and with `exact_feedforward`.
 2. The closed loop: the proposed controller (paper configuration, with `exact_feedforward`, the
@@ -51,17 +51,17 @@ def rms_last(config: SimConfig, controller) -> float:  # type: ignore[no-untyped
 
 
 def model_offset(ts: float, k: float, exact: bool, duration: float = 30.0) -> float:
-    """Steady |h_m - h_d| of the reference model with h = h_d (a robot exactly on the path): no
+    """Steady |h_m - h_ref| of the reference model with h = h_ref (a robot exactly on the path): no
     adaptation error from the robot, only the model's discretisation."""
     design = MracDesign.from_gains(MracGains(lqr_q=(k * k, k * k), gamma_w=0.0, gamma_r=0.0))
     state = MracState.zeros(1)
     t = np.arange(int(round(duration / ts)) + 1) * ts
     ref = CIRCLE.sample(t)
-    h_d = np.stack([ref.x_ref, ref.y_ref], axis=-1)
+    h_ref = np.stack([ref.x_ref, ref.y_ref], axis=-1)
     r = np.stack([ref.x_ref_dot, ref.y_ref_dot], axis=-1)
     for i in range(len(t) - 1):  # after step i the model stands for t[i + 1]
-        state.step(h_d[i:i + 1], h_d[i:i + 1], r[i:i + 1], np.zeros((1, 2)), design, ts, exact_feedforward=exact)
-    offset = state.offset if exact else state.h_m - h_d[-1:]
+        state.step(h_ref[i:i + 1], h_ref[i:i + 1], r[i:i + 1], np.zeros((1, 2)), design, ts, exact_feedforward=exact)
+    offset = state.offset if exact else state.h_m - h_ref[-1:]
     return float(np.hypot(*offset[0]))
 
 

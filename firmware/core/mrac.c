@@ -75,21 +75,21 @@ static void update_beta(float beta[2][2], float gamma, wmr_vec2_t g, wmr_vec2_t 
 }
 
 wmr_vec2_t wmr_mrac_step(wmr_mrac_state_t *state, const wmr_mrac_params_t *params, wmr_vec2_t h,
-                         wmr_vec2_t h_d, wmr_vec2_t r, wmr_vec2_t hedge, float ts)
+                         wmr_vec2_t h_ref, wmr_vec2_t r, wmr_vec2_t hedge, float ts)
 {
     if (params->exact_feedforward) {
         if (!state->started) {
-            state->offset.x = h.x - h_d.x;
-            state->offset.y = h.y - h_d.y;
+            state->offset.x = h.x - h_ref.x;
+            state->offset.y = h.y - h_ref.y;
         }
-        state->h_m.x = h_d.x + state->offset.x;
-        state->h_m.y = h_d.y + state->offset.y;
+        state->h_m.x = h_ref.x + state->offset.x;
+        state->h_m.y = h_ref.y + state->offset.y;
     }
     if (!state->started) {
         state->h_m = h;
         state->started = true;
     }
-    const wmr_vec2_t z = {h.x - h_d.x, h.y - h_d.y};
+    const wmr_vec2_t z = {h.x - h_ref.x, h.y - h_ref.y};
     const wmr_vec2_t e = {h.x - state->h_m.x, h.y - state->h_m.y};
     wmr_vec2_t g = mat_vec(params->p, e);
     const float dz = params->dead_zone_m;
@@ -106,7 +106,7 @@ wmr_vec2_t wmr_mrac_step(wmr_mrac_state_t *state, const wmr_mrac_params_t *param
     const bool project = params->mode == WMR_MRAC_PROJECTION;
     update_beta(state->beta1, params->gamma_w, g, z, leak, ts, project, params->beta_max);
     update_beta(state->beta2, params->gamma_r, g, r, leak, ts, project, params->beta_max);
-    const wmr_vec2_t model_error = {state->h_m.x - h_d.x, state->h_m.y - h_d.y};
+    const wmr_vec2_t model_error = {state->h_m.x - h_ref.x, state->h_m.y - h_ref.y};
     wmr_vec2_t pull = mat_vec(params->a_m, model_error);
     if (params->hedge) {
         pull.x += hedge.x;

@@ -2,15 +2,15 @@
  * update of docs/controller.md ("MRAC: the exact discrete update") and of its Python reference
  * host/wmrfil/controllers/mrac.py (MracState.step):
  *
- *   z = h - h_d;  u_a = beta1 z + beta2 r                     (adaptive term, old betas)
+ *   z = h - h_ref;  u_a = beta1 z + beta2 r                     (adaptive term, old betas)
  *   first step: h_m = h
  *   e = h - h_m;  g = P e;  dead zone: g = 0 while |e| < dead_zone_m;  normalise: g /= 1 + z.z + r.r
  *   beta1 += Ts (-gamma_w g z^T - s beta1);  beta2 += Ts (-gamma_r g r^T - s beta2)
  *                                                (s = sigma under sigma-modification, else 0)
  *   projection: every entry of beta1, beta2 clipped to [-beta_max, beta_max]
- *   h_m += Ts (r + A_m (h_m - h_d) + hedge)     (hedge left out when params->hedge is false)
+ *   h_m += Ts (r + A_m (h_m - h_ref) + hedge)     (hedge left out when params->hedge is false)
  *
- * h, h_d: measured and reference point h (world frame, m); r = h_d' (m/s); hedge = J(psi) times
+ * h, h_ref: measured and reference point h (world frame, m); r = h_ref' (m/s); hedge = J(psi) times
  * the velocity the limiter removed (m/s). All matrices 2x2, row-major [row][column]. */
 #ifndef WMR_MRAC_H
 #define WMR_MRAC_H
@@ -49,7 +49,7 @@ typedef struct {
     float beta2[2][2];
     wmr_vec2_t h_m;   /* reference model point */
     bool started;     /* false until the first step sets h_m = h */
-    wmr_vec2_t offset; /* h_m - h_d, the model's state under exact_feedforward */
+    wmr_vec2_t offset; /* h_m - h_ref, the model's state under exact_feedforward */
 } wmr_mrac_state_t;
 
 /* betas 0, not started. */
@@ -68,7 +68,7 @@ wmr_vec2_t wmr_mrac_adaptive_term(const wmr_mrac_state_t *state, wmr_vec2_t z, w
 
 /* One control period of ts seconds (the update above); returns e = h - h_m the update used. */
 wmr_vec2_t wmr_mrac_step(wmr_mrac_state_t *state, const wmr_mrac_params_t *params, wmr_vec2_t h,
-                         wmr_vec2_t h_d, wmr_vec2_t r, wmr_vec2_t hedge, float ts);
+                         wmr_vec2_t h_ref, wmr_vec2_t r, wmr_vec2_t hedge, float ts);
 
 /* (|beta1|_F^2 + |beta2|_F^2)^(1/2), the diagnostic beta_norm. */
 float wmr_mrac_beta_norm(const wmr_mrac_state_t *state);

@@ -92,7 +92,7 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
         return;
     }
     const wmr_vec2_t h = {in->x_h, in->y_h};
-    const wmr_vec2_t h_d = {in->x_ref, in->y_ref};
+    const wmr_vec2_t h_ref = {in->x_ref, in->y_ref};
     const wmr_vec2_t r = {in->x_ref_dot, in->y_ref_dot};
     float s;
     float c;
@@ -101,14 +101,14 @@ void wmr_proposed_ctl_update(wmr_proposed_ctl_state_t *state, const wmr_proposed
     const float du = limited.u - out->command.u;
     const float dw = limited.w - out->command.w;
     wmr_vec2_t hedge = {c * du - a * s * dw, s * du + a * c * dw}; /* J(psi) */
-    if (params->law_hedge) { /* + c - K_lqr (h_d - h) = c - A_m z  (A_m = -K_lqr, z = h - h_d) */
+    if (params->law_hedge) { /* + c - K_lqr (h_ref - h) = c - A_m z  (A_m = -K_lqr, z = h - h_ref) */
         const float zx = in->x_h - in->x_ref;
         const float zy = in->y_h - in->y_ref;
         const float (*a_m)[2] = params->mrac.a_m;
         hedge.x += out->law_correction.x - (a_m[0][0] * zx + a_m[0][1] * zy);
         hedge.y += out->law_correction.y - (a_m[1][0] * zx + a_m[1][1] * zy);
     }
-    const wmr_vec2_t e = wmr_mrac_step(&state->mrac, &params->mrac, h, h_d, r, hedge, dt);
+    const wmr_vec2_t e = wmr_mrac_step(&state->mrac, &params->mrac, h, h_ref, r, hedge, dt);
     if (!wmr_mrac_state_finite(&state->mrac)) {
         out->faults.nonfinite = true;
         wmr_proposed_ctl_reset(state);

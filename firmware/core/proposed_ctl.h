@@ -4,10 +4,10 @@
  *
  *   (kx, ky)   = gain MLP(x_ref, y_ref, psi_ref, x_h, y_h, psi)       (nn_enable; else kx_fixed, ky_fixed)
  *   (u_k, w_k) = eq. 41 with those gains, lx, ly                (core/kinematic.h)
- *   u_a        = beta1 (h - h_d) + beta2 h_d'                   (core/mrac.h, old betas)
+ *   u_a        = beta1 (h - h_ref) + beta2 h_ref'                   (core/mrac.h, old betas)
  *   (u, w)     = (u_k, w_k) + J(psi)^-1 u_a                     the output, NOT limited
  *   hedge      = J(psi) (limit(u, w) - (u, w))                  the controller's own limiter copy
- *   law_hedge: hedge += c - K_lqr (h_d - h), c = eq. 41's saturated correction of h (m/s)
+ *   law_hedge: hedge += c - K_lqr (h_ref - h), c = eq. 41's saturated correction of h (m/s)
  *   MRAC update (wmr_mrac_step) with that hedge (and mrac.dead_zone_m)
  *
  * J(psi) = [[cos, -a sin], [sin, a cos]], J^-1 = [[cos, sin], [-sin / a, cos / a]]. The caller

@@ -43,7 +43,7 @@ void test_mrac(void)
     CHECK(s.started);
     CHECK(e.x == 0.0f && e.y == 0.0f);
     CHECK(wmr_mrac_beta_norm(&s) == 0.0f);
-    /* h_m moves by Ts (r + A_m (h_m - h_d)) = 0.1 ((0.3, -0.4) - 2 (0.5, 0.5)) */
+    /* h_m moves by Ts (r + A_m (h_m - h_ref)) = 0.1 ((0.3, -0.4) - 2 (0.5, 0.5)) */
     CHECK_NEAR(s.h_m.x, 1.0 + 0.1 * (0.3 - 1.0), 1e-6);
     CHECK_NEAR(s.h_m.y, 2.0 + 0.1 * (-0.4 - 1.0), 1e-6);
 
@@ -62,7 +62,7 @@ void test_mrac(void)
     CHECK_NEAR(s.beta2[0][0], -0.1 * 5.0 * 0.05, 1e-7);
     CHECK_NEAR(s.beta2[0][1], 0.0, 1e-9);
     CHECK_NEAR(s.beta2[1][0], 0.1 * 5.0 * 0.025, 1e-7);
-    /* h_m += Ts (r + A_m (h_m - h_d) + hedge) */
+    /* h_m += Ts (r + A_m (h_m - h_ref) + hedge) */
     CHECK_NEAR(s.h_m.x, 0.8 + 0.1 * (1.0 - 2.0 * 0.3 + 0.1), 1e-6);
     CHECK_NEAR(s.h_m.y, 1.1 + 0.1 * (0.0 - 2.0 * 0.6 + 0.2), 1e-6);
     /* u_a = beta1 z + beta2 r */
@@ -70,7 +70,7 @@ void test_mrac(void)
     CHECK_NEAR(ua.x, (s.beta1[0][0] + s.beta1[0][1]) * 0.5f + s.beta2[0][0], 1e-7);
     CHECK_NEAR(ua.y, (s.beta1[1][0] + s.beta1[1][1]) * 0.5f + s.beta2[1][0], 1e-7);
 
-    /* exact_feedforward: the model is h_d + offset; the first step sets offset = h - h_d, each
+    /* exact_feedforward: the model is h_ref + offset; the first step sets offset = h - h_ref, each
      * step advances offset += Ts (A_m offset + hedge) without r, and the next step rebuilds h_m on
      * its own path point, so h_m moves by the path's displacement, not by Ts r */
     wmr_mrac_params_t exact = params_of(WMR_MRAC_OFF, false, true);

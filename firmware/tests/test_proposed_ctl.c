@@ -14,7 +14,7 @@ static wmr_proposed_ctl_inputs_t inputs(float x_h, float y_h, float psi, float x
     return in;
 }
 
-/* Final |h - h_d| of the point h driven by lambda J(psi) (u, w) (a speed shortfall lambda < 1,
+/* Final |h - h_ref| of the point h driven by lambda J(psi) (u, w) (a speed shortfall lambda < 1,
  * heading from w) on the line x = 0.5 t, 60 s at 10 Hz. */
 static float line_error(const wmr_proposed_ctl_params_t *p, float lambda)
 {

@@ -19,24 +19,24 @@ TS = CONTROL_PERIOD_S  # the paper's Ts, the firmware's control period
 
 
 def steady_model_offset(k: float, exact: bool) -> complex:
-    """The reference model run with the robot exactly on the circle (h = h_d, no adaptation):
-    its offset h_m - h_d at the last tick, as a complex number in the path's rotating frame."""
+    """The reference model run with the robot exactly on the circle (h = h_ref, no adaptation):
+    its offset h_m - h_ref at the last tick, as a complex number in the path's rotating frame."""
     circle = Circle()
     design = MracDesign.from_gains(MracGains(lqr_q=(k * k, k * k), gamma_w=0.0, gamma_r=0.0))
     state = MracState.zeros(1)
     t = np.arange(301) * TS
     ref = circle.sample(t)
-    h_d = np.stack([ref.x_ref, ref.y_ref], axis=-1)
+    h_ref = np.stack([ref.x_ref, ref.y_ref], axis=-1)
     r = np.stack([ref.x_ref_dot, ref.y_ref_dot], axis=-1)
     for i in range(len(t) - 1):
-        state.step(h_d[i:i + 1], h_d[i:i + 1], r[i:i + 1], np.zeros((1, 2)), design, TS, exact_feedforward=exact)
-    o = (state.offset if exact else state.h_m - h_d[-1:])[0]
+        state.step(h_ref[i:i + 1], h_ref[i:i + 1], r[i:i + 1], np.zeros((1, 2)), design, TS, exact_feedforward=exact)
+    o = (state.offset if exact else state.h_m - h_ref[-1:])[0]
     return complex(o[0], o[1]) * np.exp(-1j * circle.rate * t[-1])
 
 
 @pytest.mark.parametrize("k", [2.0, 8.0])
 def test_euler_reference_model_sits_off_the_path_by_the_derived_amount(k: float) -> None:
-    # o[k+1] = (1 - K Ts) o[k] + Ts r[k] - (h_d[k+1] - h_d[k]) on h_d = R e^{i W t} has the steady
+    # o[k+1] = (1 - K Ts) o[k] + Ts r[k] - (h_ref[k+1] - h_ref[k]) on h_ref = R e^{i W t} has the steady
     # solution o = c e^{i W t_k}, c = R (1 + i W Ts - e^{i W Ts}) / (e^{i W Ts} - 1 + K Ts)
     rho = np.exp(1j * Circle().rate * TS)
     expected = Circle().radius * (1 + 1j * Circle().rate * TS - rho) / (rho - 1 + k * TS)

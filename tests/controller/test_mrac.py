@@ -2,7 +2,7 @@
 
 Design model (docs/controller.md): the point h, seen through J(psi)^-1, is an integrator of the
 commanded world velocity; a matched constant parameter error is an unknown gain lam on it
-(a tyre radius error scales u and w alike): h' = lam (r - K z + u_a), z = h - h_d, r = h_d'.
+(a tyre radius error scales u and w alike): h' = lam (r - K z + u_a), z = h - h_ref, r = h_ref'.
 The ideal gains beta1* = K + A_m / lam, beta2* = (1 / lam - 1) I make it follow the reference model.
 """
 from __future__ import annotations
@@ -37,12 +37,12 @@ def run_design_model(gains: MracGains, lam: float, duration: float, dt: float, t
     for i in range(steps):
         t = i * dt
         ref = path.sample(t)
-        h_d = np.array([[float(ref.x_ref), float(ref.y_ref)]])
+        h_ref = np.array([[float(ref.x_ref), float(ref.y_ref)]])
         r = np.array([[float(ref.x_ref_dot), float(ref.y_ref_dot)]])
         if i % hold == 0:
-            z = h - h_d
+            z = h - h_ref
             u_a = state.adaptive_term(z, r)
-            e = state.step(h, h_d, r, np.zeros((1, 2)), design, ts)
+            e = state.step(h, h_ref, r, np.zeros((1, 2)), design, ts)
             nu = r - K_BASE * z + u_a
             errors.append(float(np.linalg.norm(e)))
             lyap.append(float(state.lyapunov(e, design, beta1_star[None], beta2_star[None])[0]))

@@ -85,21 +85,21 @@ def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str, exact: bool
         cs = [CMracState(mat2(py.beta1[i]), mat2(py.beta2[i]), Vec2(*py.h_m[i]), bool(py.started[i]),
                          Vec2(*py.offset[i])) for i in range(n)]
         for _ in range(steps):
-            h, h_d = f32(rng.uniform(-3, 3, (n, 2))), f32(rng.uniform(-3, 3, (n, 2)))
+            h, h_ref = f32(rng.uniform(-3, 3, (n, 2))), f32(rng.uniform(-3, 3, (n, 2)))
             r, hedge = f32(rng.uniform(-1.5, 1.5, (n, 2))), f32(rng.uniform(-0.5, 0.5, (n, 2)))
             b1_old, b2_old = py.beta1.copy(), py.beta2.copy()
-            hm_old = np.where(py.started[:, None], h_d + py.offset if exact else py.h_m, h)
-            ua_py = py.adaptive_term(h - h_d, r)
+            hm_old = np.where(py.started[:, None], h_ref + py.offset if exact else py.h_m, h)
+            ua_py = py.adaptive_term(h - h_ref, r)
             ua_c = np.array([[v.x, v.y] for v in (lib_float.wmr_mrac_adaptive_term(
-                ctypes.byref(cs[i]), Vec2(*(h[i] - h_d[i])), Vec2(*r[i])) for i in range(n))])
-            e_py = py.step(h, h_d, r, hedge, d, ts, exact_feedforward=exact, dead_zone=dead_zone)
+                ctypes.byref(cs[i]), Vec2(*(h[i] - h_ref[i])), Vec2(*r[i])) for i in range(n))])
+            e_py = py.step(h, h_ref, r, hedge, d, ts, exact_feedforward=exact, dead_zone=dead_zone)
             if dead_zone:
                 inside = np.hypot(e_py[:, 0], e_py[:, 1]) < dead_zone
                 in_dead_zone, outside = in_dead_zone + int(inside.sum()), outside + int((~inside).sum())
             e_c = np.array([[v.x, v.y] for v in (lib_float.wmr_mrac_step(
-                ctypes.byref(cs[i]), ctypes.byref(params), Vec2(*h[i]), Vec2(*h_d[i]), Vec2(*r[i]),
+                ctypes.byref(cs[i]), ctypes.byref(params), Vec2(*h[i]), Vec2(*h_ref[i]), Vec2(*r[i]),
                 Vec2(*hedge[i]), ts) for i in range(n))])
-            z = h - h_d
+            z = h - h_ref
             az, ar = np.abs(z), np.abs(r)
             ua_scale = np.einsum("nij,nj->ni", np.abs(b1_old), az) + np.einsum("nij,nj->ni", np.abs(b2_old), ar)
             worst = max(worst, assert_close(ua_c, ua_py, ua_scale + 1e-6, "u_a"))
@@ -111,10 +111,10 @@ def test_mrac_step_matches_python(lib_float: ctypes.CDLL, mode: str, exact: bool
                 worst = max(worst, assert_close(c_val, getattr(py, name), scale + 1e-6, name))
             hm_c = np.array([[cs[i].h_m.x, cs[i].h_m.y] for i in range(n)])
             off_c = np.array([[cs[i].offset.x, cs[i].offset.y] for i in range(n)])
-            hm_scale = np.abs(hm_old) + ts * (ar + np.abs(hm_old - h_d) @ np.abs(d.a_m).T + np.abs(hedge))
+            hm_scale = np.abs(hm_old) + ts * (ar + np.abs(hm_old - h_ref) @ np.abs(d.a_m).T + np.abs(hedge))
             worst = max(worst, assert_close(hm_c, py.h_m, hm_scale, "h_m"))
-            if exact:  # the model's state is the offset; h_m is this step's h_d + offset
-                worst = max(worst, assert_close(off_c, py.offset, hm_scale + np.abs(h_d), "offset"))
+            if exact:  # the model's state is the offset; h_m is this step's h_ref + offset
+                worst = max(worst, assert_close(off_c, py.offset, hm_scale + np.abs(h_ref), "offset"))
             # the C result becomes the next step's state on both sides (float32 for both)
             py.beta1 = np.array([from_mat2(c.beta1) for c in cs])
             py.beta2 = np.array([from_mat2(c.beta2) for c in cs])
@@ -177,8 +177,8 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
     # the robot's scatter about the reference: with lx = 1.05 (improved) a 0.3 m scatter would
     # saturate nearly every step, and the unsaturated branch would go untested
     drift = np.zeros((2, n))
-    # the improved options' exact feed-forward rebuilds h_m = h_d + offset every step: float32
-    # rounding of |h_d| ~ 3 m (2e-7 m) enters e and the betas, which stay near 2e-3 here
+    # the improved options' exact feed-forward rebuilds h_m = h_ref + offset every step: float32
+    # rounding of |h_ref| ~ 3 m (2e-7 m) enters e and the betas, which stay near 2e-3 here
     beta_floor = 1e-3 if option_set == "paper" else 1e-2
     dead_zone_steps = [0, 0]  # improved: steps with |e| inside and outside the dead zone
     worst: dict[str, float] = {}

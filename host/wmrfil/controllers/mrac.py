@@ -7,11 +7,11 @@ Reading of the paper (docs/controller.md gives the reasons):
   paper's B), the point h is an exact integrator h' = nu: the paper's A (the psi column of the
   linearised eq. 12) and the cos/sin in A_m, B_m vanish from the matrices; the heading row of
   eq. 23 is the zero dynamics of point-h control and is dropped. So A = 0, B = I (2x2).
-* Reference model (eq. 18, 22): a virtual point h_m tracking the path h_d with an LQR on that
-  integrator, h_m' = r + A_m (h_m - h_d), A_m = A - B K_lqr, K_lqr = lqr(A, B, Q, R); r = h_d'
+* Reference model (eq. 18, 22): a virtual point h_m tracking the path h_ref with an LQR on that
+  integrator, h_m' = r + A_m (h_m - h_ref), A_m = A - B K_lqr, K_lqr = lqr(A, B, Q, R); r = h_ref'
   is the reference velocity (the paper's u_r). h_m starts at the robot, so e(0) = 0 and the
   model is the transient the robot should follow (section III.A).
-* u_a = beta1 z + beta2 r (eq. 25) with z = h - h_d, added to the kinematic law's world-frame
+* u_a = beta1 z + beta2 r (eq. 25) with z = h - h_ref, added to the kinematic law's world-frame
   velocity of h; in body velocities (u, w) it adds J^{-1} u_a.
 * Adaptation (eq. 32-33 with a rate Gamma): beta1' = -Gamma B^T P e z^T, beta2' = -Gamma B^T P e r^T,
   e = h - h_m, P from A_m^T P + P A_m = -Q_lyap (eq. 38, control.lyap). Robustness
@@ -23,7 +23,7 @@ Reading of the paper (docs/controller.md gives the reasons):
 
 The discrete update (Euler at the control period Ts), which firmware/core reproduces, is
 `MracState.step`; every array is batched over robots (leading axis n). Its `exact_feedforward`
-option carries the reference model as its offset o = h_m - h_d from the path, so that the model's
+option carries the reference model as its offset o = h_m - h_ref from the path, so that the model's
 feed-forward is the path's own displacement over the period rather than Ts r(t_k): the Euler step
 takes the reference velocity at the tick, and on a curved path (centripetal acceleration a_c) that
 leaves h_m a steady Ts a_c / (2 K_lqr) off the path (25 mm on the paper's circle), which the
@@ -119,7 +119,7 @@ class MracState:
     beta2: np.ndarray
     h_m: np.ndarray
     started: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
-    offset: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # h_m - h_d (exact_feedforward)
+    offset: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # h_m - h_ref (exact_feedforward)
 
     @staticmethod
     def zeros(n: int) -> "MracState":
@@ -142,28 +142,28 @@ class MracState:
             v = v + 0.5 * np.einsum("nij,nij->n", d2, d2) / g.gamma_r
         return v
 
-    def step(self, h: np.ndarray, h_d: np.ndarray, r: np.ndarray, hedge: np.ndarray, design: MracDesign,
+    def step(self, h: np.ndarray, h_ref: np.ndarray, r: np.ndarray, hedge: np.ndarray, design: MracDesign,
              ts: float, a_m: np.ndarray | None = None, p: np.ndarray | None = None,
              dead_zone: float = 0.0, exact_feedforward: bool = False) -> np.ndarray:
         """Advance one control period; returns e = h - h_m used by the update (n, 2).
 
         Exact order (the C code does the same):
             if first step: h_m = h
-            z = h - h_d;  e = h - h_m;  g = P e                     (B = I so B^T P e = P e)
+            z = h - h_ref;  e = h - h_m;  g = P e                     (B = I so B^T P e = P e)
             if normalise: g = g / (1 + z.z + r.r)
             beta1 += Ts * (-gamma_w * g z^T - s * beta1)            (s = sigma if sigma-mod else 0)
             beta2 += Ts * (-gamma_r * g r^T - s * beta2)
             projection: clip every entry of beta1, beta2 to [-beta_max, beta_max]
-            h_m += Ts * (r + A_m (h_m - h_d) + hedge)               (hedge = 0 if hedging is off)
+            h_m += Ts * (r + A_m (h_m - h_ref) + hedge)               (hedge = 0 if hedging is off)
         The adaptive term of this period is computed before the update, with the old betas.
         Options of the improved controller (docs/controller.md), all off by default (the paper's
         update, the firmware's): a_m, p (n, 2, 2) per robot instead of the design's (a reference
         model that follows the law's own gains); dead_zone [m]: no gradient term while |e| is
         below it (the leakage still runs, so a right model lets beta decay to 0);
-        exact_feedforward: the model is kept as its offset o = h_m - h_d from the path, h_m = h_d + o
-        at every step (o = h - h_d on the first), and advanced without r,
+        exact_feedforward: the model is kept as its offset o = h_m - h_ref from the path, h_m = h_ref + o
+        at every step (o = h - h_ref on the first), and advanced without r,
             o += Ts * (A_m o + hedge)
-        i.e. h_m moves by the path's exact displacement h_d[k+1] - h_d[k] instead of Ts r[k].
+        i.e. h_m moves by the path's exact displacement h_ref[k+1] - h_ref[k] instead of Ts r[k].
         """
         g = design.gains
         if self.started.shape != (h.shape[0],):
@@ -171,11 +171,11 @@ class MracState:
         if self.offset.shape != h.shape:
             self.offset = np.zeros_like(h)
         if exact_feedforward:
-            self.offset = np.where(self.started[:, None], self.offset, h - h_d)
-            self.h_m = h_d + self.offset
+            self.offset = np.where(self.started[:, None], self.offset, h - h_ref)
+            self.h_m = h_ref + self.offset
         self.h_m = np.where(self.started[:, None], self.h_m, h)
         self.started = np.ones(h.shape[0], dtype=bool)
-        z = h - h_d
+        z = h - h_ref
         e = h - self.h_m
         pe = e @ design.p.T if p is None else np.einsum("nij,nj->ni", p, e)
         if dead_zone > 0:
@@ -188,7 +188,7 @@ class MracState:
         if g.modification is Modification.PROJECTION:
             self.beta1 = np.clip(self.beta1, -g.beta_max, g.beta_max)
             self.beta2 = np.clip(self.beta2, -g.beta_max, g.beta_max)
-        offset = self.h_m - h_d
+        offset = self.h_m - h_ref
         pull = offset @ design.a_m.T if a_m is None else np.einsum("nij,nj->ni", a_m, offset)
         if g.hedge:
             pull = pull + hedge

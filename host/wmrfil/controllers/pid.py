@@ -2,9 +2,9 @@
 
 Reading (docs/baselines.md): one PID per world axis on the position error e of the point h; its
 output is the velocity of h, turned into (u, w) by the inverse of eq. 41's matrix. With
-h' = v, the derivative term kd e' = kd (h_d' - v) makes an algebraic loop; solved as the
+h' = v, the derivative term kd e' = kd (h_ref' - v) makes an algebraic loop; solved as the
 continuous-time (Simulink) model solves it:
-    v = (kd h_d' + kp e + ki int e) / (1 + kd)
+    v = (kd h_ref' + kp e + ki int e) / (1 + kd)
 so the derivative acts as a feed-forward of kd/(1+kd) of the reference velocity and the
 loop needs no differentiated (noisy) measurement. Ziegler-Nichols never yields a negative
 integral gain; with ki < 0 the loop (1+kd) s^2 + kp s + ki has a real pole at about

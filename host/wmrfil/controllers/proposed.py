@@ -3,7 +3,7 @@
 Per control period, for each robot (docs/controller.md):
     (kx, ky) = MLP(x_ref, y_ref, psi_ref, x_h, y_h, psi)            gain network (learn/gain_model.py)
     (u_k, w_k) = eq. 41 with those gains, lx = ly = 0.1 m/s          kinematic law (control_law.py)
-    u_a = beta1 (h - h_d) + beta2 h_d'                               MRAC term, world velocity of h
+    u_a = beta1 (h - h_ref) + beta2 h_ref'                               MRAC term, world velocity of h
     (u, w) = (u_k, w_k) + J(psi)^-1 u_a                              the command
     MRAC update with hedge = J(psi) (limit(u, w) - (u, w))           mrac.py, MracState.step
 `use_mrac=False` gives the NN-gain kinematic law alone (for the ablation in docs/controller.md).
@@ -48,7 +48,7 @@ class ProposedOptions:
     """Named deviations from the paper's controller (docs/controller.md); `paper()` has none.
 
     saturation, saturation_scale: eq. 41's lx = ly, the paper's 0.1 m/s or from the robot's limits.
-    law_hedge: also hedge the reference model by the law's own tanh cut (c(h) - K_m (h_d - h)), so
+    law_hedge: also hedge the reference model by the law's own tanh cut (c(h) - K_m (h_ref - h)), so
         e = h - h_m measures only what the robot fails to do of what the law asked: with a right
         model and no disturbance it stays near 0 and the MRAC has nothing to learn.
     dead_zone_m: no adaptation gradient while |e| is below it [m] (sigma leakage still runs).
@@ -145,19 +145,19 @@ class ProposedController:
         diagnostics = {"kx": k[:, 0].copy(), "ky": k[:, 1].copy()}
         if self.use_mrac:
             h = np.stack([obs.x_h, obs.y_h], axis=-1)
-            h_d = np.broadcast_to(np.stack([ref.x_ref, ref.y_ref], axis=-1), (n, 2))
+            h_ref = np.broadcast_to(np.stack([ref.x_ref, ref.y_ref], axis=-1), (n, 2))
             r = np.broadcast_to(np.stack([ref.x_ref_dot, ref.y_ref_dot], axis=-1), (n, 2))
-            u_a = self.mrac.adaptive_term(h - h_d, r)
+            u_a = self.mrac.adaptive_term(h - h_ref, r)
             du, dw = point_velocity_to_command(u_a[:, 0], u_a[:, 1], obs.psi, self.a)
             u, w = u + du, w + dw
             u_lim, w_lim = limit_command(u, w, self._prev[:, 0], self._prev[:, 1], self.limits, dt)
             shortfall = np.stack([u_lim - u, w_lim - w], axis=-1)
             hedge = np.einsum("nij,nj->ni", point_jacobian(obs.psi, self.a), shortfall)
             if self.options.law_hedge:
-                cut = np.stack(law_correction(h_d[:, 0] - h[:, 0], h_d[:, 1] - h[:, 1], k[:, 0], k[:, 1], self.lx,
+                cut = np.stack(law_correction(h_ref[:, 0] - h[:, 0], h_ref[:, 1] - h[:, 1], k[:, 0], k[:, 1], self.lx,
                                               self.ly), axis=-1)
-                hedge = hedge + cut - (h_d - h) @ self.design.k_lqr.T
-            e = self.mrac.step(h, h_d, r, hedge, self.design, dt, dead_zone=self.options.dead_zone_m,
+                hedge = hedge + cut - (h_ref - h) @ self.design.k_lqr.T
+            e = self.mrac.step(h, h_ref, r, hedge, self.design, dt, dead_zone=self.options.dead_zone_m,
                                exact_feedforward=self.options.exact_feedforward)
             self._prev = np.stack([u_lim, w_lim], axis=-1)
             diagnostics.update({"mrac_error": np.linalg.norm(e, axis=-1),

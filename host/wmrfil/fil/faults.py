@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from ..protocol import FrameDecoder
-from .link_bridge import write_all
+from .link_bridge import read_available, write_all
 from ..protocol.messages import CONTROL_PERIOD_S
 
 FAULT_KINDS = ("none", "echo", "noise", "drop", "duplicate", "delay", "reorder", "partial", "silence")
@@ -235,14 +235,11 @@ class FaultyLink:
                     self._step_lock.release()
             if not ready:
                 continue
-            try:
-                data = os.read(self._fw, 65536)
-            except BlockingIOError:
-                continue
-            except OSError:
+            data = read_available(self._fw, 65536)
+            if data is None:
                 return
             if not data:
-                return
+                continue
             self._write(self._host_master, data)
             if (self.fault.kind == "echo" or self.fault.echo) and self._active(self.tick()):
                 self._write(self._fw, data)  # an echoing port returns what the firmware sends

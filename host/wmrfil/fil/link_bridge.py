@@ -31,6 +31,18 @@ TAKE_TIMEOUT_S = 5.0  # QEMU takes a byte per guest read (microseconds); this lo
 HOST_WRITE_WAIT_S = 0.1  # a host pty that takes nothing for this long loses the guest's bytes
 
 
+def read_available(fd: int, size: int = 4096) -> bytes | None:
+    """The bytes a non-blocking fd has (b'' when none yet), None when the peer is gone (EOF, or
+    the EIO of a pty master whose slave closed)."""
+    try:
+        data = os.read(fd, size)
+    except BlockingIOError:
+        return b""
+    except OSError:
+        return None
+    return data if data else None
+
+
 def write_all(fd: int, data: bytes, give_up_after: float | None = None) -> None:
     """Every byte to a non-blocking fd, waiting while it is full; with `give_up_after` (seconds)
     what it has not taken by then is dropped, and so is the rest when the peer is gone (OSError)."""
@@ -104,15 +116,11 @@ class LinkBridge:
                 with self._to_guest:
                     self._forward_host_bytes()
             if self.sock_fd in ready:
-                try:
-                    data = os.read(self.sock_fd, 4096)
-                except BlockingIOError:
-                    continue
-                except OSError:
-                    return
-                if not data:
+                data = read_available(self.sock_fd)
+                if data is None:
                     return  # QEMU went away
-                self._to_host(data)
+                if data:
+                    self._to_host(data)
 
     def _to_host(self, data: bytes) -> None:
         """The guest's bytes to the host's pty; what it cannot take within a moment is lost, as on

@@ -40,6 +40,7 @@ from ..protocol.messages import (DEFINITION_HASH, PROTOCOL_VERSION, REF_POSES_SA
 from ..signing.key_block import KeyBlock
 from ..signing.link_auth import AuthResult, LinkAuth, ProvisionResult
 from .hil import HIL_SAMPLE_TIMEOUT_S
+from .link_bridge import read_available
 from .supervisor import Supervisor, Verdict, check_adaptation, check_command
 from ..wheels import EncoderConfig, OdometryState, PDGains, PDState, WheelGeometry, odometry_step, pd_step, wheel_speeds
 
@@ -597,23 +598,13 @@ class PythonFirmware:
         for fd in (link_fd, hil_fd):
             os.set_blocking(fd, False)
 
-    def _read(self, fd: int) -> bytes | None:
-        """Available bytes (b'' when none), None when the peer is gone."""
-        try:
-            data = os.read(fd, 4096)
-        except BlockingIOError:
-            return b""
-        except OSError:  # a pty master whose slave closed reads EIO
-            return None
-        return data if data else None
-
     def _errors(self) -> int:
         s = self.link_decoder.stats
         return s.crc_errors + s.malformed + s.unknown_msg + s.version_errors
 
     def poll_link(self) -> None:
         while self.link_open:
-            data = self._read(self.link_fd)
+            data = read_available(self.link_fd)
             if data is None:
                 self.link_open = False
                 return
@@ -690,7 +681,7 @@ class PythonFirmware:
 
     def poll_hil(self) -> bool:
         """False when the emulator hung up."""
-        data = self._read(self.hil_fd)
+        data = read_available(self.hil_fd)
         if data is None:
             return False
         for frame in self.hil_decoder.feed(data):

@@ -89,7 +89,7 @@ def kinematic_law(x_e: torch.Tensor, y_e: torch.Tensor, psi: torch.Tensor, x_ref
 
 
 def rollout(sit: Situations, gain_fn: GainFn, k: LoopConstants) -> torch.Tensor:
-    """Cost per situation (B,): sum over periods of Ts (|h_d - h|^2 after the period + rho |d(u, a w)|^2)."""
+    """Cost per situation (B,): sum over periods of Ts (|h_ref - h|^2 after the period + rho |d(u, a w)|^2)."""
     state = sit.state0
     steps = sit.ref.shape[1] - 1
     h = k.ts / k.substeps
