@@ -268,7 +268,7 @@ def test_unsigned_teleop_and_params_set_are_refused_and_signed_ones_work(tmp_pat
         assert stop.returncode == 0 and "ESTOP engaged" in stop.stdout, stop.stderr
         info = _host_tool("info", "--port", port)
         assert "1 unsigned stops" in info.stdout, info.stdout
-        assert "ESTOP" in _host_tool("listen", "--port", port, "--for", "0.5").stdout
+        assert "ESTOP" in _host_tool("listen", "--port", port, "--duration", "0.5").stdout
         assert _host_tool("teleop", "--keys", "<up>..q", "--port", port).returncode == 2  # moving: still signed only
     finally:
         emulator.terminate()
@@ -301,7 +301,7 @@ def test_identify_run_and_listen_take_the_key(tmp_path: Path) -> None:
     assert "unsigned" not in signed.stderr and log.stat().st_size > 0
     unsigned = _host_tool("identify", "run", "--duration", "1", "--quiet", "--log", str(log))
     assert unsigned.returncode == 0 and unsigned.stderr.count("the link is unsigned") == 1, unsigned.stderr
-    heard = _host_tool("listen", "--for", "1", "--key", str(key))
+    heard = _host_tool("listen", "--duration", "1", "--key", str(key))
     assert heard.returncode == 0 and heard.stdout.count("\n") >= 5, heard.stderr
 
 

@@ -339,7 +339,8 @@ class EmulatedRobot:
 
     def _save_qemu_record(self) -> None:
         """Stop the guest and save the record in its window to param_path (what flash would have kept)."""
-        assert self._monitor_path is not None and self.param_path is not None and self._tmp is not None
+        if self._monitor_path is None or self.param_path is None or self._tmp is None:
+            raise RuntimeError("invariant broken: self._monitor_path or self.param_path or self._tmp is None")
         dump = Path(self._tmp.name) / "saved.bin"
         with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as mon:
             mon.settimeout(10)
