@@ -77,7 +77,8 @@ class ControlClock:
         period (0.1 s: each telemetry at 10 Hz, every 10th at 100 Hz), so one late or lost frame still
         leaves the next within HEARTBEAT_MAX_S and far inside cmd_timeout_ms."""
         every = max(1, HEARTBEAT_PERIOD_MS // 2 // self.period_ms)
-        assert every * self.period_s < HEARTBEAT_MAX_S
+        if not every * self.period_s < HEARTBEAT_MAX_S:
+            raise RuntimeError("invariant broken: the host heartbeat interval reaches HEARTBEAT_MAX_S")
         return every
 
     def __str__(self) -> str:

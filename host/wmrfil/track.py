@@ -259,7 +259,8 @@ class TrackSession:
     def _stream(self, plan: TrackPlan, first: int, upto: int) -> int:
         """Send CSV samples [first, upto) in REF_POSES batches (resampled at the control period)."""
         traj = plan.trajectory
-        assert self.clock is not None
+        if self.clock is None:
+            raise RuntimeError("invariant broken: self.clock is None")
         ts = self.clock.period_s
         n_total = self.clock.steps(plan.duration) + 1
         upto = min(upto, n_total)

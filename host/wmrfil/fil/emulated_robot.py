@@ -72,7 +72,8 @@ def pd_rate_for(robot: Robot, clock: ControlClock, pd_rate_hz: int | None = None
     for, else the robot file's, raised to the control rate when slower (a control step is a whole
     number of base ticks). A raised rate must keep the robot's sampled wheel loop stable
     (robots/wheel_loop.py); a rate asked for below the control rate is refused."""
-    assert robot.wheel_loop is not None
+    if robot.wheel_loop is None:
+        raise RuntimeError("invariant broken: robot.wheel_loop is None")
     own = int(robot.wheel_loop.rate_hz)
     if pd_rate_hz is not None:
         if pd_rate_hz < clock.rate_hz or pd_rate_hz % clock.rate_hz:
@@ -186,7 +187,8 @@ class EmulatedRobot:
     @property
     def ticks_per_control(self) -> int:
         """Base ticks per control step: what one control period of lockstep is."""
-        assert self.pd_rate_hz is not None
+        if self.pd_rate_hz is None:
+            raise RuntimeError("invariant broken: self.pd_rate_hz is None")
         return self.pd_rate_hz // self.clock.rate_hz
 
     @property
