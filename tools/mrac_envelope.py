@@ -97,7 +97,7 @@ def run(robot: Robot, path: str, param: str, value: float, duration: float,
     plant: MotorLevelPlant | Eq12Plant
     if emulated:
         plant_params: MotorRobotParams = robot.motor_robot()
-        plant = MotorLevelPlant(plant_params, None, MotorPlantState(x=-plant_params.a))
+        plant = MotorLevelPlant(plant_params, None, MotorPlantState(x_c=-plant_params.a))
     else:
         plant = Eq12Plant(robot)
     out: list[Telemetry] = []
