@@ -45,7 +45,7 @@ def run_plant(robot_name: str, schedule: list[tuple[float, float]], dist: str = 
     robot = load_robot(robot_name)
     params = robot.motor_robot()
     assert isinstance(params, Eq12RobotParams)
-    plant = make_plant(params, parse_disturbance(dist), MotorPlantState(x=-robot.a))
+    plant = make_plant(params, parse_disturbance(dist), MotorPlantState(x_c=-robot.a))
     assert isinstance(plant, Eq12Plant)
     kff, r, d = params.kff, robot.wheel_radius, robot.track
     out = []

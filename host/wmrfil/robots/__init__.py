@@ -157,7 +157,8 @@ class Robot:
         if self.physical is not None and self.wheel_loop is not None:
             problems += wheel_loop_problems(self.physical, self.wheel_loop)
         elif self.eq12_level:
-            assert self.wheel_loop is not None and self.identified_alpha is not None
+            if self.wheel_loop is None or self.identified_alpha is None:
+                raise RuntimeError("invariant broken: an eq.-12-level robot without a wheel loop or alpha")
             problems += eq12_wheel_loop_problems(self.identified_alpha, self.wheel_loop)
         return problems
 
