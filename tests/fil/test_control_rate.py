@@ -9,16 +9,14 @@ the circle; the 10 Hz suite covers the kinematic law, garbage and ESTOP at the d
 from __future__ import annotations
 
 import dataclasses
-import os
-import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 
 from wmrfil.control_clock import ControlClock
+from host_kill import kill_host_mid_track
 from wmrfil.fil.emulated_robot import EmulatedRobot, EmulatorError, pd_rate_for
 from wmrfil.link import Link, LinkError
 from wmrfil.protocol import BuildInfo, BuildInfoRequest, PARAMS_BY_NAME
@@ -115,24 +113,8 @@ def test_killing_the_host_at_100_hz_stops_the_wheels_within_the_timeout() -> Non
     speed = 2.0
     timeout_s = PARAMS_BY_NAME["cmd_timeout_ms"].default / 1000
     with EmulatedRobot(target="native", clock=FAST) as robot:
-        robot.run_paced(speed)
-        host = subprocess.Popen([sys.executable, "-m", "wmrfil", "track", "circle", "--port", robot.link_path,
-                                 "--controller", "kinematic", "--quiet", "--control-rate", str(FAST.rate_hz)],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-        lockstep = robot.lockstep
-        assert lockstep is not None
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and not (lockstep.truth and abs(lockstep.truth[-1].duty_left) > 0.05
-                                                    and lockstep.plant.state.t > 4.0):
-            time.sleep(0.05)
-        assert lockstep.truth and abs(lockstep.truth[-1].duty_left) > 0.05, \
-            f"the robot never started tracking: {host.poll()} {host.stderr.read() if host.poll() is not None else ''}"
-        os.kill(host.pid, signal.SIGKILL)
-        t_kill = lockstep.plant.state.t
-        host.wait()
-        time.sleep(2.0 / speed + 0.5)
-        assert robot.error is None
-        truth = list(lockstep.truth)
+        t_kill = kill_host_mid_track(robot, speed, ["--control-rate", str(FAST.rate_hz)], start_timeout_s=60)
+        truth = list(robot.lockstep.truth)
     moving_after = [s.t for s in truth if s.t > t_kill and (s.duty_left != 0 or s.duty_right != 0)]
     stopped_at = max(moving_after, default=t_kill)
     # the host's last frame came at most one heartbeat interval (0.1 s of firmware time) before the kill

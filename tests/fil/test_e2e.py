@@ -3,16 +3,12 @@ STM32 image under QEMU, the Python twin), the failsafe when the host dies, garba
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
 
 from wmrfil.cli import main
+from host_kill import kill_host_mid_track
 from wmrfil.fil.emulated_robot import EmulatedRobot
 from wmrfil.link import Link
 from wmrfil.protocol import FaultFlags, Mode, Telemetry
@@ -124,22 +120,8 @@ def test_killing_the_host_mid_track_stops_the_wheels_within_the_timeout(tmp_path
     SIGKILL it mid-track; the firmware must stop the wheels within cmd_timeout (0.5 s firmware time)."""
     speed = 2.0
     with EmulatedRobot(target="native") as robot:
-        robot.run_paced(speed)
-        host = subprocess.Popen([sys.executable, "-m", "wmrfil", "track", "circle", "--port", robot.link_path,
-                                 "--controller", "kinematic", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-        lockstep = robot.lockstep
-        assert lockstep is not None
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline and not (lockstep.truth and abs(lockstep.truth[-1].duty_left) > 0.05
-                                                    and lockstep.plant.state.t > 4.0):
-            time.sleep(0.05)
-        assert lockstep.truth and abs(lockstep.truth[-1].duty_left) > 0.05, "the robot never started tracking"
-        os.kill(host.pid, signal.SIGKILL)
-        t_kill = lockstep.plant.state.t
-        host.wait()
-        time.sleep(2.0 / speed + 0.5)
-        assert robot.error is None
-        truth = list(lockstep.truth)
+        t_kill = kill_host_mid_track(robot, speed, [], start_timeout_s=30)
+        truth = list(robot.lockstep.truth)
     moving_after = [s.t for s in truth if s.t > t_kill and (s.duty_left != 0 or s.duty_right != 0)]
     stopped_at = max(moving_after, default=t_kill)
     # the host's last frame came at most one heartbeat period (0.1 s real = 0.2 s firmware) before the kill
