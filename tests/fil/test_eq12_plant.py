@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from wmrfil.errors import InputError
 from wmrfil.disturbances import parse_disturbance
 from wmrfil.fil.eq12_plant import Eq12Plant, Eq12RobotParams, make_plant
 from wmrfil.fil.motor_plant import MotorPlantState
@@ -126,7 +127,7 @@ def test_eq12_robot_file_rules(tmp_path):
         unstable.motor_robot()
     with pytest.raises(RobotFileError, match="kff must be > 0"):
         parse_robot(text + loop.format(kff=0.0, kp=0.0), "k.toml")
-    with pytest.raises(ValueError, match="payload"):
+    with pytest.raises(InputError, match="payload"):
         Eq12Plant(robot.motor_robot(), parse_disturbance("payload"))
 
 

@@ -33,6 +33,7 @@ import numpy as np
 from numba import njit
 
 from ..disturbances import Disturbance
+from ..errors import InputError
 from ..model import RobotParams, dynamic_derivative
 from .motor_plant import EncoderParams, MotorPlantState
 
@@ -109,7 +110,7 @@ class Eq12Plant:
         self.params = params
         self.disturbance = disturbance or Disturbance()
         if self.disturbance.payload_kg:
-            raise ValueError(f"robot '{params.robot.name}' is an identified eq.-12 set (no [body]): a payload "
+            raise InputError(f"robot '{params.robot.name}' is an identified eq.-12 set (no [body]): a payload "
                              "cannot be added to it")
         self.state = start or MotorPlantState()
         rp, dist = params.robot, self.disturbance
