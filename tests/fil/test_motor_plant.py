@@ -108,8 +108,8 @@ def test_the_compiled_plant_is_ready_before_the_first_step():
     # the firmware's 2 s HIL sample timeout (the wheel test's twin track, on a loaded machine).
     import subprocess
     import sys
-    code = ("from wmrfil.fil import motor_plant as m\n"
+    code = ("from wmrfil.fil import motor_plant as m, plant_kernels as k\n"
             "m.MotorLevelPlant()\n"
-            "print(len(m._advance_rk4.signatures))\n")
+            "print(len(k.advance_motor.signatures))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120)
     assert out.stdout.strip() == "1"
