@@ -8,6 +8,8 @@ import numpy as np
 
 from .model import Limits
 
+SATURATION = 0.1  # eq. 41's lx = ly [m/s], paper table 2
+
 
 def kinematic_law(x_e: np.ndarray, y_e: np.ndarray, psi: np.ndarray, x_ref_dot: np.ndarray, y_ref_dot: np.ndarray,
                   kx: np.ndarray | float, ky: np.ndarray | float, lx: float, ly: float,

@@ -27,12 +27,12 @@ HELP = "teleop: arrows or WASD drive, space stops, q or ESC quits (and sends EST
 
 @dataclass(frozen=True)
 class TeleopState:
+    u_max: float  # the robot's speed limits, as its firmware has them (cmd_teleop reads them)
+    w_max: float
     u: float = 0.0
     w: float = 0.0
     u_step: float = 0.05
     w_step: float = 0.25
-    u_max: float = 0.3
-    w_max: float = 1.75
     quit: bool = False
 
     def press(self, key: str) -> "TeleopState":

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from wmrfil.controllers import ABLATIONS, CONTROLLER_NAMES, improved_tuning, make_controller
-from wmrfil.controllers.proposed import SATURATION, robot_model_path
+from wmrfil.control_law import SATURATION
+from wmrfil.controllers.proposed import robot_model_path
 from wmrfil.model import robot_by_name
 from wmrfil.sweep import parse_spec
 from wmrfil.errors import InputError

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -81,8 +82,8 @@ def test_torch_rollout_matches_the_numpy_simulator() -> None:
     as_t = lambda a: torch.as_tensor(np.asarray(a, dtype=float))  # noqa: E731
     sit = Situations(as_t(np.stack([ref.x_ref, ref.y_ref, ref.x_ref_dot, ref.y_ref_dot, ref.psi_ref], -1)[None]),
                      as_t([[0.1, -0.2, 0.3, 0.2, 0.0]]), as_t([robot.alpha]), as_t([0.0]), as_t([0.7]), as_t([0.4]))
-    cost = rollout(sit, lambda r, p: torch.tensor([[0.8, 1.3]], dtype=torch.float64), LoopConstants(
-        smoothness_weight=0.0))
+    cost = rollout(sit, lambda r, p: torch.tensor([[0.8, 1.3]], dtype=torch.float64),
+                   replace(LoopConstants.for_robot(robot), smoothness_weight=0.0))
     err = sim.distance_error()[1:, 0]
     assert float(cost[0]) == pytest.approx(0.1 * float((err ** 2).sum()), rel=1e-9)
 

@@ -5,19 +5,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control_law import kinematic_law
+from ..control_law import SATURATION, kinematic_law
 from ..trajectories import Reference
 from .base import Command, Observation
 
 
 @dataclass(frozen=True)
 class KinematicGains:
-    """kx, ky: tuned by tools/tune_baselines.py (docs/baselines.md); lx = ly = 0.1 m/s (table 2)."""
+    """kx, ky: tuned by tools/tune_baselines.py (docs/baselines.md); lx = ly: the paper's saturation."""
 
     kx: float = 4.0
     ky: float = 5.0
-    lx: float = 0.1
-    ly: float = 0.1
+    lx: float = SATURATION
+    ly: float = SATURATION
 
     def __post_init__(self) -> None:
         for name in ("kx", "ky", "lx", "ly"):

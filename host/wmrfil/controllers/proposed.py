@@ -20,7 +20,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..control_law import kinematic_law, law_correction, limit_command, point_velocity_to_command
+from ..control_law import SATURATION, kinematic_law, law_correction, limit_command, point_velocity_to_command
 from ..learn.weights import GainMlpWeights, network_inputs
 from ..learn.onnx_io import read_onnx
 from ..model import Limits
@@ -28,8 +28,6 @@ from ..resources import model_path
 from ..trajectories import Reference
 from .base import Command, Observation
 from .mrac import MracDesign, MracGains, MracState, point_jacobian
-
-SATURATION = 0.1  # lx = ly [m/s], paper table 2
 
 
 class Saturation(str, Enum):

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..controllers.mrac import MracGains
-from ..controllers.proposed import SATURATION, ProposedOptions, robot_model_path, saturation_from_limits
+from ..control_law import SATURATION
+from ..controllers.proposed import ProposedOptions, robot_model_path, saturation_from_limits
 from ..errors import InputError
 from ..resources import firmware_dir, model_path
 from ..robots import Robot

@@ -12,6 +12,7 @@ from typing import Callable
 
 import torch
 
+from ..control_law import SATURATION
 from ..protocol.messages import CONTROL_PERIOD_S
 from ..model import RobotParams
 
@@ -20,18 +21,21 @@ GainFn = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]  # (ref pose (B,3)
 
 @dataclass(frozen=True)
 class LoopConstants:
-    a: float = 0.2
-    lx: float = 0.1
-    ly: float = 0.1
-    u_max: float = 1.75
-    w_max: float = 1.75
+    """One robot's a and speed limits, eq. 41's lx, ly (`for_robot`), and the loop's timing and cost."""
+
+    a: float
+    lx: float
+    ly: float
+    u_max: float
+    w_max: float
     ts: float = CONTROL_PERIOD_S  # the firmware's control period (protocol/wmr.toml)
     substeps: int = 5
     smoothness_weight: float = 0.05  # rho: penalty on the change of (u, a w) between periods
 
     @staticmethod
-    def for_robot(robot: RobotParams, saturation: float) -> "LoopConstants":
-        """The loop of one robot: its a and speed limits, eq. 41's lx = ly = saturation."""
+    def for_robot(robot: RobotParams, saturation: float = SATURATION) -> "LoopConstants":
+        """The loop of one robot: its a and speed limits, eq. 41's lx = ly = saturation (the paper's
+        by default)."""
         return LoopConstants(a=robot.a, lx=saturation, ly=saturation, u_max=robot.limits.u_max,
                              w_max=robot.limits.w_max)
 

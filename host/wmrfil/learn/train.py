@@ -31,7 +31,7 @@ from .gain_model import INPUT_NAMES, GainMLP, GainRange, network_inputs
 from .search_on_dask import search_gains_chunked
 from .onnx_io import write_onnx
 from ..progress import ProgressDisplay
-from ..robots import load_robot
+from ..robots import DEFAULT_ROBOT, load_robot
 from .situations import SituationSpec, sample_situations
 from .torch_plant import LoopConstants, Situations, rollout
 
@@ -58,7 +58,7 @@ class TrainConfig:
     search_iterations: int = 30
     gain_range: GainRange = field(default_factory=lambda: GainRange((0.1, 0.1), (10.0, 10.0)))
     situations: SituationSpec = field(default_factory=SituationSpec)
-    loop: LoopConstants = field(default_factory=LoopConstants)
+    loop: LoopConstants = field(default_factory=lambda: LoopConstants.for_robot(load_robot(DEFAULT_ROBOT).params()))
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mode", TrainMode(self.mode))
@@ -74,7 +74,8 @@ def robot_config(robot_name: str = "table2", saturation: str = "paper", scale: f
     parameters, the loop with its a and limits, and eq. 41's saturation as the controller will use it
     ("paper": lx = 0.1 m/s; "limits": scale x min(u_max, a w_max), by default the scale of
     controllers/proposed.py's ProposedOptions)."""
-    from ..controllers.proposed import SATURATION, ProposedOptions, Saturation, saturation_from_limits
+    from ..control_law import SATURATION
+    from ..controllers.proposed import ProposedOptions, Saturation, saturation_from_limits
     robot = load_robot(robot_name).params()
     scale = ProposedOptions().saturation_scale if scale is None else scale
     lx = SATURATION if Saturation(saturation) is Saturation.PAPER \
