@@ -22,7 +22,8 @@
 #   clean
 #   print-dirs  the build directories of the given settings (for scripts and tests)
 # Every other tool (pytest, host-tool export, the benches) builds through these targets: this file
-# and the sources.mk it includes are the only places that know the sources and the flags.
+# and the sources.mk and flags.mk it includes are the only places that know the sources and the
+# flags (crypto/ and proto/'s Makefiles take their flags from flags.mk too).
 # Settings (config.mk): PD_RATE_HZ=10|100, CONTROL_RATE_HZ (a rate of the definition; -cN directories), HIL=0|1 (STM32), SIGNED_LINK=1|0, APP=<folder under app/>,
 # BOARD=<name of firmware/boards/NAME.toml> (STM32; docs/boards.md). The build
 # directory name carries HIL and a bring-up app (echo, clock, corebench, tickbench): build/stm32f4-hil,
@@ -35,6 +36,7 @@
 # The protocol codec (proto/sources.mk) is compiled into native and STM32 builds.
 
 include config.mk
+include flags.mk
 
 .DEFAULT_GOAL := all
 .PHONY: all native stm32f4 stm32f4-hil size-report tick-check print-dirs test unit-tests app-unit-tests corelib gainlib hostcodec \
@@ -60,8 +62,6 @@ endif
 VARIANT := $(if $(filter 1,$(HIL)),-hil)$(APP_VARIANT)$(LINK_VARIANT)$(BOARD_VARIANT)$(RATE_VARIANT)
 NATIVE_VARIANT := $(APP_VARIANT)$(LINK_VARIANT)$(if $(SANITIZE),-san)$(RATE_VARIANT)
 
-WARNINGS := -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion -Wundef \
-            -Wstrict-prototypes -Wmissing-prototypes
 INCLUDES := $(if $(GAIN_HEADER_DIR),-I$(GAIN_HEADER_DIR)) -I. -Icore -Icrypto -Ihal -Iapp -Iconfig -Igenerated
 
 # The wire-protocol codec (it defines WMR_PROTO_SRCS).
@@ -94,12 +94,24 @@ ifeq ($(APP_SRC),)
 $(error no sources in app/$(APP)/)
 endif
 
+# The rules of one host build directory (native, tests, app tests, lib): DIR/%.o from %.c with
+# $(CC_NATIVE) and the flags in the variable named FLAGS, rebuilt in place when those flags change
+# (DIR/.flags keeps the last ones). $(eval $(call host_objects,DIR,FLAGS)) after DIR is set.
+define host_objects
+$(1)/%.o: %.c $(1)/.flags
+	@mkdir -p $$(@D)
+	@echo "  CC $$<"
+	$$(Q)$$(CC_NATIVE) $$($(2)) -c -o $$@ $$<
+
+$(1)/.flags: FORCE
+	@mkdir -p $$(@D)
+	@echo '$$(CC_NATIVE) $$($(2))' | cmp -s - $$@ || echo '$$(CC_NATIVE) $$($(2))' > $$@
+endef
+
 all: native stm32f4 test
 
 # ---- native ----------------------------------------------------------------------------
 NATIVE_DIR := $(BUILD)/native$(NATIVE_VARIANT)
-SANITIZER_FLAGS := -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer \
-                   -fno-sanitize-recover=all
 NATIVE_SAN := $(if $(SANITIZE),$(SANITIZER_FLAGS))
 NATIVE_CFLAGS := $(COMMON_CFLAGS) $(APP_CFLAGS) $(OPT_NATIVE) -g $(NATIVE_SAN) -DWMR_HIL=1 -Itargets/native \
                  $(PROTO_INCLUDES)
@@ -112,19 +124,10 @@ $(NATIVE_DIR)/wmr-native: $(NATIVE_OBJ)
 	$(Q)$(CC_NATIVE) $(NATIVE_CFLAGS) -o $@ $^ -lm
 	@echo "native: $@"
 
-$(NATIVE_DIR)/%.o: %.c $(NATIVE_DIR)/.flags
-	@mkdir -p $(@D)
-	@echo "  CC $<"
-	$(Q)$(CC_NATIVE) $(NATIVE_CFLAGS) -c -o $@ $<
-
-$(NATIVE_DIR)/.flags: FORCE
-	@mkdir -p $(@D)
-	@echo '$(CC_NATIVE) $(NATIVE_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(NATIVE_CFLAGS)' > $@
+$(eval $(call host_objects,$(NATIVE_DIR),NATIVE_CFLAGS))
 
 # ---- STM32F405 -------------------------------------------------------------------------
 STM32_DIR := $(BUILD)/stm32f4$(VARIANT)
-CC_ARM := $(CROSS)gcc
-ARCH_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 STM32_CFLAGS := $(COMMON_CFLAGS) $(ARCH_FLAGS) $(OPT_STM32) -g -fstack-usage -ffunction-sections \
                 -fdata-sections -fno-common -DWMR_HIL=$(HIL) -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 \
                 $(PROTO_INCLUDES) \
@@ -209,20 +212,13 @@ test: unit-tests app-unit-tests
 	$(MAKE) -C proto test
 
 unit-tests: $(TEST_DIR)/run_tests
-	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(TEST_DIR)/run_tests
+	$(SANITIZER_ENV) $(TEST_DIR)/run_tests
 
 $(TEST_DIR)/run_tests: $(TEST_OBJ)
 	@echo "  LD $@"
 	$(Q)$(CC_NATIVE) $(TEST_CFLAGS) -o $@ $^ -lm
 
-$(TEST_DIR)/%.o: %.c $(TEST_DIR)/.flags
-	@mkdir -p $(@D)
-	@echo "  CC $<"
-	$(Q)$(CC_NATIVE) $(TEST_CFLAGS) -c -o $@ $<
-
-$(TEST_DIR)/.flags: FORCE
-	@mkdir -p $(@D)
-	@echo '$(CC_NATIVE) $(TEST_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(TEST_CFLAGS)' > $@
+$(eval $(call host_objects,$(TEST_DIR),TEST_CFLAGS))
 
 # ---- app unit tests (ASan + UBSan), one build per PD rate ------------------------------
 APP_TEST_DIR := $(BUILD)/app-tests-pd$(PD_RATE_HZ)$(RATE_VARIANT)
@@ -231,20 +227,13 @@ APP_TEST_OBJ := $(patsubst %.c,$(APP_TEST_DIR)/%.o,app/control/tests/test_app_un
                   $(CORE_SRC) $(CRYPTO_SRC) $(CONTROL_SRC) $(WMR_PROTO_SRCS))
 
 app-unit-tests: $(APP_TEST_DIR)/app_units
-	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(APP_TEST_DIR)/app_units
+	$(SANITIZER_ENV) $(APP_TEST_DIR)/app_units
 
 $(APP_TEST_DIR)/app_units: $(APP_TEST_OBJ)
 	@echo "  LD $@"
 	$(Q)$(CC_NATIVE) $(APP_TEST_CFLAGS) -o $@ $^ -lm
 
-$(APP_TEST_DIR)/%.o: %.c $(APP_TEST_DIR)/.flags
-	@mkdir -p $(@D)
-	@echo "  CC $<"
-	$(Q)$(CC_NATIVE) $(APP_TEST_CFLAGS) -c -o $@ $<
-
-$(APP_TEST_DIR)/.flags: FORCE
-	@mkdir -p $(@D)
-	@echo '$(CC_NATIVE) $(APP_TEST_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(APP_TEST_CFLAGS)' > $@
+$(eval $(call host_objects,$(APP_TEST_DIR),APP_TEST_CFLAGS))
 
 # ---- core as a shared library for ctypes -----------------------------------------------
 LIB_DIR := $(BUILD)/lib
@@ -266,14 +255,7 @@ $(LIB_DIR)/libwmrgain.so: $(patsubst %.c,$(LIB_DIR)/%.o,$(GAINLIB_SRC)) $(LIB_DI
 	@echo "  LD $@"
 	$(Q)$(CC_NATIVE) -shared -o $@ $(filter %.o,$^) -lm
 
-$(LIB_DIR)/%.o: %.c $(LIB_DIR)/.flags
-	@mkdir -p $(@D)
-	@echo "  CC $<"
-	$(Q)$(CC_NATIVE) $(LIB_CFLAGS) -c -o $@ $<
-
-$(LIB_DIR)/.flags: FORCE
-	@mkdir -p $(@D)
-	@echo '$(CC_NATIVE) $(LIB_CFLAGS)' | cmp -s - $@ || echo '$(CC_NATIVE) $(LIB_CFLAGS)' > $@
+$(eval $(call host_objects,$(LIB_DIR),LIB_CFLAGS))
 
 # ---- the frame codec's COBS and CRC-32C for the host (ctypes) --------------------------
 # The same C the firmware frames with; host processes may build it at once (a sweep's workers), so
@@ -317,8 +299,7 @@ clock-sim:
 # ---- static analysis -------------------------------------------------------------------
 CPPCHECK_DIRS ?= core crypto hal app config targets tests $(wildcard generated/*.h)
 cppcheck:
-	cppcheck --std=c99 --enable=warning,style,performance,portability --error-exitcode=1 \
-	  --inline-suppr --quiet --suppress=missingIncludeSystem -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) \
+	$(CPPCHECK) $(CPPCHECK_FLAGS) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) \
 	  $(INCLUDES) -Iapp/control $(PROTO_INCLUDES) -I$(BOARD_HEADER_DIR) -Itargets/stm32f4 -Itargets/native \
 	  $(CPPCHECK_DIRS)
 

@@ -32,5 +32,10 @@ TICK_LIMIT ?= 8000
 
 CC_NATIVE ?= gcc
 CROSS ?= arm-none-eabi-
+CC_ARM := $(CROSS)gcc
+CLANG ?= $(shell command -v clang-14 2>/dev/null || command -v clang 2>/dev/null)
+CPPCHECK ?= cppcheck
+# how long `make fuzz` runs each fuzzer [s]
+FUZZ_SECONDS ?= 10
 OPT_NATIVE ?= -O2
 OPT_STM32 ?= -O2

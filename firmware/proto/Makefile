@@ -9,21 +9,17 @@
 #   make lib                  the codec objects for the host (gcc, -O2)
 
 BUILD ?= $(CURDIR)/../build/proto
-CC ?= gcc
-CLANG ?= $(shell command -v clang-14 2>/dev/null || command -v clang 2>/dev/null)
-ARM_CC ?= arm-none-eabi-gcc
-CPPCHECK ?= cppcheck
-FUZZ_SECONDS ?= 10
+# the tools (CC_NATIVE, CC_ARM, CLANG, CPPCHECK) and the shared flags, as the firmware build has them
+include ../config.mk
+include ../flags.mk
 
 WMR_PROTO_DIR :=
 include sources.mk
 SRCS := $(WMR_PROTO_SRCS)
 TEST_SRCS := $(SRCS) wmr_reflect.c
 HDRS := $(wildcard *.h) $(wildcard tests/*.h)
-WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wshadow -Wconversion -Wno-sign-conversion
-SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-ARM_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -std=c99 -Os \
-             -Wall -Wextra -Werror -pedantic -ffunction-sections -fdata-sections
+WARN := -std=c99 -pedantic $(WARNINGS) -Wno-sign-conversion
+ARM_FLAGS := $(ARCH_FLAGS) $(WARN) -Os -ffunction-sections -fdata-sections
 
 .PHONY: all test unit arm cppcheck driver fuzz ber residual lib clean
 
@@ -36,21 +32,20 @@ $(BUILD):
 CHECK_DIR := ../tests
 
 $(BUILD)/test_units: tests/test_units.c $(CHECK_DIR)/check.c $(CHECK_DIR)/check.h $(TEST_SRCS) $(HDRS) | $(BUILD)
-	$(CC) $(WARN) $(SAN) -g -O1 -I. -I$(CHECK_DIR) -o $@ tests/test_units.c $(CHECK_DIR)/check.c $(SRCS) -lm
+	$(CC_NATIVE) $(WARN) $(SANITIZER_FLAGS) -g -O1 -I. -I$(CHECK_DIR) -o $@ tests/test_units.c $(CHECK_DIR)/check.c $(SRCS) -lm
 
 $(BUILD)/proto_driver: tests/proto_driver.c $(TEST_SRCS) $(HDRS) | $(BUILD)
-	$(CC) -std=c99 -Wall -Wextra -Werror $(SAN) -g -O1 -I. -o $@ tests/proto_driver.c $(TEST_SRCS)
+	$(CC_NATIVE) -std=c99 -Wall -Wextra -Werror $(SANITIZER_FLAGS) -g -O1 -I. -o $@ tests/proto_driver.c $(TEST_SRCS)
 
 $(BUILD)/ber_test: tests/ber_test.c $(SRCS) $(HDRS) | $(BUILD)
-	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -I. -o $@ tests/ber_test.c $(SRCS) -lm
+	$(CC_NATIVE) -std=c99 -Wall -Wextra -Werror -O2 -I. -o $@ tests/ber_test.c $(SRCS) -lm
 
 $(BUILD)/crc_residual: tests/crc_residual.c $(SRCS) $(HDRS) | $(BUILD)
-	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -I. -o $@ tests/crc_residual.c $(SRCS)
+	$(CC_NATIVE) -std=c99 -Wall -Wextra -Werror -O2 -I. -o $@ tests/crc_residual.c $(SRCS)
 
 $(BUILD)/fuzz_decoder: tests/fuzz_decoder.c $(SRCS) $(HDRS) | $(BUILD)
 	@test -n "$(CLANG)" || { echo "fuzz: clang not found"; exit 1; }
-	$(CLANG) -std=c99 -g -O1 -Wall -Wextra -Werror -fsanitize=fuzzer,address,undefined \
-	    -fno-sanitize-recover=all -I. -o $@ tests/fuzz_decoder.c $(SRCS)
+	$(CLANG) $(FUZZER_FLAGS) -I. -o $@ tests/fuzz_decoder.c $(SRCS)
 
 unit: $(BUILD)/test_units
 	$(BUILD)/test_units
@@ -58,12 +53,11 @@ unit: $(BUILD)/test_units
 # the firmware target: every codec source must build warning-free for the Cortex-M4
 # (a missing compiler or checker fails the target: tools/bootstrap installs both)
 arm: | $(BUILD)
-	@for f in $(TEST_SRCS); do $(ARM_CC) $(ARM_FLAGS) -c $$f -o $(BUILD)/$${f%.c}.arm.o || exit 1; done
+	@for f in $(TEST_SRCS); do $(CC_ARM) $(ARM_FLAGS) -c $$f -o $(BUILD)/$${f%.c}.arm.o || exit 1; done
 	@echo "arm-none-eabi-gcc: all codec sources build with -Werror"
 
 cppcheck:
-	@$(CPPCHECK) --enable=warning,style,performance,portability --std=c99 --error-exitcode=1 \
-	    --inline-suppr -q -I. $(TEST_SRCS) && echo "cppcheck: clean"
+	@$(CPPCHECK) $(CPPCHECK_FLAGS) -I. $(TEST_SRCS) && echo "cppcheck: clean"
 
 test: unit arm cppcheck
 
@@ -77,7 +71,7 @@ fuzz: $(BUILD)/fuzz_decoder
 	    $(BUILD)/fuzz_corpus $(CURDIR)/../../protocol/vectors/corpus
 
 lib: | $(BUILD)
-	for f in $(SRCS); do $(CC) $(WARN) -O2 -I. -c $$f -o $(BUILD)/$${f%.c}.o || exit 1; done
+	for f in $(SRCS); do $(CC_NATIVE) $(WARN) -O2 -I. -c $$f -o $(BUILD)/$${f%.c}.o || exit 1; done
 
 clean:
 	rm -rf $(BUILD)
