@@ -68,7 +68,7 @@ INCLUDES := $(if $(GAIN_HEADER_DIR),-I$(GAIN_HEADER_DIR)) -I. -Icore -Icrypto -I
 WMR_PROTO_DIR := proto/
 include $(WMR_PROTO_DIR)sources.mk
 PROTO_INCLUDES := -I$(WMR_PROTO_DIR)
-COMMON_CFLAGS := -std=c99 $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP \
+COMMON_CFLAGS := -std=c99 -fno-math-errno $(WARNINGS) $(INCLUDES) -DWMR_PD_RATE_HZ=$(PD_RATE_HZ) -MMD -MP \
                  $(if $(CONTROL_RATE_HZ),-DWMR_CONTROL_RATE_HZ_SETTING=$(CONTROL_RATE_HZ)u)
 # the build id the application reports (git describe of the sources; apps have a fallback)
 BUILD_ID ?= $(shell git describe --always --dirty 2>/dev/null | cut -c1-31)

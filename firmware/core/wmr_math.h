@@ -24,13 +24,17 @@ static inline float wmr_clampf(float x, float lo, float hi)
     return x;
 }
 
-/* Wrap an angle to (-pi, pi], as docs/conventions.md asks: pi - mod(pi - a, 2 pi). fmodf is
- * exact, so for pi - a in [-2 pi, 2 pi) (every heading a tick sees) the same result comes without
- * the call: fmodf(y, 2 pi) is y itself there. */
+/* fmodf(x, 2 pi) with the float 2 pi, exact as fmodf is (core/wmr_trig.c): libm's fmodf and
+ * the errno state it pulls in take 560 B of flash. */
+float wmr_fmod_two_pi(float x);
+
+/* Wrap an angle to (-pi, pi], as docs/conventions.md asks: pi - mod(pi - a, 2 pi). The remainder
+ * is exact, so for pi - a in [-2 pi, 2 pi) (every heading a tick sees) the same result comes
+ * without the call: the remainder of y is y itself there. */
 static inline float wmr_wrap_angle(float a)
 {
     const float y = WMR_PI_F - a;
-    float m = (y >= -WMR_TWO_PI_F && y < WMR_TWO_PI_F) ? y : fmodf(y, WMR_TWO_PI_F);
+    float m = (y >= -WMR_TWO_PI_F && y < WMR_TWO_PI_F) ? y : wmr_fmod_two_pi(y);
     if (m < 0.0f) {
         m += WMR_TWO_PI_F;
     }

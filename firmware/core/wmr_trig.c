@@ -11,6 +11,39 @@
 #define PIO2_3 7.54978995489188216e-8f
 #define TWO_OVER_PI 0.636619772367581343f
 
+float wmr_fmod_two_pi(float x)
+{
+    /* The remainder of x = mx 2^ex by 2 pi = my 2^ey (24-bit significands) is (mx 2^(ex-ey) mod
+     * my) 2^ey: shift-and-subtract one bit a step (at most 125 steps), every step exact in
+     * integers, and the remainder (below my, so 24 bits) converts to float exactly. */
+    const float two_pi = WMR_TWO_PI_F;
+    uint32_t ux;
+    uint32_t uy;
+    memcpy(&ux, &x, sizeof ux);
+    memcpy(&uy, &two_pi, sizeof uy);
+    const uint32_t sign = ux & 0x80000000u;
+    ux ^= sign;
+    if (ux >= 0x7F800000u) {
+        return x - x; /* inf or NaN: NaN, as fmodf */
+    }
+    if (ux < uy) {
+        return x; /* |x| < 2 pi (zero and subnormals too) */
+    }
+    const uint32_t ey = uy >> 23;
+    const uint32_t my = (uy & 0x7FFFFFu) | 0x800000u;
+    uint32_t r = (ux & 0x7FFFFFu) | 0x800000u; /* |x| >= 2 pi: normal */
+    for (uint32_t n = (ux >> 23) - ey; n > 0u; n--) {
+        r = ((r >= my) ? r - my : r) << 1;
+    }
+    r = (r >= my) ? r - my : r;
+    /* r 2^(ey - 150): the scale, built in the exponent field, is 2^-21 for 2 pi */
+    const uint32_t scale_bits = (ey - 23u) << 23;
+    float scale;
+    memcpy(&scale, &scale_bits, sizeof scale);
+    const float m = (float)r * scale;
+    return sign ? -m : m;
+}
+
 void wmr_sincosf(float x, float *s, float *c)
 {
     if (isnan(x) || isinf(x)) {
@@ -18,10 +51,10 @@ void wmr_sincosf(float x, float *s, float *c)
         return;
     }
     if (!(x > -WMR_TRIG_RANGE && x < WMR_TRIG_RANGE)) {
-        /* beyond the exact reduction: fmodf (exact) by the float 2 pi, which is 1.7e-7 short,
-         * so the angle is off by |x| / 2 pi 1.7e-7 (3.5e-4 rad at 12,800: 3.5 h of a 1 rad/s
-         * path); libm's exact reduction would cost 3 KB of flash */
-        x = fmodf(x, WMR_TWO_PI_F);
+        /* beyond the exact reduction: the exact remainder by the float 2 pi, which is 1.7e-7
+         * short, so the angle is off by |x| / 2 pi 1.7e-7 (3.5e-4 rad at 12,800: 3.5 h of a
+         * 1 rad/s path); libm's exact reduction would cost 3 KB of flash */
+        x = wmr_fmod_two_pi(x);
     }
     const float kf = x * TWO_OVER_PI;
     const int32_t k = (int32_t)(kf + ((kf >= 0.0f) ? 0.5f : -0.5f)); /* nearest quadrant */

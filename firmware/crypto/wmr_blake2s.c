@@ -81,9 +81,7 @@ bool wmr_blake2s_init(wmr_blake2s_t *s, size_t outlen, const uint8_t *key, size_
         return false;
     }
     memset(s, 0, sizeof *s);
-    for (unsigned i = 0u; i < 8u; i++) {
-        s->h[i] = blake2s_iv[i];
-    }
+    memcpy(s->h, blake2s_iv, sizeof s->h);
     /* parameter block: digest length, key length, fanout 1, depth 1, rest 0 but the salt
      * (zero) and the personalisation in words 6 and 7 */
     s->h[0] ^= 0x01010000u ^ ((uint32_t)keylen << 8) ^ (uint32_t)outlen;

@@ -26,6 +26,17 @@ void wmr_key_block_encode(const wmr_key_block_t *kb, uint8_t out[WMR_KEY_BLOCK_S
     }
 }
 
+/* a byte loop: libc's memcmp would have it for its only caller (96 B) */
+static bool has_magic(const uint8_t *in)
+{
+    for (unsigned i = 0u; i < sizeof key_magic; i++) {
+        if (in[i] != key_magic[i]) {
+            return false;
+        }
+    }
+    return true;
+}
+
 bool wmr_key_block_decode(wmr_key_block_t *kb, const uint8_t in[WMR_KEY_BLOCK_SIZE])
 {
     memset(kb, 0, sizeof *kb);
@@ -33,7 +44,7 @@ bool wmr_key_block_decode(wmr_key_block_t *kb, const uint8_t in[WMR_KEY_BLOCK_SI
     for (unsigned i = 0u; i < 4u; i++) {
         stored |= (uint32_t)in[KB_CRC_AT + i] << (8u * i);
     }
-    if (memcmp(in, key_magic, sizeof key_magic) != 0 || in[KB_FORMAT_AT] != WMR_KEY_BLOCK_FORMAT ||
+    if (!has_magic(in) || in[KB_FORMAT_AT] != WMR_KEY_BLOCK_FORMAT ||
         stored != wmr_crc32(0u, in, KB_CRC_AT)) {
         return false;
     }

@@ -13,11 +13,17 @@ void wmr_link_auth_init(wmr_link_auth_t *a, const wmr_key_block_t *kb, bool fres
     }
 }
 
-static void count(uint32_t *c)
+static void saturating_inc(uint32_t *c)
 {
     if (*c != UINT32_MAX) {
         (*c)++;
     }
+}
+
+static void count(wmr_link_auth_t *a, uint32_t *c)
+{
+    saturating_inc(c);
+    saturating_inc(&a->counts.dropped);
 }
 
 wmr_auth_result_t wmr_link_auth_check(wmr_link_auth_t *a, bool must_be_signed, const uint8_t *raw,
@@ -25,20 +31,20 @@ wmr_auth_result_t wmr_link_auth_check(wmr_link_auth_t *a, bool must_be_signed, c
 {
     if (!a->key_set) {
         if (trailer != NULL) {
-            count(&a->counts.bad_frames);
+            count(a, &a->counts.bad_frames);
             return WMR_AUTH_DROP_BAD;
         }
         return WMR_AUTH_PASS;
     }
     if (trailer == NULL) {
         if (must_be_signed) {
-            count(&a->counts.unsigned_frames);
+            count(a, &a->counts.unsigned_frames);
             return WMR_AUTH_DROP_UNSIGNED;
         }
         return WMR_AUTH_PASS;
     }
     if (a->locked) {
-        count(&a->counts.locked_frames);
+        count(a, &a->counts.locked_frames);
         return WMR_AUTH_DROP_LOCKED;
     }
     switch (wmr_sig_verify(&a->verifier, raw, raw_len, trailer)) {
@@ -46,12 +52,12 @@ wmr_auth_result_t wmr_link_auth_check(wmr_link_auth_t *a, bool must_be_signed, c
         return WMR_AUTH_PASS;
     case WMR_SIG_OLD_EPOCH:
     case WMR_SIG_REPLAYED:
-        count(&a->counts.replayed_frames);
+        count(a, &a->counts.replayed_frames);
         return WMR_AUTH_DROP_REPLAY;
     case WMR_SIG_BAD_TAG:
     case WMR_SIG_NO_LINK_SLOT:
     default:
-        count(&a->counts.bad_frames);
+        count(a, &a->counts.bad_frames);
         return WMR_AUTH_DROP_BAD;
     }
 }
@@ -98,7 +104,5 @@ wmr_provision_result_t wmr_link_auth_provision(wmr_link_auth_t *a, wmr_key_block
 
 uint32_t wmr_link_auth_dropped(const wmr_link_auth_t *a)
 {
-    const uint64_t sum = (uint64_t)a->counts.unsigned_frames + a->counts.bad_frames +
-                         a->counts.replayed_frames + a->counts.locked_frames;
-    return sum > UINT32_MAX ? UINT32_MAX : (uint32_t)sum;
+    return a->counts.dropped;
 }

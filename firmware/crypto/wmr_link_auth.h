@@ -35,6 +35,7 @@ typedef struct {
     uint32_t bad_frames;
     uint32_t replayed_frames;
     uint32_t locked_frames;
+    uint32_t dropped; /* all four together (each saturates on its own) */
 } wmr_auth_counts_t;
 
 typedef struct {

@@ -11,13 +11,11 @@ static void put_u48(uint8_t *p, uint64_t v)
     }
 }
 
-static uint64_t get_u48(const uint8_t *p)
+/* little-endian reads of the trailer's timestamp: counter (bytes 0-3) and epoch (4-5), so the
+ * verifier needs no 64-bit arithmetic */
+static uint32_t get_u32(const uint8_t *p)
 {
-    uint64_t v = 0u;
-    for (unsigned i = 0u; i < WMR_SIG_TIMESTAMP_SIZE; i++) {
-        v |= (uint64_t)p[i] << (8u * i);
-    }
-    return v;
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
 void wmr_sig_key_init(wmr_sig_key_t *k, const uint8_t key[WMR_SIG_KEY_SIZE])
@@ -31,16 +29,24 @@ uint64_t wmr_sig_timestamp(uint16_t epoch, uint32_t counter)
     return ((uint64_t)epoch << 32) | counter;
 }
 
+/* The tag over the frame then the trailer's first 7 bytes (link id, timestamp) as they stand:
+ * the verifier hashes the received bytes themselves, with no re-encoding. */
+static void tag_over(const wmr_sig_key_t *k, const uint8_t *frame, size_t frame_len,
+                     const uint8_t tail[1u + WMR_SIG_TIMESTAMP_SIZE], uint8_t tag[WMR_SIG_TAG_SIZE])
+{
+    wmr_blake2s_t s = k->keyed;
+    wmr_blake2s_update(&s, frame, frame_len);
+    wmr_blake2s_update(&s, tail, 1u + WMR_SIG_TIMESTAMP_SIZE);
+    wmr_blake2s_final(&s, tag);
+}
+
 void wmr_sig_tag(const wmr_sig_key_t *k, const uint8_t *frame, size_t frame_len, uint8_t link_id,
                  uint64_t timestamp, uint8_t tag[WMR_SIG_TAG_SIZE])
 {
     uint8_t tail[1u + WMR_SIG_TIMESTAMP_SIZE];
     tail[0] = link_id;
     put_u48(&tail[1], timestamp);
-    wmr_blake2s_t s = k->keyed;
-    wmr_blake2s_update(&s, frame, frame_len);
-    wmr_blake2s_update(&s, tail, sizeof tail);
-    wmr_blake2s_final(&s, tag);
+    tag_over(k, frame, frame_len, tail, tag);
 }
 
 size_t wmr_sig_sign(const wmr_sig_key_t *k, uint8_t *buf, size_t frame_len, size_t cap,
@@ -90,15 +96,14 @@ wmr_sig_verdict_t wmr_sig_verify(wmr_sig_verifier_t *v, const uint8_t *frame, si
                                  const uint8_t trailer[WMR_SIG_TRAILER_SIZE])
 {
     const uint8_t link_id = trailer[0];
-    const uint64_t timestamp = get_u48(&trailer[1]);
     uint8_t want[WMR_SIG_TAG_SIZE];
-    wmr_sig_tag(&v->key, frame, frame_len, link_id, timestamp, want);
+    tag_over(&v->key, frame, frame_len, trailer, want);
     if (!wmr_ct_equal(want, &trailer[1u + WMR_SIG_TIMESTAMP_SIZE], WMR_SIG_TAG_SIZE)) {
         v->stats.bad_tag++;
         return WMR_SIG_BAD_TAG;
     }
-    const uint32_t counter = (uint32_t)(timestamp & 0xFFFFFFFFu);
-    if ((uint16_t)(timestamp >> 32) != v->epoch) {
+    const uint32_t counter = get_u32(&trailer[1]);
+    if ((uint16_t)(trailer[5] | trailer[6] << 8) != v->epoch) {
         v->stats.old_epoch++;
         return WMR_SIG_OLD_EPOCH;
     }

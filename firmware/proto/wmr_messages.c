@@ -6,81 +6,62 @@
 #include "wmr_bytes.h"
 
 static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
-    {0x01u, 9u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x84DB8B56u, "HEARTBEAT"},
-    {0x02u, 0u, 1u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x8684EE1Eu, "VERSION_REQUEST"},
-    {0x03u, 38u, 1u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x11CA75BFu, "VERSION"},
-    {0x04u, 2u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0xFAD71988u, "ACK"},
-    {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x9438D887u, "NACK"},
-    {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x99EE5F93u, "HOST_HEARTBEAT"},
-    {0x07u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x67615006u, "BUILD_INFO_REQUEST"},
-    {0x08u, 38u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x9FEB4CAAu, "BUILD_INFO"},
-    {0x09u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x336963A6u, "LINK_STATUS_REQUEST"},
-    {0x0Au, 17u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0xFE659DBEu, "LINK_STATUS"},
-    {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x3FD9576Bu, "ESTOP"},
-    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x7750548Bu, "VELOCITY_CMD"},
-    {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xE0608B65u, "TRACK_START"},
-    {0x13u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xE190653Au, "TRACK_STOP"},
-    {0x14u, 226u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x21743DE0u, "REF_POSES"},
-    {0x20u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x2CC2E5C8u, "PARAM_GET"},
-    {0x21u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xFE028464u, "PARAM_SET"},
-    {0x22u, 32u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x56E9A20Au, "PARAM_VALUE"},
-    {0x30u, 73u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x4E95773Du, "TELEMETRY"},
-    {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0u, 0x05D56A98u, "HIL_SENSOR"},
-    {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0u, 0xEAD377E5u, "HIL_ACTUATOR"},
-    {0x52u, 33u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 1u, 0xB4C50A85u, "KEY_SET"},
+    {0x01u, 9u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x84DB8B56u}, /* HEARTBEAT */
+    {0x02u, 0u, 1u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x8684EE1Eu}, /* VERSION_REQUEST */
+    {0x03u, 38u, 1u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x11CA75BFu}, /* VERSION */
+    {0x04u, 2u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0xFAD71988u}, /* ACK */
+    {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x9438D887u}, /* NACK */
+    {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x99EE5F93u}, /* HOST_HEARTBEAT */
+    {0x07u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x67615006u}, /* BUILD_INFO_REQUEST */
+    {0x08u, 38u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x9FEB4CAAu}, /* BUILD_INFO */
+    {0x09u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x336963A6u}, /* LINK_STATUS_REQUEST */
+    {0x0Au, 17u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0xFE659DBEu}, /* LINK_STATUS */
+    {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x3FD9576Bu}, /* ESTOP */
+    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x7750548Bu}, /* VELOCITY_CMD */
+    {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xE0608B65u}, /* TRACK_START */
+    {0x13u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xE190653Au}, /* TRACK_STOP */
+    {0x14u, 226u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x21743DE0u}, /* REF_POSES */
+    {0x20u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x2CC2E5C8u}, /* PARAM_GET */
+    {0x21u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xFE028464u}, /* PARAM_SET */
+    {0x22u, 32u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x56E9A20Au}, /* PARAM_VALUE */
+    {0x30u, 73u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x4E95773Du}, /* TELEMETRY */
+    {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0u, 0x05D56A98u}, /* HIL_SENSOR */
+    {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0u, 0xEAD377E5u}, /* HIL_ACTUATOR */
+    {0x52u, 33u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 1u, 0xB4C50A85u}, /* KEY_SET */
 };
 
-/* A direct lookup (the framing asks for every frame it packs or checks): no scan of the table. */
+/* msg id -> 1 + its row in wmr_msg_table_, 0 for no message: a direct lookup (the framing asks
+ * for every frame it packs or checks) in 83 bytes, where a switch compiles to a
+ * table of 83 pointers. */
+static const uint8_t wmr_msg_row_[83u] = {
+    [0x01u] = 1u,
+    [0x02u] = 2u,
+    [0x03u] = 3u,
+    [0x04u] = 4u,
+    [0x05u] = 5u,
+    [0x06u] = 6u,
+    [0x07u] = 7u,
+    [0x08u] = 8u,
+    [0x09u] = 9u,
+    [0x0Au] = 10u,
+    [0x10u] = 11u,
+    [0x11u] = 12u,
+    [0x12u] = 13u,
+    [0x13u] = 14u,
+    [0x14u] = 15u,
+    [0x20u] = 16u,
+    [0x21u] = 17u,
+    [0x22u] = 18u,
+    [0x30u] = 19u,
+    [0x40u] = 20u,
+    [0x41u] = 21u,
+    [0x52u] = 22u,
+};
+
 const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id)
 {
-    switch (msg_id) {
-    case 0x01u:
-        return &wmr_msg_table_[0];
-    case 0x02u:
-        return &wmr_msg_table_[1];
-    case 0x03u:
-        return &wmr_msg_table_[2];
-    case 0x04u:
-        return &wmr_msg_table_[3];
-    case 0x05u:
-        return &wmr_msg_table_[4];
-    case 0x06u:
-        return &wmr_msg_table_[5];
-    case 0x07u:
-        return &wmr_msg_table_[6];
-    case 0x08u:
-        return &wmr_msg_table_[7];
-    case 0x09u:
-        return &wmr_msg_table_[8];
-    case 0x0Au:
-        return &wmr_msg_table_[9];
-    case 0x10u:
-        return &wmr_msg_table_[10];
-    case 0x11u:
-        return &wmr_msg_table_[11];
-    case 0x12u:
-        return &wmr_msg_table_[12];
-    case 0x13u:
-        return &wmr_msg_table_[13];
-    case 0x14u:
-        return &wmr_msg_table_[14];
-    case 0x20u:
-        return &wmr_msg_table_[15];
-    case 0x21u:
-        return &wmr_msg_table_[16];
-    case 0x22u:
-        return &wmr_msg_table_[17];
-    case 0x30u:
-        return &wmr_msg_table_[18];
-    case 0x40u:
-        return &wmr_msg_table_[19];
-    case 0x41u:
-        return &wmr_msg_table_[20];
-    case 0x52u:
-        return &wmr_msg_table_[21];
-    default:
-        return NULL;
-    }
+    const unsigned row = (msg_id < sizeof wmr_msg_row_) ? wmr_msg_row_[msg_id] : 0u;
+    return (row != 0u) ? &wmr_msg_table_[row - 1u] : NULL;
 }
 
 bool wmr_msg_unsigned_ok(uint8_t msg_id, const uint8_t *payload, size_t len)

@@ -477,8 +477,7 @@ typedef struct {
     uint8_t port;         /* wmr_port_t */
     uint8_t must_sign;    /* with a link key set, acted on only when signed */
     uint32_t crc_extra;   /* CRC seed: hash of the message layout */
-    const char *name;
-} wmr_msg_info_t;
+} wmr_msg_info_t; /* no name: the firmware never prints one (wmr_reflect.h has them, for tests) */
 
 /* The message's description, or NULL for an unknown id. */
 const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id);

@@ -37,6 +37,7 @@ void test_proposed_ctl(void);
 void test_proposed_ctl_phases(void);
 void test_math(void);
 void test_atan2(void);
+void test_fmod_two_pi(void);
 void test_ceil_u32(void);
 
 #endif

@@ -17,7 +17,7 @@ int main(void)
         {"params", test_param_record},
         {"nn_gains", test_nn_gains},   {"mrac", test_mrac},       {"proposed", test_proposed_ctl},
         {"phases", test_proposed_ctl_phases}, {"math", test_math},
-        {"atan2", test_atan2}, {"ceil", test_ceil_u32},
+        {"atan2", test_atan2}, {"fmod", test_fmod_two_pi}, {"ceil", test_ceil_u32},
     };
     for (size_t i = 0; i < sizeof suites / sizeof suites[0]; i++) {
         const int before = check_failures();

@@ -1,5 +1,7 @@
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "check.h"
 #include "wmr_math.h"
@@ -76,4 +78,41 @@ void test_ceil_u32(void)
     CHECK(wmr_ceil_u32(-0.5f) == 0u && wmr_ceil_u32(NAN) == 0u && wmr_ceil_u32(0.0f) == 0u);
     CHECK(wmr_ceil_u32(16777217.0f) == 16777216u); /* the float is 2^24 */
     CHECK(wmr_ceil_u32(3.0e9f) == 3000000000u && wmr_ceil_u32(1e12f) == UINT32_MAX);
+}
+
+/* wmr_fmod_two_pi against libm's fmodf (both exact, so equal bit for bit): every float exponent
+ * from 2^-149 to 2^127 with pseudo-random significands and both signs, multiples of 2 pi and
+ * their neighbours, and the special cases. */
+void test_fmod_two_pi(void)
+{
+    int wrong = 0;
+    uint32_t s = 2463534242u;
+    for (int k = 0; k < 200000; k++) {
+        s ^= s << 13; /* xorshift32 */
+        s ^= s >> 17;
+        s ^= s << 5;
+        float x;
+        memcpy(&x, &s, sizeof x);
+        if (isnan(x) || isinf(x)) {
+            continue;
+        }
+        const float a = wmr_fmod_two_pi(x);
+        const float b = fmodf(x, WMR_TWO_PI_F);
+        wrong += memcmp(&a, &b, sizeof a) != 0;
+    }
+    for (int k = -3000; k <= 3000; k++) {
+        const float m = (float)k * WMR_TWO_PI_F;
+        const float probes[3] = {m, nextafterf(m, -1e30f), nextafterf(m, 1e30f)};
+        for (int i = 0; i < 3; i++) {
+            const float a = wmr_fmod_two_pi(probes[i]);
+            const float b = fmodf(probes[i], WMR_TWO_PI_F);
+            wrong += memcmp(&a, &b, sizeof a) != 0;
+        }
+    }
+    CHECK(wrong == 0);
+    CHECK(isnan(wmr_fmod_two_pi(NAN)) && isnan(wmr_fmod_two_pi(INFINITY)) &&
+          isnan(wmr_fmod_two_pi(-INFINITY)));
+    CHECK(signbit(wmr_fmod_two_pi(-0.0f)) && wmr_fmod_two_pi(-0.0f) == 0.0f);
+    CHECK(wmr_fmod_two_pi(-WMR_TWO_PI_F) == 0.0f && signbit(wmr_fmod_two_pi(-WMR_TWO_PI_F)));
+    CHECK(wmr_fmod_two_pi(FLT_MAX) == fmodf(FLT_MAX, WMR_TWO_PI_F));
 }

@@ -5,33 +5,6 @@
 /* the verifier's trailer is the one the definition gives the framing */
 typedef char wmr_trailer_size_matches_[(WMR_SIG_TRAILER_SIZE == WMR_FRAME_TRAILER_SIZE) ? 1 : -1];
 
-static void send_msg(const wmr_app_sink_t *sink, const wmr_msg_t *m)
-{
-    if (sink != NULL && sink->send != NULL) {
-        sink->send(sink->ctx, m);
-    }
-}
-
-static void reply(const wmr_app_sink_t *sink, const wmr_frame_t *f, wmr_error_code_t error,
-                  uint8_t detail)
-{
-    wmr_msg_t m; /* only the member sent is cleared: the union is REF_POSES-sized */
-    if (error == WMR_ERROR_CODE_OK) {
-        memset(&m.u.ack, 0, sizeof m.u.ack);
-        m.msg_id = WMR_MSG_ACK;
-        m.u.ack.acked_msg_id = f->msg_id;
-        m.u.ack.acked_seq = f->seq;
-    } else {
-        memset(&m.u.nack, 0, sizeof m.u.nack);
-        m.msg_id = WMR_MSG_NACK;
-        m.u.nack.acked_msg_id = f->msg_id;
-        m.u.nack.acked_seq = f->seq;
-        m.u.nack.error = (uint8_t)error;
-        m.u.nack.detail = detail;
-    }
-    send_msg(sink, &m);
-}
-
 static wmr_error_code_t drop_code(wmr_auth_result_t r)
 {
     return r == WMR_AUTH_DROP_UNSIGNED ? WMR_ERROR_CODE_SIGNATURE_REQUIRED
@@ -83,7 +56,7 @@ __attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g,
 {
     wmr_link_status_request_t q;
     if (wmr_decode_link_status_request(f->payload, f->payload_len, &q) != 0) {
-        reply(sink, f, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
+        wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
         return;
     }
     wmr_msg_t m;
@@ -97,7 +70,7 @@ __attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g,
     st->rejected = wmr_link_auth_dropped(&g->auth);
     st->unsigned_stops = g->unsigned_stops;
     st->port = (uint8_t)port;
-    send_msg(sink, &m);
+    wmr_app_send(sink, &m);
 }
 
 void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_frame_t *f,
@@ -109,7 +82,7 @@ void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_fram
         const bool host_frame =
             info != NULL && info->direction == (uint8_t)WMR_DIRECTION_HOST_TO_FW;
         if (host_frame && wmr_link_auth_notice(&g->auth, now_ms)) {
-            reply(sink, f, drop_code(r), (uint8_t)r);
+            wmr_app_reply(sink, f->msg_id, f->seq, drop_code(r), (uint8_t)r);
         }
         return;
     }
@@ -130,7 +103,8 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
     }
     const wmr_auth_result_t r = judge(g, f, NULL);
     if (r != WMR_AUTH_PASS) {
-        reply(sink, f, drop_code(r), (uint8_t)r); /* a wired port: always answered */
+        /* a wired port: always answered */
+        wmr_app_reply(sink, f->msg_id, f->seq, drop_code(r), (uint8_t)r);
         return false;
     }
     if (f->msg_id == WMR_MSG_LINK_STATUS_REQUEST) {
@@ -141,7 +115,7 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
     uint8_t bad_field = 0u;
     if (wmr_decode_key_set(f->payload, f->payload_len, &q) != 0 ||
         wmr_validate_key_set(&q, &bad_field) != WMR_ERROR_CODE_OK) {
-        reply(sink, f, WMR_ERROR_CODE_BAD_MESSAGE, bad_field);
+        wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_BAD_MESSAGE, bad_field);
         return false;
     }
     const bool at_rest = (app->mode == WMR_MODE_IDLE || app->mode == WMR_MODE_ESTOP) &&
@@ -154,19 +128,19 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
         g->key = next; /* ACKed by wmr_link_gate_key_stored, once the caller has stored it */
         return true;
     case WMR_PROVISION_MOVING:
-        reply(sink, f, WMR_ERROR_CODE_BAD_STATE, 0u);
+        wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_BAD_STATE, 0u);
         return false;
     case WMR_PROVISION_UNSIGNED:
-        reply(sink, f, WMR_ERROR_CODE_SIGNATURE_REQUIRED, 0u);
+        wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_SIGNATURE_REQUIRED, 0u);
         return false;
     case WMR_PROVISION_WEAK_KEY:
     default:
-        reply(sink, f, WMR_ERROR_CODE_BAD_RANGE, 1u);
+        wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_BAD_RANGE, 1u);
         return false;
     }
 }
 
 void wmr_link_gate_key_stored(const wmr_frame_t *f, const wmr_app_sink_t *sink)
 {
-    reply(sink, f, WMR_ERROR_CODE_OK, 0u);
+    wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_OK, 0u);
 }

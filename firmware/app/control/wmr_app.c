@@ -63,7 +63,7 @@ static void proposed_params_of(const wmr_params_t *p, wmr_proposed_ctl_params_t 
     c->mrac.mode = (wmr_mrac_mode_t)p->mrac_mode;
 }
 
-static void send(const wmr_app_sink_t *sink, const wmr_msg_t *msg)
+void wmr_app_send(const wmr_app_sink_t *sink, const wmr_msg_t *msg)
 {
     if (sink != NULL && sink->send != NULL) {
         sink->send(sink->ctx, msg);
@@ -78,30 +78,27 @@ static void send_heartbeat(const wmr_app_t *app, uint32_t faults, const wmr_app_
     m.u.heartbeat.uptime_ms = wmr_div_u64_low(app->time_us, 1000u);
     m.u.heartbeat.fault_flags = faults;
     m.u.heartbeat.mode = (uint8_t)app->mode;
-    send(sink, &m);
+    wmr_app_send(sink, &m);
 }
 
-static void send_ack(const wmr_app_sink_t *sink, uint8_t msg_id, uint8_t seq)
+void wmr_app_reply(const wmr_app_sink_t *sink, uint8_t msg_id, uint8_t seq, wmr_error_code_t error,
+                   uint8_t detail)
 {
-    wmr_msg_t m;
-    memset(&m, 0, sizeof m);
-    m.msg_id = WMR_MSG_ACK;
-    m.u.ack.acked_msg_id = msg_id;
-    m.u.ack.acked_seq = seq;
-    send(sink, &m);
-}
-
-static void send_nack(const wmr_app_sink_t *sink, uint8_t msg_id, uint8_t seq,
-                      wmr_error_code_t error, uint8_t detail)
-{
-    wmr_msg_t m;
-    memset(&m, 0, sizeof m);
-    m.msg_id = WMR_MSG_NACK;
-    m.u.nack.acked_msg_id = msg_id;
-    m.u.nack.acked_seq = seq;
-    m.u.nack.error = (uint8_t)error;
-    m.u.nack.detail = detail;
-    send(sink, &m);
+    wmr_msg_t m; /* only the member sent is cleared: the union is REF_POSES-sized */
+    if (error == WMR_ERROR_CODE_OK) {
+        memset(&m.u.ack, 0, sizeof m.u.ack);
+        m.msg_id = WMR_MSG_ACK;
+        m.u.ack.acked_msg_id = msg_id;
+        m.u.ack.acked_seq = seq;
+    } else {
+        memset(&m.u.nack, 0, sizeof m.u.nack);
+        m.msg_id = WMR_MSG_NACK;
+        m.u.nack.acked_msg_id = msg_id;
+        m.u.nack.acked_seq = seq;
+        m.u.nack.error = (uint8_t)error;
+        m.u.nack.detail = detail;
+    }
+    wmr_app_send(sink, &m);
 }
 
 /* Wheels off now: duties 0, PD reset, the limiter back to rest (no ramp). */
@@ -178,7 +175,7 @@ static void send_param_value(const wmr_app_t *app, uint8_t id, const wmr_app_sin
     memset(&m, 0, sizeof m);
     m.msg_id = WMR_MSG_PARAM_VALUE;
     (void)wmr_params_describe(&app->params, id, &m.u.param_value);
-    send(sink, &m);
+    wmr_app_send(sink, &m);
 }
 
 static void on_estop(wmr_app_t *app, const wmr_estop_t *msg)
@@ -226,13 +223,13 @@ void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, cons
     }
     wmr_msg_t msg;
     if (wmr_fw_decode(msg_id, payload, payload_len, &msg) != 0) {
-        send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
+        wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
         return;
     }
     uint8_t bad_field = 0u;
     const wmr_error_code_t valid = wmr_fw_validate(&msg, &bad_field);
     if (valid != WMR_ERROR_CODE_OK) {
-        send_nack(sink, msg_id, seq, valid, bad_field);
+        wmr_app_reply(sink, msg_id, seq, valid, bad_field);
         return;
     }
     /* a valid host frame shows the host is there: it restarts the link timer */
@@ -249,7 +246,7 @@ void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, cons
         v.u.version.protocol_version = (uint16_t)WMR_PROTOCOL_VERSION;
         v.u.version.definition_hash = WMR_DEFINITION_HASH;
         memcpy(v.u.version.build_id, app->build_id, WMR_BUILD_ID_LEN);
-        send(sink, &v);
+        wmr_app_send(sink, &v);
         break;
     }
     case WMR_MSG_BUILD_INFO_REQUEST: {
@@ -262,30 +259,30 @@ void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, cons
                                                                         : sizeof b.u.build_info.robot_name);
         b.u.build_info.robot_hash = WMR_ROBOT_FILE_HASH;
         b.u.build_info.control_period_ms = (uint16_t)WMR_CONTROL_PERIOD_MS;
-        send(sink, &b);
+        wmr_app_send(sink, &b);
         break;
     }
     case WMR_MSG_ESTOP:
         on_estop(app, &msg.u.estop);
-        send_ack(sink, msg_id, seq);
+        wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_OK, 0u);
         break;
     case WMR_MSG_VELOCITY_CMD:
         if (app->mode == WMR_MODE_ESTOP) {
-            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, 0u);
+            wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, 0u);
             break;
         }
         app->teleop.u = msg.u.velocity_cmd.u;
         app->teleop.w = msg.u.velocity_cmd.w;
         app->sticky_faults &= ~MOTION_CLEARS;
         app->mode = WMR_MODE_TELEOP;
-        send_ack(sink, msg_id, seq);
+        wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_OK, 0u);
         break;
     case WMR_MSG_TRACK_START:
         if (app->mode == WMR_MODE_ESTOP) {
-            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, 0u);
+            wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, 0u);
         } else {
             on_track_start(app, &msg.u.track_start);
-            send_ack(sink, msg_id, seq);
+            wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_OK, 0u);
         }
         break;
     case WMR_MSG_TRACK_STOP:
@@ -293,15 +290,15 @@ void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, cons
             app->mode = WMR_MODE_IDLE; /* ramps to rest within the acceleration limits ... */
             wmr_supervisor_ramp_begins(&app->supervisor); /* ... for cmd_timeout_ms at most */
         }
-        send_ack(sink, msg_id, seq);
+        wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_OK, 0u);
         break;
     case WMR_MSG_REF_POSES: {
         uint8_t bad_sample = 0u;
         const wmr_error_code_t e = wmr_refbuf_push(&app->refbuf, &msg.u.ref_poses, &bad_sample);
         if (e == WMR_ERROR_CODE_OK) {
-            send_ack(sink, msg_id, seq);
+            wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_OK, 0u);
         } else {
-            send_nack(sink, msg_id, seq, e, bad_sample);
+            wmr_app_reply(sink, msg_id, seq, e, bad_sample);
         }
         break;
     }
@@ -309,7 +306,7 @@ void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, cons
         if (msg.u.param_get.id == (uint8_t)WMR_PARAM_ID_ALL) {
             app->param_dump_next = 0;
         } else if (wmr_param_find(msg.u.param_get.id) == NULL) {
-            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_UNKNOWN_PARAM, msg.u.param_get.id);
+            wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_UNKNOWN_PARAM, msg.u.param_get.id);
         } else {
             send_param_value(app, msg.u.param_get.id, sink);
         }
@@ -318,9 +315,9 @@ void wmr_app_handle_host_frame(wmr_app_t *app, uint8_t msg_id, uint8_t seq, cons
         const uint8_t id = msg.u.param_set.id;
         const wmr_error_code_t check = wmr_param_check(id, msg.u.param_set.value);
         if (check != WMR_ERROR_CODE_OK) {
-            send_nack(sink, msg_id, seq, check, id);
+            wmr_app_reply(sink, msg_id, seq, check, id);
         } else if (param_locked(app, id)) {
-            send_nack(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, id);
+            wmr_app_reply(sink, msg_id, seq, WMR_ERROR_CODE_BAD_STATE, id);
         } else {
             (void)wmr_params_set(&app->params, id, msg.u.param_set.value);
             proposed_params_of(&app->params, &app->proposed_params);
@@ -504,7 +501,7 @@ static void emit_reports(wmr_app_t *app, const wmr_app_sink_t *sink)
     t->fault_flags = faults;
     t->link_rejected = app->link_rejected_total;
     t->mode = (uint8_t)app->mode;
-    send(sink, &m);
+    wmr_app_send(sink, &m);
     if (app->control_count % WMR_HEARTBEAT_EVERY_CONTROL_STEPS == 0u) {
         send_heartbeat(app, faults, sink);
     }

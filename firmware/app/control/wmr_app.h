@@ -30,6 +30,12 @@ typedef struct {
     void *ctx;
 } wmr_app_sink_t;
 
+/* One message to the sink (none when the sink or its send is NULL). */
+void wmr_app_send(const wmr_app_sink_t *sink, const wmr_msg_t *msg);
+/* The answer to frame (msg_id, seq): ACK when error is OK, else NACK with error and detail. */
+void wmr_app_reply(const wmr_app_sink_t *sink, uint8_t msg_id, uint8_t seq, wmr_error_code_t error,
+                   uint8_t detail);
+
 typedef struct {
     /* configuration */
     wmr_params_t params;

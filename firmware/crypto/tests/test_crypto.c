@@ -250,7 +250,10 @@ static void test_link_auth(void)
     }
     CHECK(notices == 10u);
     a.counts.bad_frames = UINT32_MAX;
+    a.counts.dropped = UINT32_MAX - 1u;
     CHECK(wmr_link_auth_check(&a, true, raw, 8u, &signed_frame[8]) == WMR_AUTH_PASS);
+    (void)wmr_link_auth_check(&a, true, other_raw, 8u, &signed_frame[8]);
+    CHECK(a.counts.bad_frames == UINT32_MAX && wmr_link_auth_dropped(&a) == UINT32_MAX);
     (void)wmr_link_auth_check(&a, true, other_raw, 8u, &signed_frame[8]);
     CHECK(a.counts.bad_frames == UINT32_MAX && wmr_link_auth_dropped(&a) == UINT32_MAX);
 }

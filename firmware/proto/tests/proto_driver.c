@@ -237,7 +237,8 @@ static void cmd_tables(void)
     for (id = 0; id < 256u; ++id) {
         const wmr_msg_info_t *m = wmr_msg_info((uint8_t)id);
         if (m != NULL) {
-            printf("M %u %s %u %08" PRIx32 " %u %u %u\n", (unsigned)m->id, m->name,
+            const wmr_msg_reflect_t *r = wmr_reflect_by_id((uint8_t)id);
+            printf("M %u %s %u %08" PRIx32 " %u %u %u\n", (unsigned)m->id, r ? r->name : "?",
                    (unsigned)m->size, m->crc_extra, (unsigned)m->frozen, (unsigned)m->direction,
                    (unsigned)m->port);
         }

@@ -8,24 +8,6 @@
 
 #include "../link_gate.h"
 
-static void send_msg(const wmr_app_sink_t *sink, const wmr_msg_t *m)
-{
-    if (sink != NULL && sink->send != NULL) {
-        sink->send(sink->ctx, m);
-    }
-}
-
-static void nack(const wmr_app_sink_t *sink, const wmr_frame_t *f, wmr_error_code_t error)
-{
-    wmr_msg_t m;
-    memset(&m.u.nack, 0, sizeof m.u.nack);
-    m.msg_id = WMR_MSG_NACK;
-    m.u.nack.acked_msg_id = f->msg_id;
-    m.u.nack.acked_seq = f->seq;
-    m.u.nack.error = (uint8_t)error;
-    send_msg(sink, &m);
-}
-
 void wmr_link_gate_init(wmr_link_gate_t *g, const wmr_key_block_t *stored, bool fresh_epoch)
 {
     (void)fresh_epoch;
@@ -38,7 +20,7 @@ static void send_no_key(const wmr_app_t *app, const wmr_frame_t *f, const wmr_ap
 {
     wmr_link_status_request_t q;
     if (wmr_decode_link_status_request(f->payload, f->payload_len, &q) != 0) {
-        nack(sink, f, WMR_ERROR_CODE_BAD_MESSAGE);
+        wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
         return;
     }
     wmr_msg_t m;
@@ -47,7 +29,7 @@ static void send_no_key(const wmr_app_t *app, const wmr_frame_t *f, const wmr_ap
     m.u.link_status.link_id = q.link_id;
     m.u.link_status.key_state = (uint8_t)WMR_KEY_STATE_NONE;
     m.u.link_status.rejected = app != NULL ? app->link_rejected_total : 0u;
-    send_msg(sink, &m);
+    wmr_app_send(sink, &m);
 }
 
 void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_frame_t *f,
@@ -73,7 +55,7 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
     if (f->msg_id == WMR_MSG_LINK_STATUS_REQUEST) {
         send_no_key(app, f, sink);
     } else if (f->msg_id == WMR_MSG_KEY_SET) {
-        nack(sink, f, WMR_ERROR_CODE_UNSUPPORTED);
+        wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_UNSUPPORTED, 0u);
     }
     return false; /* the key never changes here */
 }
