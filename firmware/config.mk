@@ -14,11 +14,12 @@ BOARD ?= $(DEFAULT_BOARD)
 # Application folder under app/: control (the 10 Hz control application), echo (bring-up).
 APP ?= control
 # Size limits of the STM32 image (a port to an STM32F103C8-class part must also fit). The control
-# application keeps to issue 15's 30 KB of flash (issue 14's 28 KB plus at most 2 KB for the signed
-# link; docs/firmware.md, "Flash") and issue 14's 8 KB of RAM (docs/firmware.md, "RAM"); the
-# bring-up and bench apps may use up to 64 KB of flash and 20 KB of RAM (the bench apps hold extra
-# messages and a decoder of their own).
-FLASH_LIMIT ?= $(if $(filter control,$(APP)),$(if $(filter 0,$(SIGNED_LINK)),28672,30720),65536)
+# application keeps to issue 14's 28 KB of flash, signed link included (issue 15 allows that link
+# at most 2 KB over the 28 KB; it costs about 2.0 KB and fits within: docs/firmware.md, "The
+# budget"), and issue 14's 8 KB of RAM (docs/firmware.md, "RAM"); the bring-up and bench apps may
+# use up to 64 KB of flash and 20 KB of RAM (the bench apps hold extra messages and a decoder of
+# their own).
+FLASH_LIMIT ?= $(if $(filter control,$(APP)),28672,65536)
 # The signed link (issue 15): 1 (default) = every link frame through the gate (crypto/, the MAC and
 # verifier; app/control/link_gate.c); 0 = a build without it for a wired, trusted link: no MAC, no
 # key, signed frames dropped, KEY_SET refused (app/control/unsigned/link_gate_none.c), within issue

@@ -26,7 +26,7 @@ def test_stm32_image_with_the_app_fits(make_target, build_dir, capsys) -> None:
     flash, ram, flash_limit, ram_limit = map(int, m.groups())
     with capsys.disabled():
         print(f"\n[app build] {make_target}: flash {flash} B, RAM {ram} B (limits {flash_limit}, {ram_limit})")
-    assert (flash_limit, ram_limit) == (30720, 8192)  # the control app: issues 14, 15 (firmware/config.mk)
+    assert (flash_limit, ram_limit) == (28672, 8192)  # the control app, signed link included: issue 14 (firmware/config.mk)
     assert 0 < flash <= flash_limit and 0 < ram <= ram_limit
     elf = FIRMWARE / "build" / build_dir / "wmr.elf"
     emitted = emitted_functions(elf)

@@ -1,6 +1,6 @@
 """The build without the signed link (SIGNED_LINK=0, firmware/config.mk; docs/firmware.md,
-"The budget"): within issue 14's 28 KB and the signed default within issue 15's 30 KB (the size
-gates), no MAC code in it, and on the native build: unsigned frames act as on a robot with no
+"The budget"): both builds within issue 14's 28 KB (the size gate), the signed link's own cost
+within issue 15's 2 KB, no MAC code in the unsigned build, and on the native build: unsigned frames act as on a robot with no
 key, a signed frame is dropped and counted, LINK_STATUS says no key, KEY_SET is refused."""
 from __future__ import annotations
 
@@ -37,12 +37,12 @@ def _flash(*settings: str) -> tuple[int, int]:
 def test_the_unsigned_and_signed_images_keep_their_budgets() -> None:
     unsigned, unsigned_limit = _flash("SIGNED_LINK=0")
     signed, signed_limit = _flash("SIGNED_LINK=1")
-    assert (unsigned_limit, signed_limit) == (28672, 30720)  # the gates: config.mk's FLASH_LIMIT
+    assert (unsigned_limit, signed_limit) == (28672, 28672)  # the gates: config.mk's FLASH_LIMIT
     assert unsigned <= unsigned_limit and signed <= signed_limit
-    # the link's own cost, issue 15's 2 KB: reported by host-tool bench (row 7), not gated here:
-    # 2,368 B on the tree this test came with (docs/firmware.md, "The budget")
+    # the link's own cost, issue 15's 2 KB (host-tool bench row 7): 2,004 B on the tree this test
+    # came with (docs/firmware.md, "The budget")
     print(f"\n[signed link] {signed} - {unsigned} = {signed - unsigned} B (issue 15: <= {SIGNED_COST_LIMIT})")
-    assert signed - unsigned > 1000  # the MAC, the verifier and the gate are really left out
+    assert 1000 < signed - unsigned <= SIGNED_COST_LIMIT  # > 1000: the MAC and the gate are really left out
     names = {"blake2s_compress", "wmr_sig_verify", "wmr_link_auth_check"}
     assert names <= emitted_functions(FIRMWARE / "build" / "stm32f4" / "wmr.elf")
     assert not names & emitted_functions(FIRMWARE / "build" / "stm32f4-unsigned" / "wmr.elf")

@@ -18,8 +18,7 @@ FAST = ControlClock.of_rate(max(CONTROL_RATES_HZ))  # the 100 Hz control-rate op
 FIL_AIM = 1000.0           # native lockstep speed-up over real time (issue 16)
 FIL_QEMU_AIM = 50.0        # QEMU lockstep speed-up (issue 16)
 SIM_AIMS = {"kinematic": 1e7, "dynamic": 3e6}  # robot-steps/s on two cores (issue 16)
-FLASH_LIMIT, RAM_LIMIT = 30720, 8192   # firmware/config.mk, APP=control (issue 15's flash, issue 14's RAM)
-UNSIGNED_FLASH_LIMIT = 28_672          # firmware/config.mk, APP=control SIGNED_LINK=0 (issue 14)
+FLASH_LIMIT, RAM_LIMIT = 28_672, 8192  # firmware/config.mk, APP=control, signed or not (issue 14)
 FLASH_AIM, RAM_AIM = 28_672, 8_192     # APP=control HIL=0 (issue 14)
 HIL_FLASH_AIM = 32_768                 # APP=control HIL=1 (issue 14)
 
@@ -146,7 +145,7 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
     unsigned = measure_size(fw, signed=False)
     table.add(Figure("2", "STM32 image flash without the signed link (APP=control, HIL=0, SIGNED_LINK=0)",
                      unsigned.flash, "B", f"<= {FLASH_AIM:,}", unsigned.flash <= FLASH_AIM,
-                     f"the build's gate: {UNSIGNED_FLASH_LIMIT:,}; RAM {unsigned.ram:,} B"))
+                     f"the build's gate: {FLASH_LIMIT:,}; RAM {unsigned.ram:,} B"))
     for name, n in size.sections.items():
         table.add(Figure("2", f"section {name}", n, "B"))
     for group, use in sorted(size.by_group().items(), key=lambda kv: -kv[1]["flash"] - kv[1]["ram"]):
