@@ -16,8 +16,9 @@ def stm32_sizes(output: str) -> tuple[int, int]:
     match = SIZE_LINE.search(output)
     assert match, f"no SIZE line in the make output:\n{output}"
     flash, ram, flash_limit, ram_limit = map(int, match.groups())
-    # 30 KB flash and 8 KB RAM: the control app (issues 14 and 15); 64 KB and 20 KB: bring-up apps
-    assert (flash_limit, ram_limit) in ((30 * 1024, 8 * 1024), (64 * 1024, 20 * 1024))
+    # 28 KB flash and 8 KB RAM: the control app, signed link included (issue 14); 64 KB and 20 KB:
+    # bring-up apps
+    assert (flash_limit, ram_limit) in ((28 * 1024, 8 * 1024), (64 * 1024, 20 * 1024))
     return flash, ram
 
 
