@@ -258,10 +258,9 @@ wmr_error_code_t wmr_params_describe(const wmr_params_t *params, uint8_t id,
     out->value = value;
     out->min = info->min;
     out->max = info->max;
-    n = strlen(info->name);
-    if (n > sizeof out->name) {
-        n = sizeof out->name;
+    /* the name up to its NUL or the field's 16 bytes (a bounded loop: strlen costs 220 B) */
+    for (n = 0u; n < sizeof out->name && info->name[n] != '\0'; n++) {
+        out->name[n] = info->name[n];
     }
-    memcpy(out->name, info->name, n);
     return WMR_ERROR_CODE_OK;
 }

@@ -39,7 +39,7 @@ def test_the_unsigned_and_signed_images_keep_their_budgets() -> None:
     signed, signed_limit = _flash("SIGNED_LINK=1")
     assert (unsigned_limit, signed_limit) == (28672, 28672)  # the gates: config.mk's FLASH_LIMIT
     assert unsigned <= unsigned_limit and signed <= signed_limit
-    # the link's own cost, issue 15's 2 KB (host-tool bench row 7): 2,004 B on the tree this test
+    # the link's own cost, issue 15's 2 KB (host-tool bench row 7): 2,000 B on the tree this test
     # came with (docs/firmware.md, "The budget")
     print(f"\n[signed link] {signed} - {unsigned} = {signed - unsigned} B (issue 15: <= {SIGNED_COST_LIMIT})")
     assert 1000 < signed - unsigned <= SIGNED_COST_LIMIT  # > 1000: the MAC and the gate are really left out

@@ -26,7 +26,8 @@ EXPECTED_ROWS = [
     ("1", "control tick traced"), ("1", "of which MLP dense"), ("1", "of which MLP sigmoid"),
     ("1", "of which MRAC"), ("1", "of which framing"), ("1", "of which libm"), ("1", "of which rest"),
     ("2", "STM32 image flash"), ("2", "STM32 image RAM"), ("2", "section .text"), ("2", "section .bss"),
-    ("2", "module core"), ("2", "module gain-MLP weights"), ("2", "module libm"),
+    # no libm row: the image links nothing of libm (docs/firmware.md, "The core's trigonometry")
+    ("2", "module core"), ("2", "module gain-MLP weights"), ("2", "module libc"),
     ("3", "FIL speed-up, native lockstep"), ("3", "FIL speed-up, QEMU"),
     ("4", "1 core"), ("4", "2 cores"),
     ("5", "firmware -> host"), ("5", "host -> firmware"), ("5", "highest control rate"),

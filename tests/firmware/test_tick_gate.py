@@ -123,6 +123,7 @@ def test_the_improved_controller_builds_keep_the_tick_budget(build: Path, robot:
     m = TICK.search(out.stdout)
     assert m, out.stdout
     worst, _, limit = map(int, m.groups())
+    print(f"\n[tick gate] the improved {robot} build: max {worst} instructions")
     assert 1000 < worst <= limit == 8000
     network, _ = fb.twin_controller()
     assert int(HASH.search(out.stdout).group(1)) == twin_hash(network)  # type: ignore[union-attr]

@@ -31,9 +31,10 @@ SECTIONS
 
     .text : ALIGN(4)
     {
-        /* newlib's strlen first: it is aligned to 64 bytes, so anywhere else the padding before
-         * it (0-60 bytes) moved with every change of the code before it; here, right after the
-         * vector table, it is the same in every build (the image sizes compare exactly) */
+        /* newlib's strlen first, should anything link it again (the control app does not since
+         * session 5): it is aligned to 64 bytes, so anywhere else the padding before it (0-60
+         * bytes) moved with every change of the code before it; here, right after the vector
+         * table, it is the same in every build (the image sizes compare exactly) */
         *libc_nano.a:lib_a-strlen.o(.text .text.*)
         *(.text .text.*)
         *(.rodata .rodata.*)
