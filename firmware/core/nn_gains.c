@@ -391,41 +391,25 @@ static void dense50_pairs(const int32_t *w, const int16_t *in, int16_t *out, siz
 #endif
 #endif
 
-static void layer2(const int16_t h1[GAIN_MLP_N_HIDDEN], int16_t h2[GAIN_MLP_N_HIDDEN])
-{
+/* Layers 2 and 3: `rows` sigmoid units over the 50 activations `in`, from one weight stream,
+ * with the kernel the build has (assembly or C, rows paired or one at a time). */
 #if WMR_NN_ASM_LAYERS && GAIN_MLP_PAIRED_ROWS
-    WMR_NN_DENSE50_PAIRS(gain_mlp_layer2, h1, h2, GAIN_MLP_N_HIDDEN, GAIN_MLP_SHIFT2);
+#define DENSE50_LAYER WMR_NN_DENSE50_PAIRS
 #elif GAIN_MLP_PAIRED_ROWS
-    dense50_pairs(gain_mlp_layer2, h1, h2, GAIN_MLP_N_HIDDEN, GAIN_MLP_SHIFT2);
+#define DENSE50_LAYER dense50_pairs
 #elif WMR_NN_ASM_LAYERS
-    WMR_NN_DENSE50(gain_mlp_layer2, h1, h2, GAIN_MLP_N_HIDDEN, GAIN_MLP_SHIFT2);
+#define DENSE50_LAYER WMR_NN_DENSE50
 #else
-    const int32_t *w = gain_mlp_layer2;
-    for (size_t i = 0; i < GAIN_MLP_N_HIDDEN; i++) {
-        const int32_t bias = *w++;
-        const int32_t acc = dot50(&w, h1, bias);
-        h2[i] = activation(acc, *w++, GAIN_MLP_SHIFT2);
-    }
-#endif
-}
-
-static void layer3(const int16_t h2[GAIN_MLP_N_HIDDEN], int16_t out[GAIN_MLP_N_OUTPUTS])
+#define DENSE50_LAYER dense50_rows
+static void dense50_rows(const int32_t *w, const int16_t *in, int16_t *out, size_t rows, int shift)
 {
-#if WMR_NN_ASM_LAYERS && GAIN_MLP_PAIRED_ROWS
-    WMR_NN_DENSE50_PAIRS(gain_mlp_layer3, h2, out, GAIN_MLP_N_OUTPUTS, GAIN_MLP_SHIFT3);
-#elif GAIN_MLP_PAIRED_ROWS
-    dense50_pairs(gain_mlp_layer3, h2, out, GAIN_MLP_N_OUTPUTS, GAIN_MLP_SHIFT3);
-#elif WMR_NN_ASM_LAYERS
-    WMR_NN_DENSE50(gain_mlp_layer3, h2, out, GAIN_MLP_N_OUTPUTS, GAIN_MLP_SHIFT3);
-#else
-    const int32_t *w = gain_mlp_layer3;
-    for (size_t i = 0; i < GAIN_MLP_N_OUTPUTS; i++) {
+    for (size_t i = 0; i < rows; i++) {
         const int32_t bias = *w++;
-        const int32_t acc = dot50(&w, h2, bias);
-        out[i] = activation(acc, *w++, GAIN_MLP_SHIFT3);
+        const int32_t acc = dot50(&w, in, bias);
+        out[i] = activation(acc, *w++, shift);
     }
-#endif
 }
+#endif
 
 /* unit_i = sigmoid(L3 sigmoid(L2 sigmoid(L1 x_n))) */
 static void network(const float x_n[GAIN_MLP_N_INPUTS], float unit[GAIN_MLP_N_OUTPUTS])
@@ -434,8 +418,8 @@ static void network(const float x_n[GAIN_MLP_N_INPUTS], float unit[GAIN_MLP_N_OU
     activations_t h2;
     int16_t out[GAIN_MLP_N_OUTPUTS];
     layer1(x_n, h1.a);
-    layer2(h1.a, h2.a);
-    layer3(h2.a, out);
+    DENSE50_LAYER(gain_mlp_layer2, h1.a, h2.a, GAIN_MLP_N_HIDDEN, GAIN_MLP_SHIFT2);
+    DENSE50_LAYER(gain_mlp_layer3, h2.a, out, GAIN_MLP_N_OUTPUTS, GAIN_MLP_SHIFT3);
     for (size_t i = 0; i < GAIN_MLP_N_OUTPUTS; i++) {
         unit[i] = 0.5f + (float)out[i] * (1.0f / (float)GAIN_MLP_ACT_ONE);
     }

@@ -170,11 +170,6 @@ const wmr_frame_t *wmr_decoder_feed_byte(wmr_decoder_t *dec, uint8_t byte)
         dec->stats.bytes_dropped += chunk_len;
     }
     /* the frame's bytes stay in raw until the next byte arrives */
-    dec->raw_len = 0;
-    dec->block_left = 0;
-    dec->block_code = 0;
-    dec->in_chunk = 0;
-    dec->overflow = 0;
-    dec->chunk_len = 0;
+    wmr_chunk_reset_(dec);
     return frame;
 }
