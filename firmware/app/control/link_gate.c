@@ -54,23 +54,20 @@ __attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g,
                                                        const wmr_app_sink_t *sink,
                                                        wmr_status_port_t port)
 {
-    wmr_link_status_request_t q;
-    if (wmr_decode_link_status_request(f->payload, f->payload_len, &q) != 0) {
-        wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
+    uint8_t link_id;
+    if (!wmr_link_status_request(f, sink, &link_id)) {
         return;
     }
-    wmr_msg_t m;
-    memset(&m.u.link_status, 0, sizeof m.u.link_status);
-    m.msg_id = WMR_MSG_LINK_STATUS;
-    wmr_link_status_t *st = &m.u.link_status;
-    st->link_id = q.link_id;
-    st->key_state = (uint8_t)key_state(g);
-    st->epoch = g->key.epoch;
-    st->last_counter = g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, q.link_id) : 0u;
-    st->rejected = wmr_link_auth_dropped(&g->auth);
-    st->unsigned_stops = g->unsigned_stops;
-    st->port = (uint8_t)port;
-    wmr_app_send(sink, &m);
+    wmr_link_status_t st;
+    memset(&st, 0, sizeof st);
+    st.link_id = link_id;
+    st.key_state = (uint8_t)key_state(g);
+    st.epoch = g->key.epoch;
+    st.last_counter = g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, link_id) : 0u;
+    st.rejected = wmr_link_auth_dropped(&g->auth);
+    st.unsigned_stops = g->unsigned_stops;
+    st.port = (uint8_t)port;
+    wmr_link_status_send(sink, &st);
 }
 
 void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_frame_t *f,

@@ -18,18 +18,16 @@ void wmr_link_gate_init(wmr_link_gate_t *g, const wmr_key_block_t *stored, bool 
 /* LINK_STATUS (either port): no key, no counter; the drops of signed frames */
 static void send_no_key(const wmr_app_t *app, const wmr_frame_t *f, const wmr_app_sink_t *sink)
 {
-    wmr_link_status_request_t q;
-    if (wmr_decode_link_status_request(f->payload, f->payload_len, &q) != 0) {
-        wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
+    uint8_t link_id;
+    if (!wmr_link_status_request(f, sink, &link_id)) {
         return;
     }
-    wmr_msg_t m;
-    memset(&m.u.link_status, 0, sizeof m.u.link_status);
-    m.msg_id = WMR_MSG_LINK_STATUS;
-    m.u.link_status.link_id = q.link_id;
-    m.u.link_status.key_state = (uint8_t)WMR_KEY_STATE_NONE;
-    m.u.link_status.rejected = app != NULL ? app->link_rejected_total : 0u;
-    wmr_app_send(sink, &m);
+    wmr_link_status_t st;
+    memset(&st, 0, sizeof st);
+    st.link_id = link_id;
+    st.key_state = (uint8_t)WMR_KEY_STATE_NONE;
+    st.rejected = app != NULL ? app->link_rejected_total : 0u;
+    wmr_link_status_send(sink, &st);
 }
 
 void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_frame_t *f,
