@@ -9,7 +9,7 @@ See docs/model.md for the derivation and every reading of the paper.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from enum import Enum
 
 import numpy as np
@@ -116,10 +116,11 @@ def alpha_from_physical(p: PhysicalParams, loop: WheelLoopGains) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Limits:
-    """Command bounds (table 2: 1.75 m/s, 1.75 rad/s); accelerations inf = unlimited."""
+    """Command bounds; accelerations inf = unlimited. No speed defaults: a robot's limits are its
+    robot file's ([limits], host/wmrfil/robots/*.toml; `load_robot(NAME).limits`)."""
 
-    u_max: float = 1.75
-    w_max: float = 1.75
+    u_max: float
+    w_max: float
     du_max: float = float("inf")
     dw_max: float = float("inf")
 
@@ -131,13 +132,14 @@ class Limits:
 
 @dataclass(frozen=True)
 class RobotParams:
-    """Everything the plant needs: dynamic parameters alpha (eq. 12), geometry, limits."""
+    """Everything the plant needs: dynamic parameters alpha (eq. 12), geometry, limits. No geometry
+    or limit defaults: they are a robot file's (`load_robot(NAME).params()`, `robot_by_name`)."""
 
     alpha: tuple[float, float, float, float, float, float]
-    a: float = 0.2  # point of interest ahead of the axle centre [m]
-    wheel_radius: float = 0.05
-    track: float = 0.30
-    limits: Limits = field(default_factory=Limits)
+    a: float  # point of interest ahead of the axle centre [m]
+    wheel_radius: float  # r [m]
+    track: float  # d, wheel to wheel [m]
+    limits: Limits
     name: str = "custom"
 
     def __post_init__(self) -> None:

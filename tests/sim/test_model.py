@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -81,10 +83,11 @@ def test_rk4_plant_agrees_with_scipy_solve_ivp_under_disturbance():
 
 
 def test_bad_parameters_are_refused():
+    table2 = load_robot("table2").params()
     with pytest.raises(ValueError, match="alpha"):
-        RobotParams(alpha=(0.1, 0.2, 0, 1, 0))  # type: ignore[arg-type]
+        replace(table2, alpha=(0.1, 0.2, 0, 1, 0))
     with pytest.raises(ValueError, match="point of interest"):
-        RobotParams(alpha=(0.1, 0.2, 0, 1, 0, 1), a=0.0)
+        replace(table2, alpha=(0.1, 0.2, 0, 1, 0, 1), a=0.0)
     with pytest.raises(ValueError, match="payload"):
         load_robot("table2").physical.with_payload(-1)
     with pytest.raises(ValueError, match="unknown robot"):

@@ -169,15 +169,15 @@ def test_random_paths_are_seeded_smooth_and_within_limits() -> None:
     limits = Limits(u_max=1.2, w_max=0.8)
     t = np.arange(0, 30.0 + 1e-9, 0.01)
     for index in range(5):
-        p = RandomPath(7, index, 30.0, 0.6, limits)
+        p = RandomPath(7, index, 30.0, 0.6, limits=limits)
         r = p.sample(t)
         assert r.x_ref[0] == 0 and r.y_ref[0] == 0
         assert 0.6 * 1.2 * (1 - 1e-4) <= r.speed.max() <= 0.6 * 1.2 * (1 + 1e-6)  # the peak, to the grid
         assert np.abs(r.turn_rate).max() <= 0.6 * 0.8 * (1 + 1e-9)
         # the analytic velocity is the derivative of the position
         assert np.abs(np.gradient(r.x_ref, t)[1:-1] - r.x_ref_dot[1:-1]).max() < 1e-3
-        assert np.array_equal(RandomPath(7, index, 30.0, 0.6, limits).sample(t).x_ref, r.x_ref)
-    assert not np.allclose(RandomPath(7, 0).sample(t).x_ref, RandomPath(8, 0).sample(t).x_ref)
+        assert np.array_equal(RandomPath(7, index, 30.0, 0.6, limits=limits).sample(t).x_ref, r.x_ref)
+    assert not np.allclose(RandomPath(7, 0, limits=limits).sample(t).x_ref, RandomPath(8, 0, limits=limits).sample(t).x_ref)
 
 
 def test_scheduler_address_runs_on_an_existing_cluster(tmp_path: Path) -> None:

@@ -25,7 +25,7 @@ class RandomPath:
     index: int
     duration: float = 30.0
     speed_fraction: float = 0.5
-    limits: Limits = field(default_factory=Limits)
+    limits: Limits = field(kw_only=True)  # the robot's (robot_by_name(NAME).limits): no default
 
     @property
     def name(self) -> str:

@@ -65,7 +65,7 @@ def make_path(spec: SweepSpec, name: str, robot: str | None = None) -> Trajector
         from ..model import robot_by_name
         rnd = spec.random_paths
         return RandomPath(int(seed), int(index), rnd.duration, rnd.speed_fraction,
-                          robot_by_name(robot or spec.robot).limits)
+                          limits=robot_by_name(robot or spec.robot).limits)
     return trajectory_by_name(name)
 
 
