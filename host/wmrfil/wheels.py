@@ -26,10 +26,10 @@ def _positive(name: str, value: float) -> None:
 
 @dataclass(frozen=True)
 class WheelGeometry:
-    """Wheel radius r and track d (wheel to wheel), metres."""
+    """Wheel radius r and track d (wheel to wheel), metres: a robot file's (no defaults)."""
 
-    wheel_radius: float = 0.05
-    track: float = 0.30
+    wheel_radius: float
+    track: float
 
     def __post_init__(self) -> None:
         _positive("wheel_radius", self.wheel_radius)
@@ -109,10 +109,10 @@ def pd_step(
 
 @dataclass(frozen=True)
 class EncoderConfig:
-    """Wheel geometry and encoder counts per wheel revolution (1320 = 11 x 4 x 30:1)."""
+    """Wheel geometry and encoder counts per wheel revolution: a robot file's (no defaults)."""
 
-    geometry: WheelGeometry = WheelGeometry()
-    counts_per_rev: float = 1320.0
+    geometry: WheelGeometry
+    counts_per_rev: float
 
     def __post_init__(self) -> None:
         _positive("counts_per_rev", self.counts_per_rev)

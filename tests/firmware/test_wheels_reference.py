@@ -7,7 +7,7 @@ import pytest
 
 from wmrfil import wheels
 
-GEO = wheels.WheelGeometry()
+GEO = wheels.WheelGeometry(wheel_radius=0.05, track=0.30)  # this test's robot: the numbers below are its
 
 
 def test_counter_clockwise_turn_runs_the_right_wheel_faster() -> None:
@@ -59,7 +59,7 @@ def test_count_delta_wraps() -> None:
 
 
 def test_odometry_one_revolution_straight_and_across_the_wrap() -> None:
-    cfg = wheels.EncoderConfig()
+    cfg = wheels.EncoderConfig(GEO, 1320.0)
     start = wheels.OdometryState.start(0.0, 0.0, 0.0, 2**32 - 100, 2**32 - 100)
     new, u, w = wheels.odometry_step(start, cfg, 1220, 1220, 0.1)
     np.testing.assert_allclose([new.x_c, new.y_c, new.psi], [2 * np.pi * 0.05, 0.0, 0.0], atol=1e-12)
@@ -72,11 +72,11 @@ def test_odometry_one_revolution_straight_and_across_the_wrap() -> None:
 @pytest.mark.parametrize(
     "make, message",
     [
-        (lambda: wheels.WheelGeometry(wheel_radius=0.0), "wheel_radius must be a positive"),
-        (lambda: wheels.WheelGeometry(track=float("nan")), "track must be a positive"),
+        (lambda: wheels.WheelGeometry(wheel_radius=0.0, track=GEO.track), "wheel_radius must be a positive"),
+        (lambda: wheels.WheelGeometry(GEO.wheel_radius, track=float("nan")), "track must be a positive"),
         (lambda: wheels.PDGains(0.1, 0.1, 0.1, dt_pd=0.0), "dt_pd must be a positive"),
         (lambda: wheels.PDGains(float("inf"), 0.1, 0.1, 0.1), "kff must be finite"),
-        (lambda: wheels.EncoderConfig(counts_per_rev=-1.0), "counts_per_rev must be a positive"),
+        (lambda: wheels.EncoderConfig(GEO, counts_per_rev=-1.0), "counts_per_rev must be a positive"),
         (lambda: wheels.count_delta(np.array([1.5]), np.array([0])), "encoder counts must be integers"),
     ],
 )
