@@ -210,6 +210,8 @@ def configure_robot(app: "AppUnderTest", robot_spec: str = "table2") -> None:
 
 
 def start_plant(params: MotorRobotParams | None = None) -> MotorLevelPlant:
-    """The motor-level plant with h at the origin, heading +x (as the EmulatedRobot starts it)."""
-    p = params or MotorRobotParams()
+    """The motor-level plant with h at the origin, heading +x (as the EmulatedRobot starts it);
+    default the table2 robot file's (configure_robot's default)."""
+    from wmrfil.robots import load_robot
+    p = params or load_robot("table2").motor_robot()
     return MotorLevelPlant(p, None, MotorPlantState(x_c=-p.a))

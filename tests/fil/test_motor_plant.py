@@ -15,6 +15,10 @@ def table2():
     return physical
 
 
+def table2_plant(disturbance: Disturbance | None = None) -> MotorLevelPlant:
+    return MotorLevelPlant(load_robot("table2").motor_robot(), disturbance)
+
+
 def test_without_feed_forward_the_wheel_pd_alpha_is_eq13():
     # a per-wheel loop acts on w like eq. 13's rotational loop with K_PR = K_PT d / 2, K_DR = K_DT d / 2
     p = table2()
@@ -35,7 +39,7 @@ def test_feed_forward_cancelling_back_emf_brings_alpha4_near_one():
 def test_motor_plant_matches_eq12_alpha_with_a_continuous_pd():
     # close the PD around the motor plant at 1 kHz (nearly continuous) and compare the steady
     # state and the first-order rise of u with eq. 12 (alpha from alpha_with_wheel_pd)
-    plant = MotorLevelPlant()
+    plant = table2_plant()
     pd = WheelPdGains(kp=0.2, kd=0.0, kff=0.025)
     alpha = alpha_with_wheel_pd(plant.phys, pd)
     u_cmd, dt = 0.1, 0.001  # small enough that the duty never saturates
@@ -54,7 +58,7 @@ def test_motor_plant_matches_eq12_alpha_with_a_continuous_pd():
 
 
 def test_encoders_count_wheel_revolutions_and_wrap():
-    plant = MotorLevelPlant()
+    plant = table2_plant()
     plant.advance(0.5, 0.5, 2.0)
     left, right = plant.encoder_counts()
     revs = plant.state.wheel_angle_left / (2 * math.pi)
@@ -64,7 +68,7 @@ def test_encoders_count_wheel_revolutions_and_wrap():
 
 
 def test_full_reverse_duty_drives_backwards_and_duty_is_clamped():
-    plant = MotorLevelPlant()
+    plant = table2_plant()
     plant.advance(-5.0, -5.0, 3.0)  # clamped to -1
     mo = plant.phys.motor
     k = mo.torque_constant / mo.armature_resistance
@@ -73,7 +77,7 @@ def test_full_reverse_duty_drives_backwards_and_duty_is_clamped():
 
 
 def test_payload_and_slip_slow_the_robot():
-    base, loaded = MotorLevelPlant(), MotorLevelPlant(disturbance=Disturbance(payload_kg=2.0, slip_ratio=0.2))
+    base, loaded = table2_plant(), table2_plant(disturbance=Disturbance(payload_kg=2.0, slip_ratio=0.2))
     for p in (base, loaded):
         p.advance(0.3, 0.3, 0.3)
     assert loaded.state.u < base.state.u and loaded.state.x_c < 0.8 * base.state.x_c
@@ -91,8 +95,8 @@ def test_compiled_advance_equals_the_python_reference():
     from wmrfil.disturbances import parse_disturbance
     rng = np.random.default_rng(5)
     for dist in ("none", "paper+slip", "sand"):
-        fast = MotorLevelPlant(disturbance=parse_disturbance(dist))
-        slow = MotorLevelPlant(disturbance=parse_disturbance(dist))
+        fast = table2_plant(disturbance=parse_disturbance(dist))
+        slow = table2_plant(disturbance=parse_disturbance(dist))
         for _ in range(40):
             dl, dr = rng.uniform(-1.2, 1.2, 2)
             seconds = float(rng.choice([0.1, 0.01, 0.0537]))
@@ -109,7 +113,8 @@ def test_the_compiled_plant_is_ready_before_the_first_step():
     import subprocess
     import sys
     code = ("from wmrfil.fil import motor_plant as m, plant_kernels as k\n"
-            "m.MotorLevelPlant()\n"
+            "from wmrfil.robots import load_robot\n"
+            "m.MotorLevelPlant(load_robot('table2').motor_robot())\n"
             "print(len(k.advance_motor.signatures))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120)
     assert out.stdout.strip() == "1"

@@ -11,7 +11,7 @@ a test holds the compiled one to.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
@@ -23,7 +23,7 @@ from .plant_kernels import MOTOR_CONSTANTS, advance_motor, rk4_reference
 
 @dataclass(frozen=True)
 class EncoderParams:
-    counts_per_rev: int = 1320  # JGB37-520 1:30: 11 pulses x 4 (quadrature) x 30
+    counts_per_rev: int  # the robot file's [encoder] (no default)
 
     def __post_init__(self) -> None:
         if self.counts_per_rev <= 0:
@@ -34,21 +34,14 @@ class EncoderParams:
 WheelPdGains = WheelLoopGains
 
 
-def _default_physical() -> PhysicalParams:
-    from ..robots import load_robot
-    physical = load_robot().physical
-    if physical is None:
-        raise RuntimeError("invariant broken: physical is None")
-    return physical
-
-
 @dataclass(frozen=True)
 class MotorRobotParams:
-    """The emulated robot: filled from a robot file (`Robot.motor_robot()`); default the default robot."""
+    """The emulated robot, filled from a robot file (`load_robot(NAME).motor_robot()`): no robot
+    defaults, the body, motors, encoder and a are that file's."""
 
-    physical: PhysicalParams = field(default_factory=_default_physical)
-    encoder: EncoderParams = field(default_factory=EncoderParams)
-    a: float = 0.2  # point of interest, for reporting h
+    physical: PhysicalParams
+    encoder: EncoderParams
+    a: float  # point of interest, for reporting h [m]
     substep: float = 0.002  # integration step [s]
 
 
@@ -132,9 +125,9 @@ class MotorLevelPlant(RK4Plant):
 
     _kernel = staticmethod(advance_motor)
 
-    def __init__(self, params: MotorRobotParams | None = None, disturbance: Disturbance | None = None,
+    def __init__(self, params: MotorRobotParams, disturbance: Disturbance | None = None,
                  start: MotorPlantState | None = None) -> None:
-        self.params = params or MotorRobotParams()
+        self.params = params
         phys = self.params.physical
         if disturbance and disturbance.payload_kg:
             phys = phys.with_payload(disturbance.payload_kg)
