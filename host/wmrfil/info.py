@@ -90,10 +90,11 @@ def telemetry_line(tm: Telemetry) -> str:
 
 
 def listen(link: Link, tick: Tick, seconds: float | None, log: str | Path | None,
-           show: Callable[[str], None], a: float = 0.2) -> int:
+           show: Callable[[str], None], a: float) -> int:
     """Print each TELEMETRY (or write them to `log` as CSV) for `seconds` of robot time (None: until
-    interrupted); returns how many came. With `tick` (an emulated robot) the host steps it one
-    control period at a time, and sends the heartbeat a listening host owes the firmware."""
+    interrupted); returns how many came. `a`: the robot's point h ahead of the axle, for the log (the
+    firmware's `a` parameter, as cmd_listen reads it). With `tick` (an emulated robot) the host steps
+    it one control period at a time, and sends the heartbeat a listening host owes the firmware."""
     received: list[Telemetry] = []
     first_ms: int | None = None
     started = time.monotonic()

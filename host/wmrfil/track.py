@@ -151,11 +151,12 @@ class TrackSession:
     it produced and the host's heartbeat, so runs are deterministic and faster than real time.
     Without it the session runs in real time against whatever is on the port."""
 
-    def __init__(self, link: Link, a: float = 0.2, step_robot: Callable[[], None] | None = None,
+    def __init__(self, link: Link, a: float, step_robot: Callable[[], None] | None = None,
                  truth_h_at: Callable[[int], tuple[float, float] | None] | None = None,
                  progress: Callable[[Telemetry, float], None] | None = None,
                  heartbeat_every: int | None = None, expect_clock: ControlClock | None = None) -> None:
-        """heartbeat_every: telemetries between host heartbeats (default: the firmware's heartbeat
+        """a: the robot's point h ahead of the axle (its robot file's, or its firmware's `a` parameter;
+        no default). heartbeat_every: telemetries between host heartbeats (default: the firmware's heartbeat
         period in lockstep, 2 at 10 Hz; half of it in real time, 1 at 10 Hz; the fault campaign asks
         for 1 in lockstep too, to send what the real-time host sends). The session runs at the
         control period the firmware reports (BUILD_INFO); `expect_clock`: refuse any other."""

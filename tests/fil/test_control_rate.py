@@ -63,7 +63,7 @@ def test_a_host_expecting_another_rate_gets_one_line() -> None:
     """TrackSession(expect_clock=...) refuses a firmware reporting another period (a --port robot
     with --control-rate); without it the session follows what the firmware reports."""
     with EmulatedRobot(target="native") as robot, Link(robot.link_path) as link:
-        session = TrackSession(link, step_robot=lambda: robot.step(1), expect_clock=FAST)
+        session = TrackSession(link, robot.plant_params.a, step_robot=lambda: robot.step(1), expect_clock=FAST)
         with pytest.raises(LinkError) as err:
             session.run(plan_track("circle", "kinematic", 1.0))
         text = str(err.value)

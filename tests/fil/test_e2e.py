@@ -38,7 +38,8 @@ def run_track(target: str, path: str = "circle", controller: str = "kinematic", 
                     link.write_raw(garbage)
                 robot.step(1)
 
-            result = TrackSession(link, step_robot=step, truth_h_at=lockstep.truth_h_at).run(plan)
+            result = TrackSession(link, robot.plant_params.a, step_robot=step,
+                                  truth_h_at=lockstep.truth_h_at).run(plan)
     return result
 
 

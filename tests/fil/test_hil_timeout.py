@@ -78,7 +78,7 @@ def test_a_track_whose_emulator_stalls_ends_with_the_reason() -> None:
                 time.sleep(HIL_SAMPLE_TIMEOUT_S + 0.3)
             robot.step(1)
 
-        session = TrackSession(link, step_robot=step, truth_h_at=lockstep.truth_h_at)
+        session = TrackSession(link, robot.plant_params.a, step_robot=step, truth_h_at=lockstep.truth_h_at)
         with pytest.raises(TrackAborted) as aborted:
             session.run(plan_track("circle", "kinematic", 8.0))
     assert re.match(r"the robot stopped tracking after (19|20) of 80 steps .*: its HIL sample timeout", str(aborted.value)), \

@@ -55,7 +55,8 @@ def run_faulty_track(fault: Fault, target: str = "native", path: str = "circle",
 
             # a heartbeat per telemetry, as the real-time host sends them (lockstep runs default to
             # one per 0.2 s, which two lost frames in a row already turn into a timeout)
-            session = TrackSession(link, step_robot=step, truth_h_at=lockstep.truth_h_at, heartbeat_every=1)
+            session = TrackSession(link, robot.plant_params.a, step_robot=step, truth_h_at=lockstep.truth_h_at,
+                                   heartbeat_every=1)
             metrics, failure, steps = None, "", 0
             try:
                 result = session.run(plan)
