@@ -6,16 +6,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control_law import SATURATION, kinematic_law
+from ..protocol.params import default_params
 from ..trajectories import Reference
 from .base import Command, Observation
 
 
 @dataclass(frozen=True)
 class KinematicGains:
-    """kx, ky: tuned by tools/tune_baselines.py (docs/baselines.md); lx = ly: the paper's saturation."""
+    """kx, ky: by default the firmware's fixed gains, protocol/wmr.toml's kx, ky defaults (read from
+    the generated parameter table), which are the default robot's tuning by tools/tune_baselines.py
+    (docs/baselines.md); another robot's own tuning is models/R/baselines.json
+    (controllers.baseline_tuning). lx = ly: the paper's saturation."""
 
-    kx: float = 4.0
-    ky: float = 5.0
+    kx: float = default_params()["kx"]
+    ky: float = default_params()["ky"]
     lx: float = SATURATION
     ly: float = SATURATION
 
