@@ -60,12 +60,13 @@ class PhysicalParams:
 @dataclass(frozen=True)
 class WheelLoopGains:
     """The firmware's per-wheel speed loop (docs/conventions.md), duty per rad/s of wheel speed:
-    duty = kff target + kp (target - measured) + kd d(error)/dt, run at rate_hz."""
+    duty = kff target + kp (target - measured) + kd d(error)/dt, run at rate_hz. No defaults: the
+    robot file's [wheel_loop]."""
 
     kp: float
     kd: float
     kff: float
-    rate_hz: float = 10.0
+    rate_hz: float
 
 
 def alpha_eq13(p: PhysicalParams, k_pt: float, k_dt: float, k_pr: float, k_dr: float) -> np.ndarray:

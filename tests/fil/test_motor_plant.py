@@ -1,4 +1,5 @@
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -15,6 +16,13 @@ def table2():
     return physical
 
 
+def table2_loop(kp: float, kd: float, kff: float) -> WheelPdGains:
+    """table2's wheel loop (its rate) with other gains."""
+    loop = load_robot("table2").wheel_loop
+    assert loop is not None
+    return replace(loop, kp=kp, kd=kd, kff=kff)
+
+
 def table2_plant(disturbance: Disturbance | None = None) -> MotorLevelPlant:
     return MotorLevelPlant(load_robot("table2").motor_robot(), disturbance)
 
@@ -23,7 +31,7 @@ def test_without_feed_forward_the_wheel_pd_alpha_is_eq13():
     # a per-wheel loop acts on w like eq. 13's rotational loop with K_PR = K_PT d / 2, K_DR = K_DT d / 2
     p = table2()
     r, d, vs = p.wheel_radius, p.track, p.motor.supply_voltage
-    pd = WheelPdGains(kp=0.2, kd=0.03, kff=0.0)
+    pd = table2_loop(kp=0.2, kd=0.03, kff=0.0)
     k_pt, k_dt = pd.kp * vs / r, pd.kd * vs / r
     eq13 = alpha_eq13(p, k_pt, k_dt, k_pt * d / 2, k_dt * d / 2)
     assert np.allclose(alpha_with_wheel_pd(p, pd), eq13, rtol=1e-12)
@@ -31,8 +39,8 @@ def test_without_feed_forward_the_wheel_pd_alpha_is_eq13():
 
 def test_feed_forward_cancelling_back_emf_brings_alpha4_near_one():
     p = table2()
-    a_ff = alpha_with_wheel_pd(p, WheelPdGains(kp=0.2, kd=0.0, kff=p.motor.back_emf_constant / p.motor.supply_voltage))
-    a_no = alpha_with_wheel_pd(p, WheelPdGains(kp=0.2, kd=0.0, kff=0.0))
+    a_ff = alpha_with_wheel_pd(p, table2_loop(kp=0.2, kd=0.0, kff=p.motor.back_emf_constant / p.motor.supply_voltage))
+    a_no = alpha_with_wheel_pd(p, table2_loop(kp=0.2, kd=0.0, kff=0.0))
     assert 1 < a_ff[3] < 1.05 < a_no[3]
 
 
@@ -40,7 +48,7 @@ def test_motor_plant_matches_eq12_alpha_with_a_continuous_pd():
     # close the PD around the motor plant at 1 kHz (nearly continuous) and compare the steady
     # state and the first-order rise of u with eq. 12 (alpha from alpha_with_wheel_pd)
     plant = table2_plant()
-    pd = WheelPdGains(kp=0.2, kd=0.0, kff=0.025)
+    pd = table2_loop(kp=0.2, kd=0.0, kff=0.025)
     alpha = alpha_with_wheel_pd(plant.phys, pd)
     u_cmd, dt = 0.1, 0.001  # small enough that the duty never saturates
     target = u_cmd / plant.phys.wheel_radius
