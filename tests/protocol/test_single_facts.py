@@ -1,9 +1,11 @@
 """The control period, the REF_POSES batch size, the messages each side accepts and the fault bit
 values are written in exactly one source file, protocol/wmr.toml; everything else reads them from
 the generated code (wmr_defs.h, wmr_messages.[ch], protocol/messages.py). A grep-level check over
-every tracked source file that is not generated."""
+every tracked source file that is not generated. And no host code restates a robot file's number
+or a parameter's default as a default of its own (a dataclass field or a function argument)."""
 from __future__ import annotations
 
+import ast
 import re
 import subprocess
 from pathlib import Path
@@ -134,3 +136,107 @@ def test_each_parameter_default_has_one_source() -> None:
         assert set(re.findall(r"params->(\w+) =", header)) == header_sets, name
         exported += 1
     assert exported >= 3
+
+
+# A robot's number or the definition's written again as a default: a dataclass field or a function
+# argument named as a robot-file key (robots.SCHEMA: a, wheel_radius, track, u_max, counts_per_rev,
+# rate_hz, ...) whose default is a literal one of the built-in robot files gives that key, or named
+# as a protocol parameter (kx, ky, mrac_gamma, ...) whose default is the definition's. Their owners
+# are the robot file (load_robot(NAME).params(), .motor_robot(), .a, .limits) and the generated
+# parameter table (protocol.default_params()). A default of another number under such a name (the
+# PID's kp) is another fact and passes. Host code only: tests write their own test robots.
+HOST_CODE = ("host/wmrfil/", "tools/")
+
+
+def _literal(node: ast.expr | None) -> float | None:
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+        return float(node.value)
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+        inner = _literal(node.operand)
+        return None if inner is None else -inner
+    if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "field":  # field(default=0.2)
+        return next((_literal(k.value) for k in node.keywords if k.arg == "default"), None)
+    return None
+
+
+def _defaults(tree: ast.AST) -> list[tuple[str, float, int]]:
+    """(name, literal default, line) of every class-body field and function argument with one."""
+    out: list[tuple[str, ast.expr | None, int]] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ClassDef):
+            out += [(st.target.id, st.value, st.lineno) for st in node.body
+                    if isinstance(st, ast.AnnAssign) and isinstance(st.target, ast.Name) and st.value is not None]
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            args = node.args
+            positional = args.posonlyargs + args.args
+            pairs = [*zip(positional[len(positional) - len(args.defaults):], args.defaults),
+                     *zip(args.kwonlyargs, args.kw_defaults)]
+            out += [(arg.arg, default, default.lineno) for arg, default in pairs if default is not None]
+    return [(name, value, line) for name, node, line in out if (value := _literal(node)) is not None]
+
+
+def _owned_values() -> tuple[dict[str, set[float]], dict[str, float]]:
+    """Every built-in robot file's value of each key, and the definition's parameter defaults."""
+    import tomllib
+    from importlib import resources
+
+    from wmrfil.protocol import default_params
+    from wmrfil.robots import SCHEMA, builtin_names
+    keys = {key for section in SCHEMA.values() for key in section}
+    robot: dict[str, set[float]] = {}
+    for name in builtin_names():
+        doc = tomllib.loads(resources.files("wmrfil.robots").joinpath(f"{name}.toml").read_text())
+        for section in doc.values():
+            if isinstance(section, dict):
+                for key, value in section.items():
+                    if key in keys and isinstance(value, (int, float)) and not isinstance(value, bool):
+                        robot.setdefault(key, set()).add(float(value))
+    return robot, default_params()
+
+
+def _restated_defaults(source: str, robot: dict[str, set[float]], definition: dict[str, float]) -> list[str]:
+    import numpy as np
+    found = []
+    for name, value, line in _defaults(ast.parse(source)):
+        if value in robot.get(name, ()):
+            found.append(f"{line}: {name} = {value:g} is a robot file's {name}")
+        if name in definition and np.float32(value) == np.float32(definition[name]):
+            found.append(f"{line}: {name} = {value:g} is {DEFINITION}'s default for {name}")
+    return found
+
+
+@pytest.mark.parametrize("source", [
+    "class Limits:\n    u_max: float = 1.75\n    w_max: float = 1.75\n",
+    "class RobotParams:\n    alpha: tuple\n    a: float = 0.2  # point of interest\n",
+    "class RobotParams:\n    track: float = 0.30\n    wheel_radius: float = 0.05\n",
+    "class MotorRobotParams:\n    a: float = field(default=0.2)\n",
+    "class EncoderParams:\n    counts_per_rev: int = 1320\n",
+    "class WheelLoopGains:\n    rate_hz: float = 10.0\n",
+    "class TrackSession:\n    def __init__(self, link, a: float = 0.2, step_robot=None): pass\n",
+    "def listen(link, tick, *, a=0.2): pass\n",
+    "class KinematicGains:\n    kx: float = 4.0\n    ky: float = 5.0\n",
+    "class MracGains:\n    mrac_gamma: float = 5.0\n",
+])
+def test_the_defaults_scan_catches_a_restated_fact(source: str) -> None:
+    assert _restated_defaults(source, *_owned_values())
+
+
+@pytest.mark.parametrize("source", [
+    "class PidGains:\n    kp: float = 10.76\n",  # the PID controller's own gain, not the wheel loop's
+    "class KinematicGains:\n    kx: float = default_params()['kx']\n",
+    "class RobotParams:\n    a: float\n    name: str = 'custom'\n",
+    "def f(x, w_max=None): pass\n",
+])
+def test_the_defaults_scan_passes_other_facts(source: str) -> None:
+    assert not _restated_defaults(source, *_owned_values())
+
+
+def test_no_host_default_restates_a_robot_file_or_the_definition() -> None:
+    robot, definition = _owned_values()
+    assert robot["a"] >= {0.2} and robot["u_max"] >= {1.75} and definition["kx"] == 4.0
+    files = [f for f in _sources() if f.suffix == ".py" and str(f.relative_to(ROOT)).startswith(HOST_CODE)]
+    assert len(files) > 100
+    found = [f"{f.relative_to(ROOT)}:{problem}" for f in files
+             for problem in _restated_defaults(f.read_text(), robot, definition)]
+    assert not found, ("defaults restating a robot file (host/wmrfil/robots/*.toml) or the definition; read "
+                       "them from the owner (load_robot, protocol.default_params):\n" + "\n".join(found))
