@@ -138,14 +138,17 @@ def test_each_parameter_default_has_one_source() -> None:
     assert exported >= 3
 
 
-# A robot's number or the definition's written again as a default: a dataclass field or a function
-# argument named as a robot-file key (robots.SCHEMA: a, wheel_radius, track, u_max, counts_per_rev,
-# rate_hz, ...) whose default is a literal one of the built-in robot files gives that key, or named
-# as a protocol parameter (kx, ky, mrac_gamma, ...) whose default is the definition's. Their owners
-# are the robot file (load_robot(NAME).params(), .motor_robot(), .a, .limits) and the generated
-# parameter table (protocol.default_params()). A default of another number under such a name (the
-# PID's kp) is another fact and passes. Host code only: tests write their own test robots.
+# A robot's number, the definition's or the Makefile's written again as a default: a dataclass field
+# or a function argument named as a robot-file key (robots.SCHEMA: a, wheel_radius, track, u_max,
+# counts_per_rev, rate_hz, ...) whose default is a literal one of the built-in robot files gives that
+# key, named as a protocol parameter (kx, ky, mrac_gamma, ...) whose default is the definition's, or
+# named as a build setting of firmware/config.mk in lower case (pd_rate_hz) with its default. Their
+# owners are the robot file (load_robot(NAME).params(), .motor_robot(), .a, .limits), the generated
+# parameter table (protocol.default_params()) and the Makefile (leave the setting out). A default of
+# another number under such a name (the PID's kp) is another fact and passes. Host code only: tests
+# write their own test robots.
 HOST_CODE = ("host/wmrfil/", "tools/")
+BUILD_SETTINGS = "firmware/config.mk"
 
 
 def _literal(node: ast.expr | None) -> float | None:
@@ -175,8 +178,9 @@ def _defaults(tree: ast.AST) -> list[tuple[str, float, int]]:
     return [(name, value, line) for name, node, line in out if (value := _literal(node)) is not None]
 
 
-def _owned_values() -> tuple[dict[str, set[float]], dict[str, float]]:
-    """Every built-in robot file's value of each key, and the definition's parameter defaults."""
+def _owned_values() -> tuple[dict[str, set[float]], dict[str, float], dict[str, float]]:
+    """Every built-in robot file's value of each key, the definition's parameter defaults and the
+    Makefile's numeric settings (NAME ?= number, by lower-case name)."""
     import tomllib
     from importlib import resources
 
@@ -191,10 +195,13 @@ def _owned_values() -> tuple[dict[str, set[float]], dict[str, float]]:
                 for key, value in section.items():
                     if key in keys and isinstance(value, (int, float)) and not isinstance(value, bool):
                         robot.setdefault(key, set()).add(float(value))
-    return robot, default_params()
+    settings = {name.lower(): float(value) for name, value in
+                re.findall(r"(?m)^([A-Z_]+)\s*\?=\s*(\d+(?:\.\d+)?)\s*$", (ROOT / BUILD_SETTINGS).read_text())}
+    return robot, default_params(), settings
 
 
-def _restated_defaults(source: str, robot: dict[str, set[float]], definition: dict[str, float]) -> list[str]:
+def _restated_defaults(source: str, robot: dict[str, set[float]], definition: dict[str, float],
+                       settings: dict[str, float]) -> list[str]:
     import numpy as np
     found = []
     for name, value, line in _defaults(ast.parse(source)):
@@ -202,6 +209,8 @@ def _restated_defaults(source: str, robot: dict[str, set[float]], definition: di
             found.append(f"{line}: {name} = {value:g} is a robot file's {name}")
         if name in definition and np.float32(value) == np.float32(definition[name]):
             found.append(f"{line}: {name} = {value:g} is {DEFINITION}'s default for {name}")
+        if settings.get(name) == value:
+            found.append(f"{line}: {name} = {value:g} is {BUILD_SETTINGS}'s {name.upper()}")
     return found
 
 
@@ -216,6 +225,7 @@ def _restated_defaults(source: str, robot: dict[str, set[float]], definition: di
     "def listen(link, tick, *, a=0.2): pass\n",
     "class KinematicGains:\n    kx: float = 4.0\n    ky: float = 5.0\n",
     "class MracGains:\n    mrac_gamma: float = 5.0\n",
+    "def build_firmware(target: str, pd_rate_hz: int = 10, header_dir=None): pass\n",
 ])
 def test_the_defaults_scan_catches_a_restated_fact(source: str) -> None:
     assert _restated_defaults(source, *_owned_values())
@@ -231,12 +241,14 @@ def test_the_defaults_scan_passes_other_facts(source: str) -> None:
     assert not _restated_defaults(source, *_owned_values())
 
 
-def test_no_host_default_restates_a_robot_file_or_the_definition() -> None:
-    robot, definition = _owned_values()
+def test_no_host_default_restates_a_robot_file_the_definition_or_the_makefile() -> None:
+    robot, definition, settings = _owned_values()
     assert robot["a"] >= {0.2} and robot["u_max"] >= {1.75} and definition["kx"] == 4.0
+    assert settings["pd_rate_hz"] == 10
     files = [f for f in _sources() if f.suffix == ".py" and str(f.relative_to(ROOT)).startswith(HOST_CODE)]
     assert len(files) > 100
     found = [f"{f.relative_to(ROOT)}:{problem}" for f in files
-             for problem in _restated_defaults(f.read_text(), robot, definition)]
-    assert not found, ("defaults restating a robot file (host/wmrfil/robots/*.toml) or the definition; read "
-                       "them from the owner (load_robot, protocol.default_params):\n" + "\n".join(found))
+             for problem in _restated_defaults(f.read_text(), robot, definition, settings)]
+    assert not found, ("defaults restating a robot file (host/wmrfil/robots/*.toml), the definition or the "
+                       "Makefile's settings; read them from the owner (load_robot, protocol.default_params, "
+                       "or leave the make setting out):\n" + "\n".join(found))

@@ -35,9 +35,10 @@ class EmulatorError(WmrError):
     """The emulated robot could not start or died; the message says what to install or check."""
 
 
-def build_firmware(target: str, pd_rate_hz: int = 10, header_dir: Path | None = None,
+def build_firmware(target: str, pd_rate_hz: int | None = None, header_dir: Path | None = None,
                    clock: ControlClock | None = None) -> Path:
-    """Build (if needed) and return the native binary or the STM32 HIL image; `header_dir`: the
+    """Build (if needed) and return the native binary or the STM32 HIL image; `pd_rate_hz`: the
+    wheel loop's rate (PD_RATE_HZ; default the Makefile's, firmware/config.mk); `header_dir`: the
     folder whose gain_mlp.h and proposed_options.h replace generated/'s (fil/controller_build.py);
     `clock`: the control rate (CONTROL_RATE_HZ; default the definition's)."""
     fw = firmware_dir()
@@ -47,7 +48,8 @@ def build_firmware(target: str, pd_rate_hz: int = 10, header_dir: Path | None = 
         raise EmulatorError("make is not installed (run tools/bootstrap)")
     # a controller's own build goes to its folder (BUILD=), beside the committed firmware's
     build = Path(header_dir).resolve() / "build" if header_dir else None
-    settings = [f"PD_RATE_HZ={pd_rate_hz}", *(clock.make_setting if clock else []),
+    settings = [*([f"PD_RATE_HZ={pd_rate_hz}"] if pd_rate_hz is not None else []),
+                *(clock.make_setting if clock else []),
                 *([f"GAIN_HEADER_DIR={Path(header_dir).resolve()}", f"BUILD={build}"] if build else [])]
     proc = subprocess.run(["make", "-s", "-C", str(fw), make_target, *settings], capture_output=True, text=True)
     if proc.returncode != 0:

@@ -188,10 +188,12 @@ Sink = Callable[[Message], None]
 class FirmwareApp:
     """The control application's state machine. `handle(frame, sink)` and `base_tick(...)`."""
 
-    def __init__(self, pd_rate_hz: int = 10, params: dict[str, float] | None = None, build_id: str = BUILD_ID,
+    def __init__(self, pd_rate_hz: int, params: dict[str, float] | None = None, build_id: str = BUILD_ID,
                  watchdog_reset: bool = False, network=None, options=None,  # type: ignore[no-untyped-def]
                  clock: ControlClock | None = None, lqr_q=None) -> None:
-        """network, options, lqr_q: a controller build's (fil/controller_build.py: the robot's network as its
+        """pd_rate_hz: the wheel loop's (base tick's) rate the C is built with (PD_RATE_HZ: the
+        emulated robot's pd_rate_for, no default here; the Makefile's is firmware/config.mk's).
+        network, options, lqr_q: a controller build's (fil/controller_build.py: the robot's network as its
         header quantises it, the improved ProposedOptions, its MRAC reference model); default the
         committed firmware's.
         clock: the control period it is "built" with (the C's CONTROL_RATE_HZ; default the definition's)."""
@@ -581,7 +583,7 @@ class _FdOut:
 class PythonFirmware:
     """The twin as a process would run it: `serve(stop_event)` until stopped or the HIL peer hangs up."""
 
-    def __init__(self, link_fd: int, hil_fd: int, pd_rate_hz: int = 10, params: dict[str, float] | None = None,
+    def __init__(self, link_fd: int, hil_fd: int, pd_rate_hz: int, params: dict[str, float] | None = None,
                  build_id: str = BUILD_ID, watchdog_reset: bool = False, network=None,  # type: ignore[no-untyped-def]
                  options=None, clock: ControlClock | None = None, lqr_q=None) -> None:
         self.app = FirmwareApp(pd_rate_hz, params, build_id, watchdog_reset, network, options, clock, lqr_q)
