@@ -1,7 +1,5 @@
 #include "link_gate.h"
 
-#include <string.h>
-
 /* the verifier's trailer is the one the definition gives the framing */
 typedef char wmr_trailer_size_matches_[(WMR_SIG_TRAILER_SIZE == WMR_FRAME_TRAILER_SIZE) ? 1 : -1];
 
@@ -54,16 +52,13 @@ __attribute__((noinline)) static void send_link_status(const wmr_link_gate_t *g,
                                                        const wmr_app_sink_t *sink,
                                                        wmr_status_port_t port)
 {
-    uint8_t link_id;
-    if (!wmr_link_status_request(f, sink, &link_id)) {
+    wmr_link_status_t st;
+    if (!wmr_link_status_request(f, sink, &st)) {
         return;
     }
-    wmr_link_status_t st;
-    memset(&st, 0, sizeof st);
-    st.link_id = link_id;
     st.key_state = (uint8_t)key_state(g);
     st.epoch = g->key.epoch;
-    st.last_counter = g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, link_id) : 0u;
+    st.last_counter = g->auth.key_set ? wmr_sig_last_counter(&g->auth.verifier, st.link_id) : 0u;
     st.rejected = wmr_link_auth_dropped(&g->auth);
     st.unsigned_stops = g->unsigned_stops;
     st.port = (uint8_t)port;

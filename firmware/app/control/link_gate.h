@@ -47,9 +47,10 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
 /* ACK the KEY_SET f once the new key is stored. */
 void wmr_link_gate_key_stored(const wmr_frame_t *f, const wmr_app_sink_t *sink);
 
-/* Both gates' LINK_STATUS answer (link_status.c): the link id the LINK_STATUS_REQUEST f asks
- * about, or false once a malformed request is NACKed; then the status they fill, sent. */
-bool wmr_link_status_request(const wmr_frame_t *f, const wmr_app_sink_t *sink, uint8_t *link_id);
+/* Both gates' LINK_STATUS answer (link_status.c): the status of the link the LINK_STATUS_REQUEST
+ * f asks about, cleared but for its link id (false once a malformed request is NACKed); then the
+ * status they fill, sent. */
+bool wmr_link_status_request(const wmr_frame_t *f, const wmr_app_sink_t *sink, wmr_link_status_t *status);
 void wmr_link_status_send(const wmr_app_sink_t *sink, const wmr_link_status_t *status);
 
 #endif

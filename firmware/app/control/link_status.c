@@ -4,14 +4,15 @@
 
 #include "link_gate.h"
 
-bool wmr_link_status_request(const wmr_frame_t *f, const wmr_app_sink_t *sink, uint8_t *link_id)
+bool wmr_link_status_request(const wmr_frame_t *f, const wmr_app_sink_t *sink, wmr_link_status_t *status)
 {
     wmr_link_status_request_t q;
     if (wmr_decode_link_status_request(f->payload, f->payload_len, &q) != 0) {
         wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_BAD_MESSAGE, 0u);
         return false;
     }
-    *link_id = q.link_id;
+    memset(status, 0, sizeof *status);
+    status->link_id = q.link_id;
     return true;
 }
 

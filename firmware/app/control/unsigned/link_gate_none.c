@@ -18,13 +18,10 @@ void wmr_link_gate_init(wmr_link_gate_t *g, const wmr_key_block_t *stored, bool 
 /* LINK_STATUS (either port): no key, no counter; the drops of signed frames */
 static void send_no_key(const wmr_app_t *app, const wmr_frame_t *f, const wmr_app_sink_t *sink)
 {
-    uint8_t link_id;
-    if (!wmr_link_status_request(f, sink, &link_id)) {
+    wmr_link_status_t st;
+    if (!wmr_link_status_request(f, sink, &st)) {
         return;
     }
-    wmr_link_status_t st;
-    memset(&st, 0, sizeof st);
-    st.link_id = link_id;
     st.key_state = (uint8_t)WMR_KEY_STATE_NONE;
     st.rejected = app != NULL ? app->link_rejected_total : 0u;
     wmr_link_status_send(sink, &st);
