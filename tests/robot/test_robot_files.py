@@ -113,6 +113,26 @@ def test_track_warns_when_the_gain_model_was_trained_for_another_robot(capsys):
     assert "trained for" not in capsys.readouterr().err  # its own network
 
 
+@pytest.mark.parametrize("robot", ["khepera3", "pioneer3dx"])
+def test_a_robot_network_from_before_the_robot_record_is_known_as_its_robots(robot, capsys):
+    # these networks' metadata names their robot only in its training situations
+    from wmrfil.controllers.proposed import robot_model_path
+    from wmrfil.robots.check import model_robot
+    model = robot_model_path(robot)
+    assert model.parent.name == robot
+    assert model_robot(model) == robot
+    assert main(["track", "circle", "--robot", robot, "--duration", "1", "--quiet"]) == 0
+    assert "trained for" not in capsys.readouterr().err
+
+
+def test_a_model_whose_metadata_names_no_robot_is_unnamed(tmp_path):
+    from wmrfil.robots.check import model_robot
+    (tmp_path / "m.json").write_text('{"format": "wmrfil-gain-mlp/1", "situations": {"horizon_s": 3.0}}')
+    assert model_robot(tmp_path / "m.onnx") is None
+    (tmp_path / "m.json").write_text("[1, 2]")
+    assert model_robot(tmp_path / "m.onnx") is None
+
+
 def test_the_committed_robot_header_is_the_default_robot_files():
     """firmware/generated/robot_params.h is generated (export --robot), never hand-edited: drift check,
     and what the twin reads from it is the robot file's firmware parameters (float32)."""

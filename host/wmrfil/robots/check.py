@@ -48,14 +48,22 @@ def mismatch_warning(link: Link, robot: Robot) -> str | None:
 
 
 def model_robot(model: Path) -> str | None:
-    """The robot a gain model was trained for (its metadata, MODEL.json beside MODEL.onnx)."""
+    """The robot a gain model was trained for (its metadata, MODEL.json beside MODEL.onnx): the
+    `robot` record train.py writes, or, in metadata written before that record existed (the
+    khepera3 and pioneer3dx networks), the robot its training situations were drawn around."""
     meta = model.with_suffix(".json")
     try:
         data = json.loads(meta.read_text())
     except (OSError, ValueError):
         return None
-    robot = data.get("robot")
-    return robot.get("name") if isinstance(robot, dict) else None
+    if not isinstance(data, dict):
+        return None
+    robot, situations = data.get("robot"), data.get("situations")
+    if isinstance(robot, dict) and isinstance(robot.get("name"), str):
+        return robot["name"]
+    if isinstance(situations, dict) and isinstance(situations.get("robot"), str):
+        return situations["robot"]
+    return None
 
 
 def model_warning(model: Path, robot: Robot) -> str | None:
