@@ -17,9 +17,10 @@ MEMORY
 /* The stack: the worst case from -fstack-usage along the call graph, interrupts nested on top
  * (tools/stack_depth.py, run by `make stm32f4`, fails when it does not fit) was 3,008 B for the
  * control app once it was linked with LTO (the link gate, the frame handling and the record's
- * buffers inlined into app_main and poll_link), hence 3,464 B; it is 2,632 B now, 2,696 B for
- * the largest bench app (tickbench): 768 B (28 %) left for what the analysis cannot see (library
- * leaf functions counted as 0). tests/firmware/test_budget.py fails under 15 %. */
+ * buffers inlined into app_main and poll_link), hence 3,464 B. `make stm32f4` prints today's
+ * worst case and what is left (the STACK line; docs/firmware.md has the figures): the margin is
+ * for what the analysis cannot see (library leaf functions counted as 0), and
+ * tests/firmware/test_budget.py fails under 15 % of the worst case. */
 STACK_SIZE = 3464;
 
 SECTIONS
