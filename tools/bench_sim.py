@@ -16,6 +16,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 from wmrfil.controllers import make_controller
 from wmrfil.model import PlantKind, robot_by_name
+from wmrfil.protocol.messages import CONTROL_PERIOD_S
 from wmrfil.sim import SimConfig, simulate
 from wmrfil.trajectories import Circle, Step
 
@@ -23,7 +24,7 @@ from wmrfil.trajectories import Circle, Step
 def batched_rate(n_robots: int, steps: int, plant: str = "kinematic", controller: str = "kinematic") -> float:
     """Robot-steps per second of one process running n_robots at once."""
     robot = robot_by_name("table2")
-    cfg = SimConfig(Circle(), robot, plant=PlantKind(plant), n_robots=n_robots, duration=steps * 0.1,
+    cfg = SimConfig(Circle(), robot, plant=PlantKind(plant), n_robots=n_robots, duration=steps * CONTROL_PERIOD_S,
                     initial_state=(0.0, 0.0, 0.0, 0.0, 0.0))
     t0 = time.perf_counter()
     simulate(cfg, make_controller(controller, robot))

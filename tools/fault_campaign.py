@@ -16,7 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "host"))
 
 from wmrfil.fil.emulated_robot import EmulatedRobot  # noqa: E402
 from wmrfil.fil.fault_campaign import run_faulty_track  # noqa: E402
-from wmrfil.fil.faults import Fault  # noqa: E402
+from wmrfil.fil.faults import BASE_PERIOD_S, Fault  # noqa: E402
 from wmrfil.fil.reference_firmware import compiled_robot_params  # noqa: E402
 from wmrfil.errors import WmrError  # noqa: E402
 from wmrfil.link import Link  # noqa: E402
@@ -39,7 +39,7 @@ def outcome(run) -> str:  # type: ignore[no-untyped-def]
 
 def name(f: Fault) -> str:
     text = f.kind + (f" {f.rate:g}" + (" B/s" if f.kind == "noise" else "") if f.rate else "")
-    text += f" from {f.after_ticks * 0.1:g} s" if f.after_ticks else ""
+    text += f" from {f.after_ticks * BASE_PERIOD_S:g} s" if f.after_ticks else ""
     return text + (" + echo" if f.echo else "")
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "host"))
 
+from wmrfil.protocol.messages import CONTROL_PERIOD_S, CONTROL_RATE_HZ, HEARTBEAT_MAX_S  # noqa: E402
 from wmrfil.protocol import (  # noqa: E402
     Heartbeat,
     HostHeartbeat,
@@ -37,8 +38,8 @@ MAVLINK2_OVERHEAD = 12          # 10 bytes of header (with the magic byte) + 2 b
 
 
 def typical_telemetry(i: int) -> Telemetry:
-    t = 0.1 * i
-    return Telemetry(time_ms=100 * i, x_c=math.cos(t), y_c=math.sin(t), psi=t % 3.1, x_ref=math.cos(t) + 0.01,
+    t = CONTROL_PERIOD_S * i
+    return Telemetry(time_ms=round(1000 * t), x_c=math.cos(t), y_c=math.sin(t), psi=t % 3.1, x_ref=math.cos(t) + 0.01,
                      y_ref=math.sin(t) - 0.02, psi_ref=(t + 0.05) % 3.1, u_cmd=0.3, w_cmd=0.31,
                      wheel_l=5.4, wheel_r=6.6, kx=0.12, ky=0.11, beta_norm=1.3,
                      mrac_error=0.02, step_time_us=180 + i % 7, fault_flags=0, mode=Mode.TRACK)
@@ -139,9 +140,10 @@ def fuzz(build_dir: Path, seconds: int) -> list[str]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--telemetry-hz", type=float, default=10.0)
-    ap.add_argument("--heartbeat-hz", type=float, default=4.0)
-    ap.add_argument("--teleop-hz", type=float, default=10.0)
+    # the definition's: TELEMETRY every control step, a heartbeat at the least every heartbeat_max_ms
+    ap.add_argument("--telemetry-hz", type=float, default=float(CONTROL_RATE_HZ))
+    ap.add_argument("--heartbeat-hz", type=float, default=1.0 / HEARTBEAT_MAX_S)
+    ap.add_argument("--teleop-hz", type=float, default=float(CONTROL_RATE_HZ))
     ap.add_argument("--residual", type=int, default=0, help="trials per corruption model")
     ap.add_argument("--ber", type=int, default=0, help="frames for the bit-error runs")
     ap.add_argument("--fuzz", type=int, default=0, help="seconds of fuzzing")

@@ -179,7 +179,7 @@ class Definition:
     name: str
     version: int
     max_payload: int
-    timing: Timing = Timing(100, 200, 250, 2000)
+    timing: Timing  # protocol/wmr.toml's clock facts, no default here (_load_timing)
     signature_trailer: int = 0  # bytes a signed frame carries between payload and CRC
     enums: list[Enum] = field(default_factory=list)
     structs: dict[str, Struct] = field(default_factory=dict)
@@ -277,18 +277,8 @@ def _hash32(obj: object) -> int:
     return int.from_bytes(hashlib.sha256(canonical).digest()[:4], "little")
 
 
-def load_definition(path: Path) -> Definition:
-    with open(path, "rb") as fh:
-        raw = tomllib.load(fh)
-    proto = _need(raw, "protocol", str(path))
-    d = Definition(name=_check_name(_need(proto, "name", "protocol"), "protocol.name"),
-                   version=_need(proto, "version", "protocol"),
-                   max_payload=_need(proto, "max_payload", "protocol"))
-    if not isinstance(d.version, int) or not 1 <= d.version <= 255:
-        raise DefinitionError("protocol.version must be 1..255 (it is one header byte)")
-    if not isinstance(d.max_payload, int) or not 1 <= d.max_payload <= 245:
-        raise DefinitionError("protocol.max_payload must be 1..245 (the whole frame must fit one "
-                              "COBS block of 253 bytes)")
+def _load_timing(proto: dict) -> Timing:  # type: ignore[type-arg]
+    """The [protocol] table's clock facts, checked."""
     timing_keys = ("control_period_ms", "heartbeat_period_ms", "heartbeat_max_ms", "hil_sample_timeout_ms")
     timing = Timing(*(_need(proto, k, "protocol") for k in timing_keys))
     if not all(isinstance(getattr(timing, k), int) and getattr(timing, k) > 0 for k in timing_keys):
@@ -306,7 +296,21 @@ def load_definition(path: Path) -> Definition:
         if 1000 % period or timing.heartbeat_period_ms % period or timing.heartbeat_period_ms > timing.heartbeat_max_ms:
             raise DefinitionError(f"protocol: each control period must divide 1 s, the heartbeat period be a "
                                   f"multiple of it and at most heartbeat_max_ms (control period {period} ms)")
-    d.timing = timing
+    return timing
+
+
+def load_definition(path: Path) -> Definition:
+    with open(path, "rb") as fh:
+        raw = tomllib.load(fh)
+    proto = _need(raw, "protocol", str(path))
+    d = Definition(name=_check_name(_need(proto, "name", "protocol"), "protocol.name"),
+                   version=_need(proto, "version", "protocol"),
+                   max_payload=_need(proto, "max_payload", "protocol"), timing=_load_timing(proto))
+    if not isinstance(d.version, int) or not 1 <= d.version <= 255:
+        raise DefinitionError("protocol.version must be 1..255 (it is one header byte)")
+    if not isinstance(d.max_payload, int) or not 1 <= d.max_payload <= 245:
+        raise DefinitionError("protocol.max_payload must be 1..245 (the whole frame must fit one "
+                              "COBS block of 253 bytes)")
     d.signature_trailer = proto.get("signature_trailer", 0)
     if not isinstance(d.signature_trailer, int) or not 0 <= d.signature_trailer < d.max_payload:
         raise DefinitionError("protocol.signature_trailer must be a byte count below max_payload")

@@ -288,9 +288,9 @@ def _emulated_robot(args: argparse.Namespace, robot_file, **kwargs: Any):  # typ
     from .control_clock import ControlClock
     robot_file.motor_robot()  # not emulatable: says why
     rate = int(robot_file.wheel_loop.rate_hz)
-    if rate not in (10, 100):
+    if rate not in limits.PD_RATES_HZ:
         raise UsageError(f"robot '{robot_file.name}': wheel_loop.rate_hz = {rate}: the emulated firmware builds "
-                         "10 or 100 Hz")
+                         f"{' or '.join(map(str, limits.PD_RATES_HZ))} Hz")
     # --control-rate: the firmware is built at it (its wheel loop raised to it when slower, fil/emulated_robot.py)
     return open_robot(args.emulator, robot_file=robot_file, clock=_control_clock(args, ControlClock.default()),
                       **kwargs)
@@ -734,7 +734,7 @@ def build_parser() -> argparse.ArgumentParser:
                    choices=["native", "qemu", "python"])
     p.add_argument("--speed", type=speed_x, default=1.0, help="times real time (default 1)")
     p.add_argument("--pd-rate", type=int, choices=limits.PD_RATES_HZ, default=None,
-                   help="wheel PD rate of the firmware build: 10 or 100 Hz (default: the robot file's, at least "
+                   help="wheel PD rate of the firmware build, Hz (default: the robot file's, at least "
                         "the control rate)")
     _add_control_rate_arg(p, "the firmware is built at it")
     _add_robot_arg(p)

@@ -20,6 +20,7 @@ import pytest
 
 from wmrfil.protocol import (PARAMS, Ack, Controller, ErrorCode, FaultFlags, Heartbeat, Mode, Nack, ParamGet, ParamSet, ParamValue,
                              PathKind, RefPoses, RefSample, Telemetry, TrackStart, Version, VersionRequest)
+from wmrfil.protocol.messages import CONTROL_PERIOD_S
 
 from .harness import AppUnderTest, configure_robot, start_plant
 from .scenario import CIRCLE_30S, TELEMETRY_FLOATS, host_heartbeat, run_closed_loop
@@ -87,7 +88,7 @@ def test_scripted_session_agrees(native_binary, capsys, controller) -> None:
         duty_err: list[float] = []
         tel_err: dict[str, list[float]] = {f: [] for f in TELEMETRY_FLOATS}
         n_tel = 0
-        for k, rc, rp in lockstep_pair(c, py, plant, 310, ticks_per_host_heartbeat=2, period=0.1):
+        for k, rc, rp in lockstep_pair(c, py, plant, 310, ticks_per_host_heartbeat=2, period=CONTROL_PERIOD_S):
             duty_err.append(max(abs(a - b) for a, b in zip(rc.duties, rp.duties)))
             tc, tp = rc.telemetry, rp.telemetry
             assert tc is not None and tp is not None, f"tick {k}: a TELEMETRY every control step"

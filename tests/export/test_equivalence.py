@@ -28,10 +28,6 @@ from core_abi import BodyVel, Limiter, MracParams, MracState as CMracState, Prop
 from .c_abi import from_mat2, mat2
 
 RTOL = 1e-5
-# the integer kernel (int16 activations) against the dequantised float net: half an LSB of the
-# int16 gain output is 9.9 / 2^16 = 1.5e-4 1/s, 2.4e-5 of a gain of 6 (measured 2.4e-5 with the
-# model retrained for the default robot, issue 11; the earlier model happened to stay under 1e-5)
-RTOL_INTEGER_KERNEL = 5e-5
 
 
 def f32(a: np.ndarray) -> np.ndarray:
@@ -214,9 +210,9 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
                 ("kx", cmd.diagnostics["kx"], np.ones(n)), ("ky", cmd.diagnostics["ky"], np.ones(n)),
                 ("beta_norm", cmd.diagnostics["beta_norm"], np.full(n, beta_floor)),
                 ("mrac_error", cmd.diagnostics["mrac_error"], np.abs(x_h) + np.abs(y_h)))):
-            rtol = RTOL_INTEGER_KERNEL if model_kind == "dequantised" else RTOL
-            worst[name] = max(worst.get(name, 0.0), assert_close(c[:, j], py_val, scale, f"{case}: {name} step {k}",
-                                                                 rtol))
+            worst[name] = max(worst.get(name, 0.0), assert_close(c[:, j], py_val, scale, f"{case}: {name} step {k}"))
+    if model_kind == "dequantised":  # the kernel twin, with the C's float32 inputs: the same integers
+        assert worst["kx"] == 0.0 and worst["ky"] == 0.0, worst
     # the case did exercise the adaptation and, with acceleration limits, the hedge
     assert cmd.diagnostics["beta_norm"].min() > (0.05 if option_set == "paper" else 0.01)
     assert 0.1 * n * steps < saturated < 0.95 * n * steps

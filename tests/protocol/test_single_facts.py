@@ -22,7 +22,11 @@ FACTS = {
         r"|min_duration_s)\w*\s*"
         r"(:\s*[\w.]+\s*)?=\s*(0?\.1|10|100|2|0?\.2)\b)"
         r"|(#\s*define\s+WMR_(CONTROL_PERIOD|CONTROL_RATE|HEARTBEAT_EVERY|HEARTBEAT_PERIOD)\w*\s+[\d.(])"
-        r"|(\bts\s*(:\s*float\s*)?=\s*0?\.1\b)"),
+        r"|(\bts\s*(:\s*float\s*)?=\s*0?\.1\b)"
+        # any period named so, a count of steps or ticks turned into seconds, a time stamp per step
+        r"|(\b\w*period\w*\s*(:\s*[\w.]+\s*)?=\s*0?\.[12]\b)"
+        r"|(\b\w*(steps|ticks)\s*\*\s*0?\.1\b)|(\b0?\.1\s*\*\s*\w*(steps|ticks)\b)"
+        r"|(\btime_ms\s*=\s*100u?\s*\*)"),
     "REF_POSES batch size": re.compile(
         r"(?i)(\b\w*(ref_batch|samples_len|batch_size|max_samples)\w*\s*(:\s*\w+\s*)?=\s*11\b)"
         r"|(count\s*>\s*11u?\b)|(#\s*define\s+\w*(BATCH|SAMPLES)\w*\s+11u?\b)"),
@@ -56,6 +60,11 @@ def _sources() -> list[Path]:
     ("MIN_DURATION_S = 0.1      # one control period", "control period"),
     ("    ts: float = 0.1", "control period"),
     ("def config(scenario: Scenario, ts: float = 0.1, duration=None):", "control period"),
+    ("    base_period: float = 0.1", "control period"),
+    ("    cfg = SimConfig(Circle(), robot, duration=steps * 0.1,", "control period"),
+    ('    text += f" from {f.after_ticks * 0.1:g} s"', "control period"),
+    ("        m.u.telemetry.time_ms = 100u * k;", "control period"),
+    ("    return Telemetry(time_ms=100 * i, x_c=0.0)", "control period"),
     ("REF_BATCH = 11  # samples per REF_POSES frame", "REF_POSES batch size"),
     ("        if batch.count > 11:", "REF_POSES batch size"),
     ("#define WMR_PROPOSED_CTL_NN_INVALID 0x1u", "fault bit values"),

@@ -10,6 +10,7 @@ from wmrfil.batch_sim import BatchPlant, noise_per_run, run_batch, run_like_simu
 from wmrfil.controllers import make_controller
 from wmrfil.disturbances import parse_disturbance
 from wmrfil.model import PlantKind, alpha_from_physical, robot_by_name
+from wmrfil.protocol.messages import CONTROL_PERIOD_S
 from wmrfil.robots import load_robot
 from wmrfil.sim import SimConfig, simulate
 from wmrfil.trajectories import trajectory_by_name
@@ -64,7 +65,7 @@ def test_each_row_its_own_robot_disturbance_and_seed() -> None:
         assert batch.states is not None
         for j, (robot, dist, seed) in enumerate(zip(robots, dists, seeds)):
             ref = simulate(SimConfig(path, robot, nominal=NOMINAL, plant=plant, disturbance=dist, seed=seed,
-                                     duration=steps * 0.1), make_controller("proposed", NOMINAL))
+                                     duration=steps * CONTROL_PERIOD_S), make_controller("proposed", NOMINAL))
             assert np.abs(batch.states[:, j] - ref.states[:, 0]).max() < TOL, (plant, j)
         # the rows differ from each other: the per-row parameters were used
         assert np.abs(batch.states[-1, 0, :2] - batch.states[-1, 1, :2]).max() > 1e-3

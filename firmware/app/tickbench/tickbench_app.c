@@ -248,7 +248,7 @@ static uint32_t pack_cost_mean(void)
     bench_sink_t out = {0u, 0u, 0u};
     uint64_t sum = 0u;
     for (uint32_t k = 0u; k < BENCH_TICKS; k++) {
-        m.u.telemetry.time_ms = 100u * k;
+        m.u.telemetry.time_ms = (1000u / (uint32_t)WMR_CONTROL_RATE_HZ) * k; /* one control period a frame */
         m.u.telemetry.x_c = 0.001f * (float)k;
         m.u.telemetry.kx = 0.1f + 0.0001f * (float)k;
         const uint32_t begin = hal_cycles();

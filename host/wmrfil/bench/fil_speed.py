@@ -84,7 +84,7 @@ def measure_fil(target: str, duration: float, robot_spec: str = "table2", repeat
     robot_file = load_robot(robot_spec)
     rate = int(robot_file.wheel_loop.rate_hz) if robot_file.wheel_loop else None  # None: the Makefile's
     build_firmware("native" if target == "native" else "qemu", rate)  # built before the clock starts
-    make_plant(robot_file.motor_robot()).advance(0.0, 0.0, 0.1)  # the robot's compiled plant loaded before the clock starts
+    make_plant(robot_file.motor_robot()).advance(0.0, 0.0, CONTROL_PERIOD_S)  # the robot's compiled plant loaded before the clock starts
     load = os.getloadavg()[0]
     runs = [_lockstep_once(target, duration, robot_file) for _ in range(repeats)]
     load = max(load, os.getloadavg()[0])

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..control_clock import ControlClock
-from ..protocol.messages import CONTROL_PERIOD_S, CONTROL_RATES_HZ, REF_POSES_SAMPLES_LEN
+from ..protocol.messages import CONTROL_PERIOD_S, CONTROL_RATES_HZ, HEARTBEAT_PERIOD_S, REF_POSES_SAMPLES_LEN
 from ..resources import firmware_dir
 from .sign_cost import SignCost, SignedImage
 from .table import BenchTable, Figure, machine_line
@@ -41,7 +41,7 @@ class BenchConfig:
         return 0.05 if self.quick else 0.5
 
 
-SIGNED_HZ = 15.0  # 10 Hz VELOCITY_CMD + 5 Hz HEARTBEAT from the host, each signed
+SIGNED_HZ = 1.0 / CONTROL_PERIOD_S + 1.0 / HEARTBEAT_PERIOD_S  # a VELOCITY_CMD each control step + the host's heartbeat, each signed
 FORGER_HZ = 1000.0
 
 

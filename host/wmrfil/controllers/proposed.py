@@ -85,6 +85,10 @@ class FixedGains:
 class GainModel(Protocol):
     def forward(self, x: np.ndarray) -> np.ndarray: ...
 
+# A model may stack its own inputs (`network_inputs(x_ref, y_ref, psi_ref, x_h, y_h, psi)`): the
+# firmware's kernel twin does, in the C's float32 (learn/gain_kernel.py); the others take
+# learn/weights.network_inputs, float64.
+
 
 def robot_model_path(robot_name: str) -> Path:
     """The network trained for one robot (`host-tool train --robot R --saturation limits --out models/R`);
@@ -132,7 +136,8 @@ class ProposedController:
         self._prev[:] = (u, w)
 
     def gains(self, obs: Observation, ref: Reference) -> np.ndarray:
-        x = network_inputs(ref.x_ref, ref.y_ref, ref.psi_ref, obs.x_h, obs.y_h, obs.psi)
+        stack = getattr(self.gain_model, "network_inputs", network_inputs)
+        x = stack(ref.x_ref, ref.y_ref, ref.psi_ref, obs.x_h, obs.y_h, obs.psi)
         return self.gain_model.forward(np.broadcast_to(x, (obs.x_h.shape[0], 6)))
 
     def step(self, t: float, obs: Observation, ref: Reference, dt: float) -> Command:

@@ -24,6 +24,8 @@ from .link_bridge import LinkBridge, wait_taken
 from .eq12_plant import Eq12RobotParams, make_plant
 from .motor_plant import MotorPlantState, MotorRobotParams
 from ..errors import WmrError
+from ..input_limits import PD_RATES_HZ
+from ..protocol.messages import CONTROL_PERIOD_S
 from ..control_clock import ControlClock, expect_clock, reported_clock
 from ..resources import firmware_dir
 from ..robots import Robot, load_robot
@@ -94,7 +96,7 @@ def pd_rate_for(robot: Robot, clock: ControlClock, pd_rate_hz: int | None = None
 
 # How far a paced emulated robot may fall behind (speed x wall time) before it slips its clock: one
 # control period of firmware time, well inside the firmware's link-loss timeout.
-PACE_MAX_LAG_FIRMWARE_S = 0.1
+PACE_MAX_LAG_FIRMWARE_S = CONTROL_PERIOD_S
 
 
 class Pacer:
@@ -161,8 +163,8 @@ class EmulatedRobot:
         if self.param_path is not None and self.target == "python":
             raise EmulatorError("the firmware's Python twin has no parameter storage: use --emulator native or "
                                 "qemu for a persistent record")
-        if self.pd_rate_hz not in (10, 100):
-            raise EmulatorError(f"PD rate must be 10 or 100 Hz, got {self.pd_rate_hz}")
+        if self.pd_rate_hz not in PD_RATES_HZ:
+            raise EmulatorError(f"PD rate must be one of {', '.join(map(str, PD_RATES_HZ))} Hz, got {self.pd_rate_hz}")
         if self.link_kind not in LINK_KINDS:
             raise EmulatorError(f"unknown link kind '{self.link_kind}' (known: {', '.join(LINK_KINDS)})")
         self.link_path = ""

@@ -32,7 +32,8 @@ from ..protocol.messages import CONTROL_PERIOD_S
 
 FAULT_KINDS = ("none", "echo", "noise", "drop", "duplicate", "delay", "reorder", "partial", "silence")
 BASE_PERIOD_S = CONTROL_PERIOD_S  # the campaign's robot runs its base tick at the control rate (PD 10 Hz)
-LINE_BYTES_PER_TICK = 1152  # 115200 baud 8N1 for 0.1 s: the byte slots noise can land in
+LINE_BAUD = 115200  # the link's UART, 8N1: 10 bits a byte
+LINE_BYTES_PER_TICK = round(LINE_BAUD / 10 * BASE_PERIOD_S)  # the byte slots noise can land in, a tick
 BACKGROUND_AFTER_S = 0.1  # the background thread forwards only when no step came for this long
 
 

@@ -93,7 +93,7 @@ class TruthSample:
 class Lockstep:
     port: FdPort
     plant: MotorLevelPlant | Eq12Plant
-    base_period: float = 0.1
+    base_period: float  # the wheel loop's (base tick's) period: the emulated robot's 1 / pd_rate_hz
     answer_timeout: float = 5.0
     tick_count: int = 0
     truth: list[TruthSample] = field(default_factory=list)

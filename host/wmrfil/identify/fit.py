@@ -33,7 +33,7 @@ from .excitation import CONTROL_PERIOD
 if TYPE_CHECKING:
     from .motor_fit import MotorFit
 
-MIN_SAMPLES = 200  # 20 s at 10 Hz
+MIN_SAMPLES = round(20.0 / CONTROL_PERIOD)  # 20 s of control steps
 MIN_LEVEL_CHANGES = 10
 SUBSTEPS = 10  # RK4 steps per control period in the output-error model
 COLUMNS = ("t", "u_cmd", "w_cmd", "wheel_l", "wheel_r")

@@ -13,7 +13,9 @@ Per layer l and output row i (weights q int16, accumulators int32, activations i
     gains:    k_i = gain_min_i + (gain_max_i - gain_min_i) * (0.5 + a_i / 2^16)  (float32)
 
 Only x_n = (x - mean) / std and the gain map are float (float32 in both, no contraction), so for
-the same float32 inputs this twin and the C give the same integers and the same gains.
+the same float32 inputs this twin and the C give the same integers and the same gains. The headings
+are wrapped to (-pi, pi] in float32 as core/proposed_ctl.c does (wmr_wrap_angle), not in float64
+and then rounded: the two differ by an ulp near +-pi, enough to move x_q and so one LSB of a gain.
 """
 from __future__ import annotations
 
@@ -50,6 +52,19 @@ def sigmoid_q(t: np.ndarray, table: np.ndarray) -> np.ndarray:
     return lo + (((table[k + 1] - lo) * f) >> SIG_FRAC_BITS)
 
 
+PI_F = np.float32(np.pi)          # WMR_PI_F
+TWO_PI_F = np.float32(2 * np.pi)  # WMR_TWO_PI_F
+
+
+def wrap_angle_f32(a: np.ndarray) -> np.ndarray:
+    """core/wmr_math.h's wmr_wrap_angle, float32 operation for operation: pi - ((pi - a) mod 2 pi),
+    the remainder exact (np.fmod in float32 is, as wmr_fmod_two_pi)."""
+    y = PI_F - np.asarray(a, dtype=np.float64).astype(np.float32)
+    m = np.where((y >= -TWO_PI_F) & (y < TWO_PI_F), y, np.fmod(y, TWO_PI_F)).astype(np.float32)
+    m = np.where(m < 0, m + TWO_PI_F, m).astype(np.float32)
+    return PI_F - m
+
+
 @dataclass(frozen=True)
 class KernelLayer:
     q: np.ndarray        # (out, in) int64 weights, |q| <= 32767
@@ -68,6 +83,15 @@ class FirmwareGainKernel:
     gain_min: np.ndarray    # float32
     gain_max: np.ndarray    # float32
     table: np.ndarray       # int64, sigmoid_table()
+
+    @staticmethod
+    def network_inputs(x_ref: np.ndarray, y_ref: np.ndarray, psi_ref: np.ndarray, x_h: np.ndarray,
+                       y_h: np.ndarray, psi: np.ndarray) -> np.ndarray:
+        """The six inputs (n, 6) as the C builds them: float32, headings by wrap_angle_f32."""
+        def f32(v: np.ndarray) -> np.ndarray:
+            return np.asarray(v, dtype=np.float64).astype(np.float32)
+        columns = (f32(x_ref), f32(y_ref), wrap_angle_f32(psi_ref), f32(x_h), f32(y_h), wrap_angle_f32(psi))
+        return np.stack(np.broadcast_arrays(*columns), axis=-1).astype(np.float64)
 
     def activations(self, x: np.ndarray) -> list[np.ndarray]:
         """The int16 activations of the three layers for float inputs (n, 6) (as float32, as the C gets them)."""
