@@ -255,10 +255,26 @@ def _parse_fields(raw: list, where: str, structs: dict[str, Struct], enums: dict
                         raise DefinitionError(f"{fw}: integer limit {v} does not fit {ftype}")
             if lo is not None and hi is not None and lo > hi:
                 raise DefinitionError(f"{fw}: min > max")
+        unit = _field_unit(rf.get("unit"), ftype in structs, fw)
         fields.append(Field(name=name, type=ftype, count=count or 1, is_array=count is not None,
-                            unit=rf.get("unit", ""), description=rf.get("description", ""),
+                            unit=unit, description=rf.get("description", ""),
                             enum=enum, min=lo, max=hi))
     return tuple(fields)
+
+
+def _field_unit(unit: object, is_struct: bool, where: str) -> str:
+    """Every field states its unit (issue 13: one vocabulary with units; logs and MESSAGES.md print
+    it): an SI unit, "1" for what has none (counts, ids, enums, flags), "text" for char strings,
+    "param" for a value in the unit of the parameter it belongs to. A struct field's members carry
+    theirs, so it carries none."""
+    if is_struct:
+        if unit is not None:
+            raise DefinitionError(f"{where}: a struct field has no unit of its own (its members have)")
+        return ""
+    if not isinstance(unit, str) or not unit.strip():
+        raise DefinitionError(f"{where}: unit missing: every field states one (\"1\" when it has none, "
+                              "\"text\" for strings, \"param\" for a parameter's value)")
+    return unit
 
 
 def _layout_signature(fields: tuple[Field, ...], structs: dict[str, Struct]) -> list:
@@ -426,7 +442,10 @@ def load_definition(path: Path) -> Definition:
             flags[key] = rp.get(key, False)
             if not isinstance(flags[key], bool):
                 raise DefinitionError(f"{where}: {key} must be true or false")
-        d.params.append(Param(pid, name, ptype, rp.get("unit", ""), lo, hi, df,
+        unit = rp.get("unit")
+        if not isinstance(unit, str) or not unit.strip():
+            raise DefinitionError(f"{where}: unit missing: every parameter states one (\"1\" when it has none)")
+        d.params.append(Param(pid, name, ptype, unit, lo, hi, df,
                               rp.get("description", ""),
                               locked_while_moving=not flags["settable_while_moving"],
                               read_only=flags["read_only"]))

@@ -211,8 +211,8 @@ typedef struct {
  */
 typedef struct {
     uint32_t uptime_ms; /* ms: Firmware time since boot (wraps). */
-    uint32_t fault_flags; /* FaultFlags bits. */
-    uint8_t mode; /* Firmware's mode. */
+    uint32_t fault_flags; /* 1: FaultFlags bits. */
+    uint8_t mode; /* 1: Firmware's mode. */
 } wmr_heartbeat_t;
 
 /* VERSION_REQUEST (0x02, 0 bytes): Asks for VERSION. Frozen: id and layout never change.
@@ -226,25 +226,25 @@ typedef struct {
  * with a clear message.
  */
 typedef struct {
-    uint16_t protocol_version; /* The sender's protocol version. */
-    uint32_t definition_hash; /* First 4 bytes (little-endian) of the SHA-256 of the sender's canonical protocol definition. */
-    char build_id[32]; /* Firmware build id, e.g. git describe. */
+    uint16_t protocol_version; /* 1: The sender's protocol version. */
+    uint32_t definition_hash; /* 1: First 4 bytes (little-endian) of the SHA-256 of the sender's canonical protocol definition. */
+    char build_id[32]; /* text: Firmware build id, e.g. git describe. */
 } wmr_version_t;
 
 /* ACK (0x04, 2 bytes): The command frame (acked_msg_id, acked_seq) was accepted.
  */
 typedef struct {
-    uint8_t acked_msg_id; /* Message id of the accepted frame. */
-    uint8_t acked_seq; /* Sequence number of the accepted frame. */
+    uint8_t acked_msg_id; /* 1: Message id of the accepted frame. */
+    uint8_t acked_seq; /* 1: Sequence number of the accepted frame. */
 } wmr_ack_t;
 
 /* NACK (0x05, 4 bytes): The command frame (acked_msg_id, acked_seq) was refused.
  */
 typedef struct {
-    uint8_t acked_msg_id; /* Message id of the refused frame. */
-    uint8_t acked_seq; /* Sequence number of the refused frame. */
-    uint8_t error; /* Why. */
-    uint8_t detail; /* Extra context: the parameter id for parameter errors, the field index for BAD_RANGE, else 0. */
+    uint8_t acked_msg_id; /* 1: Message id of the refused frame. */
+    uint8_t acked_seq; /* 1: Sequence number of the refused frame. */
+    uint8_t error; /* 1: Why. */
+    uint8_t detail; /* 1: Extra context: the parameter id for parameter errors, the field index for BAD_RANGE, else 0. */
 } wmr_nack_t;
 
 /* HOST_HEARTBEAT (0x06, 5 bytes): The host's heartbeat, sent at least every 0.25 s while a command
@@ -253,7 +253,7 @@ typedef struct {
  */
 typedef struct {
     uint32_t uptime_ms; /* ms: Host time since its session began (wraps). */
-    uint8_t mode; /* The mode the host expects the firmware to be in. */
+    uint8_t mode; /* 1: The mode the host expects the firmware to be in. */
 } wmr_host_heartbeat_t;
 
 /* BUILD_INFO_REQUEST (0x07, 0 bytes): Asks for BUILD_INFO: what the firmware was built with,
@@ -267,8 +267,8 @@ typedef struct {
  * firmware boots with (firmware/generated/robot_params.h, written by host-tool export --robot).
  */
 typedef struct {
-    char robot_name[32]; /* The robot file's name (truncated to 32 bytes). */
-    uint32_t robot_hash; /* First 4 bytes (little-endian) of the SHA-256 of the robot file's text. */
+    char robot_name[32]; /* text: The robot file's name (truncated to 32 bytes). */
+    uint32_t robot_hash; /* 1: First 4 bytes (little-endian) of the SHA-256 of the robot file's text. */
     uint16_t control_period_ms; /* ms: The control period Ts this firmware was built with (one of protocol.control_periods_ms; firmware/config.mk CONTROL_RATE_HZ): one TELEMETRY per period. The host runs tracks, heartbeats, logs and metrics at it (docs/timing.md, T6). */
 } wmr_build_info_t;
 
@@ -277,7 +277,7 @@ typedef struct {
  * can.
  */
 typedef struct {
-    uint8_t link_id; /* The asking host's link id (the counter reported is that link's). */
+    uint8_t link_id; /* 1: The asking host's link id (the counter reported is that link's). */
 } wmr_link_status_request_t;
 
 /* LINK_STATUS (0x0A, 17 bytes): The signed link's state: whether a key is set, this boot's epoch,
@@ -285,13 +285,13 @@ typedef struct {
  * << 32 | (last_counter + 1).
  */
 typedef struct {
-    uint8_t link_id; /* The link id asked about. */
-    uint8_t key_state; /* The robot's link key. */
-    uint16_t epoch; /* This boot's epoch (the key block's boot counter). */
-    uint32_t last_counter; /* Last counter accepted on link_id this boot (0: none). */
-    uint32_t rejected; /* Frames the gate dropped since boot (as TELEMETRY.link_rejected). */
-    uint32_t unsigned_stops; /* Unsigned ESTOP ENGAGEs acted on since boot while a key is set (a host without the key stopped the robot). */
-    uint8_t port; /* The port this answer came from: a key is provisioned only on DEBUG. */
+    uint8_t link_id; /* 1: The link id asked about. */
+    uint8_t key_state; /* 1: The robot's link key. */
+    uint16_t epoch; /* 1: This boot's epoch (the key block's boot counter). */
+    uint32_t last_counter; /* 1: Last counter accepted on link_id this boot (0: none). */
+    uint32_t rejected; /* 1: Frames the gate dropped since boot (as TELEMETRY.link_rejected). */
+    uint32_t unsigned_stops; /* 1: Unsigned ESTOP ENGAGEs acted on since boot while a key is set (a host without the key stopped the robot). */
+    uint8_t port; /* 1: The port this answer came from: a key is provisioned only on DEBUG. */
 } wmr_link_status_t;
 
 /* ESTOP (0x10, 1 bytes): Emergency stop (ENGAGE, the zero-length frame) or release. Always obeyed,
@@ -300,7 +300,7 @@ typedef struct {
  * RELEASE only signed.
  */
 typedef struct {
-    uint8_t action; /* ENGAGE or RELEASE. */
+    uint8_t action; /* 1: ENGAGE or RELEASE. */
 } wmr_estop_t;
 
 /* VELOCITY_CMD (0x11, 8 bytes): Teleoperation: body velocity command for the point h (enters
@@ -315,8 +315,8 @@ typedef struct {
  * not use are ignored (send 0).
  */
 typedef struct {
-    uint8_t path; /* Path kind. */
-    uint8_t controller; /* Controller to use. */
+    uint8_t path; /* 1: Path kind. */
+    uint8_t controller; /* 1: Controller to use. */
     float scale; /* m: Circle radius, lemniscate scale, step amplitude. */
     float rate; /* rad/s: Angular rate: the t of eq. 44-45 becomes rate t. */
     float speed; /* m/s: Speed along x for LINE and STEP. */
@@ -339,9 +339,9 @@ typedef struct {
  * which the frame trims).
  */
 typedef struct {
-    uint32_t first_index; /* Index of samples[0] in the whole streamed path (0 for the first batch). */
-    uint8_t count; /* Number of valid entries in samples. */
-    uint8_t final; /* 1 if this batch holds the last sample of the path. */
+    uint32_t first_index; /* 1: Index of samples[0] in the whole streamed path (0 for the first batch). */
+    uint8_t count; /* 1: Number of valid entries in samples. */
+    uint8_t final; /* 1: 1 if this batch holds the last sample of the path. */
     wmr_ref_sample_t samples[11]; /* The samples, in time order. */
 } wmr_ref_poses_t;
 
@@ -349,29 +349,29 @@ typedef struct {
  * per parameter, by index) with id 255.
  */
 typedef struct {
-    uint8_t id; /* Parameter id, or 255 for all. */
+    uint8_t id; /* 1: Parameter id, or 255 for all. */
 } wmr_param_get_t;
 
 /* PARAM_SET (0x21, 5 bytes): Set a parameter. The firmware range-checks it: PARAM_VALUE with the
  * new value, or NACK (UNKNOWN_PARAM, BAD_RANGE, BAD_STATE).
  */
 typedef struct {
-    uint8_t id; /* Parameter id. */
-    float value; /* New value (integral for U32, BOOL, ENUM parameters). */
+    uint8_t id; /* 1: Parameter id. */
+    float value; /* param: New value (integral for U32, BOOL, ENUM parameters). */
 } wmr_param_set_t;
 
 /* PARAM_VALUE (0x22, 32 bytes): A parameter's current value and its description, so a host can
  * list the table.
  */
 typedef struct {
-    uint8_t id; /* Parameter id. */
-    uint8_t type; /* How value is interpreted. */
-    uint8_t index; /* Position of this parameter in the table (0 .. count-1). */
-    uint8_t count; /* Number of parameters in the table. */
-    float value; /* Current value. */
-    float min; /* Smallest accepted value. */
-    float max; /* Largest accepted value. */
-    char name[16]; /* Parameter name. */
+    uint8_t id; /* 1: Parameter id. */
+    uint8_t type; /* 1: How value is interpreted. */
+    uint8_t index; /* 1: Position of this parameter in the table (0 .. count-1). */
+    uint8_t count; /* 1: Number of parameters in the table. */
+    float value; /* param: Current value. */
+    float min; /* param: Smallest accepted value. */
+    float max; /* param: Largest accepted value. */
+    char name[16]; /* text: Parameter name. */
 } wmr_param_value_t;
 
 /* TELEMETRY (0x30, 73 bytes): Controller state, sent at the control rate (10 Hz).
@@ -393,9 +393,9 @@ typedef struct {
     float beta_norm; /* 1: Euclidean norm of the MRAC adaptive parameter estimate. */
     float mrac_error; /* m: Euclidean norm of the error to the MRAC reference model. */
     uint32_t step_time_us; /* us: Time the last control step took. */
-    uint32_t fault_flags; /* FaultFlags bits. */
-    uint8_t mode; /* Current mode. */
-    uint32_t link_rejected; /* Host frames the signed-link gate dropped since boot (AUTH_REJECTED; never acted on). */
+    uint32_t fault_flags; /* 1: FaultFlags bits. */
+    uint8_t mode; /* 1: Current mode. */
+    uint32_t link_rejected; /* 1: Host frames the signed-link gate dropped since boot (AUTH_REJECTED; never acted on). */
 } wmr_telemetry_t;
 
 /* HIL_SENSOR (0x40, 20 bytes): Lockstep HIL: the emulator's sensor sample; the firmware runs one
@@ -403,7 +403,7 @@ typedef struct {
  * (docs/security.md).
  */
 typedef struct {
-    uint32_t tick; /* Tick counter, incremented by one per sample. */
+    uint32_t tick; /* 1: Tick counter, incremented by one per sample. */
     uint64_t time_us; /* us: Emulated time. */
     uint32_t enc_left; /* counts: Left encoder counter (wraps). */
     uint32_t enc_right; /* counts: Right encoder counter (wraps). */
@@ -412,7 +412,7 @@ typedef struct {
 /* HIL_ACTUATOR (0x41, 12 bytes): Lockstep HIL: the firmware's PWM duties for the tick it just ran.
  */
 typedef struct {
-    uint32_t tick; /* The tick of the HIL_SENSOR this answers. */
+    uint32_t tick; /* 1: The tick of the HIL_SENSOR this answers. */
     float duty_left; /* 1: Left PWM duty, positive forward. */
     float duty_right; /* 1: Right PWM duty, positive forward. */
 } wmr_hil_actuator_t;
@@ -423,8 +423,8 @@ typedef struct {
  * come unsigned; an all-zero key is BAD_RANGE. ACK when stored.
  */
 typedef struct {
-    uint8_t action; /* Set or clear. */
-    uint8_t key[32]; /* The new key (SET; ignored for CLEAR). It travels in clear: a cable only. */
+    uint8_t action; /* 1: Set or clear. */
+    uint8_t key[32]; /* 1: The new key (SET; ignored for CLEAR). It travels in clear: a cable only. */
 } wmr_key_set_t;
 
 /* Any message, tagged by its id. */

@@ -25,7 +25,7 @@ const wmr_param_info_t wmr_param_table[WMR_PARAM_COUNT] = {
     {17u, WMR_PARAM_TYPE_ENUM, "mrac_mode", "1", 0.0f, 2.0f, 1.0f, 1u, 0u, 0u},
     {18u, WMR_PARAM_TYPE_U32, "cmd_timeout_ms", "ms", 300.0f, 500.0f, 500.0f, 1u, 0u, 0u},
     {19u, WMR_PARAM_TYPE_BOOL, "nn_enable", "1", 0.0f, 1.0f, 1.0f, 1u, 0u, 0u},
-    {20u, WMR_PARAM_TYPE_ENUM, "param_storage", "", 0.0f, 1.0f, 0.0f, 1u, 1u, 0u},
+    {20u, WMR_PARAM_TYPE_ENUM, "param_storage", "1", 0.0f, 1.0f, 0.0f, 1u, 1u, 0u},
 };
 
 int wmr_param_index(uint8_t id)

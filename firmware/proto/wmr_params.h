@@ -33,7 +33,7 @@ extern "C" {
 #define WMR_PARAM_MRAC_MODE 17u /* 1: MRAC robustness: 0 off (pure MRAC), 1 sigma-modification, 2 projection onto bounds. */
 #define WMR_PARAM_CMD_TIMEOUT_MS 18u /* ms: Link timeout: the wheels stop at most this long (firmware clock) after the last valid host-to-firmware frame, whatever the mode (teleop, track, ramp-down). At most the 0.5 s the docs promise; at least 300 ms so a host heartbeating every 0.25 s keeps a command alive. */
 #define WMR_PARAM_NN_ENABLE 19u /* 1: 1: the gain network picks kx, ky (PROPOSED); 0: fixed kx, ky. */
-#define WMR_PARAM_PARAM_STORAGE 20u /* : Read-only. 1: PARAM_SET values are stored on the board (STM32 flash sector, native --params FILE) and survive a reset; 0: they are lost at reset (QEMU, native without --params, the Python twin). PARAM_SET of it gets NACK BAD_STATE. */
+#define WMR_PARAM_PARAM_STORAGE 20u /* 1: Read-only. 1: PARAM_SET values are stored on the board (STM32 flash sector, native --params FILE) and survive a reset; 0: they are lost at reset (QEMU, native without --params, the Python twin). PARAM_SET of it gets NACK BAD_STATE. */
 
 /* One row of the parameter table (ranges inclusive, values as float32). */
 typedef struct {
@@ -74,7 +74,7 @@ typedef struct {
     uint8_t mrac_mode; /* 1 */
     uint32_t cmd_timeout_ms; /* ms */
     uint8_t nn_enable; /* 1 */
-    uint8_t param_storage; /*  */
+    uint8_t param_storage; /* 1 */
 } wmr_params_t;
 
 /* Row of parameter id, or NULL. */

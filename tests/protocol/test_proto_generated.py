@@ -54,7 +54,8 @@ def _definition_with(tmp_path: Path, old: str, new: str) -> Path:
 @pytest.mark.parametrize("old,new,complaint", [
     ("id = 0x11\n", "id = 0x10\n", "duplicate id"),
     ('{ name = "u", type = "f32"', '{ name = "u", type = "f31"', "unknown type"),
-    ('name = "build_id", type = "char", count = 32', 'name = "build_id", type = "char", count = 33',
+    ('name = "build_id", type = "char", unit = "text", count = 32',
+     'name = "build_id", type = "char", unit = "text", count = 33',
      "frozen"),
     ("count = 11, description", "count = 12, description", "exceeds 240"),
     ("default = 500", "default = 200", "outside"),
@@ -67,6 +68,9 @@ def _definition_with(tmp_path: Path, old: str, new: str) -> Path:
     ('unsigned_if = { action = "ENGAGE" }', 'unsigned_if = { act = "ENGAGE" }', "names no field"),
     ('signed = true\nunsigned_if = { action = "ENGAGE" }', 'unsigned_if = { action = "ENGAGE" }',
      "exception to signed = true"),
+    ('{ name = "u", type = "f32", unit = "m/s",', '{ name = "u", type = "f32",', "unit missing"),
+    ('name = "param_storage"\ntype = "ENUM"\nunit = "1"\n', 'name = "param_storage"\ntype = "ENUM"\n', "unit missing"),
+    ('type = "RefSample", count = 11,', 'type = "RefSample", unit = "m", count = 11,', "no unit of its own"),
 ])
 def test_generator_refuses_bad_definitions(tmp_path: Path, old: str, new: str, complaint: str) -> None:
     bad = _definition_with(tmp_path, old, new)

@@ -318,8 +318,8 @@ class Heartbeat:
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('uptime_ms', 'u32', 0, 'ms', None, None, None),
-        FieldSpec('fault_flags', 'u32', 0, '', 'FaultFlags', None, None),
-        FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
+        FieldSpec('fault_flags', 'u32', 0, '1', 'FaultFlags', None, None),
+        FieldSpec('mode', 'u8', 0, '1', 'Mode', None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IIB")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
@@ -437,9 +437,9 @@ class Version:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('protocol_version', 'u16', 0, '', None, None, None),
-        FieldSpec('definition_hash', 'u32', 0, '', None, None, None),
-        FieldSpec('build_id', 'char', 32, '', None, None, None),
+        FieldSpec('protocol_version', 'u16', 0, '1', None, None, None),
+        FieldSpec('definition_hash', 'u32', 0, '1', None, None, None),
+        FieldSpec('build_id', 'char', 32, 'text', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<HI32s")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
@@ -501,8 +501,8 @@ class Ack:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('acked_msg_id', 'u8', 0, '', None, None, None),
-        FieldSpec('acked_seq', 'u8', 0, '', None, None, None),
+        FieldSpec('acked_msg_id', 'u8', 0, '1', None, None, None),
+        FieldSpec('acked_seq', 'u8', 0, '1', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BB")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
@@ -561,10 +561,10 @@ class Nack:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('acked_msg_id', 'u8', 0, '', None, None, None),
-        FieldSpec('acked_seq', 'u8', 0, '', None, None, None),
-        FieldSpec('error', 'u8', 0, '', 'ErrorCode', None, None),
-        FieldSpec('detail', 'u8', 0, '', None, None, None),
+        FieldSpec('acked_msg_id', 'u8', 0, '1', None, None, None),
+        FieldSpec('acked_seq', 'u8', 0, '1', None, None, None),
+        FieldSpec('error', 'u8', 0, '1', 'ErrorCode', None, None),
+        FieldSpec('detail', 'u8', 0, '1', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBBB")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
@@ -634,7 +634,7 @@ class HostHeartbeat:
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
         FieldSpec('uptime_ms', 'u32', 0, 'ms', None, None, None),
-        FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
+        FieldSpec('mode', 'u8', 0, '1', 'Mode', None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IB")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
@@ -751,8 +751,8 @@ class BuildInfo:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('robot_name', 'char', 32, '', None, None, None),
-        FieldSpec('robot_hash', 'u32', 0, '', None, None, None),
+        FieldSpec('robot_name', 'char', 32, 'text', None, None, None),
+        FieldSpec('robot_hash', 'u32', 0, '1', None, None, None),
         FieldSpec('control_period_ms', 'u16', 0, 'ms', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<32sIH")
@@ -818,7 +818,7 @@ class LinkStatusRequest:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('link_id', 'u8', 0, '', None, None, None),
+        FieldSpec('link_id', 'u8', 0, '1', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<B")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
@@ -878,13 +878,13 @@ class LinkStatus:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('link_id', 'u8', 0, '', None, None, None),
-        FieldSpec('key_state', 'u8', 0, '', 'KeyState', None, None),
-        FieldSpec('epoch', 'u16', 0, '', None, None, None),
-        FieldSpec('last_counter', 'u32', 0, '', None, None, None),
-        FieldSpec('rejected', 'u32', 0, '', None, None, None),
-        FieldSpec('unsigned_stops', 'u32', 0, '', None, None, None),
-        FieldSpec('port', 'u8', 0, '', 'StatusPort', None, None),
+        FieldSpec('link_id', 'u8', 0, '1', None, None, None),
+        FieldSpec('key_state', 'u8', 0, '1', 'KeyState', None, None),
+        FieldSpec('epoch', 'u16', 0, '1', None, None, None),
+        FieldSpec('last_counter', 'u32', 0, '1', None, None, None),
+        FieldSpec('rejected', 'u32', 0, '1', None, None, None),
+        FieldSpec('unsigned_stops', 'u32', 0, '1', None, None, None),
+        FieldSpec('port', 'u8', 0, '1', 'StatusPort', None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBHIIIB")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
@@ -963,7 +963,7 @@ class Estop:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = ('action', 0)
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('action', 'u8', 0, '', 'EstopAction', None, None),
+        FieldSpec('action', 'u8', 0, '1', 'EstopAction', None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<B")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
@@ -1085,8 +1085,8 @@ class TrackStart:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('path', 'u8', 0, '', 'PathKind', None, None),
-        FieldSpec('controller', 'u8', 0, '', 'Controller', None, None),
+        FieldSpec('path', 'u8', 0, '1', 'PathKind', None, None),
+        FieldSpec('controller', 'u8', 0, '1', 'Controller', None, None),
         FieldSpec('scale', 'f32', 0, 'm', None, 0.0, 100.0),
         FieldSpec('rate', 'f32', 0, 'rad/s', None, -10.0, 10.0),
         FieldSpec('speed', 'f32', 0, 'm/s', None, -10.0, 10.0),
@@ -1236,9 +1236,9 @@ class RefPoses:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('first_index', 'u32', 0, '', None, None, None),
-        FieldSpec('count', 'u8', 0, '', None, 0, 11),
-        FieldSpec('final', 'u8', 0, '', None, 0, 1),
+        FieldSpec('first_index', 'u32', 0, '1', None, None, None),
+        FieldSpec('count', 'u8', 0, '1', None, 0, 11),
+        FieldSpec('final', 'u8', 0, '1', None, 0, 1),
         FieldSpec('samples', 'RefSample', 11, '', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IBBfffffffffffffffffffffffffffffffffffffffffffffffffffffff")
@@ -1308,7 +1308,7 @@ class ParamGet:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('id', 'u8', 0, '', None, None, None),
+        FieldSpec('id', 'u8', 0, '1', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<B")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)
@@ -1367,8 +1367,8 @@ class ParamSet:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('id', 'u8', 0, '', None, None, None),
-        FieldSpec('value', 'f32', 0, '', None, None, None),
+        FieldSpec('id', 'u8', 0, '1', None, None, None),
+        FieldSpec('value', 'f32', 0, 'param', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<Bf")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((1, 1),)  # (leaf, byte offset)
@@ -1430,14 +1430,14 @@ class ParamValue:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('id', 'u8', 0, '', None, None, None),
-        FieldSpec('type', 'u8', 0, '', 'ParamType', None, None),
-        FieldSpec('index', 'u8', 0, '', None, None, None),
-        FieldSpec('count', 'u8', 0, '', None, None, None),
-        FieldSpec('value', 'f32', 0, '', None, None, None),
-        FieldSpec('min', 'f32', 0, '', None, None, None),
-        FieldSpec('max', 'f32', 0, '', None, None, None),
-        FieldSpec('name', 'char', 16, '', None, None, None),
+        FieldSpec('id', 'u8', 0, '1', None, None, None),
+        FieldSpec('type', 'u8', 0, '1', 'ParamType', None, None),
+        FieldSpec('index', 'u8', 0, '1', None, None, None),
+        FieldSpec('count', 'u8', 0, '1', None, None, None),
+        FieldSpec('value', 'f32', 0, 'param', None, None, None),
+        FieldSpec('min', 'f32', 0, 'param', None, None, None),
+        FieldSpec('max', 'f32', 0, 'param', None, None, None),
+        FieldSpec('name', 'char', 16, 'text', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBBBfff16s")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((4, 4), (5, 8), (6, 12))  # (leaf, byte offset)
@@ -1530,9 +1530,9 @@ class Telemetry:
         FieldSpec('beta_norm', 'f32', 0, '1', None, None, None),
         FieldSpec('mrac_error', 'f32', 0, 'm', None, None, None),
         FieldSpec('step_time_us', 'u32', 0, 'us', None, None, None),
-        FieldSpec('fault_flags', 'u32', 0, '', 'FaultFlags', None, None),
-        FieldSpec('mode', 'u8', 0, '', 'Mode', None, None),
-        FieldSpec('link_rejected', 'u32', 0, '', None, None, None),
+        FieldSpec('fault_flags', 'u32', 0, '1', 'FaultFlags', None, None),
+        FieldSpec('mode', 'u8', 0, '1', 'Mode', None, None),
+        FieldSpec('link_rejected', 'u32', 0, '1', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<IffffffffffffffIIBI")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ((1, 4), (2, 8), (3, 12), (4, 16), (5, 20), (6, 24), (7, 28), (8, 32), (9, 36), (10, 40), (11, 44), (12, 48), (13, 52), (14, 56))  # (leaf, byte offset)
@@ -1646,7 +1646,7 @@ class HilSensor:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('tick', 'u32', 0, '', None, None, None),
+        FieldSpec('tick', 'u32', 0, '1', None, None, None),
         FieldSpec('time_us', 'u64', 0, 'us', None, None, None),
         FieldSpec('enc_left', 'u32', 0, 'counts', None, None, None),
         FieldSpec('enc_right', 'u32', 0, 'counts', None, None, None),
@@ -1714,7 +1714,7 @@ class HilActuator:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('tick', 'u32', 0, '', None, None, None),
+        FieldSpec('tick', 'u32', 0, '1', None, None, None),
         FieldSpec('duty_left', 'f32', 0, '1', None, -1.0, 1.0),
         FieldSpec('duty_right', 'f32', 0, '1', None, -1.0, 1.0),
     )
@@ -1783,8 +1783,8 @@ class KeySet:
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
     FIELDS: ClassVar[tuple[FieldSpec, ...]] = (
-        FieldSpec('action', 'u8', 0, '', 'KeyAction', None, None),
-        FieldSpec('key', 'u8', 32, '', None, None, None),
+        FieldSpec('action', 'u8', 0, '1', 'KeyAction', None, None),
+        FieldSpec('key', 'u8', 32, '1', None, None, None),
     )
     _STRUCT: ClassVar[struct.Struct] = struct.Struct("<BBBBBBBBBBBBBBBBBBBBBBBBBBBBBBBBB")
     _F32_AT: ClassVar[tuple[tuple[int, int], ...]] = ()  # (leaf, byte offset)

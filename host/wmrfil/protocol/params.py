@@ -70,7 +70,7 @@ PARAMS: tuple[ParamSpec, ...] = (
               'Link timeout: the wheels stop at most this long (firmware clock) after the last valid host-to-firmware frame, whatever the mode (teleop, track, ramp-down). At most the 0.5 s the docs promise; at least 300 ms so a host heartbeating every 0.25 s keeps a command alive.', 18, True, False),
     ParamSpec(19, 'nn_enable', ParamType.BOOL, '1', 0.0, 1.0, 1.0,
               '1: the gain network picks kx, ky (PROPOSED); 0: fixed kx, ky.', 19, True, False),
-    ParamSpec(20, 'param_storage', ParamType.ENUM, '', 0.0, 1.0, 0.0,
+    ParamSpec(20, 'param_storage', ParamType.ENUM, '1', 0.0, 1.0, 0.0,
               'Read-only. 1: PARAM_SET values are stored on the board (STM32 flash sector, native --params FILE) and survive a reset; 0: they are lost at reset (QEMU, native without --params, the Python twin). PARAM_SET of it gets NACK BAD_STATE.', 20, True, True),
 )
 PARAMS_BY_ID: dict[int, ParamSpec] = {p.id: p for p in PARAMS}
