@@ -118,7 +118,7 @@ class Message:
     name: str
     id: int
     direction: str       # "host_to_fw" or "fw_to_host": who may send it
-    port: str            # "host" (the link to the host) or "hil" (the emulator's HIL port)
+    ports: tuple[str, ...]  # where the receiver takes it: "host" (the link to the host), "hil" (the HIL/debug port)
     frozen: bool
     description: str
     fields: tuple[Field, ...]
@@ -126,6 +126,12 @@ class Message:
     crc_extra: int
     signed: bool = False  # with a link key set, the firmware acts on it only when signed
     unsigned_if: "UnsignedIf | None" = None  # ... except when this field has this value
+    at_rest: bool = False  # acted on only while the robot is at rest (IDLE or ESTOP, wheels stopped)
+
+    @property
+    def port_mask(self) -> int:
+        """Bit PORTS.index(p) for each port it is taken on (the C's wmr_msg_info_t.ports)."""
+        return sum(1 << PORTS.index(p) for p in self.ports)
 
 
 @dataclass(frozen=True)
@@ -384,8 +390,12 @@ def load_definition(path: Path) -> Definition:
             raise DefinitionError(f"{where}: direction must be one of {DIRECTIONS} (one sender per "
                                   "message, so a receiver recognises its own frames echoed back)")
         port = rm.get("port", "host")
-        if port not in PORTS:
-            raise DefinitionError(f"{where}: port must be one of {PORTS}")
+        ports = tuple(port) if isinstance(port, list) else (port,)
+        if not ports or len(set(ports)) != len(ports) or any(p not in PORTS for p in ports):
+            raise DefinitionError(f"{where}: port must be one of {PORTS} or a list of them")
+        at_rest = rm.get("at_rest", False)
+        if not isinstance(at_rest, bool) or (at_rest and direction != "host_to_fw"):
+            raise DefinitionError(f"{where}: at_rest must be true or false, and only on host_to_fw messages")
         signed = rm.get("signed", False)
         if not isinstance(signed, bool):
             raise DefinitionError(f"{where}: signed must be true or false")
@@ -400,9 +410,9 @@ def load_definition(path: Path) -> Definition:
         if signed and rm.get("frozen", False):
             raise DefinitionError(f"{where}: a frozen message is never signed (any peer must read it)")
         unsigned_if = _parse_unsigned_if(rm.get("unsigned_if"), signed, fields, d.structs, enums, where)
-        d.messages.append(Message(name, mid, direction, port,
+        d.messages.append(Message(name, mid, direction, ports,
                                   bool(rm.get("frozen", False)), rm.get("description", ""),
-                                  fields, size, crc_extra, signed, unsigned_if))
+                                  fields, size, crc_extra, signed, unsigned_if, at_rest))
     d.messages.sort(key=lambda m: m.id)
 
     pids: set[int] = set()
@@ -489,8 +499,9 @@ def _semantic(d: Definition) -> dict:
                      list(d.timing.control_periods_ms)],
         "enums": [[e.name, e.bitmask, [[v.name, v.value] for v in e.values]] for e in d.enums],
         "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields],
-                      m.direction, m.port, m.signed]
-                     + ([[m.unsigned_if.field, m.unsigned_if.value]] if m.unsigned_if else []) for m in d.messages],
+                      m.direction, m.ports[0] if len(m.ports) == 1 else list(m.ports), m.signed]
+                     + ([[m.unsigned_if.field, m.unsigned_if.value]] if m.unsigned_if else [])
+                     + (["at_rest"] if m.at_rest else []) for m in d.messages],
         "params": [[p.id, p.name, p.type, p.min, p.max, p.default, p.locked_while_moving, p.read_only]
                    for p in d.params],
     }

@@ -6,28 +6,28 @@
 #include "wmr_bytes.h"
 
 static const wmr_msg_info_t wmr_msg_table_[WMR_MSG_COUNT] = {
-    {0x01u, 9u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x84DB8B56u}, /* HEARTBEAT */
-    {0x02u, 0u, 1u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x8684EE1Eu}, /* VERSION_REQUEST */
-    {0x03u, 38u, 1u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x11CA75BFu}, /* VERSION */
-    {0x04u, 2u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0xFAD71988u}, /* ACK */
-    {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x9438D887u}, /* NACK */
-    {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x99EE5F93u}, /* HOST_HEARTBEAT */
-    {0x07u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x67615006u}, /* BUILD_INFO_REQUEST */
-    {0x08u, 38u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x9FEB4CAAu}, /* BUILD_INFO */
-    {0x09u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x336963A6u}, /* LINK_STATUS_REQUEST */
-    {0x0Au, 17u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0xFE659DBEu}, /* LINK_STATUS */
-    {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x3FD9576Bu}, /* ESTOP */
-    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x7750548Bu}, /* VELOCITY_CMD */
-    {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xE0608B65u}, /* TRACK_START */
-    {0x13u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xE190653Au}, /* TRACK_STOP */
-    {0x14u, 226u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0x21743DE0u}, /* REF_POSES */
-    {0x20u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 0u, 0x2CC2E5C8u}, /* PARAM_GET */
-    {0x21u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HOST, 1u, 0xFE028464u}, /* PARAM_SET */
-    {0x22u, 32u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x56E9A20Au}, /* PARAM_VALUE */
-    {0x30u, 73u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HOST, 0u, 0x4E95773Du}, /* TELEMETRY */
-    {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 0u, 0x05D56A98u}, /* HIL_SENSOR */
-    {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, (uint8_t)WMR_PORT_HIL, 0u, 0xEAD377E5u}, /* HIL_ACTUATOR */
-    {0x52u, 33u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, (uint8_t)WMR_PORT_HIL, 1u, 0xB4C50A85u}, /* KEY_SET */
+    {0x01u, 9u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, 1u, 0u, 0u, 0x84DB8B56u}, /* HEARTBEAT */
+    {0x02u, 0u, 1u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 0u, 0u, 0x8684EE1Eu}, /* VERSION_REQUEST */
+    {0x03u, 38u, 1u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, 1u, 0u, 0u, 0x11CA75BFu}, /* VERSION */
+    {0x04u, 2u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, 3u, 0u, 0u, 0xFAD71988u}, /* ACK */
+    {0x05u, 4u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, 3u, 0u, 0u, 0x9438D887u}, /* NACK */
+    {0x06u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 1u, 0u, 0x99EE5F93u}, /* HOST_HEARTBEAT */
+    {0x07u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 0u, 0u, 0x67615006u}, /* BUILD_INFO_REQUEST */
+    {0x08u, 38u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, 1u, 0u, 0u, 0x9FEB4CAAu}, /* BUILD_INFO */
+    {0x09u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 3u, 0u, 0u, 0x336963A6u}, /* LINK_STATUS_REQUEST */
+    {0x0Au, 17u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, 3u, 0u, 0u, 0xFE659DBEu}, /* LINK_STATUS */
+    {0x10u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 1u, 0u, 0x3FD9576Bu}, /* ESTOP */
+    {0x11u, 8u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 1u, 0u, 0x7750548Bu}, /* VELOCITY_CMD */
+    {0x12u, 34u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 1u, 0u, 0xE0608B65u}, /* TRACK_START */
+    {0x13u, 0u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 1u, 0u, 0xE190653Au}, /* TRACK_STOP */
+    {0x14u, 226u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 1u, 0u, 0x21743DE0u}, /* REF_POSES */
+    {0x20u, 1u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 0u, 0u, 0x2CC2E5C8u}, /* PARAM_GET */
+    {0x21u, 5u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 1u, 1u, 0u, 0xFE028464u}, /* PARAM_SET */
+    {0x22u, 32u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, 1u, 0u, 0u, 0x56E9A20Au}, /* PARAM_VALUE */
+    {0x30u, 73u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, 1u, 0u, 0u, 0x4E95773Du}, /* TELEMETRY */
+    {0x40u, 20u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 2u, 0u, 0u, 0x05D56A98u}, /* HIL_SENSOR */
+    {0x41u, 12u, 0u, (uint8_t)WMR_DIRECTION_FW_TO_HOST, 2u, 0u, 0u, 0xEAD377E5u}, /* HIL_ACTUATOR */
+    {0x52u, 33u, 0u, (uint8_t)WMR_DIRECTION_HOST_TO_FW, 2u, 1u, 1u, 0xB4C50A85u}, /* KEY_SET */
 };
 
 /* msg id -> 1 + its row in wmr_msg_table_, 0 for no message: a direct lookup (the framing asks

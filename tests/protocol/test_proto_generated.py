@@ -63,6 +63,8 @@ def _definition_with(tmp_path: Path, old: str, new: str) -> Path:
     ('enum = "Mode"', 'enum = "Moods"', "unknown enum"),
     ('direction = "fw_to_host"', 'direction = "both"', "one sender per message"),
     ('port = "hil"', 'port = "usb"', "port must be"),
+    ('port = "hil"', 'port = ["hil", "usb"]', "port must be"),
+    ("at_rest = true", "at_rest = 1", "at_rest must be"),
     ("read_only = true\ndescription", "read_only = 1\ndescription", "true or false"),
     ('unsigned_if = { action = "ENGAGE" }', 'unsigned_if = { action = "HALT" }', "not a value of EstopAction"),
     ('unsigned_if = { action = "ENGAGE" }', 'unsigned_if = { act = "ENGAGE" }', "names no field"),
@@ -99,9 +101,9 @@ def test_c_and_python_tables_agree(c_driver: CDriver) -> None:
     assert set(c_msgs) == set(messages.MESSAGES)
     for msg_id, cls in messages.MESSAGES.items():
         direction = {"host_to_fw": "0", "fw_to_host": "1"}[cls.DIRECTION]
-        port = {"host": "0", "hil": "1"}[cls.PORT]
+        port = str(sum(1 << ("host", "hil").index(p) for p in cls.PORTS))  # wmr_msg_info_t.ports
         assert c_msgs[msg_id] == [cls.NAME, str(cls.SIZE), f"{cls.CRC_EXTRA:08x}", str(int(cls.FROZEN)),
-                                  direction, port]
+                                  direction, port, str(int(cls.AT_REST))]
         assert cls._STRUCT.size == cls.SIZE
     c_params = [ln.split()[1:] for ln in lines if ln.startswith("Q ")]
     assert len(c_params) == len(params.PARAMS)

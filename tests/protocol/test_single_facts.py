@@ -35,7 +35,10 @@ FACTS = {
         r"|(\b(NN_INVALID|ADAPT_BOUND|NONFINITE_STATE|CMD_TIMEOUT|ESTOP_ACTIVE|LINK_ECHO)\w*\s*=\s*0x[0-9a-f]+)"),
     "accepted-message lists": re.compile(
         r"(?i)\b\w*(accept|from_host|host_to_fw|fw_to_host)\w*\s*(:\s*[\w\[\], .]+\s*)?=\s*(frozenset|set|tuple)?\s*[\[({]"
-        r"\s*(\w+\.)?(HEARTBEAT|HOST_HEARTBEAT|VELOCITY_CMD|TRACK_START|VelocityCmd|TrackStart|HostHeartbeat|0x)"),
+        r"\s*(\w+\.)?(HEARTBEAT|HOST_HEARTBEAT|VELOCITY_CMD|TRACK_START|VelocityCmd|TrackStart|HostHeartbeat|0x)"
+        # a port's list as conditions: msg_id != A && msg_id != B, or "not one of these classes"
+        r"|(msg_id\s*!=\s*WMR_MSG_\w+\s*&&\s*[\w>.-]*msg_id\s*!=\s*WMR_MSG_)"
+        r"|(\bnot\s+isinstance\(msg,\s*\()"),
 }
 
 
@@ -69,6 +72,8 @@ def _sources() -> list[Path]:
     ("        if batch.count > 11:", "REF_POSES batch size"),
     ("#define WMR_PROPOSED_CTL_NN_INVALID 0x1u", "fault bit values"),
     ("FW_ACCEPTS = (VelocityCmd, TrackStart)", "accepted-message lists"),
+    ("    if (f->msg_id != WMR_MSG_LINK_STATUS_REQUEST && f->msg_id != WMR_MSG_KEY_SET) {", "accepted-message lists"),
+    ("        if not isinstance(msg, (LinkStatusRequest, KeySet)):", "accepted-message lists"),
 ])
 def test_the_patterns_catch_the_old_copies(line: str, fact: str) -> None:
     assert FACTS[fact].search(line)

@@ -90,8 +90,9 @@ void wmr_link_gate_link_frame(wmr_link_gate_t *g, wmr_app_t *app, const wmr_fram
 bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const wmr_frame_t *f,
                                const wmr_app_sink_t *sink)
 {
-    if (f->msg_id != WMR_MSG_LINK_STATUS_REQUEST && f->msg_id != WMR_MSG_KEY_SET) {
-        return false; /* nothing else is for the debug port */
+    const wmr_msg_info_t *info = wmr_msg_info(f->msg_id);
+    if (!wmr_msg_taken_on(info, WMR_PORT_HIL)) {
+        return false; /* not for the debug port (app_main has taken its HIL_SENSOR) */
     }
     const wmr_auth_result_t r = judge(g, f, NULL);
     if (r != WMR_AUTH_PASS) {
@@ -110,8 +111,9 @@ bool wmr_link_gate_debug_frame(wmr_link_gate_t *g, const wmr_app_t *app, const w
         wmr_app_reply(sink, f->msg_id, f->seq, WMR_ERROR_CODE_BAD_MESSAGE, bad_field);
         return false;
     }
-    const bool at_rest = (app->mode == WMR_MODE_IDLE || app->mode == WMR_MODE_ESTOP) &&
-                         !app->wheels_active;
+    /* the definition's at_rest: KEY_SET is acted on only with the robot at rest */
+    const bool at_rest = !info->at_rest || ((app->mode == WMR_MODE_IDLE || app->mode == WMR_MODE_ESTOP) &&
+                                            !app->wheels_active);
     const bool set = q.action == (uint8_t)WMR_KEY_ACTION_SET;
     wmr_key_block_t next = g->key;
     switch (wmr_link_auth_provision(&g->auth, &next, set ? q.key : NULL, at_rest,

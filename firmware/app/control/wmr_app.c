@@ -155,9 +155,7 @@ void wmr_app_init(wmr_app_t *app, const wmr_params_t *params, const char *build_
  * answered (a NACK would echo back too: a storm) and never taken as a sign of the host. */
 static bool from_host(uint8_t msg_id)
 {
-    const wmr_msg_info_t *info = wmr_msg_info(msg_id);
-    return info != NULL && info->direction == (uint8_t)WMR_DIRECTION_HOST_TO_FW &&
-           info->port == (uint8_t)WMR_PORT_HOST;
+    return wmr_msg_taken_on(wmr_msg_info(msg_id), WMR_PORT_HOST);
 }
 
 /* The definition says which parameters may change while the wheels move (wmr.toml): moving is

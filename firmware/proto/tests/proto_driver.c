@@ -238,9 +238,9 @@ static void cmd_tables(void)
         const wmr_msg_info_t *m = wmr_msg_info((uint8_t)id);
         if (m != NULL) {
             const wmr_msg_reflect_t *r = wmr_reflect_by_id((uint8_t)id);
-            printf("M %u %s %u %08" PRIx32 " %u %u %u\n", (unsigned)m->id, r ? r->name : "?",
+            printf("M %u %s %u %08" PRIx32 " %u %u %u %u\n", (unsigned)m->id, r ? r->name : "?",
                    (unsigned)m->size, m->crc_extra, (unsigned)m->frozen, (unsigned)m->direction,
-                   (unsigned)m->port);
+                   (unsigned)m->ports, (unsigned)m->at_rest);
         }
     }
     for (i = 0; i < WMR_PARAM_COUNT; ++i) {

@@ -35,7 +35,7 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, BuildInfo, Buil
                         Version, VersionRequest, encode_frame, param_check_code)
 from ..control_clock import ControlClock
 from ..protocol.messages import (DEFINITION_HASH, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
-                                 KeyAction, KeySet, LinkStatus, LinkStatusRequest, StatusPort, first_invalid_field,
+                                 KeyAction, LinkStatus, LinkStatusRequest, StatusPort, first_invalid_field,
                                  signature_required)
 from ..signing.key_block import KeyBlock
 from ..signing.link_auth import AuthResult, LinkAuth, ProvisionResult
@@ -306,7 +306,7 @@ class FirmwareApp:
         """proves_host: whether the frame restarts the link timer (with a key set only a verified
         signed frame does: link_gate.c)."""
         msg = frame.message
-        if msg.DIRECTION != "host_to_fw" or msg.PORT != "host":
+        if msg.DIRECTION != "host_to_fw" or "host" not in msg.PORTS:
             # its own frames echoed back, or HIL frames: ignored, never answered (wmr_app.c from_host)
             self.report_faults |= FaultFlags.LINK_ECHO
             return
@@ -653,8 +653,8 @@ class PythonFirmware:
     def _debug_frame(self, frame: Frame) -> None:
         """link_gate.c's wmr_link_gate_debug_frame: provisioning on the HIL (debug) port."""
         msg = frame.message
-        if not isinstance(msg, (LinkStatusRequest, KeySet)):
-            return  # nothing else is for the debug port
+        if msg.DIRECTION != "host_to_fw" or "hil" not in msg.PORTS:
+            return  # not for the debug port (poll_hil has taken its HilSensor)
         reply = self.hil_out.send
         result = self._judge(frame)
         if result != AuthResult.PASS:
@@ -670,7 +670,7 @@ class PythonFirmware:
             reply(self._link_status(msg.link_id, StatusPort.DEBUG))
             return
         app = self.app
-        at_rest = app.mode in (Mode.IDLE, Mode.ESTOP) and not app.wheels_active
+        at_rest = not msg.AT_REST or (app.mode in (Mode.IDLE, Mode.ESTOP) and not app.wheels_active)
         new_key = bytes(msg.key) if msg.action == KeyAction.SET else None
         done = self.auth.provision(new_key, at_rest, frame.trailer is not None)
         error = {ProvisionResult.DONE: ErrorCode.OK, ProvisionResult.MOVING: ErrorCode.BAD_STATE,

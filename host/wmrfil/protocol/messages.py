@@ -11,7 +11,7 @@ from .errors import ProtocolError
 from .framing import FrameProtocol
 
 PROTOCOL_VERSION = 2
-DEFINITION_HASH = 0xAA956B96
+DEFINITION_HASH = 0xBDBCD8E8
 MAX_PAYLOAD = 240
 SIGNATURE_TRAILER_SIZE = 13  # a signed frame's trailer (docs/security.md)
 
@@ -312,7 +312,8 @@ class Heartbeat:
     CRC_EXTRA: ClassVar[int] = 0x84DB8B56
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -376,7 +377,8 @@ class VersionRequest:
     CRC_EXTRA: ClassVar[int] = 0x8684EE1E
     FROZEN: ClassVar[bool] = True
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -432,7 +434,8 @@ class Version:
     CRC_EXTRA: ClassVar[int] = 0x11CA75BF
     FROZEN: ClassVar[bool] = True
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -496,7 +499,8 @@ class Ack:
     CRC_EXTRA: ClassVar[int] = 0xFAD71988
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -556,7 +560,8 @@ class Nack:
     CRC_EXTRA: ClassVar[int] = 0x9438D887
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -628,7 +633,8 @@ class HostHeartbeat:
     CRC_EXTRA: ClassVar[int] = 0x99EE5F93
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -691,7 +697,8 @@ class BuildInfoRequest:
     CRC_EXTRA: ClassVar[int] = 0x67615006
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -746,7 +753,8 @@ class BuildInfo:
     CRC_EXTRA: ClassVar[int] = 0x9FEB4CAA
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -813,7 +821,8 @@ class LinkStatusRequest:
     CRC_EXTRA: ClassVar[int] = 0x336963A6
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -873,7 +882,8 @@ class LinkStatus:
     CRC_EXTRA: ClassVar[int] = 0xFE659DBE
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -958,7 +968,8 @@ class Estop:
     CRC_EXTRA: ClassVar[int] = 0x3FD9576B
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = ('action', 0)
@@ -1017,7 +1028,8 @@ class VelocityCmd:
     CRC_EXTRA: ClassVar[int] = 0x7750548B
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1080,7 +1092,8 @@ class TrackStart:
     CRC_EXTRA: ClassVar[int] = 0xE0608B65
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1175,7 +1188,8 @@ class TrackStop:
     CRC_EXTRA: ClassVar[int] = 0xE190653A
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1231,7 +1245,8 @@ class RefPoses:
     CRC_EXTRA: ClassVar[int] = 0x21743DE0
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1303,7 +1318,8 @@ class ParamGet:
     CRC_EXTRA: ClassVar[int] = 0x2CC2E5C8
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1362,7 +1378,8 @@ class ParamSet:
     CRC_EXTRA: ClassVar[int] = 0xFE028464
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1425,7 +1442,8 @@ class ParamValue:
     CRC_EXTRA: ClassVar[int] = 0x56E9A20A
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1509,7 +1527,8 @@ class Telemetry:
     CRC_EXTRA: ClassVar[int] = 0x4E95773D
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'host'
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1641,7 +1660,8 @@ class HilSensor:
     CRC_EXTRA: ClassVar[int] = 0x05D56A98
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'hil'
+    PORTS: ClassVar[tuple[str, ...]] = ('hil',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1709,7 +1729,8 @@ class HilActuator:
     CRC_EXTRA: ClassVar[int] = 0xEAD377E5
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORT: ClassVar[str] = 'hil'
+    PORTS: ClassVar[tuple[str, ...]] = ('hil',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
@@ -1778,7 +1799,8 @@ class KeySet:
     CRC_EXTRA: ClassVar[int] = 0xB4C50A85
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORT: ClassVar[str] = 'hil'
+    PORTS: ClassVar[tuple[str, ...]] = ('hil',)  # the ports the firmware takes it on
+    AT_REST: ClassVar[bool] = True  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
     UNSIGNED_IF: ClassVar[tuple[str, int] | None] = None
