@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Issue 12's fault campaign, measured: the tables of docs/firmware-app.md ("Fault campaign").
 
-    .venv/bin/python tools/fault_campaign.py [--target native|qemu]
+    .venv/bin/python tools/fault_campaign.py [--emulator native|qemu]
 
 Noise rate vs loss (host-to-firmware frames the firmware saw intact, and the track's outcome),
 the time from the last valid host frame to rest per fault (the host also vanishing mid-path),
@@ -45,7 +45,7 @@ def name(f: Fault) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--target", default="native", choices=["native", "qemu", "python"])
+    ap.add_argument("--emulator", "--target", dest="target", default="native", choices=["native", "qemu", "python"])
     target = ap.parse_args().target
 
     print(f"Noise on the host-to-firmware direction ({target}, 8 s circle, kinematic law):\n")

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Issue 15's forgery and replay figures, measured: the README's "Signed link" rows.
 
-    .venv/bin/python tools/forgery_campaign.py [--target native|qemu] [--frames N] [--seed S]
+    .venv/bin/python tools/forgery_campaign.py [--emulator native|qemu] [--frames N] [--seed S]
 
 An emulated robot with a link key; a valid host drives it and stops; then N forged commands (a
 random tag, a wrong key, one bit flipped in payload, timestamp or tag with the CRC recomputed,
@@ -25,7 +25,7 @@ from wmrfil.signing.campaign import run_campaign  # noqa: E402
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--target", default="native", choices=["native", "qemu"])
+    ap.add_argument("--emulator", "--target", dest="target", default="native", choices=["native", "qemu"])
     ap.add_argument("--frames", type=int, default=1_000_000, help="forged frames (default 1e6)")
     ap.add_argument("--seed", type=int, default=15)
     args = ap.parse_args()

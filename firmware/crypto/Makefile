@@ -12,7 +12,8 @@ BUILD ?= $(CURDIR)/../build/crypto
 include ../config.mk
 include ../flags.mk
 
-SRCS := wmr_blake2s.c wmr_sign.c wmr_key_block.c wmr_link_auth.c ../core/param_record.c
+# the firmware build's CRYPTO_SRC (every crypto/*.c), and the record the key block is stored in
+SRCS := $(sort $(wildcard *.c)) ../core/param_record.c
 HDRS := $(wildcard *.h) $(wildcard tests/*.h)
 INC := -I. -I../core -I../tests -I../app
 WARN := -std=c99 -pedantic $(WARNINGS)

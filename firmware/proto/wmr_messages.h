@@ -374,7 +374,8 @@ typedef struct {
     char name[16]; /* text: Parameter name. */
 } wmr_param_value_t;
 
-/* TELEMETRY (0x30, 73 bytes): Controller state, sent at the control rate (10 Hz).
+/* TELEMETRY (0x30, 73 bytes): Controller state, sent once every control step (the period Ts of
+ * control_period_ms, or the build's own: BUILD_INFO).
  */
 typedef struct {
     uint32_t time_ms; /* ms: Firmware time of this control step. */

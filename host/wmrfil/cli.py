@@ -580,11 +580,13 @@ def cmd_teleop(args: argparse.Namespace) -> int:
         keys = scripted if scripted is not None else terminal_keys(lambda: False)
         print(HELP, file=sys.stderr)
         interactive = args.keys is None
-        show = (lambda line: print("\r" + line, end="", file=sys.stderr, flush=True)) if interactive else \
-            (lambda line: print(line))
-        run_teleop(link, keys, state, show, rows.append, tick, realtime=interactive or tick is None)
-        if interactive:
-            print(file=sys.stderr)
+        from .progress import ProgressDisplay
+        display = ProgressDisplay()  # the one TTY-aware display; a scripted run prints its states
+        show = display.status if interactive else (lambda line: print(line))
+        try:
+            run_teleop(link, keys, state, show, rows.append, tick, realtime=interactive or tick is None)
+        finally:
+            display.close()
     if args.log:
         from .logs import telemetry_log, write_log
         write_log(telemetry_log(rows, limits_now["a"]), args.log)
@@ -742,7 +744,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=duration_s, default=None,
                    help="stop after this many seconds, wall clock (default: until Ctrl-C)")
     p.add_argument("--for", dest="duration", type=duration_s, action=_DeprecatedAlias, use_instead="--duration")
-    p.add_argument("--truth-log", metavar="FILE.csv", help="the plant's true axle pose and the duties, every tick "
+    p.add_argument("--truth-log", metavar="FILE.csv|FILE.mcap", help="the plant's true axle pose and the duties, every tick "
                    "(a run log: t, x_c, y_c, psi, duty_left, duty_right; FILE.mcap for MCAP)")
     p.add_argument("--link", metavar="fd:N", help="use this inherited descriptor (e.g. a pty master) as the link")
     p.add_argument("--key", metavar="FILE", help="provision this link key at start: the robot then acts only on "
@@ -795,7 +797,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_flash)
 
     p = sub.add_parser("plot", help="draw path vs reference, error and control history from CSV logs")
-    p.add_argument("logs", nargs="+", metavar="LOG.csv", help="logs of sim, track or teleop (several: overlaid)")
+    p.add_argument("logs", nargs="+", metavar="LOG", help="run logs (CSV or MCAP) of sim, track or teleop (several: overlaid)")
     p.add_argument("--out", metavar="FILE.png", help="default: the first log's name with .png")
     p.set_defaults(func=cmd_plot)
 

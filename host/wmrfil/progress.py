@@ -9,7 +9,8 @@ from typing import TextIO
 
 class ProgressDisplay:
     """`display(stage, done, total, note)` draws a bar for `stage`; `display.show(stage, fraction,
-    text)` draws free text (the live state of a track); `close()` ends a redrawn line."""
+    text)` draws free text (the live state of a track); `display.status(text)` a line with no end
+    (teleop's state); `close()` ends a redrawn line."""
 
     def __init__(self, stream: TextIO | None = None, width: int = 30, enabled: bool = True) -> None:
         self.stream = stream or sys.stderr
@@ -42,6 +43,17 @@ class ProgressDisplay:
                 self.stream.write("\n")
         else:
             self.stream.write(line + "\n")
+        self.stream.flush()
+
+    def status(self, text: str) -> None:
+        """A status line with no progress: redrawn in place on a terminal, one line each elsewhere."""
+        if not self.enabled:
+            return
+        if self._tty:
+            self.stream.write("\r" + text + "\033[K")
+            self._open_line = True
+        else:
+            self.stream.write(text + "\n")
         self.stream.flush()
 
     def close(self) -> None:

@@ -17,7 +17,7 @@ ROOT_ENV = "WMR_ROOT"
 MARKER = Path("protocol") / "wmr.toml"  # the protocol definition: every project folder has one
 BUNDLED = "_project"  # the folder inside the installed package that a wheel's copy lives in
 # What a wheel carries (setup.py copies these; relative to the project root).
-BUNDLED_PATHS = ("protocol/wmr.toml", "protocol/templates", "models", "robots", "firmware", "tools")
+BUNDLED_PATHS = ("protocol/wmr.toml", "protocol/templates", "models", "firmware", "tools")  # robot files: package data
 
 
 class ProjectFilesError(WmrError):

@@ -64,7 +64,7 @@ def _definition_with(tmp_path: Path, old: str, new: str) -> Path:
     ('direction = "fw_to_host"', 'direction = "both"', "one sender per message"),
     ('port = "hil"', 'port = "usb"', "port must be"),
     ('port = "hil"', 'port = ["hil", "usb"]', "port must be"),
-    ("at_rest = true", "at_rest = 1", "at_rest must be"),
+    ("at_rest = true\ndescription", "at_rest = 1\ndescription", "at_rest must be"),
     ("read_only = true\ndescription", "read_only = 1\ndescription", "true or false"),
     ('unsigned_if = { action = "ENGAGE" }', 'unsigned_if = { action = "HALT" }', "not a value of EstopAction"),
     ('unsigned_if = { action = "ENGAGE" }', 'unsigned_if = { act = "ENGAGE" }', "names no field"),

@@ -1519,7 +1519,10 @@ class ParamValue:
 
 @dataclass(frozen=True)
 class Telemetry:
-    """TELEMETRY (0x30): Controller state, sent at the control rate (10 Hz)."""
+    """
+    TELEMETRY (0x30): Controller state, sent once every control step (the period Ts of
+    control_period_ms, or the build's own: BUILD_INFO).
+    """
 
     MSG_ID: ClassVar[int] = 0x30
     NAME: ClassVar[str] = "TELEMETRY"

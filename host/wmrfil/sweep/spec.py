@@ -6,15 +6,10 @@ Every problem is a SpecError whose one-line message names the file and the key
 from __future__ import annotations
 
 import math
-import sys
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 from ..controllers import CONTROLLER_NAMES, SWEEP_CONTROLLER_NAMES
 from ..disturbances import PRESETS
