@@ -140,3 +140,21 @@ def test_size_gate_fails_the_build(limit: str, message: str) -> None:
     proc = run_make("stm32f4", "APP=echo", limit)  # the echo image: about 3.2 KB flash, 5 KB RAM
     assert proc.returncode != 0
     assert message in proc.stdout and "exceeds the 2048-byte limit" in proc.stdout
+
+
+def test_the_image_links_only_its_own_direction_of_the_codec(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """The firmware decodes what the host sends and encodes what it sends (the definition's
+    directions): built without LTO, so every codec function that is linked keeps its symbol, no
+    encoder of a host-to-firmware message and no decoder of a firmware-to-host one is in it."""
+    from wmrfil.protocol import messages
+
+    require_tool("arm-none-eabi-gcc")
+    elf = tmp_path / "stm32f4" / "wmr.elf"
+    make_ok("APP=control", "LTO=0", f"BUILD={tmp_path}", str(elf))
+    names = subprocess.run(["arm-none-eabi-nm", str(elf)], capture_output=True, text=True, check=True).stdout
+    linked = set(re.findall(r"\bwmr_(encode|decode)_(\w+)\b", names))
+    never = {("encode" if cls.DIRECTION == "host_to_fw" else "decode", re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower())
+             for name, cls in ((c.__name__, c) for c in messages.MESSAGES.values())}
+    assert linked and not linked & never, sorted(linked & never)
+    # and the firmware does use both halves
+    assert ("decode", "velocity_cmd") in linked and ("encode", "telemetry") in linked
