@@ -38,6 +38,7 @@ def test_tick_is_within_the_budget_and_the_gate_fails_over_a_lowered_one(build: 
     m = TICK.search(ok.stdout)
     assert m, ok.stdout
     worst, mean, limit = map(int, m.groups())
+    assert limit == 8000  # issue 14's budget is the build's gate (firmware/config.mk TICK_LIMIT)
     assert 1000 < mean <= worst <= limit  # the real tick ran (the MLP alone is thousands)
     again = tick_check(build)  # deterministic: the same count on a second run
     m_again = TICK.search(again.stdout)
