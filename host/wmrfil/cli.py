@@ -548,10 +548,6 @@ def _robot_link(args: argparse.Namespace, commands: bool = False,
 
 def cmd_params(args: argparse.Namespace) -> int:
     from .params import get_param, list_params, set_param, storage_note
-    if args.action in ("get", "set") and not args.name:
-        raise UsageError(f"params {args.action} needs a parameter NAME")
-    if args.action == "set" and args.value is None:
-        raise UsageError("params set needs a VALUE")
     with _robot_link(args, commands=args.action == "set") as (link, tick):
         if args.action == "list":
             for entry in list_params(link, tick):
@@ -802,12 +798,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser("params", help="list, get or set the firmware's parameters (it range-checks them)")
-    p.add_argument("action", choices=["list", "get", "set"])
-    p.add_argument("name", nargs="?")
-    p.add_argument("value", nargs="?", type=_number(float))
-    _add_port_args(p)
-    _add_key_arg(p)
-    p.set_defaults(func=cmd_params)
+    # one subcommand each, so their options may come before or after NAME and VALUE
+    actions = p.add_subparsers(dest="action", required=True, parser_class=_Parser, metavar="{list,get,set}")
+    for action, about in (("list", "every parameter with its value, range and unit"),
+                          ("get", "one parameter"), ("set", "one parameter (range-checked by the firmware)")):
+        q = actions.add_parser(action, help=about)
+        if action != "list":
+            q.add_argument("name", metavar="NAME")
+        if action == "set":
+            q.add_argument("value", metavar="VALUE", type=_number(float))
+        _add_port_args(q)
+        _add_key_arg(q)
+        q.set_defaults(func=cmd_params)
 
     p = sub.add_parser("teleop", help="drive the robot from the keyboard (arrows/WASD, space stops, q quits)")
     _add_port_args(p)

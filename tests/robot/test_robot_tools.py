@@ -57,6 +57,9 @@ def test_params_list_get_set_and_range_error(capsys):
     assert "BAD_RANGE" in err and "kx accepts" in err and err.count("\n") == 1
     assert main(["params", "get", "nope"]) == 2
     assert "unknown parameter 'nope'" in capsys.readouterr().err
+    # the options may come before NAME as well as after it
+    assert main(["params", "get", "--emulator", "native", "u_max"]) == 0
+    assert "1.75" in capsys.readouterr().out
 
 
 def test_track_over_a_pty_pair_the_test_opened(tmp_path):
