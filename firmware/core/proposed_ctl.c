@@ -11,19 +11,12 @@
 void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params)
 {
     const wmr_proposed_ctl_params_t cleared = {.a = 0.0f}; /* word stores, not nano's byte memset */
+    /* the robot's (a, lx, ly, kx_fixed, ky_fixed, u_max, w_max) stay 0, unset; du_max = dw_max = 0:
+     * no acceleration limit */
     *params = cleared;
-    params->a = 0.2f;
-    params->lx = 0.1f;
-    params->ly = 0.1f;
-    params->kx_fixed = 0.1f;
-    params->ky_fixed = 0.1f;
     params->nn_enable = true;
     params->mrac_enable = true;
     params->law_hedge = WMR_PROPOSED_DEFAULT_LAW_HEDGE != 0;
-    params->limits.u_max = 1.75f;
-    params->limits.w_max = 1.75f;
-    params->limits.du_max = 0.0f; /* 0: no acceleration limit */
-    params->limits.dw_max = 0.0f;
     wmr_mrac_default_params(&params->mrac);
 }
 

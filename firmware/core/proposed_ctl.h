@@ -64,9 +64,10 @@ typedef struct {
     wmr_limiter_t limiter; /* the last limited command, for the hedge; (0, 0) at reset */
 } wmr_proposed_ctl_state_t;
 
-/* The defaults of ProposedController(a = 0.2, Limits()) with MracGains(): table 2's limits
- * (no acceleration limit), lx = ly = 0.1, kx_fixed = ky_fixed = 0.1, network and MRAC on; the
- * law hedge and the dead zone from generated/proposed_options.h (the build's controller). */
+/* What does not depend on the robot: network and MRAC on, MracGains()'s MRAC, no acceleration
+ * limit, the law hedge from generated/proposed_options.h (the build's controller). The robot's
+ * numbers (a, lx, ly, kx_fixed, ky_fixed, u_max, w_max) are left 0, so the parameters are not
+ * valid until the caller sets them: the app from its parameter table (robot file, PARAM_SET). */
 void wmr_proposed_ctl_default_params(wmr_proposed_ctl_params_t *params);
 
 /* True when the step is defined for these parameters. */

@@ -40,10 +40,27 @@ static float line_error(const wmr_proposed_ctl_params_t *p, float lambda)
     return err;
 }
 
-void test_proposed_ctl(void)
+/* The defaults and this test's robot: table 2's a and limits, lx = ly = kx = ky = 0.1. */
+static wmr_proposed_ctl_params_t test_robot_params(void)
 {
     wmr_proposed_ctl_params_t p;
     wmr_proposed_ctl_default_params(&p);
+    p.a = 0.2f;
+    p.lx = 0.1f;
+    p.ly = 0.1f;
+    p.kx_fixed = 0.1f;
+    p.ky_fixed = 0.1f;
+    p.limits.u_max = 1.75f;
+    p.limits.w_max = 1.75f;
+    return p;
+}
+
+void test_proposed_ctl(void)
+{
+    wmr_proposed_ctl_params_t unset;
+    wmr_proposed_ctl_default_params(&unset);
+    CHECK(!wmr_proposed_ctl_params_valid(&unset)); /* the robot's numbers are the caller's */
+    wmr_proposed_ctl_params_t p = test_robot_params();
     CHECK(wmr_proposed_ctl_params_valid(&p));
     wmr_proposed_ctl_state_t s;
     wmr_proposed_ctl_reset(&s);
@@ -99,8 +116,7 @@ void test_proposed_ctl(void)
 /* The two-phase route with the caller's limiter equals the one-call step. */
 void test_proposed_ctl_phases(void)
 {
-    wmr_proposed_ctl_params_t p;
-    wmr_proposed_ctl_default_params(&p);
+    wmr_proposed_ctl_params_t p = test_robot_params();
     p.limits.du_max = 1.0f;
     p.limits.dw_max = 2.0f;
     wmr_proposed_ctl_state_t one;

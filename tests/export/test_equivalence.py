@@ -159,7 +159,8 @@ def test_proposed_step_matches_python(case: str, request: pytest.FixtureRequest)
     py.reset(n)
     params = ProposedParams()
     lib.wmr_proposed_ctl_default_params(ctypes.byref(params))
-    params.nn_enable, params.kx_fixed, params.ky_fixed = nn_enable, 0.7, 1.3
+    params.a, params.nn_enable, params.kx_fixed, params.ky_fixed = a, nn_enable, 0.7, 1.3
+    params.limits.u_max, params.limits.w_max = limits.u_max, limits.w_max
     params.limits.du_max, params.limits.dw_max = limits.du_max, limits.dw_max
     params.mrac = c_mrac_params(py.design, options.exact_feedforward, options.dead_zone_m)
     params.law_hedge, params.lx, params.ly = options.law_hedge, py.lx, py.ly
@@ -233,6 +234,9 @@ def test_two_phase_route_with_the_callers_limiter_matches_the_twin_recipe(lib_qu
     py.reset(1)
     params = ProposedParams()
     lib_quantised.wmr_proposed_ctl_default_params(ctypes.byref(params))
+    params.a, params.lx, params.ly = a, py.lx, py.ly
+    params.kx_fixed = params.ky_fixed = 0.1  # the fallback gains (unused: the network is on)
+    params.limits.u_max, params.limits.w_max = limits.u_max, limits.w_max
     params.limits.du_max, params.limits.dw_max = limits.du_max, limits.dw_max
     state, out = ProposedState(), ProposedOutput()
     lib_quantised.wmr_proposed_ctl_reset(ctypes.byref(state))
