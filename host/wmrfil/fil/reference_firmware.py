@@ -35,7 +35,7 @@ from ..protocol import (PARAM_ID_ALL, PARAMS, PARAMS_BY_ID, Ack, BuildInfo, Buil
                         Version, VersionRequest, encode_frame, param_check_code)
 from ..control_clock import ControlClock
 from ..protocol.messages import (DEFINITION_HASH, PROTOCOL_VERSION, REF_POSES_SAMPLES_LEN, Controller,
-                                 KeyAction, LinkStatus, LinkStatusRequest, StatusPort, first_invalid_field,
+                                 KeyAction, KeySet, LinkStatus, LinkStatusRequest, StatusPort, first_invalid_field,
                                  signature_required)
 from ..signing.key_block import KeyBlock
 from ..signing.link_auth import AuthResult, LinkAuth, ProvisionResult
@@ -669,6 +669,8 @@ class PythonFirmware:
         if isinstance(msg, LinkStatusRequest):
             reply(self._link_status(msg.link_id, StatusPort.DEBUG))
             return
+        if not isinstance(msg, KeySet):
+            return  # a debug-port message this firmware has no handler for
         app = self.app
         at_rest = not msg.AT_REST or (app.mode in (Mode.IDLE, Mode.ESTOP) and not app.wheels_active)
         new_key = bytes(msg.key) if msg.action == KeyAction.SET else None
