@@ -269,7 +269,7 @@ def _parse_fields(raw: list, where: str, structs: dict[str, Struct], enums: dict
 
 
 def _field_unit(unit: object, is_struct: bool, where: str) -> str:
-    """Every field states its unit (issue 13: one vocabulary with units; logs and MESSAGES.md print
+    """Every field and parameter states its unit (issue 13: one vocabulary with units; logs and MESSAGES.md print
     it): an SI unit, "1" for what has none (counts, ids, enums, flags), "text" for char strings,
     "param" for a value in the unit of the parameter it belongs to. A struct field's members carry
     theirs, so it carries none."""
@@ -452,10 +452,7 @@ def load_definition(path: Path) -> Definition:
             flags[key] = rp.get(key, False)
             if not isinstance(flags[key], bool):
                 raise DefinitionError(f"{where}: {key} must be true or false")
-        unit = rp.get("unit")
-        if not isinstance(unit, str) or not unit.strip():
-            raise DefinitionError(f"{where}: unit missing: every parameter states one (\"1\" when it has none)")
-        d.params.append(Param(pid, name, ptype, unit, lo, hi, df,
+        d.params.append(Param(pid, name, ptype, _field_unit(rp.get("unit"), False, where), lo, hi, df,
                               rp.get("description", ""),
                               locked_while_moving=not flags["settable_while_moving"],
                               read_only=flags["read_only"]))
@@ -499,9 +496,8 @@ def _semantic(d: Definition) -> dict:
                      list(d.timing.control_periods_ms)],
         "enums": [[e.name, e.bitmask, [[v.name, v.value] for v in e.values]] for e in d.enums],
         "messages": [[m.name, m.id, m.crc_extra, [[f.name, f.enum, f.min, f.max] for f in m.fields],
-                      m.direction, m.ports[0] if len(m.ports) == 1 else list(m.ports), m.signed]
-                     + ([[m.unsigned_if.field, m.unsigned_if.value]] if m.unsigned_if else [])
-                     + (["at_rest"] if m.at_rest else []) for m in d.messages],
+                      m.direction, list(m.ports), m.signed, m.at_rest]
+                     + ([[m.unsigned_if.field, m.unsigned_if.value]] if m.unsigned_if else []) for m in d.messages],
         "params": [[p.id, p.name, p.type, p.min, p.max, p.default, p.locked_while_moving, p.read_only]
                    for p in d.params],
     }

@@ -5,7 +5,7 @@
 #define WMR_DEFS_H
 
 #define WMR_PROTOCOL_VERSION 2u
-#define WMR_DEFINITION_HASH 0xBDBCD8E8u
+#define WMR_DEFINITION_HASH 0xB3F43C68u
 #define WMR_MAX_PAYLOAD 240u
 /* Bytes of the signature trailer a signed frame carries between payload and CRC (docs/security.md) */
 #define WMR_SIGNATURE_TRAILER_SIZE 13u

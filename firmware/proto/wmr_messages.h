@@ -463,7 +463,7 @@ typedef enum {
     WMR_DIRECTION_FW_TO_HOST = 1
 } wmr_direction_t;
 
-/* The firmware's ports (a message's `ports` has bit 1 << port for each it is taken on). */
+/* The firmware's ports (a message's `ports` has bit 1 << port for each it travels on). */
 typedef enum {
     WMR_PORT_HOST = 0, /* the link to the host (UART, Bluetooth SPP, pty) */
     WMR_PORT_HIL = 1   /* the emulator's lockstep HIL port, the debug port on a robot */
@@ -475,7 +475,7 @@ typedef struct {
     uint8_t size;         /* payload bytes before trimming */
     uint8_t frozen;       /* delivered whatever the frame's protocol version */
     uint8_t direction;    /* wmr_direction_t */
-    uint8_t ports;        /* bit 1 << wmr_port_t for each port the receiver takes it on */
+    uint8_t ports;        /* bit 1 << wmr_port_t for each port it travels on */
     uint8_t must_sign;    /* with a link key set, acted on only when signed */
     uint8_t at_rest;      /* acted on only at rest (IDLE or ESTOP, wheels stopped): else NACK BAD_STATE */
     uint32_t crc_extra;   /* CRC seed: hash of the message layout */
@@ -484,8 +484,9 @@ typedef struct {
 /* The message's description, or NULL for an unknown id. */
 const wmr_msg_info_t *wmr_msg_info(uint8_t msg_id);
 
-/* Whether a host-to-firmware message `msg_id` is one the firmware takes on `port` (the
- * definition's direction and ports): anything else there is an echo or not for that port. */
+/* Whether the message `info` describes (wmr_msg_info(id), NULL for an unknown id) is one the
+ * firmware takes on `port`: host-to-firmware and travelling on that port (the definition's
+ * direction and ports). Anything else arriving there is an echo or not for that port. */
 static inline bool wmr_msg_taken_on(const wmr_msg_info_t *info, wmr_port_t port)
 {
     return info != NULL && info->direction == (uint8_t)WMR_DIRECTION_HOST_TO_FW &&

@@ -35,25 +35,22 @@ class ProgressDisplay:
             return
         self._last_decile[stage] = decile
         filled = int(round(frac * self.width))
-        line = f"{stage:>8} [{'#' * filled}{'.' * (self.width - filled)}] {100 * frac:5.1f}% {text}"
-        if self._tty:
-            self.stream.write("\r" + line + "\033[K")
-            self._open_line = frac < 1.0
-            if not self._open_line:
-                self.stream.write("\n")
-        else:
-            self.stream.write(line + "\n")
-        self.stream.flush()
+        self._write(f"{stage:>8} [{'#' * filled}{'.' * (self.width - filled)}] {100 * frac:5.1f}% {text}",
+                    keep_open=frac < 1.0)
 
     def status(self, text: str) -> None:
         """A status line with no progress: redrawn in place on a terminal, one line each elsewhere."""
-        if not self.enabled:
-            return
+        if self.enabled:
+            self._write(text, keep_open=True)
+
+    def _write(self, line: str, keep_open: bool) -> None:
+        """On a terminal, `line` over the last one (left open for the next, unless finished);
+        elsewhere a line of its own."""
         if self._tty:
-            self.stream.write("\r" + text + "\033[K")
-            self._open_line = True
+            self.stream.write("\r" + line + "\033[K" + ("" if keep_open else "\n"))
+            self._open_line = keep_open
         else:
-            self.stream.write(text + "\n")
+            self.stream.write(line + "\n")
         self.stream.flush()
 
     def close(self) -> None:

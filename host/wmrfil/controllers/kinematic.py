@@ -10,6 +10,8 @@ from ..protocol.params import default_params
 from ..trajectories import Reference
 from .base import Command, Observation
 
+_DEFINITION = default_params()  # the protocol's parameter defaults, read once
+
 
 @dataclass(frozen=True)
 class KinematicGains:
@@ -18,8 +20,8 @@ class KinematicGains:
     (docs/baselines.md); another robot's own tuning is models/R/baselines.json
     (controllers.baseline_tuning). lx = ly: the paper's saturation."""
 
-    kx: float = default_params()["kx"]
-    ky: float = default_params()["ky"]
+    kx: float = _DEFINITION["kx"]
+    ky: float = _DEFINITION["ky"]
     lx: float = SATURATION
     ly: float = SATURATION
 

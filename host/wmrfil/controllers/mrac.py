@@ -38,6 +38,8 @@ import numpy as np
 
 from ..protocol.params import default_params
 
+_MRAC_GAMMA = default_params()["mrac_gamma"]  # the firmware's one adaptation rate (protocol/wmr.toml)
+
 
 class Modification(str, Enum):
     SIGMA = "sigma"
@@ -60,8 +62,8 @@ class MracGains:
     lqr_q: tuple[float, float] = (4.0, 4.0)  # K_lqr = 2 1/s (tools/tune_mrac.py)
     lqr_r: tuple[float, float] = (1.0, 1.0)
     lyap_q: tuple[float, float] = (1.0, 1.0)
-    gamma_w: float = default_params()["mrac_gamma"]  # the firmware's mrac_gamma default (protocol/wmr.toml)
-    gamma_r: float = default_params()["mrac_gamma"]  # the firmware has one rate for both
+    gamma_w: float = _MRAC_GAMMA
+    gamma_r: float = _MRAC_GAMMA
     modification: Modification = Modification.SIGMA
     sigma: float = 0.02
     beta_max: float = 3.0

@@ -83,11 +83,11 @@ class FixedGains:
 
 
 class GainModel(Protocol):
-    def forward(self, x: np.ndarray) -> np.ndarray: ...
+    """`forward((n, 6)) -> (n, 2)` gains. A model may also stack its own inputs with
+    `network_inputs(x_ref, y_ref, psi_ref, x_h, y_h, psi)`: the firmware's kernel twin does, in the
+    C's float32 (learn/gain_kernel.py); the others get learn/weights.network_inputs, float64."""
 
-# A model may stack its own inputs (`network_inputs(x_ref, y_ref, psi_ref, x_h, y_h, psi)`): the
-# firmware's kernel twin does, in the C's float32 (learn/gain_kernel.py); the others take
-# learn/weights.network_inputs, float64.
+    def forward(self, x: np.ndarray) -> np.ndarray: ...
 
 
 def robot_model_path(robot_name: str) -> Path:

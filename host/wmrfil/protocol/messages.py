@@ -11,7 +11,7 @@ from .errors import ProtocolError
 from .framing import FrameProtocol
 
 PROTOCOL_VERSION = 2
-DEFINITION_HASH = 0xBDBCD8E8
+DEFINITION_HASH = 0xB3F43C68
 MAX_PAYLOAD = 240
 SIGNATURE_TRAILER_SIZE = 13  # a signed frame's trailer (docs/security.md)
 
@@ -312,7 +312,7 @@ class Heartbeat:
     CRC_EXTRA: ClassVar[int] = 0x84DB8B56
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -377,7 +377,7 @@ class VersionRequest:
     CRC_EXTRA: ClassVar[int] = 0x8684EE1E
     FROZEN: ClassVar[bool] = True
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -434,7 +434,7 @@ class Version:
     CRC_EXTRA: ClassVar[int] = 0x11CA75BF
     FROZEN: ClassVar[bool] = True
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -499,7 +499,7 @@ class Ack:
     CRC_EXTRA: ClassVar[int] = 0xFAD71988
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -560,7 +560,7 @@ class Nack:
     CRC_EXTRA: ClassVar[int] = 0x9438D887
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -633,7 +633,7 @@ class HostHeartbeat:
     CRC_EXTRA: ClassVar[int] = 0x99EE5F93
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -697,7 +697,7 @@ class BuildInfoRequest:
     CRC_EXTRA: ClassVar[int] = 0x67615006
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -753,7 +753,7 @@ class BuildInfo:
     CRC_EXTRA: ClassVar[int] = 0x9FEB4CAA
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -821,7 +821,7 @@ class LinkStatusRequest:
     CRC_EXTRA: ClassVar[int] = 0x336963A6
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -882,7 +882,7 @@ class LinkStatus:
     CRC_EXTRA: ClassVar[int] = 0xFE659DBE
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host', 'hil')  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -968,7 +968,7 @@ class Estop:
     CRC_EXTRA: ClassVar[int] = 0x3FD9576B
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1028,7 +1028,7 @@ class VelocityCmd:
     CRC_EXTRA: ClassVar[int] = 0x7750548B
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1092,7 +1092,7 @@ class TrackStart:
     CRC_EXTRA: ClassVar[int] = 0xE0608B65
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1188,7 +1188,7 @@ class TrackStop:
     CRC_EXTRA: ClassVar[int] = 0xE190653A
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1245,7 +1245,7 @@ class RefPoses:
     CRC_EXTRA: ClassVar[int] = 0x21743DE0
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1318,7 +1318,7 @@ class ParamGet:
     CRC_EXTRA: ClassVar[int] = 0x2CC2E5C8
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1378,7 +1378,7 @@ class ParamSet:
     CRC_EXTRA: ClassVar[int] = 0xFE028464
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1442,7 +1442,7 @@ class ParamValue:
     CRC_EXTRA: ClassVar[int] = 0x56E9A20A
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1530,7 +1530,7 @@ class Telemetry:
     CRC_EXTRA: ClassVar[int] = 0x4E95773D
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('host',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1663,7 +1663,7 @@ class HilSensor:
     CRC_EXTRA: ClassVar[int] = 0x05D56A98
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('hil',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('hil',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1732,7 +1732,7 @@ class HilActuator:
     CRC_EXTRA: ClassVar[int] = 0xEAD377E5
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'fw_to_host'
-    PORTS: ClassVar[tuple[str, ...]] = ('hil',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('hil',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = False  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = False
     # a signed message's frames that are acted on unsigned too: (field, value), or None
@@ -1802,7 +1802,7 @@ class KeySet:
     CRC_EXTRA: ClassVar[int] = 0xB4C50A85
     FROZEN: ClassVar[bool] = False
     DIRECTION: ClassVar[str] = 'host_to_fw'
-    PORTS: ClassVar[tuple[str, ...]] = ('hil',)  # the ports the firmware takes it on
+    PORTS: ClassVar[tuple[str, ...]] = ('hil',)  # where it travels (host_to_fw: where the firmware takes it)
     AT_REST: ClassVar[bool] = True  # acted on only at rest (IDLE or ESTOP, wheels stopped)
     SIGNED: ClassVar[bool] = True
     # a signed message's frames that are acted on unsigned too: (field, value), or None
